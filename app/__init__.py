@@ -1,0 +1,1 @@
+"""app: the front ends (Textual app and typer CLI) over the codesign engine."""

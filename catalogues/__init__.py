@@ -1,0 +1,1 @@
+"""catalogues: component data (maxon EC flat motors, GP gearheads), loading, validation, fits."""

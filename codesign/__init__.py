@@ -1,0 +1,1 @@
+"""codesign: the engine (robot, dynamics, actuation, tasks, problem, selection, simulation)."""

@@ -1,0 +1,1 @@
+"""sessions: a designer session's TOML spec and its SQLite result store."""
