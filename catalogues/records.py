@@ -1,0 +1,219 @@
+"""Catalogue records (one frozen dataclass per motor or gearhead row, SI units) and `Catalogue`.
+
+The CSV files carry maxon's units in their column names (mNm, gcm2, g, rpm, mA, pct); the loader
+converts every value to SI before it builds a record, so nothing downstream sees a catalogue unit.
+A value the source does not give is ``NaN`` (floats) or ``None`` (stage count); which values a
+row must have is documented in ``catalogues/FORMAT.md``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import TypeVar
+
+from codesign.errors import CatalogueError
+
+_T = TypeVar("_T")
+
+ACTUATION_FIELDS: tuple[str, ...] = (
+    "mass",
+    "rotor_inertia",
+    "motor_constant",
+    "nominal_power",
+    "nominal_torque",
+    "stall_torque",
+)
+"""Motor fields the actuation model needs; a motor lacking any of them cannot be selected."""
+
+
+@dataclass(frozen=True, slots=True)
+class MotorRecord:
+    """One motor winding from a catalogue file (SI units; ``NaN`` = not given by the source)."""
+
+    part_number: str
+    """Manufacturer part number; ``""`` when the source does not resolve it."""
+    name: str
+    family: str
+    """Motor series, e.g. ``"EC 90 flat"``."""
+    variant: str
+    voltage: float
+    """Nominal voltage in V."""
+    mass: float
+    """Catalogue weight in kg (includes the electronics for integrated-electronics motors)."""
+    rotor_inertia: float
+    """Rotor inertia in kg m^2."""
+    torque_constant: float
+    """Torque constant K_t in N m/A."""
+    terminal_resistance: float
+    """Phase-to-phase terminal resistance in ohm."""
+    motor_constant: float
+    """Motor constant K_m = K_t / sqrt(R) in N m/sqrt(W)."""
+    nominal_torque: float
+    """Max continuous torque at nominal voltage in N m."""
+    stall_torque: float
+    """Stall torque in N m."""
+    nominal_power: float
+    """maxon's assigned power rating in W (the figure in the product title)."""
+    no_load_current: float
+    """No-load current in A."""
+    no_load_speed: float
+    """No-load speed in rad/s."""
+    max_speed: float
+    """Maximum permissible speed in rad/s."""
+    integrated_electronics: bool
+    """True when the motor carries its own controller (left out of bare-motor regressions)."""
+    source: str
+    """Where the row's values come from."""
+    source_kind: str = ""
+    """How much to trust the source, e.g. ``"official maxon product page ..."``."""
+
+    @property
+    def missing_fields(self) -> tuple[str, ...]:
+        """Names of the actuation-model fields (`ACTUATION_FIELDS`) that are NaN."""
+        return tuple(name for name in ACTUATION_FIELDS if math.isnan(getattr(self, name)))
+
+    @property
+    def selectable(self) -> bool:
+        """Whether the motor can be offered as a part: it has a part number and full data."""
+        return bool(self.part_number) and not self.missing_fields
+
+    @property
+    def label(self) -> str:
+        """Short human-readable label, e.g. ``"EC 90 flat 500267 (48 V)"``."""
+        number = self.part_number or "(no part number)"
+        volts = "" if math.isnan(self.voltage) else f" ({self.voltage:g} V)"
+        return f"{self.family} {number}{volts}"
+
+
+@dataclass(frozen=True, slots=True)
+class GearheadRecord:
+    """One gearhead from a catalogue file (SI units; ``NaN`` = not given by the source)."""
+
+    part_number: str
+    name: str
+    family: str
+    """Gearhead series, e.g. ``"GP 52 C"``."""
+    ratio: float
+    """Exact reduction ratio (from maxon's fraction when the file gives it), >= 1."""
+    ratio_nominal: float
+    """Rounded ratio as printed in the catalogue."""
+    stages: int | None
+    """Number of reduction stages; ``None`` when the source omits it."""
+    mass: float
+    """Weight in kg."""
+    inertia: float
+    """Mass inertia referred to the input (motor) side, in kg m^2."""
+    continuous_torque: float
+    """Max continuous output torque in N m."""
+    intermittent_torque: float
+    """Max intermittent output torque in N m."""
+    max_efficiency: float
+    """Max efficiency (0-1], valid at max continuous torque."""
+    max_input_speed_continuous: float
+    """Max continuous input speed in rad/s."""
+    max_input_speed_intermittent: float
+    """Max intermittent input speed in rad/s."""
+    compatible_motors: tuple[str, ...]
+    """Part numbers of motors the source lists as combinable with this gearhead."""
+    source: str
+    source_kind: str = ""
+
+    @property
+    def label(self) -> str:
+        """Short human-readable label, e.g. ``"GP 52 C 223084 (15.17:1)"``."""
+        return f"{self.family} {self.part_number} ({self.ratio:.4g}:1)"
+
+
+def _matches(value: str, wanted: Iterable[str] | None) -> bool:
+    return wanted is None or value.casefold() in {item.casefold() for item in wanted}
+
+
+def _voltage_matches(voltage: float, wanted: Iterable[float] | None) -> bool:
+    return wanted is None or any(math.isclose(voltage, float(v), abs_tol=1e-9) for v in wanted)
+
+
+@dataclass(frozen=True, slots=True)
+class Catalogue:
+    """Motors and gearheads available to the designer.
+
+    Compatibility comes from the gearhead column ``compatible_ec_flat_motors_in_source`` (maxon's
+    combination data). A motor no gearhead lists gets none from `gearheads_for`: in the bundled
+    data that is every EC 90 flat (maxon lists no gearhead for it). Pair such motors explicitly
+    with `gearheads_in_families`, as the paper did with GP 52 C for the EC 90 flat.
+    """
+
+    motors: tuple[MotorRecord, ...]
+    gearheads: tuple[GearheadRecord, ...]
+
+    @property
+    def motor_families(self) -> tuple[str, ...]:
+        """Motor family names, in file order."""
+        return tuple(dict.fromkeys(motor.family for motor in self.motors))
+
+    @property
+    def gearhead_families(self) -> tuple[str, ...]:
+        """Gearhead family names, in file order."""
+        return tuple(dict.fromkeys(gearhead.family for gearhead in self.gearheads))
+
+    def filter_motors(
+        self,
+        families: Iterable[str] | None = None,
+        voltages: Iterable[float] | None = None,
+        bare_only: bool = True,
+        *,
+        selectable_only: bool = False,
+    ) -> tuple[MotorRecord, ...]:
+        """Motors of the given families (case-insensitive) and nominal voltages in V.
+
+        Args:
+            families: Family names to keep; ``None`` keeps all.
+            voltages: Nominal voltages to keep; ``None`` keeps all (also those without one).
+            bare_only: Leave out motors with integrated electronics.
+            selectable_only: Keep only motors with a part number and full actuation data.
+        """
+        families, voltages = _frozen(families), _frozen(voltages)
+        return tuple(
+            motor
+            for motor in self.motors
+            if _matches(motor.family, families)
+            and _voltage_matches(motor.voltage, voltages)
+            and not (bare_only and motor.integrated_electronics)
+            and not (selectable_only and not motor.selectable)
+        )
+
+    def motor(self, part_number: str) -> MotorRecord:
+        """The motor with this part number. Raises `CatalogueError` when there is none."""
+        for motor in self.motors:
+            if part_number and motor.part_number == part_number:
+                return motor
+        raise CatalogueError(
+            f"no motor with part number '{part_number}' in the catalogue",
+            hint="list the motors with `codesign-tui catalogue motors`",
+        )
+
+    def gearhead(self, part_number: str) -> GearheadRecord:
+        """The gearhead with this part number. Raises `CatalogueError` when there is none."""
+        for gearhead in self.gearheads:
+            if gearhead.part_number == part_number:
+                return gearhead
+        raise CatalogueError(
+            f"no gearhead with part number '{part_number}' in the catalogue",
+            hint="list the gearheads with `codesign-tui catalogue gearheads`",
+        )
+
+    def gearheads_for(self, motor_part_number: str) -> tuple[GearheadRecord, ...]:
+        """Gearheads the source lists as compatible with the motor (may be empty)."""
+        self.motor(motor_part_number)
+        return tuple(g for g in self.gearheads if motor_part_number in g.compatible_motors)
+
+    def gearheads_in_families(self, families: Iterable[str]) -> tuple[GearheadRecord, ...]:
+        """All gearheads of the given families (case-insensitive), e.g. ``["GP 52 C"]``."""
+        wanted = _frozen(families)
+        return tuple(g for g in self.gearheads if _matches(g.family, wanted))
+
+
+def _frozen(items: Iterable[_T] | None) -> tuple[_T, ...] | None:
+    """Materialise an iterable once so it can be tested repeatedly (None stays None)."""
+    return None if items is None else tuple(items)

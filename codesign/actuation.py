@@ -1,0 +1,221 @@
+"""The actuation model of one joint: motor, gearhead, friction, power and limits (paper Sec. III).
+
+One interface serves both kinds of actuator. A *parametric* actuator has every parameter as an
+expression of the design variables (motor mass m, gear ratio n) through the catalogue fits, so
+its fields may be casadi symbols. A *discrete* actuator holds the floats of a real motor +
+gearhead pair. The functions below are pure arithmetic with no branching on values, so they take
+floats, numpy arrays and casadi SX/MX alike. Every quantity is in SI units. Motor-side values
+carry ``motor_`` names or an ``_m`` suffix; joint-side values relate to them through ``w_m = n
+qd`` and ``tau_joint = n tau_m``.
+
+Constraint residuals are written ``g <= 0``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from types import ModuleType
+from typing import Any
+
+import numpy as np
+
+from catalogues.fits import MotorFits
+from catalogues.friction import FrictionModel, pair_friction
+from catalogues.records import GearheadRecord, MotorRecord
+from codesign.errors import CatalogueError
+
+Expression = Any
+"""A float, a numpy array or a casadi SX/MX expression."""
+
+PEAK_TORQUE_FACTOR = 3.0
+"""Peak motor torque as a multiple of nominal torque (paper: a few seconds at 3 tau_nom)."""
+
+
+def _math_module(*values: Expression) -> ModuleType:
+    """casadi if any value is a casadi object, else numpy (for tanh and friends)."""
+    if any(type(value).__module__.split(".")[0] == "casadi" for value in values):
+        import casadi
+
+        return casadi
+    return np
+
+
+@dataclass(frozen=True, slots=True)
+class ActuatorParameters:
+    """Drivetrain parameters of one joint (floats or casadi expressions, SI units)."""
+
+    gear_ratio: Expression
+    """Reduction n (motor speed / joint speed)."""
+    rotor_inertia: Expression
+    """Motor-side inertia I in kg m^2 (rotor, plus the gearhead's input inertia if discrete)."""
+    motor_constant: Expression
+    """K_m = K_t / sqrt(R) in N m/sqrt(W)."""
+    nominal_power: Expression
+    """Power limit P_nom in W."""
+    nominal_torque: Expression
+    """Max continuous motor torque tau_nom in N m."""
+    stall_torque: Expression
+    """Stall torque tau_stall in N m."""
+    viscous_friction: Expression
+    """Motor-side viscous coefficient d_v in N m s/rad."""
+    coulomb_friction: Expression
+    """Motor-side Coulomb torque d_c in N m."""
+    motor_mass: Expression
+    """kg."""
+    gearhead_mass: Expression
+    """kg."""
+
+    @property
+    def actuator_mass(self) -> Expression:
+        """Motor plus gearhead mass in kg."""
+        return self.motor_mass + self.gearhead_mass
+
+
+def parametric_actuator(
+    motor_mass: Expression,
+    gear_ratio: Expression,
+    fits: MotorFits,
+    friction: FrictionModel,
+    gearhead_mass: float,
+) -> ActuatorParameters:
+    """Actuator whose parameters are the catalogue fits evaluated at (motor mass, gear ratio).
+
+    Args:
+        motor_mass: Motor mass m in kg (float or casadi symbol).
+        gear_ratio: Reduction n (float or casadi symbol).
+        fits: Linear fits of the motor parameters on mass.
+        friction: Friction model d_v(m, n), d_c(m, n).
+        gearhead_mass: Fixed nominal gearhead mass in kg (`catalogues.fits.nominal_gearhead_mass`).
+    """
+    return ActuatorParameters(
+        gear_ratio=gear_ratio,
+        rotor_inertia=fits.rotor_inertia(motor_mass),
+        motor_constant=fits.motor_constant(motor_mass),
+        nominal_power=fits.nominal_power(motor_mass),
+        nominal_torque=fits.nominal_torque(motor_mass),
+        stall_torque=fits.stall_torque(motor_mass),
+        viscous_friction=friction.viscous_friction(motor_mass, gear_ratio),
+        coulomb_friction=friction.coulomb_friction(motor_mass, gear_ratio),
+        motor_mass=motor_mass,
+        gearhead_mass=gearhead_mass,
+    )
+
+
+def discrete_actuator(
+    motor: MotorRecord,
+    gearhead: GearheadRecord,
+    friction: FrictionModel | None = None,
+) -> ActuatorParameters:
+    """Actuator built from a real catalogue motor and gearhead (floats).
+
+    Args:
+        motor: The motor; it must have full actuation data (`MotorRecord.selectable`).
+        gearhead: The gearhead; its input-side inertia adds to the rotor inertia.
+        friction: Supplies measured friction for the pair when it has one; ``None`` (or no
+            measurement) uses the catalogue derivation `catalogues.friction.pair_friction`.
+
+    Raises:
+        CatalogueError: the motor lacks a value the model needs, or the gearhead lacks a mass or
+            inertia.
+    """
+    missing = list(motor.missing_fields)
+    missing += [
+        f"gearhead {name}" for name in ("mass", "inertia") if math.isnan(getattr(gearhead, name))
+    ]
+    if missing:
+        raise CatalogueError(
+            f"cannot model {motor.label} with {gearhead.label}: missing {', '.join(missing)}",
+            hint="choose another part, or complete its row in a user catalogue file",
+        )
+    values = (
+        friction.for_pair(motor, gearhead)
+        if friction is not None
+        else pair_friction(motor, gearhead)
+    )
+    return ActuatorParameters(
+        gear_ratio=gearhead.ratio,
+        rotor_inertia=motor.rotor_inertia + gearhead.inertia,
+        motor_constant=motor.motor_constant,
+        nominal_power=motor.nominal_power,
+        nominal_torque=motor.nominal_torque,
+        stall_torque=motor.stall_torque,
+        viscous_friction=values.viscous,
+        coulomb_friction=values.coulomb,
+        motor_mass=motor.mass,
+        gearhead_mass=gearhead.mass,
+    )
+
+
+def motor_speed(params: ActuatorParameters, joint_velocity: Expression) -> Expression:
+    """Motor speed w_m = n qd in rad/s."""
+    return params.gear_ratio * joint_velocity
+
+
+def reflected_inertia(params: ActuatorParameters) -> Expression:
+    """Motor-side inertia seen at the joint, n^2 I, in kg m^2 (the armature)."""
+    return params.gear_ratio**2 * params.rotor_inertia
+
+
+def friction_torque(
+    params: ActuatorParameters, motor_speed: Expression, smoothing: Expression
+) -> Expression:
+    """Motor-side friction torque d_v w_m + d_c tanh(w_m / smoothing) in N m.
+
+    The sign makes friction a load the motor overcomes: it enters the joint dynamics on the left,
+    ``(D + N^2 I) qdd + ... + tau_f = N tau_m``, and always dissipates (``w_m tau_f >= 0``). The
+    paper's (22) carries a minus sign, which in that equation would feed energy in.
+
+    Args:
+        params: The actuator.
+        motor_speed: w_m in rad/s.
+        smoothing: Speed in rad/s over which tanh replaces sign(w_m); > 0.
+    """
+    backend = _math_module(motor_speed, params.coulomb_friction, smoothing)
+    return params.viscous_friction * motor_speed + params.coulomb_friction * backend.tanh(
+        motor_speed / smoothing
+    )
+
+
+def joint_friction_torque(
+    params: ActuatorParameters, joint_velocity: Expression, smoothing: Expression
+) -> Expression:
+    """Friction torque at the joint, n tau_f(n qd), in N m (`smoothing` in motor rad/s)."""
+    return params.gear_ratio * friction_torque(
+        params, motor_speed(params, joint_velocity), smoothing
+    )
+
+
+def electrical_power(
+    params: ActuatorParameters, motor_speed: Expression, motor_torque: Expression
+) -> Expression:
+    """Electrical power P = w_m tau_m + tau_m^2 / K_m^2 in W (paper (19))."""
+    return motor_speed * motor_torque + motor_torque**2 / params.motor_constant**2
+
+
+def torque_limit_residuals(
+    params: ActuatorParameters, motor_torque: Expression
+) -> tuple[Expression, Expression]:
+    """``|tau_m| <= 3 tau_nom`` as two residuals ``<= 0``: (upper, lower) (paper (14))."""
+    peak = PEAK_TORQUE_FACTOR * params.nominal_torque
+    return motor_torque - peak, -motor_torque - peak
+
+
+def power_limit_residual(
+    params: ActuatorParameters, motor_speed: Expression, motor_torque: Expression
+) -> Expression:
+    """``P <= P_nom`` as a residual ``<= 0`` (paper (15))."""
+    return electrical_power(params, motor_speed, motor_torque) - params.nominal_power
+
+
+def speed_limit_residuals(
+    params: ActuatorParameters, motor_speed: Expression, motor_torque: Expression
+) -> tuple[Expression, Expression]:
+    """The voltage limit ``|tau_m + K_m^2 w_m| <= tau_stall`` as two residuals ``<= 0``.
+
+    This is the linear envelope form of the torque-dependent speed limit (paper (21)): with
+    ``V = R tau_m / K_t + K_t w_m`` and ``tau_stall = V_max K_t / R`` it reads ``|V| <= V_max``.
+    Returns (upper, lower).
+    """
+    back_emf_torque = motor_torque + params.motor_constant**2 * motor_speed
+    return back_emf_torque - params.stall_torque, -back_emf_torque - params.stall_torque

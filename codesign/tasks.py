@@ -1,0 +1,202 @@
+"""Tasks (start state + target payload position) and their initial guesses.
+
+A task is lambda = {q_0, qd_0, p*}. Random task sets sample a start and an end configuration
+uniformly inside the joint limits and take p* = FK(q_end), as the paper does; the end configuration
+is kept as the initial guess's goal. An explicit task without an end configuration gets one by
+inverse kinematics from its start.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+import numpy.typing as npt
+import pinocchio as pin
+
+from codesign.errors import TaskError
+from codesign.robot import RobotModel
+
+# Joint range sampled for continuous joints, which have no limits to sample in.
+CONTINUOUS_SAMPLE_RANGE = np.pi
+# Positions farther than this from the target after IK count as unreachable, m.
+REACH_TOLERANCE = 1e-4
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class TaskSpec:
+    """One task: start state and target payload position."""
+
+    start: npt.NDArray[np.float64]
+    """Start configuration q_0, rad, shape (nv,)."""
+    target: npt.NDArray[np.float64]
+    """Target payload position p*, m, shape (3,)."""
+    start_velocity: npt.NDArray[np.float64] | None = None
+    """Start joint speeds, rad/s, shape (nv,); None means at rest."""
+    end_guess: npt.NDArray[np.float64] | None = None
+    """A configuration reaching `target`, rad, shape (nv,): the initial guess's goal."""
+    weight: float = 1.0
+    name: str = ""
+
+    def initial_velocity(self, nv: int) -> npt.NDArray[np.float64]:
+        """Start joint speeds, rad/s, shape (nv,)."""
+        if self.start_velocity is None:
+            return np.zeros(nv)
+        return np.asarray(self.start_velocity, dtype=float)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class InitialGuess:
+    """A trajectory over `duration` on N_p points, sampled from a trapezoidal velocity profile."""
+
+    duration: float
+    """Final time T, s."""
+    q: npt.NDArray[np.float64]
+    """Joint positions, rad, shape (N_p, nv)."""
+    v: npt.NDArray[np.float64]
+    """Joint speeds, rad/s, shape (N_p, nv)."""
+    a: npt.NDArray[np.float64]
+    """Joint accelerations, rad/s^2, shape (N_p - 1, nv)."""
+
+
+def random_tasks(robot: RobotModel, count: int, seed: int) -> tuple[TaskSpec, ...]:
+    """Sample `count` tasks with start and end configurations inside the joint limits."""
+    if count < 1:
+        raise TaskError(f"task count must be at least 1, got {count}", hint="ask for 1 or more")
+    rng = np.random.default_rng(seed)
+    low = np.where(np.isfinite(robot.q_min), robot.q_min, -CONTINUOUS_SAMPLE_RANGE)
+    high = np.where(np.isfinite(robot.q_max), robot.q_max, CONTINUOUS_SAMPLE_RANGE)
+    tasks = []
+    for index in range(count):
+        start, end = rng.uniform(low, high), rng.uniform(low, high)
+        tasks.append(
+            TaskSpec(
+                start=start,
+                target=robot.payload_position(end),
+                end_guess=end,
+                name=f"task {index + 1}",
+            )
+        )
+    return tuple(tasks)
+
+
+def validate_tasks(robot: RobotModel, tasks: Sequence[TaskSpec]) -> tuple[TaskSpec, ...]:
+    """Check every task against the robot; fill in a reaching end configuration where missing.
+
+    Raises:
+        TaskError: naming the task and field, for a start outside the limits, a wrong shape,
+            a non-finite or non-positive weight, or an unreachable target.
+    """
+    if not tasks:
+        raise TaskError("no tasks given", hint="add a task or generate some")
+    checked = []
+    for index, task in enumerate(tasks):
+        label = task.name or f"task {index + 1}"
+        _check_task_fields(robot, task, label)
+        if task.end_guess is None:
+            task = replace(task, end_guess=reaching_configuration(robot, task, label))
+        checked.append(task)
+    return tuple(checked)
+
+
+def _check_task_fields(robot: RobotModel, task: TaskSpec, label: str) -> None:
+    start, target = np.asarray(task.start, dtype=float), np.asarray(task.target, dtype=float)
+    if start.shape != (robot.nv,) or not np.all(np.isfinite(start)):
+        raise TaskError(f"{label}: start must be {robot.nv} finite joint angles, got {start}")
+    if target.shape != (3,) or not np.all(np.isfinite(target)):
+        raise TaskError(f"{label}: target must be a finite [x, y, z] in m, got {target}")
+    if not (np.isfinite(task.weight) and task.weight > 0.0):
+        raise TaskError(f"{label}: weight must be finite and > 0, got {task.weight}")
+    if not robot.within_limits(start):
+        outside = [
+            robot.joint_names[j]
+            for j in range(robot.nv)
+            if not robot.q_min[j] <= start[j] <= robot.q_max[j]
+        ]
+        raise TaskError(
+            f"{label}: start is outside the joint limits of {', '.join(outside)}",
+            hint="move the start inside the URDF limits",
+        )
+    velocity = task.initial_velocity(robot.nv)
+    if velocity.shape != (robot.nv,) or not np.all(np.isfinite(velocity)):
+        raise TaskError(f"{label}: start_velocity must be {robot.nv} finite values in rad/s")
+
+
+def reaching_configuration(
+    robot: RobotModel, task: TaskSpec, label: str = "task", *, max_steps: int = 200
+) -> npt.NDArray[np.float64]:
+    """Joint angles that put the payload on the task's target (damped least squares IK).
+
+    Raises:
+        TaskError: when no configuration inside the limits reaches the target.
+    """
+    data, target = robot.model.createData(), np.asarray(task.target, dtype=float)
+    q = np.asarray(task.start, dtype=float).copy()
+    for _ in range(max_steps):
+        error = target - _point_position(robot, data, q)
+        if np.linalg.norm(error) < REACH_TOLERANCE:
+            return q
+        jacobian = _point_jacobian(robot, data, q)
+        step = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + 1e-6 * np.eye(3), error)
+        q = np.clip(q + step, robot.q_min, robot.q_max)
+    raise TaskError(
+        f"{label}: target {np.round(target, 4).tolist()} m is out of reach "
+        f"(closest {np.linalg.norm(error):.3f} m away within the joint limits)",
+        hint="move the target inside the workspace",
+    )
+
+
+def _point_position(robot: RobotModel, data: pin.Data, q: npt.NDArray[np.float64]) -> np.ndarray:
+    pin.forwardKinematics(robot.model, data, q)
+    return np.asarray(
+        data.oMi[robot.payload_anchor.parent_joint].act(robot.payload_anchor.translation)
+    )
+
+
+def _point_jacobian(robot: RobotModel, data: pin.Data, q: npt.NDArray[np.float64]) -> np.ndarray:
+    joint = robot.payload_anchor.parent_joint
+    jacobian = pin.computeJointJacobian(robot.model, data, q, joint)  # local frame of the joint
+    rotation = data.oMi[joint].rotation
+    linear, angular = jacobian[:3], jacobian[3:]
+    point = robot.payload_anchor.translation
+    # velocity of a point fixed on the body: v + w x p, then rotate into the base frame
+    return rotation @ (linear - pin.skew(point) @ angular)
+
+
+def trapezoidal_guess(
+    start: npt.NDArray[np.float64],
+    end: npt.NDArray[np.float64],
+    duration: float,
+    points: int,
+    *,
+    blend_fraction: float = 1.0 / 3.0,
+) -> InitialGuess:
+    """Joint-space trapezoidal velocity profile from rest at `start` to rest at `end`.
+
+    Accelerates for `blend_fraction` of the time, cruises, then decelerates symmetrically.
+    Accelerations are the finite differences of the sampled speeds, so `v` follows the
+    semi-implicit Euler rule v_{k+1} = v_k + dt a_k exactly.
+    """
+    timepts = np.linspace(0.0, duration, points)
+    blend = blend_fraction * duration
+    cruise_speed = 1.0 / (duration - blend)  # of the unit path s in [0, 1]
+    s, s_dot = _trapezoid_unit_path(timepts, duration, blend, cruise_speed)
+    delta = np.asarray(end, dtype=float) - np.asarray(start, dtype=float)
+    q = np.asarray(start, dtype=float) + np.outer(s, delta)
+    v = np.outer(s_dot, delta)
+    dt = duration / (points - 1)
+    a = np.diff(v, axis=0) / dt
+    return InitialGuess(duration=duration, q=q, v=v, a=a)
+
+
+def _trapezoid_unit_path(
+    t: npt.NDArray[np.float64], duration: float, blend: float, speed: float
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    accel = speed / blend
+    rising, falling = t < blend, t > duration - blend
+    s = np.where(rising, 0.5 * accel * t**2, speed * (t - 0.5 * blend))
+    s = np.where(falling, 1.0 - 0.5 * accel * (duration - t) ** 2, s)
+    s_dot = np.where(rising, accel * t, speed)
+    s_dot = np.where(falling, accel * (duration - t), s_dot)
+    return s, s_dot

@@ -1,0 +1,162 @@
+"""Inverse-dynamics direct collocation with semi-implicit Euler (Ferrolho et al.).
+
+One collocation interval k of one task links node k to node k + 1:
+
+    v_{k+1} = v_k + dt a_k,    q_{k+1} = q_k + dt v_{k+1},
+    N tau_m,k = RNEA_gamma(q_k, v_k, a_k) + N^2 I a_k + N tau_f(N v_k),
+
+with dt = T / (N_p - 1). `interval_function` builds that interval once, as an expanded SX
+function of the node values and the packed actuator parameters; the problem maps it over every
+interval of every task.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+import numpy.typing as npt
+
+from codesign.actuation import (
+    ActuatorParameters,
+    Expression,
+    electrical_power,
+    friction_torque,
+    power_limit_residual,
+    speed_limit_residuals,
+    torque_limit_residuals,
+)
+from codesign.dynamics import rigid_body_torque
+from codesign.errors import TaskError
+from codesign.robot import RobotModel
+
+# Order in which one joint's actuator parameters are packed into a vector.
+ACTUATOR_FIELDS = (
+    "gear_ratio",
+    "rotor_inertia",
+    "motor_constant",
+    "nominal_power",
+    "nominal_torque",
+    "stall_torque",
+    "viscous_friction",
+    "coulomb_friction",
+    "motor_mass",
+    "gearhead_mass",
+)
+LIMITS_PER_JOINT = 5
+
+
+@dataclass(frozen=True, slots=True)
+class Transcription:
+    """How each task's continuous problem becomes a finite NLP."""
+
+    points: int = 35
+    """Collocation points N_p per task."""
+    power_smoothing: float = 1.0
+    """Width of the tanh smoothing of the positive part of electrical power, W."""
+    friction_smoothing: float = 1.0
+    """Motor speed over which Coulomb friction's sign is smoothed, rad/s."""
+    duration_bounds: tuple[float, float] = (0.05, 5.0)
+    """Bounds on each task's final time T, s."""
+    initial_duration: float = 0.5
+    """Final time of the trapezoidal initial guess, s."""
+
+    def validate(self) -> None:
+        """Raise TaskError for settings no solve can use."""
+        low, high = self.duration_bounds
+        checks = [
+            (self.points >= 3, f"transcription.points must be >= 3, got {self.points}"),
+            (_positive(self.power_smoothing), "transcription.power_smoothing must be > 0"),
+            (_positive(self.friction_smoothing), "transcription.friction_smoothing must be > 0"),
+            (
+                _positive(low) and high > low,
+                f"transcription.duration_bounds {low}..{high} s must satisfy 0 < min < max",
+            ),
+            (
+                low <= self.initial_duration <= high,
+                "transcription.initial_duration must lie within duration_bounds",
+            ),
+        ]
+        for ok, message in checks:
+            if not ok:
+                raise TaskError(message, hint="fix the transcription settings")
+
+
+def _positive(value: float) -> bool:
+    return bool(np.isfinite(value) and value > 0.0)
+
+
+def pack_actuators(actuators: Sequence[ActuatorParameters]) -> ca.SX | npt.NDArray[np.float64]:
+    """Stack each joint's parameters in ACTUATOR_FIELDS order, joint after joint."""
+    values = [getattr(actuator, field) for actuator in actuators for field in ACTUATOR_FIELDS]
+    if all(isinstance(value, int | float | np.floating) for value in values):
+        return np.array(values, dtype=float)
+    return ca.vertcat(*values)
+
+
+def unpack_actuators(packed: ca.SX, nv: int) -> list[ActuatorParameters]:
+    """Inverse of `pack_actuators` for a symbolic vector."""
+    width = len(ACTUATOR_FIELDS)
+    return [
+        ActuatorParameters(
+            **{field: packed[j * width + f] for f, field in enumerate(ACTUATOR_FIELDS)}
+        )
+        for j in range(nv)
+    ]
+
+
+def limit_residuals(
+    actuator: ActuatorParameters, motor_speed: Expression, motor_torque: Expression
+) -> list[Expression]:
+    """The LIMITS_PER_JOINT actuator limits (14), (15), (21) of one joint, each <= 0."""
+    return [
+        *torque_limit_residuals(actuator, motor_torque),
+        power_limit_residual(actuator, motor_speed, motor_torque),
+        *speed_limit_residuals(actuator, motor_speed, motor_torque),
+    ]
+
+
+def smooth_positive_part(value: ca.SX, width: float) -> ca.SX:
+    """tanh-smoothed max(value, 0): exact far from 0, slightly low within ~width of it."""
+    return 0.5 * value * (1.0 + ca.tanh(value / width))
+
+
+def interval_function(robot: RobotModel, transcription: Transcription) -> ca.Function:
+    """The collocation interval as a `casadi.Function`.
+
+    Inputs: q, v, a, tau_m, q_next, v_next (each shape (nv,)), duration T (s), the packed
+    actuator parameters (ACTUATOR_FIELDS per joint) and the payload mass (kg).
+    Outputs: `defects` (3 nv, zero when feasible: speed, position, joint torque),
+    `limits` (5 nv, <= 0 when feasible), `running_cost` (J over the interval, smoothed positive
+    power), `power` (electrical power per joint, W).
+    """
+    n = robot.nv
+    q, v, a, tau = (ca.SX.sym(name, n) for name in ("q", "v", "a", "tau_m"))
+    q_next, v_next = ca.SX.sym("q_next", n), ca.SX.sym("v_next", n)
+    duration = ca.SX.sym("duration")
+    packed = ca.SX.sym("actuators", n * len(ACTUATOR_FIELDS))
+    payload_mass = ca.SX.sym("payload_mass")
+    actuators = unpack_actuators(packed, n)
+    dt = duration / (transcription.points - 1)
+    masses = ca.vertcat(*[act.motor_mass + act.gearhead_mass for act in actuators])
+    rigid = rigid_body_torque(robot, q, v, a, masses, payload_mass)
+    torque_defects, limits, powers = [], [], []
+    for j, act in enumerate(actuators):
+        speed = act.gear_ratio * v[j]
+        drive = act.gear_ratio**2 * act.rotor_inertia * a[j]
+        drive += act.gear_ratio * friction_torque(act, speed, transcription.friction_smoothing)
+        torque_defects.append(act.gear_ratio * tau[j] - rigid[j] - drive)
+        limits.extend(limit_residuals(act, speed, tau[j]))
+        powers.append(electrical_power(act, speed, tau[j]))
+    power = ca.vertcat(*powers)
+    running = dt * ca.sum1(smooth_positive_part(power, transcription.power_smoothing))
+    defects = ca.vertcat(v_next - v - dt * a, q_next - q - dt * v_next, *torque_defects)
+    return ca.Function(
+        "collocation_interval",
+        [q, v, a, tau, q_next, v_next, duration, packed, payload_mass],
+        [defects, ca.vertcat(*limits), running, power],
+        ["q", "v", "a", "tau_m", "q_next", "v_next", "duration", "actuators", "payload_mass"],
+        ["defects", "limits", "running_cost", "power"],
+    )

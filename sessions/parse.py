@@ -1,0 +1,378 @@
+"""Turn a parsed TOML document (a dict) into a validated `SessionSpec`.
+
+Every problem is a `SessionError` naming the file, the dotted key (`weights.w_t`) and what was
+expected. Unknown keys are errors at every level.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import os
+from collections.abc import Mapping
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from codesign.errors import SessionError
+from sessions.spec import (
+    CatalogueSpec,
+    DesignSpec,
+    FileRef,
+    GeneratedTasks,
+    ListedTask,
+    PerJoint,
+    RobotSpec,
+    SessionSpec,
+    SimulationSpec,
+    SolverSpec,
+    TasksSpec,
+    TranscriptionSpec,
+    WeightsSpec,
+)
+
+LINEAR_SOLVERS = ("mumps", "spral", "ma27", "ma57", "ma77", "ma86", "ma97", "pardiso", "pardisomkl")
+TASK_SPACES = ("joint", "cartesian")
+_REQUIRED: Any = object()
+
+
+def bundled_robot_names() -> tuple[str, ...]:
+    """Names of the example URDFs shipped in the `codesign` package ("arm3", ...)."""
+    folder = resources.files("codesign").joinpath("robots")
+    if not folder.is_dir():
+        return ()
+    return tuple(sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".urdf")))
+
+
+def _describe(value: Any) -> str:
+    """Name a TOML value's type for an error message."""
+    kinds = {bool: "a boolean", int: "an integer", float: "a number", str: "a string"}
+    for kind, label in kinds.items():
+        if type(value) is kind:
+            return f"{label} ({value!r})"
+    if isinstance(value, list):
+        return "a list"
+    return "a table" if isinstance(value, Mapping) else type(value).__name__
+
+
+class _Table:
+    """One TOML table being read: typed getters that record which keys are known."""
+
+    def __init__(self, data: Mapping[str, Any], key: str, source: str) -> None:
+        self.data, self.key, self.source = data, key, source
+        self.known: list[str] = []
+
+    def dotted(self, name: str) -> str:
+        return f"{self.key}.{name}" if self.key else name
+
+    def fail(self, name: str, message: str, hint: str = "") -> SessionError:
+        return SessionError(f"{self.source}: {self.dotted(name)}: {message}", hint=hint)
+
+    def expect(self, name: str, expected: str, value: Any) -> SessionError:
+        return self.fail(name, f"expected {expected}, got {_describe(value)}")
+
+    def raw(self, name: str, default: Any) -> Any:
+        self.known.append(name)
+        if name in self.data:
+            return self.data[name]
+        if default is _REQUIRED:
+            raise self.fail(name, "missing", hint=f"add '{name} = ...' to the session")
+        return default
+
+    def text(self, name: str, default: Any = _REQUIRED, *, choices: tuple[str, ...] = ()) -> Any:
+        value = self.raw(name, default)
+        if name not in self.data:
+            return value
+        if not isinstance(value, str):
+            raise self.expect(name, "a string", value)
+        if choices and value not in choices:
+            raise self.fail(name, f"expected one of {', '.join(choices)}, got {value!r}")
+        return value
+
+    def integer(self, name: str, default: Any, *, low: int = 0, high: int | None = None) -> Any:
+        value = self.raw(name, default)
+        if name not in self.data:
+            return value
+        if type(value) is not int or value < low or (high is not None and value > high):
+            span = f">= {low}" if high is None else f"from {low} to {high}"
+            raise self.expect(name, f"an integer {span}", value)
+        return value
+
+    def _float(self, name: str, value: Any, positive: bool, label: str = "") -> float:
+        ok = type(value) in (int, float) and math.isfinite(value)
+        if not ok or (positive and value <= 0) or (not positive and value < 0):
+            sign = "> 0" if positive else ">= 0"
+            raise self.expect(name, f"{label or 'a finite number'} {sign}", value)
+        return float(value)
+
+    def number(self, name: str, default: Any, *, positive: bool = True) -> Any:
+        value = self.raw(name, default)
+        return self._float(name, value, positive) if name in self.data else value
+
+    def numbers(
+        self, name: str, default: Any, *, positive: bool, length: int = 0, empty: bool = False
+    ) -> Any:
+        value = self.raw(name, default)
+        if name not in self.data:
+            return value
+        listed = isinstance(value, list)
+        if not listed or (length and len(value) != length) or (not value and not empty):
+            size = f"a list of {length} numbers" if length else "a list of numbers"
+            raise self.expect(name, size if empty or length else f"a non-empty {size}", value)
+        return tuple(
+            self._float(name, v, positive, "a list of finite numbers, each") for v in value
+        )
+
+    def signed_numbers(self, name: str, default: Any, *, length: int = 0) -> Any:
+        value = self.raw(name, default)
+        if name not in self.data:
+            return value
+        good = isinstance(value, list) and bool(value) and (not length or len(value) == length)
+        if not good or not all(type(v) in (int, float) and math.isfinite(v) for v in value):
+            size = f"a list of {length} finite numbers" if length else "a list of finite numbers"
+            raise self.expect(name, size, value)
+        return tuple(float(v) for v in value)
+
+    def texts(self, name: str, default: Any) -> Any:
+        value = self.raw(name, default)
+        if name not in self.data:
+            return value
+        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+            raise self.expect(name, "a list of strings", value)
+        return tuple(value)
+
+    def bounds(self, name: str, default: tuple[float, float]) -> tuple[float, float]:
+        value = self.raw(name, default)
+        if name not in self.data:
+            return value
+        low, high = self.numbers(name, _REQUIRED, positive=True, length=2)
+        if low >= high:
+            raise self.fail(name, f"expected [min, max] with min < max, got {value!r}")
+        return low, high
+
+    def per_joint(self, name: str, default: PerJoint) -> PerJoint:
+        value = self.raw(name, default)
+        if isinstance(value, list):
+            return self.numbers(name, _REQUIRED, positive=True)  # type: ignore[no-any-return]
+        return self.number(name, default)  # type: ignore[no-any-return]
+
+    def table(self, name: str) -> _Table | None:
+        value = self.raw(name, None)
+        if value is None:
+            return None
+        if not isinstance(value, Mapping):
+            raise self.expect(name, "a table", value)
+        return _Table(value, self.dotted(name), self.source)
+
+    def tables(self, name: str) -> list[_Table]:
+        value = self.raw(name, [])
+        if not isinstance(value, list) or not all(isinstance(v, Mapping) for v in value):
+            raise self.expect(name, f"an array of tables ([[{self.dotted(name)}]])", value)
+        return [_Table(v, f"{self.dotted(name)}[{i}]", self.source) for i, v in enumerate(value)]
+
+    def close(self) -> None:
+        """Raise on the first key no getter asked for."""
+        for name in self.data:
+            if name not in self.known:
+                close = difflib.get_close_matches(name, self.known, n=1)
+                hint = f"did you mean '{close[0]}'?" if close else ""
+                where = f"[{self.key}]" if self.key else "the top level"
+                hint = hint or f"keys allowed in {where}: {', '.join(dict.fromkeys(self.known))}"
+                raise self.fail(name, "unknown key", hint=hint)
+
+
+def spec_from_dict(data: Mapping[str, Any], source: str, base_dir: Path) -> SessionSpec:
+    """Validate a current-version document and build the spec.
+
+    Args:
+        data: The parsed TOML, already migrated to the current schema version.
+        source: File name used in error messages.
+        base_dir: Directory that relative paths are resolved against.
+    """
+    top = _Table(data, "", source)
+    top.integer("schema_version", _REQUIRED)
+    name = top.text("name")
+    sections = {key: top.table(key) for key in _SECTIONS}
+    top.close()
+    robot_table = sections["robot"] or _Table({}, "robot", source)
+    values: dict[str, Any] = {"robot": _robot(robot_table, base_dir)}
+    for key, reader in _SECTIONS.items():
+        table = sections[key]
+        if key != "robot" and table is not None:
+            values[key] = reader(table, base_dir)
+    return SessionSpec(name=name, **values)
+
+
+def _file(table: _Table, name: str, written: Any, base_dir: Path) -> FileRef:
+    if not isinstance(written, str) or not written:
+        raise table.expect(name, "a file path", written)
+    path = Path(os.path.normpath(base_dir / Path(written).expanduser()))
+    if not path.is_file():
+        raise table.fail(
+            name, f"file not found: {path}", hint="relative paths start at the session's folder"
+        )
+    return FileRef(written=written, path=path)
+
+
+def _robot(table: _Table, base_dir: Path) -> RobotSpec:
+    urdf = table.text("urdf")
+    bundled = bundled_robot_names()
+    if urdf in bundled:
+        urdf_path = Path(str(resources.files("codesign").joinpath("robots", f"{urdf}.urdf")))
+    else:
+        try:
+            urdf_path = _file(table, "urdf", urdf, base_dir).path
+        except SessionError as error:
+            names = ", ".join(bundled) or "none installed"
+            raise SessionError(error.message, hint=f"give a URDF path or one of: {names}") from None
+    frames = table.table("actuator_frames")
+    pairs: tuple[tuple[str, str], ...] = ()
+    if frames is not None:
+        pairs = tuple((joint, frames.text(joint)) for joint in frames.data)
+    spec = RobotSpec(
+        urdf=urdf,
+        urdf_path=urdf_path,
+        payload_frame=table.text("payload_frame", "payload"),
+        payload_mass=table.number("payload_mass", 0.25, positive=False),
+        actuator_frames=pairs,
+        locked_joints=table.texts("locked_joints", ()),
+        notes=table.text("notes", ""),
+    )
+    table.close()
+    return spec
+
+
+def _tasks(table: _Table, base_dir: Path) -> TasksSpec:
+    generator = table.table("generate")
+    listed = tuple(_listed_task(entry) for entry in table.tables("list"))
+    table.close()
+    generate = None
+    if generator is not None:
+        generate = GeneratedTasks(
+            count=generator.integer("count", 50, low=1),
+            seed=generator.integer("seed", 7, low=0),
+            space=generator.text("space", "joint", choices=TASK_SPACES),
+        )
+        generator.close()
+    if not listed and generate is None:
+        raise table.fail(
+            "generate",
+            "the session has no tasks",
+            hint="add 'generate = { count = 50, seed = 7 }' or [[tasks.list]] entries",
+        )
+    names = [task.name for task in listed if task.name is not None]
+    if len(set(names)) != len(names):
+        raise table.fail("list", "task names must be unique")
+    return TasksSpec(listed=listed, generate=generate)
+
+
+def _listed_task(table: _Table) -> ListedTask:
+    start = table.signed_numbers("start", _REQUIRED)
+    velocity = table.signed_numbers("start_velocity", (0.0,) * len(start))
+    if len(velocity) != len(start):
+        raise table.fail("start_velocity", f"expected {len(start)} values, like 'start'")
+    task = ListedTask(
+        start=start,
+        start_velocity=velocity,
+        target=table.signed_numbers("target", _REQUIRED, length=3),
+        weight=table.number("weight", 1.0),
+        name=table.text("name", None),
+    )
+    table.close()
+    return task
+
+
+def _weights(table: _Table, base_dir: Path) -> WeightsSpec:
+    spec = WeightsSpec(w_t=table.number("w_t", 10.0), w_pos=table.number("w_pos", 1e6))
+    table.close()
+    return spec
+
+
+def _transcription(table: _Table, base_dir: Path) -> TranscriptionSpec:
+    spec = TranscriptionSpec(
+        points=table.integer("points", 35, low=3),
+        initial_duration=table.number("initial_duration", 0.5),
+        power_smoothing=table.number("power_smoothing", 1.0),
+        friction_smoothing=table.number("friction_smoothing", 1.0),
+        duration_bounds=table.bounds("duration_bounds", (0.05, 5.0)),
+    )
+    table.close()
+    low, high = spec.duration_bounds
+    if not low <= spec.initial_duration <= high:
+        raise table.fail("initial_duration", f"must lie within duration_bounds [{low}, {high}]")
+    return spec
+
+
+def _design(table: _Table, base_dir: Path) -> DesignSpec:
+    spec = DesignSpec(
+        initial_motor_mass=table.per_joint("initial_motor_mass", 0.8),
+        initial_gear_ratio=table.per_joint("initial_gear_ratio", 15.0),
+        motor_mass_bounds=table.bounds("motor_mass_bounds", (0.05, 1.0)),
+        gear_ratio_bounds=table.bounds("gear_ratio_bounds", (1.0, 100.0)),
+        gearhead_mass=table.number("gearhead_mass", None, positive=False),
+    )
+    table.close()
+    checks = (
+        ("initial_motor_mass", spec.initial_motor_mass, spec.motor_mass_bounds),
+        ("initial_gear_ratio", spec.initial_gear_ratio, spec.gear_ratio_bounds),
+    )
+    for key, value, (low, high) in checks:
+        values = value if isinstance(value, tuple) else (value,)
+        if not all(low <= v <= high for v in values):
+            bound = key.replace("initial_", "") + "_bounds"
+            raise table.fail(key, f"must lie within {bound} [{low}, {high}]")
+    masses, ratios = spec.initial_motor_mass, spec.initial_gear_ratio
+    if isinstance(masses, tuple) and isinstance(ratios, tuple) and len(masses) != len(ratios):
+        raise table.fail("initial_gear_ratio", "must have as many values as initial_motor_mass")
+    return spec
+
+
+def _catalogue(table: _Table, base_dir: Path) -> CatalogueSpec:
+    extra = table.texts("extra_files", ())
+    friction = table.raw("friction_file", None)
+    spec = CatalogueSpec(
+        motor_families=table.texts("motor_families", ()),
+        voltages=table.numbers("voltages", (), positive=True, empty=True),
+        extra_files=tuple(_file(table, "extra_files", text, base_dir) for text in extra),
+        friction_file=None
+        if friction is None
+        else _file(table, "friction_file", friction, base_dir),
+        neighbours=table.integer("neighbours", 2, low=1),
+    )
+    table.close()
+    return spec
+
+
+def _solver(table: _Table, base_dir: Path) -> SolverSpec:
+    spec = SolverSpec(
+        max_iter=table.integer("max_iter", 3000, low=1),
+        tol=table.number("tol", 1e-6),
+        acceptable_tol=table.number("acceptable_tol", None),
+        linear_solver=table.text("linear_solver", "mumps", choices=LINEAR_SOLVERS),
+        print_level=table.integer("print_level", 0, low=0, high=12),
+        multistart=table.integer("multistart", 1, low=1),
+    )
+    table.close()
+    return spec
+
+
+def _simulation(table: _Table, base_dir: Path) -> SimulationSpec:
+    spec = SimulationSpec(
+        rate=table.number("rate", 10_000.0),
+        position_gain=table.number("position_gain", 40.0),
+        velocity_gain=table.number("velocity_gain", 400.0),
+    )
+    table.close()
+    return spec
+
+
+_SECTIONS = {
+    "robot": _robot,
+    "tasks": _tasks,
+    "weights": _weights,
+    "transcription": _transcription,
+    "design": _design,
+    "catalogue": _catalogue,
+    "solver": _solver,
+    "simulation": _simulation,
+}

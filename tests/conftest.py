@@ -1,0 +1,12 @@
+"""Shared fixtures."""
+
+from __future__ import annotations
+
+import pytest
+
+from codesign.robot import RobotModel, load_robot
+
+
+@pytest.fixture(scope="session")
+def arm3() -> RobotModel:
+    return load_robot("arm3")

@@ -1,0 +1,31 @@
+<?xml version="1.0"?>
+<robot name="tiny">
+  <link name="a">
+    <inertial>
+      <origin xyz="0.1 0 0" rpy="0 0 0"/>
+      <mass value="0.5"/>
+      <inertia ixx="1e-4" ixy="0" ixz="0" iyy="2e-3" iyz="0" izz="2e-3"/>
+    </inertial>
+  </link>
+  <link name="b">
+    <inertial>
+      <origin xyz="0.1 0 0" rpy="0 0 0"/>
+      <mass value="0.5"/>
+      <inertia ixx="1e-4" ixy="0" ixz="0" iyy="2e-3" iyz="0" izz="2e-3"/>
+    </inertial>
+  </link>
+  <joint name="j1" type="revolute"> <!-- fault -->
+    <parent link="a"/>
+    <child link="b"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-1.5" upper="1.5" velocity="3" effort="10"/>
+  </joint>
+  <joint name="j2" type="revolute">
+    <parent link="b"/>
+    <child link="a"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-1.5" upper="1.5" velocity="3" effort="10"/>
+  </joint>
+</robot>

@@ -1,0 +1,62 @@
+"""Task generation, validation and the trapezoidal initial guess."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from codesign.errors import TaskError
+from codesign.tasks import TaskSpec, random_tasks, trapezoidal_guess, validate_tasks
+
+
+def test_random_tasks_are_reproducible_and_inside_limits(arm3) -> None:
+    first, again = random_tasks(arm3, 20, seed=3), random_tasks(arm3, 20, seed=3)
+    for a, b in zip(first, again, strict=True):
+        np.testing.assert_array_equal(a.start, b.start)
+    for task in first:
+        assert arm3.within_limits(task.start) and arm3.within_limits(task.end_guess)
+        np.testing.assert_allclose(arm3.payload_position(task.end_guess), task.target, atol=1e-12)
+
+
+def test_trapezoid_starts_and_ends_at_rest_and_obeys_semi_implicit_euler() -> None:
+    start, end = np.array([0.0, -0.5, 1.0]), np.array([1.0, 0.5, -1.0])
+    guess = trapezoidal_guess(start, end, 0.5, 35)
+    np.testing.assert_allclose(guess.q[0], start, atol=1e-12)
+    np.testing.assert_allclose(guess.q[-1], end, atol=1e-12)
+    np.testing.assert_allclose(guess.v[[0, -1]], 0.0, atol=1e-12)
+    dt = 0.5 / 34
+    np.testing.assert_allclose(guess.v[1:], guess.v[:-1] + dt * guess.a, atol=1e-12)
+    # cruise speed of a trapezoid with 1/3 blends: 1.5 * distance / T
+    np.testing.assert_allclose(np.max(np.abs(guess.v), axis=0), 1.5 * np.abs(end - start) / 0.5)
+
+
+def test_inverse_kinematics_reaches_an_explicit_target(arm3) -> None:
+    q_goal = np.array([0.4, 0.6, -0.9])
+    task = TaskSpec(start=np.zeros(3), target=arm3.payload_position(q_goal), name="explicit")
+    (checked,) = validate_tasks(arm3, [task])
+    np.testing.assert_allclose(arm3.payload_position(checked.end_guess), task.target, atol=1e-4)
+
+
+@pytest.mark.parametrize(
+    ("task", "message"),
+    [
+        (
+            TaskSpec(start=np.array([0.0, 3.0, 0.0]), target=np.array([0.1, 0.0, 0.5])),
+            "outside the joint limits of shoulder_pitch",
+        ),
+        (TaskSpec(start=np.zeros(3), target=np.array([2.0, 0.0, 0.0])), "out of reach"),
+        (
+            TaskSpec(start=np.zeros(3), target=np.array([0.1, 0.0, 0.5]), weight=float("nan")),
+            "weight must be finite",
+        ),
+        (
+            TaskSpec(start=np.zeros(3), target=np.array([0.1, 0.0, 0.5]), weight=-1.0),
+            "weight must be finite",
+        ),
+        (TaskSpec(start=np.zeros(2), target=np.array([0.1, 0.0, 0.5])), "start must be 3"),
+    ],
+)
+def test_bad_tasks_are_rejected_with_a_clear_message(arm3, task, message) -> None:
+    with pytest.raises(TaskError, match=message) as error:
+        validate_tasks(arm3, [task])
+    assert "\n" not in str(error.value)
