@@ -1,0 +1,242 @@
+"""The whole designer run, stage by stage: co-design, comparison, selection, simulation, BOM.
+
+Both front ends call `run_pipeline`; it reports progress through events (never touching a UI)
+and, given a result store, commits each finished stage in its own transaction so an interrupted
+run keeps everything that finished before it.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Collection
+from dataclasses import dataclass, field
+from enum import StrEnum
+
+from codesign.compare import Case, CaseComparison, compare_cases
+from codesign.problem import solve_codesign
+from codesign.results import IterationReport, SolveResult, SolveStatus
+from codesign.session_inputs import ProblemInputs, problem_inputs
+from codesign.stage_records import codesign_arrays, codesign_summary, comparison_summary
+from sessions.spec import SessionSpec
+from sessions.store import ResultStore, software_versions
+from sessions.store_records import IterationBuffer, RunStatus
+from sessions.toml_io import dump_session
+
+
+class Stage(StrEnum):
+    """The pipeline's stages, in the order they run."""
+
+    CODESIGN = "codesign"
+    COMPARE = "compare"
+    SELECT = "select"
+    SIMULATE = "simulate"
+    BOM = "bom"
+
+
+@dataclass(frozen=True, slots=True)
+class StageStarted:
+    """A stage began."""
+
+    stage: Stage
+
+
+@dataclass(frozen=True, slots=True)
+class StageIteration:
+    """One IPOPT iteration inside a stage."""
+
+    stage: Stage
+    report: IterationReport
+
+
+@dataclass(frozen=True, slots=True)
+class StageProgress:
+    """Progress over a stage's independent units (cases, candidates, tasks)."""
+
+    stage: Stage
+    done: int
+    total: int
+    message: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class StageFinished:
+    """A stage ended (or was skipped because an earlier one failed)."""
+
+    stage: Stage
+    status: str
+    wall_time: float
+
+
+PipelineEvent = StageStarted | StageIteration | StageProgress | StageFinished
+EventCallback = Callable[[PipelineEvent], None]
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class PipelineOutcome:
+    """What a run produced; stages that did not run are None."""
+
+    status: RunStatus
+    run_id: int | None
+    inputs: ProblemInputs
+    codesign: SolveResult | None = None
+    comparison: CaseComparison | None = None
+    stage_status: tuple[tuple[Stage, str, float], ...] = field(default_factory=tuple)
+    """(stage, status, wall time in s) for every stage that ran."""
+
+
+@dataclass(slots=True)
+class _Run:
+    """Mutable bookkeeping of one run (kept inside this module)."""
+
+    inputs: ProblemInputs
+    store: ResultStore | None
+    run_id: int | None
+    on_event: EventCallback | None
+    cancel: Callable[[], bool] | None
+    stages: list[tuple[Stage, str, float]] = field(default_factory=list)
+    codesign: SolveResult | None = None
+    comparison: CaseComparison | None = None
+
+    def emit(self, event: PipelineEvent) -> None:
+        if self.on_event is not None:
+            self.on_event(event)
+
+    def cancelled(self) -> bool:
+        return self.cancel is not None and self.cancel()
+
+    def iteration_sink(self, stage: Stage) -> _IterationSink:
+        buffer = (
+            self.store.iteration_buffer(self.run_id, stage.value)
+            if self.store is not None and self.run_id is not None
+            else None
+        )
+        return _IterationSink(stage, buffer, self.emit)
+
+
+@dataclass(slots=True)
+class _IterationSink:
+    """Stores each IPOPT iteration in batches and forwards it as an event."""
+
+    stage: Stage
+    buffer: IterationBuffer | None
+    emit: EventCallback
+
+    def __call__(self, report: IterationReport) -> None:
+        if self.buffer is not None:
+            self.buffer(report)
+        self.emit(StageIteration(self.stage, report))
+
+    def flush(self) -> None:
+        if self.buffer is not None:
+            self.buffer.flush()
+
+
+def run_pipeline(
+    spec: SessionSpec,
+    *,
+    store: ResultStore | None = None,
+    skip: Collection[Stage] = (),
+    on_event: EventCallback | None = None,
+    cancel: Callable[[], bool] | None = None,
+    workers: int | None = None,
+    cluster: str | None = None,
+) -> PipelineOutcome:
+    """Run every stage not in `skip`; bad input raises CodesignError before any solve."""
+    inputs = problem_inputs(spec)
+    run_id = (
+        store.start_run(dump_session(spec), spec.name, software_versions())
+        if store is not None
+        else None
+    )
+    run = _Run(inputs, store, run_id, on_event, cancel)
+    status = RunStatus.FINISHED
+    try:
+        for stage, action in _STAGES:
+            if stage in skip:
+                continue
+            if run.cancelled():
+                status = RunStatus.CANCELLED
+                break
+            if not _run_stage(run, stage, action, workers, cluster):
+                status = RunStatus.CANCELLED if run.cancelled() else RunStatus.FAILED
+                break
+    except KeyboardInterrupt:
+        status = RunStatus.CANCELLED
+        raise
+    finally:
+        if store is not None and run_id is not None:
+            store.finish_run(run_id, status)
+    return PipelineOutcome(
+        status=status,
+        run_id=run_id,
+        inputs=inputs,
+        codesign=run.codesign,
+        comparison=run.comparison,
+        stage_status=tuple(run.stages),
+    )
+
+
+def _run_stage(
+    run: _Run,
+    stage: Stage,
+    action: Callable[[_Run, int | None, str | None], tuple[str, int, dict, dict]],
+    workers: int | None,
+    cluster: str | None,
+) -> bool:
+    """Run one stage and commit it; False when the run cannot go on."""
+    run.emit(StageStarted(stage))
+    started = time.perf_counter()
+    status, iterations, summary, arrays = action(run, workers, cluster)
+    wall = time.perf_counter() - started
+    if run.store is not None and run.run_id is not None:
+        run.store.finish_stage(run.run_id, stage.value, status, wall, iterations, summary, arrays)
+    run.stages.append((stage, status, wall))
+    run.emit(StageFinished(stage, status, wall))
+    return status not in {SolveStatus.CANCELLED.value, SolveStatus.FAILED.value, "skipped"}
+
+
+def _codesign_stage(run: _Run, workers: int | None, cluster: str | None) -> tuple:
+    inputs = run.inputs
+    sink = run.iteration_sink(Stage.CODESIGN)
+    result = solve_codesign(
+        inputs.robot,
+        inputs.tasks,
+        inputs.actuation,
+        initial_design=inputs.initial_design,
+        bounds=inputs.bounds,
+        setup=inputs.setup,
+        on_iteration=sink,
+        cancel=run.cancel,
+    )
+    sink.flush()
+    run.codesign = result
+    summary = codesign_summary(inputs, result)
+    return result.status.value, result.iterations, summary, codesign_arrays(result)
+
+
+def _compare_stage(run: _Run, workers: int | None, cluster: str | None) -> tuple:
+    def progressed(case: Case, done: int, total: int) -> None:
+        run.emit(StageProgress(Stage.COMPARE, done, total, case.value))
+
+    sink = run.iteration_sink(Stage.COMPARE)
+    comparison = compare_cases(
+        run.inputs,
+        codesign_result=run.codesign,
+        workers=workers,
+        cluster=cluster,
+        on_iteration=sink,
+        on_progress=progressed,
+        cancel=run.cancel,
+    )
+    sink.flush()
+    run.comparison = comparison
+    complete = len(comparison.cases) == len(Case)
+    status = "finished" if complete else SolveStatus.CANCELLED.value
+    iterations = sum(case.iterations for case in comparison.cases)
+    return status, iterations, comparison_summary(comparison), {}
+
+
+_STAGES: tuple[tuple[Stage, Callable[..., tuple]], ...] = (
+    (Stage.CODESIGN, _codesign_stage),
+    (Stage.COMPARE, _compare_stage),
+)

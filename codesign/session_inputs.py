@@ -1,0 +1,177 @@
+"""Turn a session spec into the engine's inputs: robot, tasks, catalogue fits, problem settings.
+
+The CLI and the TUI both go through `problem_inputs`, so a session means the same thing in each.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from catalogues.fits import MotorFits, fit_motors, nominal_gearhead_mass
+from catalogues.friction import PAPER_PAIRINGS, FrictionModel, fit_friction, load_measured_friction
+from catalogues.loading import load_catalogue
+from catalogues.records import Catalogue
+from codesign.design import Design, DesignBounds, ParametricActuation
+from codesign.errors import CatalogueError
+from codesign.evaluation import CostWeights
+from codesign.problem import ProblemSetup, SolverOptions
+from codesign.robot import RobotModel, load_robot
+from codesign.tasks import TaskSpec, random_tasks, validate_tasks
+from codesign.transcription import Transcription
+from sessions.spec import SessionSpec
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class ProblemInputs:
+    """Everything the pipeline's stages need, built once from a session."""
+
+    spec: SessionSpec
+    robot: RobotModel
+    tasks: tuple[TaskSpec, ...]
+    catalogue: Catalogue
+    fits: MotorFits
+    friction: FrictionModel
+    actuation: ParametricActuation
+    initial_design: Design
+    bounds: DesignBounds
+    setup: ProblemSetup
+    warnings: tuple[str, ...]
+
+
+def load_session_robot(spec: SessionSpec) -> RobotModel:
+    """The session's robot, with its actuator frames, payload frame and locked joints."""
+    robot_spec = spec.robot
+    return load_robot(
+        robot_spec.urdf_path,
+        actuator_frames=robot_spec.actuator_frame_map,
+        payload_frame=robot_spec.payload_frame,
+        locked_joints=robot_spec.locked_joints,
+    )
+
+
+def session_tasks(spec: SessionSpec, robot: RobotModel) -> tuple[TaskSpec, ...]:
+    """Listed tasks first, then the generated ones, all validated against the robot."""
+    listed = [
+        TaskSpec(
+            start=np.array(task.start, dtype=float),
+            start_velocity=np.array(task.start_velocity, dtype=float),
+            target=np.array(task.target, dtype=float),
+            weight=task.weight,
+            name=task.name or f"task {index + 1}",
+        )
+        for index, task in enumerate(spec.tasks.listed)
+    ]
+    generated: tuple[TaskSpec, ...] = ()
+    if spec.tasks.generate is not None and spec.tasks.generate.count > 0:
+        generated = random_tasks(robot, spec.tasks.generate.count, spec.tasks.generate.seed)
+        offset = len(listed)
+        generated = tuple(
+            TaskSpec(
+                start=t.start, target=t.target, end_guess=t.end_guess, name=f"task {offset + i + 1}"
+            )
+            for i, t in enumerate(generated)
+        )
+    return validate_tasks(robot, [*listed, *generated])
+
+
+def session_catalogue(spec: SessionSpec) -> tuple[Catalogue, MotorFits, FrictionModel]:
+    """The catalogue (bundled plus the user's files), the motor fits and the friction model."""
+    motor_files, gearhead_files = _split_by_kind([ref.path for ref in spec.catalogue.extra_files])
+    catalogue = load_catalogue(motor_files=motor_files, gearhead_files=gearhead_files)
+    families = spec.catalogue.motor_families or None
+    voltages = spec.catalogue.voltages or None
+    fits = fit_motors(catalogue, families, voltages)
+    measured = (
+        load_measured_friction(spec.catalogue.friction_file.path)
+        if spec.catalogue.friction_file is not None
+        else None
+    )
+    friction = fit_friction(
+        catalogue, families, voltages, extra_pairings=PAPER_PAIRINGS, measured=measured
+    )
+    return catalogue, fits, friction
+
+
+def _split_by_kind(paths: list[Path]) -> tuple[list[Path], list[Path]]:
+    """Motor files and gearhead files, told apart by the gearhead-only `ratio` column."""
+    motors, gearheads = [], []
+    for path in paths:
+        try:
+            header = path.read_text(encoding="utf-8").splitlines()[:1]
+        except OSError as error:
+            raise CatalogueError(
+                f"{path}: cannot read catalogue file ({error.strerror})",
+                hint="check catalogue.extra_files in the session",
+            ) from None
+        columns = {name.strip() for name in header[0].split(",")} if header else set()
+        (gearheads if "ratio" in columns else motors).append(path)
+    return motors, gearheads
+
+
+def problem_setup(spec: SessionSpec) -> ProblemSetup:
+    """Weights, transcription and IPOPT options of the session."""
+    transcription_spec, solver_spec = spec.transcription, spec.solver
+    extra: tuple[tuple[str, object], ...] = ()
+    acceptable = solver_spec.acceptable_tol if solver_spec.acceptable_tol is not None else 1e-4
+    return ProblemSetup(
+        payload_mass=spec.robot.payload_mass,
+        weights=CostWeights(w_t=spec.weights.w_t, w_pos=spec.weights.w_pos),
+        transcription=Transcription(
+            points=transcription_spec.points,
+            power_smoothing=transcription_spec.power_smoothing,
+            friction_smoothing=transcription_spec.friction_smoothing,
+            duration_bounds=tuple(transcription_spec.duration_bounds),
+            initial_duration=transcription_spec.initial_duration,
+        ),
+        solver=SolverOptions(
+            max_iter=solver_spec.max_iter,
+            tol=solver_spec.tol,
+            acceptable_tol=acceptable,
+            linear_solver=solver_spec.linear_solver,
+            print_level=solver_spec.print_level,
+            extra=extra,
+        ),
+    )
+
+
+def problem_inputs(spec: SessionSpec) -> ProblemInputs:
+    """Load and check everything a session names; raises CodesignError subclasses on bad input."""
+    robot = load_session_robot(spec)
+    setup = problem_setup(spec)
+    setup.weights.validate()
+    setup.transcription.validate()
+    tasks = session_tasks(spec, robot)
+    catalogue, fits, friction = session_catalogue(spec)
+    gearhead_mass = spec.design.gearhead_mass
+    if gearhead_mass is None:
+        gearhead_mass = nominal_gearhead_mass(
+            catalogue, spec.catalogue.motor_families or None, spec.catalogue.voltages or None
+        )
+    design_spec = spec.design
+    initial = Design(
+        np.array(design_spec.initial_motor_masses(robot.nv), dtype=float),
+        np.array(design_spec.initial_gear_ratios(robot.nv), dtype=float),
+    )
+    bounds = DesignBounds(
+        motor_mass=tuple(design_spec.motor_mass_bounds),
+        gear_ratio=tuple(design_spec.gear_ratio_bounds),
+    )
+    bounds.validate(initial)
+    actuation = ParametricActuation(fits, friction, float(gearhead_mass))
+    warnings = (*robot.warnings, *actuation.warnings_for(initial))
+    return ProblemInputs(
+        spec=spec,
+        robot=robot,
+        tasks=tasks,
+        catalogue=catalogue,
+        fits=fits,
+        friction=friction,
+        actuation=actuation,
+        initial_design=initial,
+        bounds=bounds,
+        setup=setup,
+        warnings=tuple(warnings),
+    )

@@ -1,0 +1,96 @@
+"""What each pipeline stage writes to the result store and to `summary.json`.
+
+Summaries are plain JSON-ready values (numbers, strings, lists) in SI units; arrays are numpy
+arrays stored raw. These functions are the one place that decides those layouts.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from codesign.compare import CaseComparison
+from codesign.results import SolveResult
+from codesign.session_inputs import ProblemInputs
+
+
+def design_rows(joint_names: tuple[str, ...], result: SolveResult) -> list[dict[str, Any]]:
+    """[{joint, motor_mass_kg, gear_ratio}] of a continuous design, or [] without one."""
+    if result.design is None:
+        return []
+    return [
+        {"joint": name, "motor_mass_kg": float(mass), "gear_ratio": float(ratio)}
+        for name, mass, ratio in zip(
+            joint_names, result.design.motor_mass, result.design.gear_ratio, strict=True
+        )
+    ]
+
+
+def solve_summary(result: SolveResult) -> dict[str, Any]:
+    """Status, effort and the independent residual checks of one solve."""
+    return {
+        "status": result.status.value,
+        "return_code": result.return_code,
+        "iterations": result.iterations,
+        "wall_s": result.wall_time,
+        "solver_s": result.solver_time,
+        "evaluation_s": result.evaluation_time,
+        "total_cost": result.total_cost,
+        "mean_energy_J": result.mean_energy,
+        "mean_duration_s": result.mean_duration,
+        "mean_cost": result.mean_cost,
+        "max_dynamics_residual_Nm": result.max_dynamics_residual,
+        "max_constraint_violation": result.max_constraint_violation,
+        "power_smoothing_W": result.power_smoothing,
+    }
+
+
+def codesign_summary(inputs: ProblemInputs, result: SolveResult) -> dict[str, Any]:
+    """The co-design stage: solve summary, design, per-task metrics."""
+    summary = solve_summary(result)
+    summary["design"] = design_rows(inputs.robot.joint_names, result)
+    summary["tasks"] = [
+        {
+            "name": t.name,
+            "energy_J": t.energy,
+            "duration_s": t.duration,
+            "cost": t.cost,
+            "position_error_m": t.position_error,
+        }
+        for t in result.tasks
+    ]
+    return summary
+
+
+def codesign_arrays(result: SolveResult) -> dict[str, np.ndarray]:
+    """Trajectories of every task, stacked: keys q, v, a, tau_m, power, duration."""
+    return {
+        "q": np.stack([t.q for t in result.tasks]),
+        "v": np.stack([t.v for t in result.tasks]),
+        "a": np.stack([t.a for t in result.tasks]),
+        "tau_m": np.stack([t.tau_m for t in result.tasks]),
+        "power": np.stack([t.power for t in result.tasks]),
+        "duration": np.array([t.duration for t in result.tasks]),
+    }
+
+
+def comparison_summary(comparison: CaseComparison) -> dict[str, Any]:
+    """Table I: mean energy, duration and cost per case, plus per-task values."""
+    return {
+        "cases": {
+            case.case.value: {
+                "energy_J": case.mean_energy,
+                "duration_s": case.mean_duration,
+                "cost": case.mean_cost,
+                "statuses": sorted({status.value for status in case.statuses}),
+                "iterations": case.iterations,
+                "per_task": {
+                    "energy_J": case.energy.tolist(),
+                    "duration_s": case.duration.tolist(),
+                    "cost": case.cost.tolist(),
+                },
+            }
+            for case in comparison.cases
+        }
+    }
