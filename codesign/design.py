@@ -49,7 +49,7 @@ class Design:
 class DesignBounds:
     """Box bounds gamma_min <= gamma <= gamma_max, the same for every joint."""
 
-    motor_mass: tuple[float, float] = (0.05, 1.0)
+    motor_mass: tuple[float, float] = (0.1, 1.0)
     """kg."""
     gear_ratio: tuple[float, float] = (1.0, 100.0)
 

@@ -30,6 +30,10 @@ class SplitVariables:
     interval_duration: ca.MX
     """Each interval's task duration T, shape (1, N_t (N_p - 1))."""
     design: ca.MX | None
+    interval_design: ca.MX | None = None
+    """Lifted layouts: each interval's design copy, shape (2 nv, N_t (N_p - 1))."""
+    copy_links: ca.MX | None = None
+    """Lifted layouts: equalities chaining each task's per-interval copies to T and gamma."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -40,11 +44,30 @@ class NlpLayout:
     tasks: int
     points: int
     with_design: bool
+    lifted: bool = False
+    """Give every interval its own copy of T (and gamma), chained by equalities.
+
+    The shared variables then touch only their neighbours, so the KKT matrix stays banded
+    instead of carrying dense rows and columns through every task.
+    """
+
+    @property
+    def copy_width(self) -> int:
+        """Variables in one interval's copy of (T, gamma); 0 when not lifted."""
+        if not self.lifted:
+            return 0
+        return 1 + (2 * self.nv if self.with_design else 0)
 
     @property
     def per_task(self) -> int:
         """Variables per task."""
-        return self.nv * (2 * self.points + 2 * (self.points - 1)) + 1
+        copies = (self.points - 1) * self.copy_width
+        return self.nv * (2 * self.points + 2 * (self.points - 1)) + copies + 1
+
+    def copies(self, task: int) -> slice:
+        """One task's per-interval copies of (T, gamma), interval after interval."""
+        offset = 2 * self.nv * self.points + 2 * self.nv * (self.points - 1)
+        return self._block(task, offset, (self.points - 1) * self.copy_width)
 
     @property
     def size(self) -> int:
@@ -101,6 +124,11 @@ class NlpLayout:
         qs = [ca.reshape(x[self.q(i)], n, points) for i in range(self.tasks)]
         vs = [ca.reshape(x[self.v(i)], n, points) for i in range(self.tasks)]
         durations = [x[self.duration(i)] for i in range(self.tasks)]
+        design = x[self.design()] if self.with_design else None
+        interval_duration = ca.horzcat(*[ca.repmat(t, 1, points - 1) for t in durations])
+        interval_design, links = None, None
+        if self.lifted:
+            interval_duration, interval_design, links = self._lifted(x, durations, design)
         return SplitVariables(
             q_now=ca.horzcat(*[q[:, :-1] for q in qs]),
             q_next=ca.horzcat(*[q[:, 1:] for q in qs]),
@@ -110,9 +138,38 @@ class NlpLayout:
             tau=ca.horzcat(*[ca.reshape(x[self.tau(i)], n, points - 1) for i in range(self.tasks)]),
             q_final=ca.horzcat(*[q[:, -1] for q in qs]),
             durations=ca.horzcat(*durations),
-            interval_duration=ca.horzcat(*[ca.repmat(t, 1, points - 1) for t in durations]),
-            design=x[self.design()] if self.with_design else None,
+            interval_duration=interval_duration,
+            design=design,
+            interval_design=interval_design,
+            copy_links=links,
         )
+
+    def _lifted(
+        self, x: ca.MX, durations: list[ca.MX], design: ca.MX | None
+    ) -> tuple[ca.MX, ca.MX | None, ca.MX]:
+        width, intervals = self.copy_width, self.points - 1
+        blocks = [ca.reshape(x[self.copies(i)], width, intervals) for i in range(self.tasks)]
+        links = []
+        for task, block in enumerate(blocks):
+            shared = durations[task] if design is None else ca.vertcat(durations[task], design)
+            links.append(block[:, 0] - shared)
+            links.append(ca.vec(block[:, 1:] - block[:, :-1]))
+        copies = ca.horzcat(*blocks)
+        interval_design = copies[1:, :] if self.with_design else None
+        return copies[0, :], interval_design, ca.vertcat(*links)
+
+    def spread_copies(self, vector: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """Fill each task's interval copies with its T and the design entries of `vector`.
+
+        Used alike for bounds, initial guesses and scales, so copies always match what they copy.
+        """
+        if not self.lifted:
+            return vector
+        design = vector[self.design()] if self.with_design else np.zeros(0)
+        for task in range(self.tasks):
+            shared = np.concatenate([[vector[self.duration(task)]], design])
+            vector[self.copies(task)] = np.tile(shared, self.points - 1)
+        return vector
 
     def unpack_task(
         self, x: npt.NDArray[np.float64], task: int

@@ -25,7 +25,7 @@ from codesign.evaluation import (
     motor_torques_for,
     trajectory_residuals,
 )
-from codesign.nlp_layout import NlpLayout
+from codesign.nlp_layout import NlpLayout, SplitVariables
 from codesign.results import IPOPT_STATUS, IterationReport, SolveResult, SolveStatus
 from codesign.robot import RobotModel
 from codesign.solver_callback import IterationRelay
@@ -51,7 +51,11 @@ class SolverOptions:
     acceptable_tol: float = 1e-4
     linear_solver: str = "mumps"
     print_level: int = 0
+    mu_init: float = 1e-2
+    """Initial barrier parameter; small because the initial guess is already feasible-ish."""
     expand: bool = True
+    lift_shared: bool = True
+    """Per-interval copies of T and gamma (see `NlpLayout.lifted`)."""
     """Expand the MX graph to SX before IPOPT starts: faster derivatives for these sizes."""
     extra: tuple[tuple[str, object], ...] = field(default_factory=tuple)
 
@@ -64,7 +68,11 @@ class SolverOptions:
             "linear_solver": self.linear_solver,
             "print_level": self.print_level,
             "sb": "yes",
-            "mu_strategy": "adaptive",
+            # Measured on arm3 (bench/bench_codesign.py): the monotone barrier from a small
+            # mu_init needs fewer iterations than "adaptive" here, and skips the adaptive
+            # strategy's extra quality-function solves (a third of IPOPT's time at 10 tasks).
+            "mu_strategy": "monotone",
+            "mu_init": self.mu_init,
         }
         options.update(dict(self.extra))
         return options
@@ -219,7 +227,11 @@ class _NlpBuilder:
         self.actuation, self.bounds = actuation, bounds
         self.fixed_actuators = fixed_actuators
         self.layout = NlpLayout(
-            robot.nv, len(tasks), setup.transcription.points, with_design=actuation is not None
+            robot.nv,
+            len(tasks),
+            setup.transcription.points,
+            with_design=actuation is not None,
+            lifted=setup.solver.lift_shared,
         )
 
     def solve(
@@ -267,7 +279,7 @@ class _NlpBuilder:
         parts = layout.split(x)
         intervals = layout.intervals
         interval = interval_function(robot, self.setup.transcription).map(intervals, "serial")
-        packed = self._packed_actuators(parts.design)
+        packed = self._interval_actuators(parts)
         out = interval(
             parts.q_now,
             parts.v_now,
@@ -276,7 +288,7 @@ class _NlpBuilder:
             parts.q_next,
             parts.v_next,
             parts.interval_duration,
-            ca.repmat(packed, 1, intervals),
+            packed,
             self.setup.payload_mass,
         )
         defects, limits, running = out[0], out[1], out[2]
@@ -289,19 +301,25 @@ class _NlpBuilder:
         terminal = w.w_t * parts.durations + w.w_pos * ca.sum1((targets - endpoint) ** 2)
         interval_weights = ca.DM(np.repeat(weights, layout.points - 1)).T
         objective = ca.sum2(running * interval_weights) + ca.dot(ca.DM(weights), terminal.T)
-        g = ca.vertcat(ca.vec(defects), ca.vec(limits))
-        lbg = np.concatenate([np.zeros(defects.numel()), np.full(limits.numel(), -np.inf)])
+        links = parts.copy_links if parts.copy_links is not None else ca.MX(0, 1)
+        g = ca.vertcat(ca.vec(defects), links, ca.vec(limits))
+        equalities = defects.numel() + links.numel()
+        lbg = np.concatenate([np.zeros(equalities), np.full(limits.numel(), -np.inf)])
         ubg = np.zeros(g.numel())
         return {"x": x_scaled, "f": objective, "g": g}, lbg, ubg
 
-    def _packed_actuators(self, design: ca.MX | None) -> ca.MX | ca.DM:
+    def _interval_actuators(self, parts: SplitVariables) -> ca.MX | ca.DM:
+        """Packed actuator parameters for every interval (columns)."""
+        intervals = self.layout.intervals
         if self.actuation is None:
-            return ca.DM(pack_actuators(self.fixed_actuators or []))
+            return ca.repmat(ca.DM(pack_actuators(self.fixed_actuators or [])), 1, intervals)
         n = self.robot.nv
         gamma = ca.SX.sym("gamma", 2 * n)
         symbolic = self.actuation.actuators(ca.vertsplit(gamma[:n]), ca.vertsplit(gamma[n:]))
         mapping = ca.Function("actuation", [gamma], [pack_actuators(symbolic)])
-        return mapping(design)
+        if parts.interval_design is not None:
+            return mapping.map(intervals)(parts.interval_design)
+        return ca.repmat(mapping(parts.design), 1, intervals)
 
     # -- bounds, guesses, scaling ---------------------------------------------------------------
 
@@ -326,7 +344,7 @@ class _NlpBuilder:
         if layout.with_design and self.bounds is not None:
             lower[layout.design()] = self.bounds.lower(robot.nv)
             upper[layout.design()] = self.bounds.upper(robot.nv)
-        return lower, upper
+        return layout.spread_copies(lower), layout.spread_copies(upper)
 
     def _initial_point(
         self,
@@ -353,7 +371,7 @@ class _NlpBuilder:
         self._torque_scale = np.maximum(np.max(joint_torques, axis=0), 0.1).reshape(-1, 1)
         if layout.with_design and design is not None:
             x0[layout.design()] = design.vector
-        return x0
+        return layout.spread_copies(x0)
 
     def _scales(self, x0: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         """Per-variable scale so the scaled NLP variables are of order one."""
@@ -367,7 +385,7 @@ class _NlpBuilder:
             scale[layout.duration(i)] = self.setup.transcription.initial_duration
         if layout.with_design:
             scale[layout.design()] = np.maximum(np.abs(x0[layout.design()]), 1e-2)
-        return scale
+        return layout.spread_copies(scale)
 
     # -- results --------------------------------------------------------------------------------
 

@@ -15,7 +15,7 @@ from catalogues.friction import PAPER_PAIRINGS, FrictionModel, fit_friction, loa
 from catalogues.loading import load_catalogue
 from catalogues.records import Catalogue
 from codesign.design import Design, DesignBounds, ParametricActuation
-from codesign.errors import CatalogueError
+from codesign.errors import CatalogueError, TaskError
 from codesign.evaluation import CostWeights
 from codesign.problem import ProblemSetup, SolverOptions
 from codesign.robot import RobotModel, load_robot
@@ -137,6 +137,20 @@ def problem_setup(spec: SessionSpec) -> ProblemSetup:
     )
 
 
+def _check_fits_cover(fits: MotorFits, bounds: DesignBounds) -> None:
+    """Refuse motor masses where a linear fit turns non-positive (negative inertia etc.)."""
+    lowest = max(
+        (fit.zero_mass for fit in fits.fits if fit.slope > 0.0 and np.isfinite(fit.zero_mass)),
+        default=0.0,
+    )
+    if bounds.motor_mass[0] <= lowest:
+        raise TaskError(
+            f"design.motor_mass_bounds min {bounds.motor_mass[0]} kg is at or below "
+            f"{lowest:.3f} kg, where a catalogue fit turns non-positive",
+            hint=f"raise the lower bound above {lowest:.3f} kg",
+        )
+
+
 def problem_inputs(spec: SessionSpec) -> ProblemInputs:
     """Load and check everything a session names; raises CodesignError subclasses on bad input."""
     robot = load_session_robot(spec)
@@ -160,6 +174,7 @@ def problem_inputs(spec: SessionSpec) -> ProblemInputs:
         gear_ratio=tuple(design_spec.gear_ratio_bounds),
     )
     bounds.validate(initial)
+    _check_fits_cover(fits, bounds)
     actuation = ParametricActuation(fits, friction, float(gearhead_mass))
     warnings = (*robot.warnings, *actuation.warnings_for(initial))
     return ProblemInputs(

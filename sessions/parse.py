@@ -307,7 +307,7 @@ def _design(table: _Table, base_dir: Path) -> DesignSpec:
     spec = DesignSpec(
         initial_motor_mass=table.per_joint("initial_motor_mass", 0.8),
         initial_gear_ratio=table.per_joint("initial_gear_ratio", 15.0),
-        motor_mass_bounds=table.bounds("motor_mass_bounds", (0.05, 1.0)),
+        motor_mass_bounds=table.bounds("motor_mass_bounds", (0.1, 1.0)),
         gear_ratio_bounds=table.bounds("gear_ratio_bounds", (1.0, 100.0)),
         gearhead_mass=table.number("gearhead_mass", None, positive=False),
     )

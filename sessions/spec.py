@@ -128,7 +128,7 @@ class DesignSpec:
     """Initial motor mass, kg."""
     initial_gear_ratio: PerJoint = 15.0
     """Initial gear ratio (-)."""
-    motor_mass_bounds: tuple[float, float] = (0.05, 1.0)
+    motor_mass_bounds: tuple[float, float] = (0.1, 1.0)
     """Motor mass bounds, kg."""
     gear_ratio_bounds: tuple[float, float] = (1.0, 100.0)
     gearhead_mass: float | None = None

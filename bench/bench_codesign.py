@@ -1,0 +1,109 @@
+"""Benchmark: multi-task co-design on arm3 (paper settings), each run a whole fresh process.
+
+    python bench/bench_codesign.py --tasks 5 20 50 --points 35 --repeats 3
+
+Prints, per task count, the median over repeats of wall time (process start to result, NLP
+construction included), IPOPT iterations, time inside IPOPT itself and time in function
+evaluations, plus the machine it ran on. `--one N` runs a single solve and prints JSON (that is
+what each child process does).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+
+
+def run_one(tasks: int, points: int, lifted: bool) -> dict[str, object]:
+    """One co-design in this process; returns its timings and outcome."""
+    started = time.perf_counter()
+    import dataclasses
+
+    from codesign.problem import solve_codesign
+    from codesign.session_inputs import problem_inputs
+    from sessions import default_session, with_overrides
+
+    inputs = problem_inputs(with_overrides(default_session(), tasks=tasks, points=points))
+    solver = dataclasses.replace(inputs.setup.solver, lift_shared=lifted)
+    setup = dataclasses.replace(inputs.setup, solver=solver)
+    result = solve_codesign(
+        inputs.robot,
+        inputs.tasks,
+        inputs.actuation,
+        initial_design=inputs.initial_design,
+        bounds=inputs.bounds,
+        setup=setup,
+    )
+    assert result.design is not None
+    return {
+        "tasks": tasks,
+        "status": result.status.value,
+        "iterations": result.iterations,
+        "wall_s": time.perf_counter() - started,
+        "ipopt_s": result.solver_time,
+        "evaluation_s": result.evaluation_time,
+        "mean_energy_J": result.mean_energy,
+        "mean_duration_s": result.mean_duration,
+        "motor_mass_kg": result.design.motor_mass.round(3).tolist(),
+        "gear_ratio": result.design.gear_ratio.round(2).tolist(),
+        "max_dynamics_residual": result.max_dynamics_residual,
+    }
+
+
+def machine() -> str:
+    """Cores and CPU model of this machine."""
+    model = "unknown CPU"
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as cpuinfo:
+            model = next(line.split(":", 1)[1].strip() for line in cpuinfo if "model name" in line)
+    except (OSError, StopIteration):
+        pass
+    return f"{os.cpu_count()} cores, {model}, Python {platform.python_version()}"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--tasks", type=int, nargs="+", default=[5, 20, 50])
+    parser.add_argument("--points", type=int, default=35)
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--plain", action="store_true", help="no per-interval copies of T, gamma")
+    parser.add_argument("--one", type=int, help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.one is not None:
+        print(json.dumps(run_one(args.one, args.points, not args.plain)))
+        return
+    print(
+        f"machine: {machine()}; N_p = {args.points}; layout: {'plain' if args.plain else 'lifted'}"
+    )
+    print(f"{'N_t':>4} {'wall s':>8} {'iters':>6} {'IPOPT s':>8} {'eval s':>7}  status, design")
+    for tasks in args.tasks:
+        runs = [_child(tasks, args) for _ in range(args.repeats)]
+        median = {
+            key: statistics.median(run[key] for run in runs)
+            for key in ("wall_s", "iterations", "ipopt_s", "evaluation_s")
+        }
+        last = runs[-1]
+        print(
+            f"{tasks:>4} {median['wall_s']:>8.1f} {median['iterations']:>6.0f} "
+            f"{median['ipopt_s']:>8.1f} {median['evaluation_s']:>7.1f}  {last['status']}, "
+            f"m={last['motor_mass_kg']} n={last['gear_ratio']}",
+            flush=True,
+        )
+
+
+def _child(tasks: int, args: argparse.Namespace) -> dict:
+    command = [sys.executable, __file__, "--one", str(tasks), "--points", str(args.points)]
+    if args.plain:
+        command.append("--plain")
+    done = subprocess.run(command, capture_output=True, text=True, check=True)
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+if __name__ == "__main__":
+    main()

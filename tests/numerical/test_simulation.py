@@ -1,0 +1,240 @@
+"""The closed-loop simulation check against the optimiser and against physics."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from catalogues.fits import fit_motors, nominal_gearhead_mass
+from catalogues.friction import fit_friction
+from catalogues.loading import load_catalogue
+from codesign.actuation import PEAK_TORQUE_FACTOR, ActuatorParameters, electrical_power
+from codesign.design import Design, ParametricActuation
+from codesign.errors import TaskError
+from codesign.evaluation import CostWeights
+from codesign.problem import ProblemSetup, evaluate_baseline, optimise_trajectories
+from codesign.results import SolveResult, TaskTrajectory
+from codesign.robot import RobotModel
+from codesign.simulation import (
+    SimulationSettings,
+    plant_model,
+    simulate_result,
+    simulate_trajectory,
+)
+from codesign.tasks import TaskSpec, random_tasks
+from codesign.transcription import Transcription
+
+PAYLOAD = 0.25
+WEIGHTS = CostWeights()
+OPEN_LOOP = SimulationSettings(position_gain=0.0, velocity_gain=0.0)
+
+
+@pytest.fixture(scope="module")
+def actuators() -> list[ActuatorParameters]:
+    catalogue = load_catalogue()
+    actuation = ParametricActuation(
+        fit_motors(catalogue), fit_friction(catalogue), nominal_gearhead_mass(catalogue)
+    )
+    return actuation.for_design(Design.uniform(3, 0.8, 15))
+
+
+@pytest.fixture(scope="module")
+def tasks(arm3: RobotModel) -> tuple[TaskSpec, ...]:
+    return random_tasks(arm3, 2, seed=1)
+
+
+@pytest.fixture(scope="module")
+def solved(
+    arm3: RobotModel, tasks: tuple[TaskSpec, ...], actuators: list[ActuatorParameters]
+) -> SolveResult:
+    """Two tasks optimised at the paper's N_p = 35 (about 2 s)."""
+    setup = ProblemSetup(payload_mass=PAYLOAD, transcription=Transcription(points=35))
+    result = optimise_trajectories(arm3, tasks, actuators, setup=setup)
+    assert result.converged
+    return result
+
+
+def _right_rectangle_energy(trajectory: TaskTrajectory, actuators: Sequence) -> float:
+    """Energy of the nodes with P taken at v_k+1, the speed that moves q_k to q_k+1."""
+    dt = trajectory.duration / (trajectory.q.shape[0] - 1)
+    power = [
+        electrical_power(act, act.gear_ratio * trajectory.v[1:, j], trajectory.tau_m[:, j])
+        for j, act in enumerate(actuators)
+    ]
+    return float(dt * np.sum(np.maximum(np.column_stack(power), 0.0)))
+
+
+def _coasting_trajectory(q0: np.ndarray, v0: np.ndarray, duration: float) -> TaskTrajectory:
+    """Two nodes, no torque: the plant just coasts from (q0, v0)."""
+    nv = q0.size
+    zeros = np.zeros((1, nv))
+    return TaskTrajectory(
+        name="coast",
+        timepts=np.array([0.0, duration]),
+        q=np.vstack([q0, q0]),
+        v=np.vstack([v0, v0]),
+        a=zeros,
+        tau_m=zeros,
+        motor_speed=zeros,
+        power=zeros,
+        duration=duration,
+        energy=0.0,
+        position_error=0.0,
+        cost=0.0,
+    )
+
+
+def test_open_loop_reproduces_exact_inverse_dynamics(
+    arm3: RobotModel, tasks: tuple[TaskSpec, ...], actuators: list[ActuatorParameters]
+) -> None:
+    """Feed-forward alone reproduces a fine trajectory whose torques are its inverse dynamics."""
+    setup = ProblemSetup(
+        payload_mass=PAYLOAD, transcription=Transcription(points=1001, initial_duration=1.0)
+    )
+    baseline = evaluate_baseline(arm3, tasks, actuators, setup=setup)
+    report = simulate_result(
+        arm3, baseline, tasks, payload_mass=PAYLOAD, weights=WEIGHTS, settings=OPEN_LOOP, workers=1
+    )
+    for sim in report.tasks:
+        assert sim.saturation_time == 0.0
+        # The reference's ZOH error is first order in its step h = 1 ms: measured 3e-3 rad.
+        assert sim.max_tracking_error < 1e-2, sim.max_tracking_error
+        # Measured 8e-4 (the same first-order error, seen in the speed).
+        assert sim.energy_rel_error < 2e-3, sim.energy_rel_error
+
+
+def test_closed_loop_energy_on_a_real_solve(
+    arm3: RobotModel, tasks: tuple[TaskSpec, ...], solved: SolveResult
+) -> None:
+    """Closed loop tracks an N_p = 35 solve; its energy is what the discrete motion does.
+
+    The optimiser prices power at the start-of-interval speed v_k while semi-implicit Euler
+    moves the joints with v_k+1, so its energy is biased low (measured 9 and 13 % here, up to
+    35 % on other tasks). The simulated energy agrees with the nodes' energy at v_k+1 (measured
+    2.0 and 2.7 %), which is what the 5 % bound checks.
+    """
+    report = simulate_result(arm3, solved, tasks, payload_mass=PAYLOAD, weights=WEIGHTS, workers=1)
+    for sim, trajectory in zip(report.tasks, solved.tasks, strict=True):
+        assert sim.max_tracking_error < 5e-3, sim.max_tracking_error
+        assert sim.saturation_time == 0.0
+        assert sim.energy_rel_error < 0.5, (sim.energy, sim.predicted_energy)
+        physical = _right_rectangle_energy(trajectory, solved.actuators)
+        assert abs(sim.energy - physical) / physical < 0.05, (sim.energy, physical)
+        assert sim.position_error < 1e-3, sim.position_error
+    assert report.energy_rel_error_max == max(sim.energy_rel_error for sim in report.tasks)
+
+
+def test_coasting_with_friction_loses_energy(
+    arm3: RobotModel, actuators: list[ActuatorParameters]
+) -> None:
+    """Started with speed and left alone, the arm's mechanical energy only falls."""
+    q0, v0 = np.array([0.0, 0.3, -0.5]), np.array([3.0, -2.0, 2.5])
+    task = TaskSpec(start=q0, target=arm3.payload_position(q0))
+    settings = dataclasses.replace(OPEN_LOOP, record_every=20)
+    sim = simulate_trajectory(
+        arm3,
+        _coasting_trajectory(q0, v0, 0.3),
+        actuators,
+        task,
+        payload_mass=PAYLOAD,
+        weights=WEIGHTS,
+        settings=settings,
+    )
+    model = plant_model(arm3, actuators, PAYLOAD)
+    data = model.createData()
+    energy = np.array(
+        [
+            0.5 * v @ pin.crba(model, data, q) @ v + pin.computePotentialEnergy(model, data, q)
+            for q, v in zip(sim.q, sim.v, strict=True)
+        ]
+    )
+    assert np.all(np.diff(energy) < 0.0), np.diff(energy).max()
+    assert energy[0] - energy[-1] > 0.01 * abs(energy[0]), energy[[0, -1]]
+
+
+def test_impossible_feed_forward_is_clipped(
+    arm3: RobotModel, tasks: tuple[TaskSpec, ...], solved: SolveResult
+) -> None:
+    """A huge torque command is held at 3 tau_nom (or inside the voltage envelope)."""
+    trajectory = solved.tasks[0]
+    huge = dataclasses.replace(trajectory, tau_m=np.full_like(trajectory.tau_m, 1.0e3))
+    sim = simulate_trajectory(
+        arm3,
+        huge,
+        solved.actuators,
+        tasks[0],
+        payload_mass=PAYLOAD,
+        weights=WEIGHTS,
+        settings=OPEN_LOOP,
+    )
+    peak = np.array([PEAK_TORQUE_FACTOR * act.nominal_torque for act in solved.actuators])
+    stall = np.array([act.stall_torque for act in solved.actuators])
+    back_emf = np.array([act.motor_constant**2 for act in solved.actuators]) * sim.motor_speed
+    assert np.all(sim.tau_m <= peak * (1.0 + 1e-12))
+    # Past the no-load speed the envelope leaves only braking torque, which may exceed the peak.
+    assert np.all(np.abs(sim.tau_m + back_emf) <= stall * (1.0 + 1e-12))
+    np.testing.assert_allclose(sim.tau_m[0], peak, rtol=1e-12)  # at rest only the peak binds
+    assert sim.saturation_time == pytest.approx(trajectory.duration, rel=1e-9)
+
+
+def test_closed_loop_corrects_a_perturbed_start(
+    arm3: RobotModel, tasks: tuple[TaskSpec, ...], solved: SolveResult
+) -> None:
+    """Started 0.05 rad off the reference, the loops pull the arm back onto it."""
+    trajectory = solved.tasks[0]
+    start = np.concatenate([trajectory.q[0] + 0.05, trajectory.v[0]])
+    runs = {
+        label: simulate_trajectory(
+            arm3,
+            trajectory,
+            solved.actuators,
+            tasks[0],
+            payload_mass=PAYLOAD,
+            weights=WEIGHTS,
+            settings=settings,
+            initial_state=start,
+        )
+        for label, settings in (("closed", SimulationSettings()), ("open", OPEN_LOOP))
+    }
+    error = np.max(np.abs(runs["closed"].q - runs["closed"].q_ref), axis=1)
+    assert error[0] == pytest.approx(0.05)
+    late = runs["closed"].timepts > 0.2
+    assert np.max(error[late]) < 0.1 * error[0], np.max(error[late])
+    open_error = np.max(np.abs(runs["open"].q - runs["open"].q_ref), axis=1)
+    assert np.max(open_error[late]) > 0.05
+
+
+def test_workers_give_identical_numbers(
+    arm3: RobotModel, tasks: tuple[TaskSpec, ...], solved: SolveResult
+) -> None:
+    """Work units pickle to spawned workers and come back bit for bit the same."""
+    runs = [
+        simulate_result(arm3, solved, tasks, payload_mass=PAYLOAD, weights=WEIGHTS, workers=workers)
+        for workers in (1, 2)
+    ]
+    for one, two in zip(runs[0].tasks, runs[1].tasks, strict=True):
+        assert one.energy == two.energy and one.cost == two.cost
+        assert one.max_tracking_error == two.max_tracking_error
+        np.testing.assert_array_equal(one.q, two.q)
+        np.testing.assert_array_equal(one.tau_m, two.tau_m)
+
+
+def test_bad_input_is_an_error(
+    arm3: RobotModel, tasks: tuple[TaskSpec, ...], solved: SolveResult
+) -> None:
+    with pytest.raises(TaskError, match="tasks given"):
+        simulate_result(arm3, solved, tasks[:1], payload_mass=PAYLOAD, weights=WEIGHTS)
+    with pytest.raises(TaskError, match="rate"):
+        simulate_result(
+            arm3,
+            solved,
+            tasks,
+            payload_mass=PAYLOAD,
+            weights=WEIGHTS,
+            settings=SimulationSettings(rate=0.0),
+            workers=1,
+        )
