@@ -124,27 +124,51 @@ def _check_task_fields(robot: RobotModel, task: TaskSpec, label: str) -> None:
 
 
 def reaching_configuration(
-    robot: RobotModel, task: TaskSpec, label: str = "task", *, max_steps: int = 200
+    robot: RobotModel, task: TaskSpec, label: str = "task", *, restarts: int = 20
 ) -> npt.NDArray[np.float64]:
     """Joint angles that put the payload on the task's target (damped least squares IK).
+
+    Starts from the task's start configuration, then from seeded random configurations inside
+    the limits, because clipping at a joint limit can stall a single descent.
 
     Raises:
         TaskError: when no configuration inside the limits reaches the target.
     """
-    data, target = robot.model.createData(), np.asarray(task.target, dtype=float)
-    q = np.asarray(task.start, dtype=float).copy()
+    target = np.asarray(task.target, dtype=float)
+    rng = np.random.default_rng(0)
+    low = np.where(np.isfinite(robot.q_min), robot.q_min, -CONTINUOUS_SAMPLE_RANGE)
+    high = np.where(np.isfinite(robot.q_max), robot.q_max, CONTINUOUS_SAMPLE_RANGE)
+    seeds = [np.asarray(task.start, dtype=float)] + [
+        rng.uniform(low, high) for _ in range(restarts)
+    ]
+    closest = np.inf
+    for seed in seeds:
+        q, distance = _descend(robot, target, seed)
+        if distance < REACH_TOLERANCE:
+            return q
+        closest = min(closest, distance)
+    raise TaskError(
+        f"{label}: target {np.round(target, 4).tolist()} m is out of reach "
+        f"(closest {closest:.3f} m away within the joint limits)",
+        hint="move the target inside the workspace",
+    )
+
+
+def _descend(
+    robot: RobotModel,
+    target: npt.NDArray[np.float64],
+    q: npt.NDArray[np.float64],
+    max_steps: int = 100,
+) -> tuple[npt.NDArray[np.float64], float]:
+    data, q = robot.model.createData(), q.copy()
     for _ in range(max_steps):
         error = target - _point_position(robot, data, q)
         if np.linalg.norm(error) < REACH_TOLERANCE:
-            return q
+            break
         jacobian = _point_jacobian(robot, data, q)
         step = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + 1e-6 * np.eye(3), error)
         q = np.clip(q + step, robot.q_min, robot.q_max)
-    raise TaskError(
-        f"{label}: target {np.round(target, 4).tolist()} m is out of reach "
-        f"(closest {np.linalg.norm(error):.3f} m away within the joint limits)",
-        hint="move the target inside the workspace",
-    )
+    return q, float(np.linalg.norm(target - _point_position(robot, data, q)))
 
 
 def _point_position(robot: RobotModel, data: pin.Data, q: npt.NDArray[np.float64]) -> np.ndarray:
