@@ -111,7 +111,7 @@ def evaluate_trajectory(
     points = q.shape[0]
     dt = duration / (points - 1)
     ratio = np.array([float(act.gear_ratio) for act in actuators])
-    motor_speed = v[:-1] * ratio
+    motor_speed = v[1:] * ratio  # the speed each interval moves at (see transcription)
     power = np.column_stack(
         [
             np.asarray(electrical_power(act, motor_speed[:, j], tau_m[:, j]), dtype=float)

@@ -63,8 +63,9 @@ def run_units(
             _collect(futures, results, on_done, cancel)
     except BrokenProcessPool:
         raise EnvironmentProblem(
-            "a worker process died before finishing its solve (out of memory, or killed)",
-            hint="rerun with --workers 1 to see the error in this process",
+            "a worker process died before finishing its work unit",
+            hint="rerun with --workers 1 to see the error here; a script that starts work "
+            "must guard it with `if __name__ == '__main__':`",
         ) from None
     return results
 

@@ -75,7 +75,7 @@ class TaskTrajectory:
     tau_m: npt.NDArray[np.float64]
     """Motor torques, N·m, shape (N_p - 1, nv)."""
     motor_speed: npt.NDArray[np.float64]
-    """Rotor speeds n * v, rad/s, shape (N_p - 1, nv)."""
+    """Rotor speed over each interval, n * v_{k+1}, rad/s, shape (N_p - 1, nv)."""
     power: npt.NDArray[np.float64]
     """Electrical power per joint (19), W, shape (N_p - 1, nv)."""
     duration: float

@@ -217,7 +217,7 @@ def simulate_result(
     """
     started = time.perf_counter()
     settings = settings or SimulationSettings()
-    if len(tasks) != len(result.tasks):
+    if len(tasks) != len(result.tasks) or not tasks:
         raise TaskError(
             f"{len(tasks)} tasks given for a result with {len(result.tasks)} trajectories",
             hint="pass the task list the result was solved for",
@@ -270,10 +270,12 @@ def simulate_trajectory(
     """
     settings = settings or SimulationSettings()
     plant = _plant(robot, actuators, payload_mass, weights, settings, friction_smoothing)
-    if initial_state is None:
-        start = _start(trajectory)
-    else:
-        start = np.asarray(initial_state, dtype=float).reshape(2 * robot.nv)
+    start = _start(trajectory) if initial_state is None else np.asarray(initial_state, float)
+    if start.shape != (2 * robot.nv,):
+        raise TaskError(
+            f"initial_state has shape {start.shape}, expected ({2 * robot.nv},)",
+            hint="pass [q, v] for every joint",
+        )
     return _run_job(_Job(plant, trajectory, np.asarray(task.target, dtype=float), start))
 
 

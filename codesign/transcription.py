@@ -129,6 +129,7 @@ def interval_function(robot: RobotModel, transcription: Transcription) -> ca.Fun
     Inputs: q, v, a, tau_m, q_next, v_next (each shape (nv,)), duration T (s), the packed
     actuator parameters (ACTUATOR_FIELDS per joint) and the payload mass (kg).
     Outputs: `defects` (3 nv, zero when feasible: speed, position, joint torque),
+    (power and the speed-dependent limits are taken at the interval's speed v_{k+1}),
     `limits` (5 nv, <= 0 when feasible), `running_cost` (J over the interval, smoothed positive
     power), `power` (electrical power per joint, W).
     """
@@ -144,10 +145,14 @@ def interval_function(robot: RobotModel, transcription: Transcription) -> ca.Fun
     rigid = rigid_body_torque(robot, q, v, a, masses, payload_mass)
     torque_defects, limits, powers = [], [], []
     for j, act in enumerate(actuators):
-        speed = act.gear_ratio * v[j]
+        node_speed = act.gear_ratio * v[j]
         drive = act.gear_ratio**2 * act.rotor_inertia * a[j]
-        drive += act.gear_ratio * friction_torque(act, speed, transcription.friction_smoothing)
+        drive += act.gear_ratio * friction_torque(act, node_speed, transcription.friction_smoothing)
         torque_defects.append(act.gear_ratio * tau[j] - rigid[j] - drive)
+        # Semi-implicit Euler moves the joint at v_{k+1} over the interval (q_{k+1} = q_k +
+        # dt v_{k+1}), so the work tau_k does, the back-EMF and the power are those at v_{k+1}.
+        # Pricing power at v_k would pay for motion that never happens.
+        speed = act.gear_ratio * v_next[j]
         limits.extend(limit_residuals(act, speed, tau[j]))
         powers.append(electrical_power(act, speed, tau[j]))
     power = ca.vertcat(*powers)

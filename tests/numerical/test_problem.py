@@ -27,7 +27,8 @@ from codesign.results import SolveStatus
 from codesign.tasks import random_tasks
 from codesign.transcription import Transcription
 
-RESIDUAL_TOLERANCE = 1e-6  # N·m and constraint units; IPOPT's tol is 1e-6 on the scaled NLP
+# N·m: IPOPT tol 1e-6 holds on rows scaled by the peak joint torque (a few N·m)
+RESIDUAL_TOLERANCE = 1e-5
 
 
 @pytest.fixture(scope="module")

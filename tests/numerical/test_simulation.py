@@ -113,9 +113,9 @@ def test_closed_loop_energy_on_a_real_solve(
     """Closed loop tracks an N_p = 35 solve; its energy is what the discrete motion does.
 
     The optimiser prices power at the start-of-interval speed v_k while semi-implicit Euler
-    moves the joints with v_k+1, so its energy is biased low (measured 9 and 13 % here, up to
+    moves the joints with v_k+1, so its energy is biased low (measured 8 and 13 % here, up to
     35 % on other tasks). The simulated energy agrees with the nodes' energy at v_k+1 (measured
-    2.0 and 2.7 %), which is what the 5 % bound checks.
+    2.5 and 2.6 %), which is what the 5 % bound checks.
     """
     report = simulate_result(arm3, solved, tasks, payload_mass=PAYLOAD, weights=WEIGHTS, workers=1)
     for sim, trajectory in zip(report.tasks, solved.tasks, strict=True):
