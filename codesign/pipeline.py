@@ -16,7 +16,13 @@ from codesign.compare import Case, CaseComparison, compare_cases
 from codesign.problem import solve_codesign
 from codesign.results import IterationReport, SolveResult, SolveStatus
 from codesign.session_inputs import ProblemInputs, problem_inputs
-from codesign.stage_records import codesign_arrays, codesign_summary, comparison_summary
+from codesign.simulation import SimulationReport, simulate_result
+from codesign.stage_records import (
+    codesign_arrays,
+    codesign_summary,
+    comparison_summary,
+    simulation_summary,
+)
 from sessions.spec import SessionSpec
 from sessions.store import ResultStore, software_versions
 from sessions.store_records import IterationBuffer, RunStatus
@@ -80,6 +86,7 @@ class PipelineOutcome:
     inputs: ProblemInputs
     codesign: SolveResult | None = None
     comparison: CaseComparison | None = None
+    simulation: SimulationReport | None = None
     stage_status: tuple[tuple[Stage, str, float], ...] = field(default_factory=tuple)
     """(stage, status, wall time in s) for every stage that ran."""
 
@@ -96,6 +103,7 @@ class _Run:
     stages: list[tuple[Stage, str, float]] = field(default_factory=list)
     codesign: SolveResult | None = None
     comparison: CaseComparison | None = None
+    simulation: SimulationReport | None = None
 
     def emit(self, event: PipelineEvent) -> None:
         if self.on_event is not None:
@@ -172,6 +180,7 @@ def run_pipeline(
         inputs=inputs,
         codesign=run.codesign,
         comparison=run.comparison,
+        simulation=run.simulation,
         stage_status=tuple(run.stages),
     )
 
@@ -236,7 +245,27 @@ def _compare_stage(run: _Run, workers: int | None, cluster: str | None) -> tuple
     return status, iterations, comparison_summary(comparison), {}
 
 
+def _simulate_stage(run: _Run, workers: int | None, cluster: str | None) -> tuple:
+    """Simulate the trajectories of the co-design at the session's rate."""
+    if run.codesign is None or not run.codesign.status.usable:
+        return "skipped", 0, {"reason": "no usable co-design to simulate"}, {}
+    inputs = run.inputs
+    report = simulate_result(
+        inputs.robot,
+        run.codesign,
+        inputs.tasks,
+        payload_mass=inputs.setup.payload_mass,
+        weights=inputs.setup.weights,
+        settings=inputs.simulation,
+        friction_smoothing=inputs.setup.transcription.friction_smoothing,
+        workers=workers,
+    )
+    run.simulation = report
+    return "finished", 0, simulation_summary(report), {}
+
+
 _STAGES: tuple[tuple[Stage, Callable[..., tuple]], ...] = (
     (Stage.CODESIGN, _codesign_stage),
     (Stage.COMPARE, _compare_stage),
+    (Stage.SIMULATE, _simulate_stage),
 )

@@ -19,6 +19,7 @@ from codesign.errors import CatalogueError, TaskError
 from codesign.evaluation import CostWeights
 from codesign.problem import ProblemSetup, SolverOptions
 from codesign.robot import RobotModel, load_robot
+from codesign.simulation import SimulationSettings
 from codesign.tasks import TaskSpec, random_tasks, validate_tasks
 from codesign.transcription import Transcription
 from sessions.spec import SessionSpec
@@ -38,6 +39,7 @@ class ProblemInputs:
     initial_design: Design
     bounds: DesignBounds
     setup: ProblemSetup
+    simulation: SimulationSettings
     warnings: tuple[str, ...]
 
 
@@ -151,6 +153,16 @@ def _check_fits_cover(fits: MotorFits, bounds: DesignBounds) -> None:
         )
 
 
+def _simulation_settings(spec: SessionSpec) -> SimulationSettings:
+    settings = SimulationSettings(
+        rate=spec.simulation.rate,
+        position_gain=spec.simulation.position_gain,
+        velocity_gain=spec.simulation.velocity_gain,
+    )
+    settings.validate()
+    return settings
+
+
 def problem_inputs(spec: SessionSpec) -> ProblemInputs:
     """Load and check everything a session names; raises CodesignError subclasses on bad input."""
     robot = load_session_robot(spec)
@@ -188,5 +200,6 @@ def problem_inputs(spec: SessionSpec) -> ProblemInputs:
         initial_design=initial,
         bounds=bounds,
         setup=setup,
+        simulation=_simulation_settings(spec),
         warnings=tuple(warnings),
     )

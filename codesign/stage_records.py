@@ -13,6 +13,7 @@ import numpy as np
 from codesign.compare import CaseComparison
 from codesign.results import SolveResult
 from codesign.session_inputs import ProblemInputs
+from codesign.simulation import SimulationReport
 
 
 def design_rows(joint_names: tuple[str, ...], result: SolveResult) -> list[dict[str, Any]]:
@@ -93,4 +94,28 @@ def comparison_summary(comparison: CaseComparison) -> dict[str, Any]:
             }
             for case in comparison.cases
         }
+    }
+
+
+def simulation_summary(report: SimulationReport) -> dict[str, Any]:
+    """Predicted against simulated energy and cost per task (the paper's Fig. 11)."""
+    return {
+        "energy_rel_error_median": report.energy_rel_error_median,
+        "energy_rel_error_max": report.energy_rel_error_max,
+        "cost_rel_error_median": report.cost_rel_error_median,
+        "cost_rel_error_max": report.cost_rel_error_max,
+        "rate_Hz": report.settings.rate,
+        "wall_s": report.wall_time,
+        "tasks": [
+            {
+                "name": t.name,
+                "predicted_energy_J": t.predicted_energy,
+                "simulated_energy_J": t.energy,
+                "predicted_cost": t.predicted_cost,
+                "simulated_cost": t.cost,
+                "max_tracking_error_rad": t.max_tracking_error,
+                "saturation_s": t.saturation_time,
+            }
+            for t in report.tasks
+        ],
     }
