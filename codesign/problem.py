@@ -25,6 +25,7 @@ from codesign.evaluation import (
     motor_torques_for,
     trajectory_residuals,
 )
+from codesign.nlp_derivatives import expanded_problem
 from codesign.nlp_layout import NlpLayout, SplitVariables
 from codesign.results import IPOPT_STATUS, IterationReport, SolveResult, SolveStatus
 from codesign.robot import RobotModel
@@ -38,6 +39,7 @@ from codesign.transcription import (
     pack_actuators,
 )
 
+SYMBOL = ca.MX
 IterationCallback = Callable[[IterationReport], None]
 CancelCheck = Callable[[], bool]
 
@@ -56,7 +58,7 @@ class SolverOptions:
     expand: bool = True
     lift_shared: bool = True
     """Per-interval copies of T and gamma (see `NlpLayout.lifted`)."""
-    """Expand the MX graph to SX before IPOPT starts: faster derivatives for these sizes."""
+    """Expand to SX and form exact derivatives once (`codesign.nlp_derivatives`)."""
     extra: tuple[tuple[str, object], ...] = field(default_factory=tuple)
 
     def ipopt_options(self) -> dict[str, object]:
@@ -248,18 +250,16 @@ class _NlpBuilder:
         problem, lbg, ubg = self._build(scale)
         lbx, ubx = self._bounds()
         relay = IterationRelay(self.layout.size, lbg.size, on_iteration, cancel, started)
-        solver = ca.nlpsol(
-            "codesign",
-            "ipopt",
-            problem,
-            {
-                "ipopt": self.setup.solver.ipopt_options(),
-                "print_time": False,
-                "iteration_callback": relay,
-                "error_on_fail": False,
-                "expand": self.setup.solver.expand,
-            },
-        )
+        options: dict[str, object] = {
+            "ipopt": self.setup.solver.ipopt_options(),
+            "print_time": False,
+            "iteration_callback": relay,
+            "error_on_fail": False,
+        }
+        if self.setup.solver.expand:
+            problem, derivatives = expanded_problem(problem)
+            options.update(derivatives)
+        solver = ca.nlpsol("codesign", "ipopt", problem, options)
         relay.attach(solver)
         solve_started = time.perf_counter()
         raw = solver(x0=x0 / scale, lbx=lbx / scale, ubx=ubx / scale, lbg=lbg, ubg=ubg)
@@ -274,7 +274,7 @@ class _NlpBuilder:
 
     def _build(self, scale: npt.NDArray[np.float64]) -> tuple[dict, np.ndarray, np.ndarray]:
         layout, robot, n = self.layout, self.robot, self.robot.nv
-        x_scaled = ca.MX.sym("x", layout.size)
+        x_scaled = SYMBOL.sym("x", layout.size)
         x = x_scaled * ca.DM(scale)
         parts = layout.split(x)
         intervals = layout.intervals
@@ -301,7 +301,7 @@ class _NlpBuilder:
         terminal = w.w_t * parts.durations + w.w_pos * ca.sum1((targets - endpoint) ** 2)
         interval_weights = ca.DM(np.repeat(weights, layout.points - 1)).T
         objective = ca.sum2(running * interval_weights) + ca.dot(ca.DM(weights), terminal.T)
-        links = parts.copy_links if parts.copy_links is not None else ca.MX(0, 1)
+        links = parts.copy_links if parts.copy_links is not None else SYMBOL(0, 1)
         g = ca.vertcat(ca.vec(defects), links, ca.vec(limits))
         equalities = defects.numel() + links.numel()
         lbg = np.concatenate([np.zeros(equalities), np.full(limits.numel(), -np.inf)])
