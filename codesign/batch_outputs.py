@@ -35,7 +35,9 @@ marked *(stage)* is absent when that stage did not run (skipped, or the run stop
     }
   },
   "selection": [                      # (select) ranked catalogue combinations, best first
-    {"rank": int, "cost": float, "energy_J": float, "duration_s": float,
+    {"rank": int, "cost": float,      # cost: total (weighted sum over tasks), the ranking key
+     "energy_J": float, "duration_s": float,   # means over tasks
+     "actuator_mass_kg": float,       # motors plus gearheads of all joints
      "parts": [{"joint": str, "motor": str, "gearhead": str}]}   # part numbers
   ],
   "simulation": {                     # (simulate) simulated vs. predicted energy, relative
@@ -51,9 +53,11 @@ A stage's `status` is the engine's word for how it ended: the co-design's solver
 (`converged`, `acceptable`, `max_iter`, `infeasible`, `restoration_failed`, `cancelled`,
 `failed`), or `finished` / `cancelled` for the other stages.
 
-ranking.csv has one row per ranked combination: `rank,total_cost,mean_energy_J,
-mean_duration_s`, then for each joint `<joint>_motor`, `<joint>_gearhead` (part numbers),
-`<joint>_motor_mass_kg` and `<joint>_gear_ratio`. bom.csv is the BOM stage's own CSV.
+ranking.csv has one row per ranked combination: `rank, total_cost, mean_energy_J,
+mean_duration_s, actuator_mass_kg`, then for each joint `<joint>_motor`, `<joint>_gearhead`
+(part numbers), `<joint>_motor_mass_kg` and `<joint>_gear_ratio`; numbers at full precision,
+text that a spreadsheet would run as a formula prefixed with `'`. bom.csv is the BOM stage's
+own CSV.
 """
 
 from __future__ import annotations
@@ -68,6 +72,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from codesign.bom import spreadsheet_safe
 from codesign.compare import Case, CaseComparison
 from codesign.design import Design
 from codesign.errors import CodesignError
@@ -156,10 +161,11 @@ def selection_rows(selection: Any, joint_names: Sequence[str]) -> list[dict[str,
     """The ranked catalogue combinations of a `SelectionResult`, best first."""
     return [
         {
-            "rank": int(candidate.rank),
+            "rank": None if candidate.rank is None else int(candidate.rank),
             "cost": float(candidate.total_cost),
             "energy_J": float(candidate.mean_energy),
             "duration_s": float(candidate.mean_duration),
+            "actuator_mass_kg": float(candidate.total_mass),
             "parts": [
                 {
                     "joint": _joint_name(part.joint, joint_names),
@@ -177,21 +183,23 @@ def ranking_csv(selection: Any, joint_names: Sequence[str]) -> str:
     """`ranking.csv`: one row per ranked combination (columns in the module docstring)."""
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
-    header = ["rank", "total_cost", "mean_energy_J", "mean_duration_s"]
+    header = ["rank", "total_cost", "mean_energy_J", "mean_duration_s", "actuator_mass_kg"]
     for name in joint_names:
         header += [f"{name}_motor", f"{name}_gearhead", f"{name}_motor_mass_kg"]
         header.append(f"{name}_gear_ratio")
-    writer.writerow(header)
+    writer.writerow([spreadsheet_safe(cell) for cell in header])
     for candidate in selection.candidates:
         row: list[Any] = [
-            candidate.rank,
+            "" if candidate.rank is None else candidate.rank,
             repr(float(candidate.total_cost)),
             repr(float(candidate.mean_energy)),
             repr(float(candidate.mean_duration)),
+            repr(float(candidate.total_mass)),
         ]
         for part in candidate.parts:
             motor, gearhead = part.motor, part.gearhead
-            row += [motor.part_number, gearhead.part_number, repr(motor.mass), repr(gearhead.ratio)]
+            row += [spreadsheet_safe(motor.part_number), spreadsheet_safe(gearhead.part_number)]
+            row += [repr(motor.mass), repr(gearhead.ratio)]
         writer.writerow(row)
     return buffer.getvalue()
 

@@ -13,11 +13,12 @@ import casadi as ca
 
 
 def expanded_problem(problem: dict[str, ca.MX]) -> tuple[dict[str, ca.SX], dict[str, ca.Function]]:
-    """SX version of an MX problem {x, f, g} and its `grad_f`, `jac_g`, `hess_lag` functions."""
-    flat = ca.Function("nlp", [problem["x"]], [problem["f"], problem["g"]]).expand()
+    """SX version of an MX problem {x, p, f, g} and its `grad_f`, `jac_g`, `hess_lag` functions."""
+    symbols = [problem["x"], problem["p"]]
+    flat = ca.Function("nlp", symbols, [problem["f"], problem["g"]]).expand()
     x = ca.SX.sym("x", problem["x"].numel())
-    f, g = flat(x)
-    p = ca.SX.sym("p", 0)
+    p = ca.SX.sym("p", problem["p"].numel())
+    f, g = flat(x, p)
     sigma, lam = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", g.numel())
     hessian = ca.triu(ca.hessian(sigma * f + ca.dot(lam, g), x)[0])
     derivatives = {
@@ -35,4 +36,4 @@ def expanded_problem(problem: dict[str, ca.MX]) -> tuple[dict[str, ca.SX], dict[
             ["triu_hess_gamma_x_x"],
         ),
     }
-    return {"x": x, "f": f, "g": g}, derivatives
+    return {"x": x, "p": p, "f": f, "g": g}, derivatives

@@ -1,11 +1,14 @@
 """Component selection: from a continuous co-design to ranked sets of real catalogue parts.
 
-Paper Sec. III-C. For each joint, the k catalogue motors just below and the k just above the
-optimal motor mass are taken, and for each of them the k compatible gearheads just below and above
-the optimal ratio: k = 1 gives the paper's up to 4 combinations per joint. Pairs that the
-co-design trajectories already overload are dropped (`codesign.selection_feasibility`), the
-surviving per-joint options are combined into designs, and every task is re-optimised for each
-design with its real parameters (design fixed). Designs are ranked by total cost.
+Paper Sec. III-C. For each joint, the catalogue motors at the k masses just below and the k just
+above the optimal motor mass are taken (among motors of equal mass, the first by power rating with
+a feasible gearhead), and for each of them the k compatible gearheads just below and above the
+optimal ratio: k = 1 gives the paper's up to 4 combinations per joint. Pairs that the co-design
+trajectories already overload are dropped (`codesign.selection_feasibility`), the surviving
+per-joint options are combined into designs, and every task is re-optimised for each design with
+its real parameters (design fixed), warm-started from the co-design. Designs are ranked by total
+cost. The re-optimisations run in spawned worker processes (`SelectionSettings.workers`); each
+worker receives the robot, tasks, setup and warm start once, then one design's actuators per job.
 
 Compatibility is maxon's combination data (`Catalogue.gearheads_for`) plus
 `SelectionSettings.extra_pairings`. maxon lists no gearhead for the EC 90 flat, so without a
@@ -309,15 +312,8 @@ def _rank(
         )
         (usable if result.status.usable else failed).append((index, candidate))
     usable.sort(key=lambda pair: (pair[1].total_cost, pair[0]))
-    ranked = tuple(_with_rank(c, rank) for rank, (_, c) in enumerate(usable, start=1))
+    ranked = tuple(dataclasses.replace(c, rank=rank) for rank, (_, c) in enumerate(usable, 1))
     return ranked, tuple(candidate for _, candidate in failed)
-
-
-def _with_rank(candidate: Candidate, rank: int) -> Candidate:
-    return Candidate(
-        rank, candidate.parts, candidate.actuators, candidate.result,
-        candidate.active_constraints, candidate.limit_violations,
-    )  # fmt: skip
 
 
 def _limit_violations(

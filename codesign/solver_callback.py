@@ -18,21 +18,23 @@ from codesign.results import IterationReport
 class IterationRelay(ca.Callback):
     """A `casadi.Callback` with the nlpsol output signature."""
 
-    def __init__(
+    def __init__(self, size_x: int, size_g: int) -> None:
+        ca.Callback.__init__(self)
+        self._size_x, self._size_g = size_x, size_g
+        self._solver: ca.Function | None = None
+        self.reset(None, None, time.perf_counter())
+        self.construct("iteration_relay", {})
+
+    def reset(
         self,
-        size_x: int,
-        size_g: int,
         on_iteration: Callable[[IterationReport], None] | None,
         cancel: Callable[[], bool] | None,
         started: float,
     ) -> None:
-        ca.Callback.__init__(self)
-        self._size_x, self._size_g = size_x, size_g
+        """Point the relay at the next solve's callbacks (compiled solvers are reused)."""
         self._on_iteration, self._cancel, self._started = on_iteration, cancel, started
-        self._solver: ca.Function | None = None
         self.reports: list[IterationReport] = []
         self.callback_error: BaseException | None = None
-        self.construct("iteration_relay", {})
 
     def attach(self, solver: ca.Function) -> None:
         """Give the relay the solver whose statistics it reads."""

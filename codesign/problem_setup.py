@@ -1,0 +1,60 @@
+"""How a solve is set up: payload, cost weights, transcription and IPOPT options."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from codesign.evaluation import CostWeights
+from codesign.results import IterationReport
+from codesign.transcription import Transcription
+
+IterationCallback = Callable[[IterationReport], None]
+CancelCheck = Callable[[], bool]
+
+
+@dataclass(frozen=True, slots=True)
+class SolverOptions:
+    """IPOPT settings, written out in one place."""
+
+    max_iter: int = 3000
+    tol: float = 1e-6
+    acceptable_tol: float = 1e-4
+    linear_solver: str = "mumps"
+    print_level: int = 0
+    mu_init: float = 1e-2
+    """Initial barrier parameter; small because the initial guess is already feasible-ish."""
+    expand: bool = True
+    """Expand to SX and form exact derivatives once (`codesign.nlp_derivatives`)."""
+    lift_shared: bool = True
+    """Per-interval copies of T and gamma (see `NlpLayout.lifted`)."""
+    extra: tuple[tuple[str, object], ...] = field(default_factory=tuple)
+
+    def ipopt_options(self) -> dict[str, object]:
+        """The `ipopt.*` dictionary handed to `casadi.nlpsol`."""
+        options: dict[str, object] = {
+            "max_iter": self.max_iter,
+            "tol": self.tol,
+            "acceptable_tol": self.acceptable_tol,
+            "linear_solver": self.linear_solver,
+            "print_level": self.print_level,
+            "sb": "yes",
+            # Measured on arm3 (bench/bench_codesign.py): the monotone barrier from a small
+            # mu_init needs fewer iterations than "adaptive" here, and skips the adaptive
+            # strategy's extra quality-function solves (a third of IPOPT's time at 10 tasks).
+            "mu_strategy": "monotone",
+            "mu_init": self.mu_init,
+        }
+        options.update(dict(self.extra))
+        return options
+
+
+@dataclass(frozen=True, slots=True)
+class ProblemSetup:
+    """Everything a solve needs besides the robot, the tasks and the actuators."""
+
+    payload_mass: float = 0.25
+    """kg."""
+    weights: CostWeights = field(default_factory=CostWeights)
+    transcription: Transcription = field(default_factory=Transcription)
+    solver: SolverOptions = field(default_factory=SolverOptions)

@@ -1,0 +1,120 @@
+"""Assembling a `SolveResult`: numeric actuators, recomputed residuals, initial trajectories."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import numpy.typing as npt
+
+from codesign.actuation import ActuatorParameters
+from codesign.design import Design
+from codesign.evaluation import motor_torques_for, trajectory_residuals
+from codesign.problem_setup import ProblemSetup
+from codesign.results import IterationReport, SolveResult, SolveStatus, TaskTrajectory
+from codesign.robot import RobotModel
+from codesign.tasks import TaskSpec, trapezoidal_guess
+from codesign.transcription import ACTUATOR_FIELDS
+
+
+def initial_trajectory(
+    robot: RobotModel,
+    task: TaskSpec,
+    actuators: Sequence[ActuatorParameters],
+    setup: ProblemSetup,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Trapezoidal guess of one task with the motor torques that realise it exactly."""
+    transcription = setup.transcription
+    assert task.end_guess is not None  # validate_tasks fills it in
+    guess = trapezoidal_guess(
+        task.start, task.end_guess, transcription.initial_duration, transcription.points
+    )
+    tau = motor_torques_for(
+        robot,
+        actuators,
+        setup.payload_mass,
+        guess.q[:-1],
+        guess.v[:-1],
+        guess.a,
+        transcription.friction_smoothing,
+    )
+    return guess.q, guess.v, guess.a, tau
+
+
+def ipopt_timings(stats: dict, solve_wall: float) -> tuple[float, float, float]:
+    """(IPOPT's own time, time in NLP evaluations, final objective) from `solver.stats()`."""
+    evaluation = sum(
+        float(value)
+        for key, value in stats.items()
+        if key.startswith("t_wall_") and key != "t_wall_total"
+    )
+    objective = float(stats.get("iterations", {}).get("obj", [float("nan")])[-1])
+    return max(solve_wall - evaluation, 0.0), evaluation, objective
+
+
+def finish_result(
+    robot: RobotModel,
+    trajectories: list[TaskTrajectory],
+    actuators: Sequence[ActuatorParameters],
+    design: Design | None,
+    setup: ProblemSetup,
+    status: SolveStatus,
+    return_code: str,
+    iterations: int,
+    wall_time: float,
+    solver_time: float,
+    evaluation_time: float,
+    objective: float,
+    log: tuple[IterationReport, ...],
+    primal: npt.NDArray[np.float64] | None = None,
+) -> SolveResult:
+    """The result of a solve or an evaluation, with residuals recomputed by Pinocchio."""
+    smoothing = setup.transcription.friction_smoothing
+    residuals = [
+        trajectory_residuals(
+            robot,
+            trajectory,
+            actuators,
+            payload_mass=setup.payload_mass,
+            friction_smoothing=smoothing,
+        )
+        for trajectory in trajectories
+    ]
+    return SolveResult(
+        status=status,
+        return_code=return_code,
+        iterations=iterations,
+        wall_time=wall_time,
+        solver_time=solver_time,
+        evaluation_time=evaluation_time,
+        design=design,
+        actuators=tuple(numeric_actuator(act) for act in actuators),
+        tasks=tuple(trajectories),
+        objective=objective,
+        max_dynamics_residual=max(r.dynamics for r in residuals),
+        max_constraint_violation=max(r.constraints for r in residuals),
+        power_smoothing=setup.transcription.power_smoothing,
+        iteration_log=log,
+        primal=primal,
+    )
+
+
+def numeric_actuator(actuator: ActuatorParameters) -> ActuatorParameters:
+    """The same actuator with every field a plain float."""
+    values = {name: float(getattr(actuator, name)) for name in ACTUATOR_FIELDS}
+    return ActuatorParameters(**values)
+
+
+def resample(old: TaskTrajectory, points: int) -> tuple[np.ndarray, ...]:
+    """Interpolate a trajectory onto another grid (warm start across N_p)."""
+    old_t = np.linspace(0.0, 1.0, old.q.shape[0])
+    new_t = np.linspace(0.0, 1.0, points)
+    q = np.column_stack([np.interp(new_t, old_t, old.q[:, j]) for j in range(old.q.shape[1])])
+    v = np.column_stack([np.interp(new_t, old_t, old.v[:, j]) for j in range(old.v.shape[1])])
+    dt = old.duration / (points - 1)
+    a = np.diff(v, axis=0) / dt
+    mid_old, mid_new = old_t[:-1], new_t[:-1]
+    tau = np.column_stack(
+        [np.interp(mid_new, mid_old, old.tau_m[:, j]) for j in range(old.tau_m.shape[1])]
+    )
+    return q, v, a, tau
