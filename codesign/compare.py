@@ -8,6 +8,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 from enum import StrEnum
@@ -175,9 +176,16 @@ def compare_cases(
                 cancel=cancel,
             )
         else:
-            results.append(_single_task_case(inputs, workers, cluster, on_progress, cancel))
+            single = _single_task_case(inputs, workers, cluster, on_progress, cancel)
+            if single is not None:
+                results.append(single)
             continue
-        results.append(case_from_result(case, solved, initial))
+        if solved.status is SolveStatus.CANCELLED:
+            break
+        summary = case_from_result(case, solved, initial)
+        if solved is codesign_result:  # reused: its iterations belong to the co-design stage
+            summary = dataclasses.replace(summary, iterations=0)
+        results.append(summary)
     return CaseComparison(tuple(results))
 
 
@@ -187,7 +195,8 @@ def _single_task_case(
     cluster: str | None,
     on_progress: Callable[[Case, int, int], None] | None,
     cancel: Callable[[], bool] | None,
-) -> CaseResult:
+) -> CaseResult | None:
+    """Case 4, or None when it was cancelled before every task finished."""
     count = len(inputs.tasks)
     finished = [0]
 
@@ -204,6 +213,8 @@ def _single_task_case(
         on_done=progressed,
         cancel=cancel,
     )
+    if any(result is None for result in solved):
+        return None
     done = [result for result in solved if result is not None]
     return CaseResult(
         case=Case.SINGLE_TASK,

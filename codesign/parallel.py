@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -27,6 +28,11 @@ def default_workers() -> int:
         return max(len(os.sched_getaffinity(0)), 1)
     except AttributeError:  # not on Linux
         return max(os.cpu_count() or 1, 1)
+
+
+def ignore_interrupts() -> None:
+    """Pool initializer: Ctrl-C is the parent's to handle (it cancels and keeps results)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def run_units(

@@ -168,6 +168,8 @@ def run_pipeline(
             if not _run_stage(run, stage, action, workers, cluster):
                 status = RunStatus.CANCELLED if run.cancelled() else RunStatus.FAILED
                 break
+        if status is RunStatus.FINISHED and run.cancelled():
+            status = RunStatus.CANCELLED
     except KeyboardInterrupt:
         status = RunStatus.CANCELLED
         raise
@@ -201,7 +203,10 @@ def _run_stage(
         run.store.finish_stage(run.run_id, stage.value, status, wall, iterations, summary, arrays)
     run.stages.append((stage, status, wall))
     run.emit(StageFinished(stage, status, wall))
-    return status not in {SolveStatus.CANCELLED.value, SolveStatus.FAILED.value, "skipped"}
+    # "skipped" (nothing to do, e.g. no co-design to simulate) lets later stages run.
+    return status not in {SolveStatus.CANCELLED.value, SolveStatus.FAILED.value} and not (
+        run.cancelled()
+    )
 
 
 def _codesign_stage(run: _Run, workers: int | None, cluster: str | None) -> tuple:

@@ -1,0 +1,314 @@
+"""`codesign-tui --batch`: run the whole pipeline headless, print results, write the output files.
+
+The first Ctrl-C asks the run to stop at the solver's next iteration: `run_pipeline` marks the
+run `cancelled` in the store and keeps every stage that finished. A second Ctrl-C stops at once.
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from types import FrameType, TracebackType
+from typing import Any
+
+from rich.console import Console
+
+from app.cli_render import OutputFormat, print_summary, report_line, stderr_console, stdout_console
+from app.exit_codes import ExitCode, exit_code_for_run
+from codesign.batch_outputs import build_summary, ensure_folder, write_batch_outputs
+from codesign.errors import EnvironmentProblem, SessionError
+from codesign.pipeline import (
+    PipelineEvent,
+    PipelineOutcome,
+    Stage,
+    StageFinished,
+    StageIteration,
+    StageProgress,
+    StageStarted,
+    run_pipeline,
+)
+from sessions import (
+    SessionSpec,
+    StoredRun,
+    default_session,
+    load_session,
+    open_store,
+    store_path_for,
+    with_overrides,
+)
+from sessions.toml_io import DEFAULTS_DIR
+
+DEFAULT_SESSION = "arm3_paper"
+"""The bundled session used when none is given."""
+
+
+@dataclass(frozen=True, slots=True)
+class BatchOptions:
+    """The batch run's command-line options, parsed."""
+
+    session: str | None = None
+    out: Path | None = None
+    tasks: int | None = None
+    points: int | None = None
+    seed: int | None = None
+    w_t: float | None = None
+    skip: frozenset[Stage] = frozenset()
+    workers: int | None = None
+    cluster: str | None = None
+    quiet: bool = False
+    output: OutputFormat = OutputFormat.TABLE
+
+
+@dataclass(frozen=True, slots=True)
+class ResolvedSession:
+    """A session as named on the command line."""
+
+    spec: SessionSpec
+    path: Path
+    """The TOML file it came from."""
+    bundled: bool
+    """Shipped with the package: its store must not go into the package folder."""
+
+
+def resolve_session(argument: str | None) -> ResolvedSession:
+    """Load a session file, or a bundled session by name (`None`: the default one).
+
+    Raises:
+        SessionError: The file is missing or invalid, or no bundled session has that name.
+    """
+    if argument is None or _is_bundled_name(argument):
+        spec = default_session(argument or DEFAULT_SESSION)
+    else:
+        spec = load_session(argument)
+    path = spec.source or DEFAULTS_DIR / f"{argument or DEFAULT_SESSION}.toml"
+    return ResolvedSession(spec, path, _inside(path, DEFAULTS_DIR))
+
+
+def session_file(argument: str | None) -> Path | None:
+    """The TOML file the TUI should open: a path as given, a bundled name resolved, or None."""
+    if argument is None:
+        return None
+    return DEFAULTS_DIR / f"{argument}.toml" if _is_bundled_name(argument) else Path(argument)
+
+
+def store_location(session_path: Path, out: Path | None) -> Path:
+    """The result store: next to a user's session file; in `out` (or here) for a bundled one."""
+    if not _inside(session_path, DEFAULTS_DIR):
+        return store_path_for(session_path)
+    return (out or Path.cwd()) / f"{session_path.stem}.sqlite"
+
+
+def resolve_store(argument: str | None, out: Path | None) -> Path:
+    """The store named by a session argument (file, bundled name, None) or a `.sqlite` path.
+
+    The session is not loaded, so the runs of a session that no longer validates can be listed.
+
+    Raises:
+        SessionError: Neither the session file nor the store exists.
+    """
+    if argument is not None and Path(argument).suffix == ".sqlite":
+        return Path(argument).expanduser().absolute()
+    path = session_file(argument) or DEFAULTS_DIR / f"{DEFAULT_SESSION}.toml"
+    path = path.expanduser().absolute()
+    if not path.is_file():
+        raise SessionError(f"{path}: session file not found", hint="check the path")
+    return store_location(path, out)
+
+
+def parse_skip(values: Iterable[str]) -> frozenset[Stage]:
+    """Stages named in `--skip` (comma-separated, repeatable).
+
+    Raises:
+        SessionError: A name is not a stage.
+    """
+    names = [name.strip() for value in values for name in value.split(",") if name.strip()]
+    known = {stage.value: stage for stage in Stage}
+    unknown = [name for name in names if name not in known]
+    if unknown:
+        raise SessionError(
+            f"--skip: unknown stage {', '.join(map(repr, unknown))}",
+            hint=f"choose from {','.join(known)}",
+        )
+    return frozenset(known[name] for name in names)
+
+
+def run_batch(options: BatchOptions) -> ExitCode:
+    """Run the pipeline on the session, print results on stdout and write `--out` files.
+
+    Raises:
+        CodesignError: Bad input (before any solve), a store problem, or an environment problem.
+        KeyboardInterrupt: A second Ctrl-C.
+    """
+    session = resolve_session(options.session)
+    spec = with_overrides(
+        session.spec,
+        tasks=options.tasks,
+        points=options.points,
+        seed=options.seed,
+        w_t=options.w_t,
+    )
+    store_path = store_location(session.path, options.out)
+    if session.bundled:
+        ensure_folder(store_path.parent)
+    outcome, stored = _run_with_store(spec, store_path, options)
+    if not options.quiet:
+        for warning in outcome.inputs.warnings:
+            report_line("warning", warning)
+    summary = build_summary(outcome, stored=stored, store_path=store_path.absolute())
+    print_summary(stdout_console(), summary, options.output)
+    if options.out is not None:
+        write_batch_outputs(options.out, summary, outcome)
+    usable = outcome.codesign.status.usable if outcome.codesign is not None else None
+    code = exit_code_for_run(outcome.status, codesign_usable=usable)
+    if code is ExitCode.INTERRUPTED:
+        where = store_path.absolute()
+        report_line(
+            "interrupted", f"run {outcome.run_id} cancelled; finished stages kept in {where}"
+        )
+    elif code is ExitCode.SOLVER_FAILURE:
+        report_line("error", f"run {outcome.run_id} {_failure(outcome.stage_status)}")
+    return code
+
+
+def _run_with_store(
+    spec: SessionSpec, store_path: Path, options: BatchOptions
+) -> tuple[PipelineOutcome, StoredRun | None]:
+    """Run the pipeline with progress on stderr and Ctrl-C as a cancel; return it as stored."""
+    progress = ProgressPrinter(stderr_console(), quiet=options.quiet)
+    with open_store(store_path) as store, InterruptFlag(progress.notice) as interrupt:
+        try:
+            outcome = run_pipeline(
+                spec,
+                store=store,
+                skip=options.skip,
+                on_event=progress,
+                cancel=interrupt,
+                workers=options.workers,
+                cluster=options.cluster,
+            )
+        except EnvironmentProblem:
+            if interrupt.requested:  # a worker died of the same Ctrl-C
+                raise KeyboardInterrupt from None
+            raise
+        stored = store.load_run(outcome.run_id, arrays=False) if outcome.run_id else None
+    return outcome, stored
+
+
+def _failure(stages: tuple[tuple[Stage, str, float], ...]) -> str:
+    """Which stage ended the run badly, for the one-line report."""
+    stage, status, _ = stages[-1] if stages else (Stage.CODESIGN, "failed", 0.0)
+    return f"ended with {Stage(stage).value} {status} (see the store for the solver log)"
+
+
+SignalHandler = Callable[[int, FrameType | None], Any] | int | signal.Handlers | None
+"""What `signal.signal` returns (and accepts back)."""
+
+
+class InterruptFlag:
+    """A cancel check set by the first Ctrl-C (SIGINT); the second raises KeyboardInterrupt.
+
+    Installs its handler only in the main thread; elsewhere it is never set.
+    """
+
+    def __init__(self, on_first_check: Callable[[], None]) -> None:
+        self.requested = False
+        self._announced = False
+        self._on_first_check = on_first_check
+        self._previous: SignalHandler = signal.default_int_handler
+        self._installed = False
+
+    def __enter__(self) -> InterruptFlag:
+        if threading.current_thread() is threading.main_thread():
+            self._previous = signal.signal(signal.SIGINT, self._handle)
+            self._installed = True
+        return self
+
+    def __exit__(
+        self,
+        kind: type[BaseException] | None,
+        error: BaseException | None,
+        trace: TracebackType | None,
+    ) -> None:
+        if self._installed:
+            signal.signal(signal.SIGINT, self._previous)
+            self._installed = False
+
+    def _handle(self, signum: int, frame: FrameType | None) -> None:
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+
+    def __call__(self) -> bool:
+        """True once Ctrl-C was pressed (polled by the solver at every iteration)."""
+        if self.requested and not self._announced:
+            self._announced = True
+            self._on_first_check()
+        return self.requested
+
+
+class ProgressPrinter:
+    """Prints pipeline events on stderr: stage lines, and at most ~10 iteration lines a second.
+
+    Iteration lines follow a `iter objective inf_pr inf_du mu alpha` header, printed once per
+    stage, and fit an 80-column terminal.
+    """
+
+    def __init__(self, console: Console, *, quiet: bool = False, interval: float = 0.1) -> None:
+        self._console, self._quiet, self._interval = console, quiet, interval
+        self._last = -float("inf")
+        self._headed: set[Stage] = set()
+
+    def __call__(self, event: PipelineEvent) -> None:
+        if isinstance(event, StageIteration):
+            self._iteration(event)
+        elif isinstance(event, StageStarted):
+            self._line(f"{event.stage.value}: started")
+        elif isinstance(event, StageProgress):
+            detail = f"{event.message} " if event.message else ""
+            self._line(f"{event.stage.value}: {detail}({event.done}/{event.total} done)")
+        elif isinstance(event, StageFinished):
+            self._line(f"{event.stage.value}: {event.status} in {event.wall_time:.2f} s")
+
+    def notice(self) -> None:
+        """Say that Ctrl-C was seen and the run is stopping."""
+        self._line("interrupt: stopping at the next solver iteration (Ctrl-C again to abort)")
+
+    def _iteration(self, event: StageIteration) -> None:
+        now = time.monotonic()
+        if now - self._last < self._interval:
+            return
+        self._last = now
+        stage = event.stage.value
+        if event.stage not in self._headed:
+            self._headed.add(event.stage)
+            self._line(f"{stage}: {ITERATION_HEADER}")
+        report = event.report
+        self._line(
+            f"{stage}: {report.iteration:5d} {report.objective:13.6e}"
+            f" {report.primal_infeasibility:9.2e} {report.dual_infeasibility:9.2e}"
+            f" {report.barrier_parameter:8.1e} {report.step_size:5.2f}"
+        )
+
+    def _line(self, text: str) -> None:
+        if not self._quiet:
+            self._console.print(text, markup=False)
+
+
+ITERATION_HEADER = (
+    f"{'iter':>5} {'objective':>13} {'inf_pr':>9} {'inf_du':>9} {'mu':>8} {'alpha':>5}"
+)
+
+
+def _is_bundled_name(argument: str) -> bool:
+    """A bare name (no folder, no suffix) of a bundled session, and no such file here."""
+    plain = Path(argument)
+    bundled = DEFAULTS_DIR / f"{argument}.toml"
+    return plain.name == argument and not plain.suffix and not plain.exists() and bundled.is_file()
+
+
+def _inside(path: Path, folder: Path) -> bool:
+    return path.resolve().is_relative_to(folder.resolve())

@@ -1,0 +1,208 @@
+"""How the CLI prints: result tables on stdout (table, CSV or JSON), progress and errors on stderr.
+
+Results are rendered from the run's `summary.json` document (`codesign.batch_outputs`), so the
+terminal table, `--format csv`, `--format json` and the file in `--out` always agree.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import sys
+from collections.abc import Iterable, Mapping, Sequence
+from enum import StrEnum
+from typing import Any
+
+from rich.console import Console
+from rich.table import Table
+from rich.text import Text
+
+from codesign.batch_outputs import json_ready, summary_text
+from codesign.compare import CASE_TITLES, Case
+
+SELECTION_ROWS_SHOWN = 10
+"""Ranked combinations shown in the terminal table (all of them go to ranking.csv)."""
+
+
+class OutputFormat(StrEnum):
+    """How results are printed on stdout."""
+
+    TABLE = "table"
+    CSV = "csv"
+    JSON = "json"
+
+
+PIPE_WIDTH = 200
+"""Width tables are laid out for when stdout is not a terminal (a file or a pipe)."""
+
+
+def stdout_console() -> Console:
+    """The console for results: terminal width, or `PIPE_WIDTH` into a file or pipe."""
+    width = None if sys.stdout.isatty() else PIPE_WIDTH
+    return Console(highlight=False, soft_wrap=True, width=width)
+
+
+def stderr_console() -> Console:
+    """The console for progress and diagnostics."""
+    return Console(stderr=True, highlight=False, soft_wrap=True)
+
+
+def report_error(message: str) -> None:
+    """Print one `error: ...` line on stderr (plain text: no wrapping, no markup)."""
+    print(f"error: {' '.join(message.split())}", file=sys.stderr, flush=True)
+
+
+def report_line(prefix: str, message: str) -> None:
+    """Print one `<prefix>: ...` diagnostic line on stderr."""
+    print(f"{prefix}: {' '.join(message.split())}", file=sys.stderr, flush=True)
+
+
+def number(value: Any, digits: int = 4) -> str:
+    """A number for a table cell (`-` for missing or non-finite)."""
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "-"
+    if isinstance(value, int):
+        return str(value)
+    return f"{value:.{digits}g}"
+
+
+def print_table(
+    console: Console, header: Sequence[str], rows: Iterable[Sequence[str]], *, title: str = ""
+) -> None:
+    """A rich table of text cells; columns of numbers are right-aligned."""
+    table = Table(title=title or None, title_justify="left", show_edge=False, pad_edge=False)
+    cells = [list(row) for row in rows]
+    for index, name in enumerate(header):
+        numeric = bool(cells) and all(_is_number(row[index]) for row in cells)
+        table.add_column(Text(name), justify="right" if numeric else "left")
+    for row in cells:
+        table.add_row(*(Text(cell) for cell in row))
+    console.print(table)
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return text == "-"
+    return True
+
+
+def csv_text(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
+    """CSV with full-precision numbers (`repr` of floats) and empty cells for missing values."""
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(header)
+    for row in rows:
+        writer.writerow([_csv_cell(value) for value in row])
+    return buffer.getvalue()
+
+
+def json_text(value: Any) -> str:
+    """Strict JSON (non-finite numbers as null), indented, newline-terminated."""
+    return json.dumps(json_ready(value), indent=2, allow_nan=False) + "\n"
+
+
+def print_records(
+    console: Console,
+    records: Sequence[Mapping[str, Any]],
+    columns: Sequence[tuple[str, str]],
+    output: OutputFormat,
+    *,
+    title: str = "",
+) -> None:
+    """Print records as a table (`columns` = (key, label)), as CSV or as JSON (every key)."""
+    if output is OutputFormat.JSON:
+        console.out(json_text(list(records)), end="")
+    elif output is OutputFormat.CSV:
+        keys = [key for key, _ in columns]
+        console.out(csv_text(keys, ([r[k] for k in keys] for r in records)), end="")
+    else:
+        rows = ([_cell(record[key]) for key, _ in columns] for record in records)
+        print_table(console, [label for _, label in columns], rows, title=title)
+
+
+def print_summary(console: Console, summary: Mapping[str, Any], output: OutputFormat) -> None:
+    """Print a run's results: Table I, Table II, checks, simulation and the ranked selection."""
+    if output is OutputFormat.JSON:
+        console.out(summary_text(summary), end="")
+        return
+    blocks = _summary_blocks(summary)
+    if output is OutputFormat.CSV:
+        console.out("\n".join(csv_text(header, rows) for _, header, rows in blocks), end="")
+        return
+    for index, (title, header, rows) in enumerate(blocks):
+        if index:
+            console.print()
+        print_table(console, header, ([_cell(v) for v in row] for row in rows), title=title)
+    hidden = len(summary.get("selection", ())) - SELECTION_ROWS_SHOWN
+    if hidden > 0:
+        console.print(f"... and {hidden} more combinations (see ranking.csv with --out)")
+
+
+_Block = tuple[str, list[str], list[list[Any]]]
+
+
+def _summary_blocks(summary: Mapping[str, Any]) -> list[_Block]:
+    """(title, header, rows) of every part of the summary that is present."""
+    blocks: list[_Block] = []
+    count = f"{summary['tasks']} tasks, {summary['points']} points"
+    if "cases" in summary:
+        rows = [
+            [CASE_TITLES[Case(name)], row["energy_J"], row["duration_s"], row["cost"]]
+            for name, row in summary["cases"].items()
+        ]
+        header = ["case", "energy [J]", "duration [s]", "cost"]
+        blocks.append((f"Table I: means over tasks ({count})", header, rows))
+    if "design" in summary:
+        rows = [[r["joint"], r["motor_mass_kg"], r["gear_ratio"]] for r in summary["design"]]
+        blocks.append(("Table II: multi-task design", ["joint", "motor mass [kg]", "ratio"], rows))
+    checks = summary.get("checks", {})
+    simulation = summary.get("simulation", {})
+    if checks or simulation:
+        rows = [[name, value] for name, value in {**checks, **simulation}.items()]
+        blocks.append(("Checks", ["check", "value"], rows))
+    if "selection" in summary:
+        blocks.append(_selection_block(summary["selection"]))
+    return blocks
+
+
+def _selection_block(selection: Sequence[Mapping[str, Any]]) -> _Block:
+    """The ranked catalogue combinations (the first `SELECTION_ROWS_SHOWN`)."""
+    joints = [part["joint"] for part in selection[0]["parts"]] if selection else []
+    header = ["rank", "total cost", "energy [J]", "duration [s]", "mass [kg]"]
+    header += [f"{joint} motor/gearhead" for joint in joints]
+    rows = [
+        [
+            entry["rank"],
+            entry["cost"],
+            entry["energy_J"],
+            entry["duration_s"],
+            entry["actuator_mass_kg"],
+            *(f"{part['motor']}/{part['gearhead']}" for part in entry["parts"]),
+        ]
+        for entry in selection[:SELECTION_ROWS_SHOWN]
+    ]
+    return ("Selection: ranked catalogue combinations", header, rows)
+
+
+def _cell(value: Any) -> str:
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, int | float) or value is None:
+        return number(value)
+    if isinstance(value, tuple | list):
+        return ", ".join(str(item) for item in value)
+    return str(value)
+
+
+def _csv_cell(value: Any) -> Any:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return ""
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, tuple | list):
+        return " ".join(str(item) for item in value)
+    return value

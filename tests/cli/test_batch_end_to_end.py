@@ -1,0 +1,128 @@
+"""Real `codesign-tui --batch` runs in a subprocess on the bundled quick session (3 tasks, 12
+points): one complete run checked against the summary.json contract and the store, and one
+interrupted with SIGINT after its first stage.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+import pytest
+
+from app.exit_codes import ExitCode
+from codesign.batch_outputs import BOM_FILE, RANKING_FILE, SUMMARY_FILE
+from sessions import RunStatus, open_store
+from sessions.toml_io import DEFAULTS_DIR
+
+QUICK = DEFAULTS_DIR / "quick.toml"
+CASES = {"baseline", "baseline_to", "codesign", "single_task"}
+SUMMARY_KEYS = {
+    "schema_version",
+    "session",
+    "robot",
+    "status",
+    "tasks",
+    "points",
+    "stages",
+    "software",
+    "run_id",
+    "store",
+}
+"""Keys every summary has; stage outputs (cases, design, ...) come on top when they ran."""
+USABLE = {"converged", "acceptable"}
+TIMEOUT_S = 60.0
+
+
+def command(*args: str | Path) -> list[str]:
+    """The installed console script (as users run it) with `args`."""
+    script = shutil.which("codesign-tui", path=str(Path(sys.executable).parent))
+    launcher = [script] if script else [sys.executable, "-c", "from app.cli import main; main()"]
+    return [*launcher, *(str(arg) for arg in args)]
+
+
+def test_quick_batch_run_writes_the_summary_and_the_store(tmp_path: Path) -> None:
+    out = tmp_path / "results"
+    done = subprocess.run(
+        command("--batch", QUICK, "--out", out, "--workers", "2"),
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=TIMEOUT_S,
+    )
+    assert done.returncode == ExitCode.OK, done.stderr
+    assert "Traceback" not in done.stderr
+    assert "codesign: started" in done.stderr
+    assert "Table I" in done.stdout and "Table II" in done.stdout
+    summary = json.loads((out / SUMMARY_FILE).read_text(encoding="utf-8"))
+    assert SUMMARY_KEYS <= set(summary)
+    assert summary["schema_version"] == 1
+    assert (summary["robot"], summary["tasks"], summary["points"]) == ("arm3", 3, 12)
+    assert summary["status"] == "finished"
+    assert set(summary["cases"]) == CASES
+    for case in summary["cases"].values():
+        assert set(case) == {"energy_J", "duration_s", "cost"}
+        assert case["energy_J"] > 0 and case["duration_s"] > 0
+    assert [row["joint"] for row in summary["design"]] == [
+        "base_yaw",
+        "shoulder_pitch",
+        "elbow_pitch",
+    ]
+    assert all(row["motor_mass_kg"] > 0 and row["gear_ratio"] >= 1 for row in summary["design"])
+    assert summary["stages"]["codesign"]["status"] in USABLE
+    assert summary["stages"]["codesign"]["iterations"] > 0
+    assert summary["stages"]["compare"]["status"] == "finished"
+    assert summary["checks"]["max_dynamics_residual_Nm"] < 1e-6
+    assert (out / RANKING_FILE).exists() == ("selection" in summary)
+    assert (out / BOM_FILE).exists() == ("bom" in summary["stages"])
+    store_path = Path(summary["store"])
+    assert store_path == out / "quick.sqlite"
+    with open_store(store_path) as store:
+        stored = store.load_run(summary["run_id"], arrays=False)
+    assert stored.info.status is RunStatus.FINISHED
+    assert [stage.name for stage in stored.stages] == list(summary["stages"])
+
+
+def test_sigint_after_the_first_stage_cancels_the_run_and_keeps_that_stage(
+    tmp_path: Path,
+) -> None:
+    process = subprocess.Popen(
+        command("--batch", QUICK, "--out", tmp_path, "--workers", "1"),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    watchdog = threading.Timer(TIMEOUT_S, process.kill)
+    watchdog.start()
+    try:
+        assert process.stderr is not None
+        seen = []
+        for line in process.stderr:
+            seen.append(line)
+            if line.startswith("codesign: ") and " in " in line:  # "codesign: converged in 1 s"
+                os.kill(process.pid, signal.SIGINT)
+                break
+        stdout, rest = process.communicate(timeout=TIMEOUT_S)
+    finally:
+        watchdog.cancel()
+    stderr = "".join(seen) + rest
+    if process.returncode == ExitCode.OK:
+        pytest.fail(f"the run finished before SIGINT reached it:\n{stderr}")
+    assert process.returncode == ExitCode.INTERRUPTED, stderr
+    assert "Traceback" not in stderr
+    assert stderr.splitlines()[-1].startswith("interrupted: ")
+    with open_store(tmp_path / "quick.sqlite") as store:
+        (info,) = store.list_runs()
+        stored = store.load_run(info.run_id, arrays=False)
+    assert info.status is RunStatus.CANCELLED
+    assert stored.stage("codesign").status in USABLE
+    assert all(stage.status != "finished" for stage in stored.stages if stage.name != "codesign")
+    summary = json.loads((tmp_path / SUMMARY_FILE).read_text(encoding="utf-8"))
+    assert summary["status"] == "cancelled"
+    assert "Table II" in stdout
