@@ -8,6 +8,7 @@ parametric design or real catalogue parts). Every result is re-checked numerical
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Sequence
 
@@ -24,8 +25,8 @@ from codesign.problem_setup import (
     ProblemSetup,
     SolverOptions,
 )
-from codesign.result_assembly import finish_result, initial_trajectory
-from codesign.results import SolveResult, SolveStatus
+from codesign.result_assembly import combine_task_results, finish_result, initial_trajectory
+from codesign.results import IterationReport, SolveResult, SolveStatus
 from codesign.robot import RobotModel
 from codesign.tasks import TaskSpec, validate_tasks
 
@@ -75,11 +76,49 @@ def optimise_trajectories(
     cancel: CancelCheck | None = None,
     warm_start: SolveResult | None = None,
 ) -> SolveResult:
-    """Optimise every task's trajectory for fixed actuators (Table I case 2, selection)."""
+    """Optimise every task's trajectory for fixed actuators (Table I case 2, selection).
+
+    With the design fixed the tasks do not interact, so by default each is solved as its own
+    small NLP (`SolverOptions.decompose_tasks`): one barrier and line search per task instead
+    of one for all, and one compiled solver reused for every task.
+    """
     setup = setup or ProblemSetup()
     checked = _prepare(robot, tasks, setup)
-    nlp = NlpBuilder(robot, checked, setup, fixed_actuators=actuators)
-    return nlp.solve(list(actuators), design, warm_start, on_iteration, cancel)
+    if not setup.solver.decompose_tasks or len(checked) == 1:
+        nlp = NlpBuilder(robot, checked, setup, fixed_actuators=actuators)
+        return nlp.solve(list(actuators), design, warm_start, on_iteration, cancel)
+    started = time.perf_counter()
+    relay = _RenumberedIterations(on_iteration)
+    parts = []
+    for index, task in enumerate(checked):
+        if cancel is not None and cancel() and parts:
+            break
+        part_start = _task_slice(warm_start, index, len(checked))
+        nlp = NlpBuilder(robot, (task,), setup, fixed_actuators=actuators)
+        parts.append(nlp.solve(list(actuators), design, part_start, relay, cancel))
+        relay.advance(parts[-1].iterations)
+    return combine_task_results(parts, checked, time.perf_counter() - started)
+
+
+class _RenumberedIterations:
+    """Forwards per-task iteration reports numbered continuously across tasks."""
+
+    def __init__(self, target: IterationCallback | None) -> None:
+        self.target, self.offset = target, 0
+
+    def __call__(self, report: IterationReport) -> None:
+        if self.target is not None:
+            self.target(dataclasses.replace(report, iteration=report.iteration + self.offset))
+
+    def advance(self, iterations: int) -> None:
+        self.offset += iterations + 1
+
+
+def _task_slice(warm_start: SolveResult | None, index: int, count: int) -> SolveResult | None:
+    """The warm start of one task, as a one-task result."""
+    if warm_start is None or len(warm_start.tasks) != count:
+        return None
+    return dataclasses.replace(warm_start, tasks=(warm_start.tasks[index],), primal=None)
 
 
 def evaluate_baseline(

@@ -26,6 +26,8 @@ class SolverOptions:
     """Initial barrier parameter; small because the initial guess is already feasible-ish."""
     expand: bool = True
     """Expand to SX and form exact derivatives once (`codesign.nlp_derivatives`)."""
+    decompose_tasks: bool = True
+    """Solve fixed-design trajectory optimisations task by task (they are independent)."""
     lift_shared: bool = True
     """Per-interval copies of T and gamma (see `NlpLayout.lifted`)."""
     extra: tuple[tuple[str, object], ...] = field(default_factory=tuple)

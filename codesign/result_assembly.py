@@ -118,3 +118,46 @@ def resample(old: TaskTrajectory, points: int) -> tuple[np.ndarray, ...]:
         [np.interp(mid_new, mid_old, old.tau_m[:, j]) for j in range(old.tau_m.shape[1])]
     )
     return q, v, a, tau
+
+
+# Worst first: the combined status of independent solves is the worst of theirs.
+STATUS_SEVERITY = (
+    SolveStatus.CANCELLED,
+    SolveStatus.FAILED,
+    SolveStatus.INFEASIBLE,
+    SolveStatus.RESTORATION_FAILED,
+    SolveStatus.MAX_ITER,
+    SolveStatus.ACCEPTABLE,
+    SolveStatus.CONVERGED,
+    SolveStatus.EVALUATED,
+)
+
+
+def combine_task_results(
+    parts: Sequence[SolveResult], tasks: Sequence[TaskSpec], wall_time: float
+) -> SolveResult:
+    """One result from per-task solves of the same fixed design, in task order.
+
+    Tasks not reached (a cancelled run) are missing from `tasks`; the status then says so.
+    """
+    worst = min((part.status for part in parts), key=STATUS_SEVERITY.index)
+    if len(parts) < len(tasks):
+        worst = SolveStatus.CANCELLED
+    first = parts[0]
+    return_codes = sorted({part.return_code for part in parts})
+    return SolveResult(
+        status=worst,
+        return_code=",".join(return_codes),
+        iterations=sum(part.iterations for part in parts),
+        wall_time=wall_time,
+        solver_time=sum(part.solver_time for part in parts),
+        evaluation_time=sum(part.evaluation_time for part in parts),
+        design=first.design,
+        actuators=first.actuators,
+        tasks=tuple(part.tasks[0] for part in parts),
+        objective=float(sum(part.objective for part in parts)),
+        max_dynamics_residual=max(part.max_dynamics_residual for part in parts),
+        max_constraint_violation=max(part.max_constraint_violation for part in parts),
+        power_smoothing=first.power_smoothing,
+        iteration_log=tuple(report for part in parts for report in part.iteration_log),
+    )

@@ -126,6 +126,29 @@ def test_lifted_and_plain_layouts_share_their_optima(arm3, actuation, small) -> 
     assert plain.total_cost == pytest.approx(lifted.total_cost, rel=1e-5)
 
 
+def test_task_by_task_and_monolithic_trajectory_optimisation_agree(
+    arm3, actuation, small, baseline_to
+) -> None:
+    """With the design fixed the tasks are independent: solving them one by one is exact.
+
+    The monolithic solve, warm-started at the task-by-task optimum, stays there.
+    """
+    tasks, setup = small
+    design = Design.uniform(3, 0.8, 15.0)
+    options = dataclasses.replace(setup.solver, decompose_tasks=False)
+    monolithic = optimise_trajectories(
+        arm3,
+        tasks,
+        actuation.for_design(design),
+        design=design,
+        warm_start=baseline_to,
+        setup=dataclasses.replace(setup, solver=options),
+    )
+    assert monolithic.converged
+    assert monolithic.total_cost == pytest.approx(baseline_to.total_cost, rel=1e-5)
+    assert baseline_to.iterations == sum(1 for _ in baseline_to.iteration_log) - len(tasks)
+
+
 def test_baseline_evaluation_costs_energy_plus_duration(arm3, actuation, small) -> None:
     tasks, setup = small
     design = Design.uniform(3, 0.8, 15.0)
