@@ -1,4 +1,4 @@
-"""Studies: a tiny w_t sweep on the local pool and on a real Dask cluster, store streaming, reruns."""
+"""Studies: a tiny w_t sweep on the local pool and on a real Dask cluster; store streaming."""
 
 from __future__ import annotations
 
