@@ -25,6 +25,7 @@ from app.cli_batch import (
 )
 from app.cli_catalogue import catalogue_app
 from app.cli_render import OutputFormat, print_records, report_error, report_line, stdout_console
+from app.cli_study import parse_study, run_study_batch
 from app.exit_codes import EXIT_CODES_HELP, ExitCode, exit_code_for, handled_errors
 from codesign.errors import EnvironmentProblem
 from sessions import ResultStore, RunInfo, open_store
@@ -113,6 +114,15 @@ def root(
         str | None,
         typer.Option("--cluster", help="Dask scheduler, tcp://host:port.", show_default=False),
     ] = None,
+    study: Annotated[
+        str | None,
+        typer.Option(
+            "--study",
+            help="Run a study instead of the pipeline: wt (w_t sweep), nt (N_t sweep), "
+            "np (N_p sweep) or single (one co-design per task).",
+            show_default=False,
+        ),
+    ] = None,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress on stderr.")] = False,
     output: Annotated[
         OutputFormat,
@@ -136,6 +146,7 @@ def root(
         "--skip": skip,
         "--workers": workers,
         "--cluster": cluster,
+        "--study": study,
     }
     if not batch:
         given = [name for name, value in batch_only.items() if value is not None]
@@ -158,8 +169,12 @@ def root(
             cluster=cluster,
             quiet=quiet,
             output=output,
+            study=study,
         )
-        code = run_batch(options)
+        if study is not None:
+            code = run_study_batch(options, parse_study(study))
+        else:
+            code = run_batch(options)
     raise typer.Exit(code)
 
 

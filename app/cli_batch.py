@@ -61,6 +61,7 @@ class BatchOptions:
     cluster: str | None = None
     quiet: bool = False
     output: OutputFormat = OutputFormat.TABLE
+    study: str | None = None
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,0 +1,94 @@
+"""`codesign-tui --batch SESSION --study wt|nt|np|single`: a hyperparameter study, headless.
+
+Points stream into the session's result store as they finish; a rerun skips the points already
+there. The table goes to stdout, progress to stderr, and `study_<kind>.csv` into `--out`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from rich.table import Table
+
+from app.cli_batch import BatchOptions, InterruptFlag, resolve_session, store_location
+from app.cli_render import report_line, stderr_console, stdout_console
+from app.exit_codes import ExitCode
+from codesign.batch_outputs import ensure_folder
+from codesign.errors import SessionError
+from codesign.studies import StudyKind, StudyPoint, StudyResult, run_study, study_csv
+from sessions import open_store, with_overrides
+
+
+def parse_study(value: str) -> StudyKind:
+    """The study named on the command line."""
+    try:
+        return StudyKind(value.strip().lower())
+    except ValueError:
+        names = ", ".join(kind.value for kind in StudyKind)
+        raise SessionError(
+            f"--study: unknown study {value!r}", hint=f"use one of {names}"
+        ) from None
+
+
+def run_study_batch(options: BatchOptions, kind: StudyKind) -> ExitCode:
+    """Run the study, print its table, write the CSV; the exit code says how it ended."""
+    session = resolve_session(options.session)
+    spec = with_overrides(
+        session.spec, tasks=options.tasks, points=options.points, seed=options.seed, w_t=options.w_t
+    )
+    store_path = store_location(session.path, options.out)
+    if session.bundled:
+        ensure_folder(store_path.parent)
+    console = stderr_console()
+
+    def progressed(done: int, total: int, point: StudyPoint) -> None:
+        if not options.quiet:
+            console.print(
+                f"study {kind.value}: {done}/{total} value={point.value:.4g} "
+                f"{point.status} cost={point.mean_cost:.4g}"
+            )
+
+    with open_store(store_path) as store, InterruptFlag(lambda: None) as interrupt:
+        result = run_study(
+            spec,
+            kind,
+            store=store,
+            workers=options.workers,
+            cluster=options.cluster,
+            on_point=progressed,
+            cancel=interrupt,
+        )
+    stdout_console().print(study_table(result))
+    if options.out is not None:
+        ensure_folder(options.out)
+        _write_atomically(options.out / f"study_{kind.value}.csv", study_csv(result))
+    if interrupt.requested:
+        report_line("interrupted", f"study stopped; finished points kept in {store_path}")
+        return ExitCode.INTERRUPTED
+    return ExitCode.OK
+
+
+def study_table(result: StudyResult) -> Table:
+    """The study's points as a rich table."""
+    table = Table(title=f"Study {result.kind.value}")
+    for column in ("value", "status", "mean energy J", "mean duration s", "mean cost"):
+        table.add_column(column, justify="right")
+    for name in result.joint_names:
+        table.add_column(f"{name} m kg / n", justify="right")
+    for p in result.points:
+        design = [f"{m:.3f} / {n:.2f}" for m, n in zip(p.motor_mass, p.gear_ratio, strict=True)]
+        table.add_row(
+            f"{p.value:.4g}",
+            p.status,
+            f"{p.mean_energy:.3f}",
+            f"{p.mean_duration:.3f}",
+            f"{p.mean_cost:.3f}",
+            *design,
+        )
+    return table
+
+
+def _write_atomically(path: Path, text: str) -> None:
+    temporary = path.with_suffix(path.suffix + ".tmp")
+    temporary.write_text(text, encoding="utf-8")
+    temporary.replace(path)
