@@ -126,3 +126,18 @@ def test_sigint_after_the_first_stage_cancels_the_run_and_keeps_that_stage(
     summary = json.loads((tmp_path / SUMMARY_FILE).read_text(encoding="utf-8"))
     assert summary["status"] == "cancelled"
     assert "Table II" in stdout
+
+
+def test_study_batch_writes_its_csv_and_reuses_points_on_rerun(tmp_path: Path) -> None:
+    session = tmp_path / "quick.toml"
+    shutil.copy(DEFAULTS_DIR / "quick.toml", session)
+    args = command("--batch", session, "--tasks", "1", "--study", "wt", "--out", tmp_path, "-q")
+    first = subprocess.run(args, capture_output=True, text=True, timeout=300, check=False)
+    assert first.returncode == ExitCode.OK, first.stderr
+    lines = (tmp_path / "study_wt.csv").read_text(encoding="utf-8").splitlines()
+    assert len(lines) == 1 + 11  # header + the default 11 log-spaced values of w_t
+    assert all(line.endswith(",no") for line in lines[1:])
+    again = subprocess.run(args, capture_output=True, text=True, timeout=300, check=False)
+    assert again.returncode == ExitCode.OK, again.stderr
+    rerun = (tmp_path / "study_wt.csv").read_text(encoding="utf-8").splitlines()
+    assert all(line.endswith(",yes") for line in rerun[1:])
