@@ -46,6 +46,9 @@ class SolverOptions:
             # strategy's extra quality-function solves (a third of IPOPT's time at 10 tasks).
             "mu_strategy": "monotone",
             "mu_init": self.mu_init,
+            # MUMPS' default over-allocation (1000 %) made every factorization page-fault its
+            # work space in again: 3 s of system time in 20 s at 20 tasks; 50 % removes it.
+            "mumps_mem_percent": 50,
         }
         options.update(dict(self.extra))
         return options

@@ -1,0 +1,57 @@
+"""The Textual app: `CodesignApp(session_path).run()` opens the designer on a session."""
+
+from __future__ import annotations
+
+from multiprocessing import resource_tracker
+from pathlib import Path
+
+from textual.app import App
+
+from app.commands import DesignerCommands
+from app.screens.main_screen import MainScreen
+from codesign.errors import CodesignError
+from sessions import SessionSpec, default_session, load_session
+
+
+class CodesignApp(App[None]):
+    """The designer. No path: the bundled example session (saving it asks for a path).
+
+    Args:
+        session_path: A session TOML file to open.
+    """
+
+    CSS_PATH = "app.tcss"
+    TITLE = "codesign-tui"
+    COMMANDS = App.COMMANDS | {DesignerCommands}
+
+    def __init__(self, session_path: Path | None = None) -> None:
+        super().__init__()
+        # Textual replaces sys.stderr with an object whose fileno() is -1 while it runs; the
+        # engine's process pool would then fail to start multiprocessing's resource tracker
+        # ("bad value(s) in fds_to_keep"). Starting the tracker now, while stderr is real,
+        # lets the pool's spawned workers reuse it.
+        resource_tracker.ensure_running()
+        self.session_path = Path(session_path).expanduser().absolute() if session_path else None
+        self.startup_error: CodesignError | None = None
+
+    def _initial_session(self) -> tuple[SessionSpec, Path | None]:
+        if self.session_path is not None:
+            try:
+                return load_session(self.session_path), self.session_path
+            except CodesignError as error:
+                self.startup_error = error
+        return default_session(), None
+
+    def on_mount(self) -> None:
+        self.theme = "textual-dark"
+        spec, path = self._initial_session()
+        self.push_screen(MainScreen(spec, path))
+        if self.startup_error is not None:
+            from app.dialogs.error_dialog import ErrorDialog
+
+            self.push_screen(
+                ErrorDialog.from_error(
+                    f"Cannot open {self.session_path}; showing the bundled example instead",
+                    self.startup_error,
+                )
+            )

@@ -1,0 +1,47 @@
+"""Messages the run worker posts to the UI (workers never touch widgets)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from textual.message import Message
+
+from codesign.pipeline import PipelineOutcome, Stage, StageFinished, StageProgress, StageStarted
+from codesign.results import IterationReport
+
+
+@dataclass
+class RunIterated(Message):
+    """IPOPT took an iteration; carries the stage's whole log so far (only the newest matters)."""
+
+    stage: Stage
+    log: tuple[IterationReport, ...]
+
+    def can_replace(self, message: Message) -> bool:
+        """A newer log of the same stage supersedes an older one still in the queue."""
+        return isinstance(message, RunIterated) and message.stage == self.stage
+
+
+@dataclass
+class RunStageProgressed(Message):
+    """A stage finished some of its independent units (cases, candidates, tasks)."""
+
+    event: StageProgress
+
+    def can_replace(self, message: Message) -> bool:
+        """Only the newest progress of a stage matters."""
+        return isinstance(message, RunStageProgressed) and message.event.stage == self.event.stage
+
+
+@dataclass
+class RunStageChanged(Message):
+    """A stage started or finished."""
+
+    event: StageStarted | StageFinished
+
+
+@dataclass
+class RunFinished(Message):
+    """The pipeline returned (finished, cancelled or failed)."""
+
+    outcome: PipelineOutcome

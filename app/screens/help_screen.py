@@ -1,0 +1,57 @@
+"""The help screen: what the designer does and every key, read from the bindings themselves."""
+
+from __future__ import annotations
+
+from typing import ClassVar
+
+from textual.app import ComposeResult
+from textual.binding import Binding, BindingType
+from textual.containers import VerticalScroll
+from textual.screen import ModalScreen
+from textual.widgets import Markdown
+
+INTRO = """\
+# codesign-tui
+
+Co-optimise each joint's **motor mass and gear ratio** with the motions of all tasks, then
+pick real maxon parts. Work left to right through the tabs: check the **robot**, edit the
+**tasks**, set the **weights**, **run** (live IPOPT log), read the **results** (torque-speed
+plots with power isolines), step through the **selection**, reopen past runs in **history**.
+
+Ctrl+P opens the command palette (every action below). Mouse clicks work everywhere.
+"""
+
+
+def _key_text(binding: Binding) -> str:
+    return " / ".join(binding.key_display or key for key in binding.key.split(","))
+
+
+def help_markdown() -> str:
+    """The help text, with one table row per binding."""
+    from app.commands import action_catalogue  # deferred: commands imports the main screen
+
+    rows = ["| Where | Key | Action |", "|---|---|---|"]
+    for tab, binding in action_catalogue():
+        rows.append(f"| {tab or 'anywhere'} | `{_key_text(binding)}` | {binding.tooltip} |")
+    rows.append("| anywhere | `ctrl+p` | Command palette |")
+    rows.append("| anywhere | `ctrl+q` | Quit |")
+    rows.append("| dialogs | `escape` | Close without changes |")
+    return INTRO + "\n## Keys\n\n" + "\n".join(rows) + "\n"
+
+
+class HelpScreen(ModalScreen[None]):
+    """Lists the keys; Escape, q or F1 closes it."""
+
+    BINDINGS: ClassVar[list[BindingType]] = [
+        Binding(
+            "escape,q,f1,question_mark", "close", "Close", id="help.close", tooltip="Close the help"
+        ),
+    ]
+
+    def compose(self) -> ComposeResult:
+        with VerticalScroll(id="help-body"):
+            yield Markdown(help_markdown())
+
+    def action_close(self) -> None:
+        """Close the help."""
+        self.dismiss(None)

@@ -1,0 +1,58 @@
+"""IPOPT convergence: objective, primal and dual infeasibility against iteration (log scale)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from app.widgets.cached_plot import CachedPlot
+from codesign.results import IterationReport
+
+MAX_POINTS = 150
+"""Points per series drawn at most (a terminal plot has no more columns than that)."""
+
+
+def _positive_series(
+    log: Sequence[IterationReport], attribute: str
+) -> tuple[list[int], list[float]]:
+    """Iterations and log10 of the values, where a value is finite and > 0.
+
+    Long logs are thinned to about MAX_POINTS (keeping the last) so a redraw stays cheap.
+    """
+    stride = max(1, len(log) // MAX_POINTS)
+    picked = [*log[::stride], log[-1]] if log else []
+    points = [(r.iteration, float(getattr(r, attribute))) for r in picked]
+    kept = [(k, math.log10(v)) for k, v in points if math.isfinite(v) and v > 0.0]
+    return [k for k, _ in kept], [v for _, v in kept]
+
+
+class ConvergencePlot(CachedPlot):
+    """Plots one stage's iteration log as log10 values; `show_log` redraws (callers throttle).
+
+    plotext's own log axis prints raw decimals, hence log10 values on a linear axis.
+    """
+
+    def __init__(self, **kwargs: object) -> None:
+        super().__init__(**kwargs)  # type: ignore[arg-type]
+        self.title = "Convergence"
+
+    def on_mount(self) -> None:
+        self.show_log("", ())
+
+    def show_log(self, stage: str, log: Sequence[IterationReport]) -> None:
+        """Draw the log of `stage` (empty: an empty chart with its labels)."""
+        plt = self.plt
+        plt.clear_data()
+        plt.clear_figure()
+        plt.title(f"{stage or 'no run yet'}: IPOPT convergence")
+        plt.xlabel("iteration")
+        plt.ylabel("log10")
+        for attribute, label in (
+            ("objective", "objective"),
+            ("primal_infeasibility", "inf_pr"),
+            ("dual_infeasibility", "inf_du"),
+        ):
+            iterations, values = _positive_series(log, attribute)
+            if iterations:
+                plt.plot(iterations, values, label=label, marker="braille")
+        self.changed()

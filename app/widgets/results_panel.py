@@ -1,0 +1,244 @@
+"""The results view: design per joint, per-task metrics, Table I and torque-speed plots."""
+
+from __future__ import annotations
+
+from typing import ClassVar
+
+from textual.app import ComposeResult
+from textual.binding import Binding, BindingType
+from textual.containers import VerticalScroll
+from textual.widgets import DataTable, Label, Static
+
+from app.formatting import number, percent_change
+from app.widgets.torque_speed_plot import TorqueSpeedPlot
+from codesign.compare import CASE_TITLES, Case
+from codesign.pipeline import PipelineOutcome
+from codesign.results import SolveResult
+
+
+def trajectory_sources(outcome: PipelineOutcome) -> dict[str, SolveResult]:
+    """The solves whose trajectories the engine returned, by label (in display order)."""
+    sources: dict[str, SolveResult] = {}
+    for label, attribute in (("baseline", "baseline"), ("baseline + TO", "baseline_to")):
+        found = getattr(outcome, attribute, None)
+        if isinstance(found, SolveResult):
+            sources[label] = found
+    if outcome.codesign is not None:
+        sources["co-design"] = outcome.codesign
+    selection = getattr(outcome, "selection", None)
+    candidates = getattr(selection, "candidates", ()) if selection is not None else ()
+    best = getattr(candidates[0], "result", None) if candidates else None
+    if isinstance(best, SolveResult):
+        sources["selected parts"] = best
+    return sources
+
+
+class ResultsPanel(VerticalScroll):
+    """Shows a run's outcome; `show` is called by the screen when a run ends."""
+
+    BINDINGS: ClassVar[list[BindingType]] = [
+        Binding(
+            "left_square_bracket",
+            "joint(-1)",
+            "Prev joint",
+            id="results.prev_joint",
+            tooltip="Torque-speed plot of the previous joint",
+        ),
+        Binding(
+            "right_square_bracket",
+            "joint(1)",
+            "Next joint",
+            id="results.next_joint",
+            tooltip="Torque-speed plot of the next joint",
+        ),
+        Binding(
+            "v",
+            "source",
+            "Switch source",
+            id="results.source",
+            tooltip="Cycle baseline / TO / co-design / selected parts",
+        ),
+    ]
+
+    def __init__(self, **kwargs: object) -> None:
+        super().__init__(**kwargs)  # type: ignore[arg-type]
+        self.outcome: PipelineOutcome | None = None
+        self.joint = 0
+        self.source_index = 0
+
+    def compose(self) -> ComposeResult:
+        yield Static("No results yet: run the session (F5).", id="results-status", markup=False)
+        yield Label("Design per joint (initial -> optimised)", classes="section-title")
+        yield self._table(
+            "results-design", "Joint", "Motor mass, kg", "Gear ratio", "K_m", "Actuator mass, kg"
+        )
+        yield Label("Tasks (co-design)", classes="section-title")
+        yield self._table(
+            "results-tasks", "Task", "Energy, J", "Duration, s", "Cost", "Pos. error, mm"
+        )
+        yield Label("Table I: mean per task", classes="section-title")
+        yield self._table(
+            "results-cases", "Case", "Energy, J", "Duration, s", "Cost", "Energy vs baseline"
+        )
+        yield Label("10 kHz simulation check (simulated vs optimiser)", classes="section-title")
+        yield self._table(
+            "results-simulation",
+            "Task",
+            "Energy, J",
+            "Predicted, J",
+            "Cost",
+            "Predicted cost",
+            "Pos. error, mm",
+        )
+        yield Label(
+            "Torque-speed ([ ] joint, v source)", id="results-plot-title", classes="section-title"
+        )
+        yield TorqueSpeedPlot(id="results-plot")
+
+    @staticmethod
+    def _table(table_id: str, *columns: str) -> DataTable[str]:
+        table: DataTable[str] = DataTable(id=table_id, cursor_type="row", zebra_stripes=True)
+        table.add_columns(*columns)
+        return table
+
+    def show(self, outcome: PipelineOutcome | None) -> None:
+        """Fill every table and the plot from `outcome`."""
+        self.outcome, self.joint, self.source_index = outcome, 0, 0
+        for table in self.query(DataTable):
+            table.clear()
+        if outcome is None:
+            self.query_one("#results-status", Static).update("No results yet: run the session.")
+            self._plot()
+            return
+        self.query_one("#results-status", Static).update(self._status_text(outcome))
+        if outcome.codesign is not None:
+            self._fill_design(outcome, outcome.codesign)
+            self._fill_tasks(outcome.codesign)
+        self._fill_cases(outcome)
+        self._fill_simulation(outcome)
+        self._plot()
+
+    @staticmethod
+    def _status_text(outcome: PipelineOutcome) -> str:
+        lines = [
+            f"Run {outcome.run_id or '(not stored)'}: {outcome.status.value}   "
+            + "  ".join(
+                f"{stage.value} {status} {wall:.1f}s"
+                for stage, status, wall in outcome.stage_status
+            )
+        ]
+        solve = outcome.codesign
+        if solve is not None:
+            lines.append(
+                f"Co-design {solve.status.value} in {solve.iterations} iterations, "
+                f"{solve.wall_time:.1f} s; total cost {number(solve.total_cost)}; "
+                f"max dynamics residual {solve.max_dynamics_residual:.1e} N·m; "
+                f"max constraint violation {solve.max_constraint_violation:.1e}"
+            )
+            lines.extend(f"! {warning}" for warning in solve.warnings)
+        lines.extend(f"! {warning}" for warning in outcome.inputs.warnings)
+        return "\n".join(lines)
+
+    def _fill_design(self, outcome: PipelineOutcome, solve: SolveResult) -> None:
+        table = self.query_one("#results-design", DataTable)
+        initial = outcome.inputs.initial_design
+        for index, name in enumerate(outcome.inputs.robot.joint_names):
+            actuator = solve.actuators[index] if index < len(solve.actuators) else None
+            design = solve.design
+            mass = f"{initial.motor_mass[index]:.3g} -> " + (
+                f"{design.motor_mass[index]:.3g}" if design is not None else "-"
+            )
+            ratio = f"{initial.gear_ratio[index]:.3g} -> " + (
+                f"{design.gear_ratio[index]:.3g}" if design is not None else "-"
+            )
+            table.add_row(
+                name,
+                mass,
+                ratio,
+                number(float(actuator.motor_constant)) if actuator else "-",
+                number(float(actuator.actuator_mass)) if actuator else "-",
+            )
+
+    def _fill_tasks(self, solve: SolveResult) -> None:
+        table = self.query_one("#results-tasks", DataTable)
+        for task in solve.tasks:
+            table.add_row(
+                task.name,
+                number(task.energy),
+                number(task.duration),
+                number(task.cost),
+                number(1e3 * task.position_error, 3),
+            )
+        table.add_row(
+            "mean",
+            number(solve.mean_energy),
+            number(solve.mean_duration),
+            number(solve.mean_cost),
+            "",
+        )
+
+    def _fill_cases(self, outcome: PipelineOutcome) -> None:
+        table = self.query_one("#results-cases", DataTable)
+        if outcome.comparison is None:
+            table.add_row("Table I comparison was not run", "", "", "", "")
+            return
+        baseline = outcome.comparison.case(Case.BASELINE)
+        for case in outcome.comparison.cases:
+            table.add_row(
+                CASE_TITLES[case.case] + ("" if case.all_usable else " (!)"),
+                number(case.mean_energy),
+                number(case.mean_duration),
+                number(case.mean_cost),
+                percent_change(case.mean_energy, baseline.mean_energy) if baseline else "-",
+            )
+
+    def _fill_simulation(self, outcome: PipelineOutcome) -> None:
+        table = self.query_one("#results-simulation", DataTable)
+        report = getattr(outcome, "simulation", None)
+        if report is None:
+            table.add_row("Simulation was not run", "", "", "", "", "")
+            return
+        for task in report.tasks:
+            table.add_row(
+                task.name,
+                number(task.energy),
+                number(task.predicted_energy),
+                number(task.cost),
+                number(task.predicted_cost),
+                number(1e3 * task.position_error, 3),
+            )
+        table.add_row(
+            f"median rel. error: energy {report.energy_rel_error_median:.1%}, "
+            f"cost {report.cost_rel_error_median:.1%}",
+            "",
+            "",
+            "",
+            "",
+            "",
+        )
+
+    def _plot(self) -> None:
+        plot = self.query_one(TorqueSpeedPlot)
+        sources = trajectory_sources(self.outcome) if self.outcome else {}
+        if not sources or self.outcome is None:
+            plot.show(None, 0, "no trajectories yet")
+            return
+        labels = list(sources)
+        label = labels[self.source_index % len(labels)]
+        joints = self.outcome.inputs.robot.joint_names
+        self.joint %= len(joints)
+        self.query_one("#results-plot-title", Label).update(
+            f"Torque-speed: {joints[self.joint]}, {label}  ([ ] joint, v source: "
+            f"{' / '.join(labels)})"
+        )
+        plot.show(sources[label], self.joint, f"{joints[self.joint]} ({label})")
+
+    def action_joint(self, step: int) -> None:
+        """Plot the previous or next joint."""
+        self.joint += step
+        self._plot()
+
+    def action_source(self) -> None:
+        """Cycle through the solves that have trajectories."""
+        self.source_index += 1
+        self._plot()

@@ -1,0 +1,205 @@
+"""Ranked catalogue combinations: step through them, compare with the optimum, export a BOM."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, ClassVar
+
+from textual.app import ComposeResult
+from textual.binding import Binding, BindingType
+from textual.containers import VerticalScroll
+from textual.widgets import DataTable, Label, Static
+
+from app.dialogs.error_dialog import ErrorDialog
+from app.dialogs.path_dialog import PathDialog
+from app.dialogs.rank_dialog import RankDialog
+from app.formatting import number, percent_change
+from codesign.errors import CodesignError
+from codesign.pipeline import PipelineOutcome
+
+NOT_RUN = "Selection has not run: tick 'Selection' on the Run tab and run the session."
+
+
+class SelectionPanel(VerticalScroll):
+    """Shows one ranked candidate at a time (`show` is called by the screen after a run)."""
+
+    BINDINGS: ClassVar[list[BindingType]] = [
+        Binding("n", "step(1)", "Next", id="selection.next", tooltip="Next ranked combination"),
+        Binding(
+            "p",
+            "step(-1)",
+            "Previous",
+            id="selection.previous",
+            tooltip="Previous ranked combination",
+        ),
+        Binding("j", "jump", "Jump", id="selection.jump", tooltip="Jump to a rank"),
+        Binding(
+            "b",
+            "export",
+            "Export BOM",
+            id="selection.export",
+            tooltip="Write the shown combination's bill of materials as CSV",
+        ),
+    ]
+
+    def __init__(self, **kwargs: object) -> None:
+        super().__init__(**kwargs)  # type: ignore[arg-type]
+        self.outcome: PipelineOutcome | None = None
+        self.candidates: tuple[Any, ...] = ()
+        self.rejections: tuple[Any, ...] = ()
+        self.index = 0
+        self.export_folder = Path.cwd()
+
+    def compose(self) -> ComposeResult:
+        yield Static(NOT_RUN, id="selection-status", markup=False)
+        yield self._table(
+            "selection-parts", "Joint", "Motor", "Motor kg", "Gearhead", "Ratio", "Gearhead kg"
+        )
+        yield Label("Against the continuous optimum", classes="section-title")
+        yield self._table("selection-compare", "", "Selected", "Continuous", "Change")
+        yield Label("Rejected combinations", classes="section-title")
+        yield self._table("selection-rejections", "Joint", "Motor", "Gearhead", "Reason")
+
+    @staticmethod
+    def _table(table_id: str, *columns: str) -> DataTable[str]:
+        table: DataTable[str] = DataTable(id=table_id, cursor_type="row", zebra_stripes=True)
+        table.add_columns(*columns)
+        return table
+
+    def show(self, outcome: PipelineOutcome | None) -> None:
+        """Take the ranking of `outcome` (absent: say selection has not run)."""
+        self.outcome = outcome
+        selection = getattr(outcome, "selection", None) if outcome else None
+        self.candidates = tuple(getattr(selection, "candidates", ()) or ())
+        self.rejections = tuple(getattr(selection, "rejections", ()) or ())
+        self.index = 0
+        self._draw()
+
+    @property
+    def shown(self) -> Any | None:
+        """The candidate on screen."""
+        return self.candidates[self.index] if self.candidates else None
+
+    def _joint_name(self, joint: Any) -> str:
+        names = self.outcome.inputs.robot.joint_names if self.outcome else ()
+        return names[joint] if isinstance(joint, int) and joint < len(names) else str(joint)
+
+    def _draw(self) -> None:
+        for table in self.query(DataTable):
+            table.clear()
+        status = self.query_one("#selection-status", Static)
+        candidate = self.shown
+        if candidate is None:
+            status.update(
+                NOT_RUN
+                if self.outcome is None or getattr(self.outcome, "selection", None) is None
+                else "Selection found no feasible combination (see the rejections)."
+            )
+            self._fill_rejections()
+            return
+        constraints = getattr(candidate, "active_constraints", ()) or ()
+        described = [c.describe() if hasattr(c, "describe") else str(c) for c in constraints]
+        violations = getattr(candidate, "limit_violations", ()) or ()
+        status.update(
+            f"Rank {getattr(candidate, 'rank', self.index + 1)} of {len(self.candidates)}"
+            f"   (n next, p previous, j jump, b export BOM)\n"
+            f"Active constraints: {'; '.join(described) or 'none'}"
+            + (f"\n! Exceeds: {'; '.join(violations)}" if violations else "")
+        )
+        parts = self.query_one("#selection-parts", DataTable)
+        for joint in getattr(candidate, "parts", ()):
+            motor, gearhead = joint.motor, joint.gearhead
+            parts.add_row(
+                self._joint_name(joint.joint),
+                f"{motor.part_number} {motor.name}",
+                number(motor.mass, 3),
+                f"{gearhead.part_number} {gearhead.name}",
+                number(gearhead.ratio, 4),
+                number(gearhead.mass, 3),
+            )
+        self._fill_comparison(candidate)
+        self._fill_rejections()
+
+    def _fill_comparison(self, candidate: Any) -> None:
+        table = self.query_one("#selection-compare", DataTable)
+        optimum = self.outcome.codesign if self.outcome else None
+        rows = (
+            ("Total cost", "total_cost", "total_cost"),
+            ("Mean energy, J", "mean_energy", "mean_energy"),
+            ("Mean duration, s", "mean_duration", "mean_duration"),
+        )
+        for title, own, reference in rows:
+            value = getattr(candidate, own, None)
+            ref = getattr(optimum, reference, None) if optimum else None
+            table.add_row(
+                title,
+                number(value),
+                number(ref),
+                percent_change(value, ref) if value is not None and ref else "-",
+            )
+        mass = getattr(candidate, "total_mass", None)
+        actuators = optimum.actuators if optimum else ()
+        continuous = sum(float(a.actuator_mass) for a in actuators) if actuators else None
+        table.add_row(
+            "Actuator mass, kg",
+            number(mass),
+            number(continuous),
+            percent_change(mass, continuous) if mass and continuous else "-",
+        )
+
+    def _fill_rejections(self) -> None:
+        table = self.query_one("#selection-rejections", DataTable)
+        for rejection in self.rejections:
+            table.add_row(
+                self._joint_name(rejection.joint),
+                rejection.motor_part,
+                rejection.gearhead_part or "-",
+                rejection.reason,
+            )
+
+    def action_step(self, step: int) -> None:
+        """Show the next or previous ranked candidate."""
+        if self.candidates:
+            self.index = (self.index + step) % len(self.candidates)
+            self._draw()
+
+    def action_jump(self) -> None:
+        """Ask for a rank and show it."""
+        if not self.candidates:
+            self.notify(NOT_RUN, severity="warning")
+            return
+
+        def jumped(rank: int | None) -> None:
+            if rank is not None:
+                self.index = rank - 1
+                self._draw()
+
+        self.app.push_screen(RankDialog(len(self.candidates)), jumped)
+
+    def action_export(self) -> None:
+        """Ask for a CSV path and write the shown candidate's BOM there."""
+        candidate = self.shown
+        if candidate is None:
+            self.notify(NOT_RUN, severity="warning")
+            return
+        start = self.export_folder / f"bom_rank{getattr(candidate, 'rank', self.index + 1)}.csv"
+        self.app.push_screen(
+            PathDialog("Export BOM as CSV", (".csv",), start, must_exist=False),
+            lambda path: self.export_to(path) if path is not None else None,
+        )
+
+    def export_to(self, path: Path) -> None:
+        """Write the shown candidate's BOM to `path` with the engine's writer."""
+        try:
+            from codesign.bom import write_bom  # optional until the engine ships it
+        except ImportError:
+            self.app.push_screen(ErrorDialog("BOM export", "This build has no BOM writer yet."))
+            return
+        try:
+            names = self.outcome.inputs.robot.joint_names if self.outcome else None
+            write_bom([self.shown], path, joint_names=names)
+        except (CodesignError, OSError) as error:
+            self.app.push_screen(ErrorDialog.from_error("BOM export failed", error))
+            return
+        self.export_folder = path.parent
+        self.notify(f"BOM written to {path}")

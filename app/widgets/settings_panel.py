@@ -1,0 +1,144 @@
+"""Weights, transcription, design bounds, solver and catalogue settings, validated as typed."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from textual import on
+from textual.app import ComposeResult
+from textual.containers import Horizontal, VerticalScroll
+from textual.message import Message
+from textual.widgets import Input, Label, SelectionList, Static
+
+from app.widgets.settings_fields import FIELDS, Field
+from catalogues.records import Catalogue
+from codesign.design import Design, DesignBounds
+from codesign.errors import CodesignError
+from codesign.session_inputs import problem_setup
+from sessions import SessionSpec
+
+
+def check_settings(spec: SessionSpec, joint_count: int | None) -> None:
+    """Run the engine's own checks on the settings (weights, transcription, design bounds).
+
+    Raises:
+        CodesignError: A setting no solve can use, with the engine's message.
+    """
+    setup = problem_setup(spec)
+    setup.weights.validate()
+    setup.transcription.validate()
+    bounds = DesignBounds(
+        motor_mass=tuple(spec.design.motor_mass_bounds),
+        gear_ratio=tuple(spec.design.gear_ratio_bounds),
+    )
+    if joint_count is None:
+        bounds.validate()
+        return
+    bounds.validate(
+        Design(
+            np.array(spec.design.initial_motor_masses(joint_count)),
+            np.array(spec.design.initial_gear_ratios(joint_count)),
+        )
+    )
+
+
+class SettingsPanel(VerticalScroll):
+    """A form over the session; each valid change posts `SettingsEdited` with the new spec."""
+
+    @dataclass
+    class SettingsEdited(Message):
+        """The user changed a setting; `spec` passed the engine's checks."""
+
+        spec: SessionSpec
+
+    def __init__(self, catalogue: Catalogue | None, **kwargs: object) -> None:
+        super().__init__(**kwargs)  # type: ignore[arg-type]
+        self.spec: SessionSpec | None = None
+        self.joint_count: int | None = None
+        self.families = catalogue.motor_families if catalogue else ()
+        voltages = {m.voltage for m in catalogue.motors} if catalogue else set()
+        self.voltages = tuple(sorted(v for v in voltages if math.isfinite(v)))
+
+    def compose(self) -> ComposeResult:
+        yield Static("", id="settings-error", classes="field-error", markup=False)
+        for field in FIELDS:
+            with Horizontal(classes="field"):
+                yield Label(field.label, classes="field-label")
+                yield Input(id=f"setting-{field.key}", classes="field-input", compact=True)
+        yield Label("Motor families (none ticked: all EC flat motors)", classes="section-title")
+        yield SelectionList[str](*((f, f) for f in self.families), id="setting-families")
+        yield Label("Nominal voltages, V (none ticked: all)", classes="section-title")
+        yield SelectionList[float](*((f"{v:g} V", v) for v in self.voltages), id="setting-voltages")
+
+    def show(self, spec: SessionSpec, joint_count: int | None) -> None:
+        """Put the session's values in the form (without posting edits)."""
+        self.spec, self.joint_count = spec, joint_count
+        with self.prevent(Input.Changed, SelectionList.SelectedChanged):
+            for field in FIELDS:
+                field_input = self.query_one(f"#setting-{field.key}", Input)
+                field_input.value = field.read(spec)
+                field_input.remove_class("-invalid")
+            families = self.query_one("#setting-families", SelectionList)
+            families.deselect_all()
+            for family in spec.catalogue.motor_families:
+                if family in self.families:
+                    families.select(family)
+            voltages = self.query_one("#setting-voltages", SelectionList)
+            voltages.deselect_all()
+            for voltage in spec.catalogue.voltages:
+                if voltage in self.voltages:
+                    voltages.select(voltage)
+        self.query_one("#settings-error", Static).update("")
+
+    @property
+    def refused(self) -> tuple[str, ...]:
+        """Labels of the fields whose typed value was refused (the spec keeps the old one)."""
+        return tuple(
+            field.label
+            for field in FIELDS
+            if self.query_one(f"#setting-{field.key}", Input).has_class("-invalid")
+        )
+
+    def _field(self, key: str) -> Field:
+        return next(field for field in FIELDS if field.key == key)
+
+    @on(Input.Changed)
+    def _typed(self, event: Input.Changed) -> None:
+        if self.spec is None or event.input.id is None:
+            return
+        event.stop()
+        field = self._field(event.input.id.removeprefix("setting-"))
+        error = self.query_one("#settings-error", Static)
+        try:
+            candidate = field.write(self.spec, event.value)
+            check_settings(candidate, self.joint_count)
+        except CodesignError as problem:
+            event.input.add_class("-invalid")
+            error.update(f"{field.label}: refused: {problem.message}")
+            return
+        except ValueError as problem:
+            event.input.add_class("-invalid")
+            error.update(f"{field.label}: refused: {problem}")
+            return
+        event.input.remove_class("-invalid")
+        error.update("")
+        self._apply(candidate)
+
+    @on(SelectionList.SelectedChanged)
+    def _ticked(self, event: SelectionList.SelectedChanged) -> None:
+        event.stop()
+        if self.spec is None:
+            return
+        families = tuple(self.query_one("#setting-families", SelectionList).selected)
+        voltages = tuple(self.query_one("#setting-voltages", SelectionList).selected)
+        catalogue = dataclasses.replace(
+            self.spec.catalogue, motor_families=families, voltages=voltages
+        )
+        self._apply(dataclasses.replace(self.spec, catalogue=catalogue))
+
+    def _apply(self, spec: SessionSpec) -> None:
+        self.spec = spec
+        self.post_message(self.SettingsEdited(spec))

@@ -1,0 +1,54 @@
+"""Fixtures for the TUI tests: small real sessions in a temporary folder."""
+
+from __future__ import annotations
+
+import asyncio
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+from textual.message import Message
+from textual.pilot import Pilot
+
+from sessions import load_session, save_session, with_overrides
+from sessions.toml_io import DEFAULTS_DIR
+
+QUICK = DEFAULTS_DIR / "quick.toml"
+
+
+def write_session(folder: Path, name: str, *, tasks: int, points: int | None = None) -> Path:
+    """The bundled quick session with `tasks` tasks (and `points` points), saved in `folder`."""
+    spec = with_overrides(load_session(QUICK), tasks=tasks, points=points)
+    path = folder / f"{name}.toml"
+    save_session(spec, path)
+    return path
+
+
+@pytest.fixture
+def quick_session(tmp_path: Path) -> Path:
+    """Two tasks, 12 points: a co-design that takes about a second."""
+    return write_session(tmp_path, "quick", tasks=2)
+
+
+@pytest.fixture
+def slow_session(tmp_path: Path) -> Path:
+    """Twelve tasks, 35 points: runs long enough to cancel or to press keys during it."""
+    return write_session(tmp_path, "slow", tasks=12, points=35)
+
+
+async def wait_for(
+    pilot: Pilot, condition: Callable[[], bool], *, timeout: float = 30.0, what: str = ""
+) -> None:
+    """Let the app run until `condition()` holds (fails after `timeout` s)."""
+    deadline = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > deadline:
+            raise AssertionError(f"timed out waiting for {what or condition}")
+        await pilot.pause(0.02)
+        await asyncio.sleep(0)
+
+
+def of_type(messages: list[Message], kind: type[Message]) -> list[Message]:
+    """The messages of one type, in arrival order."""
+    return [message for message in messages if isinstance(message, kind)]

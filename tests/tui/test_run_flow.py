@@ -1,0 +1,168 @@
+"""Pilot tests with real solves: run, watch iterations, cancel, results, history, selection."""
+
+from __future__ import annotations
+
+import importlib.util
+import time
+from pathlib import Path
+
+import pytest
+from textual.message import Message
+from textual.widgets import DataTable, Input, TabbedContent
+
+from app.dialogs.error_dialog import ErrorDialog
+from app.main import CodesignApp
+from app.messages import RunFinished, RunIterated, RunStageChanged
+from app.screens.main_screen import MainScreen
+from codesign.pipeline import Stage
+from sessions import RunStatus, open_store, store_path_for
+from tests.tui.conftest import of_type, wait_for
+
+
+def main_screen(app: CodesignApp) -> MainScreen:
+    screen = app.screen_stack[1]
+    assert isinstance(screen, MainScreen)
+    return screen
+
+
+async def test_run_shows_iterations_results_and_history(quick_session: Path) -> None:
+    messages: list[Message] = []
+    app = CodesignApp(quick_session)
+    async with app.run_test(size=(120, 40), message_hook=messages.append) as pilot:
+        await pilot.press("4", "shift+tab", "space")  # untick "Table I cases"
+        screen = main_screen(app)
+        assert Stage.COMPARE in screen.query_one("#run-panel").skip
+        await pilot.press("f5")
+        await app.workers.wait_for_complete()
+        await wait_for(pilot, lambda: bool(of_type(messages, RunFinished)), what="RunFinished")
+        iterated = of_type(messages, RunIterated)
+        assert iterated, "iteration messages must reach the UI while the solve runs"
+        assert iterated[-1].log[-1].iteration > 5
+        started = [m.event.stage for m in of_type(messages, RunStageChanged)]
+        assert Stage.COMPARE not in started
+        outcome = of_type(messages, RunFinished)[-1].outcome
+        assert outcome.status is RunStatus.FINISHED and outcome.codesign.converged
+        assert screen.query_one("#results-design", DataTable).row_count == 3
+        assert screen.query_one("#results-tasks", DataTable).row_count == 3  # 2 tasks + mean
+        with open_store(store_path_for(quick_session)) as store:
+            runs = store.list_runs()
+            stored_stages = store.load_run(runs[0].run_id, arrays=False).stages
+        assert [run.status for run in runs] == [RunStatus.FINISHED]
+        await pilot.press("7")
+        history = screen.query_one("#history-runs", DataTable)
+        assert history.row_count == 1
+        await pilot.press("enter")
+        await pilot.pause()
+        assert screen.query_one("#history-stages", DataTable).row_count == len(stored_stages)
+        await pilot.press("5", "right_square_bracket", "v")  # next joint, next source
+        assert screen.query_one("#results-panel").joint == 1
+
+
+async def test_cancel_stores_the_run_as_cancelled(slow_session: Path) -> None:
+    messages: list[Message] = []
+    app = CodesignApp(slow_session)
+    async with app.run_test(size=(120, 40), message_hook=messages.append) as pilot:
+        await pilot.press("f5")
+        await wait_for(pilot, lambda: bool(of_type(messages, RunIterated)), what="iterations")
+        await pilot.press("f6")
+        await app.workers.wait_for_complete()
+        await wait_for(pilot, lambda: bool(of_type(messages, RunFinished)), what="RunFinished")
+        outcome = of_type(messages, RunFinished)[-1].outcome
+        assert outcome.status is RunStatus.CANCELLED
+        with open_store(store_path_for(slow_session)) as store:
+            assert store.list_runs()[-1].status is RunStatus.CANCELLED
+        assert main_screen(app).query_one("#run-start").disabled is False, "app keeps working"
+        await pilot.press("2")
+        assert main_screen(app).query_one("#tabs").active == "tasks"
+
+
+async def test_keys_are_handled_within_100_ms_during_a_solve(slow_session: Path) -> None:
+    """Time from a key press to the dispatch of the tab switch it causes, while solving."""
+    stamped: list[tuple[float, Message]] = []
+    app = CodesignApp(slow_session)
+
+    def hook(message: Message) -> None:
+        stamped.append((time.perf_counter(), message))
+
+    def iterations() -> int:
+        return sum(isinstance(m, RunIterated) for _, m in stamped)
+
+    async with app.run_test(size=(120, 40), message_hook=hook) as pilot:
+        await pilot.press("f5")
+        await wait_for(pilot, lambda: iterations() > 3, timeout=60, what="solve")
+        delays = []
+        for key, tab in [("2", "tasks"), ("4", "run"), ("5", "results"), ("4", "run")] * 3:
+            mark = len(stamped)
+            started = time.perf_counter()
+            await pilot.press(key)
+            await wait_for(
+                pilot,
+                lambda mark=mark, tab=tab: any(
+                    isinstance(m, TabbedContent.TabActivated) and m.pane.id == tab
+                    for _, m in stamped[mark:]
+                ),
+                timeout=10.0,
+            )
+            handled = next(
+                t
+                for t, m in stamped[mark:]
+                if isinstance(m, TabbedContent.TabActivated) and m.pane.id == tab
+            )
+            delays.append(handled - started)
+            await pilot.pause(0.1)
+        solving = not any(isinstance(m, RunFinished) for _, m in stamped)
+        still_iterating = iterations()
+        await pilot.press("f6")
+        await app.workers.wait_for_complete()
+    print([round(1e3 * d) for d in delays])
+    worst, median = max(delays), sorted(delays)[len(delays) // 2]
+    print(
+        f"\nkey-to-effect while solving: worst {1e3 * worst:.1f} ms, median "
+        f"{1e3 * median:.1f} ms over {len(delays)} presses ({still_iterating} iterations)"
+    )
+    assert solving, "the solve finished before the measurement ended"
+    assert worst < 0.1
+
+
+async def test_bad_input_at_run_time_shows_the_error_dialog(quick_session: Path) -> None:
+    app = CodesignApp(quick_session)
+    async with app.run_test(size=(120, 40)) as pilot:
+        await pilot.press("3")
+        main_screen(app).query_one("#setting-mass_min", Input).value = "0.001"
+        await pilot.pause()
+        await pilot.press("f5")
+        await wait_for(pilot, lambda: isinstance(app.screen, ErrorDialog), what="error dialog")
+        assert "motor_mass_bounds" in app.screen.message
+        assert app.screen.hint
+        await pilot.press("enter")
+        assert main_screen(app).query_one("#run-start").disabled is False
+
+
+@pytest.mark.skipif(
+    importlib.util.find_spec("codesign.selection") is None
+    or importlib.util.find_spec("codesign.bom") is None,
+    reason="codesign.selection / codesign.bom are not in the engine yet",
+)
+async def test_step_through_the_ranking_and_export_a_bom(
+    quick_session: Path, tmp_path: Path
+) -> None:
+    messages: list[Message] = []
+    app = CodesignApp(quick_session)
+    async with app.run_test(size=(120, 40), message_hook=messages.append) as pilot:
+        await pilot.press("4", "shift+tab", "space", "f5")  # Table I cases unticked
+        await app.workers.wait_for_complete()
+        await wait_for(pilot, lambda: bool(of_type(messages, RunFinished)), what="RunFinished")
+        outcome = of_type(messages, RunFinished)[-1].outcome
+        selection = getattr(outcome, "selection", None)
+        if selection is None or not selection.candidates:
+            pytest.skip("the pipeline does not return a selection yet")
+        panel = main_screen(app).query_one("#selection-panel")
+        await pilot.press("6", "n")
+        assert panel.index == min(1, len(selection.candidates) - 1)
+        await pilot.press("p")
+        assert panel.index == 0
+        bom = tmp_path / "bom.csv"
+        panel.export_to(bom)
+        assert bom.is_file() and selection.candidates[0].parts[0].motor.part_number in (
+            bom.read_text()
+        )
