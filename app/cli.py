@@ -95,7 +95,8 @@ def root(
         list[str] | None,
         typer.Option(
             "--skip",
-            help="Stages to leave out, comma-separated: codesign,compare,select,simulate,bom.",
+            help="Stages to leave out, comma-separated: codesign,compare,select,simulate,bom;"
+            " single_task leaves out only the comparison's one-co-design-per-task case.",
             metavar="STAGES",
             show_default=False,
         ),

@@ -20,6 +20,7 @@ from rich.console import Console
 from app.cli_render import OutputFormat, print_summary, report_line, stderr_console, stdout_console
 from app.exit_codes import ExitCode, exit_code_for_run
 from codesign.batch_outputs import build_summary, ensure_folder, write_batch_outputs
+from codesign.compare import Case
 from codesign.errors import EnvironmentProblem, SessionError
 from codesign.pipeline import (
     PipelineEvent,
@@ -56,7 +57,7 @@ class BatchOptions:
     points: int | None = None
     seed: int | None = None
     w_t: float | None = None
-    skip: frozenset[Stage] = frozenset()
+    skip: frozenset[Stage | Case] = frozenset()
     workers: int | None = None
     cluster: str | None = None
     quiet: bool = False
@@ -120,14 +121,15 @@ def resolve_store(argument: str | None, out: Path | None) -> Path:
     return store_location(path, out)
 
 
-def parse_skip(values: Iterable[str]) -> frozenset[Stage]:
-    """Stages named in `--skip` (comma-separated, repeatable).
+def parse_skip(values: Iterable[str]) -> frozenset[Stage | Case]:
+    """Stages (or the `single_task` comparison case) named in `--skip` (comma-separated).
 
     Raises:
         SessionError: A name is not a stage.
     """
     names = [name.strip() for value in values for name in value.split(",") if name.strip()]
-    known = {stage.value: stage for stage in Stage}
+    known: dict[str, Stage | Case] = {stage.value: stage for stage in Stage}
+    known[Case.SINGLE_TASK.value] = Case.SINGLE_TASK
     unknown = [name for name in names if name not in known]
     if unknown:
         raise SessionError(

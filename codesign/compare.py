@@ -63,6 +63,8 @@ class CaseResult:
     """The design(s) of the case: one, or one per task for case 4."""
     iterations: int
     wall_time: float
+    solves: tuple[SolveResult, ...] = ()
+    """The underlying solves (trajectories for plots): one, or one per task for case 4."""
 
     @property
     def mean_energy(self) -> float:
@@ -113,6 +115,7 @@ def case_from_result(case: Case, result: SolveResult, design: Design) -> CaseRes
         designs=(result.design or design,),
         iterations=result.iterations,
         wall_time=result.wall_time,
+        solves=(result,),
     )
 
 
@@ -225,4 +228,5 @@ def _single_task_case(
         designs=tuple(result.design for result in done if result.design is not None),
         iterations=sum(result.iterations for result in done),
         wall_time=sum(result.wall_time for result in done),
+        solves=tuple(done),
     )

@@ -104,6 +104,7 @@ class _Run:
     codesign: SolveResult | None = None
     comparison: CaseComparison | None = None
     simulation: SimulationReport | None = None
+    cases: tuple[Case, ...] = tuple(Case)
 
     def emit(self, event: PipelineEvent) -> None:
         if self.on_event is not None:
@@ -143,13 +144,17 @@ def run_pipeline(
     spec: SessionSpec,
     *,
     store: ResultStore | None = None,
-    skip: Collection[Stage] = (),
+    skip: Collection[Stage | Case] = (),
     on_event: EventCallback | None = None,
     cancel: Callable[[], bool] | None = None,
     workers: int | None = None,
     cluster: str | None = None,
 ) -> PipelineOutcome:
-    """Run every stage not in `skip`; bad input raises CodesignError before any solve."""
+    """Run every stage not in `skip`; bad input raises CodesignError before any solve.
+
+    `skip` may also name comparison cases (e.g. `Case.SINGLE_TASK`, the slowest: one
+    co-design per task), which the compare stage then leaves out.
+    """
     inputs = problem_inputs(spec)
     run_id = (
         store.start_run(dump_session(spec), spec.name, software_versions())
@@ -157,6 +162,7 @@ def run_pipeline(
         else None
     )
     run = _Run(inputs, store, run_id, on_event, cancel)
+    run.cases = tuple(case for case in Case if case not in skip)
     status = RunStatus.FINISHED
     try:
         for stage, action in _STAGES:
@@ -236,6 +242,7 @@ def _compare_stage(run: _Run, workers: int | None, cluster: str | None) -> tuple
     comparison = compare_cases(
         run.inputs,
         codesign_result=run.codesign,
+        cases=run.cases,
         workers=workers,
         cluster=cluster,
         on_iteration=sink,
@@ -244,7 +251,7 @@ def _compare_stage(run: _Run, workers: int | None, cluster: str | None) -> tuple
     )
     sink.flush()
     run.comparison = comparison
-    complete = len(comparison.cases) == len(Case)
+    complete = len(comparison.cases) == len(run.cases)
     status = "finished" if complete else SolveStatus.CANCELLED.value
     iterations = sum(case.iterations for case in comparison.cases)
     return status, iterations, comparison_summary(comparison), {}

@@ -389,3 +389,11 @@ def test_ranking_csv_and_summary_rows_of_a_selection() -> None:
         "motor": "597974",
         "gearhead": gearhead.part_number,
     }
+
+
+def test_skip_accepts_the_single_task_case() -> None:
+    from app.cli_batch import parse_skip
+    from codesign.compare import Case
+    from codesign.pipeline import Stage
+
+    assert parse_skip(["select,single_task"]) == frozenset({Stage.SELECT, Case.SINGLE_TASK})
