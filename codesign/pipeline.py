@@ -12,21 +12,27 @@ from collections.abc import Callable, Collection
 from dataclasses import dataclass, field
 from enum import StrEnum
 
+from codesign.bom import bom_csv
 from codesign.compare import Case, CaseComparison, compare_cases
 from codesign.problem import solve_codesign
 from codesign.results import IterationReport, SolveResult, SolveStatus
+from codesign.selection import SelectionResult, SelectionSettings, select_components
 from codesign.session_inputs import ProblemInputs, problem_inputs
 from codesign.simulation import SimulationReport, simulate_result
 from codesign.stage_records import (
     codesign_arrays,
     codesign_summary,
     comparison_summary,
+    selection_summary,
     simulation_summary,
 )
 from sessions.spec import SessionSpec
 from sessions.store import ResultStore, software_versions
 from sessions.store_records import IterationBuffer, RunStatus
 from sessions.toml_io import dump_session
+
+BOM_CANDIDATES = 3
+"""Ranks exported in the BOM: the winner and two runners-up."""
 
 
 class Stage(StrEnum):
@@ -87,6 +93,9 @@ class PipelineOutcome:
     codesign: SolveResult | None = None
     comparison: CaseComparison | None = None
     simulation: SimulationReport | None = None
+    selection: SelectionResult | None = None
+    bom_csv: str | None = None
+    """The BOM of the winner and runners-up (`BOM_CANDIDATES` ranks), as CSV text."""
     stage_status: tuple[tuple[Stage, str, float], ...] = field(default_factory=tuple)
     """(stage, status, wall time in s) for every stage that ran."""
 
@@ -104,6 +113,8 @@ class _Run:
     codesign: SolveResult | None = None
     comparison: CaseComparison | None = None
     simulation: SimulationReport | None = None
+    selection: SelectionResult | None = None
+    bom_csv: str | None = None
     cases: tuple[Case, ...] = tuple(Case)
 
     def emit(self, event: PipelineEvent) -> None:
@@ -189,6 +200,8 @@ def run_pipeline(
         codesign=run.codesign,
         comparison=run.comparison,
         simulation=run.simulation,
+        selection=run.selection,
+        bom_csv=run.bom_csv,
         stage_status=tuple(run.stages),
     )
 
@@ -257,14 +270,51 @@ def _compare_stage(run: _Run, workers: int | None, cluster: str | None) -> tuple
     return status, iterations, comparison_summary(comparison), {}
 
 
+def _select_stage(run: _Run, workers: int | None, cluster: str | None) -> tuple:
+    """Rank the catalogue combinations around the co-design, each re-optimised."""
+    if run.codesign is None or not run.codesign.converged:
+        return "skipped", 0, {"reason": "no converged co-design to select parts for"}, {}
+    inputs, spec = run.inputs, run.inputs.spec
+
+    def progressed(done: int, total: int) -> None:
+        run.emit(StageProgress(Stage.SELECT, done, total, "designs re-optimised"))
+
+    settings = SelectionSettings(
+        neighbours=max(1, spec.catalogue.neighbours // 2),
+        motor_families=spec.catalogue.motor_families or None,
+        voltages=spec.catalogue.voltages or None,
+        workers=workers,
+    )
+    selection = select_components(
+        inputs.robot,
+        inputs.tasks,
+        run.codesign,
+        inputs.catalogue,
+        inputs.friction,
+        setup=inputs.setup,
+        settings=settings,
+        on_progress=progressed,
+        cancel=run.cancel,
+    )
+    run.selection = selection
+    if selection.cancelled:
+        status = SolveStatus.CANCELLED.value
+    else:
+        status = "finished" if selection.winner is not None else "no_feasible_design"
+    iterations = sum(c.result.iterations for c in selection.candidates if c.result is not None)
+    return status, iterations, selection_summary(selection, inputs.robot.joint_names), {}
+
+
 def _simulate_stage(run: _Run, workers: int | None, cluster: str | None) -> tuple:
-    """Simulate the trajectories of the co-design at the session's rate."""
-    if run.codesign is None or not run.codesign.status.usable:
-        return "skipped", 0, {"reason": "no usable co-design to simulate"}, {}
+    """Simulate the winner's trajectories (or the co-design's, without a selection)."""
+    winner = run.selection.winner if run.selection is not None else None
+    source = winner.result if winner is not None else run.codesign
+    if source is None or not source.status.usable:
+        return "skipped", 0, {"reason": "no usable trajectories to simulate"}, {}
     inputs = run.inputs
     report = simulate_result(
         inputs.robot,
-        run.codesign,
+        source,
         inputs.tasks,
         payload_mass=inputs.setup.payload_mass,
         weights=inputs.setup.weights,
@@ -273,11 +323,26 @@ def _simulate_stage(run: _Run, workers: int | None, cluster: str | None) -> tupl
         workers=workers,
     )
     run.simulation = report
-    return "finished", 0, simulation_summary(report), {}
+    summary = simulation_summary(report)
+    summary["simulated"] = "selected parts" if winner is not None else "co-design"
+    return "finished", 0, summary, {}
+
+
+def _bom_stage(run: _Run, workers: int | None, cluster: str | None) -> tuple:
+    """The bill of materials of the winner and the runners-up."""
+    if run.selection is None or run.selection.winner is None:
+        return "skipped", 0, {"reason": "no selected parts"}, {}
+    candidates = run.selection.candidates[:BOM_CANDIDATES]
+    run.bom_csv = bom_csv(candidates, joint_names=run.inputs.robot.joint_names)
+    if run.store is not None and run.run_id is not None:
+        run.store.add_file(run.run_id, "bom.csv", run.bom_csv)
+    return "finished", 0, {"ranks": [c.rank for c in candidates]}, {}
 
 
 _STAGES: tuple[tuple[Stage, Callable[..., tuple]], ...] = (
     (Stage.CODESIGN, _codesign_stage),
     (Stage.COMPARE, _compare_stage),
+    (Stage.SELECT, _select_stage),
     (Stage.SIMULATE, _simulate_stage),
+    (Stage.BOM, _bom_stage),
 )

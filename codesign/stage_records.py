@@ -12,6 +12,7 @@ import numpy as np
 
 from codesign.compare import CaseComparison
 from codesign.results import SolveResult
+from codesign.selection import SelectionResult
 from codesign.session_inputs import ProblemInputs
 from codesign.simulation import SimulationReport
 
@@ -118,4 +119,44 @@ def simulation_summary(report: SimulationReport) -> dict[str, Any]:
             }
             for t in report.tasks
         ],
+    }
+
+
+def selection_summary(selection: SelectionResult, joint_names: tuple[str, ...]) -> dict[str, Any]:
+    """Ranked candidates with parts and metrics, failed solves, and every rejection's reason."""
+
+    def row(candidate: Any) -> dict[str, Any]:
+        return {
+            "rank": candidate.rank,
+            "status": candidate.status.value if candidate.status is not None else None,
+            "total_cost": candidate.total_cost,
+            "mean_energy_J": candidate.mean_energy,
+            "mean_duration_s": candidate.mean_duration,
+            "actuator_mass_kg": candidate.total_mass,
+            "parts": [
+                {
+                    "joint": joint_names[i],
+                    "motor": p.motor.part_number,
+                    "gearhead": p.gearhead.part_number,
+                    "ratio": p.gearhead.ratio,
+                }
+                for i, p in enumerate(candidate.parts)
+            ],
+            "active_constraints": [c.describe() for c in candidate.active_constraints],
+            "limit_violations": list(candidate.limit_violations),
+        }
+
+    return {
+        "ranked": [row(candidate) for candidate in selection.candidates],
+        "failed": [row(candidate) for candidate in selection.failed],
+        "rejections": [
+            {
+                "joint": joint_names[r.joint],
+                "motor": r.motor_part,
+                "gearhead": r.gearhead_part,
+                "reason": r.reason,
+            }
+            for r in selection.rejections
+        ],
+        "wall_s": selection.wall_time,
     }
