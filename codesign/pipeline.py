@@ -7,6 +7,7 @@ run keeps everything that finished before it.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable, Collection
 from dataclasses import dataclass, field
@@ -14,7 +15,7 @@ from enum import StrEnum
 
 from codesign.bom import bom_csv
 from codesign.compare import Case, CaseComparison, compare_cases
-from codesign.problem import solve_codesign
+from codesign.problem import optimise_trajectories, solve_codesign
 from codesign.results import IterationReport, SolveResult, SolveStatus
 from codesign.selection import SelectionResult, SelectionSettings, select_components
 from codesign.session_inputs import ProblemInputs, problem_inputs
@@ -96,6 +97,8 @@ class PipelineOutcome:
     selection: SelectionResult | None = None
     bom_csv: str | None = None
     """The BOM of the winner and runners-up (`BOM_CANDIDATES` ranks), as CSV text."""
+    simulations: tuple[tuple[str, SimulationReport], ...] = ()
+    """Every simulation check (co-design, selected parts, finer grid), labelled."""
     stage_status: tuple[tuple[Stage, str, float], ...] = field(default_factory=tuple)
     """(stage, status, wall time in s) for every stage that ran."""
 
@@ -116,6 +119,7 @@ class _Run:
     selection: SelectionResult | None = None
     bom_csv: str | None = None
     cases: tuple[Case, ...] = tuple(Case)
+    simulations: list[tuple[str, SimulationReport]] = field(default_factory=list)
 
     def emit(self, event: PipelineEvent) -> None:
         if self.on_event is not None:
@@ -202,6 +206,7 @@ def run_pipeline(
         simulation=run.simulation,
         selection=run.selection,
         bom_csv=run.bom_csv,
+        simulations=tuple(run.simulations),
         stage_status=tuple(run.stages),
     )
 
@@ -306,26 +311,65 @@ def _select_stage(run: _Run, workers: int | None, cluster: str | None) -> tuple:
 
 
 def _simulate_stage(run: _Run, workers: int | None, cluster: str | None) -> tuple:
-    """Simulate the winner's trajectories (or the co-design's, without a selection)."""
-    winner = run.selection.winner if run.selection is not None else None
-    source = winner.result if winner is not None else run.codesign
-    if source is None or not source.status.usable:
+    """Predicted against simulated cost, as the paper's Fig. 11.
+
+    Simulates the co-design, the selected parts' trajectories at the session's N_p, and the
+    selected parts re-optimised on a finer grid (2 (N_p - 1) + 1 points). The winner at N_p (or
+    the co-design, without a selection) is the stage's headline check.
+    """
+    sources = _simulation_sources(run)
+    if not sources:
         return "skipped", 0, {"reason": "no usable trajectories to simulate"}, {}
+    inputs, checks, iterations = run.inputs, [], 0
+    for label, result in sources:
+        if run.cancelled():
+            return SolveStatus.CANCELLED.value, iterations, {"checks": checks}, {}
+        iterations += result.iterations if label.startswith("selected parts, fine") else 0
+        report = simulate_result(
+            inputs.robot,
+            result,
+            inputs.tasks,
+            payload_mass=inputs.setup.payload_mass,
+            weights=inputs.setup.weights,
+            settings=inputs.simulation,
+            friction_smoothing=inputs.setup.transcription.friction_smoothing,
+            workers=workers,
+        )
+        checks.append({"simulated": label, **simulation_summary(report)})
+        run.simulations.append((label, report))
+    headline = 1 if len(sources) > 1 else 0
+    run.simulation = run.simulations[headline][1]
+    summary = {**checks[headline], "checks": checks}
+    return "finished", iterations, summary, {}
+
+
+def _simulation_sources(run: _Run) -> list[tuple[str, SolveResult]]:
+    """(label, result) pairs to simulate, usable ones only."""
+    points = run.inputs.setup.transcription.points
+    sources = []
+    if run.codesign is not None and run.codesign.status.usable:
+        sources.append((f"co-design, N_p={points}", run.codesign))
+    winner = run.selection.winner if run.selection is not None else None
+    if winner is not None and winner.result is not None:
+        sources.append((f"selected parts, N_p={points}", winner.result))
+        fine = _fine_reoptimisation(run, winner.result, 2 * (points - 1) + 1)
+        if fine.status.usable:
+            sources.append((f"selected parts, fine N_p={2 * (points - 1) + 1}", fine))
+    return sources
+
+
+def _fine_reoptimisation(run: _Run, result: SolveResult, points: int) -> SolveResult:
     inputs = run.inputs
-    report = simulate_result(
+    transcription = dataclasses.replace(inputs.setup.transcription, points=points)
+    setup = dataclasses.replace(inputs.setup, transcription=transcription)
+    return optimise_trajectories(
         inputs.robot,
-        source,
         inputs.tasks,
-        payload_mass=inputs.setup.payload_mass,
-        weights=inputs.setup.weights,
-        settings=inputs.simulation,
-        friction_smoothing=inputs.setup.transcription.friction_smoothing,
-        workers=workers,
+        result.actuators,
+        setup=setup,
+        warm_start=result,
+        cancel=run.cancel,
     )
-    run.simulation = report
-    summary = simulation_summary(report)
-    summary["simulated"] = "selected parts" if winner is not None else "co-design"
-    return "finished", 0, summary, {}
 
 
 def _bom_stage(run: _Run, workers: int | None, cluster: str | None) -> tuple:
