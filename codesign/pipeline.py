@@ -15,6 +15,7 @@ from enum import StrEnum
 
 from codesign.bom import bom_csv
 from codesign.compare import Case, CaseComparison, compare_cases
+from codesign.errors import SelectionError
 from codesign.problem import optimise_trajectories, solve_codesign
 from codesign.results import IterationReport, SolveResult, SolveStatus
 from codesign.selection import SelectionResult, SelectionSettings, select_components
@@ -194,6 +195,9 @@ def run_pipeline(
     except KeyboardInterrupt:
         status = RunStatus.CANCELLED
         raise
+    except BaseException:
+        status = RunStatus.FAILED
+        raise
     finally:
         if store is not None and run_id is not None:
             store.finish_run(run_id, status)
@@ -290,7 +294,25 @@ def _select_stage(run: _Run, workers: int | None, cluster: str | None) -> tuple:
         voltages=spec.catalogue.voltages or None,
         workers=workers,
     )
-    selection = select_components(
+    try:
+        selection = _select(run, settings, progressed)
+    except SelectionError as error:  # no candidates is an outcome of this stage, not a crash
+        return "no_feasible_design", 0, {"reason": str(error)}, {}
+    run.selection = selection
+    if selection.cancelled:
+        status = SolveStatus.CANCELLED.value
+    else:
+        status = "finished" if selection.winner is not None else "no_feasible_design"
+    iterations = sum(c.result.iterations for c in selection.candidates if c.result is not None)
+    return status, iterations, selection_summary(selection, inputs.robot.joint_names), {}
+
+
+def _select(
+    run: _Run, settings: SelectionSettings, progressed: Callable[[int, int], None]
+) -> SelectionResult:
+    inputs = run.inputs
+    assert run.codesign is not None
+    return select_components(
         inputs.robot,
         inputs.tasks,
         run.codesign,
@@ -301,13 +323,6 @@ def _select_stage(run: _Run, workers: int | None, cluster: str | None) -> tuple:
         on_progress=progressed,
         cancel=run.cancel,
     )
-    run.selection = selection
-    if selection.cancelled:
-        status = SolveStatus.CANCELLED.value
-    else:
-        status = "finished" if selection.winner is not None else "no_feasible_design"
-    iterations = sum(c.result.iterations for c in selection.candidates if c.result is not None)
-    return status, iterations, selection_summary(selection, inputs.robot.joint_names), {}
 
 
 def _simulate_stage(run: _Run, workers: int | None, cluster: str | None) -> tuple:

@@ -1,0 +1,57 @@
+"""The whole pipeline on the quick session: every stage, the store, skipping and cancelling."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from codesign.compare import Case
+from codesign.pipeline import Stage, StageFinished, run_pipeline
+from sessions import RunStatus, default_session, open_store, with_overrides
+
+
+@pytest.fixture(scope="module")
+def spec():
+    return with_overrides(default_session("quick"), tasks=2)
+
+
+def test_every_stage_runs_and_is_committed(spec, tmp_path: Path) -> None:
+    events = []
+    with open_store(tmp_path / "run.sqlite") as store:
+        outcome = run_pipeline(
+            spec, store=store, skip={Case.SINGLE_TASK}, workers=1, on_event=events.append
+        )
+        stored = store.load_run(outcome.run_id)
+    assert outcome.status is RunStatus.FINISHED
+    assert [stage.name for stage in stored.stages] == [s.value for s in Stage]
+    assert [case.case for case in outcome.comparison.cases] == [
+        Case.BASELINE,
+        Case.BASELINE_TO,
+        Case.CODESIGN,
+    ]
+    assert outcome.selection is not None and outcome.selection.winner is not None
+    labels = [label for label, _ in outcome.simulations]
+    assert labels[0].startswith("co-design") and labels[1].startswith("selected parts")
+    assert outcome.simulation is outcome.simulations[1][1]
+    assert "bom.csv" in stored.files and stored.files["bom.csv"] == outcome.bom_csv
+    assert stored.stage("codesign").arrays["q"].shape == (2, 12, 3)
+    finished = [event.stage for event in events if isinstance(event, StageFinished)]
+    assert finished == list(Stage)
+
+
+def test_cancelling_keeps_the_finished_stages(spec, tmp_path: Path) -> None:
+    finished: list[Stage] = []
+
+    def record(event) -> None:
+        if isinstance(event, StageFinished):
+            finished.append(event.stage)
+
+    with open_store(tmp_path / "run.sqlite") as store:
+        outcome = run_pipeline(
+            spec, store=store, workers=1, on_event=record, cancel=lambda: bool(finished)
+        )
+        stored = store.load_run(outcome.run_id)
+    assert outcome.status is RunStatus.CANCELLED
+    assert [stage.name for stage in stored.stages] == ["codesign"]
+    assert stored.info.status is RunStatus.CANCELLED
