@@ -1,4 +1,4 @@
-"""Messages the run worker posts to the UI (workers never touch widgets)."""
+"""Messages the run and study workers post to the UI (workers never touch widgets)."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ from textual.message import Message
 
 from codesign.pipeline import PipelineOutcome, Stage, StageFinished, StageProgress, StageStarted
 from codesign.results import IterationReport
+from codesign.studies import StudyPoint, StudyResult
 
 
 @dataclass
@@ -45,3 +46,19 @@ class RunFinished(Message):
     """The pipeline returned (finished, cancelled or failed)."""
 
     outcome: PipelineOutcome
+
+
+@dataclass
+class StudyPointFinished(Message):
+    """A point of the running study finished (`done` of `total`, reused points included)."""
+
+    done: int
+    total: int
+    point: StudyPoint
+
+
+@dataclass
+class StudyFinished(Message):
+    """The study returned (finished or cancelled)."""
+
+    result: StudyResult

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import threading
+from contextlib import nullcontext
 from pathlib import Path
 from typing import ClassVar
 
@@ -16,7 +17,14 @@ from textual.worker import Worker, WorkerState
 
 from app.dialogs.error_dialog import ErrorDialog
 from app.dialogs.path_dialog import PathDialog
-from app.messages import RunFinished, RunIterated, RunStageChanged, RunStageProgressed
+from app.messages import (
+    RunFinished,
+    RunIterated,
+    RunStageChanged,
+    RunStageProgressed,
+    StudyFinished,
+    StudyPointFinished,
+)
 from app.run_worker import run_session
 from app.screens.help_screen import HelpScreen
 from app.widgets.history_panel import HistoryPanel
@@ -25,23 +33,26 @@ from app.widgets.robot_panel import RobotPanel
 from app.widgets.run_panel import RunPanel
 from app.widgets.selection_panel import SelectionPanel
 from app.widgets.settings_panel import SettingsPanel
+from app.widgets.studies_panel import StudiesPanel
 from app.widgets.tasks_panel import TasksPanel
 from catalogues.loading import load_catalogue
 from codesign.errors import CodesignError
 from codesign.pipeline import PipelineOutcome, Stage, StageStarted
 from codesign.robot import RobotModel
 from codesign.session_inputs import load_session_robot
+from codesign.studies import DEFAULT_VALUES, StudyKind, StudyPoint, StudyResult, run_study
 from sessions import (
     GeneratedTasks,
     SessionSpec,
     TasksSpec,
     load_session,
+    open_store,
     save_session,
     session_from_text,
 )
 from sessions.store import store_path_for
 
-TABS = ("robot", "tasks", "settings", "run", "results", "selection", "history")
+TABS = ("robot", "tasks", "settings", "run", "results", "selection", "history", "studies")
 FOCUS_ON_TAB = {
     "robot": "#robot-joints",
     "tasks": "#tasks-table",
@@ -50,6 +61,7 @@ FOCUS_ON_TAB = {
     "results": "#results-panel",
     "selection": "#selection-panel",
     "history": "#history-runs",
+    "studies": "#studies-kind",
 }
 """The widget that takes the focus when a tab opens (so its keys work at once)."""
 PANELS = {
@@ -58,6 +70,7 @@ PANELS = {
     "results": ResultsPanel,
     "selection": SelectionPanel,
     "history": HistoryPanel,
+    "studies": StudiesPanel,
 }
 
 
@@ -73,7 +86,7 @@ def _tab_binding(number: int, tab: str) -> Binding:
 
 
 class MainScreen(Screen[None]):
-    """Robot, tasks, settings, run, results, selection and history of one session."""
+    """Robot, tasks, settings, run, results, selection, history and studies of one session."""
 
     BINDINGS: ClassVar[list[BindingType]] = [
         Binding("f1,question_mark", "help", "Help", id="help", tooltip="Keys and what they do"),
@@ -92,6 +105,7 @@ class MainScreen(Screen[None]):
         self.dirty = False
         self.outcome: PipelineOutcome | None = None
         self.cancel_event = threading.Event()
+        self.study_cancel = threading.Event()
         try:
             self.catalogue = load_catalogue()
         except CodesignError:
@@ -114,6 +128,8 @@ class MainScreen(Screen[None]):
                 yield SelectionPanel(id="selection-panel")
             with TabPane("7 History", id="history"):
                 yield HistoryPanel(id="history-panel")
+            with TabPane("8 Studies", id="studies"):
+                yield StudiesPanel(id="studies-panel")
         yield Footer()
 
     def on_mount(self) -> None:
@@ -121,6 +137,7 @@ class MainScreen(Screen[None]):
 
     def on_unmount(self) -> None:
         self.cancel_event.set()  # a running solve stops at its next iteration
+        self.study_cancel.set()  # a running study stops after its current point
 
     # -- the session ---------------------------------------------------------------------
 
@@ -137,6 +154,7 @@ class MainScreen(Screen[None]):
         self.query_one(SettingsPanel).show(spec, self.robot.nv if self.robot else None)
         self.query_one(HistoryPanel).show(self.store_path)
         self.query_one(SelectionPanel).export_folder = path.parent if path else Path.cwd()
+        self.query_one(StudiesPanel).export_folder = path.parent if path else Path.cwd()
         self._update_title()
 
     def edited(self, spec: SessionSpec) -> None:
@@ -371,8 +389,85 @@ class MainScreen(Screen[None]):
         else:
             self.notify(f"Run {outcome.status.value}")
 
+    # -- studies -------------------------------------------------------------------------
+
+    @property
+    def studying(self) -> bool:
+        """Whether a study worker is active."""
+        return any(w.is_running for w in self.workers if w.group == "study")
+
+    @on(StudiesPanel.StudyRequested)
+    def _study_requested(self, event: StudiesPanel.StudyRequested) -> None:
+        self.start_study(event.kind, event.values)
+
+    def start_study(self, kind: StudyKind, values: tuple[float, ...] | None) -> None:
+        """Launch the study worker unless a study is going on."""
+        if self.studying:
+            self.notify("A study is already going on; cancel it first (c)", severity="warning")
+            return
+        panel = self.query_one(StudiesPanel)
+        names = self.robot.joint_names if self.robot is not None else ()
+        if kind is StudyKind.SINGLE:
+            total = None
+        else:
+            total = len(values) if values is not None else len(DEFAULT_VALUES[kind])
+        self.study_cancel = threading.Event()
+        panel.begin(kind, names, total)
+        self.action_show_tab("studies")
+        self.study_worker_thread(self.spec, self.store_path, kind, values, self.study_cancel)
+
+    @work(thread=True, exclusive=True, exit_on_error=False, group="study")
+    def study_worker_thread(
+        self,
+        spec: SessionSpec,
+        store_path: Path | None,
+        kind: StudyKind,
+        values: tuple[float, ...] | None,
+        cancel: threading.Event,
+    ) -> StudyResult:
+        """Run the study in a thread, one point after another (points stream into the store
+        when the session is saved; a rerun skips them). Results come back as messages."""
+
+        def point_done(done: int, total: int, point: StudyPoint) -> None:
+            self.post_message(StudyPointFinished(done, total, point))
+
+        with open_store(store_path) if store_path is not None else nullcontext() as store:
+            result = run_study(
+                spec,
+                kind,
+                values=values,
+                store=store,
+                workers=1,  # points run in this thread: no process pool inside the UI
+                on_point=point_done,
+                cancel=cancel.is_set,
+            )
+        self.post_message(StudyFinished(result))
+        return result
+
+    @on(StudiesPanel.CancelRequested)
+    def _study_cancel_requested(self) -> None:
+        if not self.studying:
+            self.notify("No study is running")
+            return
+        self.study_cancel.set()
+        self.query_one(StudiesPanel).note("Cancel requested: stopping after the current point...")
+
+    @on(StudyPointFinished)
+    def _study_point(self, message: StudyPointFinished) -> None:
+        self.query_one(StudiesPanel).point_finished(message.done, message.total, message.point)
+
+    @on(StudyFinished)
+    def _study_finished(self, message: StudyFinished) -> None:
+        result = message.result
+        self.query_one(StudiesPanel).finished(result)
+        self.query_one(HistoryPanel).show(self.store_path)
+        self.notify(f"Study {result.kind.value}: {len(result.points)} points")
+
     @on(Worker.StateChanged)
     def _worker_changed(self, event: Worker.StateChanged) -> None:
+        if event.worker.group == "study":
+            self._study_worker_changed(event)
+            return
         if event.worker.group != "run":
             return
         if event.state is WorkerState.ERROR:
@@ -382,3 +477,13 @@ class MainScreen(Screen[None]):
             self.app.push_screen(ErrorDialog.from_error("The run failed", error))
         elif event.state is WorkerState.CANCELLED:
             self.query_one(RunPanel).set_running(False)
+
+    def _study_worker_changed(self, event: Worker.StateChanged) -> None:
+        panel = self.query_one(StudiesPanel)
+        if event.state is WorkerState.ERROR:
+            panel.set_running(False)
+            panel.note(f"Study failed: {event.worker.error}")
+            error = event.worker.error or RuntimeError("unknown error")
+            self.app.push_screen(ErrorDialog.from_error("The study failed", error))
+        elif event.state is WorkerState.CANCELLED:
+            panel.set_running(False)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import ClassVar
 
 from textual.app import ComposeResult
@@ -11,26 +13,48 @@ from textual.widgets import DataTable, Label, Static
 
 from app.formatting import number, percent_change
 from app.widgets.torque_speed_plot import TorqueSpeedPlot
+from codesign.actuation import ActuatorParameters
 from codesign.compare import CASE_TITLES, Case
 from codesign.pipeline import PipelineOutcome
 from codesign.results import SolveResult
 
 
-def trajectory_sources(outcome: PipelineOutcome) -> dict[str, SolveResult]:
-    """The solves whose trajectories the engine returned, by label (in display order)."""
-    sources: dict[str, SolveResult] = {}
-    for label, attribute in (("baseline", "baseline"), ("baseline + TO", "baseline_to")):
-        found = getattr(outcome, attribute, None)
-        if isinstance(found, SolveResult):
-            sources[label] = found
-    if outcome.codesign is not None:
-        sources["co-design"] = outcome.codesign
-    selection = getattr(outcome, "selection", None)
-    candidates = getattr(selection, "candidates", ()) if selection is not None else ()
-    best = getattr(candidates[0], "result", None) if candidates else None
-    if isinstance(best, SolveResult):
-        sources["selected parts"] = best
-    return sources
+@dataclass(frozen=True, slots=True)
+class PlotSource:
+    """One solve to plot, with the actuators whose power isolines go under it."""
+
+    result: SolveResult
+    motor_constants: tuple[float, ...]
+
+
+def _source(
+    result: SolveResult | None, actuators: Sequence[ActuatorParameters] = ()
+) -> PlotSource | None:
+    """A source for `result` (None: nothing to plot); isolines from `actuators` if given."""
+    if not isinstance(result, SolveResult) or not result.tasks:
+        return None
+    chosen = actuators or result.actuators
+    return PlotSource(result, tuple(float(actuator.motor_constant) for actuator in chosen))
+
+
+def trajectory_sources(outcome: PipelineOutcome) -> dict[str, PlotSource]:
+    """The solves with trajectories, by label in display order: baseline, baseline + TO,
+    co-design, and the selected parts (the winner of the ranking)."""
+    found: dict[str, PlotSource | None] = {}
+    comparison = outcome.comparison
+    for label, case in (("baseline", Case.BASELINE), ("baseline + TO", Case.BASELINE_TO)):
+        result = comparison.case(case) if comparison is not None else None
+        found[label] = _source(result.solves[0]) if result is not None and result.solves else None
+    codesign = outcome.codesign
+    if codesign is None and comparison is not None:
+        case_result = comparison.case(Case.CODESIGN)
+        codesign = case_result.solves[0] if case_result and case_result.solves else None
+    found["co-design"] = _source(codesign)
+    candidates = outcome.selection.candidates if outcome.selection is not None else ()
+    winner = next((c for c in candidates if c.rank == 1), candidates[0] if candidates else None)
+    if winner is not None:
+        found["selected parts"] = _source(winner.result, winner.actuators)
+    return {label: source for label, source in found.items() if source is not None}
 
 
 class ResultsPanel(VerticalScroll):
@@ -231,7 +255,24 @@ class ResultsPanel(VerticalScroll):
             f"Torque-speed: {joints[self.joint]}, {label}  ([ ] joint, v source: "
             f"{' / '.join(labels)})"
         )
-        plot.show(sources[label], self.joint, f"{joints[self.joint]} ({label})")
+        source = sources[label]
+        plot.show(
+            source.result,
+            self.joint,
+            f"{joints[self.joint]} ({label})",
+            motor_constant=source.motor_constants[self.joint],
+        )
+
+    @property
+    def source_labels(self) -> tuple[str, ...]:
+        """The plot sources this outcome has, in the order `v` cycles them."""
+        return tuple(trajectory_sources(self.outcome)) if self.outcome else ()
+
+    @property
+    def source_label(self) -> str | None:
+        """The source plotted now."""
+        labels = self.source_labels
+        return labels[self.source_index % len(labels)] if labels else None
 
     def action_joint(self, step: int) -> None:
         """Plot the previous or next joint."""
@@ -239,6 +280,6 @@ class ResultsPanel(VerticalScroll):
         self._plot()
 
     def action_source(self) -> None:
-        """Cycle through the solves that have trajectories."""
+        """Cycle baseline / baseline + TO / co-design / selected parts (those the run has)."""
         self.source_index += 1
         self._plot()

@@ -23,8 +23,16 @@ class TorqueSpeedPlot(CachedPlot):
     def on_mount(self) -> None:
         self.show(None, 0, "")
 
-    def show(self, result: SolveResult | None, joint: int, title: str) -> None:
-        """Plot joint `joint` of `result` (None: an empty chart saying why)."""
+    def show(
+        self,
+        result: SolveResult | None,
+        joint: int,
+        title: str,
+        *,
+        motor_constant: float | None = None,
+    ) -> None:
+        """Plot joint `joint` of `result` (None: an empty chart saying why), with the power
+        isolines of `motor_constant` (K_m; None: that of the result's actuator)."""
         plt = self.plt
         plt.clear_data()
         plt.clear_figure()
@@ -38,7 +46,8 @@ class TorqueSpeedPlot(CachedPlot):
         torque = np.concatenate([task.tau_m[:, joint] for task in result.tasks])
         speed = np.concatenate([task.motor_speed[:, joint] for task in result.tasks])
         torque_range, speed_range = _window(torque), _window(speed)
-        motor_constant = float(result.actuators[joint].motor_constant)
+        if motor_constant is None:
+            motor_constant = float(result.actuators[joint].motor_constant)
         for level, colour in zip(ISOLINE_LEVELS, ISOLINE_COLOURS, strict=True):
             for index, (tau, w) in enumerate(
                 isoline(motor_constant, level, torque_range, speed_range)

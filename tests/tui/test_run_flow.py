@@ -8,15 +8,16 @@ from pathlib import Path
 
 import pytest
 from textual.message import Message
-from textual.widgets import DataTable, Input, TabbedContent
+from textual.widgets import DataTable, Input, Label, TabbedContent
 
 from app.dialogs.error_dialog import ErrorDialog
 from app.main import CodesignApp
 from app.messages import RunFinished, RunIterated, RunStageChanged
 from app.screens.main_screen import MainScreen
+from app.widgets.results_panel import ResultsPanel, trajectory_sources
 from codesign.pipeline import Stage
 from sessions import RunStatus, open_store, store_path_for
-from tests.tui.conftest import of_type, wait_for
+from tests.tui.conftest import of_type, wait_for, write_session
 
 
 def main_screen(app: CodesignApp) -> MainScreen:
@@ -166,3 +167,37 @@ async def test_step_through_the_ranking_and_export_a_bom(
         assert bom.is_file() and selection.candidates[0].parts[0].motor.part_number in (
             bom.read_text()
         )
+
+
+async def test_results_plot_switches_between_every_solve(tmp_path: Path) -> None:
+    """A full run (all stages, one task): the torque-speed plot offers baseline, baseline + TO,
+    co-design and the selected parts, each with the isolines of its own actuators."""
+    messages: list[Message] = []
+    app = CodesignApp(write_session(tmp_path, "full", tasks=1))
+    async with app.run_test(size=(120, 40), message_hook=messages.append) as pilot:
+        await pilot.press("f5")
+        await wait_for(pilot, lambda: bool(of_type(messages, RunFinished)), what="RunFinished")
+        await app.workers.wait_for_complete()
+        outcome = of_type(messages, RunFinished)[-1].outcome
+        assert all(case.solves for case in outcome.comparison.cases), "solves crossed over"
+        await pilot.press("5")
+        panel = main_screen(app).query_one(ResultsPanel)
+        expected = ("baseline", "baseline + TO", "co-design", "selected parts")
+        if outcome.selection is None or not outcome.selection.candidates:
+            expected = expected[:3]
+        assert panel.source_labels == expected
+        sources = trajectory_sources(outcome)
+        winner = outcome.selection.candidates[0] if len(expected) == 4 else None
+        if winner is not None:
+            assert sources["selected parts"].motor_constants == tuple(
+                float(a.motor_constant) for a in winner.actuators
+            )
+        assert sources["baseline"].motor_constants != sources["co-design"].motor_constants
+        title = panel.query_one("#results-plot-title", Label)
+        seen = []
+        for _ in expected:
+            seen.append(panel.source_label)
+            assert f", {panel.source_label}  (" in str(title.render())
+            await pilot.press("v")
+        assert tuple(seen) == expected
+        assert panel.source_label == expected[0], "v wraps around"

@@ -1,0 +1,85 @@
+"""Pilot tests with real solves: a tiny w_t study in the Studies tab, its store and its CSV."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from textual.message import Message
+from textual.widgets import DataTable, Input, TabbedContent
+
+from app.dialogs.error_dialog import ErrorDialog
+from app.main import CodesignApp
+from app.messages import StudyFinished, StudyPointFinished
+from app.screens.main_screen import MainScreen
+from app.widgets.studies_panel import StudiesPanel, parse_values
+from codesign.errors import SessionError
+from codesign.studies import StudyKind
+from tests.tui.conftest import of_type, wait_for, write_session
+
+
+def main_screen(app: CodesignApp) -> MainScreen:
+    screen = app.screen_stack[1]
+    assert isinstance(screen, MainScreen)
+    return screen
+
+
+async def test_wt_study_streams_points_plots_and_exports_csv(tmp_path: Path) -> None:
+    session = write_session(tmp_path, "study", tasks=1)
+    messages: list[Message] = []
+    app = CodesignApp(session)
+    async with app.run_test(size=(120, 40), message_hook=messages.append) as pilot:
+        await pilot.press("8")
+        screen = main_screen(app)
+        assert screen.query_one(TabbedContent).active == "studies"
+        panel = screen.query_one(StudiesPanel)
+        screen.query_one("#studies-values", Input).value = "1, 100"
+        await pilot.click("#studies-run")
+        await wait_for(pilot, lambda: bool(of_type(messages, StudyFinished)), what="study")
+        await app.workers.wait_for_complete()
+        await pilot.pause()
+        # each message is seen twice: by the screen and by the app it bubbles to
+        points = list({id(m): m for m in of_type(messages, StudyPointFinished)}.values())
+        assert [(m.done, m.total) for m in points] == [(1, 2), (2, 2)]
+        result = of_type(messages, StudyFinished)[-1].result
+        assert result.kind is StudyKind.W_T and [p.value for p in result.points] == [1.0, 100.0]
+        assert result.run_id is not None, "a saved session streams the points into its store"
+        assert screen.query_one("#studies-table", DataTable).row_count == 2
+        assert panel.query_one("#studies-export").disabled is False
+        assert "2 points" in str(panel.query_one("#studies-progress").render())
+        csv_path = tmp_path / "out" / "study.csv"
+        csv_path.parent.mkdir()
+        panel.export_to(csv_path)
+        lines = csv_path.read_text().splitlines()
+        assert lines[0].startswith("value,status,iterations,motor_mass_kg_")
+        assert len(lines) == 3 and lines[1].startswith("1,") and lines[2].startswith("100,")
+
+        # A rerun of the same study finds both points in the store and solves nothing.
+        mark = len(messages)
+        await pilot.press("r")
+        await wait_for(pilot, lambda: bool(of_type(messages[mark:], StudyFinished)), what="rerun")
+        rerun = of_type(messages[mark:], StudyFinished)[-1].result
+        assert [p.reused for p in rerun.points] == [True, True]
+        assert not of_type(messages[mark:], StudyPointFinished)
+        assert screen.query_one("#studies-table", DataTable).row_count == 2
+
+
+async def test_bad_study_values_show_the_error_dialog(tmp_path: Path) -> None:
+    app = CodesignApp(write_session(tmp_path, "study", tasks=1))
+    async with app.run_test(size=(120, 40)) as pilot:
+        await pilot.press("8")
+        main_screen(app).query_one("#studies-values", Input).value = "1, ten"
+        await pilot.click("#studies-run")
+        await wait_for(pilot, lambda: isinstance(app.screen, ErrorDialog), what="error dialog")
+        assert "ten" in app.screen.message
+        assert not main_screen(app).studying
+
+
+def test_parse_values() -> None:
+    assert parse_values(StudyKind.W_T, "") is None
+    assert parse_values(StudyKind.W_T, " 1, 1e2 ,") == (1.0, 100.0)
+    assert parse_values(StudyKind.SINGLE, "3") is None
+    with pytest.raises(SessionError):
+        parse_values(StudyKind.N_T, "2.5")
+    with pytest.raises(SessionError):
+        parse_values(StudyKind.W_T, "-1")
