@@ -16,6 +16,8 @@ from enum import StrEnum
 from codesign.bom import bom_csv
 from codesign.compare import Case, CaseComparison, compare_cases
 from codesign.errors import SelectionError
+from codesign.multistart import best_of, codesign_from, start_designs
+from codesign.parallel import run_units
 from codesign.problem import optimise_trajectories, solve_codesign
 from codesign.results import IterationReport, SolveResult, SolveStatus
 from codesign.selection import SelectionResult, SelectionSettings, select_components
@@ -25,6 +27,7 @@ from codesign.stage_records import (
     codesign_arrays,
     codesign_summary,
     comparison_summary,
+    multistart_rows,
     selection_summary,
     simulation_summary,
 )
@@ -251,9 +254,24 @@ def _codesign_stage(run: _Run, workers: int | None, cluster: str | None) -> tupl
         cancel=run.cancel,
     )
     sink.flush()
-    run.codesign = result
-    summary = codesign_summary(inputs, result)
-    return result.status.value, result.iterations, summary, codesign_arrays(result)
+    starts = start_designs(inputs.initial_design, inputs.bounds, inputs.spec.solver.multistart)
+    results = [result]
+    if len(starts) > 1 and not run.cancelled():
+        extra = run_units(
+            codesign_from,
+            [(inputs.spec, tuple(d.vector)) for d in starts[1:]],
+            workers=workers,
+            cluster=cluster,
+            cancel=run.cancel,
+        )
+        results += [r for r in extra if r is not None]
+    best = best_of(results)
+    run.codesign = results[best]
+    summary = codesign_summary(inputs, results[best])
+    if len(results) > 1:
+        summary["multistart"] = multistart_rows(inputs, starts, results, best)
+    iterations = sum(r.iterations for r in results)
+    return results[best].status.value, iterations, summary, codesign_arrays(results[best])
 
 
 def _compare_stage(run: _Run, workers: int | None, cluster: str | None) -> tuple:

@@ -65,6 +65,26 @@ def codesign_summary(inputs: ProblemInputs, result: SolveResult) -> dict[str, An
     return summary
 
 
+def multistart_rows(
+    inputs: ProblemInputs, starts: list, results: list[SolveResult], best: int
+) -> dict[str, Any]:
+    """Every start of a multistart co-design and the spread of the usable costs."""
+    rows = [
+        {
+            "start": index,
+            "initial_motor_mass_kg": start.motor_mass.tolist(),
+            "initial_gear_ratio": start.gear_ratio.tolist(),
+            "status": result.status.value,
+            "total_cost": result.total_cost,
+            "design": design_rows(inputs.robot.joint_names, result),
+        }
+        for index, (start, result) in enumerate(zip(starts, results, strict=False))
+    ]
+    costs = [r.total_cost for r in results if r.status.usable]
+    spread = (max(costs) - min(costs)) / min(costs) if len(costs) > 1 else 0.0
+    return {"best": best, "relative_spread": spread, "starts": rows}
+
+
 def codesign_arrays(result: SolveResult) -> dict[str, np.ndarray]:
     """Trajectories of every task, stacked: keys q, v, a, tau_m, power, duration."""
     return {

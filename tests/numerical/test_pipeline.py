@@ -55,3 +55,17 @@ def test_cancelling_keeps_the_finished_stages(spec, tmp_path: Path) -> None:
     assert outcome.status is RunStatus.CANCELLED
     assert [stage.name for stage in stored.stages] == ["codesign"]
     assert stored.info.status is RunStatus.CANCELLED
+
+
+def test_multistart_keeps_the_cheapest_start_and_reports_the_spread(spec, tmp_path) -> None:
+    import dataclasses
+
+    multi = dataclasses.replace(spec, solver=dataclasses.replace(spec.solver, multistart=3))
+    skip = {Stage.COMPARE, Stage.SELECT, Stage.SIMULATE, Stage.BOM}
+    with open_store(tmp_path / "run.sqlite") as store:
+        outcome = run_pipeline(multi, store=store, skip=skip, workers=1)
+        summary = store.load_run(outcome.run_id).stage("codesign").summary["multistart"]
+    costs = [start["total_cost"] for start in summary["starts"]]
+    assert len(costs) == 3
+    assert outcome.codesign.total_cost == pytest.approx(min(costs))
+    assert summary["relative_spread"] == pytest.approx((max(costs) - min(costs)) / min(costs))
