@@ -22,10 +22,9 @@ from codesign.problem import (
     IterationCallback,
     evaluate_baseline,
     optimise_trajectories,
-    solve_codesign,
 )
 from codesign.results import SolveResult, SolveStatus
-from codesign.session_inputs import ProblemInputs, problem_inputs
+from codesign.session_inputs import ProblemInputs, problem_inputs, session_codesign
 from sessions.spec import SessionSpec
 
 
@@ -122,14 +121,7 @@ def case_from_result(case: Case, result: SolveResult, design: Design) -> CaseRes
 def single_task_codesign(spec: SessionSpec, task_index: int) -> SolveResult:
     """Co-design for one task of the session alone (a picklable work unit)."""
     inputs = problem_inputs(spec)
-    return solve_codesign(
-        inputs.robot,
-        [inputs.tasks[task_index]],
-        inputs.actuation,
-        initial_design=inputs.initial_design,
-        bounds=inputs.bounds,
-        setup=inputs.setup,
-    )
+    return session_codesign(inputs, tasks=(inputs.tasks[task_index],))
 
 
 def compare_cases(
@@ -168,15 +160,8 @@ def compare_cases(
                 cancel=cancel,
             )
         elif case is Case.CODESIGN:
-            solved = codesign_result or solve_codesign(
-                robot,
-                tasks,
-                inputs.actuation,
-                initial_design=initial,
-                bounds=inputs.bounds,
-                setup=setup,
-                on_iteration=on_iteration,
-                cancel=cancel,
+            solved = codesign_result or session_codesign(
+                inputs, on_iteration=on_iteration, cancel=cancel
             )
         else:
             single = _single_task_case(inputs, workers, cluster, on_progress, cancel)

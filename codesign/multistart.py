@@ -9,9 +9,8 @@ from __future__ import annotations
 import numpy as np
 
 from codesign.design import Design, DesignBounds
-from codesign.problem import solve_codesign
 from codesign.results import SolveResult
-from codesign.session_inputs import problem_inputs
+from codesign.session_inputs import problem_inputs, session_codesign
 from sessions.spec import SessionSpec
 
 START_SEED = 20261213
@@ -33,15 +32,7 @@ def start_designs(initial: Design, bounds: DesignBounds, count: int) -> list[Des
 
 def codesign_from(spec: SessionSpec, gamma: tuple[float, ...]) -> SolveResult:
     """The session's co-design started from the design gamma (a picklable work unit)."""
-    inputs = problem_inputs(spec)
-    return solve_codesign(
-        inputs.robot,
-        inputs.tasks,
-        inputs.actuation,
-        initial_design=Design.from_vector(gamma),
-        bounds=inputs.bounds,
-        setup=inputs.setup,
-    )
+    return session_codesign(problem_inputs(spec), initial_design=Design.from_vector(gamma))
 
 
 def best_of(results: list[SolveResult]) -> int:

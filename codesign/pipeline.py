@@ -18,10 +18,10 @@ from codesign.compare import Case, CaseComparison, compare_cases
 from codesign.errors import SelectionError
 from codesign.multistart import best_of, codesign_from, start_designs
 from codesign.parallel import run_units
-from codesign.problem import optimise_trajectories, solve_codesign
+from codesign.problem import optimise_trajectories
 from codesign.results import IterationReport, SolveResult, SolveStatus
 from codesign.selection import SelectionResult, SelectionSettings, select_components
-from codesign.session_inputs import ProblemInputs, problem_inputs
+from codesign.session_inputs import ProblemInputs, problem_inputs, session_codesign
 from codesign.simulation import SimulationReport, simulate_result
 from codesign.stage_records import (
     codesign_arrays,
@@ -243,16 +243,7 @@ def _run_stage(
 def _codesign_stage(run: _Run, workers: int | None, cluster: str | None) -> tuple:
     inputs = run.inputs
     sink = run.iteration_sink(Stage.CODESIGN)
-    result = solve_codesign(
-        inputs.robot,
-        inputs.tasks,
-        inputs.actuation,
-        initial_design=inputs.initial_design,
-        bounds=inputs.bounds,
-        setup=inputs.setup,
-        on_iteration=sink,
-        cancel=run.cancel,
-    )
+    result = session_codesign(inputs, on_iteration=sink, cancel=run.cancel)
     sink.flush()
     starts = start_designs(inputs.initial_design, inputs.bounds, inputs.spec.solver.multistart)
     results = [result]

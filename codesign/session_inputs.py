@@ -17,7 +17,14 @@ from catalogues.records import Catalogue
 from codesign.design import Design, DesignBounds, ParametricActuation
 from codesign.errors import CatalogueError, TaskError
 from codesign.evaluation import CostWeights
-from codesign.problem import ProblemSetup, SolverOptions
+from codesign.problem import (
+    CancelCheck,
+    IterationCallback,
+    ProblemSetup,
+    SolverOptions,
+    solve_codesign,
+)
+from codesign.results import SolveResult
 from codesign.robot import RobotModel, load_robot
 from codesign.simulation import SimulationSettings
 from codesign.tasks import TaskSpec, random_tasks, validate_tasks
@@ -202,4 +209,25 @@ def problem_inputs(spec: SessionSpec) -> ProblemInputs:
         setup=setup,
         simulation=_simulation_settings(spec),
         warnings=tuple(warnings),
+    )
+
+
+def session_codesign(
+    inputs: ProblemInputs,
+    *,
+    tasks: tuple[TaskSpec, ...] | None = None,
+    initial_design: Design | None = None,
+    on_iteration: IterationCallback | None = None,
+    cancel: CancelCheck | None = None,
+) -> SolveResult:
+    """The session's co-design: all tasks and its initial design unless given."""
+    return solve_codesign(
+        inputs.robot,
+        inputs.tasks if tasks is None else tasks,
+        inputs.actuation,
+        initial_design=inputs.initial_design if initial_design is None else initial_design,
+        bounds=inputs.bounds,
+        setup=inputs.setup,
+        on_iteration=on_iteration,
+        cancel=cancel,
     )

@@ -19,9 +19,8 @@ import numpy as np
 
 from codesign.compare import single_task_codesign
 from codesign.parallel import run_units
-from codesign.problem import solve_codesign
 from codesign.results import SolveResult
-from codesign.session_inputs import problem_inputs
+from codesign.session_inputs import problem_inputs, session_codesign
 from sessions.spec import SessionSpec, with_overrides
 from sessions.store import ResultStore, software_versions
 from sessions.store_records import RunStatus
@@ -90,15 +89,7 @@ def study_point(spec: SessionSpec, kind: StudyKind, value: float) -> StudyPoint:
     if kind is StudyKind.SINGLE:
         result = single_task_codesign(spec, int(value))
     else:
-        inputs = problem_inputs(study_spec(spec, kind, value))
-        result = solve_codesign(
-            inputs.robot,
-            inputs.tasks,
-            inputs.actuation,
-            initial_design=inputs.initial_design,
-            bounds=inputs.bounds,
-            setup=inputs.setup,
-        )
+        result = session_codesign(problem_inputs(study_spec(spec, kind, value)))
     return _point(value, result)
 
 
