@@ -190,7 +190,7 @@ class Catalogue:
                 return motor
         raise CatalogueError(
             f"no motor with part number '{part_number}' in the catalogue",
-            hint="list the motors with `codesign-tui catalogue motors`",
+            hint="list the motors with `codesign-tui catalogue list motors`",
         )
 
     def gearhead(self, part_number: str) -> GearheadRecord:
@@ -200,7 +200,7 @@ class Catalogue:
                 return gearhead
         raise CatalogueError(
             f"no gearhead with part number '{part_number}' in the catalogue",
-            hint="list the gearheads with `codesign-tui catalogue gearheads`",
+            hint="list the gearheads with `codesign-tui catalogue list gearheads`",
         )
 
     def gearheads_for(self, motor_part_number: str) -> tuple[GearheadRecord, ...]:
