@@ -31,7 +31,13 @@ from codesign.results import IPOPT_STATUS, SolveResult, SolveStatus
 from codesign.robot import RobotModel
 from codesign.solver_callback import IterationRelay
 from codesign.tasks import TaskSpec
-from codesign.transcription import ACTUATOR_FIELDS, interval_function, pack_actuators
+from codesign.transcription import (
+    ACTUATOR_FIELDS,
+    LIMIT_ROWS_LOWER,
+    LIMIT_ROWS_UPPER,
+    interval_function,
+    pack_actuators,
+)
 
 CACHE_SIZE = 4
 """Compiled solvers kept per process (each holds one problem shape)."""
@@ -246,8 +252,10 @@ class NlpBuilder:
         links = parts.copy_links if parts.copy_links is not None else ca.MX(0, 1)
         g = ca.vertcat(ca.vec(defects), links, ca.vec(limits))
         equalities = defects.numel() + links.numel()
-        lbg = np.concatenate([np.zeros(equalities), np.full(limits.numel(), -np.inf)])
-        return {"x": x_scaled, "f": objective, "g": g, "p": p}, lbg, np.zeros(g.numel())
+        rows = layout.intervals * n
+        lbg = np.concatenate([np.zeros(equalities), np.tile(LIMIT_ROWS_LOWER, rows)])
+        ubg = np.concatenate([np.zeros(equalities), np.tile(LIMIT_ROWS_UPPER, rows)])
+        return {"x": x_scaled, "f": objective, "g": g, "p": p}, lbg, ubg
 
     def _interval_actuators(self, parts: SplitVariables, par: _Parameters) -> ca.MX:
         """Packed actuator parameters for every interval (columns)."""

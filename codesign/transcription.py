@@ -20,6 +20,7 @@ import numpy as np
 import numpy.typing as npt
 
 from codesign.actuation import (
+    PEAK_TORQUE_FACTOR,
     ActuatorParameters,
     Expression,
     electrical_power,
@@ -46,6 +47,11 @@ ACTUATOR_FIELDS = (
     "gearhead_mass",
 )
 LIMITS_PER_JOINT = 5
+# The NLP states the same limits as three normalised rows per joint: |tau_m| / (3 tau_nom) and
+# |tau_m + K_m^2 w_m| / tau_stall as two-sided rows in [-1, 1], and P / P_nom - 1 <= 0. One
+# two-sided row needs one slack where two one-sided rows need two, and the rows are unit-free.
+LIMIT_ROWS_LOWER = (-1.0, -np.inf, -1.0)
+LIMIT_ROWS_UPPER = (1.0, 0.0, 1.0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -118,6 +124,20 @@ def limit_residuals(
     ]
 
 
+def limit_rows(
+    actuator: ActuatorParameters, motor_speed: Expression, motor_torque: Expression
+) -> list[Expression]:
+    """The limits (14), (15), (21) of one joint as the NLP's rows (see LIMIT_ROWS_LOWER)."""
+    peak = PEAK_TORQUE_FACTOR * actuator.nominal_torque
+    back_emf = motor_torque + actuator.motor_constant**2 * motor_speed
+    power = electrical_power(actuator, motor_speed, motor_torque)
+    return [
+        motor_torque / peak,
+        power / actuator.nominal_power - 1.0,
+        back_emf / actuator.stall_torque,
+    ]
+
+
 def smooth_positive_part(value: ca.SX, width: float) -> ca.SX:
     """tanh-smoothed max(value, 0): exact far from 0, slightly low within ~width of it."""
     return 0.5 * value * (1.0 + ca.tanh(value / width))
@@ -130,8 +150,8 @@ def interval_function(robot: RobotModel, transcription: Transcription) -> ca.Fun
     actuator parameters (ACTUATOR_FIELDS per joint) and the payload mass (kg).
     Outputs: `defects` (3 nv, zero when feasible: speed, position, joint torque),
     (power and the speed-dependent limits are taken at the interval's speed v_{k+1}),
-    `limits` (5 nv, <= 0 when feasible), `running_cost` (J over the interval, smoothed positive
-    power), `power` (electrical power per joint, W).
+    `limits` (3 nv rows, within LIMIT_ROWS_LOWER/UPPER when feasible), `running_cost` (J over
+    the interval, smoothed positive power), `power` (electrical power per joint, W).
     """
     n = robot.nv
     q, v, a, tau = (ca.SX.sym(name, n) for name in ("q", "v", "a", "tau_m"))
@@ -153,7 +173,7 @@ def interval_function(robot: RobotModel, transcription: Transcription) -> ca.Fun
         # dt v_{k+1}), so the work tau_k does, the back-EMF and the power are those at v_{k+1}.
         # Pricing power at v_k would pay for motion that never happens.
         speed = act.gear_ratio * v_next[j]
-        limits.extend(limit_residuals(act, speed, tau[j]))
+        limits.extend(limit_rows(act, speed, tau[j]))
         powers.append(electrical_power(act, speed, tau[j]))
     power = ca.vertcat(*powers)
     running = dt * ca.sum1(smooth_positive_part(power, transcription.power_smoothing))
