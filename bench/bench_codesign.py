@@ -19,6 +19,8 @@ import subprocess
 import sys
 import time
 
+from machine_info import cpu_model
+
 
 def run_one(tasks: int, points: int, lifted: bool) -> dict[str, object]:
     """One co-design in this process; returns its timings and outcome."""
@@ -58,13 +60,7 @@ def run_one(tasks: int, points: int, lifted: bool) -> dict[str, object]:
 
 def machine() -> str:
     """Cores and CPU model of this machine."""
-    model = "unknown CPU"
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as cpuinfo:
-            model = next(line.split(":", 1)[1].strip() for line in cpuinfo if "model name" in line)
-    except (OSError, StopIteration):
-        pass
-    return f"{os.cpu_count()} cores, {model}, Python {platform.python_version()}"
+    return f"{os.cpu_count()} cores, {cpu_model()}, Python {platform.python_version()}"
 
 
 def main() -> None:

@@ -13,7 +13,8 @@ import os
 import platform
 import statistics
 import time
-from pathlib import Path
+
+from machine_info import cpu_model
 
 from catalogues.fits import fit_motors, nominal_gearhead_mass
 from catalogues.friction import fit_friction
@@ -26,16 +27,6 @@ from codesign.tasks import random_tasks
 from codesign.transcription import Transcription
 
 SEED = 1
-
-
-def cpu_model() -> str:
-    """The CPU's model name (from /proc/cpuinfo on Linux)."""
-    cpuinfo = Path("/proc/cpuinfo")
-    if cpuinfo.exists():
-        for line in cpuinfo.read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    return platform.processor() or "unknown"
 
 
 def parse_args() -> argparse.Namespace:

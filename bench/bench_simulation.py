@@ -17,7 +17,8 @@ import os
 import resource
 import statistics
 import time
-from pathlib import Path
+
+from machine_info import cpu_model
 
 from catalogues.fits import fit_motors, nominal_gearhead_mass
 from catalogues.friction import fit_friction
@@ -33,16 +34,6 @@ from codesign.transcription import Transcription
 
 SEED = 20261213
 PAYLOAD = 0.25
-
-
-def cpu_model() -> str:
-    """The CPU model name from /proc/cpuinfo, or 'unknown'."""
-    cpuinfo = Path("/proc/cpuinfo")
-    if cpuinfo.exists():
-        for line in cpuinfo.read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    return "unknown"
 
 
 def trajectories(
