@@ -22,11 +22,15 @@ import numpy.typing as npt
 from codesign.actuation import ActuatorParameters
 from codesign.design import Design, DesignBounds, ParametricActuation
 from codesign.dynamics import payload_position_function
-from codesign.evaluation import evaluate_trajectory
 from codesign.nlp_derivatives import expanded_problem
 from codesign.nlp_layout import NlpLayout, SplitVariables
 from codesign.problem_setup import CancelCheck, IterationCallback, ProblemSetup
-from codesign.result_assembly import finish_result, initial_trajectory, ipopt_timings, resample
+from codesign.result_assembly import (
+    TaskArrays,
+    ipopt_timings,
+    optimised_result,
+    task_guesses,
+)
 from codesign.results import IPOPT_STATUS, SolveResult, SolveStatus
 from codesign.robot import RobotModel
 from codesign.solver_callback import IterationRelay
@@ -137,20 +141,8 @@ class NlpBuilder:
     # -- compilation ----------------------------------------------------------------------------
 
     def _cache_key(self) -> tuple:
-        robot = self.robot
-        try:
-            stamp = robot.source.stat().st_mtime_ns
-        except OSError:
-            stamp = 0
-        anchors = tuple(
-            (a.parent_joint, tuple(a.translation))
-            for a in (*robot.actuator_anchors, robot.payload_anchor)
-        )
         return (
-            str(robot.source),
-            stamp,
-            robot.joint_names,
-            anchors,
+            *robot_key(self.robot),
             self.layout,
             self.setup.transcription,
             self.setup.solver,
@@ -301,22 +293,12 @@ class NlpBuilder:
         warm_start: SolveResult | None,
     ) -> npt.NDArray[np.float64]:
         layout, x0 = self.layout, self.layout.empty(0.0)
-        ratio = np.array([float(act.gear_ratio) for act in actuators])
-        joint_torques = []
-        for i, task in enumerate(self.tasks):
-            if warm_start is not None and len(warm_start.tasks) == len(self.tasks):
-                old = warm_start.tasks[i]
-                q, v, a, tau, duration = old.q, old.v, old.a, old.tau_m, old.duration
-                if q.shape[0] != layout.points:
-                    q, v, a, tau = resample(old, layout.points)
-            else:
-                q, v, a, tau = initial_trajectory(self.robot, task, actuators, self.setup)
-                duration = self.setup.transcription.initial_duration
+        guesses = task_guesses(self.robot, self.tasks, actuators, self.setup, warm_start)
+        for i, (q, v, a, tau, duration) in enumerate(guesses):
             x0[layout.q(i)], x0[layout.v(i)] = q.ravel(), v.ravel()
             x0[layout.a(i)], x0[layout.tau(i)] = a.ravel(), tau.ravel()
             x0[layout.duration(i)] = duration
-            joint_torques.append(np.abs(tau * ratio).max(axis=0))
-        self._torque_scale = np.maximum(np.max(joint_torques, axis=0), 0.1).reshape(-1, 1)
+        self._torque_scale = torque_scale(guesses, actuators)
         if layout.with_design and design is not None:
             x0[layout.design()] = design.vector
         return layout.spread_copies(x0)
@@ -347,40 +329,50 @@ class NlpBuilder:
         layout, robot = self.layout, self.robot
         design, actuators = None, list(self.fixed_actuators)
         if self.actuation is not None:
-            gamma = x_opt[layout.design()]
-            if self.bounds is not None:  # IPOPT may sit a hair outside after bound relaxation
-                gamma = np.clip(gamma, self.bounds.lower(robot.nv), self.bounds.upper(robot.nv))
-            design = Design.from_vector(gamma)
+            design = clipped_design(x_opt[layout.design()], self.bounds, robot.nv)
             actuators = self.actuation.for_design(design)
-        trajectories = []
-        for i, task in enumerate(self.tasks):
-            q, v, a, tau, duration = layout.unpack_task(x_opt, i)
-            trajectories.append(
-                evaluate_trajectory(
-                    robot,
-                    task,
-                    actuators,
-                    payload_mass=self.setup.payload_mass,
-                    weights=self.setup.weights,
-                    q=q,
-                    v=v,
-                    a=a,
-                    tau_m=tau,
-                    duration=duration,
-                )
-            )
         return_code = str(stats.get("return_status", "unknown"))
-        return finish_result(
+        status = IPOPT_STATUS.get(return_code, SolveStatus.FAILED)
+        solver_time, evaluation_time, objective = ipopt_timings(stats, solve_wall)
+        return optimised_result(
             robot,
-            trajectories,
+            self.tasks,
+            self.setup,
             actuators,
             design,
-            self.setup,
-            IPOPT_STATUS.get(return_code, SolveStatus.FAILED),
-            return_code,
-            int(stats.get("iter_count", 0)),
-            time.perf_counter() - started,
-            *ipopt_timings(stats, solve_wall),
+            [layout.unpack_task(x_opt, i) for i in range(len(self.tasks))],
+            (status, return_code, int(stats.get("iter_count", 0))),
+            (time.perf_counter() - started, solver_time, evaluation_time),
+            objective,
             log,
             x_opt,
         )
+
+
+def robot_key(robot: RobotModel) -> tuple:
+    """What identifies a robot model in a compiled-solver cache key."""
+    try:
+        stamp = robot.source.stat().st_mtime_ns
+    except OSError:
+        stamp = 0
+    anchors = tuple(
+        (a.parent_joint, tuple(a.translation))
+        for a in (*robot.actuator_anchors, robot.payload_anchor)
+    )
+    return (str(robot.source), stamp, robot.joint_names, anchors)
+
+
+def torque_scale(
+    guesses: Sequence[TaskArrays], actuators: Sequence[ActuatorParameters]
+) -> npt.NDArray[np.float64]:
+    """Per-joint scale of the torque defects: the peak joint torque of the guesses (>= 0.1 N m)."""
+    ratio = np.array([float(act.gear_ratio) for act in actuators])
+    peaks = [np.abs(tau * ratio).max(axis=0) for _, _, _, tau, _ in guesses]
+    return np.maximum(np.max(peaks, axis=0), 0.1).reshape(-1, 1)
+
+
+def clipped_design(gamma: npt.NDArray[np.float64], bounds: DesignBounds | None, nv: int) -> Design:
+    """The solver's design, clipped into the bounds (IPOPT may sit a hair outside them)."""
+    if bounds is not None:
+        gamma = np.clip(gamma, bounds.lower(nv), bounds.upper(nv))
+    return Design.from_vector(gamma)

@@ -28,6 +28,7 @@ from codesign.problem_setup import (
 from codesign.result_assembly import combine_task_results, finish_result, initial_trajectory
 from codesign.results import IterationReport, SolveResult, SolveStatus
 from codesign.robot import RobotModel
+from codesign.stage_builder import StageCodesign
 from codesign.tasks import TaskSpec, validate_tasks
 
 __all__ = [
@@ -60,9 +61,11 @@ def solve_codesign(
     checked = _prepare(robot, tasks, setup)
     start = warm_start.design if warm_start and warm_start.design else initial_design
     guess_actuators = actuation.for_design(start)
+    if setup.solver.codesign_solver == "fatrop":
+        chain = StageCodesign(robot, checked, setup, actuation, bounds)
+        return chain.solve(guess_actuators, start, warm_start, on_iteration, cancel)
     nlp = NlpBuilder(robot, checked, setup, actuation=actuation, bounds=bounds)
-    result = nlp.solve(guess_actuators, start, warm_start, on_iteration, cancel)
-    return result
+    return nlp.solve(guess_actuators, start, warm_start, on_iteration, cancel)
 
 
 def optimise_trajectories(

@@ -30,6 +30,9 @@ class SolverOptions:
     """Solve fixed-design trajectory optimisations task by task (they are independent)."""
     lift_shared: bool = True
     """Per-interval copies of T and gamma (see `NlpLayout.lifted`)."""
+    codesign_solver: str = "fatrop"
+    """Solver of the co-design NLP: "fatrop" (the stage chain, `codesign.stage_builder`) or
+    "ipopt" (one sparse NLP, `codesign.nlp_builder`). Fixed-design solves always use IPOPT."""
     extra: tuple[tuple[str, object], ...] = field(default_factory=tuple)
 
     def ipopt_options(self) -> dict[str, object]:
@@ -52,6 +55,18 @@ class SolverOptions:
         }
         options.update(dict(self.extra))
         return options
+
+    def fatrop_options(self) -> dict[str, object]:
+        """The `fatrop.*` dictionary: the same tolerance, limit and barrier start as IPOPT's.
+
+        fatrop has no "acceptable" level, so `acceptable_tol` does not apply.
+        """
+        return {
+            "max_iter": self.max_iter,
+            "tol": self.tol,
+            "mu_init": self.mu_init,
+            "print_level": self.print_level,
+        }
 
 
 @dataclass(frozen=True, slots=True)

@@ -9,7 +9,7 @@ import numpy.typing as npt
 
 from codesign.actuation import ActuatorParameters
 from codesign.design import Design
-from codesign.evaluation import motor_torques_for, trajectory_residuals
+from codesign.evaluation import evaluate_trajectory, motor_torques_for, trajectory_residuals
 from codesign.problem_setup import ProblemSetup
 from codesign.results import IterationReport, SolveResult, SolveStatus, TaskTrajectory
 from codesign.robot import RobotModel
@@ -50,6 +50,70 @@ def ipopt_timings(stats: dict, solve_wall: float) -> tuple[float, float, float]:
     )
     objective = float(stats.get("iterations", {}).get("obj", [float("nan")])[-1])
     return max(solve_wall - evaluation, 0.0), evaluation, objective
+
+
+TaskArrays = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]
+"""One task's (q, v, a, tau_m, T), node-major arrays."""
+
+
+def task_guesses(
+    robot: RobotModel,
+    tasks: Sequence[TaskSpec],
+    actuators: Sequence[ActuatorParameters],
+    setup: ProblemSetup,
+    warm_start: SolveResult | None,
+) -> list[TaskArrays]:
+    """Each task's starting trajectory: the warm start's (resampled to N_p) or trapezoidal."""
+    points = setup.transcription.points
+    guesses: list[TaskArrays] = []
+    for i, task in enumerate(tasks):
+        if warm_start is not None and len(warm_start.tasks) == len(tasks):
+            old = warm_start.tasks[i]
+            q, v, a, tau = old.q, old.v, old.a, old.tau_m
+            if q.shape[0] != points:
+                q, v, a, tau = resample(old, points)
+            guesses.append((q, v, a, tau, old.duration))
+        else:
+            q, v, a, tau = initial_trajectory(robot, task, actuators, setup)
+            guesses.append((q, v, a, tau, setup.transcription.initial_duration))
+    return guesses
+
+
+def optimised_result(
+    robot: RobotModel,
+    tasks: Sequence[TaskSpec],
+    setup: ProblemSetup,
+    actuators: Sequence[ActuatorParameters],
+    design: Design | None,
+    solution: Sequence[TaskArrays],
+    outcome: tuple[SolveStatus, str, int],
+    timings: tuple[float, float, float],
+    objective: float,
+    log: tuple[IterationReport, ...],
+    primal: npt.NDArray[np.float64],
+) -> SolveResult:
+    """The result of an optimisation: each task re-evaluated from the solver's arrays.
+
+    `outcome` is (status, solver return code, iterations), `timings` (wall, solver, evaluations).
+    """
+    trajectories = [
+        evaluate_trajectory(
+            robot,
+            task,
+            actuators,
+            payload_mass=setup.payload_mass,
+            weights=setup.weights,
+            q=q,
+            v=v,
+            a=a,
+            tau_m=tau,
+            duration=duration,
+        )
+        for task, (q, v, a, tau, duration) in zip(tasks, solution, strict=True)
+    ]
+    return finish_result(
+        robot, trajectories, actuators, design, setup, *outcome, *timings, objective, log, primal
+    )
 
 
 def finish_result(

@@ -141,6 +141,7 @@ def problem_setup(spec: SessionSpec) -> ProblemSetup:
             acceptable_tol=acceptable,
             linear_solver=solver_spec.linear_solver,
             print_level=solver_spec.print_level,
+            codesign_solver=solver_spec.codesign_solver,
             extra=extra,
         ),
     )

@@ -143,24 +143,25 @@ def smooth_positive_part(value: ca.SX, width: float) -> ca.SX:
     return 0.5 * value * (1.0 + ca.tanh(value / width))
 
 
-def interval_function(robot: RobotModel, transcription: Transcription) -> ca.Function:
-    """The collocation interval as a `casadi.Function`.
+def interval_terms(
+    robot: RobotModel,
+    transcription: Transcription,
+    q: ca.SX,
+    v: ca.SX,
+    a: ca.SX,
+    tau: ca.SX,
+    v_next: ca.SX,
+    dt: ca.SX,
+    actuators: Sequence[ActuatorParameters],
+    payload_mass: ca.SX,
+) -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
+    """The physics of one interval: (torque defects, limit rows, running cost, power).
 
-    Inputs: q, v, a, tau_m, q_next, v_next (each shape (nv,)), duration T (s), the packed
-    actuator parameters (ACTUATOR_FIELDS per joint) and the payload mass (kg).
-    Outputs: `defects` (3 nv, zero when feasible: speed, position, joint torque),
-    (power and the speed-dependent limits are taken at the interval's speed v_{k+1}),
-    `limits` (3 nv rows, within LIMIT_ROWS_LOWER/UPPER when feasible), `running_cost` (J over
-    the interval, smoothed positive power), `power` (electrical power per joint, W).
+    Torque defects are zero when feasible (nv rows, N·m); the limit rows lie within
+    LIMIT_ROWS_LOWER/UPPER (3 nv rows); the running cost is the smoothed positive electrical
+    energy over the interval (J); power is per joint (W). Power and the speed-dependent limits
+    are taken at the interval's speed v_{k+1}.
     """
-    n = robot.nv
-    q, v, a, tau = (ca.SX.sym(name, n) for name in ("q", "v", "a", "tau_m"))
-    q_next, v_next = ca.SX.sym("q_next", n), ca.SX.sym("v_next", n)
-    duration = ca.SX.sym("duration")
-    packed = ca.SX.sym("actuators", n * len(ACTUATOR_FIELDS))
-    payload_mass = ca.SX.sym("payload_mass")
-    actuators = unpack_actuators(packed, n)
-    dt = duration / (transcription.points - 1)
     masses = ca.vertcat(*[act.motor_mass + act.gearhead_mass for act in actuators])
     rigid = rigid_body_torque(robot, q, v, a, masses, payload_mass)
     torque_defects, limits, powers = [], [], []
@@ -177,11 +178,35 @@ def interval_function(robot: RobotModel, transcription: Transcription) -> ca.Fun
         powers.append(electrical_power(act, speed, tau[j]))
     power = ca.vertcat(*powers)
     running = dt * ca.sum1(smooth_positive_part(power, transcription.power_smoothing))
-    defects = ca.vertcat(v_next - v - dt * a, q_next - q - dt * v_next, *torque_defects)
+    return ca.vertcat(*torque_defects), ca.vertcat(*limits), running, power
+
+
+def interval_function(robot: RobotModel, transcription: Transcription) -> ca.Function:
+    """The collocation interval as a `casadi.Function`.
+
+    Inputs: q, v, a, tau_m, q_next, v_next (each shape (nv,)), duration T (s), the packed
+    actuator parameters (ACTUATOR_FIELDS per joint) and the payload mass (kg).
+    Outputs: `defects` (3 nv, zero when feasible: speed, position, joint torque),
+    `limits` (3 nv rows, within LIMIT_ROWS_LOWER/UPPER when feasible), `running_cost` (J over
+    the interval, smoothed positive power), `power` (electrical power per joint, W); see
+    `interval_terms`.
+    """
+    n = robot.nv
+    q, v, a, tau = (ca.SX.sym(name, n) for name in ("q", "v", "a", "tau_m"))
+    q_next, v_next = ca.SX.sym("q_next", n), ca.SX.sym("v_next", n)
+    duration = ca.SX.sym("duration")
+    packed = ca.SX.sym("actuators", n * len(ACTUATOR_FIELDS))
+    payload_mass = ca.SX.sym("payload_mass")
+    actuators = unpack_actuators(packed, n)
+    dt = duration / (transcription.points - 1)
+    torque_defects, limits, running, power = interval_terms(
+        robot, transcription, q, v, a, tau, v_next, dt, actuators, payload_mass
+    )
+    defects = ca.vertcat(v_next - v - dt * a, q_next - q - dt * v_next, torque_defects)
     return ca.Function(
         "collocation_interval",
         [q, v, a, tau, q_next, v_next, duration, packed, payload_mass],
-        [defects, ca.vertcat(*limits), running, power],
+        [defects, limits, running, power],
         ["q", "v", "a", "tau_m", "q_next", "v_next", "duration", "actuators", "payload_mass"],
         ["defects", "limits", "running_cost", "power"],
     )

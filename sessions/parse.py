@@ -31,6 +31,7 @@ from sessions.spec import (
     WeightsSpec,
 )
 
+CODESIGN_SOLVERS = ("fatrop", "ipopt")
 LINEAR_SOLVERS = ("mumps", "spral", "ma27", "ma57", "ma77", "ma86", "ma97", "pardiso", "pardisomkl")
 TASK_SPACES = ("joint", "cartesian")
 _REQUIRED: Any = object()
@@ -351,6 +352,7 @@ def _solver(table: _Table, base_dir: Path) -> SolverSpec:
         linear_solver=table.text("linear_solver", "mumps", choices=LINEAR_SOLVERS),
         print_level=table.integer("print_level", 0, low=0, high=12),
         multistart=table.integer("multistart", 1, low=1),
+        codesign_solver=table.text("codesign_solver", "fatrop", choices=CODESIGN_SOLVERS),
     )
     table.close()
     return spec

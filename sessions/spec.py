@@ -171,6 +171,8 @@ class SolverSpec:
     print_level: int = 0
     multistart: int = 1
     """Number of co-design starts (the landscape is non-convex; the engine reports the spread)."""
+    codesign_solver: str = "fatrop"
+    """"fatrop" (the co-design as a stage chain) or "ipopt" (one sparse NLP with MUMPS)."""
 
 
 @dataclass(frozen=True, slots=True)

@@ -289,6 +289,7 @@ def _lines(spec: SessionSpec, base_dir: Path | None) -> Iterator[str]:
     yield _line("linear_solver", s.linear_solver)
     yield _line("print_level", s.print_level)
     yield _line("multistart", s.multistart)
+    yield _line("codesign_solver", s.codesign_solver)
     yield from ("", "[simulation]", _line("rate", sim.rate, "Hz"))
     yield _line("position_gain", sim.position_gain, "1/s")
     yield _line("velocity_gain", sim.velocity_gain, "1/s")

@@ -1,0 +1,139 @@
+"""One stage of the chain (`codesign.stage_layout`) and its exact derivatives, as small functions.
+
+Each kind of stage (interval, boundary, final) is built once as SX in the scaled variables of
+that stage only, with its value, its constraint Jacobian block, its cost gradient and its
+Lagrangian Hessian block. The whole NLP maps these over the stages (`codesign.stage_nlp`), so
+building it costs the same for 5 tasks as for 50, and the functions are small enough to compile
+to C (`codesign.native`).
+
+Rows of a stage are r = [-F(x, u) / s_next; path]: the gap row x_{k+1} - F adds the identity on
+x_{k+1}, which is constant and assembled outside.
+
+Parameter vectors, per stage:
+- interval: s_x (nx), s_u (nu), s_next (nx), torque scale (nv), task weight, payload mass,
+  1/(N_p - 1);
+- boundary: s_x (nx), s_next (nx), next task's q_0 and v_0 (2 nv), target (3), weight, w_t, w_pos;
+- final: s_x (nx), target (3), weight, w_t, w_pos.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+
+from codesign.design import ParametricActuation
+from codesign.dynamics import payload_position_expression
+from codesign.robot import RobotModel
+from codesign.transcription import Transcription, interval_terms
+
+
+@dataclass(frozen=True, slots=True)
+class StageFunctions:
+    """One kind of stage: `value` (x, u, par) -> (rows, cost) and its derivatives."""
+
+    value: ca.Function
+    jacobian: ca.Function
+    """(x, u, par) -> d rows / d [x; u], dense."""
+    gradient: ca.Function
+    """(x, u, par) -> d cost / d [x; u]."""
+    hessian: ca.Function
+    """(x, u, par, sigma, lam) -> (gradient, Hessian) of sigma cost + lam' rows in [x; u]."""
+    rows: int
+    parameters: int
+
+
+def interval_parameters(nv: int) -> int:
+    """Length of an interval stage's parameter vector."""
+    return 2 * (4 * nv + 1) + 2 * nv + nv + 3
+
+
+def boundary_parameters(nv: int) -> int:
+    """Length of a boundary stage's parameter vector."""
+    return 2 * (4 * nv + 1) + 2 * nv + 6
+
+
+def final_parameters(nv: int) -> int:
+    """Length of the final stage's parameter vector."""
+    return 4 * nv + 1 + 6
+
+
+def _stage(name: str, x: ca.SX, u: ca.SX, par: ca.SX, rows: ca.SX, cost: ca.SX) -> StageFunctions:
+    xu = ca.vertcat(x, u)
+    sigma, lam = ca.SX.sym("sigma"), ca.SX.sym("lam", rows.numel())
+    lagrangian = sigma * cost + ca.dot(lam, rows)
+    hessian, gradient = ca.hessian(lagrangian, xu)
+    return StageFunctions(
+        value=ca.Function(f"{name}_value", [x, u, par], [rows, cost]),
+        jacobian=ca.Function(f"{name}_jac", [x, u, par], [ca.densify(ca.jacobian(rows, xu))]),
+        gradient=ca.Function(f"{name}_grad", [x, u, par], [ca.densify(ca.gradient(cost, xu))]),
+        hessian=ca.Function(
+            f"{name}_hess",
+            [x, u, par, sigma, lam],
+            [ca.densify(gradient), ca.densify(hessian)],
+        ),
+        rows=rows.numel(),
+        parameters=par.numel(),
+    )
+
+
+def _terminal_cost(robot: RobotModel, q: ca.SX, duration: ca.SX, par_tail: ca.SX) -> ca.SX:
+    """weight (w_t T + w_pos |p* - FK(q)|^2) from the tail [target (3), weight, w_t, w_pos]."""
+    target, weight, w_t, w_pos = par_tail[:3], par_tail[3], par_tail[4], par_tail[5]
+    error = target - payload_position_expression(robot, q)
+    return weight * (w_t * duration + w_pos * ca.sumsqr(error))
+
+
+def interval_stage(
+    robot: RobotModel, actuation: ParametricActuation, transcription: Transcription
+) -> StageFunctions:
+    """Semi-implicit Euler from node k to k + 1, the torque defects, limits and running cost."""
+    n = robot.nv
+    nx, nu = 4 * n + 1, 2 * n
+    x, u = ca.SX.sym("x", nx), ca.SX.sym("u", nu)
+    par = ca.SX.sym("par", interval_parameters(n))
+    s_x, s_u, s_next = par[:nx], par[nx : nx + nu], par[nx + nu : 2 * nx + nu]
+    rest = par[2 * nx + nu :]
+    torque_scale, weight, payload, step_fraction = rest[:n], rest[n], rest[n + 1], rest[n + 2]
+    state, control = x * s_x, u * s_u
+    q, v, duration, gamma = state[:n], state[n : 2 * n], state[2 * n], state[2 * n + 1 :]
+    a, tau = control[:n], control[n:]
+    dt = duration * step_fraction
+    v_next = v + dt * a
+    q_next = q + dt * v_next
+    actuators = actuation.actuators(ca.vertsplit(gamma[:n]), ca.vertsplit(gamma[n:]))
+    defects, limits, running, _ = interval_terms(
+        robot, transcription, q, v, a, tau, v_next, dt, actuators, payload
+    )
+    next_state = ca.vertcat(q_next, v_next, duration, gamma) / s_next
+    rows = ca.vertcat(-next_state, defects / torque_scale, limits)
+    return _stage("interval", x, u, par, rows, weight * running)
+
+
+def boundary_stage(robot: RobotModel) -> StageFunctions:
+    """A task's last node: terminal cost, then the jump to the next task's start.
+
+    The control is the next task's final time, scaled like the next state's T.
+    """
+    n = robot.nv
+    nx = 4 * n + 1
+    x, u = ca.SX.sym("x", nx), ca.SX.sym("u", 1)
+    par = ca.SX.sym("par", boundary_parameters(n))
+    s_x, s_next = par[:nx], par[nx : 2 * nx]
+    start, tail = par[2 * nx : 2 * nx + 2 * n], par[2 * nx + 2 * n :]
+    state = x * s_x
+    gamma = state[2 * n + 1 :]
+    next_state = ca.vertcat(start / s_next[: 2 * n], u, gamma / s_next[2 * n + 1 :])
+    cost = _terminal_cost(robot, state[:n], state[2 * n], tail)
+    return _stage("boundary", x, u, par, -next_state, cost)
+
+
+def final_stage(robot: RobotModel) -> StageFunctions:
+    """The last task's last node: its terminal cost only."""
+    n = robot.nv
+    nx = 4 * n + 1
+    x, u = ca.SX.sym("x", nx), ca.SX.sym("u", 0)
+    par = ca.SX.sym("par", final_parameters(n))
+    state = x * par[:nx]
+    cost = _terminal_cost(robot, state[:n], state[2 * n], par[nx:])
+    return _stage("final", x, u, par, ca.SX(0, 1), cost)
