@@ -1,11 +1,15 @@
 """Benchmark: multi-task co-design on arm3 (paper settings), each run a whole fresh process.
 
-    python bench/bench_codesign.py --tasks 5 20 50 --points 35 --repeats 3
+    python bench/bench_codesign.py --tasks 5 20 50 --points 35 --repeats 3 [--solver ipopt]
 
 Prints, per task count, the median over repeats of wall time (process start to result, NLP
-construction included), IPOPT iterations, time inside IPOPT itself and time in function
-evaluations, plus the machine it ran on. `--one N` runs a single solve and prints JSON (that is
-what each child process does).
+construction included), solver iterations, time inside the solver itself and time in function
+evaluations, plus the machine it ran on. `--solver fatrop` (default) is the stage chain
+(`codesign.stage_builder`), `--solver ipopt` the sparse NLP (`codesign.nlp_builder`).
+
+fatrop's stage functions are compiled to C once per machine and cached (`codesign.native`);
+`--cold-cache` gives every run an empty cache, so each pays that compilation too. `--one N` runs
+a single solve and prints JSON (that is what each child process does).
 """
 
 from __future__ import annotations
@@ -17,12 +21,13 @@ import platform
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 
 from machine_info import cpu_model
 
 
-def run_one(tasks: int, points: int, lifted: bool) -> dict[str, object]:
+def run_one(tasks: int, points: int, lifted: bool, solver_name: str) -> dict[str, object]:
     """One co-design in this process; returns its timings and outcome."""
     started = time.perf_counter()
     import dataclasses
@@ -32,7 +37,9 @@ def run_one(tasks: int, points: int, lifted: bool) -> dict[str, object]:
     from sessions import default_session, with_overrides
 
     inputs = problem_inputs(with_overrides(default_session(), tasks=tasks, points=points))
-    solver = dataclasses.replace(inputs.setup.solver, lift_shared=lifted)
+    solver = dataclasses.replace(
+        inputs.setup.solver, lift_shared=lifted, codesign_solver=solver_name
+    )
     setup = dataclasses.replace(inputs.setup, solver=solver)
     result = solve_codesign(
         inputs.robot,
@@ -68,16 +75,21 @@ def main() -> None:
     parser.add_argument("--tasks", type=int, nargs="+", default=[5, 20, 50])
     parser.add_argument("--points", type=int, default=35)
     parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--plain", action="store_true", help="no per-interval copies of T, gamma")
+    parser.add_argument("--plain", action="store_true", help="ipopt: no per-interval copies")
+    parser.add_argument("--solver", choices=("fatrop", "ipopt"), default="fatrop")
+    parser.add_argument("--cold-cache", action="store_true", help="an empty C cache per run")
     parser.add_argument("--one", type=int, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.one is not None:
-        print(json.dumps(run_one(args.one, args.points, not args.plain)))
+        print(json.dumps(run_one(args.one, args.points, not args.plain, args.solver)))
         return
+    layout = "stage chain" if args.solver == "fatrop" else ("plain" if args.plain else "lifted")
+    cache = "empty per run" if args.cold_cache else "warm"
     print(
-        f"machine: {machine()}; N_p = {args.points}; layout: {'plain' if args.plain else 'lifted'}"
+        f"machine: {machine()}; N_p = {args.points}; solver: {args.solver} ({layout}); "
+        f"C cache: {cache}"
     )
-    print(f"{'N_t':>4} {'wall s':>8} {'iters':>6} {'IPOPT s':>8} {'eval s':>7}  status, design")
+    print(f"{'N_t':>4} {'wall s':>8} {'iters':>6} {'solver s':>8} {'eval s':>7}  status, design")
     for tasks in args.tasks:
         runs = [_child(tasks, args) for _ in range(args.repeats)]
         median = {
@@ -95,9 +107,12 @@ def main() -> None:
 
 def _child(tasks: int, args: argparse.Namespace) -> dict:
     command = [sys.executable, __file__, "--one", str(tasks), "--points", str(args.points)]
-    if args.plain:
-        command.append("--plain")
-    done = subprocess.run(command, capture_output=True, text=True, check=True)
+    command += ["--solver", args.solver] + (["--plain"] if args.plain else [])
+    with tempfile.TemporaryDirectory() as scratch:
+        env = dict(os.environ)
+        if args.cold_cache:
+            env["CODESIGN_CACHE_DIR"] = scratch
+        done = subprocess.run(command, capture_output=True, text=True, check=True, env=env)
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 

@@ -30,6 +30,8 @@ class SolverOptions:
     """Solve fixed-design trajectory optimisations task by task (they are independent)."""
     lift_shared: bool = True
     """Per-interval copies of T and gamma (see `NlpLayout.lifted`)."""
+    stage_intervals: int = 2
+    """Collocation intervals per fatrop stage (`codesign.stage_layout`)."""
     codesign_solver: str = "fatrop"
     """Solver of the co-design NLP: "fatrop" (the stage chain, `codesign.stage_builder`) or
     "ipopt" (one sparse NLP, `codesign.nlp_builder`). Fixed-design solves always use IPOPT."""
@@ -66,6 +68,10 @@ class SolverOptions:
             "tol": self.tol,
             "mu_init": self.mu_init,
             "print_level": self.print_level,
+            # The co-design's Hessian is indefinite at most iterates, so every step needs an
+            # inertia correction. Growing a failed regularisation 2x instead of 8x keeps it near
+            # the smallest that works; measured on arm3, 50 tasks: 446 -> 334 iterations.
+            "kappa_wplus": 2.0,
         }
 
 

@@ -21,13 +21,14 @@ import numpy.typing as npt
 
 from codesign.actuation import ActuatorParameters
 from codesign.design import Design, DesignBounds, ParametricActuation
+from codesign.evaluation import motor_torques_for
+from codesign.fatrop_probe import IterationProbe
 from codesign.native import compiled
-from codesign.nlp_builder import clipped_design, robot_key, torque_scale
+from codesign.nlp_builder import clipped_design, robot_key
 from codesign.problem_setup import CancelCheck, IterationCallback, ProblemSetup
 from codesign.result_assembly import TaskArrays, optimised_result, task_guesses
 from codesign.results import SolveResult, SolveStatus
 from codesign.robot import RobotModel
-from codesign.solver_callback import IterationProbe
 from codesign.stage_functions import boundary_stage, final_stage, interval_stage
 from codesign.stage_layout import StageLayout
 from codesign.stage_nlp import StageKinds, StageNlp
@@ -64,7 +65,9 @@ class StageCodesign:
     ) -> None:
         self.robot, self.tasks, self.setup = robot, tasks, setup
         self.actuation, self.bounds = actuation, bounds
-        self.layout = StageLayout(robot.nv, len(tasks), setup.transcription.points)
+        self.layout = StageLayout(
+            robot.nv, len(tasks), setup.transcription.points, setup.solver.stage_intervals
+        )
 
     def solve(
         self,
@@ -80,48 +83,55 @@ class StageCodesign:
         x0, scale = self._initial_point(guesses, design_guess)
         lbx, ubx = self._bounds()
         compiled_problem = self._compiled()
-        parameters = self._parameter_values(compiled_problem.nlp, scale, guesses, guess_actuators)
+        parameters = self._parameter_values(compiled_problem.nlp, scale)
         with compiled_problem.lock:
             probe = compiled_problem.probe
             probe.reset(on_iteration, cancel, started, parameters)
             probe.set_bounds(lbx / scale, ubx / scale, compiled_problem.lbg, compiled_problem.ubg)
             solve_started = time.perf_counter()
-            raw = compiled_problem.solver(
-                x0=x0 / scale,
-                lbx=lbx / scale,
-                ubx=ubx / scale,
-                lbg=compiled_problem.lbg,
-                ubg=compiled_problem.ubg,
-                p=parameters,
-            )
+            try:
+                raw = compiled_problem.solver(
+                    x0=x0 / scale,
+                    lbx=lbx / scale,
+                    ubx=ubx / scale,
+                    lbg=compiled_problem.lbg,
+                    ubg=compiled_problem.ubg,
+                    p=parameters,
+                )
+                stats = compiled_problem.solver.stats()
+            except RuntimeError:
+                if not probe.stopping or probe.last_x is None:
+                    raise
+                raw, stats = {"x": probe.last_x}, {}  # unwound by the cancel gate
             solve_wall = time.perf_counter() - solve_started
-            stats = compiled_problem.solver.stats()
-            log, error, last_x = probe.log, probe.callback_error, probe.last_x
+            log, error, stopped = probe.log, probe.callback_error, probe.stopping
         if error is not None:
             raise error
-        x_scaled = np.asarray(raw["x"], dtype=float).ravel()
-        status, return_code = _status(stats, probe.cancelled)
-        if probe.cancelled and last_x is not None:
-            x_scaled = last_x  # fatrop stopped inside an evaluation: keep the last iterate
-        x_opt = x_scaled * scale
+        x_opt = np.asarray(raw["x"], dtype=float).ravel() * scale
+        # fatrop counts the starting point as an iteration; IPOPT counts steps taken.
+        steps = max(len(log) if stopped else int(stats["iter_count"]), 1) - 1
+        status, return_code = _status(stats, stopped, steps >= self.setup.solver.max_iter)
         # fatrop times its own evaluations; the rest of the wall time is its linear algebra.
-        fatrop_stats = stats.get("fatrop", {})
         evaluation = sum(
             float(value)
-            for key, value in fatrop_stats.items()
+            for key, value in stats.get("fatrop", {}).items()
             if key.startswith("eval_") and key.endswith("_time")
         )
+        objective = float(np.asarray(raw["f"]).ravel()[0]) if "f" in raw else float("nan")
+        if stopped and log:
+            objective = log[-1].objective
         design = clipped_design(x_opt[self.layout.design(0)[0]], self.bounds, self.robot.nv)
+        actuators = self.actuation.for_design(design)
         return optimised_result(
             self.robot,
             self.tasks,
             self.setup,
-            self.actuation.for_design(design),
+            actuators,
             design,
-            [self._unpack(x_opt, i) for i in range(len(self.tasks))],
-            (status, return_code, int(stats.get("iter_count", len(log)))),
+            [self._unpack(x_opt, i, actuators) for i in range(len(self.tasks))],
+            (status, return_code, steps),
             (time.perf_counter() - started, max(solve_wall - evaluation, 0.0), evaluation),
-            float(np.asarray(raw["f"]).ravel()[0]),
+            objective,
             log,
             x_opt,
         )
@@ -152,8 +162,12 @@ class StageCodesign:
 
     def _compile(self) -> _Compiled:
         transcription = self.setup.transcription
+        lengths = sorted(set(self.layout.segments), reverse=True)
         kinds = StageKinds(
-            interval_stage(self.robot, self.actuation, transcription),
+            tuple(
+                (steps, interval_stage(self.robot, self.actuation, transcription, steps))
+                for steps in lengths
+            ),
             boundary_stage(self.robot),
             final_stage(self.robot),
         )
@@ -178,11 +192,16 @@ class StageCodesign:
         return _Compiled(solver, nlp, probe, lbg, ubg, threading.Lock())
 
     def _row_bounds(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """Gap rows are equalities; limit rows as LIMIT_ROWS_*; inner-node bounds in [-1, 1]."""
         lay, n = self.layout, self.robot.nv
         lower, upper = np.zeros(lay.rows), np.zeros(lay.rows)
-        path = lay.row_indices(lay.interval_stages, lay.nx + lay.path_rows)[lay.nx + n :]
-        lower[path] = np.tile(LIMIT_ROWS_LOWER, n)[:, None]
-        upper[path] = np.tile(LIMIT_ROWS_UPPER, n)[:, None]
+        for steps in set(lay.segments):
+            stages = lay.interval_stages(steps)
+            path = lay.row_indices(stages, lay.nx + lay.path_rows(n, steps))[lay.nx :]
+            limit_rows = 3 * n * steps
+            lower[path[:limit_rows]] = np.tile(LIMIT_ROWS_LOWER, n * steps)[:, None]
+            upper[path[:limit_rows]] = np.tile(LIMIT_ROWS_UPPER, n * steps)[:, None]
+            lower[path[limit_rows:]], upper[path[limit_rows:]] = -1.0, 1.0
         return lower, upper
 
     # -- numeric vectors ------------------------------------------------------------------------
@@ -195,21 +214,22 @@ class StageCodesign:
         x0, scale = np.zeros(lay.size), np.ones(lay.size)
         gamma = design.vector
         gamma_scale = np.maximum(np.abs(gamma), 1e-2)
-        for i, (q, v, a, tau, duration) in enumerate(guesses):
-            x0[lay.q(i)], x0[lay.v(i)] = q, v
-            x0[lay.a(i)], x0[lay.tau(i)] = a, tau
+        nodes = lay.task_start_nodes()
+        initial_duration = self.setup.transcription.initial_duration
+        for i, (q, v, a, _, duration) in enumerate(guesses):
+            x0[lay.q(i)], x0[lay.v(i)], x0[lay.a(i)] = q[nodes], v[nodes], a
             x0[lay.duration(i)], x0[lay.design(i)] = duration, gamma
-            for block, values in ((lay.v(i), v), (lay.a(i), a), (lay.tau(i), tau)):
-                scale[block] = np.maximum(np.abs(values).max(axis=0), 1e-2)
-            scale[lay.duration(i)] = self.setup.transcription.initial_duration
+            scale[lay.v(i)] = np.maximum(np.abs(v).max(axis=0), 1e-2)
+            scale[lay.a(i)] = np.maximum(np.abs(a).max(axis=0), 1e-2)
+            scale[lay.duration(i)] = initial_duration
             scale[lay.design(i)] = gamma_scale
             if i > 0:
                 x0[lay.next_duration(i - 1)] = duration
-                scale[lay.next_duration(i - 1)] = self.setup.transcription.initial_duration
+                scale[lay.next_duration(i - 1)] = initial_duration
         return x0, scale
 
     def _bounds(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-        """Joint limits everywhere; T and gamma bounded once (their copies are chained)."""
+        """Joint limits at stage nodes; T and gamma bounded once (their copies are chained)."""
         lay, robot = self.layout, self.robot
         lower, upper = np.full(lay.size, -np.inf), np.full(lay.size, np.inf)
         low_t, high_t = self.setup.transcription.duration_bounds
@@ -233,68 +253,90 @@ class StageCodesign:
         return lower, upper
 
     def _parameter_values(
-        self,
-        nlp: StageNlp,
-        scale: npt.NDArray[np.float64],
-        guesses: Sequence[TaskArrays],
-        actuators: Sequence[ActuatorParameters],
+        self, nlp: StageNlp, scale: npt.NDArray[np.float64]
     ) -> npt.NDArray[np.float64]:
+        """One parameter matrix per stage group, in the order of `nlp.groups`."""
         lay, setup, n = self.layout, self.setup, self.robot.nv
         weights = setup.weights
-        torque = torque_scale(guesses, actuators).ravel()
-        intervals = lay.interval_stages
-        task_of = intervals // lay.points
         task_weight = np.array([task.weight for task in self.tasks])
-        interval = np.vstack(
+        tails = np.array(
             [
-                scale[lay.state_indices(intervals)],
-                scale[lay.control_indices(intervals, lay.nu)],
-                scale[lay.state_indices(intervals + 1)],
-                np.repeat(torque[:, None], intervals.size, axis=1),
-                task_weight[task_of][None, :],
-                np.full((1, intervals.size), setup.payload_mass),
-                np.full((1, intervals.size), 1.0 / (lay.points - 1)),
+                np.concatenate([task.target, [task.weight, weights.w_t, weights.w_pos]])
+                for task in self.tasks
             ]
-        )
-        tails = [
-            np.concatenate([task.target, [task.weight, weights.w_t, weights.w_pos]])
-            for task in self.tasks
-        ]
-        boundary = np.zeros((nlp.kinds.boundary.parameters, lay.boundary_stages.size))
-        for i, stage in enumerate(lay.boundary_stages):
-            following = self.tasks[i + 1]
-            boundary[:, i] = np.concatenate(
-                [
-                    scale[lay.state_indices(np.array([stage]))[:, 0]],
-                    scale[lay.state_indices(np.array([stage + 1]))[:, 0]],
-                    following.start,
-                    following.initial_velocity(n),
-                    tails[i],
-                ]
-            )
-        final_state = lay.state_indices(np.array([lay.final_stage]))[:, 0]
-        final = np.concatenate([scale[final_state], tails[-1]])
-        return nlp.pack_parameters(interval, boundary, final)
+        ).T
+        matrices = []
+        for group in nlp.groups:
+            stages = group.stages
+            states = scale[lay.state_indices(stages)]
+            task_of = stages // lay.stages_per_task
+            if group.kind is nlp.kinds.final:
+                matrices.append(np.vstack([states, tails[:, task_of]]))
+            elif group.kind is nlp.kinds.boundary:
+                following = [self.tasks[i + 1] for i in task_of]
+                starts = np.array(
+                    [np.concatenate([t.start, t.initial_velocity(n)]) for t in following]
+                ).T
+                next_states = scale[lay.state_indices(stages + 1)]
+                matrices.append(np.vstack([states, next_states, starts, tails[:, task_of]]))
+            else:
+                controls = scale[group.controls]
+                count = stages.size
+                matrices.append(
+                    np.vstack(
+                        [
+                            states,
+                            controls,
+                            scale[lay.state_indices(stages + 1)],
+                            task_weight[task_of][None, :],
+                            np.full((1, count), setup.payload_mass),
+                            np.full((1, count), 1.0 / (lay.points - 1)),
+                        ]
+                    )
+                )
+        return nlp.pack_parameters(matrices)
 
-    def _unpack(self, x: npt.NDArray[np.float64], task: int) -> TaskArrays:
+    def _unpack(
+        self, x: npt.NDArray[np.float64], task: int, actuators: Sequence[ActuatorParameters]
+    ) -> TaskArrays:
+        """Every node of one task: stage nodes from x, inner nodes by the same Euler steps.
+
+        The motor torques are the inverse dynamics of the motion (Pinocchio), as the NLP's
+        eliminated torques are.
+        """
         lay = self.layout
-        return (
-            x[lay.q(task)].copy(),
-            x[lay.v(task)].copy(),
-            x[lay.a(task)].copy(),
-            x[lay.tau(task)].copy(),
-            float(x[lay.duration(task)[0]]),
+        q_stage, v_stage, a = x[lay.q(task)], x[lay.v(task)], x[lay.a(task)]
+        duration = float(x[lay.duration(task)[0]])
+        dt = duration / (lay.points - 1)
+        q = np.zeros((lay.points, self.robot.nv))
+        v = np.zeros_like(q)
+        node = 0
+        for index, steps in enumerate(lay.segments):
+            q[node], v[node] = q_stage[index], v_stage[index]
+            for _ in range(steps):
+                v[node + 1] = v[node] + dt * a[node]
+                q[node + 1] = q[node] + dt * v[node + 1]
+                node += 1
+        q[-1], v[-1] = q_stage[-1], v_stage[-1]
+        tau = motor_torques_for(
+            self.robot,
+            actuators,
+            self.setup.payload_mass,
+            q[:-1],
+            v[:-1],
+            a,
+            self.setup.transcription.friction_smoothing,
         )
+        return q, v, a.copy(), tau, duration
 
 
-def _status(stats: dict, cancelled: bool) -> tuple[SolveStatus, str]:
+def _status(stats: dict, stopped: bool, at_limit: bool) -> tuple[SolveStatus, str]:
     """(status, return code) from fatrop's statistics."""
-    if cancelled:
+    if stopped:
         return SolveStatus.CANCELLED, "User_Requested_Stop"
-    flag = int(stats.get("fatrop", {}).get("return_flag", -1))
-    code = f"fatrop_{stats.get('unified_return_status', flag)}"
+    code = f"fatrop_{stats.get('unified_return_status', 'unknown')}"
     if stats.get("success", False):
         return SolveStatus.CONVERGED, code
-    if "LIMITED" in code:
+    if at_limit:
         return SolveStatus.MAX_ITER, code
     return SolveStatus.FAILED, code

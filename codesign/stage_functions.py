@@ -10,7 +10,7 @@ Rows of a stage are r = [-F(x, u) / s_next; path]: the gap row x_{k+1} - F adds 
 x_{k+1}, which is constant and assembled outside.
 
 Parameter vectors, per stage:
-- interval: s_x (nx), s_u (nu), s_next (nx), torque scale (nv), task weight, payload mass,
+- interval (s intervals): s_x (nx), s_u (s nv), s_next (nx), task weight, payload mass,
   1/(N_p - 1);
 - boundary: s_x (nx), s_next (nx), next task's q_0 and v_0 (2 nv), target (3), weight, w_t, w_pos;
 - final: s_x (nx), target (3), weight, w_t, w_pos.
@@ -25,7 +25,7 @@ import casadi as ca
 from codesign.design import ParametricActuation
 from codesign.dynamics import payload_position_expression
 from codesign.robot import RobotModel
-from codesign.transcription import Transcription, interval_terms
+from codesign.transcription import Transcription, drive_torques, power_terms
 
 
 @dataclass(frozen=True, slots=True)
@@ -43,9 +43,9 @@ class StageFunctions:
     parameters: int
 
 
-def interval_parameters(nv: int) -> int:
-    """Length of an interval stage's parameter vector."""
-    return 2 * (4 * nv + 1) + 2 * nv + nv + 3
+def interval_parameters(nv: int, steps: int) -> int:
+    """Length of the parameter vector of an interval stage of `steps` intervals."""
+    return 2 * (4 * nv + 1) + steps * nv + 3
 
 
 def boundary_parameters(nv: int) -> int:
@@ -85,29 +85,45 @@ def _terminal_cost(robot: RobotModel, q: ca.SX, duration: ca.SX, par_tail: ca.SX
 
 
 def interval_stage(
-    robot: RobotModel, actuation: ParametricActuation, transcription: Transcription
+    robot: RobotModel,
+    actuation: ParametricActuation,
+    transcription: Transcription,
+    steps: int,
 ) -> StageFunctions:
-    """Semi-implicit Euler from node k to k + 1, the torque defects, limits and running cost."""
+    """`steps` semi-implicit Euler intervals from one stage's node to the next one's.
+
+    Per interval: the motor torques by inverse dynamics, the limit rows at v_{k+1} and the
+    smoothed electrical energy; per inner node (not a variable, so its bounds are rows): q and
+    v normalised to [-1, 1] by the joint limits.
+    """
     n = robot.nv
-    nx, nu = 4 * n + 1, 2 * n
+    nx, nu = 4 * n + 1, steps * n
     x, u = ca.SX.sym("x", nx), ca.SX.sym("u", nu)
-    par = ca.SX.sym("par", interval_parameters(n))
+    par = ca.SX.sym("par", interval_parameters(n, steps))
     s_x, s_u, s_next = par[:nx], par[nx : nx + nu], par[nx + nu : 2 * nx + nu]
-    rest = par[2 * nx + nu :]
-    torque_scale, weight, payload, step_fraction = rest[:n], rest[n], rest[n + 1], rest[n + 2]
-    state, control = x * s_x, u * s_u
+    weight, payload, step_fraction = par[2 * nx + nu], par[2 * nx + nu + 1], par[2 * nx + nu + 2]
+    state, accelerations = x * s_x, u * s_u
     q, v, duration, gamma = state[:n], state[n : 2 * n], state[2 * n], state[2 * n + 1 :]
-    a, tau = control[:n], control[n:]
     dt = duration * step_fraction
-    v_next = v + dt * a
-    q_next = q + dt * v_next
     actuators = actuation.actuators(ca.vertsplit(gamma[:n]), ca.vertsplit(gamma[n:]))
-    defects, limits, running, _ = interval_terms(
-        robot, transcription, q, v, a, tau, v_next, dt, actuators, payload
-    )
-    next_state = ca.vertcat(q_next, v_next, duration, gamma) / s_next
-    rows = ca.vertcat(-next_state, defects / torque_scale, limits)
-    return _stage("interval", x, u, par, rows, weight * running)
+    ratios = ca.vertcat(*[act.gear_ratio for act in actuators])
+    centre = ca.DM((robot.q_max + robot.q_min) / 2.0)
+    half_range = ca.DM((robot.q_max - robot.q_min) / 2.0)
+    limits, node_bounds, energy = [], [], 0.0
+    for step in range(steps):
+        a = accelerations[step * n : (step + 1) * n]
+        v_next = v + dt * a
+        q_next = q + dt * v_next
+        tau = drive_torques(robot, transcription, q, v, a, actuators, payload) / ratios
+        rows, running, _ = power_terms(transcription, actuators, v_next, tau, dt)
+        limits.append(rows)
+        energy += running
+        if step < steps - 1:
+            node_bounds.extend([(q_next - centre) / half_range, v_next / ca.DM(robot.v_max)])
+        q, v = q_next, v_next
+    next_state = ca.vertcat(q, v, duration, gamma) / s_next
+    rows = ca.vertcat(-next_state, *limits, *node_bounds)
+    return _stage(f"interval{steps}", x, u, par, rows, weight * energy)
 
 
 def boundary_stage(robot: RobotModel) -> StageFunctions:

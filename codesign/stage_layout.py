@@ -1,17 +1,21 @@
 """The multi-task co-design as one chain of OCP stages, in the order fatrop needs.
 
-Every node of every task is a stage with the state x = (q, v, T, gamma) (T the task's final
-time, gamma the design, both carried along unchanged). A task's first N_p - 1 nodes are
-*interval* stages with the controls u = (a, tau_m) and the dynamics of semi-implicit Euler; its
-last node is a *boundary* stage whose only control is the next task's final time, and whose
-"dynamics" jump to the next task's start. The last task's last node is the *final* stage, with
-no control. Tasks therefore meet only through the chained copies of gamma: every Hessian block
-is one stage, and the KKT system is a banded chain a Riccati recursion factorises in time linear
-in N_t (N_p - 1).
+The state of every stage is x = (q, v, T, gamma): T the task's final time and gamma the design,
+both carried along unchanged. A task's N_p - 1 collocation intervals are grouped into *interval*
+stages of `steps` intervals each (the last may be shorter); their controls are the accelerations
+of those intervals, and their dynamics are that many semi-implicit Euler steps. The motor
+torques are not variables: inverse dynamics gives them from (q, v, a), which is what the
+torque-defect rows said anyway. A task's last node is a *boundary* stage whose only control is
+the next task's final time and whose dynamics jump to the next task's start; the last task's last
+node is the *final* stage, without control.
+
+Why this shape: fatrop's Riccati recursion costs about (nx + nu)^3 per stage, and CasADi's
+fatrop interface spends time quadratic in the number of stages setting itself up. Two intervals
+per stage with the torques eliminated gives nx + nu = 19 for two intervals, where one interval
+per stage with torques as controls gave 19 for one.
 
 Decision vector: stage after stage, each as [x_k, u_k]. Constraint rows: stage after stage,
-each as [x_{k+1} - F_k(x_k, u_k) (nx rows, none for the final stage); path rows (torque
-defects and limits, interval stages only)].
+each as [x_{k+1} - F_k(x_k, u_k) (nx rows, none for the final stage); path rows].
 """
 
 from __future__ import annotations
@@ -32,40 +36,63 @@ class StageLayout:
     nv: int
     tasks: int
     points: int
+    steps: int = 2
+    """Collocation intervals per interval stage."""
 
     @property
     def nx(self) -> int:
         """State size: q, v (nv each), T, gamma (2 nv)."""
         return 4 * self.nv + 1
 
-    @property
-    def nu(self) -> int:
-        """Controls of an interval stage: a, tau_m."""
-        return 2 * self.nv
+    @cached_property
+    def segments(self) -> tuple[int, ...]:
+        """Intervals in each interval stage of one task."""
+        intervals = self.points - 1
+        full, rest = divmod(intervals, self.steps)
+        return (self.steps,) * full + ((rest,) if rest else ())
 
     @property
-    def path_rows(self) -> int:
-        """Path rows of an interval stage: nv torque defects, 3 nv limit rows."""
-        return 4 * self.nv
+    def stages_per_task(self) -> int:
+        """Interval stages plus the boundary (or final) stage."""
+        return len(self.segments) + 1
 
     @property
     def stages(self) -> int:
         """Stages in the chain (fatrop's N + 1)."""
-        return self.tasks * self.points
+        return self.tasks * self.stages_per_task
+
+    @cached_property
+    def step_counts(self) -> IntArray:
+        """Intervals of each stage (0 for boundary and final stages)."""
+        return np.array([*self.segments, 0] * self.tasks, dtype=np.int64)
+
+    @cached_property
+    def start_nodes(self) -> IntArray:
+        """Node index (within its task) at which each stage starts."""
+        starts = np.concatenate([[0], np.cumsum(self.segments)]).astype(np.int64)
+        return np.tile(starts, self.tasks)
+
+    @staticmethod
+    def path_rows(nv: int, steps: int) -> int:
+        """Path rows of an interval stage: 3 nv limit rows per interval, 2 nv node bounds per
+        inner node."""
+        return 3 * nv * steps + 2 * nv * (steps - 1)
 
     @cached_property
     def controls(self) -> IntArray:
         """Controls per stage."""
-        per_task = [self.nu] * (self.points - 1) + [1]
-        counts = np.array(per_task * self.tasks, dtype=np.int64)
+        counts = self.nv * self.step_counts
+        boundary = self.step_counts == 0
+        counts[boundary] = 1
         counts[-1] = 0
         return counts
 
     @cached_property
     def path_counts(self) -> IntArray:
         """Path rows per stage."""
-        per_task = [self.path_rows] * (self.points - 1) + [0]
-        return np.array(per_task * self.tasks, dtype=np.int64)
+        return np.array(
+            [self.path_rows(self.nv, s) if s else 0 for s in self.step_counts], dtype=np.int64
+        )
 
     @cached_property
     def offsets(self) -> IntArray:
@@ -89,24 +116,25 @@ class StageLayout:
         """Number of constraint rows."""
         return int(self.row_offsets[-1])
 
-    def stage(self, task: int, node: int) -> int:
-        """Stage index of a task's node."""
-        return task * self.points + node
+    def stage(self, task: int, index: int) -> int:
+        """Global index of a task's index-th stage."""
+        return task * self.stages_per_task + index
 
-    @cached_property
-    def interval_stages(self) -> IntArray:
-        """Every interval stage, task after task."""
-        nodes = np.arange(self.points - 1)
-        return np.concatenate([self.stage(i, 0) + nodes for i in range(self.tasks)])
+    def interval_stages(self, steps: int) -> IntArray:
+        """Every interval stage of `steps` intervals, task after task."""
+        return np.flatnonzero(self.step_counts == steps).astype(np.int64)
 
     @cached_property
     def boundary_stages(self) -> IntArray:
-        """The last node of every task but the last."""
-        return np.array([self.stage(i, self.points - 1) for i in range(self.tasks - 1)])
+        """The last stage of every task but the last."""
+        return np.array(
+            [self.stage(i, self.stages_per_task - 1) for i in range(self.tasks - 1)],
+            dtype=np.int64,
+        )
 
     @property
     def final_stage(self) -> int:
-        """The last node of the last task."""
+        """The last stage of the last task."""
         return self.stages - 1
 
     def fatrop_structure(self) -> dict[str, object]:
@@ -133,36 +161,44 @@ class StageLayout:
         """Constraint rows of `stages` (gap rows first, then path rows), shape (count, len)."""
         return self.row_offsets[stages][None, :] + np.arange(count)[:, None]
 
-    # -- numeric vectors ------------------------------------------------------------------------
+    # -- one task's numeric slots ---------------------------------------------------------------
+
+    def task_stages(self, task: int) -> IntArray:
+        """The stages of one task, in order (the last is its boundary or final stage)."""
+        return self.stage(task, 0) + np.arange(self.stages_per_task)
+
+    def task_start_nodes(self) -> IntArray:
+        """Node index of each of a task's stages."""
+        return self.start_nodes[: self.stages_per_task]
 
     def q(self, task: int) -> IntArray:
-        """Indices of one task's positions, node-major, shape (N_p, nv)."""
-        return self._node_slots(task, 0, self.nv)
+        """Indices of one task's positions at its stage starts, shape (stages, nv)."""
+        return self._state_slots(task, 0, self.nv)
 
     def v(self, task: int) -> IntArray:
-        """Indices of one task's speeds, shape (N_p, nv)."""
-        return self._node_slots(task, self.nv, self.nv)
+        """Indices of one task's speeds at its stage starts, shape (stages, nv)."""
+        return self._state_slots(task, self.nv, self.nv)
 
     def duration(self, task: int) -> IntArray:
-        """Indices of one task's final-time copies, one per node, shape (N_p,)."""
-        return self._node_slots(task, 2 * self.nv, 1)[:, 0]
+        """Indices of one task's final-time copies, one per stage, shape (stages,)."""
+        return self._state_slots(task, 2 * self.nv, 1)[:, 0]
 
     def design(self, task: int = 0) -> IntArray:
-        """Indices of the design copies of one task's nodes, shape (N_p, 2 nv)."""
-        return self._node_slots(task, 2 * self.nv + 1, 2 * self.nv)
+        """Indices of the design copies of one task's stages, shape (stages, 2 nv)."""
+        return self._state_slots(task, 2 * self.nv + 1, 2 * self.nv)
 
     def a(self, task: int) -> IntArray:
-        """Indices of one task's accelerations, shape (N_p - 1, nv)."""
-        return self._node_slots(task, self.nx, self.nv)[:-1]
-
-    def tau(self, task: int) -> IntArray:
-        """Indices of one task's motor torques, shape (N_p - 1, nv)."""
-        return self._node_slots(task, self.nx + self.nv, self.nv)[:-1]
+        """Indices of one task's accelerations, interval after interval, shape (N_p - 1, nv)."""
+        blocks = [
+            int(self.offsets[stage]) + self.nx + np.arange(steps * self.nv).reshape(steps, self.nv)
+            for stage, steps in zip(self.task_stages(task), self.segments, strict=False)
+        ]
+        return np.vstack(blocks)
 
     def next_duration(self, task: int) -> int:
         """Index of the control at the end of `task` that carries task + 1's final time."""
-        return int(self.offsets[self.stage(task, self.points - 1)] + self.nx)
+        return int(self.offsets[self.task_stages(task)[-1]] + self.nx)
 
-    def _node_slots(self, task: int, start: int, width: int) -> IntArray:
-        stages = self.stage(task, 0) + np.arange(self.points)
+    def _state_slots(self, task: int, start: int, width: int) -> IntArray:
+        stages = self.task_stages(task)
         return self.offsets[stages][:, None] + start + np.arange(width)[None, :]

@@ -23,29 +23,35 @@ from codesign.stage_layout import IntArray, StageLayout
 
 @dataclass(frozen=True, slots=True)
 class StageKinds:
-    """The three kinds of stage function."""
+    """The stage functions: one per interval-stage length, the boundary and the final stage."""
 
-    interval: StageFunctions
+    intervals: tuple[tuple[int, StageFunctions], ...]
+    """(intervals per stage, functions), e.g. ((2, ...), (1, ...)) when N_p - 1 is odd."""
     boundary: StageFunctions
     final: StageFunctions
+
+    def _kinds(self) -> list[StageFunctions]:
+        return [kind for _, kind in self.intervals] + [self.boundary, self.final]
 
     def functions(self) -> list[ca.Function]:
         """Every function, in a fixed order (the order `with_functions` expects)."""
         return [
             f
-            for kind in (self.interval, self.boundary, self.final)
+            for kind in self._kinds()
             for f in (kind.value, kind.jacobian, kind.gradient, kind.hessian)
         ]
 
     def with_functions(self, functions: list[ca.Function]) -> StageKinds:
         """The same kinds with their functions replaced (e.g. by compiled ones)."""
         kinds = []
-        for index, kind in enumerate((self.interval, self.boundary, self.final)):
+        for index, kind in enumerate(self._kinds()):
             value, jacobian, gradient, hessian = functions[4 * index : 4 * index + 4]
             kinds.append(
                 StageFunctions(value, jacobian, gradient, hessian, kind.rows, kind.parameters)
             )
-        return StageKinds(*kinds)
+        count = len(self.intervals)
+        steps = [s for s, _ in self.intervals]
+        return StageKinds(tuple(zip(steps, kinds[:count], strict=True)), *kinds[count:])
 
 
 @dataclass(frozen=True, slots=True)
@@ -117,12 +123,12 @@ class _SparseAssembly:
         self.values.append(ca.vec(blocks))
         self._offset += nr * nc * count
 
-    def add_constant(self, value: float, rows: IntArray, cols: IntArray) -> None:
-        """The same constant at every (rows[k], cols[k])."""
+    def add_constant(self, value: ca.MX, rows: IntArray, cols: IntArray) -> None:
+        """The same scalar at every (rows[k], cols[k])."""
         self.rows.append(rows.ravel())
         self.cols.append(cols.ravel())
         self.sources.append(np.full(rows.size, self._offset, dtype=np.int64))
-        self.values.append(ca.MX(ca.DM(value)))
+        self.values.append(value)
         self._offset += 1
 
     def matrix(self) -> ca.MX:
@@ -143,55 +149,36 @@ class StageNlp:
     def __init__(self, layout: StageLayout, kinds: StageKinds) -> None:
         self.layout, self.kinds = layout, kinds
         lay = layout
-        interval_count = lay.interval_stages.size
-        boundary_count = lay.boundary_stages.size
-        sizes = [
-            kinds.interval.parameters * interval_count,
-            kinds.boundary.parameters * boundary_count,
-            kinds.final.parameters,
-        ]
-        offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
-        self.parameter_count = int(offsets[-1])
         final = np.array([lay.final_stage])
-        groups = [
-            _Group(
-                kinds.interval,
-                lay.interval_stages,
-                lay.state_indices(lay.interval_stages),
-                lay.control_indices(lay.interval_stages, lay.nu),
-                lay.state_indices(lay.interval_stages + 1),
-                lay.row_indices(lay.interval_stages, kinds.interval.rows),
-                slice(int(offsets[0]), int(offsets[1])),
-            ),
-            _Group(
-                kinds.boundary,
-                lay.boundary_stages,
-                lay.state_indices(lay.boundary_stages),
-                lay.control_indices(lay.boundary_stages, 1),
-                lay.state_indices(lay.boundary_stages + 1),
-                lay.row_indices(lay.boundary_stages, kinds.boundary.rows),
-                slice(int(offsets[1]), int(offsets[2])),
-            ),
-            _Group(
-                kinds.final,
-                final,
-                lay.state_indices(final),
-                lay.control_indices(final, 0),
-                None,
-                lay.row_indices(final, 0),
-                slice(int(offsets[2]), int(offsets[3])),
-            ),
+        # (kind, stages, control count, has a next stage)
+        plan = [
+            (kind, lay.interval_stages(steps), steps * lay.nv, True)
+            for steps, kind in kinds.intervals
         ]
-        self.groups = [group for group in groups if group.count > 0]
+        plan += [(kinds.boundary, lay.boundary_stages, 1, True), (kinds.final, final, 0, False)]
+        self.groups: list[_Group] = []
+        offset = 0
+        for kind, stages, controls, has_next in plan:
+            if stages.size == 0:
+                continue
+            size = kind.parameters * int(stages.size)
+            self.groups.append(
+                _Group(
+                    kind,
+                    stages,
+                    lay.state_indices(stages),
+                    lay.control_indices(stages, controls),
+                    lay.state_indices(stages + 1) if has_next else None,
+                    lay.row_indices(stages, kind.rows),
+                    slice(offset, offset + size),
+                )
+            )
+            offset += size
+        self.parameter_count = offset
 
-    def pack_parameters(
-        self,
-        interval: npt.NDArray[np.float64],
-        boundary: npt.NDArray[np.float64],
-        final: npt.NDArray[np.float64],
-    ) -> npt.NDArray[np.float64]:
-        """p from the per-stage parameter matrices (one column per stage)."""
-        return np.concatenate([interval.ravel(order="F"), boundary.ravel(order="F"), final.ravel()])
+    def pack_parameters(self, matrices: list[npt.NDArray[np.float64]]) -> npt.NDArray[np.float64]:
+        """p from one parameter matrix per group (one column per stage), in group order."""
+        return np.concatenate([matrix.ravel(order="F") for matrix in matrices])
 
     # -- symbolic pieces ------------------------------------------------------------------------
 
@@ -226,8 +213,12 @@ class StageNlp:
         ]
         return _scatter(self.layout.size, pieces)
 
-    def jacobian(self, x: ca.MX, p: ca.MX) -> ca.MX:
-        """Constraint Jacobian: stage blocks plus the identity of each gap on x_{k+1}."""
+    def jacobian(self, x: ca.MX, p: ca.MX, identity: ca.MX | None = None) -> ca.MX:
+        """Constraint Jacobian: stage blocks plus the identity of each gap on x_{k+1}.
+
+        `identity` is the value of those entries, 1 unless a cancel gate changes it.
+        """
+        one = ca.MX(ca.DM(1.0)) if identity is None else identity
         assembly = _SparseAssembly((self.layout.rows, self.layout.size))
         for group in self.groups:
             if group.kind.rows == 0:
@@ -235,7 +226,7 @@ class StageNlp:
             blocks = self._mapped(group.kind.jacobian, group.count)(*self._inputs(group, x, p))
             assembly.add_blocks(blocks, group.rows, group.columns)
             assert group.next_states is not None
-            assembly.add_constant(1.0, group.rows[: self.layout.nx], group.next_states)
+            assembly.add_constant(one, group.rows[: self.layout.nx], group.next_states)
         return assembly.matrix()
 
     def lagrangian_derivatives(
@@ -269,7 +260,11 @@ class StageNlp:
         p = ca.MX.sym("p", self.parameter_count)
         sigma, lam = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", self.layout.rows)
         f, g = self.objective_and_constraints(x, p)
-        gradient, jacobian = self.gradient(x, p), self.jacobian(x, p)
+        gradient = self.gradient(x, p)
+        # The cancel gate: fatrop cannot be stopped from a callback, but it refuses a Jacobian
+        # whose gap identity is not 1 by raising, which unwinds the solve (`IterationProbe`).
+        identity = 1.0 + probe.gate(x) if probe is not None else None
+        jacobian = self.jacobian(x, p, identity)
         weight = sigma + probe(x) if probe is not None else sigma
         lagrangian_gradient, hessian = self.lagrangian_derivatives(x, p, weight, lam)
         final_gradient, _ = self.lagrangian_derivatives(x, p, sigma, lam)

@@ -143,6 +143,51 @@ def smooth_positive_part(value: ca.SX, width: float) -> ca.SX:
     return 0.5 * value * (1.0 + ca.tanh(value / width))
 
 
+def drive_torques(
+    robot: RobotModel,
+    transcription: Transcription,
+    q: ca.SX,
+    v: ca.SX,
+    a: ca.SX,
+    actuators: Sequence[ActuatorParameters],
+    payload_mass: ca.SX,
+) -> ca.SX:
+    """Joint torques the drives must deliver at (q, v, a): RNEA + N^2 I a + N tau_f(N v), N·m."""
+    masses = ca.vertcat(*[act.motor_mass + act.gearhead_mass for act in actuators])
+    rigid = rigid_body_torque(robot, q, v, a, masses, payload_mass)
+    drives = []
+    for j, act in enumerate(actuators):
+        drive = act.gear_ratio**2 * act.rotor_inertia * a[j]
+        drive += act.gear_ratio * friction_torque(
+            act, act.gear_ratio * v[j], transcription.friction_smoothing
+        )
+        drives.append(rigid[j] + drive)
+    return ca.vertcat(*drives)
+
+
+def power_terms(
+    transcription: Transcription,
+    actuators: Sequence[ActuatorParameters],
+    v_next: ca.SX,
+    tau: ca.SX,
+    dt: ca.SX,
+) -> tuple[ca.SX, ca.SX, ca.SX]:
+    """(limit rows, running cost, power) of one interval with motor torques tau.
+
+    Semi-implicit Euler moves the joint at v_{k+1} over the interval (q_{k+1} = q_k +
+    dt v_{k+1}), so the work tau_k does, the back-EMF and the power are those at v_{k+1}.
+    Pricing power at v_k would pay for motion that never happens.
+    """
+    limits, powers = [], []
+    for j, act in enumerate(actuators):
+        speed = act.gear_ratio * v_next[j]
+        limits.extend(limit_rows(act, speed, tau[j]))
+        powers.append(electrical_power(act, speed, tau[j]))
+    power = ca.vertcat(*powers)
+    running = dt * ca.sum1(smooth_positive_part(power, transcription.power_smoothing))
+    return ca.vertcat(*limits), running, power
+
+
 def interval_terms(
     robot: RobotModel,
     transcription: Transcription,
@@ -157,28 +202,14 @@ def interval_terms(
 ) -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
     """The physics of one interval: (torque defects, limit rows, running cost, power).
 
-    Torque defects are zero when feasible (nv rows, N·m); the limit rows lie within
-    LIMIT_ROWS_LOWER/UPPER (3 nv rows); the running cost is the smoothed positive electrical
-    energy over the interval (J); power is per joint (W). Power and the speed-dependent limits
-    are taken at the interval's speed v_{k+1}.
+    Torque defects N tau_m - (RNEA + N^2 I a + N tau_f) are zero when feasible (nv rows, N·m);
+    the limit rows lie within LIMIT_ROWS_LOWER/UPPER (3 nv rows); the running cost is the
+    smoothed positive electrical energy over the interval (J); power is per joint (W).
     """
-    masses = ca.vertcat(*[act.motor_mass + act.gearhead_mass for act in actuators])
-    rigid = rigid_body_torque(robot, q, v, a, masses, payload_mass)
-    torque_defects, limits, powers = [], [], []
-    for j, act in enumerate(actuators):
-        node_speed = act.gear_ratio * v[j]
-        drive = act.gear_ratio**2 * act.rotor_inertia * a[j]
-        drive += act.gear_ratio * friction_torque(act, node_speed, transcription.friction_smoothing)
-        torque_defects.append(act.gear_ratio * tau[j] - rigid[j] - drive)
-        # Semi-implicit Euler moves the joint at v_{k+1} over the interval (q_{k+1} = q_k +
-        # dt v_{k+1}), so the work tau_k does, the back-EMF and the power are those at v_{k+1}.
-        # Pricing power at v_k would pay for motion that never happens.
-        speed = act.gear_ratio * v_next[j]
-        limits.extend(limit_rows(act, speed, tau[j]))
-        powers.append(electrical_power(act, speed, tau[j]))
-    power = ca.vertcat(*powers)
-    running = dt * ca.sum1(smooth_positive_part(power, transcription.power_smoothing))
-    return ca.vertcat(*torque_defects), ca.vertcat(*limits), running, power
+    required = drive_torques(robot, transcription, q, v, a, actuators, payload_mass)
+    ratios = ca.vertcat(*[act.gear_ratio for act in actuators])
+    limits, running, power = power_terms(transcription, actuators, v_next, tau, dt)
+    return ratios * tau - required, limits, running, power
 
 
 def interval_function(robot: RobotModel, transcription: Transcription) -> ca.Function:

@@ -44,7 +44,7 @@ class ConvergencePlot(CachedPlot):
         plt = self.plt
         plt.clear_data()
         plt.clear_figure()
-        plt.title(f"{stage or 'no run yet'}: IPOPT convergence")
+        plt.title(f"{stage or 'no run yet'}: solver convergence")
         plt.xlabel("iteration")
         plt.ylabel("log10")
         for attribute, label in (

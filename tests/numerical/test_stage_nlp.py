@@ -1,0 +1,146 @@
+"""The co-design as a fatrop stage chain: exact derivatives, compiled code, the solve itself.
+
+The stage NLP assembles its derivatives from per-stage blocks; they are checked here against
+CasADi differentiating the whole assembled problem symbolically. The solve is checked against
+the IPOPT formulation of the same co-design (`codesign.nlp_builder`), an independent transcription.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from codesign.design import Design
+from codesign.native import compiled, native_enabled
+from codesign.problem import ProblemSetup, solve_codesign
+from codesign.result_assembly import task_guesses
+from codesign.results import SolveStatus
+from codesign.session_inputs import problem_inputs
+from codesign.stage_builder import StageCodesign
+from codesign.stage_functions import boundary_stage, final_stage, interval_stage
+from codesign.stage_nlp import StageKinds, StageNlp
+from codesign.tasks import random_tasks, validate_tasks
+from codesign.transcription import Transcription
+from sessions import default_session
+
+
+@pytest.fixture(scope="module")
+def inputs():
+    return problem_inputs(default_session("quick"))
+
+
+@pytest.fixture(scope="module")
+def chain(inputs):
+    """A 3-task chain on 8 points: interval stages of 2 and 1 intervals, two boundaries."""
+    setup = ProblemSetup(transcription=Transcription(points=8))
+    tasks = validate_tasks(inputs.robot, random_tasks(inputs.robot, 3, seed=5))
+    builder = StageCodesign(inputs.robot, tasks, setup, inputs.actuation, inputs.bounds)
+    kinds = StageKinds(
+        tuple(
+            (steps, interval_stage(inputs.robot, inputs.actuation, setup.transcription, steps))
+            for steps in (2, 1)
+        ),
+        boundary_stage(inputs.robot),
+        final_stage(inputs.robot),
+    )
+    nlp = StageNlp(builder.layout, kinds)
+    design = Design.uniform(3, 0.8, 15.0)
+    actuators = inputs.actuation.for_design(design)
+    guesses = task_guesses(inputs.robot, tasks, actuators, setup, None)
+    x0, scale = builder._initial_point(guesses, design)
+    return builder, nlp, x0 / scale, builder._parameter_values(nlp, scale)
+
+
+def test_assembled_derivatives_are_exact(chain) -> None:
+    builder, nlp, x_start, p = chain
+    problem, functions = nlp.functions()
+    rng = np.random.default_rng(3)
+    x = x_start * (1.0 + 0.05 * rng.normal(size=x_start.size))
+    lam, sigma = rng.normal(size=builder.layout.rows), 0.7
+    symbol = ca.SX.sym("x", x.size)
+    oracle = ca.Function("oracle", [problem["x"], problem["p"]], [problem["f"], problem["g"]])
+    f, g = oracle.expand()(symbol, p)
+    lagrangian = sigma * f + ca.dot(lam, g)
+    reference = ca.Function(
+        "reference",
+        [symbol],
+        [ca.gradient(f, symbol), ca.jacobian(g, symbol), *reversed(ca.hessian(lagrangian, symbol))],
+    )
+    grad_f, jac_g, grad_l, hess_l = (np.asarray(ca.densify(v)) for v in reference(x))
+    assert np.abs(np.asarray(functions["nlp_grad_f"](x, p)).ravel() - grad_f.ravel()).max() < 1e-9
+    _, jacobian = functions["nlp_jac_g"](x, p)
+    assert np.abs(np.asarray(ca.densify(jacobian)) - jac_g).max() < 1e-9
+    gradient, hessian = functions["nlp_hess_l"](x, p, sigma, lam)
+    scale = max(1.0, np.abs(hess_l).max())
+    assert np.abs(np.asarray(gradient).ravel() - grad_l.ravel()).max() < 1e-9 * scale
+    assert np.abs(np.asarray(ca.densify(hessian)) - hess_l).max() < 1e-12 * scale
+
+
+@pytest.mark.skipif(not native_enabled(), reason="no C compiler")
+def test_compiled_stage_functions_match_the_sx_originals(inputs, tmp_path, monkeypatch) -> None:
+    monkeypatch.setenv("CODESIGN_CACHE_DIR", str(tmp_path))
+    kind = interval_stage(inputs.robot, inputs.actuation, Transcription(), 2)
+    originals = [kind.value, kind.jacobian, kind.gradient, kind.hessian]
+    built = compiled(originals, "test_stage")
+    assert list(tmp_path.glob("test_stage_*.so")), "the library is cached on disk"
+    assert all(b.name() == o.name() and b is not o for b, o in zip(built, originals, strict=True))
+    rng = np.random.default_rng(0)
+    x, u = rng.uniform(0.5, 1.5, 13), rng.uniform(-1.0, 1.0, 6)
+    par = rng.uniform(0.5, 1.5, kind.parameters)
+    par[-1] = 1.0 / 11.0
+    lam = rng.normal(size=kind.rows)
+    for original, fast in zip(originals, built, strict=True):
+        args = [x, u, par] + ([1.0, lam] if original.n_in() == 5 else [])
+        for a, b in zip(original.call(args), fast.call(args), strict=True):
+            a, b = np.asarray(ca.densify(a)), np.asarray(ca.densify(b))
+            assert np.abs(a - b).max() <= 1e-12 * max(1.0, np.abs(a).max())
+
+
+def test_fatrop_and_ipopt_reach_the_same_codesign(inputs) -> None:
+    """Two transcriptions (stage chain / lifted sparse NLP) and two solvers, one optimum."""
+    setup = ProblemSetup(transcription=Transcription(points=12))
+    tasks = random_tasks(inputs.robot, 2, seed=11)
+    start = Design.uniform(3, 0.8, 15.0)
+    results = {}
+    for solver in ("fatrop", "ipopt"):
+        options = dataclasses.replace(setup.solver, codesign_solver=solver)
+        results[solver] = solve_codesign(
+            inputs.robot,
+            tasks,
+            inputs.actuation,
+            initial_design=start,
+            setup=dataclasses.replace(setup, solver=options),
+        )
+    fatrop, ipopt = results["fatrop"], results["ipopt"]
+    assert fatrop.status is SolveStatus.CONVERGED and ipopt.converged
+    assert fatrop.return_code.startswith("fatrop_")
+    assert fatrop.max_constraint_violation < 1e-6
+    assert fatrop.max_dynamics_residual < 1e-9  # torques are the exact inverse dynamics
+    assert fatrop.total_cost == pytest.approx(ipopt.total_cost, rel=2e-3)
+    np.testing.assert_allclose(fatrop.design.vector, ipopt.design.vector, rtol=0.05, atol=0.01)
+    assert len(fatrop.iteration_log) == fatrop.iterations + 1  # the start is reported too
+
+
+def test_a_cancelled_fatrop_solve_leaves_its_solver_usable(inputs) -> None:
+    setup = ProblemSetup(transcription=Transcription(points=12))
+    tasks = random_tasks(inputs.robot, 2, seed=11)
+    start = Design.uniform(3, 0.8, 15.0)
+    seen: list = []
+    stopped = solve_codesign(
+        inputs.robot,
+        tasks,
+        inputs.actuation,
+        initial_design=start,
+        setup=setup,
+        on_iteration=seen.append,
+        cancel=lambda: len(seen) >= 3,
+    )
+    assert stopped.status is SolveStatus.CANCELLED and stopped.iterations == 2
+    assert len(stopped.tasks) == 2 and np.isfinite(stopped.objective)
+    finished = solve_codesign(
+        inputs.robot, tasks, inputs.actuation, initial_design=start, setup=setup
+    )
+    assert finished.status is SolveStatus.CONVERGED
