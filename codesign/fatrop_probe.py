@@ -84,10 +84,14 @@ class IterationProbe(ca.Callback):
         cancel: Callable[[], bool] | None,
         started: float,
         parameters: object,
+        objective_scale: float = 1.0,
     ) -> None:
-        """Point the probe at the next solve (compiled solvers are reused)."""
+        """Point the probe at the next solve (compiled solvers are reused).
+
+        `objective_scale` is the factor the solver's objective carries; reports divide it out.
+        """
         self._on_iteration, self._cancel, self._started = on_iteration, cancel, started
-        self._parameters = parameters
+        self._parameters, self._objective_scale = parameters, objective_scale
         self.reports: list[IterationReport] = []
         self.callback_error: BaseException | None = None
         self.cancelled = False
@@ -139,7 +143,7 @@ class IterationProbe(ca.Callback):
         objective, violation = float("nan"), float("nan")
         if self._progress is not None and self._arguments:
             f, worst = self._progress(x, *self._arguments)
-            objective, violation = float(f), float(worst)
+            objective, violation = float(f) / self._objective_scale, float(worst)
         return IterationReport(
             iteration=len(self.reports),
             objective=objective,

@@ -54,18 +54,30 @@ def solve_codesign(
     cancel: CancelCheck | None = None,
     warm_start: SolveResult | None = None,
 ) -> SolveResult:
-    """Optimise one shared design and every task's trajectory together (paper eq. (6))."""
+    """Optimise one shared design and every task's trajectory together (paper eq. (6)).
+
+    With `codesign_solver = "fatrop"` (the default) a fatrop failure (not a cancel, not the
+    iteration limit) is retried once with IPOPT on the sparse NLP, and the result says so in its
+    warnings: fatrop lacks IPOPT's restoration heuristics, IPOPT is slower but more forgiving.
+    """
     setup = setup or ProblemSetup()
     bounds = bounds or DesignBounds()
     bounds.validate(initial_design)
     checked = _prepare(robot, tasks, setup)
     start = warm_start.design if warm_start and warm_start.design else initial_design
     guess_actuators = actuation.for_design(start)
+    fatrop = None
     if setup.solver.codesign_solver == "fatrop":
         chain = StageCodesign(robot, checked, setup, actuation, bounds)
-        return chain.solve(guess_actuators, start, warm_start, on_iteration, cancel)
+        fatrop = chain.solve(guess_actuators, start, warm_start, on_iteration, cancel)
+        if fatrop.status is not SolveStatus.FAILED:
+            return fatrop
     nlp = NlpBuilder(robot, checked, setup, actuation=actuation, bounds=bounds)
-    return nlp.solve(guess_actuators, start, warm_start, on_iteration, cancel)
+    result = nlp.solve(guess_actuators, start, warm_start, on_iteration, cancel)
+    if fatrop is None:
+        return result
+    note = f"fatrop stopped with {fatrop.return_code}; solved again with IPOPT"
+    return dataclasses.replace(result, warnings=(*result.warnings, note))
 
 
 def optimise_trajectories(

@@ -59,13 +59,13 @@ class SolverOptions:
         return options
 
     def fatrop_options(self) -> dict[str, object]:
-        """The `fatrop.*` dictionary: the same tolerance, limit and barrier start as IPOPT's.
-
-        fatrop has no "acceptable" level, so `acceptable_tol` does not apply.
-        """
+        """The `fatrop.*` dictionary: the same tolerances, limit and barrier start as IPOPT's."""
         return {
             "max_iter": self.max_iter,
             "tol": self.tol,
+            # IPOPT's "acceptable" termination, with IPOPT's default of 15 iterations in a row.
+            "tol_acceptable": self.acceptable_tol,
+            "acceptable_iter": 15,
             "mu_init": self.mu_init,
             "print_level": self.print_level,
             # The co-design's Hessian is indefinite at most iterates, so every step needs an

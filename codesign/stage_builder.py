@@ -36,11 +36,14 @@ from codesign.tasks import TaskSpec
 from codesign.transcription import LIMIT_ROWS_LOWER, LIMIT_ROWS_UPPER
 
 CACHE_SIZE = 4
+MAX_START_GRADIENT = 100.0
+"""IPOPT's nlp_scaling_max_gradient: the largest objective gradient entry allowed at the start."""
 
 
 @dataclass(slots=True)
 class _Compiled:
     solver: ca.Function
+    gradient: ca.Function
     nlp: StageNlp
     probe: IterationProbe
     lbg: npt.NDArray[np.float64]
@@ -84,9 +87,17 @@ class StageCodesign:
         lbx, ubx = self._bounds()
         compiled_problem = self._compiled()
         parameters = self._parameter_values(compiled_problem.nlp, scale)
+        # IPOPT scales the objective so its largest gradient entry at the start is at most 100
+        # (nlp_scaling_max_gradient); fatrop does not, and at w_t = 1e4 its unscaled dual
+        # infeasibility stalled at 2e-4 against tol 1e-6 for 2700 iterations. Same rule here,
+        # through the task weights; objectives are reported unscaled.
+        gradient = np.asarray(compiled_problem.gradient(x0 / scale, parameters)).ravel()
+        objective_scale = min(1.0, MAX_START_GRADIENT / max(np.abs(gradient).max(), 1e-300))
+        if objective_scale < 1.0:
+            parameters = self._parameter_values(compiled_problem.nlp, scale, objective_scale)
         with compiled_problem.lock:
             probe = compiled_problem.probe
-            probe.reset(on_iteration, cancel, started, parameters)
+            probe.reset(on_iteration, cancel, started, parameters, objective_scale)
             probe.set_bounds(lbx / scale, ubx / scale, compiled_problem.lbg, compiled_problem.ubg)
             solve_started = time.perf_counter()
             try:
@@ -110,7 +121,7 @@ class StageCodesign:
         x_opt = np.asarray(raw["x"], dtype=float).ravel() * scale
         # fatrop counts the starting point as an iteration; IPOPT counts steps taken.
         steps = max(len(log) if stopped else int(stats["iter_count"]), 1) - 1
-        status, return_code = _status(stats, stopped, steps >= self.setup.solver.max_iter)
+        status, return_code = _status(stats, stopped)
         # fatrop times its own evaluations; the rest of the wall time is its linear algebra.
         evaluation = sum(
             float(value)
@@ -118,6 +129,7 @@ class StageCodesign:
             if key.startswith("eval_") and key.endswith("_time")
         )
         objective = float(np.asarray(raw["f"]).ravel()[0]) if "f" in raw else float("nan")
+        objective /= objective_scale
         if stopped and log:
             objective = log[-1].objective
         design = clipped_design(x_opt[self.layout.design(0)[0]], self.bounds, self.robot.nv)
@@ -189,7 +201,7 @@ class StageCodesign:
         }
         solver = ca.nlpsol("codesign_stages", "fatrop", problem, options)
         lbg, ubg = self._row_bounds()
-        return _Compiled(solver, nlp, probe, lbg, ubg, threading.Lock())
+        return _Compiled(solver, functions["nlp_grad_f"], nlp, probe, lbg, ubg, threading.Lock())
 
     def _row_bounds(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """Gap rows are equalities; limit rows as LIMIT_ROWS_*; inner-node bounds in [-1, 1]."""
@@ -253,16 +265,19 @@ class StageCodesign:
         return lower, upper
 
     def _parameter_values(
-        self, nlp: StageNlp, scale: npt.NDArray[np.float64]
+        self, nlp: StageNlp, scale: npt.NDArray[np.float64], objective_scale: float = 1.0
     ) -> npt.NDArray[np.float64]:
-        """One parameter matrix per stage group, in the order of `nlp.groups`."""
+        """One parameter matrix per stage group, in the order of `nlp.groups`.
+
+        `objective_scale` multiplies every task weight, i.e. the whole objective.
+        """
         lay, setup, n = self.layout, self.setup, self.robot.nv
         weights = setup.weights
-        task_weight = np.array([task.weight for task in self.tasks])
+        task_weight = objective_scale * np.array([task.weight for task in self.tasks])
         tails = np.array(
             [
-                np.concatenate([task.target, [task.weight, weights.w_t, weights.w_pos]])
-                for task in self.tasks
+                np.concatenate([task.target, [weight, weights.w_t, weights.w_pos]])
+                for task, weight in zip(self.tasks, task_weight, strict=True)
             ]
         ).T
         matrices = []
@@ -330,13 +345,19 @@ class StageCodesign:
         return q, v, a.copy(), tau, duration
 
 
-def _status(stats: dict, stopped: bool, at_limit: bool) -> tuple[SolveStatus, str]:
-    """(status, return code) from fatrop's statistics."""
+FATROP_FLAGS = {0: SolveStatus.CONVERGED, 1: SolveStatus.MAX_ITER, 2: SolveStatus.ACCEPTABLE}
+"""fatrop's return flags (read off its runs: 2 is its acceptable-level stop)."""
+FATROP_CODES = {
+    0: "Solve_Succeeded",
+    1: "Maximum_Iterations_Exceeded",
+    2: "Solved_To_Acceptable_Level",
+}
+
+
+def _status(stats: dict, stopped: bool) -> tuple[SolveStatus, str]:
+    """(status, return code) from fatrop's statistics; codes named as IPOPT names them."""
     if stopped:
         return SolveStatus.CANCELLED, "User_Requested_Stop"
-    code = f"fatrop_{stats.get('unified_return_status', 'unknown')}"
-    if stats.get("success", False):
-        return SolveStatus.CONVERGED, code
-    if at_limit:
-        return SolveStatus.MAX_ITER, code
-    return SolveStatus.FAILED, code
+    flag = int(stats.get("fatrop", {}).get("return_flag", -1))
+    code = f"fatrop: {FATROP_CODES.get(flag, f'return flag {flag}')}"
+    return FATROP_FLAGS.get(flag, SolveStatus.FAILED), code

@@ -116,7 +116,7 @@ def test_fatrop_and_ipopt_reach_the_same_codesign(inputs) -> None:
         )
     fatrop, ipopt = results["fatrop"], results["ipopt"]
     assert fatrop.status is SolveStatus.CONVERGED and ipopt.converged
-    assert fatrop.return_code.startswith("fatrop_")
+    assert fatrop.return_code == "fatrop: Solve_Succeeded"
     assert fatrop.max_constraint_violation < 1e-6
     assert fatrop.max_dynamics_residual < 1e-9  # torques are the exact inverse dynamics
     assert fatrop.total_cost == pytest.approx(ipopt.total_cost, rel=2e-3)
@@ -144,3 +144,26 @@ def test_a_cancelled_fatrop_solve_leaves_its_solver_usable(inputs) -> None:
         inputs.robot, tasks, inputs.actuation, initial_design=start, setup=setup
     )
     assert finished.status is SolveStatus.CONVERGED
+
+
+def test_a_fatrop_failure_is_solved_again_with_ipopt(inputs, monkeypatch) -> None:
+    """fatrop rarely fails on these problems, so its (real) result is marked failed here."""
+    real_solve = StageCodesign.solve
+
+    def failing_solve(self, *args, **kwargs):
+        result = real_solve(self, *args, **kwargs)
+        return dataclasses.replace(result, status=SolveStatus.FAILED, return_code="fatrop: x")
+
+    monkeypatch.setattr(StageCodesign, "solve", failing_solve)
+    setup = ProblemSetup(transcription=Transcription(points=12))
+    tasks = random_tasks(inputs.robot, 2, seed=11)
+    result = solve_codesign(
+        inputs.robot,
+        tasks,
+        inputs.actuation,
+        initial_design=Design.uniform(3, 0.8, 15.0),
+        setup=setup,
+    )
+    assert result.converged
+    assert result.return_code == "Solve_Succeeded"  # IPOPT's own status string
+    assert any("fatrop stopped with fatrop: x" in warning for warning in result.warnings)
