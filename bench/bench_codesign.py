@@ -27,7 +27,9 @@ import time
 from machine_info import cpu_model
 
 
-def run_one(tasks: int, points: int, lifted: bool, solver_name: str) -> dict[str, object]:
+def run_one(
+    tasks: int, points: int, lifted: bool, solver_name: str, seed: int | None
+) -> dict[str, object]:
     """One co-design in this process; returns its timings and outcome."""
     started = time.perf_counter()
     import dataclasses
@@ -36,7 +38,8 @@ def run_one(tasks: int, points: int, lifted: bool, solver_name: str) -> dict[str
     from codesign.session_inputs import problem_inputs
     from sessions import default_session, with_overrides
 
-    inputs = problem_inputs(with_overrides(default_session(), tasks=tasks, points=points))
+    spec = with_overrides(default_session(), tasks=tasks, points=points, seed=seed)
+    inputs = problem_inputs(spec)
     solver = dataclasses.replace(
         inputs.setup.solver, lift_shared=lifted, codesign_solver=solver_name
     )
@@ -78,16 +81,18 @@ def main() -> None:
     parser.add_argument("--plain", action="store_true", help="ipopt: no per-interval copies")
     parser.add_argument("--solver", choices=("fatrop", "ipopt"), default="fatrop")
     parser.add_argument("--cold-cache", action="store_true", help="an empty C cache per run")
+    parser.add_argument("--seed", type=int, help="task seed (default: the session's, 7)")
     parser.add_argument("--one", type=int, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.one is not None:
-        print(json.dumps(run_one(args.one, args.points, not args.plain, args.solver)))
+        result = run_one(args.one, args.points, not args.plain, args.solver, args.seed)
+        print(json.dumps(result))
         return
     layout = "stage chain" if args.solver == "fatrop" else ("plain" if args.plain else "lifted")
     cache = "empty per run" if args.cold_cache else "warm"
     print(
         f"machine: {machine()}; N_p = {args.points}; solver: {args.solver} ({layout}); "
-        f"C cache: {cache}"
+        f"C cache: {cache}; task seed: {args.seed if args.seed is not None else 'session'}"
     )
     print(f"{'N_t':>4} {'wall s':>8} {'iters':>6} {'solver s':>8} {'eval s':>7}  status, design")
     for tasks in args.tasks:
@@ -108,6 +113,7 @@ def main() -> None:
 def _child(tasks: int, args: argparse.Namespace) -> dict:
     command = [sys.executable, __file__, "--one", str(tasks), "--points", str(args.points)]
     command += ["--solver", args.solver] + (["--plain"] if args.plain else [])
+    command += ["--seed", str(args.seed)] if args.seed is not None else []
     with tempfile.TemporaryDirectory() as scratch:
         env = dict(os.environ)
         if args.cold_cache:
