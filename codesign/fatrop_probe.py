@@ -24,13 +24,13 @@ import casadi as ca
 from codesign.results import IterationReport
 
 
-class _Gate(ca.Callback):
-    """0 while the solve may go on, 1 once it must stop."""
+class _OfX(ca.Callback):
+    """A callback from the decision vector x to one scalar."""
 
-    def __init__(self, probe: IterationProbe, size_x: int) -> None:
+    def __init__(self, name: str, size_x: int) -> None:
         ca.Callback.__init__(self)
-        self._probe, self._size_x = probe, size_x
-        self.construct("cancel_gate", {})
+        self._size_x = size_x
+        self.construct(name, {})
 
     def get_n_in(self) -> int:
         return 1
@@ -44,20 +44,26 @@ class _Gate(ca.Callback):
     def get_sparsity_out(self, i: int) -> ca.Sparsity:
         return ca.Sparsity.dense(1)
 
+
+class _Gate(_OfX):
+    """0 while the solve may go on, 1 once it must stop."""
+
+    def __init__(self, probe: IterationProbe, size_x: int) -> None:
+        self._probe = probe
+        super().__init__("cancel_gate", size_x)
+
     def eval(self, arg: list) -> list[float]:
         return [1.0 if self._probe.stopping else 0.0]
 
 
-class IterationProbe(ca.Callback):
+class IterationProbe(_OfX):
     """x -> 0, once per fatrop iteration: records, reports and checks for cancel."""
 
     def __init__(self, size_x: int) -> None:
-        ca.Callback.__init__(self)
-        self._size_x = size_x
         self._progress: ca.Function | None = None
         self._arguments: list[ca.DM] = []
         self.reset(None, None, time.perf_counter(), None)
-        self.construct("iteration_probe", {})
+        super().__init__("iteration_probe", size_x)
         self._gate = _Gate(self, size_x)
 
     def gate(self, x: ca.MX) -> ca.MX:
@@ -110,18 +116,6 @@ class IterationProbe(ca.Callback):
     def log(self) -> tuple[IterationReport, ...]:
         """Every iteration seen so far."""
         return tuple(self.reports)
-
-    def get_n_in(self) -> int:
-        return 1
-
-    def get_n_out(self) -> int:
-        return 1
-
-    def get_sparsity_in(self, i: int) -> ca.Sparsity:
-        return ca.Sparsity.dense(self._size_x)
-
-    def get_sparsity_out(self, i: int) -> ca.Sparsity:
-        return ca.Sparsity.dense(1)
 
     def eval(self, arg: list) -> list[float]:
         if self.stopping:

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import threading
 import time
-from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -33,6 +32,7 @@ from codesign.result_assembly import (
 )
 from codesign.results import IPOPT_STATUS, SolveResult, SolveStatus
 from codesign.robot import RobotModel
+from codesign.solver_cache import SolverCache, shape_key
 from codesign.solver_callback import IterationRelay
 from codesign.tasks import TaskSpec
 from codesign.transcription import (
@@ -58,8 +58,7 @@ class _Compiled:
     lock: threading.Lock
 
 
-_CACHE: OrderedDict[tuple, _Compiled] = OrderedDict()
-_CACHE_LOCK = threading.Lock()
+_CACHE: SolverCache[_Compiled] = SolverCache(CACHE_SIZE)
 
 
 @dataclass(frozen=True, slots=True)
@@ -140,27 +139,9 @@ class NlpBuilder:
 
     # -- compilation ----------------------------------------------------------------------------
 
-    def _cache_key(self) -> tuple:
-        return (
-            *robot_key(self.robot),
-            self.layout,
-            self.setup.transcription,
-            self.setup.solver,
-            repr(self.actuation),
-        )
-
     def _compiled(self) -> _Compiled:
-        key = self._cache_key()
-        with _CACHE_LOCK:
-            if key in _CACHE:
-                _CACHE.move_to_end(key)
-                return _CACHE[key]
-        compiled = self._compile()
-        with _CACHE_LOCK:
-            _CACHE[key] = compiled
-            while len(_CACHE) > CACHE_SIZE:
-                _CACHE.popitem(last=False)
-        return compiled
+        key = shape_key(self.robot, self.layout, self.setup, self.actuation)
+        return _CACHE.get(key, self._compile)
 
     def _compile(self) -> _Compiled:
         problem, lbg, ubg = self._build()
@@ -347,19 +328,6 @@ class NlpBuilder:
             log,
             x_opt,
         )
-
-
-def robot_key(robot: RobotModel) -> tuple:
-    """What identifies a robot model in a compiled-solver cache key."""
-    try:
-        stamp = robot.source.stat().st_mtime_ns
-    except OSError:
-        stamp = 0
-    anchors = tuple(
-        (a.parent_joint, tuple(a.translation))
-        for a in (*robot.actuator_anchors, robot.payload_anchor)
-    )
-    return (str(robot.source), stamp, robot.joint_names, anchors)
 
 
 def torque_scale(

@@ -17,7 +17,6 @@ import numpy as np
 from codesign.actuation import ActuatorParameters
 from codesign.design import Design, DesignBounds, ParametricActuation
 from codesign.errors import TaskError
-from codesign.evaluation import evaluate_trajectory
 from codesign.nlp_builder import NlpBuilder
 from codesign.problem_setup import (
     CancelCheck,
@@ -25,7 +24,7 @@ from codesign.problem_setup import (
     ProblemSetup,
     SolverOptions,
 )
-from codesign.result_assembly import combine_task_results, finish_result, initial_trajectory
+from codesign.result_assembly import combine_task_results, initial_trajectory, optimised_result
 from codesign.results import IterationReport, SolveResult, SolveStatus
 from codesign.robot import RobotModel
 from codesign.stage_builder import StageCodesign
@@ -148,37 +147,20 @@ def evaluate_baseline(
     setup = setup or ProblemSetup()
     checked = _prepare(robot, tasks, setup)
     started = time.perf_counter()
-    trajectories = []
-    for task in checked:
-        q, v, a, tau = initial_trajectory(robot, task, actuators, setup)
-        trajectories.append(
-            evaluate_trajectory(
-                robot,
-                task,
-                actuators,
-                payload_mass=setup.payload_mass,
-                weights=setup.weights,
-                q=q,
-                v=v,
-                a=a,
-                tau_m=tau,
-                duration=setup.transcription.initial_duration,
-            )
-        )
-    return finish_result(
+    duration = setup.transcription.initial_duration
+    solution = [(*initial_trajectory(robot, task, actuators, setup), duration) for task in checked]
+    return optimised_result(
         robot,
-        trajectories,
+        checked,
+        setup,
         actuators,
         design,
-        setup,
-        SolveStatus.EVALUATED,
-        "evaluated",
-        0,
-        time.perf_counter() - started,
-        0.0,
-        0.0,
+        solution,
+        (SolveStatus.EVALUATED, "evaluated", 0),
+        (time.perf_counter() - started, 0.0, 0.0),
         float("nan"),
         (),
+        None,
     )
 
 

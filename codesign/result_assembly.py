@@ -90,9 +90,9 @@ def optimised_result(
     timings: tuple[float, float, float],
     objective: float,
     log: tuple[IterationReport, ...],
-    primal: npt.NDArray[np.float64],
+    primal: npt.NDArray[np.float64] | None,
 ) -> SolveResult:
-    """The result of an optimisation: each task re-evaluated from the solver's arrays.
+    """The result of an optimisation (or evaluation): each task re-evaluated from its arrays.
 
     `outcome` is (status, solver return code, iterations), `timings` (wall, solver, evaluations).
     """

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import threading
 import time
-from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -24,11 +23,12 @@ from codesign.design import Design, DesignBounds, ParametricActuation
 from codesign.evaluation import motor_torques_for
 from codesign.fatrop_probe import IterationProbe
 from codesign.native import compiled
-from codesign.nlp_builder import clipped_design, robot_key
+from codesign.nlp_builder import clipped_design
 from codesign.problem_setup import CancelCheck, IterationCallback, ProblemSetup
 from codesign.result_assembly import TaskArrays, optimised_result, task_guesses
 from codesign.results import SolveResult, SolveStatus
 from codesign.robot import RobotModel
+from codesign.solver_cache import SolverCache, shape_key
 from codesign.stage_functions import boundary_stage, final_stage, interval_stage
 from codesign.stage_layout import StageLayout
 from codesign.stage_nlp import StageKinds, StageNlp
@@ -51,8 +51,7 @@ class _Compiled:
     lock: threading.Lock
 
 
-_CACHE: OrderedDict[tuple, _Compiled] = OrderedDict()
-_CACHE_LOCK = threading.Lock()
+_CACHE: SolverCache[_Compiled] = SolverCache(CACHE_SIZE)
 
 
 class StageCodesign:
@@ -150,27 +149,9 @@ class StageCodesign:
 
     # -- compilation ----------------------------------------------------------------------------
 
-    def _cache_key(self) -> tuple:
-        return (
-            *robot_key(self.robot),
-            self.layout,
-            self.setup.transcription,
-            self.setup.solver,
-            repr(self.actuation),
-        )
-
     def _compiled(self) -> _Compiled:
-        key = self._cache_key()
-        with _CACHE_LOCK:
-            if key in _CACHE:
-                _CACHE.move_to_end(key)
-                return _CACHE[key]
-        result = self._compile()
-        with _CACHE_LOCK:
-            _CACHE[key] = result
-            while len(_CACHE) > CACHE_SIZE:
-                _CACHE.popitem(last=False)
-        return result
+        key = shape_key(self.robot, self.layout, self.setup, self.actuation)
+        return _CACHE.get(key, self._compile)
 
     def _compile(self) -> _Compiled:
         transcription = self.setup.transcription
