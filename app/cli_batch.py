@@ -19,6 +19,7 @@ from rich.console import Console
 
 from app.cli_render import OutputFormat, print_summary, report_line, stderr_console, stdout_console
 from app.exit_codes import ExitCode, exit_code_for_run
+from app.number_format import number
 from codesign.batch_outputs import build_summary, ensure_folder, write_batch_outputs
 from codesign.compare import Case
 from codesign.errors import EnvironmentProblem, SessionError
@@ -291,9 +292,10 @@ class ProgressPrinter:
             self._line(f"{stage}: {ITERATION_HEADER}")
         report = event.report
         self._line(
-            f"{stage}: {report.iteration:5d} {report.objective:13.6e}"
-            f" {report.primal_infeasibility:9.2e} {report.dual_infeasibility:9.2e}"
-            f" {report.barrier_parameter:8.1e} {report.step_size:5.2f}"
+            f"{stage}: {report.iteration:5d} {number(report.objective, '13.6e')}"
+            f" {number(report.primal_infeasibility, '9.2e')}"
+            f" {number(report.dual_infeasibility, '9.2e')}"
+            f" {number(report.barrier_parameter, '8.1e')} {number(report.step_size, '5.2f')}"
         )
 
     def _line(self, text: str) -> None:

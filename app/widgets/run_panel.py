@@ -13,6 +13,7 @@ from textual.containers import Horizontal, Vertical
 from textual.message import Message
 from textual.widgets import Button, Label, RichLog, SelectionList
 
+from app.number_format import number
 from app.widgets.convergence_plot import ConvergencePlot
 from app.widgets.stage_row import StageRow
 from codesign.pipeline import Stage
@@ -37,12 +38,13 @@ LOG_HEADER = (
 
 
 def log_line(report: IterationReport) -> str:
-    """One IPOPT-style log line."""
+    """One IPOPT-style log line (a dash where the solver reports no value)."""
     mu = math.log10(report.barrier_parameter) if report.barrier_parameter > 0 else math.nan
     return (
-        f"{report.iteration:>5} {report.objective:>12.6g} {report.primal_infeasibility:>9.2e} "
-        f"{report.dual_infeasibility:>9.2e} {mu:>6.1f} {report.step_size:>9.2e} "
-        f"{report.elapsed:>6.1f}s"
+        f"{report.iteration:>5} {number(report.objective, '>12.6g')} "
+        f"{number(report.primal_infeasibility, '>9.2e')} "
+        f"{number(report.dual_infeasibility, '>9.2e')} {number(mu, '>6.1f')} "
+        f"{number(report.step_size, '>9.2e')} {report.elapsed:>6.1f}s"
     )
 
 
