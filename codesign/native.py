@@ -50,6 +50,23 @@ def _compiler() -> str | None:
     return None
 
 
+def _library(functions: Sequence[ca.Function], label: str) -> tuple[Path, str]:
+    """Where the library of `functions` is (or would be) cached, and its C source."""
+    generator = ca.CodeGenerator(f"{label}.c", {"with_header": False})
+    for function in functions:
+        generator.add(function)
+    source = generator.dump()
+    digest = hashlib.sha256(
+        "\n".join([ca.__version__, " ".join(COMPILE_FLAGS), source]).encode()
+    ).hexdigest()[:20]
+    return cache_directory() / f"{label}_{digest}.so", source
+
+
+def needs_compiling(functions: Sequence[ca.Function], label: str) -> bool:
+    """Whether `compiled` would run the compiler for these functions (to say so first)."""
+    return native_enabled() and not _library(functions, label)[0].exists()
+
+
 def compiled(functions: Sequence[ca.Function], label: str) -> list[ca.Function]:
     """C versions of `functions` (same names and signatures), or the functions themselves.
 
@@ -59,14 +76,7 @@ def compiled(functions: Sequence[ca.Function], label: str) -> list[ca.Function]:
     compiler = _compiler()
     if compiler is None or os.environ.get("CODESIGN_NATIVE", "1") == "0":
         return list(functions)
-    generator = ca.CodeGenerator(f"{label}.c", {"with_header": False})
-    for function in functions:
-        generator.add(function)
-    source = generator.dump()
-    digest = hashlib.sha256(
-        "\n".join([ca.__version__, " ".join(COMPILE_FLAGS), source]).encode()
-    ).hexdigest()[:20]
-    library = cache_directory() / f"{label}_{digest}.so"
+    library, source = _library(functions, label)
     if not library.exists() and not _build(compiler, source, library):
         return list(functions)
     try:

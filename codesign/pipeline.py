@@ -23,6 +23,7 @@ from codesign.results import IterationReport, SolveResult, SolveStatus
 from codesign.selection import SelectionResult, SelectionSettings, select_components
 from codesign.session_inputs import ProblemInputs, problem_inputs, session_codesign
 from codesign.simulation import SimulationReport, simulate_result
+from codesign.stage_builder import StageCodesign
 from codesign.stage_records import (
     codesign_arrays,
     codesign_summary,
@@ -242,6 +243,13 @@ def _run_stage(
 
 def _codesign_stage(run: _Run, workers: int | None, cluster: str | None) -> tuple:
     inputs = run.inputs
+    if inputs.setup.solver.codesign_solver == "fatrop":
+        chain = StageCodesign(
+            inputs.robot, tuple(inputs.tasks), inputs.setup, inputs.actuation, inputs.bounds
+        )
+        if chain.needs_compiling():
+            message = "compiling the stage functions to C (once per robot and machine)"
+            run.emit(StageProgress(Stage.CODESIGN, 0, 1, message))
     sink = run.iteration_sink(Stage.CODESIGN)
     result = session_codesign(inputs, on_iteration=sink, cancel=run.cancel)
     sink.flush()

@@ -38,6 +38,10 @@ class SolverCache(Generic[Compiled]):
                 self._entries.popitem(last=False)
         return compiled
 
+    def __contains__(self, key: Hashable) -> bool:
+        with self._lock:
+            return key in self._entries
+
     def values(self) -> list[Compiled]:
         """The cached solvers, oldest first."""
         with self._lock:

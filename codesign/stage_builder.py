@@ -22,7 +22,7 @@ from codesign.actuation import ActuatorParameters
 from codesign.design import Design, DesignBounds, ParametricActuation
 from codesign.evaluation import motor_torques_for
 from codesign.fatrop_probe import IterationProbe
-from codesign.native import compiled
+from codesign.native import compiled, needs_compiling
 from codesign.nlp_builder import clipped_design
 from codesign.problem_setup import CancelCheck, IterationCallback, ProblemSetup
 from codesign.result_assembly import TaskArrays, optimised_result, task_guesses
@@ -36,6 +36,8 @@ from codesign.tasks import TaskSpec
 from codesign.transcription import LIMIT_ROWS_LOWER, LIMIT_ROWS_UPPER
 
 CACHE_SIZE = 4
+STAGE_LIBRARY = "codesign_stages"
+"""Name stem of the compiled stage-function libraries in the cache directory."""
 MAX_START_GRADIENT = 100.0
 """IPOPT's nlp_scaling_max_gradient: the largest objective gradient entry allowed at the start."""
 
@@ -150,13 +152,13 @@ class StageCodesign:
     # -- compilation ----------------------------------------------------------------------------
 
     def _compiled(self) -> _Compiled:
-        key = shape_key(self.robot, self.layout, self.setup, self.actuation)
-        return _CACHE.get(key, self._compile)
+        return _CACHE.get(self._key(), self._compile)
 
-    def _compile(self) -> _Compiled:
+    def stage_kinds(self) -> StageKinds:
+        """The stage functions this layout needs, before compilation."""
         transcription = self.setup.transcription
         lengths = sorted(set(self.layout.segments), reverse=True)
-        kinds = StageKinds(
+        return StageKinds(
             tuple(
                 (steps, interval_stage(self.robot, self.actuation, transcription, steps))
                 for steps in lengths
@@ -164,7 +166,19 @@ class StageCodesign:
             boundary_stage(self.robot),
             final_stage(self.robot),
         )
-        kinds = kinds.with_functions(compiled(kinds.functions(), "codesign_stages"))
+
+    def needs_compiling(self) -> bool:
+        """Whether the next solve will compile C code (seconds; once per robot and machine)."""
+        if self._key() in _CACHE:
+            return False
+        return needs_compiling(self.stage_kinds().functions(), STAGE_LIBRARY)
+
+    def _key(self) -> tuple:
+        return shape_key(self.robot, self.layout, self.setup, self.actuation)
+
+    def _compile(self) -> _Compiled:
+        kinds = self.stage_kinds()
+        kinds = kinds.with_functions(compiled(kinds.functions(), STAGE_LIBRARY))
         nlp = StageNlp(self.layout, kinds)
         probe = IterationProbe(self.layout.size)
         problem, functions = nlp.functions(probe)

@@ -7,7 +7,8 @@ from pathlib import Path
 import pytest
 
 from codesign.compare import Case
-from codesign.pipeline import Stage, StageFinished, run_pipeline
+from codesign.native import native_enabled
+from codesign.pipeline import Stage, StageFinished, StageProgress, run_pipeline
 from sessions import RunStatus, default_session, open_store, with_overrides
 
 
@@ -69,3 +70,21 @@ def test_multistart_keeps_the_cheapest_start_and_reports_the_spread(spec, tmp_pa
     assert len(costs) == 3
     assert outcome.codesign.total_cost == pytest.approx(min(costs))
     assert summary["relative_spread"] == pytest.approx((max(costs) - min(costs)) / min(costs))
+
+
+def test_the_first_codesign_of_a_robot_says_it_compiles(spec, tmp_path, monkeypatch) -> None:
+    """With an empty C cache the stage functions are compiled, and the run says so first."""
+    monkeypatch.setenv("CODESIGN_CACHE_DIR", str(tmp_path / "cache"))
+    spec = with_overrides(spec, points=9)  # a shape no other test has compiled in this process
+    later = [Stage.COMPARE, Stage.SELECT, Stage.SIMULATE, Stage.BOM]
+
+    def messages() -> list[str]:
+        events: list = []
+        run_pipeline(spec, skip=later, workers=1, on_event=events.append)
+        return [e.message for e in events if isinstance(e, StageProgress)]
+
+    if not native_enabled():
+        pytest.skip("no C compiler")
+    assert any("compiling the stage functions" in m for m in messages())
+    assert list((tmp_path / "cache").glob("codesign_stages_*.so"))
+    assert not any("compiling" in m for m in messages())  # cached now
