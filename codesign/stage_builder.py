@@ -111,10 +111,12 @@ class StageCodesign:
                     p=parameters,
                 )
                 stats = compiled_problem.solver.stats()
-            except RuntimeError:
-                if not probe.stopping or probe.last_x is None:
-                    raise
-                raw, stats = {"x": probe.last_x}, {}  # unwound by the cancel gate
+            except RuntimeError as failure:
+                if probe.stopping and probe.last_x is not None:
+                    raw, stats = {"x": probe.last_x}, {}  # unwound by the cancel gate
+                else:  # a failed result, which solve_codesign hands to IPOPT
+                    last = str(failure).strip().splitlines()[-1:] or ["unknown error"]
+                    raw, stats = {"x": x0 / scale}, {"error": last[0][:200], "iter_count": 0}
             solve_wall = time.perf_counter() - solve_started
             log, error, stopped = probe.log, probe.callback_error, probe.stopping
         if error is not None:
@@ -353,6 +355,8 @@ def _status(stats: dict, stopped: bool) -> tuple[SolveStatus, str]:
     """(status, return code) from fatrop's statistics; codes named as IPOPT names them."""
     if stopped:
         return SolveStatus.CANCELLED, "User_Requested_Stop"
+    if "error" in stats:
+        return SolveStatus.FAILED, f"fatrop: error: {stats['error']}"
     flag = int(stats.get("fatrop", {}).get("return_flag", -1))
     code = f"fatrop: {FATROP_CODES.get(flag, f'return flag {flag}')}"
     return FATROP_FLAGS.get(flag, SolveStatus.FAILED), code
