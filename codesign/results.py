@@ -17,7 +17,7 @@ class SolveStatus(Enum):
 
     CONVERGED = "converged"
     ACCEPTABLE = "acceptable"
-    """IPOPT stopped at its looser 'acceptable' tolerances."""
+    """The solver (IPOPT or fatrop) stopped at its looser 'acceptable' tolerances."""
     MAX_ITER = "max_iter"
     INFEASIBLE = "infeasible"
     RESTORATION_FAILED = "restoration_failed"
@@ -46,7 +46,7 @@ IPOPT_STATUS = {
 
 @dataclass(frozen=True, slots=True)
 class IterationReport:
-    """One IPOPT iteration, as IPOPT itself logs it."""
+    """One solver iteration, as the solver itself logs it (fatrop: NaN where it reports none)."""
 
     iteration: int
     objective: float
@@ -95,12 +95,12 @@ class SolveResult:
 
     status: SolveStatus
     return_code: str
-    """IPOPT's own return status string."""
+    """The solver's return status (IPOPT's string; fatrop's flag as "fatrop: <IPOPT's name>")."""
     iterations: int
     wall_time: float
     """Whole solve including NLP construction, s."""
     solver_time: float
-    """Time IPOPT spent excluding function evaluations, s."""
+    """Time inside the solver excluding function evaluations, s."""
     evaluation_time: float
     """Time spent in NLP function/derivative evaluations, s."""
     design: Design | None
@@ -109,7 +109,7 @@ class SolveResult:
     """Numeric actuator parameters per joint used in (or found by) the solve."""
     tasks: tuple[TaskTrajectory, ...]
     objective: float
-    """IPOPT's objective (smoothed energy)."""
+    """The solver's objective (smoothed energy plus terminal costs, unscaled)."""
     max_dynamics_residual: float
     """Worst |N tau_m - (RNEA + N^2 I a + N tau_f)|, recomputed with pin.rnea, N·m."""
     max_constraint_violation: float
