@@ -22,7 +22,7 @@ import casadi as ca
 
 # -O1: the generated code is long straight-line arithmetic, which -O2 does not run faster
 # (arm3 stage Hessian 5.6 ms per 875 stages either way) but compiles 1.5x (arm3, 0.9 MB of C:
-# 4.4 s vs 6.4 s) to 4x (arm6, 4.7 MB: 16 s) slower.
+# 4.4 s vs 6.4 s) to 4x (arm6, 4.7 MB: 16 s vs 68 s) slower.
 COMPILE_FLAGS = ("-O1", "-shared", "-fPIC")
 COMPILE_TIMEOUT_S = 300
 

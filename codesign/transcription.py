@@ -24,8 +24,9 @@ from codesign.actuation import (
     ActuatorParameters,
     Expression,
     electrical_power,
-    friction_torque,
+    joint_friction_torque,
     power_limit_residual,
+    reflected_inertia,
     speed_limit_residuals,
     torque_limit_residuals,
 )
@@ -155,14 +156,14 @@ def drive_torques(
     """Joint torques the drives must deliver at (q, v, a): RNEA + N^2 I a + N tau_f(N v), N·m."""
     masses = ca.vertcat(*[act.motor_mass + act.gearhead_mass for act in actuators])
     rigid = rigid_body_torque(robot, q, v, a, masses, payload_mass)
-    drives = []
-    for j, act in enumerate(actuators):
-        drive = act.gear_ratio**2 * act.rotor_inertia * a[j]
-        drive += act.gear_ratio * friction_torque(
-            act, act.gear_ratio * v[j], transcription.friction_smoothing
-        )
-        drives.append(rigid[j] + drive)
-    return ca.vertcat(*drives)
+    smoothing = transcription.friction_smoothing
+    return ca.vertcat(
+        *[
+            # Drive terms summed before adding RNEA, as measured: same floating-point result.
+            rigid[j] + (reflected_inertia(act) * a[j] + joint_friction_torque(act, v[j], smoothing))
+            for j, act in enumerate(actuators)
+        ]
+    )
 
 
 def power_terms(
