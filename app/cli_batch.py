@@ -160,7 +160,8 @@ def run_batch(options: BatchOptions) -> ExitCode:
         ensure_folder(store_path.parent)
     outcome, stored = _run_with_store(spec, store_path, options)
     if not options.quiet:
-        for warning in outcome.inputs.warnings:
+        solved = outcome.codesign.warnings if outcome.codesign is not None else ()
+        for warning in (*outcome.inputs.warnings, *solved):
             report_line("warning", warning)
     summary = build_summary(outcome, stored=stored, store_path=store_path.absolute())
     print_summary(stdout_console(), summary, options.output)

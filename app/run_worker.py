@@ -25,6 +25,9 @@ from sessions import SessionSpec
 
 POLL_PERIOD = 0.1
 """How often the worker checks for cancellation and a dead child, s."""
+STOP_GRACE = 5.0
+"""How long a cancelled child may take to stop its solve and store the run, s; then it is
+terminated (the store marks a run whose process is gone as interrupted)."""
 
 
 class EventRelay:
@@ -96,6 +99,9 @@ def run_session(
                 break
     finally:
         stop.set()
-        child.join(timeout=30)
+        child.join(timeout=STOP_GRACE)
+        if child.is_alive():  # a solve deaf to the stop event must not keep the app open
+            child.terminate()
+            child.join(timeout=STOP_GRACE)
     post(RunFinished(outcome))
     return outcome

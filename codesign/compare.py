@@ -17,7 +17,7 @@ import numpy as np
 import numpy.typing as npt
 
 from codesign.design import Design
-from codesign.parallel import run_units
+from codesign.parallel import run_units, unit_cancel
 from codesign.problem import (
     IterationCallback,
     evaluate_baseline,
@@ -121,7 +121,7 @@ def case_from_result(case: Case, result: SolveResult, design: Design) -> CaseRes
 def single_task_codesign(spec: SessionSpec, task_index: int) -> SolveResult:
     """Co-design for one task of the session alone (a picklable work unit)."""
     inputs = problem_inputs(spec)
-    return session_codesign(inputs, tasks=(inputs.tasks[task_index],))
+    return session_codesign(inputs, tasks=(inputs.tasks[task_index],), cancel=unit_cancel())
 
 
 def compare_cases(
@@ -201,7 +201,7 @@ def _single_task_case(
         on_done=progressed,
         cancel=cancel,
     )
-    if any(result is None for result in solved):
+    if any(result is None or result.status is SolveStatus.CANCELLED for result in solved):
         return None
     done = [result for result in solved if result is not None]
     return CaseResult(

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from codesign.design import Design, DesignBounds
+from codesign.parallel import unit_cancel
 from codesign.results import SolveResult
 from codesign.session_inputs import problem_inputs, session_codesign
 from sessions.spec import SessionSpec
@@ -32,7 +33,9 @@ def start_designs(initial: Design, bounds: DesignBounds, count: int) -> list[Des
 
 def codesign_from(spec: SessionSpec, gamma: tuple[float, ...]) -> SolveResult:
     """The session's co-design started from the design gamma (a picklable work unit)."""
-    return session_codesign(problem_inputs(spec), initial_design=Design.from_vector(gamma))
+    return session_codesign(
+        problem_inputs(spec), initial_design=Design.from_vector(gamma), cancel=unit_cancel()
+    )
 
 
 def best_of(results: list[SolveResult]) -> int:

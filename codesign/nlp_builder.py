@@ -41,6 +41,7 @@ from codesign.transcription import (
     LIMIT_ROWS_UPPER,
     interval_function,
     pack_actuators,
+    position_bounds,
 )
 
 CACHE_SIZE = 4
@@ -250,9 +251,10 @@ class NlpBuilder:
         robot, layout = self.robot, self.layout
         lower, upper = layout.empty(-np.inf), layout.empty(np.inf)
         low_t, high_t = self.setup.transcription.duration_bounds
+        q_lower, q_upper = position_bounds(robot)
         for i, task in enumerate(self.tasks):
-            lower[layout.q(i)] = np.tile(robot.q_min, layout.points)
-            upper[layout.q(i)] = np.tile(robot.q_max, layout.points)
+            lower[layout.q(i)] = np.tile(q_lower, layout.points)
+            upper[layout.q(i)] = np.tile(q_upper, layout.points)
             lower[layout.v(i)] = np.tile(-robot.v_max, layout.points)
             upper[layout.v(i)] = np.tile(robot.v_max, layout.points)
             start = layout.node(layout.q(i), 0)

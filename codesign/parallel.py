@@ -30,9 +30,26 @@ def default_workers() -> int:
         return max(os.cpu_count() or 1, 1)
 
 
-def ignore_interrupts() -> None:
-    """Pool initializer: Ctrl-C is the parent's to handle (it cancels and keeps results)."""
+_UNIT_CANCEL: list[Callable[[], bool] | None] = [None]
+"""The cancel check of the work unit running in this process (see `unit_cancel`)."""
+
+
+def unit_cancel() -> Callable[[], bool] | None:
+    """The cancel check a work unit passes to its solver.
+
+    In a pool worker it is the pool's stop event, set by the parent as soon as its own cancel
+    fires, so a unit in progress stops at its next solver iteration instead of running to the
+    end; run inline it is the caller's cancel. None outside `run_units` (and on Dask).
+    """
+    return _UNIT_CANCEL[0]
+
+
+def ignore_interrupts(stop: Any = None) -> None:
+    """Pool initializer: Ctrl-C is the parent's to handle (it cancels and keeps results);
+    `stop` (an Event) becomes this worker's `unit_cancel`."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if stop is not None:
+        _UNIT_CANCEL[0] = stop.is_set
 
 
 def run_units(
@@ -60,13 +77,19 @@ def run_units(
     if count <= 1 or len(arguments) <= 1:
         return _run_inline(function, arguments, on_done, cancel)
     context = multiprocessing.get_context("spawn")
+    stop = context.Event()
     results: list[Result | None] = [None] * len(arguments)
     try:
         with ProcessPoolExecutor(
-            max_workers=min(count, len(arguments)), mp_context=context
+            max_workers=min(count, len(arguments)),
+            mp_context=context,
+            initializer=ignore_interrupts,
+            initargs=(stop,),
         ) as pool:
-            futures = {pool.submit(function, *args): index for index, args in enumerate(arguments)}
-            _collect(futures, results, on_done, cancel)
+            futures = {
+                pool.submit(_unit, function, *args): index for index, args in enumerate(arguments)
+            }
+            _collect(futures, results, on_done, cancel, stop)
     except BrokenProcessPool:
         raise EnvironmentProblem(
             "a worker process died before finishing its work unit",
@@ -81,19 +104,31 @@ def _collect(
     results: list,
     on_done: Callable[[int, Any], None] | None,
     cancel: Callable[[], bool] | None,
+    stop: Any,
 ) -> None:
+    """Results as they finish; on cancel, pending units are dropped and running ones told to
+    stop (they return their best point, which is kept like any other result)."""
     pending = set(futures)
     while pending:
         done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
-        for future in done:
+        for future in (f for f in done if not f.cancelled()):
             index = futures[future]
             results[index] = future.result()
-            if on_done is not None:
+            if on_done is not None and results[index] is not None:
                 on_done(index, results[index])
-        if cancel is not None and cancel():
+        if cancel is not None and not stop.is_set() and cancel():
+            stop.set()
             for future in pending:
                 future.cancel()
-            return
+
+
+def _unit(function: Callable[..., Result], *args: Any) -> Result | None:
+    """Run one unit in a pool worker, or None if the pool was stopped before it began (the
+    executor hands a few units to its queue ahead, and those cannot be cancelled)."""
+    cancel = _UNIT_CANCEL[0]
+    if cancel is not None and cancel():
+        return None
+    return function(*args)
 
 
 def _run_inline(
@@ -103,12 +138,16 @@ def _run_inline(
     cancel: Callable[[], bool] | None,
 ) -> list[Result | None]:
     results: list[Result | None] = [None] * len(arguments)
-    for index, args in enumerate(arguments):
-        if cancel is not None and cancel():
-            break
-        results[index] = function(*args)
-        if on_done is not None:
-            on_done(index, results[index])
+    previous, _UNIT_CANCEL[0] = _UNIT_CANCEL[0], cancel
+    try:
+        for index, args in enumerate(arguments):
+            if cancel is not None and cancel():
+                break
+            results[index] = function(*args)
+            if on_done is not None:
+                on_done(index, results[index])
+    finally:
+        _UNIT_CANCEL[0] = previous
     return results
 
 

@@ -67,6 +67,16 @@ class RobotModel:
         return len(self.joint_names)
 
     @property
+    def limited_joints(self) -> npt.NDArray[np.int64]:
+        """Indices of the joints with finite position limits, shape (<= nv,).
+
+        The one definition both transcriptions bound positions by: a continuous joint has no
+        position bound at all (no variable bound, no normalised bound row).
+        """
+        finite = np.isfinite(self.q_min) & np.isfinite(self.q_max)
+        return np.flatnonzero(finite).astype(np.int64)
+
+    @property
     def gravity(self) -> npt.NDArray[np.float64]:
         """Gravity acceleration in the base frame, m/s^2, shape (3,)."""
         return np.array(self.model.gravity.linear, dtype=float)

@@ -37,6 +37,7 @@ from catalogues.records import Catalogue, MotorRecord
 from codesign.actuation import ActuatorParameters
 from codesign.design import Design
 from codesign.errors import EnvironmentProblem, SelectionError
+from codesign.parallel import ignore_interrupts
 from codesign.problem import ProblemSetup, optimise_trajectories
 from codesign.results import SolveResult, SolveStatus
 from codesign.robot import RobotModel
@@ -353,6 +354,7 @@ _WORKER: dict[str, Any] = {}
 
 
 def _init_worker(context: _SolveContext, stop: Any) -> None:
+    ignore_interrupts()  # a terminal's Ctrl-C reaches the whole group: the parent cancels
     _WORKER["context"], _WORKER["stop"] = context, stop
 
 

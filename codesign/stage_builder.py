@@ -32,8 +32,9 @@ from codesign.solver_cache import SolverCache, shape_key
 from codesign.stage_functions import boundary_stage, final_stage, interval_stage
 from codesign.stage_layout import StageLayout
 from codesign.stage_nlp import StageKinds, StageNlp
+from codesign.stage_regularity import first_non_finite
 from codesign.tasks import TaskSpec
-from codesign.transcription import LIMIT_ROWS_LOWER, LIMIT_ROWS_UPPER
+from codesign.transcription import LIMIT_ROWS_LOWER, LIMIT_ROWS_UPPER, position_bounds
 
 CACHE_SIZE = 4
 STAGE_LIBRARY = "codesign_stages"
@@ -46,6 +47,8 @@ MAX_START_GRADIENT = 100.0
 class _Compiled:
     solver: ca.Function
     gradient: ca.Function
+    functions: dict[str, ca.Function]
+    """nlpsol's ready-made functions (nlp_f, nlp_g, ...), for the start-point check."""
     nlp: StageNlp
     probe: IterationProbe
     lbg: npt.NDArray[np.float64]
@@ -54,6 +57,10 @@ class _Compiled:
 
 
 _CACHE: SolverCache[_Compiled] = SolverCache(CACHE_SIZE)
+
+
+class NonFiniteStart(RuntimeError):
+    """A NaN or inf in an NLP function at the start point (fatrop would never stop on it)."""
 
 
 class StageCodesign:
@@ -70,7 +77,11 @@ class StageCodesign:
         self.robot, self.tasks, self.setup = robot, tasks, setup
         self.actuation, self.bounds = actuation, bounds
         self.layout = StageLayout(
-            robot.nv, len(tasks), setup.transcription.points, setup.solver.stage_intervals
+            robot.nv,
+            len(tasks),
+            setup.transcription.points,
+            setup.solver.stage_intervals,
+            limited=int(robot.limited_joints.size),
         )
 
     def solve(
@@ -98,10 +109,17 @@ class StageCodesign:
             parameters = self._parameter_values(compiled_problem.nlp, scale, objective_scale)
         with compiled_problem.lock:
             probe = compiled_problem.probe
+            probe.reset(None, None, started, parameters, objective_scale)
+            probe.cancelled = True  # keeps the check's Hessian call out of the iteration log
+            non_finite = first_non_finite(
+                compiled_problem.functions, self.layout, x0 / scale, parameters
+            )
             probe.reset(on_iteration, cancel, started, parameters, objective_scale)
             probe.set_bounds(lbx / scale, ubx / scale, compiled_problem.lbg, compiled_problem.ubg)
             solve_started = time.perf_counter()
             try:
+                if non_finite is not None:
+                    raise NonFiniteStart(non_finite)
                 raw = compiled_problem.solver(
                     x0=x0 / scale,
                     lbx=lbx / scale,
@@ -111,6 +129,8 @@ class StageCodesign:
                     p=parameters,
                 )
                 stats = compiled_problem.solver.stats()
+            except NonFiniteStart as failure:
+                raw, stats = {"x": x0 / scale}, {"error": str(failure), "iter_count": 0}
             except RuntimeError as failure:
                 if probe.stopping and probe.last_x is not None:
                     raw, stats = {"x": probe.last_x}, {}  # unwound by the cancel gate
@@ -198,7 +218,9 @@ class StageCodesign:
         }
         solver = ca.nlpsol("codesign_stages", "fatrop", problem, options)
         lbg, ubg = self._row_bounds()
-        return _Compiled(solver, functions["nlp_grad_f"], nlp, probe, lbg, ubg, threading.Lock())
+        return _Compiled(
+            solver, functions["nlp_grad_f"], functions, nlp, probe, lbg, ubg, threading.Lock()
+        )
 
     def _row_bounds(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """Gap rows are equalities; limit rows as LIMIT_ROWS_*; inner-node bounds in [-1, 1]."""
@@ -206,7 +228,7 @@ class StageCodesign:
         lower, upper = np.zeros(lay.rows), np.zeros(lay.rows)
         for steps in set(lay.segments):
             stages = lay.interval_stages(steps)
-            path = lay.row_indices(stages, lay.nx + lay.path_rows(n, steps))[lay.nx :]
+            path = lay.row_indices(stages, lay.nx + lay.path_rows(steps))[lay.nx :]
             limit_rows = 3 * n * steps
             lower[path[:limit_rows]] = np.tile(LIMIT_ROWS_LOWER, n * steps)[:, None]
             upper[path[:limit_rows]] = np.tile(LIMIT_ROWS_UPPER, n * steps)[:, None]
@@ -243,7 +265,7 @@ class StageCodesign:
         lower, upper = np.full(lay.size, -np.inf), np.full(lay.size, np.inf)
         low_t, high_t = self.setup.transcription.duration_bounds
         for i, task in enumerate(self.tasks):
-            lower[lay.q(i)], upper[lay.q(i)] = robot.q_min, robot.q_max
+            lower[lay.q(i)], upper[lay.q(i)] = position_bounds(robot)
             lower[lay.v(i)], upper[lay.v(i)] = -robot.v_max, robot.v_max
             lower[lay.v(i)[-1]] = upper[lay.v(i)[-1]] = 0.0
             if i == 0:

@@ -25,7 +25,12 @@ import casadi as ca
 from codesign.design import ParametricActuation
 from codesign.dynamics import payload_position_expression
 from codesign.robot import RobotModel
-from codesign.transcription import Transcription, drive_torques, power_terms
+from codesign.transcription import (
+    Transcription,
+    drive_torques,
+    position_bound_rows,
+    power_terms,
+)
 
 
 @dataclass(frozen=True, slots=True)
@@ -93,8 +98,8 @@ def interval_stage(
     """`steps` semi-implicit Euler intervals from one stage's node to the next one's.
 
     Per interval: the motor torques by inverse dynamics, the limit rows at v_{k+1} and the
-    smoothed electrical energy; per inner node (not a variable, so its bounds are rows): q and
-    v normalised to [-1, 1] by the joint limits.
+    smoothed electrical energy; per inner node (not a variable, so its bounds are rows): q of
+    the joints with limits and v, normalised to [-1, 1] by the limits.
     """
     n = robot.nv
     nx, nu = 4 * n + 1, steps * n
@@ -107,8 +112,6 @@ def interval_stage(
     dt = duration * step_fraction
     actuators = actuation.actuators(ca.vertsplit(gamma[:n]), ca.vertsplit(gamma[n:]))
     ratios = ca.vertcat(*[act.gear_ratio for act in actuators])
-    centre = ca.DM((robot.q_max + robot.q_min) / 2.0)
-    half_range = ca.DM((robot.q_max - robot.q_min) / 2.0)
     limits, node_bounds, energy = [], [], 0.0
     for step in range(steps):
         a = accelerations[step * n : (step + 1) * n]
@@ -119,7 +122,9 @@ def interval_stage(
         limits.append(rows)
         energy += running
         if step < steps - 1:
-            node_bounds.extend([(q_next - centre) / half_range, v_next / ca.DM(robot.v_max)])
+            node_bounds.extend(
+                [position_bound_rows(robot, q_next), v_next / ca.DM(robot.v_max)]
+            )
         q, v = q_next, v_next
     next_state = ca.vertcat(q, v, duration, gamma) / s_next
     rows = ca.vertcat(-next_state, *limits, *node_bounds)

@@ -38,6 +38,8 @@ class StageLayout:
     points: int
     steps: int = 2
     """Collocation intervals per interval stage."""
+    limited: int | None = None
+    """Joints with position limits (bound rows at inner nodes); None = all nv."""
 
     @property
     def nx(self) -> int:
@@ -72,11 +74,15 @@ class StageLayout:
         starts = np.concatenate([[0], np.cumsum(self.segments)]).astype(np.int64)
         return np.tile(starts, self.tasks)
 
-    @staticmethod
-    def path_rows(nv: int, steps: int) -> int:
-        """Path rows of an interval stage: 3 nv limit rows per interval, 2 nv node bounds per
-        inner node."""
-        return 3 * nv * steps + 2 * nv * (steps - 1)
+    @property
+    def limited_joints(self) -> int:
+        """Joints whose position is bounded (continuous joints are not)."""
+        return self.nv if self.limited is None else self.limited
+
+    def path_rows(self, steps: int) -> int:
+        """Path rows of an interval stage: 3 nv limit rows per interval; per inner node, one
+        position bound per limited joint and nv speed bounds."""
+        return 3 * self.nv * steps + (self.limited_joints + self.nv) * (steps - 1)
 
     @cached_property
     def controls(self) -> IntArray:
@@ -91,7 +97,7 @@ class StageLayout:
     def path_counts(self) -> IntArray:
         """Path rows per stage."""
         return np.array(
-            [self.path_rows(self.nv, s) if s else 0 for s in self.step_counts], dtype=np.int64
+            [self.path_rows(s) if s else 0 for s in self.step_counts], dtype=np.int64
         )
 
     @cached_property

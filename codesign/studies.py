@@ -18,8 +18,8 @@ from enum import StrEnum
 import numpy as np
 
 from codesign.compare import single_task_codesign
-from codesign.parallel import run_units
-from codesign.results import SolveResult
+from codesign.parallel import run_units, unit_cancel
+from codesign.results import SolveResult, SolveStatus
 from codesign.session_inputs import problem_inputs, session_codesign
 from sessions.spec import SessionSpec, with_overrides
 from sessions.store import ResultStore, software_versions
@@ -89,7 +89,8 @@ def study_point(spec: SessionSpec, kind: StudyKind, value: float) -> StudyPoint:
     if kind is StudyKind.SINGLE:
         result = single_task_codesign(spec, int(value))
     else:
-        result = session_codesign(problem_inputs(study_spec(spec, kind, value)))
+        inputs = problem_inputs(study_spec(spec, kind, value))
+        result = session_codesign(inputs, cancel=unit_cancel())
     return _point(value, result)
 
 
@@ -162,7 +163,8 @@ def run_study(
             on_done=finished,
             cancel=cancel,
         )
-        if len(points) < len(values):
+        cut_short = any(p.status == SolveStatus.CANCELLED.value for p in points.values())
+        if len(points) < len(values) or cut_short:
             status = RunStatus.CANCELLED
     except KeyboardInterrupt:
         status = RunStatus.CANCELLED
@@ -189,7 +191,12 @@ def _stored_points(store: ResultStore, fingerprint: str) -> dict[str, StudyPoint
     for info in store.list_runs():
         for stage in store.load_run(info.run_id, arrays=False).stages:
             summary = stage.summary
-            if stage.name.startswith("study:") and summary.get("fingerprint") == fingerprint:
+            reusable = summary.get("status") != SolveStatus.CANCELLED.value  # cut short: rerun
+            if (
+                stage.name.startswith("study:")
+                and summary.get("fingerprint") == fingerprint
+                and reusable
+            ):
                 found[stage.name] = StudyPoint(
                     value=float(summary["value"]),
                     status=str(summary["status"]),

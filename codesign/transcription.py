@@ -139,6 +139,30 @@ def limit_rows(
     ]
 
 
+def position_bounds(
+    robot: RobotModel,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """Variable bounds on q, rad, shape (nv,) each: -inf/+inf (no bound) for continuous joints."""
+    lower, upper = np.full(robot.nv, -np.inf), np.full(robot.nv, np.inf)
+    limited = robot.limited_joints
+    lower[limited], upper[limited] = robot.q_min[limited], robot.q_max[limited]
+    return lower, upper
+
+
+def position_bound_rows(robot: RobotModel, q: ca.SX) -> ca.SX:
+    """q of the joints with limits, normalised to [-1, 1] by them, shape (len(limited),).
+
+    Only `robot.limited_joints` get a row: the centre of a continuous joint's (-inf, inf)
+    range is NaN, and a NaN row makes fatrop stall.
+    """
+    limited = robot.limited_joints
+    if limited.size == 0:
+        return ca.SX(0, 1)
+    centre = ca.DM((robot.q_max[limited] + robot.q_min[limited]) / 2.0)
+    half_range = ca.DM((robot.q_max[limited] - robot.q_min[limited]) / 2.0)
+    return (q[[int(j) for j in limited]] - centre) / half_range
+
+
 def smooth_positive_part(value: ca.SX, width: float) -> ca.SX:
     """tanh-smoothed max(value, 0): exact far from 0, slightly low within ~width of it."""
     return 0.5 * value * (1.0 + ca.tanh(value / width))

@@ -12,6 +12,7 @@ import signal
 import subprocess
 import sys
 import threading
+import time
 from pathlib import Path
 
 import pytest
@@ -141,3 +142,52 @@ def test_study_batch_writes_its_csv_and_reuses_points_on_rerun(tmp_path: Path) -
     assert again.returncode == ExitCode.OK, again.stderr
     rerun = (tmp_path / "study_wt.csv").read_text(encoding="utf-8").splitlines()
     assert all(line.endswith(",yes") for line in rerun[1:])
+
+
+def test_sigint_stops_a_fatrop_solve_that_cannot_converge_within_2_s(tmp_path: Path) -> None:
+    """tol = acceptable_tol = 1e-30: fatrop would iterate until max_iter (1e6)."""
+    text = QUICK.read_text(encoding="utf-8")
+    for old, new in (
+        ("tol = 1e-6", "tol = 1e-30"),
+        ("# acceptable_tol = ...  # absent: IPOPT's default", "acceptable_tol = 1e-30"),
+        ("max_iter = 3000", "max_iter = 1000000"),
+    ):
+        assert old in text
+        text = text.replace(old, new)
+    session = tmp_path / "stuck.toml"
+    session.write_text(text, encoding="utf-8")
+    process = subprocess.Popen(
+        command("--batch", session, "--out", tmp_path, "--workers", "1"),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    watchdog = threading.Timer(TIMEOUT_S, process.kill)
+    watchdog.start()
+    try:
+        assert process.stderr is not None
+        seen = []
+        for line in process.stderr:
+            seen.append(line)
+            words = line.split()
+            if len(words) > 1 and words[0] == "codesign:" and words[1].isdigit():
+                if int(words[1]) >= 20:  # well inside the solve
+                    break
+        sent = time.monotonic()
+        os.kill(process.pid, signal.SIGINT)
+        _, rest = process.communicate(timeout=TIMEOUT_S)
+        stopped_after = time.monotonic() - sent
+    finally:
+        watchdog.cancel()
+    stderr = "".join(seen) + rest
+    assert process.returncode == ExitCode.INTERRUPTED, stderr
+    assert stopped_after < 2.0, f"took {stopped_after:.2f} s to stop:\n{stderr}"
+    assert "Traceback" not in stderr
+    with open_store(tmp_path / "stuck.sqlite") as store:
+        (info,) = store.list_runs()
+        stored = store.load_run(info.run_id, arrays=False)
+    assert info.status is RunStatus.CANCELLED
+    codesign = stored.stage("codesign")
+    assert codesign.status == "cancelled" and codesign.iterations >= 20
+    design = codesign.summary["design"]  # the best point is kept
+    assert len(design) == 3 and all(row["gear_ratio"] >= 1.0 for row in design)
