@@ -23,6 +23,7 @@ from app.number_format import number
 from codesign.batch_outputs import build_summary, ensure_folder, write_batch_outputs
 from codesign.compare import Case
 from codesign.errors import EnvironmentProblem, SessionError
+from codesign.output_folder import claimed_output_folder
 from codesign.pipeline import (
     PipelineEvent,
     PipelineOutcome,
@@ -156,16 +157,17 @@ def run_batch(options: BatchOptions) -> ExitCode:
         w_t=options.w_t,
     )
     store_path = store_location(session.path, options.out)
-    if session.bundled:
-        ensure_folder(store_path.parent)
-    outcome, stored = _run_with_store(spec, store_path, options)
-    if not options.quiet:
-        for warning in outcome.inputs.warnings:
-            report_line("warning", warning)
-    summary = build_summary(outcome, stored=stored, store_path=store_path.absolute())
-    print_summary(stdout_console(), summary, options.output)
-    if options.out is not None:
-        write_batch_outputs(options.out, summary, outcome)
+    with claimed_output_folder(options.out):  # before the first stage: a bad --out costs nothing
+        if session.bundled:
+            ensure_folder(store_path.parent)
+        outcome, stored = _run_with_store(spec, store_path, options)
+        if not options.quiet:
+            for warning in outcome.inputs.warnings:
+                report_line("warning", warning)
+        summary = build_summary(outcome, stored=stored, store_path=store_path.absolute())
+        print_summary(stdout_console(), summary, options.output)
+        if options.out is not None:
+            write_batch_outputs(options.out, summary, outcome)
     usable = outcome.codesign.status.usable if outcome.codesign is not None else None
     code = exit_code_for_run(outcome.status, codesign_usable=usable)
     if code is ExitCode.INTERRUPTED:

@@ -92,7 +92,11 @@ def fit(
 ) -> None:
     """Print the five linear fits of motor parameters on motor mass (coefficients, R^2, range)."""
     with handled_errors():
-        fits = fit_motors(load_catalogue(), family or None, voltage or None)
+        catalogue = load_catalogue()
+        catalogue.check_motor_choice(
+            family or None, voltage or None, families_field="--family", voltages_field="--voltage"
+        )
+        fits = fit_motors(catalogue, family or None, voltage or None)
     console = stdout_console()
     if output is OutputFormat.TABLE:
         title = f"Motor parameter fits on mass (bare motors, mass range {_range(fits.mass_range)})"

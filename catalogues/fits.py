@@ -135,11 +135,14 @@ def fittable_motors(
     )
 
 
-def _fit_line(name: str, unit: str, masses: list[float], values: list[float]) -> LinearFit:
-    """Least-squares line through (mass, value) pairs."""
+def _fit_line(
+    name: str, unit: str, masses: list[float], values: list[float], chosen: str = ""
+) -> LinearFit:
+    """Least-squares line through (mass, value) pairs; `chosen` says which motors, for errors."""
     if len(masses) < 2 or min(masses) == max(masses):
         raise CatalogueError(
-            f"cannot fit {name}: {len(masses)} motor(s) with distinct masses and a {name} value",
+            f"cannot fit {name}{chosen}: {len(masses)} bare motor(s) with a mass and a {name} "
+            f"value ({len(set(masses))} distinct mass(es)); a line needs two distinct masses",
             hint="widen the motor families or voltages used for the fit",
         )
     x, y = np.asarray(masses), np.asarray(values)
@@ -178,14 +181,26 @@ def fit_motors(
     Raises:
         CatalogueError: fewer than two usable motors for one of the fits.
     """
+    families, voltages = _listed(families), _listed(voltages)
     motors = fittable_motors(catalogue, families, voltages, official_only=official_only)
+    chosen = _choice_text(families, voltages)
     fits: dict[str, LinearFit] = {}
     for name, unit, getter in _FITTED:
         rows = [(m.mass, getter(m)) for m in motors if math.isfinite(getter(m))]
-        fits[name] = _fit_line(name, unit, [r[0] for r in rows], [r[1] for r in rows])
+        fits[name] = _fit_line(name, unit, [r[0] for r in rows], [r[1] for r in rows], chosen)
     low = max(fit.mass_min for fit in fits.values())
     high = min(fit.mass_max for fit in fits.values())
     return MotorFits(mass_range=(low, high), **fits)
+
+
+def _listed(items: Iterable[Any] | None) -> list[Any] | None:
+    return None if items is None else list(items)
+
+
+def _choice_text(families: list[str] | None, voltages: list[float] | None) -> str:
+    """`` on motor families 'EC 20 flat' at 12 V`` (empty when every motor is used)."""
+    text = f" on motor families {', '.join(map(repr, families))}" if families else ""
+    return text + (f" at {', '.join(f'{float(v):g}' for v in voltages)} V" if voltages else "")
 
 
 def nominal_gearhead_mass(

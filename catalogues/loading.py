@@ -3,24 +3,23 @@
 The bundled files live in ``catalogues/data`` (provenance in ``data/SOURCES.md``); a user may add
 files in the same format (``catalogues/FORMAT.md``). Every problem with a file raises
 `CatalogueError` naming the file, the row (the line number a spreadsheet shows: the header is
-row 1, the first data row is row 2) and the column.
+row 1, the first data row is row 2) and the column. A user's file of either kind is told apart by
+its header (`file_kind`).
 """
 
 from __future__ import annotations
 
-import csv
 import math
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
-from typing import TYPE_CHECKING
 
+from catalogues.csv_rows import MISSING, CsvRow, read_header, read_rows
+from catalogues.file_kind import FileKind, KindDecision, decide_kind, declared
 from catalogues.records import Catalogue, GearheadRecord, MotorRecord
 from codesign.errors import CatalogueError
 
-if TYPE_CHECKING:
-    from _csv import Reader
+__all__ = ["CsvRow", "file_kind", "load_catalogue", "load_gearheads", "load_motors", "read_rows"]
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 BUNDLED_MOTORS = DATA_DIR / "maxon_ec_flat_motors.csv"
@@ -28,8 +27,6 @@ BUNDLED_GEARHEADS = DATA_DIR / "maxon_gp_gearheads.csv"
 
 RPM = 60.0 / (2.0 * math.pi)
 """rpm per rad/s."""
-MISSING = frozenset({"", "n/a"})
-"""Cell texts that mean "not given" (compared after stripping, case-insensitive)."""
 WITHHELD = "n/a"
 """A derived value the source deliberately withholds (e.g. from inconsistent inputs)."""
 
@@ -76,118 +73,30 @@ RATIO_TOLERANCE = 1e-4
 """Allowed relative gap between ``ratio_absolute`` and ``ratio_absolute_fraction``."""
 COMPATIBILITY_COLUMN = "compatible_ec_flat_motors_in_source"
 
-TRUE_TEXTS = frozenset({"yes", "true", "1"})
-FALSE_TEXTS = frozenset({"no", "false", "0"})
-
-FORMAT_HINT = "see catalogues/FORMAT.md for the expected columns and units"
-
-
-@dataclass(frozen=True, slots=True)
-class CsvRow:
-    """One data row of a CSV file, with typed accessors that raise `CatalogueError`."""
-
-    path: Path
-    line: int
-    """Row number as a spreadsheet shows it (header = 1)."""
-    cells: dict[str, str]
-
-    def error(self, column: str, problem: str, hint: str = FORMAT_HINT) -> CatalogueError:
-        """A `CatalogueError` naming this file, row and `column`."""
-        where = f"{self.path}: row {self.line}, column '{column}'"
-        return CatalogueError(f"{where}: {problem}", hint=hint)
-
-    def raw(self, column: str) -> str:
-        """The stripped cell text ("" when the file has no such column)."""
-        return self.cells.get(column, "").strip()
-
-    def text(self, column: str, *, required: bool = False) -> str:
-        """The cell text; raises when `required` and the cell is missing."""
-        value = self.raw(column)
-        if required and value.casefold() in MISSING:
-            raise self.error(column, "a value is required but the cell is empty")
-        return value
-
-    def number(self, column: str, per_si: float = 1.0, *, required: bool = False) -> float:
-        """The cell as a finite, non-negative float divided by `per_si`; NaN when missing."""
-        value = self.text(column, required=required)
-        if value.casefold() in MISSING:
-            return math.nan
-        try:
-            parsed = float(value)
-        except ValueError:
-            raise self.error(column, f"'{value}' is not a number") from None
-        if not math.isfinite(parsed):
-            raise self.error(column, f"'{value}' is not a finite number")
-        if parsed < 0.0:
-            raise self.error(column, f"negative value {value}", "physical magnitudes are >= 0")
-        return parsed / per_si
-
-    def flag(self, column: str) -> bool:
-        """A required yes/no cell (also true/false, 1/0)."""
-        value = self.text(column, required=True).casefold()
-        if value in TRUE_TEXTS:
-            return True
-        if value in FALSE_TEXTS:
-            return False
-        raise self.error(column, f"'{value}' is not yes/no")
-
-    def source(self) -> str:
-        """The ``source`` cell, or the file name and row when the file gives none."""
-        return self.text("source") or f"{self.path.name}, row {self.line}"
-
-
-def read_rows(path: Path, required: Sequence[str]) -> list[CsvRow]:
-    """Read a CSV file into rows, checking the header and the field count of every row."""
-    try:
-        with path.open(newline="", encoding="utf-8-sig") as handle:
-            reader = csv.reader(handle, strict=True)
-            header = [name.strip() for name in next(reader, [])]
-            _check_header(path, header, required)
-            rows = _collect_rows(path, reader, header)
-    except FileNotFoundError:
-        raise CatalogueError(
-            f"{path}: catalogue file not found", hint="check the path in the session or CLI"
-        ) from None
-    except UnicodeDecodeError:
-        raise CatalogueError(f"{path}: not a UTF-8 text CSV file", hint=FORMAT_HINT) from None
-    except csv.Error as error:
-        raise CatalogueError(f"{path}: malformed CSV ({error})", hint=FORMAT_HINT) from None
-    except OSError as error:
-        message = f"{path}: cannot read ({error.strerror})"
-        raise CatalogueError(message, hint="check the path and its permissions") from None
-    return rows
-
-
-def _check_header(path: Path, header: list[str], required: Sequence[str]) -> None:
-    if not any(header):
-        raise CatalogueError(f"{path}: row 1: empty file or empty header", hint=FORMAT_HINT)
-    duplicated = sorted({name for name in header if header.count(name) > 1})
-    if duplicated:
-        raise CatalogueError(
-            f"{path}: row 1 (header): duplicated column(s) {', '.join(duplicated)}",
-            hint="each column may appear once",
-        )
-    missing = [column for column in required if column not in header]
-    if missing:
-        raise CatalogueError(
-            f"{path}: row 1 (header) lacks required column(s) {', '.join(missing)}",
-            hint=FORMAT_HINT,
-        )
-
-
-def _collect_rows(path: Path, reader: Reader, header: list[str]) -> list[CsvRow]:
-    rows: list[CsvRow] = []
-    for fields in reader:
-        number = reader.line_num
-        if not any(field.strip() for field in fields):
-            continue
-        if len(fields) != len(header):
-            raise CatalogueError(
-                f"{path}: row {number}: {len(fields)} fields where the header has {len(header)}",
-                hint="quote cells that contain commas; every row needs one cell per column",
-            )
-        rows.append(CsvRow(path, number, dict(zip(header, fields, strict=True))))
-    return rows
+SHARED_COLUMNS = frozenset({"part_number", "name", "family", "mass_g", "source", "source_kind"})
+MOTOR_ONLY_COLUMNS = tuple(
+    column
+    for column in (
+        *MOTOR_REQUIRED,
+        "max_speed_rpm",
+        MOTOR_CONSTANT_COLUMN,
+        "variant",
+    )
+    if column not in SHARED_COLUMNS
+)
+"""Columns that mark a file as a motor file (`catalogues.file_kind`)."""
+GEARHEAD_ONLY_COLUMNS = tuple(
+    column
+    for column in (
+        *GEARHEAD_REQUIRED,
+        "ratio",
+        "ratio_absolute_fraction",
+        "max_intermittent_input_speed_rpm",
+        COMPATIBILITY_COLUMN,
+    )
+    if column not in SHARED_COLUMNS
+)
+"""Columns that mark a file as a gearhead file."""
 
 
 def _motor_constant(row: CsvRow, torque_constant: float, resistance: float) -> float:
@@ -304,8 +213,15 @@ def _check_unique(entries: Iterable[tuple[Path, int, str]], kind: str) -> None:
         seen[part_number] = (path, number)
 
 
-def _read_motor_files(paths: Sequence[Path]) -> tuple[MotorRecord, ...]:
-    rows = [row for path in paths for row in read_rows(path, MOTOR_REQUIRED)]
+def _read_motor_files(
+    paths: Sequence[Path], kinds: Sequence[KindDecision] | None = None
+) -> tuple[MotorRecord, ...]:
+    kinds = kinds or [declared(FileKind.MOTOR)] * len(paths)
+    rows = [
+        row
+        for path, kind in zip(paths, kinds, strict=True)
+        for row in read_rows(path, MOTOR_REQUIRED, kind=kind)
+    ]
     records = [_motor_from_row(row) for row in rows]
     _check_unique(
         ((r.path, r.line, m.part_number) for r, m in zip(rows, records, strict=True)), "motor"
@@ -313,13 +229,30 @@ def _read_motor_files(paths: Sequence[Path]) -> tuple[MotorRecord, ...]:
     return tuple(records)
 
 
-def _read_gearhead_files(paths: Sequence[Path]) -> tuple[GearheadRecord, ...]:
-    rows = [row for path in paths for row in read_rows(path, GEARHEAD_REQUIRED)]
+def _read_gearhead_files(
+    paths: Sequence[Path], kinds: Sequence[KindDecision] | None = None
+) -> tuple[GearheadRecord, ...]:
+    kinds = kinds or [declared(FileKind.GEARHEAD)] * len(paths)
+    rows = [
+        row
+        for path, kind in zip(paths, kinds, strict=True)
+        for row in read_rows(path, GEARHEAD_REQUIRED, kind=kind)
+    ]
     records = [_gearhead_from_row(row) for row in rows]
     _check_unique(
         ((r.path, r.line, g.part_number) for r, g in zip(rows, records, strict=True)), "gearhead"
     )
     return tuple(records)
+
+
+def file_kind(path: Path | str) -> KindDecision:
+    """Whether a catalogue CSV file lists motors or gearheads, decided by its header.
+
+    Raises:
+        CatalogueError: The file cannot be read, or its header fits neither kind (or both).
+    """
+    path = Path(path)
+    return decide_kind(path, read_header(path), MOTOR_ONLY_COLUMNS, GEARHEAD_ONLY_COLUMNS)
 
 
 def load_motors(path: Path | str | None = None) -> tuple[MotorRecord, ...]:
@@ -344,6 +277,7 @@ def load_catalogue(
     motor_files: Sequence[Path | str] = (),
     gearhead_files: Sequence[Path | str] = (),
     *,
+    extra_files: Sequence[Path | str] = (),
     include_bundled: bool = True,
 ) -> Catalogue:
     """Load the bundled catalogue merged with a user's extra files in the same format.
@@ -351,15 +285,22 @@ def load_catalogue(
     Args:
         motor_files: Extra motor CSV files.
         gearhead_files: Extra gearhead CSV files.
+        extra_files: Extra CSV files of either kind, told apart by `file_kind`.
         include_bundled: Start from the bundled maxon files.
 
     Raises:
         CatalogueError: a file is missing or malformed, or a part number appears twice (the
             message names both files and rows).
     """
-    bundled_motors = [BUNDLED_MOTORS] if include_bundled else []
-    bundled_gearheads = [BUNDLED_GEARHEADS] if include_bundled else []
+    motors = [(path, declared(FileKind.MOTOR)) for path in map(Path, motor_files)]
+    gearheads = [(path, declared(FileKind.GEARHEAD)) for path in map(Path, gearhead_files)]
+    for path in map(Path, extra_files):
+        decision = file_kind(path)
+        (motors if decision.kind is FileKind.MOTOR else gearheads).append((path, decision))
+    if include_bundled:
+        motors.insert(0, (BUNDLED_MOTORS, declared(FileKind.MOTOR)))
+        gearheads.insert(0, (BUNDLED_GEARHEADS, declared(FileKind.GEARHEAD)))
     return Catalogue(
-        motors=_read_motor_files(bundled_motors + [Path(p) for p in motor_files]),
-        gearheads=_read_gearhead_files(bundled_gearheads + [Path(p) for p in gearhead_files]),
+        motors=_read_motor_files([p for p, _ in motors], [k for _, k in motors]),
+        gearheads=_read_gearhead_files([p for p, _ in gearheads], [k for _, k in gearheads]),
     )

@@ -183,6 +183,47 @@ class Catalogue:
             and not (selectable_only and not motor.selectable)
         )
 
+    def check_motor_choice(
+        self,
+        families: Iterable[str] | None,
+        voltages: Iterable[float] | None,
+        *,
+        families_field: str = "families",
+        voltages_field: str = "voltages",
+    ) -> None:
+        """Raise unless every family is in the catalogue and every voltage in those families.
+
+        Args:
+            families: Motor family names (case-insensitive); ``None`` means all.
+            voltages: Nominal voltages in V; ``None`` means all.
+            families_field: Where the families were given, for the message (a session key or
+                a CLI option).
+            voltages_field: Where the voltages were given.
+
+        Raises:
+            CatalogueError: Naming the field, the unknown value and the values there are.
+        """
+        families, voltages = _frozen(families), _frozen(voltages)
+        known = {family.casefold() for family in self.motor_families}
+        unknown = [family for family in families or () if family.casefold() not in known]
+        if unknown:
+            raise CatalogueError(
+                f"{families_field}: unknown motor family {', '.join(map(repr, unknown))}",
+                hint=f"the catalogue has {', '.join(self.motor_families)}",
+            )
+        chosen = self.filter_motors(families, None, bare_only=False)
+        offered = sorted({m.voltage for m in chosen if math.isfinite(m.voltage)})
+        missing = [v for v in voltages or () if not _voltage_matches(float(v), offered)]
+        if missing:
+            scope, offer = (
+                ("the chosen families", "offer") if families else ("the catalogue", "offers")
+            )
+            raise CatalogueError(
+                f"{voltages_field}: no motor of {scope} has a nominal voltage of "
+                f"{', '.join(f'{float(v):g}' for v in missing)} V",
+                hint=f"{scope} {offer} {', '.join(f'{v:g}' for v in offered)} V",
+            )
+
     def motor(self, part_number: str) -> MotorRecord:
         """The motor with this part number. Raises `CatalogueError` when there is none."""
         for motor in self.motors:

@@ -58,6 +58,8 @@ mean_duration_s, actuator_mass_kg`, then for each joint `<joint>_motor`, `<joint
 (part numbers), `<joint>_motor_mass_kg` and `<joint>_gear_ratio`; numbers at full precision,
 text that a spreadsheet would run as a formula prefixed with `'`. bom.csv is the BOM stage's
 own CSV.
+
+Only one batch run at a time writes into a folder (`codesign.output_folder`).
 """
 
 from __future__ import annotations
@@ -76,6 +78,7 @@ from codesign.bom import spreadsheet_safe
 from codesign.compare import Case, CaseComparison
 from codesign.design import Design
 from codesign.errors import CodesignError
+from codesign.output_folder import OUT_HINT, ensure_folder
 from codesign.pipeline import PipelineOutcome, Stage
 from sessions.store import software_versions
 from sessions.store_records import StoredRun
@@ -240,21 +243,6 @@ def summary_text(summary: Mapping[str, Any]) -> str:
     return json.dumps(summary, indent=2, allow_nan=False) + "\n"
 
 
-def ensure_folder(folder: Path) -> None:
-    """Create `folder` (and its parents) if missing.
-
-    Raises:
-        CodesignError: It cannot be created, or exists and is not a folder.
-    """
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise CodesignError(
-            f"{folder}: cannot create the output folder ({error.strerror or error})",
-            hint="choose a writable folder with --out",
-        ) from None
-
-
 def write_atomically(path: Path, text: str) -> None:
     """Write `text` to `path` via a temporary file in the same folder, fsync and rename.
 
@@ -278,8 +266,7 @@ def write_atomically(path: Path, text: str) -> None:
             raise
     except OSError as error:
         raise CodesignError(
-            f"{path}: cannot write ({error.strerror or error})",
-            hint="choose a writable folder with --out",
+            f"{path}: cannot write ({error.strerror or error})", hint=OUT_HINT
         ) from None
 
 

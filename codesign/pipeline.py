@@ -17,6 +17,7 @@ from codesign.bom import bom_csv
 from codesign.compare import Case, CaseComparison, compare_cases
 from codesign.errors import SelectionError
 from codesign.multistart import best_of, codesign_from, start_designs
+from codesign.native import fallback_notices
 from codesign.parallel import run_units
 from codesign.problem import optimise_trajectories
 from codesign.results import IterationReport, SolveResult, SolveStatus
@@ -229,7 +230,8 @@ def _run_stage(
     """Run one stage and commit it; False when the run cannot go on."""
     run.emit(StageStarted(stage))
     started = time.perf_counter()
-    status, iterations, summary, arrays = action(run, workers, cluster)
+    with fallback_notices(lambda message: run.emit(StageProgress(stage, 0, 1, message))):
+        status, iterations, summary, arrays = action(run, workers, cluster)
     wall = time.perf_counter() - started
     if run.store is not None and run.run_id is not None:
         run.store.finish_stage(run.run_id, stage.value, status, wall, iterations, summary, arrays)

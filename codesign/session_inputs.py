@@ -6,7 +6,6 @@ The CLI and the TUI both go through `problem_inputs`, so a session means the sam
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -15,7 +14,7 @@ from catalogues.friction import PAPER_PAIRINGS, FrictionModel, fit_friction, loa
 from catalogues.loading import load_catalogue
 from catalogues.records import Catalogue
 from codesign.design import Design, DesignBounds, ParametricActuation
-from codesign.errors import CatalogueError, TaskError
+from codesign.errors import TaskError
 from codesign.evaluation import CostWeights
 from codesign.problem import (
     CancelCheck,
@@ -88,10 +87,16 @@ def session_tasks(spec: SessionSpec, robot: RobotModel) -> tuple[TaskSpec, ...]:
 
 def session_catalogue(spec: SessionSpec) -> tuple[Catalogue, MotorFits, FrictionModel]:
     """The catalogue (bundled plus the user's files), the motor fits and the friction model."""
-    motor_files, gearhead_files = _split_by_kind([ref.path for ref in spec.catalogue.extra_files])
-    catalogue = load_catalogue(motor_files=motor_files, gearhead_files=gearhead_files)
+    catalogue = load_catalogue(extra_files=[ref.path for ref in spec.catalogue.extra_files])
     families = spec.catalogue.motor_families or None
     voltages = spec.catalogue.voltages or None
+    where = f"{spec.source}: " if spec.source is not None else ""
+    catalogue.check_motor_choice(
+        families,
+        voltages,
+        families_field=f"{where}catalogue.motor_families",
+        voltages_field=f"{where}catalogue.voltages",
+    )
     fits = fit_motors(catalogue, families, voltages)
     measured = (
         load_measured_friction(spec.catalogue.friction_file.path)
@@ -102,22 +107,6 @@ def session_catalogue(spec: SessionSpec) -> tuple[Catalogue, MotorFits, Friction
         catalogue, families, voltages, extra_pairings=PAPER_PAIRINGS, measured=measured
     )
     return catalogue, fits, friction
-
-
-def _split_by_kind(paths: list[Path]) -> tuple[list[Path], list[Path]]:
-    """Motor files and gearhead files, told apart by the gearhead-only `ratio` column."""
-    motors, gearheads = [], []
-    for path in paths:
-        try:
-            header = path.read_text(encoding="utf-8").splitlines()[:1]
-        except OSError as error:
-            raise CatalogueError(
-                f"{path}: cannot read catalogue file ({error.strerror})",
-                hint="check catalogue.extra_files in the session",
-            ) from None
-        columns = {name.strip() for name in header[0].split(",")} if header else set()
-        (gearheads if "ratio" in columns else motors).append(path)
-    return motors, gearheads
 
 
 def problem_setup(spec: SessionSpec) -> ProblemSetup:

@@ -122,7 +122,7 @@ def test_catalogue_fit_json_and_csv_carry_full_precision(cli: Any) -> None:
 def test_catalogue_fit_of_an_unknown_family_is_bad_input(cli: Any) -> None:
     result = cli("catalogue", "fit", "--family", "no such family")
     assert result.code == ExitCode.BAD_INPUT
-    assert_one_line_error(result, "cannot fit")
+    assert_one_line_error(result, "--family: unknown motor family 'no such family'", "EC 90 flat")
 
 
 def test_catalogue_list_filters_by_family(cli: Any) -> None:

@@ -1,0 +1,134 @@
+"""Compiling stage functions to C: a failing compiler is reported, and no scratch folder stays.
+
+Real compilers run here (`cc`, `/bin/false`, a shell script that errors or hangs); the cache
+directory is the test's own (`CODESIGN_CACHE_DIR`).
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import casadi as ca
+import pytest
+
+from codesign import native
+
+TIMEOUT_S = 30.0
+
+
+def doubling() -> ca.Function:
+    x = ca.SX.sym("x")
+    return ca.Function("edges_double", [x], [2 * x])
+
+
+@pytest.fixture
+def cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    folder = tmp_path / "cache"
+    monkeypatch.setenv("CODESIGN_CACHE_DIR", str(folder))
+    monkeypatch.delenv("CODESIGN_NATIVE", raising=False)
+    return folder
+
+
+def script(folder: Path, name: str, body: str) -> Path:
+    """An executable shell script standing in for a C compiler."""
+    path = folder / name
+    path.write_text(f"#!/bin/sh\n{body}\n", encoding="utf-8")
+    path.chmod(0o755)
+    return path
+
+
+def test_a_failing_compiler_falls_back_and_says_so(
+    cache: Path, monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
+) -> None:
+    monkeypatch.setenv("CC", "/bin/false")
+    function = doubling()
+    with caplog.at_level(logging.WARNING, logger="codesign.native"):
+        (result,) = native.compiled([function], "edges_test")
+    assert result is function  # the interpreted original, same numbers
+    (record,) = caplog.records
+    message = record.getMessage()
+    assert message.startswith("compiling edges_test to C failed (/bin/false exited with 1)")
+    assert message.endswith("fell back to interpreted CasADi functions (same results, slower)")
+    assert list(cache.iterdir()) == []  # neither a library nor a scratch folder
+
+
+def test_the_compiler_s_first_message_line_is_in_the_notice(
+    cache: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    broken = script(
+        tmp_path, "broken-cc", 'echo "fatal error: no space left" >&2\necho more >&2\nexit 4'
+    )
+    monkeypatch.setenv("CC", str(broken))
+    notices: list[str] = []
+    with native.fallback_notices(notices.append):
+        native.compiled([doubling()], "edges_test")
+    (notice,) = notices
+    assert f"({broken} exited with 4: fatal error: no space left)" in notice
+    assert list(cache.iterdir()) == []
+
+
+def test_a_working_compiler_builds_one_library_and_no_scratch(
+    cache: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    compiler = shutil.which("cc") or shutil.which("gcc")
+    if compiler is None:
+        pytest.skip("no C compiler on this machine")
+    monkeypatch.setenv("CC", compiler)
+    notices: list[str] = []
+    with native.fallback_notices(notices.append):
+        (function,) = native.compiled([doubling()], "edges_test")
+    assert float(function(3.0)) == 6.0
+    assert notices == []
+    assert [path.suffix for path in cache.iterdir()] == [".so"]
+
+
+def test_a_killed_compile_leaves_a_scratch_folder_that_the_next_compile_removes(
+    cache: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    hanging = script(tmp_path, "hanging-cc", "sleep 60")
+    child = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import casadi as ca; from codesign import native; x = ca.SX.sym('x');"
+            "native.compiled([ca.Function('edges_double', [x], [2 * x])], 'edges_test')",
+        ],
+        env={**os.environ, "CC": str(hanging)},
+        start_new_session=True,  # so the kill takes the hanging "compiler" too
+    )
+    deadline = time.monotonic() + TIMEOUT_S
+    try:
+        while not list(cache.glob(f"{native.SCRATCH_PREFIX}*")):
+            assert time.monotonic() < deadline, "the compile never started"
+            assert child.poll() is None, "the compiling process ended early"
+            time.sleep(0.05)
+    finally:
+        os.killpg(child.pid, signal.SIGKILL)
+        child.wait(timeout=TIMEOUT_S)
+    (left,) = cache.glob(f"{native.SCRATCH_PREFIX}*")
+    assert f"-{child.pid}-" in left.name
+    monkeypatch.setenv("CC", "/bin/false")
+    native.compiled([doubling()], "edges_test")
+    assert list(cache.iterdir()) == []
+
+
+def test_a_running_compile_s_scratch_folder_is_kept(cache: Path) -> None:
+    cache.mkdir()
+    alive = cache / f"{native.SCRATCH_PREFIX}{socket.gethostname()}-{os.getpid()}-abc123"
+    alive.mkdir()
+    old_elsewhere = cache / f"{native.SCRATCH_PREFIX}otherhost-1-abc123"
+    old_elsewhere.mkdir()
+    long_ago = time.time() - native.STALE_AFTER_S - 60
+    os.utime(old_elsewhere, (long_ago, long_ago))
+    recent_elsewhere = cache / f"{native.SCRATCH_PREFIX}otherhost-2-abc123"
+    recent_elsewhere.mkdir()
+    assert native.sweep_stale_scratch(cache) == (old_elsewhere,)
+    assert sorted(cache.iterdir()) == sorted([alive, recent_elsewhere])
