@@ -21,7 +21,12 @@ from codesign.parallel import run_units
 from codesign.problem import optimise_trajectories
 from codesign.results import IterationReport, SolveResult, SolveStatus
 from codesign.selection import SelectionResult, SelectionSettings, select_components
-from codesign.session_inputs import ProblemInputs, problem_inputs, session_codesign
+from codesign.session_inputs import (
+    ProblemInputs,
+    problem_inputs,
+    selection_settings,
+    session_codesign,
+)
 from codesign.simulation import SimulationReport, simulate_result
 from codesign.stage_builder import StageCodesign
 from codesign.stage_records import (
@@ -305,16 +310,12 @@ def _select_stage(run: _Run, workers: int | None, cluster: str | None) -> tuple:
     def progressed(done: int, total: int) -> None:
         run.emit(StageProgress(Stage.SELECT, done, total, "designs re-optimised"))
 
-    settings = SelectionSettings(
-        neighbours=max(1, spec.catalogue.neighbours // 2),
-        motor_families=spec.catalogue.motor_families or None,
-        voltages=spec.catalogue.voltages or None,
-        workers=workers,
-    )
+    settings = selection_settings(spec, workers=workers)
     try:
         selection = _select(run, settings, progressed)
     except SelectionError as error:  # no candidates is an outcome of this stage, not a crash
-        return "no_feasible_design", 0, {"reason": str(error)}, {}
+        reason = f"{error.message} ({error.hint})" if error.hint else error.message
+        return "no_feasible_design", 0, {"reason": reason}, {}
     run.selection = selection
     if selection.cancelled:
         status = SolveStatus.CANCELLED.value

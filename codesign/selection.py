@@ -91,18 +91,21 @@ class SelectionSettings:
         """Raise SelectionError for settings selection cannot use."""
         if self.neighbours < 1:
             raise SelectionError(
-                f"selection.neighbours must be >= 1, got {self.neighbours}", hint="use 1 or 2"
+                f"SelectionSettings.neighbours must be >= 1, got {self.neighbours}",
+                hint="use 1 or 2 (parts on each side of the optimum)",
             )
         if self.workers is not None and self.workers < 1:
             raise SelectionError(
-                f"selection.workers must be >= 1, got {self.workers}",
+                f"SelectionSettings.workers must be >= 1, got {self.workers}",
                 hint="leave it unset to use every core",
             )
         if self.max_designs < 1:
-            raise SelectionError(f"selection.max_designs must be >= 1, got {self.max_designs}")
+            raise SelectionError(
+                f"SelectionSettings.max_designs must be >= 1, got {self.max_designs}"
+            )
         if not (math.isfinite(self.limit_tolerance) and self.limit_tolerance >= 0.0):
             raise SelectionError(
-                f"selection.limit_tolerance must be >= 0, got {self.limit_tolerance}",
+                f"SelectionSettings.limit_tolerance must be >= 0, got {self.limit_tolerance}",
                 hint="0 rejects a pair as soon as a load exceeds a catalogue limit",
             )
 
@@ -267,7 +270,7 @@ def _motors(catalogue: Catalogue, settings: SelectionSettings) -> tuple[MotorRec
         raise SelectionError(
             f"no selectable bare motor in families {settings.motor_families or 'all'} "
             f"at voltages {settings.voltages or 'all'}",
-            hint="widen selection.motor_families or selection.voltages",
+            hint="widen catalogue.motor_families or catalogue.voltages in the session",
         )
     return motors
 
@@ -284,8 +287,10 @@ def _designs(
         raise SelectionError(
             f"{count} catalogue designs ({per_joint} options per joint) exceed the limit of "
             f"{settings.max_designs} re-optimisations",
-            hint=f"use fewer neighbours (now {settings.neighbours}), restrict the motor "
-            "families or voltages, or raise selection.max_designs",
+            hint=f"lower catalogue.neighbours (now {2 * settings.neighbours}: "
+            f"{settings.neighbours} on each side of the optimum), restrict "
+            "catalogue.motor_families or catalogue.voltages, or (from Python) raise "
+            "SelectionSettings.max_designs",
         )
     return list(itertools.product(*options))
 
@@ -448,6 +453,6 @@ def _run_pool(
     except BrokenProcessPool as error:
         raise EnvironmentProblem(
             f"a solver process died during component selection ({error})",
-            hint="retry with selection.workers = 1",
+            hint="retry with --workers 1",
         ) from None
     return results, stop.is_set()

@@ -26,6 +26,7 @@ from codesign.problem import (
 )
 from codesign.results import SolveResult
 from codesign.robot import RobotModel, load_robot
+from codesign.selection import SelectionSettings
 from codesign.simulation import SimulationSettings
 from codesign.tasks import TaskSpec, random_tasks, validate_tasks
 from codesign.transcription import Transcription
@@ -75,7 +76,8 @@ def session_tasks(spec: SessionSpec, robot: RobotModel) -> tuple[TaskSpec, ...]:
     ]
     generated: tuple[TaskSpec, ...] = ()
     if spec.tasks.generate is not None and spec.tasks.generate.count > 0:
-        generated = random_tasks(robot, spec.tasks.generate.count, spec.tasks.generate.seed)
+        generator = spec.tasks.generate
+        generated = random_tasks(robot, generator.count, generator.seed, space=generator.space)
         offset = len(listed)
         generated = tuple(
             TaskSpec(
@@ -123,8 +125,6 @@ def _split_by_kind(paths: list[Path]) -> tuple[list[Path], list[Path]]:
 def problem_setup(spec: SessionSpec) -> ProblemSetup:
     """Weights, transcription and IPOPT options of the session."""
     transcription_spec, solver_spec = spec.transcription, spec.solver
-    extra: tuple[tuple[str, object], ...] = ()
-    acceptable = solver_spec.acceptable_tol if solver_spec.acceptable_tol is not None else 1e-4
     return ProblemSetup(
         payload_mass=spec.robot.payload_mass,
         weights=CostWeights(w_t=spec.weights.w_t, w_pos=spec.weights.w_pos),
@@ -138,12 +138,21 @@ def problem_setup(spec: SessionSpec) -> ProblemSetup:
         solver=SolverOptions(
             max_iter=solver_spec.max_iter,
             tol=solver_spec.tol,
-            acceptable_tol=acceptable,
+            acceptable_tol=solver_spec.acceptable_tol,
             linear_solver=solver_spec.linear_solver,
             print_level=solver_spec.print_level,
             codesign_solver=solver_spec.codesign_solver,
-            extra=extra,
         ),
+    )
+
+
+def selection_settings(spec: SessionSpec, *, workers: int | None = None) -> SelectionSettings:
+    """The session's component selection: its catalogue filters and neighbours per side."""
+    return SelectionSettings(
+        neighbours=spec.catalogue.neighbours_per_side,
+        motor_families=spec.catalogue.motor_families or None,
+        voltages=spec.catalogue.voltages or None,
+        workers=workers,
     )
 
 

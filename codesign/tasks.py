@@ -1,15 +1,23 @@
 """Tasks (start state + target payload position) and their initial guesses.
 
-A task is lambda = {q_0, qd_0, p*}. Random task sets sample a start and an end configuration
-uniformly inside the joint limits and take p* = FK(q_end), as the paper does; the end configuration
-is kept as the initial guess's goal. An explicit task without an end configuration gets one by
-inverse kinematics from its start.
+A task is lambda = {q_0, qd_0, p*}. Random task sets draw the start configuration uniformly inside
+the joint limits and then the target in one of two spaces:
+
+- "joint" (the paper's way): an end configuration uniform inside the joint limits, p* = FK(q_end).
+  The targets then crowd where many configurations map to few positions.
+- "cartesian": p* uniform over the reachable workspace: drawn uniformly in the workspace's
+  bounding box and kept when inverse kinematics reaches it, so the accepted targets are uniform
+  over the reachable part of the box. The reaching configuration becomes the end configuration.
+
+Either way the end configuration is kept as the initial guess's goal. An explicit task without an
+end configuration gets one by inverse kinematics from its start.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -22,6 +30,15 @@ from codesign.robot import RobotModel
 CONTINUOUS_SAMPLE_RANGE = np.pi
 # Positions farther than this from the target after IK count as unreachable, m.
 REACH_TOLERANCE = 1e-4
+# Configurations whose payload positions bound the workspace box of "cartesian" sampling.
+WORKSPACE_SAMPLES = 4000
+# Random IK restarts per drawn Cartesian target before it counts as outside the workspace.
+TARGET_IK_RESTARTS = 4
+# Draws allowed per Cartesian task; a workspace filling less than 1/50 of its box is refused.
+TARGET_DRAWS_PER_TASK = 50
+
+TaskSpace = Literal["joint", "cartesian"]
+TASK_SPACES: tuple[TaskSpace, ...] = ("joint", "cartesian")
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -60,25 +77,82 @@ class InitialGuess:
     """Joint accelerations, rad/s^2, shape (N_p - 1, nv)."""
 
 
-def random_tasks(robot: RobotModel, count: int, seed: int) -> tuple[TaskSpec, ...]:
-    """Sample `count` tasks with start and end configurations inside the joint limits."""
+def random_tasks(
+    robot: RobotModel, count: int, seed: int, *, space: TaskSpace = "joint"
+) -> tuple[TaskSpec, ...]:
+    """Sample `count` tasks: starts inside the joint limits, targets drawn in `space`.
+
+    Args:
+        robot: The robot the tasks are for.
+        count: Number of tasks (>= 1).
+        seed: Seed of the draw (same seed and space, same tasks).
+        space: "joint": end configurations uniform in the joint limits, p* = FK(q_end);
+            "cartesian": p* uniform over the reachable workspace, q_end by inverse kinematics.
+
+    Raises:
+        TaskError: `count` < 1, an unknown `space`, or a workspace too thin to draw targets in.
+    """
     if count < 1:
         raise TaskError(f"task count must be at least 1, got {count}", hint="ask for 1 or more")
+    if space not in TASK_SPACES:
+        raise TaskError(f"unknown task space {space!r}", hint="use 'joint' or 'cartesian'")
     rng = np.random.default_rng(seed)
-    low = np.where(np.isfinite(robot.q_min), robot.q_min, -CONTINUOUS_SAMPLE_RANGE)
-    high = np.where(np.isfinite(robot.q_max), robot.q_max, CONTINUOUS_SAMPLE_RANGE)
+    low, high = _sample_range(robot)
+    box = workspace_box(robot) if space == "cartesian" else None
     tasks = []
     for index in range(count):
-        start, end = rng.uniform(low, high), rng.uniform(low, high)
-        tasks.append(
-            TaskSpec(
-                start=start,
-                target=robot.payload_position(end),
-                end_guess=end,
-                name=f"task {index + 1}",
-            )
-        )
+        start = rng.uniform(low, high)
+        if box is None:
+            end = rng.uniform(low, high)
+            target = robot.payload_position(end)
+        else:
+            target, end = _reachable_target(robot, start, box, rng)
+        tasks.append(TaskSpec(start=start, target=target, end_guess=end, name=f"task {index + 1}"))
     return tuple(tasks)
+
+
+def workspace_box(robot: RobotModel) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """Lower and upper corner of the box around the payload's reachable positions, m, (3,) each.
+
+    Bounded by `WORKSPACE_SAMPLES` configurations drawn with a fixed seed, so the box depends on
+    the robot only.
+    """
+    low, high = _sample_range(robot)
+    rng = np.random.default_rng(0)
+    data = robot.model.createData()
+    points = np.array(
+        [_point_position(robot, data, rng.uniform(low, high)) for _ in range(WORKSPACE_SAMPLES)]
+    )
+    return points.min(axis=0), points.max(axis=0)
+
+
+def _reachable_target(
+    robot: RobotModel,
+    start: npt.NDArray[np.float64],
+    box: tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]],
+    rng: np.random.Generator,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """A target uniform in `box` that inverse kinematics reaches, and the reaching configuration."""
+    for _ in range(TARGET_DRAWS_PER_TASK):
+        target = rng.uniform(box[0], box[1])
+        probe = TaskSpec(start=start, target=target)
+        try:
+            end = reaching_configuration(robot, probe, restarts=TARGET_IK_RESTARTS)
+        except TaskError:
+            continue  # outside the reachable workspace: draw again
+        return target, end
+    raise TaskError(
+        f"no reachable target in {TARGET_DRAWS_PER_TASK} draws in the workspace box of "
+        f"{robot.name}",
+        hint="use tasks.generate.space = 'joint' for this robot",
+    )
+
+
+def _sample_range(robot: RobotModel) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """Joint ranges to sample in, rad: the limits, or +-pi for continuous joints."""
+    low = np.where(np.isfinite(robot.q_min), robot.q_min, -CONTINUOUS_SAMPLE_RANGE)
+    high = np.where(np.isfinite(robot.q_max), robot.q_max, CONTINUOUS_SAMPLE_RANGE)
+    return low, high
 
 
 def validate_tasks(robot: RobotModel, tasks: Sequence[TaskSpec]) -> tuple[TaskSpec, ...]:
@@ -136,8 +210,7 @@ def reaching_configuration(
     """
     target = np.asarray(task.target, dtype=float)
     rng = np.random.default_rng(0)
-    low = np.where(np.isfinite(robot.q_min), robot.q_min, -CONTINUOUS_SAMPLE_RANGE)
-    high = np.where(np.isfinite(robot.q_max), robot.q_max, CONTINUOUS_SAMPLE_RANGE)
+    low, high = _sample_range(robot)
     seeds = [np.asarray(task.start, dtype=float)] + [
         rng.uniform(low, high) for _ in range(restarts)
     ]

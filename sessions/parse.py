@@ -1,7 +1,8 @@
 """Turn a parsed TOML document (a dict) into a validated `SessionSpec`.
 
 Every problem is a `SessionError` naming the file, the dotted key (`weights.w_t`) and what was
-expected. Unknown keys are errors at every level.
+expected. Unknown keys are errors at every level. An absent key is left out of the dataclass
+call (`_given`), so the defaults live in one place: the fields of `sessions.spec`.
 """
 
 from __future__ import annotations
@@ -21,7 +22,6 @@ from sessions.spec import (
     FileRef,
     GeneratedTasks,
     ListedTask,
-    PerJoint,
     RobotSpec,
     SessionSpec,
     SimulationSpec,
@@ -35,6 +35,8 @@ CODESIGN_SOLVERS = ("fatrop", "ipopt")
 LINEAR_SOLVERS = ("mumps", "spral", "ma27", "ma57", "ma77", "ma86", "ma97", "pardiso", "pardisomkl")
 TASK_SPACES = ("joint", "cartesian")
 _REQUIRED: Any = object()
+_ABSENT: Any = object()
+"""Returned by a getter for a key the file leaves out; `_given` drops it."""
 
 
 def bundled_robot_names() -> tuple[str, ...]:
@@ -80,7 +82,7 @@ class _Table:
             raise self.fail(name, "missing", hint=f"add '{name} = ...' to the session")
         return default
 
-    def text(self, name: str, default: Any = _REQUIRED, *, choices: tuple[str, ...] = ()) -> Any:
+    def text(self, name: str, default: Any = _ABSENT, *, choices: tuple[str, ...] = ()) -> Any:
         value = self.raw(name, default)
         if name not in self.data:
             return value
@@ -90,7 +92,9 @@ class _Table:
             raise self.fail(name, f"expected one of {', '.join(choices)}, got {value!r}")
         return value
 
-    def integer(self, name: str, default: Any, *, low: int = 0, high: int | None = None) -> Any:
+    def integer(
+        self, name: str, default: Any = _ABSENT, *, low: int = 0, high: int | None = None
+    ) -> Any:
         value = self.raw(name, default)
         if name not in self.data:
             return value
@@ -106,7 +110,7 @@ class _Table:
             raise self.expect(name, f"{label or 'a finite number'} {sign}", value)
         return float(value)
 
-    def number(self, name: str, default: Any, *, positive: bool = True) -> Any:
+    def number(self, name: str, default: Any = _ABSENT, *, positive: bool = True) -> Any:
         value = self.raw(name, default)
         return self._float(name, value, positive) if name in self.data else value
 
@@ -134,7 +138,7 @@ class _Table:
             raise self.expect(name, size, value)
         return tuple(float(v) for v in value)
 
-    def texts(self, name: str, default: Any) -> Any:
+    def texts(self, name: str, default: Any = _ABSENT) -> Any:
         value = self.raw(name, default)
         if name not in self.data:
             return value
@@ -142,7 +146,7 @@ class _Table:
             raise self.expect(name, "a list of strings", value)
         return tuple(value)
 
-    def bounds(self, name: str, default: tuple[float, float]) -> tuple[float, float]:
+    def bounds(self, name: str, default: Any = _ABSENT) -> Any:
         value = self.raw(name, default)
         if name not in self.data:
             return value
@@ -151,7 +155,7 @@ class _Table:
             raise self.fail(name, f"expected [min, max] with min < max, got {value!r}")
         return low, high
 
-    def per_joint(self, name: str, default: PerJoint) -> PerJoint:
+    def per_joint(self, name: str, default: Any = _ABSENT) -> Any:
         value = self.raw(name, default)
         if isinstance(value, list):
             return self.numbers(name, _REQUIRED, positive=True)  # type: ignore[no-any-return]
@@ -182,6 +186,11 @@ class _Table:
                 raise self.fail(name, "unknown key", hint=hint)
 
 
+def _given(**values: Any) -> dict[str, Any]:
+    """The values the file gives; absent ones are dropped so the spec's field defaults apply."""
+    return {key: value for key, value in values.items() if value is not _ABSENT}
+
+
 def spec_from_dict(data: Mapping[str, Any], source: str, base_dir: Path) -> SessionSpec:
     """Validate a current-version document and build the spec.
 
@@ -192,7 +201,7 @@ def spec_from_dict(data: Mapping[str, Any], source: str, base_dir: Path) -> Sess
     """
     top = _Table(data, "", source)
     top.integer("schema_version", _REQUIRED)
-    name = top.text("name")
+    name = top.text("name", _REQUIRED)
     sections = {key: top.table(key) for key in _SECTIONS}
     top.close()
     robot_table = sections["robot"] or _Table({}, "robot", source)
@@ -216,7 +225,7 @@ def _file(table: _Table, name: str, written: Any, base_dir: Path) -> FileRef:
 
 
 def _robot(table: _Table, base_dir: Path) -> RobotSpec:
-    urdf = table.text("urdf")
+    urdf = table.text("urdf", _REQUIRED)
     bundled = bundled_robot_names()
     if urdf in bundled:
         urdf_path = Path(str(resources.files("codesign").joinpath("robots", f"{urdf}.urdf")))
@@ -229,15 +238,17 @@ def _robot(table: _Table, base_dir: Path) -> RobotSpec:
     frames = table.table("actuator_frames")
     pairs: tuple[tuple[str, str], ...] = ()
     if frames is not None:
-        pairs = tuple((joint, frames.text(joint)) for joint in frames.data)
+        pairs = tuple((joint, frames.text(joint, _REQUIRED)) for joint in frames.data)
     spec = RobotSpec(
         urdf=urdf,
         urdf_path=urdf_path,
-        payload_frame=table.text("payload_frame", "payload"),
-        payload_mass=table.number("payload_mass", 0.25, positive=False),
-        actuator_frames=pairs,
-        locked_joints=table.texts("locked_joints", ()),
-        notes=table.text("notes", ""),
+        **_given(
+            payload_frame=table.text("payload_frame"),
+            payload_mass=table.number("payload_mass", positive=False),
+            actuator_frames=pairs if frames is not None else _ABSENT,
+            locked_joints=table.texts("locked_joints"),
+            notes=table.text("notes"),
+        ),
     )
     table.close()
     return spec
@@ -250,9 +261,11 @@ def _tasks(table: _Table, base_dir: Path) -> TasksSpec:
     generate = None
     if generator is not None:
         generate = GeneratedTasks(
-            count=generator.integer("count", 50, low=1),
-            seed=generator.integer("seed", 7, low=0),
-            space=generator.text("space", "joint", choices=TASK_SPACES),
+            **_given(
+                count=generator.integer("count", low=1),
+                seed=generator.integer("seed", low=0),
+                space=generator.text("space", choices=TASK_SPACES),
+            )
         )
         generator.close()
     if not listed and generate is None:
@@ -276,26 +289,27 @@ def _listed_task(table: _Table) -> ListedTask:
         start=start,
         start_velocity=velocity,
         target=table.signed_numbers("target", _REQUIRED, length=3),
-        weight=table.number("weight", 1.0),
-        name=table.text("name", None),
+        **_given(weight=table.number("weight"), name=table.text("name")),
     )
     table.close()
     return task
 
 
 def _weights(table: _Table, base_dir: Path) -> WeightsSpec:
-    spec = WeightsSpec(w_t=table.number("w_t", 10.0), w_pos=table.number("w_pos", 1e6))
+    spec = WeightsSpec(**_given(w_t=table.number("w_t"), w_pos=table.number("w_pos")))
     table.close()
     return spec
 
 
 def _transcription(table: _Table, base_dir: Path) -> TranscriptionSpec:
     spec = TranscriptionSpec(
-        points=table.integer("points", 35, low=3),
-        initial_duration=table.number("initial_duration", 0.5),
-        power_smoothing=table.number("power_smoothing", 1.0),
-        friction_smoothing=table.number("friction_smoothing", 1.0),
-        duration_bounds=table.bounds("duration_bounds", (0.05, 5.0)),
+        **_given(
+            points=table.integer("points", low=3),
+            initial_duration=table.number("initial_duration"),
+            power_smoothing=table.number("power_smoothing"),
+            friction_smoothing=table.number("friction_smoothing"),
+            duration_bounds=table.bounds("duration_bounds"),
+        )
     )
     table.close()
     low, high = spec.duration_bounds
@@ -306,11 +320,13 @@ def _transcription(table: _Table, base_dir: Path) -> TranscriptionSpec:
 
 def _design(table: _Table, base_dir: Path) -> DesignSpec:
     spec = DesignSpec(
-        initial_motor_mass=table.per_joint("initial_motor_mass", 0.8),
-        initial_gear_ratio=table.per_joint("initial_gear_ratio", 15.0),
-        motor_mass_bounds=table.bounds("motor_mass_bounds", (0.1, 1.0)),
-        gear_ratio_bounds=table.bounds("gear_ratio_bounds", (1.0, 100.0)),
-        gearhead_mass=table.number("gearhead_mass", None, positive=False),
+        **_given(
+            initial_motor_mass=table.per_joint("initial_motor_mass"),
+            initial_gear_ratio=table.per_joint("initial_gear_ratio"),
+            motor_mass_bounds=table.bounds("motor_mass_bounds"),
+            gear_ratio_bounds=table.bounds("gear_ratio_bounds"),
+            gearhead_mass=table.number("gearhead_mass", positive=False),
+        )
     )
     table.close()
     checks = (
@@ -332,27 +348,37 @@ def _catalogue(table: _Table, base_dir: Path) -> CatalogueSpec:
     extra = table.texts("extra_files", ())
     friction = table.raw("friction_file", None)
     spec = CatalogueSpec(
-        motor_families=table.texts("motor_families", ()),
-        voltages=table.numbers("voltages", (), positive=True, empty=True),
         extra_files=tuple(_file(table, "extra_files", text, base_dir) for text in extra),
         friction_file=None
         if friction is None
         else _file(table, "friction_file", friction, base_dir),
-        neighbours=table.integer("neighbours", 2, low=1),
+        **_given(
+            motor_families=table.texts("motor_families"),
+            voltages=table.numbers("voltages", _ABSENT, positive=True, empty=True),
+            neighbours=table.integer("neighbours", low=2),
+        ),
     )
     table.close()
+    if spec.neighbours % 2:
+        raise table.fail(
+            "neighbours",
+            f"expected an even integer >= 2, got {spec.neighbours}",
+            hint="candidates split evenly around the optimum: 2 is one below and one above",
+        )
     return spec
 
 
 def _solver(table: _Table, base_dir: Path) -> SolverSpec:
     spec = SolverSpec(
-        max_iter=table.integer("max_iter", 3000, low=1),
-        tol=table.number("tol", 1e-6),
-        acceptable_tol=table.number("acceptable_tol", None),
-        linear_solver=table.text("linear_solver", "mumps", choices=LINEAR_SOLVERS),
-        print_level=table.integer("print_level", 0, low=0, high=12),
-        multistart=table.integer("multistart", 1, low=1),
-        codesign_solver=table.text("codesign_solver", "fatrop", choices=CODESIGN_SOLVERS),
+        **_given(
+            max_iter=table.integer("max_iter", low=1),
+            tol=table.number("tol"),
+            acceptable_tol=table.number("acceptable_tol"),
+            linear_solver=table.text("linear_solver", choices=LINEAR_SOLVERS),
+            print_level=table.integer("print_level", low=0, high=12),
+            multistart=table.integer("multistart", low=1),
+            codesign_solver=table.text("codesign_solver", choices=CODESIGN_SOLVERS),
+        )
     )
     table.close()
     return spec
@@ -360,9 +386,11 @@ def _solver(table: _Table, base_dir: Path) -> SolverSpec:
 
 def _simulation(table: _Table, base_dir: Path) -> SimulationSpec:
     spec = SimulationSpec(
-        rate=table.number("rate", 10_000.0),
-        position_gain=table.number("position_gain", 40.0),
-        velocity_gain=table.number("velocity_gain", 400.0),
+        **_given(
+            rate=table.number("rate"),
+            position_gain=table.number("position_gain"),
+            velocity_gain=table.number("velocity_gain"),
+        )
     )
     table.close()
     return spec

@@ -3,6 +3,10 @@
 Every value is in SI units (kg, m, s, rad, W, Hz). The TOML layout of each field is documented
 in `sessions/FORMAT.md`; `sessions.toml_io` reads and writes it. The dataclasses are frozen and
 picklable, so a spec can be handed to a process pool as is.
+
+The field defaults below are the session defaults, written nowhere else: the parser leaves an
+absent key out so the field's default applies, `codesign.session_inputs` hands every field to the
+engine, and `tests/unit/test_format_keys.py` checks them against the tables of FORMAT.md.
 """
 
 from __future__ import annotations
@@ -78,7 +82,8 @@ class GeneratedTasks:
     count: int = 50
     seed: int = 7
     space: TaskSpace = "joint"
-    """"joint": start and end drawn in joint space; "cartesian": targets drawn in the workspace."""
+    """"joint": end configurations drawn in the joint limits; "cartesian": targets drawn uniformly
+    over the reachable workspace, reached by IK (`codesign.tasks.random_tasks`)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -156,7 +161,13 @@ class CatalogueSpec:
     friction_file: FileRef | None = None
     """Measured friction values replacing the catalogue-derived model."""
     neighbours: int = 2
-    """Catalogue candidates per joint and per part kind (2: just below and just above)."""
+    """Catalogue candidates per joint and part kind around the optimum, an even number: half at
+    or below it, half above (2: the nearest below and the nearest above)."""
+
+    @property
+    def neighbours_per_side(self) -> int:
+        """Candidates on each side of the optimum (what `SelectionSettings.neighbours` takes)."""
+        return self.neighbours // 2
 
 
 @dataclass(frozen=True, slots=True)
@@ -165,8 +176,8 @@ class SolverSpec:
 
     max_iter: int = 3000
     tol: float = 1e-6
-    acceptable_tol: float | None = None
-    """None: IPOPT's own default."""
+    acceptable_tol: float = 1e-4
+    """IPOPT's and fatrop's "acceptable" tolerance (looser than IPOPT's own default of 1e-6)."""
     linear_solver: str = "mumps"
     print_level: int = 0
     multistart: int = 1

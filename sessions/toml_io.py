@@ -285,7 +285,7 @@ def _lines(spec: SessionSpec, base_dir: Path | None) -> Iterator[str]:
     yield from _catalogue_lines(spec, base_dir)
     s, sim = spec.solver, spec.simulation
     yield from ("", "[solver]", _line("max_iter", s.max_iter), _line("tol", s.tol))
-    yield _optional("acceptable_tol", s.acceptable_tol, "", "IPOPT's default")
+    yield _line("acceptable_tol", s.acceptable_tol)
     yield _line("linear_solver", s.linear_solver)
     yield _line("print_level", s.print_level)
     yield _line("multistart", s.multistart)

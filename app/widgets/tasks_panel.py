@@ -32,7 +32,9 @@ def _listed_from_generated(robot: RobotModel, generate: GeneratedTasks, offset: 
             target=tuple(float(x) for x in task.target),  # type: ignore[arg-type]
             name=f"task {offset + index + 1}",
         )
-        for index, task in enumerate(random_tasks(robot, generate.count, generate.seed))
+        for index, task in enumerate(
+            random_tasks(robot, generate.count, generate.seed, space=generate.space)
+        )
     )
 
 
@@ -200,7 +202,7 @@ class TasksPanel(Vertical):
             if result is None or self.robot is None:
                 return
             try:
-                random_tasks(self.robot, result.count, result.seed)
+                random_tasks(self.robot, result.count, result.seed, space=result.space)
             except CodesignError as error:
                 self.notify(error.message, severity="error")
                 return

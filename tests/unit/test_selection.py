@@ -266,7 +266,7 @@ def test_combination_cap_suggests_fewer_neighbours(
         select_components(
             arm3, tasks, codesign, catalogue, friction, setup=SETUP, settings=settings
         )
-    assert "fewer neighbours (now 2)" in raised.value.hint
+    assert "lower catalogue.neighbours (now 4: 2 on each side" in raised.value.hint
 
 
 def test_selection_needs_a_continuous_design(

@@ -89,7 +89,7 @@ def test_full_session_reads_every_key() -> None:
     assert spec.tasks.generate.space == "cartesian"
     assert spec.weights.w_t == 3.0 and isinstance(spec.weights.w_t, float)
     assert spec.design.initial_gear_ratio == (30.0,)
-    assert spec.catalogue.voltages == (24.0, 36.0)
+    assert spec.catalogue.voltages == (24.0, 36.0) and spec.catalogue.neighbours_per_side == 2
     assert spec.catalogue.friction_file is not None
     assert spec.catalogue.friction_file.path == DATA / "friction.csv"
     assert spec.solver.acceptable_tol == 1e-5 and spec.simulation.rate == 5000.0
@@ -208,7 +208,8 @@ def test_unknown_or_misplaced_keys_at_any_level_name_the_dotted_key(extra: str, 
         ("[transcription]\ninitial_duration = 9.0\n", "transcription.initial_duration", "within"),
         ("[solver]\nlinear_solver = 'ma99'\n", "solver.linear_solver", "mumps"),
         ("[catalogue]\nvoltages = ['24V']\n", "catalogue.voltages", "numbers"),
-        ("[catalogue]\nneighbours = 0\n", "catalogue.neighbours", ">= 1"),
+        ("[catalogue]\nneighbours = 0\n", "catalogue.neighbours", ">= 2"),
+        ("[catalogue]\nneighbours = 3\n", "catalogue.neighbours", "an even integer"),
         ("[simulation]\nrate = -1\n", "simulation.rate", "> 0"),
     ],
 )
