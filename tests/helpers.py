@@ -5,8 +5,6 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import pytest
-
 from codesign.robot import RobotModel, load_robot
 
 DATA_DIR = Path(__file__).parent / "data"
@@ -39,7 +37,6 @@ def load_test_robot(name: str) -> RobotModel:
     if name not in REAL_ROBOTS:
         return load_robot(name)
     root = example_robot_data_dir()
-    if root is None:
-        pytest.skip("example-robot-data is not installed")
+    assert root is not None, "example-robot-data (a test dependency) is not installed"
     relative, payload, locked = REAL_ROBOTS[name]
     return load_robot(root / relative, payload_frame=payload, locked_joints=locked)

@@ -110,22 +110,37 @@ def test_open_loop_reproduces_exact_inverse_dynamics(
 def test_closed_loop_energy_on_a_real_solve(
     arm3: RobotModel, tasks: tuple[TaskSpec, ...], solved: SolveResult
 ) -> None:
-    """Closed loop tracks an N_p = 35 solve; its energy is what the discrete motion does.
+    """Closed loop tracks an N_p = 35 solve and uses the energy the optimiser predicted.
 
-    The optimiser prices power at the start-of-interval speed v_k while semi-implicit Euler
-    moves the joints with v_k+1, so its energy is biased low (measured 8 and 13 % here, up to
-    35 % on other tasks). The simulated energy agrees with the nodes' energy at v_k+1 (measured
-    2.5 and 2.6 %), which is what the 5 % bound checks.
+    The optimiser prices each interval's power at v_{k+1}, the speed semi-implicit Euler moves
+    the joints with, so its energy is the discrete motion's: the simulated energy is within
+    1.1 and 1.0 % of it on these two tasks (measured), and within 5 % of the nodes' unsmoothed
+    energy at v_{k+1}.
     """
     report = simulate_result(arm3, solved, tasks, payload_mass=PAYLOAD, weights=WEIGHTS, workers=1)
     for sim, trajectory in zip(report.tasks, solved.tasks, strict=True):
         assert sim.max_tracking_error < 5e-3, sim.max_tracking_error
         assert sim.saturation_time == 0.0
-        assert sim.energy_rel_error < 0.5, (sim.energy, sim.predicted_energy)
+        assert sim.energy_rel_error < 0.03, (sim.energy, sim.predicted_energy)
         physical = _right_rectangle_energy(trajectory, solved.actuators)
         assert abs(sim.energy - physical) / physical < 0.05, (sim.energy, physical)
         assert sim.position_error < 1e-3, sim.position_error
     assert report.energy_rel_error_max == max(sim.energy_rel_error for sim in report.tasks)
+
+
+@pytest.mark.slow
+def test_closed_loop_energy_over_twenty_tasks(
+    arm3: RobotModel, actuators: list[ActuatorParameters]
+) -> None:
+    """Over 20 random tasks the simulated energy stays close to the prediction: measured
+    median 1.0 %, worst 4.8 % (about 8 s)."""
+    tasks = random_tasks(arm3, 20, seed=1)
+    setup = ProblemSetup(payload_mass=PAYLOAD, transcription=Transcription(points=35))
+    result = optimise_trajectories(arm3, tasks, actuators, setup=setup)
+    assert result.converged
+    report = simulate_result(arm3, result, tasks, payload_mass=PAYLOAD, weights=WEIGHTS, workers=1)
+    assert report.energy_rel_error_median < 0.02, report.energy_rel_error_median
+    assert report.energy_rel_error_max < 0.07, report.energy_rel_error_max
 
 
 def test_coasting_with_friction_loses_energy(

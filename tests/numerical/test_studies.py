@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from dask import distributed
 
 from codesign.studies import StudyKind, run_study, study_csv
 from sessions import default_session, open_store, with_overrides
@@ -31,7 +32,6 @@ def test_local_pool_runs_every_point(local_result) -> None:
 
 
 def test_dask_cluster_gives_the_same_results(spec, local_result) -> None:
-    distributed = pytest.importorskip("dask.distributed")
     with distributed.LocalCluster(
         n_workers=2,
         threads_per_worker=1,

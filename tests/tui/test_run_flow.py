@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import importlib.util
 import time
 from pathlib import Path
 
-import pytest
 from textual.message import Message
 from textual.widgets import DataTable, Input, Label, TabbedContent
 
@@ -139,11 +137,6 @@ async def test_bad_input_at_run_time_shows_the_error_dialog(quick_session: Path)
         assert main_screen(app).query_one("#run-start").disabled is False
 
 
-@pytest.mark.skipif(
-    importlib.util.find_spec("codesign.selection") is None
-    or importlib.util.find_spec("codesign.bom") is None,
-    reason="codesign.selection / codesign.bom are not in the engine yet",
-)
 async def test_step_through_the_ranking_and_export_a_bom(
     quick_session: Path, tmp_path: Path
 ) -> None:
@@ -154,9 +147,8 @@ async def test_step_through_the_ranking_and_export_a_bom(
         await app.workers.wait_for_complete()
         await wait_for(pilot, lambda: bool(of_type(messages, RunFinished)), what="RunFinished")
         outcome = of_type(messages, RunFinished)[-1].outcome
-        selection = getattr(outcome, "selection", None)
-        if selection is None or not selection.candidates:
-            pytest.skip("the pipeline does not return a selection yet")
+        selection = outcome.selection
+        assert selection is not None and selection.candidates, "the run must rank catalogue parts"
         panel = main_screen(app).query_one("#selection-panel")
         await pilot.press("6", "n")
         assert panel.index == min(1, len(selection.candidates) - 1)
@@ -183,15 +175,13 @@ async def test_results_plot_switches_between_every_solve(tmp_path: Path) -> None
         await pilot.press("5")
         panel = main_screen(app).query_one(ResultsPanel)
         expected = ("baseline", "baseline + TO", "co-design", "selected parts")
-        if outcome.selection is None or not outcome.selection.candidates:
-            expected = expected[:3]
+        assert outcome.selection is not None and outcome.selection.candidates
         assert panel.source_labels == expected
         sources = trajectory_sources(outcome)
-        winner = outcome.selection.candidates[0] if len(expected) == 4 else None
-        if winner is not None:
-            assert sources["selected parts"].motor_constants == tuple(
-                float(a.motor_constant) for a in winner.actuators
-            )
+        winner = outcome.selection.candidates[0]
+        assert sources["selected parts"].motor_constants == tuple(
+            float(a.motor_constant) for a in winner.actuators
+        )
         assert sources["baseline"].motor_constants != sources["co-design"].motor_constants
         title = panel.query_one("#results-plot-title", Label)
         seen = []

@@ -6,7 +6,16 @@ import numpy as np
 import pytest
 
 from codesign.errors import TaskError
-from codesign.tasks import TaskSpec, random_tasks, trapezoidal_guess, validate_tasks
+from codesign.robot import RobotModel, load_robot
+from codesign.tasks import (
+    REACH_TOLERANCE,
+    TaskSpec,
+    random_tasks,
+    trapezoidal_guess,
+    validate_tasks,
+    workspace_box,
+)
+from tests.helpers import DATA_DIR
 
 
 def test_random_tasks_are_reproducible_and_inside_limits(arm3) -> None:
@@ -16,6 +25,47 @@ def test_random_tasks_are_reproducible_and_inside_limits(arm3) -> None:
     for task in first:
         assert arm3.within_limits(task.start) and arm3.within_limits(task.end_guess)
         np.testing.assert_allclose(arm3.payload_position(task.end_guess), task.target, atol=1e-12)
+
+
+def test_cartesian_targets_are_reached_inside_the_workspace_box(arm3) -> None:
+    tasks = random_tasks(arm3, 20, seed=3, space="cartesian")
+    low, high = workspace_box(arm3)
+    for task in tasks:
+        assert arm3.within_limits(task.start) and arm3.within_limits(task.end_guess)
+        assert np.all(task.target >= low) and np.all(task.target <= high)
+        reached = arm3.payload_position(task.end_guess)
+        assert np.linalg.norm(reached - task.target) < REACH_TOLERANCE
+    again = random_tasks(arm3, 20, seed=3, space="cartesian")
+    np.testing.assert_array_equal([t.target for t in tasks], [t.target for t in again])
+
+
+def _fullest_cell_share(robot: RobotModel, tasks: tuple[TaskSpec, ...]) -> float:
+    """Share of the targets in the fullest cell of a 4 x 4 x 4 grid over the workspace box."""
+    low, high = workspace_box(robot)
+    unit = (np.array([t.target for t in tasks]) - low) / (high - low)
+    cells = np.minimum((unit * 4).astype(int), 3) @ np.array([16, 4, 1])
+    return float(np.bincount(cells, minlength=64).max() / len(tasks))
+
+
+def test_cartesian_targets_spread_over_the_workspace_where_joint_space_crowds(arm3) -> None:
+    """Uniform over arm3's reachable workspace (about 55 of the 64 cells, some partly) no cell
+    holds much more than 1/55 of the targets; joint-space sampling piles 16 % into one."""
+    cartesian = random_tasks(arm3, 120, seed=7, space="cartesian")
+    joint = random_tasks(arm3, 120, seed=7, space="joint")
+    assert _fullest_cell_share(arm3, cartesian) < 0.10
+    assert _fullest_cell_share(arm3, joint) > 0.12
+
+
+def test_a_workspace_without_volume_has_no_cartesian_tasks() -> None:
+    pendulum = load_robot(DATA_DIR / "sessions" / "robots" / "pendulum.urdf")
+    with pytest.raises(TaskError, match="no reachable target") as raised:
+        random_tasks(pendulum, 1, seed=0, space="cartesian")
+    assert "space = 'joint'" in raised.value.hint
+
+
+def test_an_unknown_task_space_is_refused(arm3) -> None:
+    with pytest.raises(TaskError, match="unknown task space 'polar'"):
+        random_tasks(arm3, 1, seed=0, space="polar")  # type: ignore[arg-type]
 
 
 def test_trapezoid_starts_and_ends_at_rest_and_obeys_semi_implicit_euler() -> None:

@@ -12,6 +12,7 @@ import sys
 import sysconfig
 from pathlib import Path
 
+import pinocchio as pin
 import pytest
 
 from codesign.errors import RobotModelError
@@ -146,7 +147,6 @@ def test_continuous_joints_become_wide_revolute_joints() -> None:
     assert report.continuous_joints == frozenset({"shoulder", "elbow"})
     assert "continuous" not in report.xml_text
     assert any("<limit>" in warning for warning in report.warnings)  # elbow had none
-    pin = pytest.importorskip("pinocchio")
     model = pin.buildModelFromXML(report.xml_text)
     assert model.nq == model.nv == 2
     assert list(model.upperPositionLimit) == [CONTINUOUS_RANGE, CONTINUOUS_RANGE]
@@ -162,7 +162,6 @@ def test_sibling_order_matches_pinocchio() -> None:
 
 
 def _assert_matches_pinocchio(report: UrdfReport) -> None:
-    pin = pytest.importorskip("pinocchio")
     model = pin.buildModelFromXML(report.xml_text)
     assert tuple(model.names)[1:] == report.actuated_joints
     assert model.nq == model.nv == len(report.actuated_joints)
@@ -174,7 +173,6 @@ def test_arm6_is_valid_and_loads_in_pinocchio() -> None:
     assert report.warnings == ()
     assert 0.8 < report.structural_mass < 1.2
     _assert_matches_pinocchio(report)
-    pin = pytest.importorskip("pinocchio")
     model = pin.buildModelFromXML(report.xml_text)
     for joint in ARM6_JOINTS:
         assert model.existFrame(f"{joint}_actuator")
@@ -184,7 +182,6 @@ def test_arm6_is_valid_and_loads_in_pinocchio() -> None:
 
 
 def test_arm6_actuator_frames_sit_on_the_parent_link_at_the_joint() -> None:
-    pin = pytest.importorskip("pinocchio")
     model = pin.buildModelFromXML(check_urdf(ARM6).xml_text)
     for index, joint in enumerate(ARM6_JOINTS, start=1):
         frame = model.frames[model.getFrameId(f"{joint}_actuator")]
@@ -225,8 +222,7 @@ REAL_ROBOTS = {
 @pytest.mark.parametrize("robot", list(REAL_ROBOTS))
 def test_joint_order_matches_pinocchio_on_real_robots(robot: str) -> None:
     root = _example_robots_dir()
-    if root is None:
-        pytest.skip("example-robot-data is not installed (pip install example-robot-data)")
+    assert root is not None, "example-robot-data (a test dependency) is not installed"
     relative, locked, n_actuated = REAL_ROBOTS[robot]
     report = check_urdf(root / relative, locked_joints=locked)
     assert len(report.actuated_joints) == n_actuated
