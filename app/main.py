@@ -55,3 +55,11 @@ class CodesignApp(App[None]):
                     self.startup_error,
                 )
             )
+
+    async def action_quit(self) -> None:
+        """Stop running solves first, then exit: Textual unmounts the screens (whose handler
+        would stop them) only late in its shutdown, 2 s after the key press."""
+        for screen in self.screen_stack:
+            if isinstance(screen, MainScreen):
+                screen.stop_work()
+        self.exit()

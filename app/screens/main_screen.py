@@ -136,8 +136,12 @@ class MainScreen(Screen[None]):
         self.adopt(self.spec, self.session_path)
 
     def on_unmount(self) -> None:
-        self.cancel_event.set()  # a running solve stops at its next iteration
-        self.study_cancel.set()  # a running study stops after its current point
+        self.stop_work()
+
+    def stop_work(self) -> None:
+        """Stop a running solve and study at their next iteration (the app is closing)."""
+        self.cancel_event.set()
+        self.study_cancel.set()
 
     # -- the session ---------------------------------------------------------------------
 

@@ -5,6 +5,7 @@ interrupted with SIGINT after its first stage.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import shutil
@@ -19,7 +20,7 @@ import pytest
 
 from app.exit_codes import ExitCode
 from codesign.batch_outputs import BOM_FILE, RANKING_FILE, SUMMARY_FILE
-from sessions import RunStatus, open_store
+from sessions import RunStatus, load_session, open_store, save_session
 from sessions.toml_io import DEFAULTS_DIR
 
 QUICK = DEFAULTS_DIR / "quick.toml"
@@ -146,16 +147,10 @@ def test_study_batch_writes_its_csv_and_reuses_points_on_rerun(tmp_path: Path) -
 
 def test_sigint_stops_a_fatrop_solve_that_cannot_converge_within_2_s(tmp_path: Path) -> None:
     """tol = acceptable_tol = 1e-30: fatrop would iterate until max_iter (1e6)."""
-    text = QUICK.read_text(encoding="utf-8")
-    for old, new in (
-        ("tol = 1e-6", "tol = 1e-30"),
-        ("# acceptable_tol = ...  # absent: IPOPT's default", "acceptable_tol = 1e-30"),
-        ("max_iter = 3000", "max_iter = 1000000"),
-    ):
-        assert old in text
-        text = text.replace(old, new)
+    spec = load_session(QUICK)
+    solver = dataclasses.replace(spec.solver, tol=1e-30, acceptable_tol=1e-30, max_iter=1000000)
     session = tmp_path / "stuck.toml"
-    session.write_text(text, encoding="utf-8")
+    save_session(dataclasses.replace(spec, solver=solver), session)
     process = subprocess.Popen(
         command("--batch", session, "--out", tmp_path, "--workers", "1"),
         stdout=subprocess.PIPE,
