@@ -33,6 +33,7 @@ from codesign.pipeline import (
     StageStarted,
     run_pipeline,
 )
+from codesign.session_inputs import check_session_size
 from sessions import (
     SessionSpec,
     StoredRun,
@@ -155,6 +156,9 @@ def run_batch(options: BatchOptions) -> ExitCode:
         seed=options.seed,
         w_t=options.w_t,
     )
+    size = check_session_size(spec, workers=1 if options.cluster else options.workers)
+    if size.warning and not options.quiet:
+        report_line("warning", size.warning)
     store_path = store_location(session.path, options.out)
     if session.bundled:
         ensure_folder(store_path.parent)

@@ -15,7 +15,14 @@ from app.cli_render import report_line, stderr_console, stdout_console
 from app.exit_codes import ExitCode
 from codesign.batch_outputs import ensure_folder
 from codesign.errors import SessionError
-from codesign.studies import StudyKind, StudyPoint, StudyResult, run_study, study_csv
+from codesign.studies import (
+    StudyKind,
+    StudyPoint,
+    StudyResult,
+    check_study_size,
+    run_study,
+    study_csv,
+)
 from sessions import open_store, with_overrides
 
 
@@ -36,6 +43,10 @@ def run_study_batch(options: BatchOptions, kind: StudyKind) -> ExitCode:
     spec = with_overrides(
         session.spec, tasks=options.tasks, points=options.points, seed=options.seed, w_t=options.w_t
     )
+    workers = 1 if options.cluster else options.workers
+    size = check_study_size(spec, kind, workers=workers)  # before the store is opened
+    if size.warning and not options.quiet:
+        report_line("warning", size.warning)
     store_path = store_location(session.path, options.out)
     if session.bundled:
         ensure_folder(store_path.parent)

@@ -24,6 +24,7 @@ from codesign.problem import (
     SolverOptions,
     solve_codesign,
 )
+from codesign.problem_size import SizeCheck, check_size, session_size
 from codesign.results import SolveResult
 from codesign.robot import RobotModel, load_robot
 from codesign.simulation import SimulationSettings
@@ -59,6 +60,24 @@ def load_session_robot(spec: SessionSpec) -> RobotModel:
         payload_frame=robot_spec.payload_frame,
         locked_joints=robot_spec.locked_joints,
     )
+
+
+def check_session_size(
+    spec: SessionSpec, *, workers: int | None = None, available: float | None = None
+) -> SizeCheck:
+    """Refuse a session too large for this machine before anything is built (loads the robot).
+
+    Args:
+        spec: The session, overrides applied.
+        workers: Local worker processes the run may use (None: one per core).
+        available: Free memory in bytes; None reads it from this machine.
+
+    Raises:
+        TaskError: The problem is too large (`codesign.problem_size.check_size`).
+        RobotModelError: The session's robot cannot be loaded.
+    """
+    robot = load_session_robot(spec)
+    return check_size(session_size(spec, robot.nv, workers=workers), available=available)
 
 
 def session_tasks(spec: SessionSpec, robot: RobotModel) -> tuple[TaskSpec, ...]:
@@ -174,6 +193,7 @@ def _simulation_settings(spec: SessionSpec) -> SimulationSettings:
 def problem_inputs(spec: SessionSpec) -> ProblemInputs:
     """Load and check everything a session names; raises CodesignError subclasses on bad input."""
     robot = load_session_robot(spec)
+    check_size(session_size(spec, robot.nv, workers=1))  # before the tasks and any NLP
     setup = problem_setup(spec)
     setup.weights.validate()
     setup.transcription.validate()

@@ -10,6 +10,7 @@ point whose solve failed is recorded with its status and does not stop the study
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -18,9 +19,18 @@ from enum import StrEnum
 import numpy as np
 
 from codesign.compare import single_task_codesign
-from codesign.parallel import run_units
+from codesign.errors import TaskError
+from codesign.parallel import default_workers, run_units
+from codesign.problem_size import (
+    POINTS_KNOB,
+    TASKS_KNOB,
+    SizeCheck,
+    check_size,
+    estimate_size,
+    session_size,
+)
 from codesign.results import SolveResult
-from codesign.session_inputs import problem_inputs, session_codesign
+from codesign.session_inputs import load_session_robot, problem_inputs, session_codesign
 from sessions.spec import SessionSpec, with_overrides
 from sessions.store import ResultStore, software_versions
 from sessions.store_records import RunStatus
@@ -84,6 +94,45 @@ def study_spec(spec: SessionSpec, kind: StudyKind, value: float) -> SessionSpec:
     return spec
 
 
+def check_study_size(
+    spec: SessionSpec,
+    kind: StudyKind,
+    values: Sequence[float] | None = None,
+    *,
+    workers: int | None = None,
+    available: float | None = None,
+) -> SizeCheck:
+    """Refuse a study whose largest point does not fit this machine, before any point runs.
+
+    Points run `workers` at a time (None: one per core; 1: in this process), so that many of
+    the largest point must fit at once.
+
+    Raises:
+        TaskError: The largest point is too large (`codesign.problem_size.check_size`).
+        RobotModelError: The session's robot cannot be loaded.
+    """
+    joints = load_session_robot(spec).nv
+    if kind is StudyKind.SINGLE:
+        values = tuple(range(spec.tasks.count))
+        point = dataclasses.replace(session_size(spec, joints, workers=1), tasks=1)
+        sizes = {0.0: point}
+    else:
+        values = tuple(values if values is not None else DEFAULT_VALUES[kind])
+        sizes = {v: session_size(study_spec(spec, kind, v), joints, workers=1) for v in values}
+    value, largest = max(sizes.items(), key=lambda item: estimate_size(item[1]).memory)
+    together = min(workers or default_workers(), max(len(values), 1))
+    size = dataclasses.replace(largest, copies=largest.copies * together)
+    knobs = {
+        StudyKind.N_T: ("the study's N_t values", POINTS_KNOB),
+        StudyKind.N_P: (TASKS_KNOB, "the study's N_p values"),
+    }.get(kind, (TASKS_KNOB, POINTS_KNOB))
+    try:
+        return check_size(size, available=available, knobs=knobs)
+    except TaskError as error:
+        where = "each point" if kind is StudyKind.SINGLE else f"the point {value:g}"
+        raise TaskError(f"study {kind.value}, {where}: {error.message}", hint=error.hint) from None
+
+
 def study_point(spec: SessionSpec, kind: StudyKind, value: float) -> StudyPoint:
     """Solve one point (a picklable work unit)."""
     if kind is StudyKind.SINGLE:
@@ -120,6 +169,7 @@ def run_study(
     cancel: Callable[[], bool] | None = None,
 ) -> StudyResult:
     """Run every point of a study not already in the store; bad input raises before any solve."""
+    check_study_size(spec, kind, values, workers=1 if cluster is not None else workers)
     inputs = problem_inputs(spec)
     if kind is StudyKind.SINGLE:
         values = tuple(range(len(inputs.tasks)))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import threading
+from collections.abc import Callable
 from contextlib import nullcontext
 from pathlib import Path
 from typing import ClassVar
@@ -38,9 +39,17 @@ from app.widgets.tasks_panel import TasksPanel
 from catalogues.loading import load_catalogue
 from codesign.errors import CodesignError
 from codesign.pipeline import PipelineOutcome, Stage, StageStarted
+from codesign.problem_size import SizeCheck
 from codesign.robot import RobotModel
-from codesign.session_inputs import load_session_robot
-from codesign.studies import DEFAULT_VALUES, StudyKind, StudyPoint, StudyResult, run_study
+from codesign.session_inputs import check_session_size, load_session_robot
+from codesign.studies import (
+    DEFAULT_VALUES,
+    StudyKind,
+    StudyPoint,
+    StudyResult,
+    check_study_size,
+    run_study,
+)
 from sessions import (
     GeneratedTasks,
     SessionSpec,
@@ -321,10 +330,26 @@ class MainScreen(Screen[None]):
                 f"Settings refused {', '.join(refused)}: running with the last valid values",
                 severity="warning",
             )
+        accepted = self._size_accepted(
+            "The run was not started", lambda: check_session_size(self.spec)
+        )
+        if not accepted:
+            return
         self.cancel_event = threading.Event()
         self.query_one(RunPanel).begin(skip, self.spec.name)
         self.action_show_tab("run")
         self.run_worker_thread(self.spec, self.store_path, skip, self.cancel_event)
+
+    def _size_accepted(self, title: str, check: Callable[[], SizeCheck]) -> bool:
+        """Run a size check: a refusal opens an error dialog, a large size a warning toast."""
+        try:
+            size = check()
+        except CodesignError as error:
+            self.app.push_screen(ErrorDialog.from_error(title, error))
+            return False
+        if size.warning:
+            self.notify(size.warning, severity="warning", timeout=10)
+        return True
 
     @work(thread=True, exclusive=True, exit_on_error=False, group="run")
     def run_worker_thread(
@@ -404,6 +429,12 @@ class MainScreen(Screen[None]):
         """Launch the study worker unless a study is going on."""
         if self.studying:
             self.notify("A study is already going on; cancel it first (c)", severity="warning")
+            return
+        accepted = self._size_accepted(
+            "The study was not started",
+            lambda: check_study_size(self.spec, kind, values, workers=1),
+        )
+        if not accepted:
             return
         panel = self.query_one(StudiesPanel)
         names = self.robot.joint_names if self.robot is not None else ()

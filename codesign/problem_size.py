@@ -1,0 +1,316 @@
+"""How much memory and time a co-design of a given size needs, and the bound checked before a run.
+
+A co-design holds N_t tasks of N_p points each for a robot with nv joints, so what it builds (the
+stage chain for fatrop, the sparse NLP and its factorisation for IPOPT) grows with N_t * N_p and
+with nv. `estimate_size` turns a size into a peak resident memory and a rough wall time
+with a model fitted to measured runs; `check_size` compares that with the memory this machine has
+free now and refuses, before anything is built, what would not fit.
+
+Policy (the estimate is a fit, off by tens of per cent, and other programs share the machine):
+
+- refuse when the estimate exceeds `REFUSE_SHARE` (50 %) of the available memory, or N_t * N_p
+  exceeds `MAX_TASK_POINTS` on any machine (such a solve would take days);
+- warn when it exceeds `WARN_SHARE` (25 %) of the available memory, or the rough time exceeds
+  `WARN_WALL_TIME` (one hour);
+- otherwise say nothing. "Available" is /proc/meminfo's MemAvailable (free memory plus caches
+  the kernel can drop), else free physical pages from `os.sysconf`; unknown skips the memory rule.
+
+Calibration (`python bench/bench_problem_size.py --tasks 5 20 50 --points 12 35 70`, `--solver
+ipopt --tasks 5 20`, `--robot arm6 --tasks 5 20 --points 35 [--max-iter 50]`): each size a fresh
+process solving the bundled arm3_paper session's co-design (robot, N_t and N_p replaced), peak
+RSS from `os.wait4`, stage functions already compiled, on a 2-core Xeon VM that other jobs shared
+(load 4-5, so the times are up to twice those of an idle machine):
+
+| robot | solver | N_t | N_p | iterations | peak MB | wall s | estimate MB | estimate s |
+|---|---|---|---|---|---|---|---|---|
+| arm3 | fatrop | 5 | 12 | 113 | 163 | 0.7 | 163 | 1 |
+| arm3 | fatrop | 5 | 35 | 203 | 181 | 1.5 | 181 | 1 |
+| arm3 | fatrop | 5 | 70 | 142 | 210 | 1.9 | 210 | 2 |
+| arm3 | fatrop | 20 | 12 | 166 | 192 | 1.6 | 192 | 1 |
+| arm3 | fatrop | 20 | 35 | 219 | 266 | 5.0 | 266 | 6 |
+| arm3 | fatrop | 20 | 70 | 362 | 380 | 19.8 | 380 | 19 |
+| arm3 | fatrop | 50 | 12 | 218 | 250 | 4.7 | 250 | 4 |
+| arm3 | fatrop | 50 | 35 | 333 | 435 | 26.0 | 436 | 28 |
+| arm3 | fatrop | 50 | 70 | 532 | 721 | 117.1 | 720 | 105 |
+| arm3 | ipopt | 5 | 12 | 97 | 187 | 1.3 | 183 | 1 |
+| arm3 | ipopt | 5 | 35 | 104 | 246 | 3.7 | 242 | 4 |
+| arm3 | ipopt | 5 | 70 | 163 | 336 | 12.3 | 330 | 13 |
+| arm3 | ipopt | 20 | 12 | 181 | 272 | 8.7 | 274 | 7 |
+| arm3 | ipopt | 20 | 35 | 239 | 509 | 38.9 | 507 | 48 |
+| arm3 | ipopt | 20 | 70 | 393 | 865 | 275.5 | 861 | 189 |
+| arm6 | fatrop | 5 | 35 | 50 (capped) | 234 | 2.1 | 233 | - |
+| arm6 | fatrop | 20 | 35 | 50 (capped) | 472 | 10.9 | 474 | - |
+| arm6 | fatrop | 20 | 35 | 1229 | 691 (cold cache) | 394.9 | 474 | 394 |
+
+Memory is linear in N_t * N_p (arm3 fatrop: 153 MB + 162 kB per task point; IPOPT: 155 MB + 506
+kB) and does not grow with the iterations (arm3, 50 x 35: 436 MB after 50, 200 and 333). A
+task point of arm6 costs 2.8 times one of arm3, hence (nv / 3) ** 1.5. Wall time is a relative
+least-squares quadratic in N_t * N_p; arm6's one full run (1229 iterations against arm3's 219)
+sets its nv exponent, so times for other robots are rough. The first co-design of a robot on a
+machine also runs the C compiler on its stage functions, whatever N_t and N_p: arm6 runs with an
+empty cache peaked at 691 MB at 5 and at 20 tasks (the compiler's process), not counted here.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+from codesign.errors import TaskError
+from codesign.parallel import default_workers
+from sessions.spec import SessionSpec
+
+SOLVERS = ("fatrop", "ipopt")
+
+BASE_MEMORY = 153e6
+"""Peak RSS of a co-design process with a tiny problem (interpreter, CasADi, Pinocchio), bytes."""
+MEMORY_PER_TASK_POINT = {"fatrop": 162e3, "ipopt": 506e3}
+"""Bytes per task point (N_t * N_p) at nv = 3; other joint counts scale by (nv / 3) ** 1.5."""
+MEMORY_NV_EXPONENT = 1.5
+"""How a task point's memory grows with nv (arm6 against arm3)."""
+WALL_TIME_FIT = {"fatrop": (0.649, 1.46e-3, 8.07e-6), "ipopt": (1.0, 5.63e-5, 9.59e-5)}
+"""(s, s per task point, s per task point^2) at nv = 3: iterations and CasADi's set-up of the
+problem both grow with it. Other joint counts scale the task points by (nv / 3) ** 3.3."""
+TIME_NV_EXPONENT = 3.3
+"""How the time of a task point grows with nv: more iterations, cubic Riccati steps (arm6)."""
+REFERENCE_JOINTS = 3
+"""The joint count the coefficients are fitted at (arm3)."""
+
+REFUSE_SHARE = 0.5
+"""Refuse a run whose estimate exceeds this share of the available memory."""
+WARN_SHARE = 0.25
+"""Warn about a run whose estimate exceeds this share of the available memory."""
+WARN_WALL_TIME = 3600.0
+"""Warn about a run whose rough wall time exceeds this, s."""
+MAX_TASK_POINTS = 200_000
+"""N_t * N_p refused on any machine: about four days of solving by the fit, at nv = 3."""
+TASKS_KNOB = "--tasks/tasks.generate.count"
+POINTS_KNOB = "--points/transcription.points"
+
+
+@dataclass(frozen=True, slots=True)
+class ProblemSize:
+    """The dimensions of one co-design."""
+
+    tasks: int
+    """N_t."""
+    points: int
+    """N_p, collocation points per task."""
+    joints: int
+    """nv, actuated joints."""
+    solver: str = "fatrop"
+    """"fatrop" or "ipopt"."""
+    copies: int = 1
+    """Co-designs held in memory at once (parallel workers of a study or multistart)."""
+
+    @property
+    def task_points(self) -> int:
+        """N_t * N_p."""
+        return self.tasks * self.points
+
+    def scaled_task_points(self, exponent: float) -> float:
+        """N_t * N_p * (nv / 3) ** exponent: the arm3 task points costing as much."""
+        return self.task_points * _joint_scale(self, exponent)
+
+
+@dataclass(frozen=True, slots=True)
+class SizeEstimate:
+    """What a co-design of `size` is expected to take."""
+
+    size: ProblemSize
+    memory: float
+    """Peak resident memory of all `size.copies` processes together, bytes."""
+    wall_time: float
+    """Rough wall time of one co-design on one core, s."""
+
+
+@dataclass(frozen=True, slots=True)
+class SizeCheck:
+    """An accepted size, with a warning when it is large for this machine."""
+
+    estimate: SizeEstimate
+    available: float | None
+    """Available memory when checked, bytes (None: unknown)."""
+    warning: str = ""
+    """One line, empty when the size is comfortable."""
+
+
+def estimate_size(size: ProblemSize) -> SizeEstimate:
+    """The fitted peak memory and rough wall time of a co-design of `size`.
+
+    Raises:
+        TaskError: The solver is not one of `SOLVERS`.
+    """
+    if size.solver not in SOLVERS:
+        raise TaskError(
+            f"solver.codesign_solver: unknown solver {size.solver!r}",
+            hint=f"use one of {', '.join(SOLVERS)}",
+        )
+    one = BASE_MEMORY + MEMORY_PER_TASK_POINT[size.solver] * size.scaled_task_points(
+        MEMORY_NV_EXPONENT
+    )
+    fixed, linear, quadratic = WALL_TIME_FIT[size.solver]
+    timed = size.scaled_task_points(TIME_NV_EXPONENT)
+    wall = fixed + linear * timed + quadratic * timed**2
+    return SizeEstimate(size, one * max(size.copies, 1), wall)
+
+
+def session_size(spec: SessionSpec, joints: int, *, workers: int | None = None) -> ProblemSize:
+    """The co-design `spec` runs on a robot with `joints` joints.
+
+    Args:
+        spec: The session, overrides applied.
+        joints: nv of the session's robot.
+        workers: Local worker processes the run may use (None: one per core); with multistart
+            the extra starts run that many at a time beside the first one's process.
+    """
+    starts, count = spec.solver.multistart, workers or default_workers()
+    parallel = min(count, starts - 1) if starts > 1 and count > 1 else 0
+    return ProblemSize(
+        tasks=spec.tasks.count,
+        points=spec.transcription.points,
+        joints=joints,
+        solver=spec.solver.codesign_solver,
+        copies=1 + parallel,
+    )
+
+
+def available_memory() -> float | None:
+    """Memory a new process can use now, bytes: MemAvailable, else free pages; None if unknown."""
+    try:
+        for line in Path("/proc/meminfo").read_text(encoding="ascii").splitlines():
+            if line.startswith("MemAvailable:"):
+                return float(line.split()[1]) * 1024.0  # the file says kB and means KiB
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return float(os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+    except (AttributeError, OSError, ValueError):
+        return None
+
+
+def check_size(
+    size: ProblemSize,
+    *,
+    available: float | None = None,
+    knobs: tuple[str, str] = (TASKS_KNOB, POINTS_KNOB),
+) -> SizeCheck:
+    """Accept `size` (with a warning when it is large for this machine) or refuse it.
+
+    Args:
+        size: The co-design's dimensions.
+        available: Free memory in bytes; None reads it from this machine (`available_memory`).
+        knobs: What sets N_t and N_p, named in the advice (option/session key).
+
+    Raises:
+        TaskError: N_t * N_p exceeds `MAX_TASK_POINTS`, or the memory estimate exceeds
+            `REFUSE_SHARE` of the available memory; the message gives the estimate, what the
+            machine has and the largest N_p (or N_t) that would be accepted.
+    """
+    _check_positive(size)
+    estimate = estimate_size(size)
+    free = available_memory() if available is None else available
+    share = estimate.memory / free if free else 0.0
+    needs = (
+        f"{_describe(size)} needs about {_bytes(estimate.memory)} of memory and roughly "
+        f"{_duration(estimate.wall_time)}"
+    )
+    if size.task_points > MAX_TASK_POINTS:
+        raise TaskError(
+            f"problem too large: {needs}; N_t x N_p above {MAX_TASK_POINTS:,} is refused on "
+            f"any machine ({_bytes(free)} available here)",
+            hint=_advice(size, free, knobs),
+        )
+    if share > REFUSE_SHARE:
+        raise TaskError(
+            f"problem too large: {needs}; this machine has {_bytes(free)} available and "
+            f"refuses runs above {REFUSE_SHARE:.0%} of it",
+            hint=_advice(size, free, knobs),
+        )
+    warning = ""
+    if share > WARN_SHARE or estimate.wall_time > WARN_WALL_TIME:
+        advice = _advice(size, free, knobs, fitting=WARN_SHARE, wall_time=WARN_WALL_TIME)
+        warning = (
+            f"large problem: {needs} ({share:.0%} of the {_bytes(free)} available); {advice} "
+            f"to stay within {WARN_SHARE:.0%} of it and {_duration(WARN_WALL_TIME)}"
+        )
+    return SizeCheck(estimate, free, warning)
+
+
+def largest_task_points(
+    size: ProblemSize,
+    available: float | None,
+    share: float,
+    *,
+    wall_time: float | None = None,
+) -> int:
+    """The largest N_t * N_p of `size`'s robot and solver within `share` of `available` (and
+    within `wall_time` seconds when given), at most `MAX_TASK_POINTS`."""
+    largest = MAX_TASK_POINTS
+    if available is not None:
+        per_task_point = MEMORY_PER_TASK_POINT[size.solver] * _joint_scale(size, MEMORY_NV_EXPONENT)
+        budget = share * available / max(size.copies, 1) - BASE_MEMORY
+        largest = min(largest, int(budget / per_task_point))
+    if wall_time is not None:
+        fixed, linear, quadratic = WALL_TIME_FIT[size.solver]
+        # the positive root of quadratic x^2 + linear x + fixed = wall_time
+        scaled = (-linear + (linear**2 + 4 * quadratic * (wall_time - fixed)) ** 0.5) / (
+            2 * quadratic
+        )
+        largest = min(largest, int(scaled / _joint_scale(size, TIME_NV_EXPONENT)))
+    return max(0, largest)
+
+
+def _joint_scale(size: ProblemSize, exponent: float) -> float:
+    return (size.joints / REFERENCE_JOINTS) ** exponent
+
+
+def _advice(
+    size: ProblemSize,
+    available: float | None,
+    knobs: tuple[str, str],
+    *,
+    fitting: float = REFUSE_SHARE,
+    wall_time: float | None = None,
+) -> str:
+    """What to lower, and to what, naming the larger of N_p and N_t first."""
+    room = largest_task_points(size, available, fitting, wall_time=wall_time)
+    points, tasks = room // size.tasks, room // size.points
+    tasks_knob, points_knob = knobs
+    by_points = f"{points_knob} to at most {points:,}" if points >= 3 else ""
+    by_tasks = f"{tasks_knob} to at most {tasks:,}" if tasks >= 1 else ""
+    options = [by_points, by_tasks] if size.points >= size.tasks else [by_tasks, by_points]
+    options = [option for option in options if option]
+    if not options:
+        return f"lower both {points_knob} and {tasks_knob}"
+    return "lower " + " or ".join(options)
+
+
+def _check_positive(size: ProblemSize) -> None:
+    for name, value in (("N_t", size.tasks), ("N_p", size.points), ("nv", size.joints)):
+        if value < 1:
+            raise TaskError(f"problem size: {name} must be at least 1, got {value}")
+
+
+def _describe(size: ProblemSize) -> str:
+    text = f"N_t={size.tasks:,} x N_p={size.points:,} on {size.joints} joints ({size.solver}"
+    return f"{text})" if size.copies <= 1 else f"{text}, {size.copies} at once)"
+
+
+def _bytes(count: float | None) -> str:
+    if count is None:
+        return "an unknown amount of memory"
+    return f"{count / 1e9:,.1f} GB" if count >= 1e9 else f"{count / 1e6:.0f} MB"
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 2 * 3600:
+        return f"{seconds / 60:.0f} min"
+    if seconds < 2 * 86400:
+        return f"{seconds / 3600:.0f} h"
+    if seconds < 2 * 365 * 86400:
+        return f"{seconds / 86400:,.0f} days"
+    return f"{seconds / (365 * 86400):,.0f} years"
