@@ -34,6 +34,7 @@ from codesign.pipeline import (
     StageStarted,
     run_pipeline,
 )
+from codesign.session_inputs import check_session_size
 from sessions import (
     SessionSpec,
     StoredRun,
@@ -156,6 +157,9 @@ def run_batch(options: BatchOptions) -> ExitCode:
         seed=options.seed,
         w_t=options.w_t,
     )
+    size = check_session_size(spec, workers=1 if options.cluster else options.workers)
+    if size.warning and not options.quiet:
+        report_line("warning", size.warning)
     store_path = store_location(session.path, options.out)
     with claimed_output_folder(options.out):  # before the first stage: a bad --out costs nothing
         if session.bundled:
