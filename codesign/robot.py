@@ -18,6 +18,7 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from codesign.errors import RobotModelError
+from codesign.grippers import gripper_joints, looks_like_gripper
 from codesign.urdf_check import check_urdf
 
 BUNDLED_ROBOTS_DIR = Path(__file__).parent / "robots"
@@ -26,6 +27,8 @@ REVOLUTE_JOINT_TYPES = frozenset(
 )
 # Continuous joints arrive from `check_urdf` as revolute joints with limits this wide.
 UNBOUNDED_LIMIT = 1.0e3
+FRAMES_SHOWN = 8
+"""How many candidate frames an error message names before it says how many more there are."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -60,6 +63,8 @@ class RobotModel:
     warnings: tuple[str, ...]
     model: pin.Model
     """Pinocchio's numeric model without actuator or payload masses."""
+    locked_joints: tuple[str, ...] = ()
+    """Joints frozen at zero (asked for, or found by `lock_grippers`), in tree order."""
 
     @property
     def nv(self) -> int:
@@ -118,6 +123,7 @@ def load_robot(
     actuator_frames: Mapping[str, str] | None = None,
     payload_frame: str | None = None,
     locked_joints: Collection[str] | None = None,
+    lock_grippers: bool = False,
 ) -> RobotModel:
     """Load a fixed-base URDF whose actuated joints are revolute or continuous.
 
@@ -128,10 +134,10 @@ def load_robot(
             on its parent body (where a motor's stator sits).
         payload_frame: Frame holding the payload mass; default `payload`.
         locked_joints: Joints to freeze at zero (e.g. a gripper's prismatic fingers).
+        lock_grippers: Also freeze every joint `codesign.grippers.gripper_joints` finds.
     """
     path = resolve_robot_source(source)
-    locked = tuple(locked_joints or ())
-    report = check_urdf(path, locked_joints=locked)
+    report = check_urdf(path, locked_joints=_joints_to_lock(path, locked_joints, lock_grippers))
     model = _build_model(path, report.xml_text)
     _check_joint_types(path, model)
     joint_names = tuple(model.names[i] for i in range(1, model.njoints))
@@ -139,7 +145,7 @@ def load_robot(
         _actuator_anchor(path, model, name, (actuator_frames or {}).get(name))
         for name in joint_names
     )
-    payload = _frame_anchor(path, model, payload_frame or "payload", "payload_frame")
+    payload = _frame_anchor(path, model, payload_frame or "payload", "robot.payload_frame")
     q_min, q_max = _position_limits(model, report.continuous_joints, joint_names)
     return RobotModel(
         name=model.name or path.stem,
@@ -151,9 +157,72 @@ def load_robot(
         actuator_anchors=anchors,
         payload_anchor=payload,
         structural_mass=float(report.structural_mass),
-        warnings=tuple(report.warnings),
+        warnings=(*report.warnings, *_gripper_warnings(joint_names)),
         model=model,
+        locked_joints=report.locked_joints,
     )
+
+
+def payload_frame_candidates(
+    source: str | Path,
+    *,
+    locked_joints: Collection[str] | None = None,
+    lock_grippers: bool = False,
+) -> tuple[str, ...]:
+    """The links of a URDF that can hold the payload, leaf links first (see `frame_candidates`).
+
+    Needs no payload frame, so it works when `load_robot` fails for want of one.
+    """
+    path = resolve_robot_source(source)
+    report = check_urdf(path, locked_joints=_joints_to_lock(path, locked_joints, lock_grippers))
+    return frame_candidates(_build_model(path, report.xml_text))
+
+
+def frame_candidates(model: pin.Model) -> tuple[str, ...]:
+    """Link (body) frames of the model: leaf links first, deepest first, then the others.
+
+    A payload sits at the end of a chain, so the moving links nothing hangs from come first,
+    the ones with the most joints between them and the base first (a tool flange before a
+    camera mount); the other links follow in the model's order.
+    """
+    parents = {int(frame.parentFrame) for frame in model.frames}
+    bodies = [
+        (index, frame)
+        for index, frame in enumerate(model.frames)
+        if frame.type == pin.FrameType.BODY
+    ]
+    leaves = [
+        (_joint_depth(model, int(frame.parentJoint)), index)
+        for index, frame in bodies
+        if index not in parents and frame.parentJoint != 0  # a link on the base never moves
+    ]
+    leaf_indices = [index for _, index in sorted(leaves, key=lambda leaf: -leaf[0])]
+    others = [index for index, _ in bodies if index not in leaf_indices]
+    return tuple(model.frames[index].name for index in [*leaf_indices, *others])
+
+
+def _joint_depth(model: pin.Model, joint: int) -> int:
+    depth = 0
+    while joint != 0:
+        joint, depth = int(model.parents[joint]), depth + 1
+    return depth
+
+
+def _joints_to_lock(
+    path: Path, locked_joints: Collection[str] | None, lock_grippers: bool
+) -> tuple[str, ...]:
+    locked = tuple(locked_joints or ())
+    if not lock_grippers:
+        return locked
+    return locked + tuple(name for name in gripper_joints(path) if name not in locked)
+
+
+def _gripper_warnings(joint_names: tuple[str, ...]) -> tuple[str, ...]:
+    grippers = [name for name in joint_names if looks_like_gripper(name)]
+    if not grippers:
+        return ()
+    names = ", ".join(grippers)
+    return (f"{names}: looks like a gripper joint; set robot.lock_grippers = true to lock it",)
 
 
 def _build_model(path: Path, xml_text: str) -> pin.Model:
@@ -177,15 +246,23 @@ def _check_joint_types(path: Path, model: pin.Model) -> None:
         if kind not in REVOLUTE_JOINT_TYPES or model.joints[index].nq != 1:
             raise RobotModelError(
                 f"{path}: joint {model.names[index]!r} is {kind}; only revolute joints work",
-                hint="lock it with robot.locked_joints",
+                hint=_lock_hint(model.names[index]),
             )
+
+
+def _lock_hint(joint_name: str) -> str:
+    """What to write in the session to lock a joint the method cannot size."""
+    if looks_like_gripper(joint_name):
+        return f"set robot.lock_grippers = true, or add {joint_name!r} to robot.locked_joints"
+    return f"add {joint_name!r} to robot.locked_joints"
 
 
 def _frame_anchor(path: Path, model: pin.Model, frame_name: str, field: str) -> FrameAnchor:
     if not model.existFrame(frame_name):
         raise RobotModelError(
-            f"{path}: no frame named {frame_name!r} (asked for by {field})",
-            hint="add a link of that name to the URDF or name an existing link",
+            f"{path}: no frame named {frame_name!r} (asked for by {field}); "
+            f"links, leaf links first: {_shortened(frame_candidates(model))}",
+            hint=f"set {field} to one of those links, or add a link of that name to the URDF",
         )
     frame = _pick_frame(model, frame_name)
     return FrameAnchor(
@@ -193,6 +270,12 @@ def _frame_anchor(path: Path, model: pin.Model, frame_name: str, field: str) -> 
         parent_joint=int(frame.parentJoint),
         translation=np.array(frame.placement.translation, dtype=float),
     )
+
+
+def _shortened(names: tuple[str, ...]) -> str:
+    shown = ", ".join(names[:FRAMES_SHOWN])
+    more = len(names) - FRAMES_SHOWN
+    return f"{shown} and {more} more" if more > 0 else shown
 
 
 def _pick_frame(model: pin.Model, frame_name: str) -> pin.Frame:

@@ -58,6 +58,7 @@ def load_session_robot(spec: SessionSpec) -> RobotModel:
         actuator_frames=robot_spec.actuator_frame_map,
         payload_frame=robot_spec.payload_frame,
         locked_joints=robot_spec.locked_joints,
+        lock_grippers=robot_spec.lock_grippers,
     )
 
 

@@ -27,6 +27,7 @@ from pathlib import Path
 from xml.parsers import expat
 
 from codesign.errors import RobotModelError
+from codesign.grippers import looks_like_gripper
 
 ACTUATED_TYPES = frozenset({"revolute", "continuous"})
 """Joint types that carry an actuator (one degree of freedom each)."""
@@ -342,7 +343,7 @@ def _check_joint(
         checker.error(joint, None, f'type="{jtype}": fixed-base robots only', hint)
     elif jtype not in SUPPORTED_TYPES and not locked:
         text = f'type="{jtype}" is not supported (only revolute, continuous, fixed)'
-        checker.error(joint, None, text, "lock it with locked_joints, or make it fixed")
+        checker.error(joint, None, text, _lock_hint(_name(joint)))
     for tag in ("parent", "child"):
         el = joint.find(tag)
         if el is None or not el.get("link"):
@@ -355,6 +356,13 @@ def _check_joint(
     if jtype in ACTUATED_TYPES and not locked:
         _check_axis(checker, joint)
         _check_limit(checker, joint, jtype)
+
+
+def _lock_hint(joint_name: str) -> str:
+    """How to lock a joint the method cannot size: by session key, or by editing the URDF."""
+    if looks_like_gripper(joint_name):
+        return "it looks like a gripper joint: set robot.lock_grippers = true, or make it fixed"
+    return f'add "{joint_name}" to robot.locked_joints, or make it fixed'
 
 
 def _check_axis(checker: _Checker, joint: ET.Element) -> None:

@@ -106,6 +106,12 @@ class _Table:
             raise self.expect(name, f"{label or 'a finite number'} {sign}", value)
         return float(value)
 
+    def flag(self, name: str, default: bool) -> bool:
+        value = self.raw(name, default)
+        if type(value) is not bool:
+            raise self.expect(name, "true or false", value)
+        return value
+
     def number(self, name: str, default: Any, *, positive: bool = True) -> Any:
         value = self.raw(name, default)
         return self._float(name, value, positive) if name in self.data else value
@@ -237,6 +243,7 @@ def _robot(table: _Table, base_dir: Path) -> RobotSpec:
         payload_mass=table.number("payload_mass", 0.25, positive=False),
         actuator_frames=pairs,
         locked_joints=table.texts("locked_joints", ()),
+        lock_grippers=table.flag("lock_grippers", False),
         notes=table.text("notes", ""),
     )
     table.close()

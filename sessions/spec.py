@@ -47,6 +47,8 @@ class RobotSpec:
     actuator_frames: tuple[tuple[str, str], ...] = ()
     """(joint, frame) pairs: the frame carrying each listed joint's motor mass."""
     locked_joints: tuple[str, ...] = ()
+    lock_grippers: bool = False
+    """Also lock the joints that look like a gripper's (`codesign.grippers`)."""
     notes: str = ""
     """Free text (e.g. how the structural masses were estimated)."""
 

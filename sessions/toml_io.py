@@ -310,6 +310,7 @@ def _robot_lines(spec: SessionSpec, base_dir: Path | None) -> Iterator[str]:
     yield _line("payload_mass", robot.payload_mass, "kg")
     yield _line("actuator_frames", dict(robot.actuator_frames))
     yield _line("locked_joints", robot.locked_joints)
+    yield _line("lock_grippers", robot.lock_grippers)
     yield _line("notes", robot.notes)
 
 

@@ -183,6 +183,12 @@ class MainScreen(Screen[None]):
         self.edited(event.spec)
         self.query_one(RobotPanel).show(event.spec, self.robot)
 
+    @on(RobotPanel.PayloadFrameChosen)
+    def _payload_frame_chosen(self, event: RobotPanel.PayloadFrameChosen) -> None:
+        robot_spec = dataclasses.replace(self.spec.robot, payload_frame=event.frame)
+        self.adopt(dataclasses.replace(self.spec, robot=robot_spec), self.session_path, dirty=True)
+        self.notify(f"Payload frame: {event.frame}; save to keep it")
+
     @on(HistoryPanel.SettingsRecalled)
     def _recalled(self, event: HistoryPanel.SettingsRecalled) -> None:
         base = self.session_path.parent if self.session_path else None

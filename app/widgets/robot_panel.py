@@ -3,13 +3,21 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from typing import ClassVar
 
+from textual import on
 from textual.app import ComposeResult
+from textual.binding import Binding, BindingType
 from textual.containers import VerticalScroll
-from textual.widgets import DataTable, Static
+from textual.message import Message
+from textual.widgets import Button, DataTable, Static
 
+from app.dialogs.error_dialog import ErrorDialog
+from app.dialogs.frame_dialog import FrameDialog
 from app.formatting import number, vector
-from codesign.robot import RobotModel
+from codesign.errors import CodesignError
+from codesign.robot import RobotModel, payload_frame_candidates
 from sessions import SessionSpec
 
 
@@ -20,8 +28,27 @@ def _limit(value: float) -> str:
 class RobotPanel(VerticalScroll):
     """Shows the session's robot; `show` is called by the screen whenever the robot changes."""
 
+    BINDINGS: ClassVar[list[BindingType]] = [
+        Binding(
+            "p",
+            "pick_payload_frame",
+            "Payload frame",
+            id="robot.payload_frame",
+            tooltip="Pick the link that carries the payload",
+        ),
+    ]
+
+    @dataclass
+    class PayloadFrameChosen(Message):
+        """The user picked a payload frame."""
+
+        frame: str
+
+    spec: SessionSpec | None = None
+
     def compose(self) -> ComposeResult:
         yield Static("", id="robot-summary", markup=False)
+        yield Button("Payload frame... (p)", id="robot-payload-frame")
         table: DataTable[str] = DataTable(id="robot-joints", cursor_type="row", zebra_stripes=True)
         table.add_columns(
             "Joint", "q min, rad", "q max, rad", "v max, rad/s", "actuator frame", "at, m"
@@ -31,12 +58,16 @@ class RobotPanel(VerticalScroll):
 
     def show(self, spec: SessionSpec, robot: RobotModel | None) -> None:
         """Fill the view from the session and its loaded robot (None: the URDF failed)."""
+        self.spec = spec
         summary = self.query_one("#robot-summary", Static)
         table = self.query_one("#robot-joints", DataTable)
         table.clear()
         warnings = self.query_one("#robot-warnings", Static)
         if robot is None:
-            summary.update(f"URDF: {spec.robot.urdf}\nThe robot could not be loaded (see error).")
+            summary.update(
+                f"URDF: {spec.robot.urdf}\nThe robot could not be loaded (see error); "
+                "if its payload frame is missing, press p to pick one."
+            )
             warnings.update("")
             return
         payload = robot.payload_anchor
@@ -45,11 +76,7 @@ class RobotPanel(VerticalScroll):
             f"Actuated joints: {robot.nv}    Structural mass: {robot.structural_mass:.3f} kg\n"
             f"Payload: {number(spec.robot.payload_mass)} kg at frame '{payload.name}' "
             f"(offset {vector(payload.translation)} m on its body)"
-            + (
-                f"\nLocked joints: {', '.join(spec.robot.locked_joints)}"
-                if spec.robot.locked_joints
-                else ""
-            )
+            + (f"\nLocked joints: {', '.join(robot.locked_joints)}" if robot.locked_joints else "")
         )
         for index, name in enumerate(robot.joint_names):
             anchor = robot.actuator_anchors[index]
@@ -66,3 +93,29 @@ class RobotPanel(VerticalScroll):
         if spec.robot.notes:
             notes.append(" ".join(spec.robot.notes.split()))
         warnings.update("\n".join(notes))
+
+    @on(Button.Pressed, "#robot-payload-frame")
+    def _pick_pressed(self, event: Button.Pressed) -> None:
+        event.stop()
+        self.action_pick_payload_frame()
+
+    def action_pick_payload_frame(self) -> None:
+        """Offer the robot's links, leaf links first; the choice becomes the payload frame."""
+        if self.spec is None:
+            return
+        robot_spec = self.spec.robot
+        try:
+            frames = payload_frame_candidates(
+                robot_spec.urdf_path,
+                locked_joints=robot_spec.locked_joints,
+                lock_grippers=robot_spec.lock_grippers,
+            )
+        except CodesignError as error:
+            self.app.push_screen(ErrorDialog.from_error("The robot's links cannot be read", error))
+            return
+
+        def chosen(frame: str | None) -> None:
+            if frame is not None and frame != robot_spec.payload_frame:
+                self.post_message(self.PayloadFrameChosen(frame))
+
+        self.app.push_screen(FrameDialog(frames, robot_spec.payload_frame), chosen)
