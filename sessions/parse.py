@@ -110,6 +110,12 @@ class _Table:
             raise self.expect(name, f"{label or 'a finite number'} {sign}", value)
         return float(value)
 
+    def flag(self, name: str, default: Any = _ABSENT) -> Any:
+        value = self.raw(name, default)
+        if name in self.data and type(value) is not bool:
+            raise self.expect(name, "true or false", value)
+        return value
+
     def number(self, name: str, default: Any = _ABSENT, *, positive: bool = True) -> Any:
         value = self.raw(name, default)
         return self._float(name, value, positive) if name in self.data else value
@@ -247,6 +253,7 @@ def _robot(table: _Table, base_dir: Path) -> RobotSpec:
             payload_mass=table.number("payload_mass", positive=False),
             actuator_frames=pairs if frames is not None else _ABSENT,
             locked_joints=table.texts("locked_joints"),
+            lock_grippers=table.flag("lock_grippers"),
             notes=table.text("notes"),
         ),
     )
