@@ -20,21 +20,8 @@ from rich.console import Console
 from app.cli_render import OutputFormat, print_summary, report_line, stderr_console, stdout_console
 from app.exit_codes import ExitCode, exit_code_for_run
 from app.number_format import number
-from codesign.batch_outputs import build_summary, ensure_folder, write_batch_outputs
-from codesign.compare import Case
 from codesign.errors import EnvironmentProblem, SessionError
-from codesign.output_folder import claimed_output_folder
-from codesign.pipeline import (
-    PipelineEvent,
-    PipelineOutcome,
-    Stage,
-    StageFinished,
-    StageIteration,
-    StageProgress,
-    StageStarted,
-    run_pipeline,
-)
-from codesign.session_inputs import check_session_size
+from codesign.studies.compare import Case
 from sessions import (
     SessionSpec,
     StoredRun,
@@ -43,6 +30,19 @@ from sessions import (
     open_store,
     store_path_for,
     with_overrides,
+)
+from sessions.runs.batch_outputs import build_summary, ensure_folder, write_batch_outputs
+from sessions.runs.inputs import check_session_size
+from sessions.runs.output_folder import claimed_output_folder
+from sessions.runs.pipeline import (
+    PipelineEvent,
+    PipelineOutcome,
+    Stage,
+    StageFinished,
+    StageIteration,
+    StageProgress,
+    StageStarted,
+    run_pipeline,
 )
 from sessions.toml_io import DEFAULTS_DIR
 

@@ -1,6 +1,6 @@
 """How the CLI prints: result tables on stdout (table, CSV or JSON), progress and errors on stderr.
 
-Results are rendered from the run's `summary.json` document (`codesign.batch_outputs`), so the
+Results are rendered from the run's `summary.json` document (`sessions.runs.batch_outputs`), so the
 terminal table, `--format csv`, `--format json` and the file in `--out` always agree.
 """
 
@@ -19,8 +19,8 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from codesign.batch_outputs import json_ready, summary_text
-from codesign.compare import CASE_TITLES, Case
+from codesign.studies.compare import CASE_TITLES, Case
+from sessions.runs.batch_outputs import json_ready, summary_text
 
 SELECTION_ROWS_SHOWN = 10
 """Ranked combinations shown in the terminal table (all of them go to ranking.csv)."""

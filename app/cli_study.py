@@ -13,9 +13,10 @@ from rich.table import Table
 from app.cli_batch import BatchOptions, InterruptFlag, resolve_session, store_location
 from app.cli_render import report_line, stderr_console, stdout_console
 from app.exit_codes import ExitCode
-from codesign.batch_outputs import ensure_folder
 from codesign.errors import SessionError
-from codesign.studies import (
+from sessions import open_store, with_overrides
+from sessions.runs.batch_outputs import ensure_folder
+from sessions.runs.studies import (
     StudyKind,
     StudyPoint,
     StudyResult,
@@ -23,7 +24,6 @@ from codesign.studies import (
     run_study,
     study_csv,
 )
-from sessions import open_store, with_overrides
 
 
 def parse_study(value: str) -> StudyKind:

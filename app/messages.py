@@ -6,9 +6,15 @@ from dataclasses import dataclass
 
 from textual.message import Message
 
-from codesign.pipeline import PipelineOutcome, Stage, StageFinished, StageProgress, StageStarted
-from codesign.results import IterationReport
-from codesign.studies import StudyPoint, StudyResult
+from codesign.ocp.results import IterationReport
+from sessions.runs.pipeline import (
+    PipelineOutcome,
+    Stage,
+    StageFinished,
+    StageProgress,
+    StageStarted,
+)
+from sessions.runs.studies import StudyPoint, StudyResult
 
 
 @dataclass

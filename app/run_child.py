@@ -13,8 +13,8 @@ from pathlib import Path
 from typing import Any
 
 from codesign.errors import CodesignError
-from codesign.pipeline import Stage, run_pipeline
 from sessions import SessionSpec, open_store
+from sessions.runs.pipeline import Stage, run_pipeline
 
 
 def child_main(

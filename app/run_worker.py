@@ -19,9 +19,15 @@ from textual.message import Message
 from app.messages import RunFinished, RunIterated, RunStageChanged, RunStageProgressed
 from app.run_child import child_main
 from codesign import errors
-from codesign.pipeline import PipelineEvent, PipelineOutcome, Stage, StageIteration, StageProgress
-from codesign.results import IterationReport
+from codesign.ocp.results import IterationReport
 from sessions import SessionSpec
+from sessions.runs.pipeline import (
+    PipelineEvent,
+    PipelineOutcome,
+    Stage,
+    StageIteration,
+    StageProgress,
+)
 
 POLL_PERIOD = 0.1
 """How often the worker checks for cancellation and a dead child, s."""

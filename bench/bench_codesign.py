@@ -5,9 +5,10 @@
 Prints, per task count, the median over repeats of wall time (process start to result, NLP
 construction included), solver iterations, time inside the solver itself and time in function
 evaluations, plus the machine it ran on. `--solver fatrop` (default) is the stage chain
-(`codesign.stage_builder`), `--solver ipopt` the sparse NLP (`codesign.nlp_builder`).
+(`codesign.solvers.fatrop.builder`), `--solver ipopt` the sparse NLP
+(`codesign.solvers.ipopt.builder`).
 
-fatrop's stage functions are compiled to C once per machine and cached (`codesign.native`);
+fatrop's stage functions are compiled to C once per machine and cached (`codesign.solvers.native`);
 `--cold-cache` gives every run an empty cache, so each pays that compilation too. `--one N` runs
 a single solve and prints JSON (that is what each child process does).
 """
@@ -34,9 +35,9 @@ def run_one(
     started = time.perf_counter()
     import dataclasses
 
-    from codesign.problem import solve_codesign
-    from codesign.session_inputs import problem_inputs
+    from codesign.solvers.solve import solve_codesign
     from sessions import default_session, with_overrides
+    from sessions.runs.inputs import problem_inputs
 
     spec = with_overrides(default_session(), tasks=tasks, points=points, seed=seed)
     inputs = problem_inputs(spec)

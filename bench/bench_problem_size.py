@@ -1,4 +1,4 @@
-"""Calibration of `codesign.problem_size`: peak memory and wall time of co-designs by size.
+"""Calibration of `codesign.ocp.size`: peak memory and wall time of co-designs by size.
 
     python bench/bench_problem_size.py --robot arm3 --tasks 5 20 50 --points 12 35 70
     python bench/bench_problem_size.py --robot arm6 --tasks 20 --points 35
@@ -8,7 +8,7 @@ Each size runs as a fresh child process (`--one`): load the bundled arm3 session
 N_t and N_p replaced, and solve its co-design. The parent reads the child's peak resident set
 (`os.wait4`'s ru_maxrss) and its wall time, then prints one row per size, the least-squares fits
 `peak = a + b * N_t * N_p` and `wall = c0 + c1 x + c2 x^2` (x = N_t * N_p) per robot and solver,
-and the estimate `codesign.problem_size` gives for the
+and the estimate `codesign.ocp.size` gives for the
 same size, so the module's coefficients can be checked against a fresh measurement.
 `--max-iter` caps the iterations: memory peaks in the first ones (the solver allocates its work
 space before iterating), so a capped run measures memory at a fraction of the time. `--rows
@@ -31,10 +31,10 @@ from machine_info import cpu_model
 
 def run_one(robot: str, tasks: int, points: int, solver: str, max_iter: int | None) -> dict:
     """One co-design in this process; returns its outcome (the parent adds memory and time)."""
-    from codesign.problem import solve_codesign
-    from codesign.robot import BUNDLED_ROBOTS_DIR
-    from codesign.session_inputs import problem_inputs
+    from codesign.model.bundled import BUNDLED_ROBOTS_DIR
+    from codesign.solvers.solve import solve_codesign
     from sessions import default_session, with_overrides
+    from sessions.runs.inputs import problem_inputs
 
     spec = with_overrides(default_session(), tasks=tasks, points=points)
     robot_spec = dataclasses.replace(
@@ -100,7 +100,7 @@ def fit_time(rows: list[dict]) -> tuple[float, float, float]:
 
 
 def print_rows(rows: list[dict]) -> None:
-    from codesign.problem_size import ProblemSize, estimate_size
+    from codesign.ocp.size import ProblemSize, estimate_size
 
     print(
         "| robot | nv | solver | N_t | N_p | iterations | status | peak MB | wall s "

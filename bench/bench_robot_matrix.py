@@ -63,9 +63,9 @@ def robot_facts(name: str, args: argparse.Namespace) -> dict[str, object]:
     import numpy as np
     import pinocchio as pin
 
-    from codesign.dynamics import inverse_dynamics_function
-    from codesign.session_inputs import load_session_robot
+    from codesign.model.dynamics import inverse_dynamics_function
     from sessions import load_session
+    from sessions.runs.inputs import load_session_robot
 
     with tempfile.TemporaryDirectory() as scratch:
         spec = load_session(session_for(name, "fatrop", Path(scratch), args))
@@ -91,9 +91,9 @@ def robot_facts(name: str, args: argparse.Namespace) -> dict[str, object]:
 
 def run_one(name: str, solver: str, args: argparse.Namespace) -> dict[str, object]:
     """One co-design of arm `name` on `solver` in this process; its outcome as a dict."""
-    from codesign.problem import solve_codesign
-    from codesign.session_inputs import problem_inputs
+    from codesign.solvers.solve import solve_codesign
     from sessions import load_session
+    from sessions.runs.inputs import problem_inputs
 
     with tempfile.TemporaryDirectory() as scratch:
         spec = load_session(session_for(name, solver, Path(scratch), args))
@@ -120,10 +120,10 @@ def run_one(name: str, solver: str, args: argparse.Namespace) -> dict[str, objec
 
 def compile_stage_functions(name: str, args: argparse.Namespace) -> dict[str, object]:
     """Fill the C cache for arm `name`'s fatrop stage functions (what the first solve would do)."""
-    from codesign.native import compiled
-    from codesign.session_inputs import problem_inputs
-    from codesign.stage_builder import STAGE_LIBRARY, StageCodesign
+    from codesign.solvers.fatrop.builder import STAGE_LIBRARY, StageCodesign
+    from codesign.solvers.native import compiled
     from sessions import load_session
+    from sessions.runs.inputs import problem_inputs
 
     with tempfile.TemporaryDirectory() as scratch:
         spec = load_session(session_for(name, "fatrop", Path(scratch), args))

@@ -1,7 +1,7 @@
 """Whole-process benchmark of component selection on the bundled 3-DoF arm.
 
 Runs one co-design (fixed seed, the paper's 0.8 kg / 15:1 start) and then times
-`codesign.selection.select_components` over several repeats::
+`codesign.selection.ranking.select_components` over several repeats::
 
     python bench/bench_selection.py --tasks 50 --points 35 --repeats 3
 """
@@ -19,12 +19,12 @@ from machine_info import cpu_model
 from catalogues.fits import fit_motors, nominal_gearhead_mass
 from catalogues.friction import fit_friction
 from catalogues.loading import load_catalogue
-from codesign.design import Design, ParametricActuation
-from codesign.problem import ProblemSetup, solve_codesign
-from codesign.robot import load_robot
-from codesign.selection import SelectionResult, SelectionSettings, select_components
-from codesign.tasks import random_tasks
-from codesign.transcription import Transcription
+from codesign.model.design import Design, ParametricActuation
+from codesign.model.robot import load_robot
+from codesign.model.tasks import random_tasks
+from codesign.ocp.transcription import Transcription
+from codesign.selection.ranking import SelectionResult, SelectionSettings, select_components
+from codesign.solvers.solve import ProblemSetup, solve_codesign
 
 SEED = 1
 

@@ -23,14 +23,14 @@ from machine_info import cpu_model
 from catalogues.fits import fit_motors, nominal_gearhead_mass
 from catalogues.friction import fit_friction
 from catalogues.loading import load_catalogue
-from codesign.design import Design, ParametricActuation
+from codesign.model.design import Design, ParametricActuation
+from codesign.model.robot import RobotModel, load_robot
+from codesign.model.tasks import TaskSpec, random_tasks
+from codesign.ocp.results import SolveResult
+from codesign.ocp.transcription import Transcription
 from codesign.parallel import default_workers
-from codesign.problem import ProblemSetup, evaluate_baseline, optimise_trajectories
-from codesign.results import SolveResult
-from codesign.robot import RobotModel, load_robot
-from codesign.simulation import SimulationReport, SimulationSettings, simulate_result
-from codesign.tasks import TaskSpec, random_tasks
-from codesign.transcription import Transcription
+from codesign.simulation.closed_loop import SimulationReport, SimulationSettings, simulate_result
+from codesign.solvers.solve import ProblemSetup, evaluate_baseline, optimise_trajectories
 
 SEED = 20261213
 PAYLOAD = 0.25

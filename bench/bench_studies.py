@@ -23,8 +23,8 @@ import numpy as np
 def run_one(workers: int, points: int, tasks: int) -> dict[str, float]:
     """One study in this process."""
     started = time.perf_counter()
-    from codesign.studies import StudyKind, run_study
     from sessions import default_session, with_overrides
+    from sessions.runs.studies import StudyKind, run_study
 
     spec = with_overrides(default_session(), tasks=tasks)
     values = tuple(float(v) for v in np.logspace(-1, 4, points))

@@ -11,11 +11,11 @@ import difflib
 import math
 import os
 from collections.abc import Mapping
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from codesign.errors import SessionError
+from codesign.model.bundled import bundled_robot_names, resolve_robot_source
 from sessions.spec import (
     CatalogueSpec,
     DesignSpec,
@@ -37,14 +37,6 @@ TASK_SPACES = ("joint", "cartesian")
 _REQUIRED: Any = object()
 _ABSENT: Any = object()
 """Returned by a getter for a key the file leaves out; `_given` drops it."""
-
-
-def bundled_robot_names() -> tuple[str, ...]:
-    """Names of the example URDFs shipped in the `codesign` package ("arm3", ...)."""
-    folder = resources.files("codesign").joinpath("robots")
-    if not folder.is_dir():
-        return ()
-    return tuple(sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".urdf")))
 
 
 def _describe(value: Any) -> str:
@@ -234,7 +226,7 @@ def _robot(table: _Table, base_dir: Path) -> RobotSpec:
     urdf = table.text("urdf", _REQUIRED)
     bundled = bundled_robot_names()
     if urdf in bundled:
-        urdf_path = Path(str(resources.files("codesign").joinpath("robots", f"{urdf}.urdf")))
+        urdf_path = resolve_robot_source(urdf)
     else:
         try:
             urdf_path = _file(table, "urdf", urdf, base_dir).path

@@ -5,7 +5,7 @@ in `sessions/FORMAT.md`; `sessions.toml_io` reads and writes it. The dataclasses
 picklable, so a spec can be handed to a process pool as is.
 
 The field defaults below are the session defaults, written nowhere else: the parser leaves an
-absent key out so the field's default applies, `codesign.session_inputs` hands every field to the
+absent key out so the field's default applies, `sessions.runs.inputs` hands every field to the
 engine, and `tests/unit/test_format_keys.py` checks them against the tables of FORMAT.md.
 """
 
@@ -52,7 +52,7 @@ class RobotSpec:
     """(joint, frame) pairs: the frame carrying each listed joint's motor mass."""
     locked_joints: tuple[str, ...] = ()
     lock_grippers: bool = False
-    """Also lock the joints that look like a gripper's (`codesign.grippers`)."""
+    """Also lock the joints that look like a gripper's (`codesign.model.grippers`)."""
     notes: str = ""
     """Free text (e.g. how the structural masses were estimated)."""
 
@@ -85,7 +85,7 @@ class GeneratedTasks:
     seed: int = 7
     space: TaskSpace = "joint"
     """"joint": end configurations drawn in the joint limits; "cartesian": targets drawn uniformly
-    over the reachable workspace, reached by IK (`codesign.tasks.random_tasks`)."""
+    over the reachable workspace, reached by IK (`codesign.model.tasks.random_tasks`)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -194,8 +194,8 @@ class SimulationSpec:
 
     The outer loop forms `v_ref = v_ff + position_gain (q_ref - q)`; the inner loop adds a
     correction proportional to `velocity_gain (v_ref - v)` to the feed-forward torque. The
-    engine (`codesign.simulation`) defines how that correction is scaled; this spec only holds
-    the two gains.
+    engine (`codesign.simulation.closed_loop`) defines how that correction is scaled; this spec
+    only holds the two gains.
     """
 
     rate: float = 10_000.0

@@ -29,7 +29,7 @@ from typing import Any
 import numpy.typing as npt
 
 from codesign.errors import StoreError
-from sessions.liveness import process_alive, start_marker
+from codesign.liveness import process_alive, start_marker
 from sessions.store_records import (
     IterationBuffer,
     IterationRow,
@@ -244,7 +244,7 @@ class ResultStore:
         Args:
             run_id: The run.
             stage: Stage name (e.g. "codesign").
-            rows: `IterationRow`s, objects shaped like `codesign.results.IterationReport`, or
+            rows: `IterationRow`s, objects shaped like `codesign.ocp.results.IterationReport`, or
                 sequences (k, objective, inf_pr, inf_du, mu, alpha_pr[, elapsed]).
         """
         values = [(run_id, stage, *as_iteration_row(row).values()) for row in rows]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from codesign.robot import RobotModel, load_robot
+from codesign.model.robot import RobotModel, load_robot
 
 
 @pytest.fixture(scope="session")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from codesign.robot import RobotModel, load_robot
+from codesign.model.robot import RobotModel, load_robot
 
 DATA_DIR = Path(__file__).parent / "data"
 

@@ -16,7 +16,8 @@ class FrameDialog(ModalScreen[str | None]):
     """Returns the chosen frame name, or None when cancelled.
 
     Args:
-        frames: Candidate frames in the order to show them (`codesign.robot.frame_candidates`).
+        frames: Candidate frames in the order to show them
+            (`codesign.model.robot.frame_candidates`).
         current: The session's payload frame; the list starts on it (else on the first).
     """
 

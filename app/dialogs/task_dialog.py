@@ -14,8 +14,8 @@ from textual.widgets import Button, Input, Label, Static
 
 from app.formatting import parse_vector, vector
 from codesign.errors import CodesignError
-from codesign.robot import RobotModel
-from codesign.tasks import TaskSpec, validate_tasks
+from codesign.model.robot import RobotModel
+from codesign.model.tasks import TaskSpec, validate_tasks
 from sessions import ListedTask
 
 

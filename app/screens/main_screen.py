@@ -38,18 +38,8 @@ from app.widgets.studies_panel import StudiesPanel
 from app.widgets.tasks_panel import TasksPanel
 from catalogues.loading import load_catalogue
 from codesign.errors import CodesignError
-from codesign.pipeline import PipelineOutcome, Stage, StageStarted
-from codesign.problem_size import SizeCheck
-from codesign.robot import RobotModel
-from codesign.session_inputs import check_session_size, load_session_robot
-from codesign.studies import (
-    DEFAULT_VALUES,
-    StudyKind,
-    StudyPoint,
-    StudyResult,
-    check_study_size,
-    run_study,
-)
+from codesign.model.robot import RobotModel
+from codesign.ocp.size import SizeCheck
 from sessions import (
     GeneratedTasks,
     SessionSpec,
@@ -58,6 +48,16 @@ from sessions import (
     open_store,
     save_session,
     session_from_text,
+)
+from sessions.runs.inputs import check_session_size, load_session_robot
+from sessions.runs.pipeline import PipelineOutcome, Stage, StageStarted
+from sessions.runs.studies import (
+    DEFAULT_VALUES,
+    StudyKind,
+    StudyPoint,
+    StudyResult,
+    check_study_size,
+    run_study,
 )
 from sessions.store import store_path_for
 

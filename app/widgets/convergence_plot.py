@@ -6,7 +6,7 @@ import math
 from collections.abc import Sequence
 
 from app.widgets.cached_plot import CachedPlot
-from codesign.results import IterationReport
+from codesign.ocp.results import IterationReport
 
 MAX_POINTS = 150
 """Points per series drawn at most (a terminal plot has no more columns than that)."""

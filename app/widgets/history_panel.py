@@ -14,8 +14,8 @@ from textual.message import Message
 from textual.widgets import DataTable, Label, Static
 
 from app.formatting import number
-from codesign.compare import CASE_TITLES, Case
 from codesign.errors import CodesignError
+from codesign.studies.compare import CASE_TITLES, Case
 from sessions import StoredRun, open_store
 
 NO_STORE = (

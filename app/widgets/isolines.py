@@ -1,6 +1,6 @@
 """Sampled curves of constant electrical power in the motor torque-speed plane (for plotting).
 
-Electrical power is P = w tau + tau^2 / K_m^2 (`codesign.actuation.electrical_power`); along a
+Electrical power is P = w tau + tau^2 / K_m^2 (`codesign.model.actuation.electrical_power`); along a
 curve of constant P0 the speed is w = (P0 - tau^2 / K_m^2) / tau.
 """
 

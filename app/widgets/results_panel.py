@@ -13,10 +13,10 @@ from textual.widgets import DataTable, Label, Static
 
 from app.formatting import number, percent_change
 from app.widgets.torque_speed_plot import TorqueSpeedPlot
-from codesign.actuation import ActuatorParameters
-from codesign.compare import CASE_TITLES, Case
-from codesign.pipeline import PipelineOutcome
-from codesign.results import SolveResult
+from codesign.model.actuation import ActuatorParameters
+from codesign.ocp.results import SolveResult
+from codesign.studies.compare import CASE_TITLES, Case
+from sessions.runs.pipeline import PipelineOutcome
 
 
 @dataclass(frozen=True, slots=True)

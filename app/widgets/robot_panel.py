@@ -17,7 +17,7 @@ from app.dialogs.error_dialog import ErrorDialog
 from app.dialogs.frame_dialog import FrameDialog
 from app.formatting import number, vector
 from codesign.errors import CodesignError
-from codesign.robot import RobotModel, payload_frame_candidates
+from codesign.model.robot import RobotModel, payload_frame_candidates
 from sessions import SessionSpec
 
 

@@ -16,8 +16,8 @@ from textual.widgets import Button, Label, RichLog, SelectionList
 from app.number_format import number
 from app.widgets.convergence_plot import ConvergencePlot
 from app.widgets.stage_row import StageRow
-from codesign.pipeline import Stage
-from codesign.results import IterationReport
+from codesign.ocp.results import IterationReport
+from sessions.runs.pipeline import Stage
 
 STAGE_TITLES = {
     Stage.CODESIGN: "Co-design",

@@ -15,7 +15,7 @@ from app.dialogs.path_dialog import PathDialog
 from app.dialogs.rank_dialog import RankDialog
 from app.formatting import number, percent_change
 from codesign.errors import CodesignError
-from codesign.pipeline import PipelineOutcome
+from sessions.runs.pipeline import PipelineOutcome
 
 NOT_RUN = "Selection has not run: tick 'Selection' on the Run tab and run the session."
 
@@ -191,7 +191,7 @@ class SelectionPanel(VerticalScroll):
     def export_to(self, path: Path) -> None:
         """Write the shown candidate's BOM to `path` with the engine's writer."""
         try:
-            from codesign.bom import write_bom  # optional until the engine ships it
+            from codesign.selection.bom import write_bom  # optional until the engine ships it
         except ImportError:
             self.app.push_screen(ErrorDialog("BOM export", "This build has no BOM writer yet."))
             return

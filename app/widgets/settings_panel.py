@@ -15,10 +15,10 @@ from textual.widgets import Input, Label, SelectionList, Static
 
 from app.widgets.settings_fields import FIELDS, Field
 from catalogues.records import Catalogue
-from codesign.design import Design, DesignBounds
 from codesign.errors import CodesignError
-from codesign.session_inputs import problem_setup
+from codesign.model.design import Design, DesignBounds
 from sessions import SessionSpec
+from sessions.runs.inputs import problem_setup
 
 
 def check_settings(spec: SessionSpec, joint_count: int | None) -> None:

@@ -20,7 +20,7 @@ from app.dialogs.path_dialog import PathDialog
 from app.formatting import number
 from app.widgets.study_plot import StudyPlot
 from codesign.errors import SessionError
-from codesign.studies import DEFAULT_VALUES, StudyKind, StudyPoint, StudyResult, study_csv
+from sessions.runs.studies import DEFAULT_VALUES, StudyKind, StudyPoint, StudyResult, study_csv
 
 KIND_TITLES = {
     StudyKind.W_T: "w_t: task-time weight",

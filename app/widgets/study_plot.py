@@ -6,7 +6,7 @@ import math
 from collections.abc import Sequence
 
 from app.widgets.cached_plot import CachedPlot
-from codesign.studies import StudyKind, StudyPoint
+from sessions.runs.studies import StudyKind, StudyPoint
 
 X_LABELS = {
     StudyKind.W_T: "log10(w_t)",

@@ -18,8 +18,8 @@ from app.dialogs.generate_dialog import GenerateDialog
 from app.dialogs.task_dialog import TaskDialog
 from app.formatting import vector
 from codesign.errors import CodesignError
-from codesign.robot import RobotModel
-from codesign.tasks import random_tasks
+from codesign.model.robot import RobotModel
+from codesign.model.tasks import random_tasks
 from sessions import GeneratedTasks, ListedTask, TasksSpec
 
 

@@ -6,7 +6,7 @@ import numpy as np
 
 from app.widgets.cached_plot import CachedPlot
 from app.widgets.isolines import ISOLINE_LEVELS, isoline
-from codesign.results import SolveResult
+from codesign.ocp.results import SolveResult
 
 ISOLINE_COLOURS = ("blue", "cyan", "green", "gray", "yellow", "orange", "red", "magenta", "white")
 

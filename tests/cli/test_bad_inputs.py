@@ -21,9 +21,9 @@ from pathlib import Path
 import pytest
 
 from app.exit_codes import ExitCode
-from codesign.native import SCRATCH_PREFIX
-from codesign.output_folder import LOCK_FILE
+from codesign.solvers.native import SCRATCH_PREFIX
 from sessions import open_store
+from sessions.runs.output_folder import LOCK_FILE
 from sessions.toml_io import DEFAULTS_DIR
 from tests.helpers import DATA_DIR
 

@@ -19,8 +19,8 @@ from pathlib import Path
 import pytest
 
 from app.exit_codes import ExitCode
-from codesign.batch_outputs import BOM_FILE, RANKING_FILE, SUMMARY_FILE
 from sessions import RunStatus, load_session, open_store, save_session
+from sessions.runs.batch_outputs import BOM_FILE, RANKING_FILE, SUMMARY_FILE
 from sessions.toml_io import DEFAULTS_DIR
 
 QUICK = DEFAULTS_DIR / "quick.toml"

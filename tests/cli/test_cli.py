@@ -22,7 +22,6 @@ from app import cli_batch
 from app.cli import run
 from app.exit_codes import ExitCode, exit_code_for, exit_code_for_run
 from catalogues import load_catalogue
-from codesign.batch_outputs import json_ready, ranking_csv, selection_rows
 from codesign.errors import (
     CatalogueError,
     CodesignError,
@@ -33,10 +32,11 @@ from codesign.errors import (
     StoreError,
     TaskError,
 )
-from codesign.pipeline import PipelineOutcome, Stage
-from codesign.selection import Candidate, JointParts, SelectionResult
-from codesign.session_inputs import problem_inputs
+from codesign.selection.ranking import Candidate, JointParts, SelectionResult
 from sessions import RunStatus, open_store
+from sessions.runs.batch_outputs import json_ready, ranking_csv, selection_rows
+from sessions.runs.inputs import problem_inputs
+from sessions.runs.pipeline import PipelineOutcome, Stage
 from sessions.toml_io import DEFAULTS_DIR
 from tests.helpers import DATA_DIR
 
@@ -393,7 +393,7 @@ def test_ranking_csv_and_summary_rows_of_a_selection() -> None:
 
 def test_skip_accepts_the_single_task_case() -> None:
     from app.cli_batch import parse_skip
-    from codesign.compare import Case
-    from codesign.pipeline import Stage
+    from codesign.studies.compare import Case
+    from sessions.runs.pipeline import Stage
 
     assert parse_skip(["select,single_task"]) == frozenset({Stage.SELECT, Case.SINGLE_TASK})

@@ -15,17 +15,17 @@ import casadi as ca
 import numpy as np
 import pytest
 
-import codesign.stage_functions as stage_functions
-from codesign.design import Design
-from codesign.problem import ProblemSetup, SolverOptions, solve_codesign
-from codesign.results import SolveStatus
-from codesign.session_inputs import problem_inputs
-from codesign.stage_builder import StageCodesign
-from codesign.stage_layout import StageLayout
-from codesign.stage_regularity import describe_row
-from codesign.tasks import random_tasks
-from codesign.transcription import Transcription, position_bounds
+import codesign.solvers.fatrop.stage_functions as stage_functions
+from codesign.model.design import Design
+from codesign.model.tasks import random_tasks
+from codesign.ocp.results import SolveStatus
+from codesign.ocp.transcription import Transcription, position_bounds
+from codesign.solvers.fatrop.builder import StageCodesign
+from codesign.solvers.fatrop.layout import StageLayout
+from codesign.solvers.fatrop.regularity import describe_row
+from codesign.solvers.solve import ProblemSetup, SolverOptions, solve_codesign
 from sessions import default_session
+from sessions.runs.inputs import problem_inputs
 from tests.helpers import DATA_DIR
 
 CONTINUOUS_URDF = DATA_DIR / "urdf" / "arm3_continuous.urdf"

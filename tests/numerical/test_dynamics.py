@@ -6,7 +6,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from codesign.dynamics import inverse_dynamics_function
+from codesign.model.dynamics import inverse_dynamics_function
 from tests.helpers import load_test_robot
 
 ROBOTS = ["arm3", "arm6", "ur5", "panda", "z1"]

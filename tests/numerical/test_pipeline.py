@@ -6,10 +6,10 @@ from pathlib import Path
 
 import pytest
 
-from codesign.compare import Case
-from codesign.native import native_enabled
-from codesign.pipeline import Stage, StageFinished, StageProgress, run_pipeline
+from codesign.solvers.native import native_enabled
+from codesign.studies.compare import Case
 from sessions import RunStatus, default_session, open_store, with_overrides
+from sessions.runs.pipeline import Stage, StageFinished, StageProgress, run_pipeline
 
 
 @pytest.fixture(scope="module")

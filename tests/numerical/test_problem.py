@@ -13,19 +13,19 @@ import pytest
 from catalogues.fits import fit_motors, nominal_gearhead_mass
 from catalogues.friction import PAPER_PAIRINGS, fit_friction
 from catalogues.loading import load_catalogue
-from codesign.design import Design, DesignBounds, ParametricActuation
 from codesign.errors import TaskError
-from codesign.evaluation import CostWeights
-from codesign.problem import (
+from codesign.model.design import Design, DesignBounds, ParametricActuation
+from codesign.model.tasks import random_tasks
+from codesign.ocp.evaluation import CostWeights
+from codesign.ocp.results import SolveStatus
+from codesign.ocp.transcription import Transcription
+from codesign.solvers.solve import (
     ProblemSetup,
     SolverOptions,
     evaluate_baseline,
     optimise_trajectories,
     solve_codesign,
 )
-from codesign.results import SolveStatus
-from codesign.tasks import random_tasks
-from codesign.transcription import Transcription
 
 # N·m: IPOPT tol 1e-6 holds on rows scaled by the peak joint torque (a few N·m)
 RESIDUAL_TOLERANCE = 1e-5

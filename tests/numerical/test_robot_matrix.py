@@ -13,10 +13,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from codesign.dynamics import inverse_dynamics_function
-from codesign.problem import solve_codesign
-from codesign.session_inputs import load_session_robot, problem_inputs
+from codesign.model.dynamics import inverse_dynamics_function
+from codesign.solvers.solve import solve_codesign
 from sessions import load_session
+from sessions.runs.inputs import load_session_robot, problem_inputs
 from tests.robot_matrix import MATRIX, MatrixRobot, example_robot_data_dir, write_matrix_session
 
 RNEA_TOLERANCE = 1e-9

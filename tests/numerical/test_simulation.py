@@ -12,21 +12,21 @@ import pytest
 from catalogues.fits import fit_motors, nominal_gearhead_mass
 from catalogues.friction import fit_friction
 from catalogues.loading import load_catalogue
-from codesign.actuation import PEAK_TORQUE_FACTOR, ActuatorParameters, electrical_power
-from codesign.design import Design, ParametricActuation
 from codesign.errors import TaskError
-from codesign.evaluation import CostWeights
-from codesign.problem import ProblemSetup, evaluate_baseline, optimise_trajectories
-from codesign.results import SolveResult, TaskTrajectory
-from codesign.robot import RobotModel
-from codesign.simulation import (
+from codesign.model.actuation import PEAK_TORQUE_FACTOR, ActuatorParameters, electrical_power
+from codesign.model.design import Design, ParametricActuation
+from codesign.model.robot import RobotModel
+from codesign.model.tasks import TaskSpec, random_tasks
+from codesign.ocp.evaluation import CostWeights
+from codesign.ocp.results import SolveResult, TaskTrajectory
+from codesign.ocp.transcription import Transcription
+from codesign.simulation.closed_loop import (
     SimulationSettings,
     plant_model,
     simulate_result,
     simulate_trajectory,
 )
-from codesign.tasks import TaskSpec, random_tasks
-from codesign.transcription import Transcription
+from codesign.solvers.solve import ProblemSetup, evaluate_baseline, optimise_trajectories
 
 PAYLOAD = 0.25
 WEIGHTS = CostWeights()

@@ -2,7 +2,8 @@
 
 The stage NLP assembles its derivatives from per-stage blocks; they are checked here against
 CasADi differentiating the whole assembled problem symbolically. The solve is checked against
-the IPOPT formulation of the same co-design (`codesign.nlp_builder`), an independent transcription.
+the IPOPT formulation of the same co-design (`codesign.solvers.ipopt.builder`), an independent
+transcription.
 """
 
 from __future__ import annotations
@@ -13,18 +14,18 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from codesign.design import Design
-from codesign.native import compiled, native_enabled
-from codesign.problem import ProblemSetup, solve_codesign
-from codesign.result_assembly import task_guesses
-from codesign.results import SolveStatus
-from codesign.session_inputs import problem_inputs
-from codesign.stage_builder import StageCodesign
-from codesign.stage_functions import boundary_stage, final_stage, interval_stage
-from codesign.stage_nlp import StageKinds, StageNlp
-from codesign.tasks import random_tasks, validate_tasks
-from codesign.transcription import Transcription
+from codesign.model.design import Design
+from codesign.model.tasks import random_tasks, validate_tasks
+from codesign.ocp.assembly import task_guesses
+from codesign.ocp.results import SolveStatus
+from codesign.ocp.transcription import Transcription
+from codesign.solvers.fatrop.builder import StageCodesign
+from codesign.solvers.fatrop.stage_functions import boundary_stage, final_stage, interval_stage
+from codesign.solvers.fatrop.stage_nlp import StageKinds, StageNlp
+from codesign.solvers.native import compiled, native_enabled
+from codesign.solvers.solve import ProblemSetup, solve_codesign
 from sessions import default_session
+from sessions.runs.inputs import problem_inputs
 
 
 @pytest.fixture(scope="module")

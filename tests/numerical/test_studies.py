@@ -7,8 +7,8 @@ from pathlib import Path
 import pytest
 from dask import distributed
 
-from codesign.studies import StudyKind, run_study, study_csv
 from sessions import default_session, open_store, with_overrides
+from sessions.runs.studies import StudyKind, run_study, study_csv
 
 VALUES = (1.0, 10.0, 100.0)
 

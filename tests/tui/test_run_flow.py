@@ -13,8 +13,8 @@ from app.main import CodesignApp
 from app.messages import RunFinished, RunIterated, RunStageChanged
 from app.screens.main_screen import MainScreen
 from app.widgets.results_panel import ResultsPanel, trajectory_sources
-from codesign.pipeline import Stage
 from sessions import RunStatus, open_store, store_path_for
+from sessions.runs.pipeline import Stage
 from tests.tui.conftest import of_type, wait_for, write_session
 
 

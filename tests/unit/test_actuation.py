@@ -19,7 +19,8 @@ from catalogues.friction import (
 )
 from catalogues.loading import load_catalogue
 from catalogues.records import Catalogue
-from codesign.actuation import (
+from codesign.errors import CatalogueError
+from codesign.model.actuation import (
     ActuatorParameters,
     discrete_actuator,
     electrical_power,
@@ -32,7 +33,6 @@ from codesign.actuation import (
     speed_limit_residuals,
     torque_limit_residuals,
 )
-from codesign.errors import CatalogueError
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "catalogues"
 

@@ -14,10 +14,10 @@ from syrupy.location import PyTestLocation
 
 from catalogues.loading import load_catalogue
 from catalogues.records import Catalogue
-from codesign.actuation import discrete_actuator
-from codesign.bom import BOM_COLUMNS, bom_csv, spreadsheet_safe, write_bom
 from codesign.errors import CodesignError
-from codesign.selection import Candidate, JointParts
+from codesign.model.actuation import discrete_actuator
+from codesign.selection.bom import BOM_COLUMNS, bom_csv, spreadsheet_safe, write_bom
+from codesign.selection.ranking import Candidate, JointParts
 
 GOLDEN_DIR = Path(__file__).resolve().parent.parent / "golden"
 JOINTS = ("base_yaw", "shoulder_pitch", "elbow_pitch")

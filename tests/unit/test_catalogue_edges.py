@@ -12,8 +12,8 @@ from catalogues.file_kind import FileKind
 from catalogues.loading import file_kind, load_catalogue
 from catalogues.records import Catalogue
 from codesign.errors import CatalogueError
-from codesign.session_inputs import session_catalogue
 from sessions import default_session, load_session
+from sessions.runs.inputs import session_catalogue
 from sessions.toml_io import DEFAULTS_DIR
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "catalogues"

@@ -23,10 +23,10 @@ import tomli_w
 
 import sessions
 from codesign.errors import SessionError
-from codesign.multistart import start_designs
-from codesign.problem import ProblemSetup
-from codesign.session_inputs import problem_inputs, selection_settings
-from codesign.simulation import SimulationSettings
+from codesign.simulation.closed_loop import SimulationSettings
+from codesign.solvers.solve import ProblemSetup
+from codesign.studies.multistart import start_designs
+from sessions.runs.inputs import problem_inputs, selection_settings
 from sessions.spec import SessionSpec
 from sessions.toml_io import dump_session, session_from_text
 from tests.helpers import DATA_DIR, example_robot_data_dir

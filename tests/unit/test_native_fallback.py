@@ -19,7 +19,7 @@ from pathlib import Path
 import casadi as ca
 import pytest
 
-from codesign import native
+from codesign.solvers import native
 
 TIMEOUT_S = 30.0
 
@@ -50,7 +50,7 @@ def test_a_failing_compiler_falls_back_and_says_so(
 ) -> None:
     monkeypatch.setenv("CC", "/bin/false")
     function = doubling()
-    with caplog.at_level(logging.WARNING, logger="codesign.native"):
+    with caplog.at_level(logging.WARNING, logger="codesign.solvers.native"):
         (result,) = native.compiled([function], "edges_test")
     assert result is function  # the interpreted original, same numbers
     (record,) = caplog.records
@@ -98,7 +98,7 @@ def test_a_killed_compile_leaves_a_scratch_folder_that_the_next_compile_removes(
         [
             sys.executable,
             "-c",
-            "import casadi as ca; from codesign import native; x = ca.SX.sym('x');"
+            "import casadi as ca; from codesign.solvers import native; x = ca.SX.sym('x');"
             "native.compiled([ca.Function('edges_double', [x], [2 * x])], 'edges_test')",
         ],
         env={**os.environ, "CC": str(hanging)},

@@ -8,7 +8,7 @@ import time
 import pytest
 
 from codesign.errors import TaskError
-from codesign.problem_size import (
+from codesign.ocp.size import (
     MAX_TASK_POINTS,
     REFUSE_SHARE,
     WARN_SHARE,
@@ -19,9 +19,9 @@ from codesign.problem_size import (
     largest_task_points,
     session_size,
 )
-from codesign.session_inputs import check_session_size, problem_inputs
-from codesign.studies import StudyKind, check_study_size, run_study
 from sessions import default_session, open_store, with_overrides
+from sessions.runs.inputs import check_session_size, problem_inputs
+from sessions.runs.studies import StudyKind, check_study_size, run_study
 
 PAPER = ProblemSize(tasks=50, points=35, joints=3)
 """The bundled arm3_paper co-design: 436 MB measured in the calibration."""

@@ -12,20 +12,13 @@ from catalogues.fits import fit_motors, nominal_gearhead_mass
 from catalogues.friction import PAPER_PAIRINGS, FrictionModel, fit_friction
 from catalogues.loading import load_catalogue
 from catalogues.records import Catalogue, GearheadRecord, MotorRecord
-from codesign.design import Design, ParametricActuation
 from codesign.errors import SelectionError
-from codesign.problem import ProblemSetup, solve_codesign
-from codesign.results import SolveResult, SolveStatus, TaskTrajectory
-from codesign.robot import RobotModel
-from codesign.selection import (
-    Candidate,
-    JointParts,
-    SelectionResult,
-    SelectionSettings,
-    _rank,
-    select_components,
-)
-from codesign.selection_feasibility import (
+from codesign.model.design import Design, ParametricActuation
+from codesign.model.robot import RobotModel
+from codesign.model.tasks import TaskSpec, random_tasks
+from codesign.ocp.results import SolveResult, SolveStatus, TaskTrajectory
+from codesign.ocp.transcription import Transcription
+from codesign.selection.feasibility import (
     JointLoads,
     compatible_gearheads,
     joint_options,
@@ -33,8 +26,15 @@ from codesign.selection_feasibility import (
     neighbours,
     pair_rejections,
 )
-from codesign.tasks import TaskSpec, random_tasks
-from codesign.transcription import Transcription
+from codesign.selection.ranking import (
+    Candidate,
+    JointParts,
+    SelectionResult,
+    SelectionSettings,
+    _rank,
+    select_components,
+)
+from codesign.solvers.solve import ProblemSetup, solve_codesign
 
 SETUP = ProblemSetup(transcription=Transcription(points=12))
 
@@ -348,7 +348,7 @@ def _result(status: SolveStatus, cost: float) -> SolveResult:
 def test_rank_orders_usable_and_lists_failed_after(
     catalogue: Catalogue, friction: FrictionModel
 ) -> None:
-    from codesign.actuation import discrete_actuator
+    from codesign.model.actuation import discrete_actuator
 
     motor, gearhead = catalogue.motor("500267"), catalogue.gearhead("223084")
     option = (JointParts(0, motor, gearhead), discrete_actuator(motor, gearhead, friction))

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from codesign.errors import TaskError
-from codesign.session_inputs import problem_inputs
 from sessions import default_session, load_session, with_overrides
+from sessions.runs.inputs import problem_inputs
 
 DATA = Path(__file__).parent.parent / "data"
 

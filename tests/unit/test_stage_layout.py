@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from codesign.stage_layout import StageLayout
+from codesign.solvers.fatrop.layout import StageLayout
 
 
 @pytest.mark.parametrize(

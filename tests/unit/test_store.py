@@ -111,7 +111,7 @@ def test_run_round_trip_with_arrays_files_and_iterations(tmp_path: Path) -> None
 
 @dataclass(frozen=True)
 class FakeReport:
-    """Shaped like codesign.results.IterationReport."""
+    """Shaped like codesign.ocp.results.IterationReport."""
 
     iteration: int
     objective: float

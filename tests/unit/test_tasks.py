@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from codesign.errors import TaskError
-from codesign.robot import RobotModel, load_robot
-from codesign.tasks import (
+from codesign.model.robot import RobotModel, load_robot
+from codesign.model.tasks import (
     REACH_TOLERANCE,
     TaskSpec,
     random_tasks,

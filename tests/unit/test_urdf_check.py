@@ -16,10 +16,10 @@ import pinocchio as pin
 import pytest
 
 from codesign.errors import RobotModelError
-from codesign.urdf_check import CONTINUOUS_RANGE, UrdfReport, check_urdf
+from codesign.model.urdf_check import CONTINUOUS_RANGE, UrdfReport, check_urdf
 
 DATA = Path(__file__).parents[1] / "data" / "urdf"
-ARM6 = Path(__file__).parents[2] / "codesign" / "robots" / "arm6.urdf"
+ARM6 = Path(__file__).parents[2] / "codesign" / "model" / "robots" / "arm6.urdf"
 ARM6_JOINTS = (
     "base_yaw",
     "shoulder_pitch",

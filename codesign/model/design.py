@@ -1,0 +1,114 @@
+"""Design parameters gamma (motor mass and gear ratio per joint) and the parametric actuation.
+
+`ParametricActuation` turns a continuous design into each joint's actuator parameters through the
+catalogue regressions; it works on floats and on CasADi symbols alike, so the same model serves
+the NLP and the checks of its solution.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from catalogues.fits import MotorFits
+from catalogues.friction import FrictionModel
+from codesign.errors import TaskError
+from codesign.model.actuation import ActuatorParameters, parametric_actuator
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Design:
+    """One continuous actuation design."""
+
+    motor_mass: npt.NDArray[np.float64]
+    """Motor mass per joint, kg, shape (nv,)."""
+    gear_ratio: npt.NDArray[np.float64]
+    """Gear ratio per joint (-), shape (nv,)."""
+
+    @classmethod
+    def uniform(cls, nv: int, motor_mass: float, gear_ratio: float) -> Design:
+        """The same motor mass and ratio at every joint (the paper's 0.8 kg / 15 start)."""
+        return cls(np.full(nv, float(motor_mass)), np.full(nv, float(gear_ratio)))
+
+    @property
+    def vector(self) -> npt.NDArray[np.float64]:
+        """gamma = [m_1..m_n, n_1..n_n], shape (2 nv,)."""
+        return np.concatenate([self.motor_mass, self.gear_ratio])
+
+    @classmethod
+    def from_vector(cls, gamma: npt.ArrayLike) -> Design:
+        """Inverse of `vector`."""
+        values = np.asarray(gamma, dtype=float).ravel()
+        half = values.size // 2
+        return cls(values[:half].copy(), values[half:].copy())
+
+
+@dataclass(frozen=True, slots=True)
+class DesignBounds:
+    """Box bounds gamma_min <= gamma <= gamma_max, the same for every joint."""
+
+    motor_mass: tuple[float, float] = (0.1, 1.0)
+    """kg."""
+    gear_ratio: tuple[float, float] = (1.0, 100.0)
+
+    def validate(self, design: Design | None = None) -> None:
+        """Raise TaskError for inverted or non-positive bounds, or a design outside them."""
+        for field, (low, high) in (
+            ("motor_mass", self.motor_mass),
+            ("gear_ratio", self.gear_ratio),
+        ):
+            if not (np.isfinite(low) and np.isfinite(high) and 0.0 < low < high):
+                raise TaskError(
+                    f"design.{field}_bounds [{low}, {high}] must satisfy 0 < min < max",
+                    hint="swap or correct the bounds",
+                )
+        if design is None:
+            return
+        for field, values, (low, high) in (
+            ("initial_motor_mass", design.motor_mass, self.motor_mass),
+            ("initial_gear_ratio", design.gear_ratio, self.gear_ratio),
+        ):
+            if np.any(values < low) or np.any(values > high):
+                raise TaskError(
+                    f"design.{field} {values.tolist()} lies outside [{low}, {high}]",
+                    hint="move the initial design inside the bounds",
+                )
+
+    def lower(self, nv: int) -> npt.NDArray[np.float64]:
+        """gamma_min, shape (2 nv,)."""
+        return np.concatenate([np.full(nv, self.motor_mass[0]), np.full(nv, self.gear_ratio[0])])
+
+    def upper(self, nv: int) -> npt.NDArray[np.float64]:
+        """gamma_max, shape (2 nv,)."""
+        return np.concatenate([np.full(nv, self.motor_mass[1]), np.full(nv, self.gear_ratio[1])])
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class ParametricActuation:
+    """Actuator parameters as functions of (motor mass, gear ratio), from catalogue fits."""
+
+    fits: MotorFits
+    friction: FrictionModel
+    gearhead_mass: float
+    """The paper's nominal fixed gearhead mass, kg, added at each actuator anchor."""
+
+    def actuators(self, motor_mass: object, gear_ratio: object) -> list[ActuatorParameters]:
+        """One `ActuatorParameters` per joint; entries may be floats or CasADi symbols."""
+        return [
+            parametric_actuator(m, n, self.fits, self.friction, self.gearhead_mass)
+            for m, n in zip(motor_mass, gear_ratio, strict=True)  # type: ignore[call-overload]
+        ]
+
+    def for_design(self, design: Design) -> list[ActuatorParameters]:
+        """Numeric actuator parameters of a continuous design."""
+        return self.actuators(
+            [float(m) for m in design.motor_mass], [float(n) for n in design.gear_ratio]
+        )
+
+    def warnings_for(self, design: Design) -> tuple[str, ...]:
+        """Where a design leaves the mass range the fits were made on."""
+        return tuple(
+            message for mass in design.motor_mass for message in self.fits.warnings_for(float(mass))
+        )

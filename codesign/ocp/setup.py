@@ -1,0 +1,87 @@
+"""How a solve is set up: payload, cost weights, transcription and IPOPT options."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from codesign.ocp.evaluation import CostWeights
+from codesign.ocp.results import IterationReport
+from codesign.ocp.transcription import Transcription
+
+IterationCallback = Callable[[IterationReport], None]
+CancelCheck = Callable[[], bool]
+
+
+@dataclass(frozen=True, slots=True)
+class SolverOptions:
+    """IPOPT settings, written out in one place."""
+
+    max_iter: int = 3000
+    tol: float = 1e-6
+    acceptable_tol: float = 1e-4
+    linear_solver: str = "mumps"
+    print_level: int = 0
+    mu_init: float = 1e-2
+    """Initial barrier parameter; small because the initial guess is already feasible-ish."""
+    expand: bool = True
+    """Expand to SX and form exact derivatives once (`codesign.solvers.ipopt.derivatives`)."""
+    decompose_tasks: bool = True
+    """Solve fixed-design trajectory optimisations task by task (they are independent)."""
+    lift_shared: bool = True
+    """Per-interval copies of T and gamma (see `NlpLayout.lifted`)."""
+    stage_intervals: int = 2
+    """Collocation intervals per fatrop stage (`codesign.solvers.fatrop.layout`)."""
+    codesign_solver: str = "fatrop"
+    """Solver of the co-design NLP: "fatrop" (the stage chain, `codesign.solvers.fatrop.builder`)
+    or "ipopt" (one sparse NLP, `codesign.solvers.ipopt.builder`). Fixed-design solves always use
+    IPOPT."""
+    extra: tuple[tuple[str, object], ...] = field(default_factory=tuple)
+
+    def ipopt_options(self) -> dict[str, object]:
+        """The `ipopt.*` dictionary handed to `casadi.nlpsol`."""
+        options: dict[str, object] = {
+            "max_iter": self.max_iter,
+            "tol": self.tol,
+            "acceptable_tol": self.acceptable_tol,
+            "linear_solver": self.linear_solver,
+            "print_level": self.print_level,
+            "sb": "yes",
+            # Measured on arm3 (bench/bench_codesign.py): the monotone barrier from a small
+            # mu_init needs fewer iterations than "adaptive" here, and skips the adaptive
+            # strategy's extra quality-function solves (a third of IPOPT's time at 10 tasks).
+            "mu_strategy": "monotone",
+            "mu_init": self.mu_init,
+            # MUMPS' default over-allocation (1000 %) made every factorization page-fault its
+            # work space in again: 3 s of system time in 20 s at 20 tasks; 50 % removes it.
+            "mumps_mem_percent": 50,
+        }
+        options.update(dict(self.extra))
+        return options
+
+    def fatrop_options(self) -> dict[str, object]:
+        """The `fatrop.*` dictionary: the same tolerances, limit and barrier start as IPOPT's."""
+        return {
+            "max_iter": self.max_iter,
+            "tol": self.tol,
+            # IPOPT's "acceptable" termination, with IPOPT's default of 15 iterations in a row.
+            "tol_acceptable": self.acceptable_tol,
+            "acceptable_iter": 15,
+            "mu_init": self.mu_init,
+            "print_level": self.print_level,
+            # The co-design's Hessian is indefinite at most iterates, so every step needs an
+            # inertia correction. Growing a failed regularisation 2x instead of 8x keeps it near
+            # the smallest that works; measured on arm3, 50 tasks: 446 -> 334 iterations.
+            "kappa_wplus": 2.0,
+        }
+
+
+@dataclass(frozen=True, slots=True)
+class ProblemSetup:
+    """Everything a solve needs besides the robot, the tasks and the actuators."""
+
+    payload_mass: float = 0.25
+    """kg."""
+    weights: CostWeights = field(default_factory=CostWeights)
+    transcription: Transcription = field(default_factory=Transcription)
+    solver: SolverOptions = field(default_factory=SolverOptions)

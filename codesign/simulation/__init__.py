@@ -1,0 +1,1 @@
+"""codesign.simulation.closed_loop."""

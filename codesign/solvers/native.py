@@ -1,0 +1,183 @@
+"""Small CasADi functions compiled to C once per machine, with the SX originals as fallback.
+
+The stage functions (`codesign.solvers.fatrop.stage_functions`) are evaluated tens of thousands
+of times per co-design; CasADi's SX virtual machine runs them several times slower than the same
+code compiled. The generated C source is hashed, so a shared library is built once per distinct
+function set (robot, actuation model, smoothing) and reused by every later process from the
+cache directory. No compiler, or `CODESIGN_NATIVE=0`, means the SX functions are used as they
+are: same numbers, slower. A compile that fails is said once per process, as a warning on the
+``codesign.solvers.native`` logger (`fallback_notices` turns it into a progress line).
+
+Each compile works in its own scratch folder in the cache directory and renames the finished
+library into place, so a reader never loads half a library. A compile that was killed leaves
+its scratch folder behind; the next compile removes it (`sweep_stale_scratch`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+import os
+import shutil
+import socket
+import subprocess
+import tempfile
+import time
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+
+import casadi as ca
+
+from codesign.liveness import process_alive
+
+# -O1: the generated code is long straight-line arithmetic, which -O2 does not run faster
+# (arm3 stage Hessian 5.6 ms per 875 stages either way) but compiles 1.5x (arm3, 0.9 MB of C:
+# 4.4 s vs 6.4 s) to 4x (arm6, 4.7 MB: 16 s vs 68 s) slower.
+COMPILE_FLAGS = ("-O1", "-shared", "-fPIC")
+COMPILE_TIMEOUT_S = 300
+SCRATCH_PREFIX = ".build-"
+"""Scratch folders are ``.build-<host>-<pid>-<random>`` in the cache directory."""
+STALE_AFTER_S = 2 * COMPILE_TIMEOUT_S
+"""A scratch folder this old belongs to no running compile, whatever host made it."""
+FALLBACK = "fell back to interpreted CasADi functions (same results, slower)"
+
+_log = logging.getLogger(__name__)
+
+
+def cache_directory() -> Path:
+    """Where compiled libraries are kept: $CODESIGN_CACHE_DIR, else ~/.cache/codesign-tui."""
+    configured = os.environ.get("CODESIGN_CACHE_DIR")
+    if configured:
+        return Path(configured)
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "codesign-tui"
+
+
+def native_enabled() -> bool:
+    """Whether compiling is allowed and a C compiler is on the PATH."""
+    if os.environ.get("CODESIGN_NATIVE", "1") == "0":
+        return False
+    return _compiler() is not None
+
+
+def _compiler() -> str | None:
+    for candidate in (os.environ.get("CC"), "cc", "gcc"):
+        if candidate and shutil.which(candidate):
+            return candidate
+    return None
+
+
+def _library(functions: Sequence[ca.Function], label: str) -> tuple[Path, str]:
+    """Where the library of `functions` is (or would be) cached, and its C source."""
+    generator = ca.CodeGenerator(f"{label}.c", {"with_header": False})
+    for function in functions:
+        generator.add(function)
+    source = generator.dump()
+    digest = hashlib.sha256(
+        "\n".join([ca.__version__, " ".join(COMPILE_FLAGS), source]).encode()
+    ).hexdigest()[:20]
+    return cache_directory() / f"{label}_{digest}.so", source
+
+
+def needs_compiling(functions: Sequence[ca.Function], label: str) -> bool:
+    """Whether `compiled` would run the compiler for these functions (to say so first)."""
+    return native_enabled() and not _library(functions, label)[0].exists()
+
+
+def compiled(functions: Sequence[ca.Function], label: str) -> list[ca.Function]:
+    """C versions of `functions` (same names and signatures), or the functions themselves.
+
+    Falls back to the originals when no compiler is found or compiling fails; the result is
+    the same either way, only slower. A failure is logged as a warning (see `fallback_notices`).
+    """
+    compiler = _compiler()
+    if compiler is None or os.environ.get("CODESIGN_NATIVE", "1") == "0":
+        return list(functions)
+    library, source = _library(functions, label)
+    if not library.exists():
+        problem = _build(compiler, source, library)
+        if problem is not None:
+            _log.warning("compiling %s to C failed (%s); %s", label, problem, FALLBACK)
+            return list(functions)
+    try:
+        return [ca.external(function.name(), str(library)) for function in functions]
+    except RuntimeError as error:
+        first = str(error).strip().splitlines()[0] if str(error).strip() else "no detail"
+        _log.warning("loading %s failed (%s); %s", library, first, FALLBACK)
+        return list(functions)
+
+
+@contextmanager
+def fallback_notices(report: Callable[[str], None]) -> Iterator[None]:
+    """Pass every compile-failure warning made inside the block to `report`, not to stderr."""
+
+    class _Forward(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            report(record.getMessage())
+
+    handler = _Forward(logging.WARNING)
+    _log.addHandler(handler)
+    try:
+        yield
+    finally:
+        _log.removeHandler(handler)
+
+
+def _build(compiler: str, source: str, library: Path) -> str | None:
+    """Compile `source` into `library` atomically (parallel processes may race).
+
+    Returns:
+        None when built, else what went wrong, in a few words.
+    """
+    try:
+        library.parent.mkdir(parents=True, exist_ok=True)
+        sweep_stale_scratch(library.parent)
+        prefix = f"{SCRATCH_PREFIX}{socket.gethostname()}-{os.getpid()}-"
+        with tempfile.TemporaryDirectory(dir=library.parent, prefix=prefix) as scratch:
+            c_file = Path(scratch) / "stage.c"
+            c_file.write_text(source)
+            output = Path(scratch) / library.name
+            done = subprocess.run(
+                [compiler, *COMPILE_FLAGS, str(c_file), "-o", str(output), "-lm"],
+                capture_output=True,
+                timeout=COMPILE_TIMEOUT_S,
+                check=False,
+            )
+            if done.returncode != 0:
+                return f"{compiler} exited with {done.returncode}{_first_line(done.stderr)}"
+            os.replace(output, library)
+    except subprocess.TimeoutExpired:
+        return f"{compiler} took longer than {COMPILE_TIMEOUT_S} s"
+    except (OSError, subprocess.SubprocessError) as error:
+        return f"{compiler}: {getattr(error, 'strerror', None) or error}"
+    return None
+
+
+def _first_line(stderr: bytes) -> str:
+    """``: <first line of the compiler's messages>``, or nothing when it printed none."""
+    lines = stderr.decode(errors="replace").strip().splitlines()
+    return f": {lines[0].strip()}" if lines else ""
+
+
+def sweep_stale_scratch(cache: Path) -> tuple[Path, ...]:
+    """Remove scratch folders of compiles that are no longer running; return those removed.
+
+    A folder is stale when its process (on this host) is gone, or when it is older than
+    `STALE_AFTER_S` (made on another host sharing the cache, or by a reused pid).
+    """
+    removed = []
+    host = socket.gethostname()
+    for folder in cache.glob(f"{SCRATCH_PREFIX}*"):
+        owner, _, _random = folder.name.removeprefix(SCRATCH_PREFIX).rpartition("-")
+        owner_host, _, pid_text = owner.rpartition("-")
+        pid = int(pid_text) if pid_text.isdigit() else None
+        try:
+            age = time.time() - folder.stat().st_mtime
+        except OSError:
+            continue  # removed meanwhile by another process
+        gone = owner_host == host and pid is not None and not process_alive(pid, None)
+        if folder.is_dir() and (gone or age > STALE_AFTER_S):
+            shutil.rmtree(folder, ignore_errors=True)
+            removed.append(folder)
+    return tuple(removed)

@@ -1,0 +1,174 @@
+"""One NLP over all tasks, sharing the design; solved by CasADi's IPOPT with MUMPS.
+
+Two modes share one builder (`codesign.solvers.ipopt.builder`): co-design (gamma free, actuator
+parameters from the catalogue fits) and trajectory optimisation with the actuators fixed (a
+parametric design or real catalogue parts). Every result is re-checked numerically
+(`codesign.ocp.evaluation`) before it is returned.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Sequence
+
+import numpy as np
+
+from codesign.errors import TaskError
+from codesign.model.actuation import ActuatorParameters
+from codesign.model.design import Design, DesignBounds, ParametricActuation
+from codesign.model.robot import RobotModel
+from codesign.model.tasks import TaskSpec, validate_tasks
+from codesign.ocp.assembly import combine_task_results, initial_trajectory, optimised_result
+from codesign.ocp.results import IterationReport, SolveResult, SolveStatus
+from codesign.ocp.setup import (
+    CancelCheck,
+    IterationCallback,
+    ProblemSetup,
+    SolverOptions,
+)
+from codesign.solvers.fatrop.builder import StageCodesign
+from codesign.solvers.ipopt.builder import NlpBuilder
+
+__all__ = [
+    "CancelCheck",
+    "IterationCallback",
+    "ProblemSetup",
+    "SolverOptions",
+    "evaluate_baseline",
+    "optimise_trajectories",
+    "solve_codesign",
+]
+
+
+def solve_codesign(
+    robot: RobotModel,
+    tasks: Sequence[TaskSpec],
+    actuation: ParametricActuation,
+    *,
+    initial_design: Design,
+    bounds: DesignBounds | None = None,
+    setup: ProblemSetup | None = None,
+    on_iteration: IterationCallback | None = None,
+    cancel: CancelCheck | None = None,
+    warm_start: SolveResult | None = None,
+) -> SolveResult:
+    """Optimise one shared design and every task's trajectory together (paper eq. (6)).
+
+    With `codesign_solver = "fatrop"` (the default) a fatrop failure (not a cancel, not the
+    iteration limit) is retried once with IPOPT on the sparse NLP, and the result says so in its
+    warnings: fatrop lacks IPOPT's restoration heuristics, IPOPT is slower but more forgiving.
+    """
+    setup = setup or ProblemSetup()
+    bounds = bounds or DesignBounds()
+    bounds.validate(initial_design)
+    checked = _prepare(robot, tasks, setup)
+    start = warm_start.design if warm_start and warm_start.design else initial_design
+    guess_actuators = actuation.for_design(start)
+    fatrop = None
+    if setup.solver.codesign_solver == "fatrop":
+        chain = StageCodesign(robot, checked, setup, actuation, bounds)
+        fatrop = chain.solve(guess_actuators, start, warm_start, on_iteration, cancel)
+        if fatrop.status is not SolveStatus.FAILED:
+            return fatrop
+    nlp = NlpBuilder(robot, checked, setup, actuation=actuation, bounds=bounds)
+    result = nlp.solve(guess_actuators, start, warm_start, on_iteration, cancel)
+    if fatrop is None:
+        return result
+    note = f"fatrop stopped with {fatrop.return_code}; solved again with IPOPT"
+    return dataclasses.replace(result, warnings=(*result.warnings, note))
+
+
+def optimise_trajectories(
+    robot: RobotModel,
+    tasks: Sequence[TaskSpec],
+    actuators: Sequence[ActuatorParameters],
+    *,
+    design: Design | None = None,
+    setup: ProblemSetup | None = None,
+    on_iteration: IterationCallback | None = None,
+    cancel: CancelCheck | None = None,
+    warm_start: SolveResult | None = None,
+) -> SolveResult:
+    """Optimise every task's trajectory for fixed actuators (Table I case 2, selection).
+
+    With the design fixed the tasks do not interact, so by default each is solved as its own
+    small NLP (`SolverOptions.decompose_tasks`): one barrier and line search per task instead
+    of one for all, and one compiled solver reused for every task.
+    """
+    setup = setup or ProblemSetup()
+    checked = _prepare(robot, tasks, setup)
+    if not setup.solver.decompose_tasks or len(checked) == 1:
+        nlp = NlpBuilder(robot, checked, setup, fixed_actuators=actuators)
+        return nlp.solve(list(actuators), design, warm_start, on_iteration, cancel)
+    started = time.perf_counter()
+    relay = _RenumberedIterations(on_iteration)
+    parts = []
+    for index, task in enumerate(checked):
+        if cancel is not None and cancel() and parts:
+            break
+        part_start = _task_slice(warm_start, index, len(checked))
+        nlp = NlpBuilder(robot, (task,), setup, fixed_actuators=actuators)
+        parts.append(nlp.solve(list(actuators), design, part_start, relay, cancel))
+        relay.advance(parts[-1].iterations)
+    return combine_task_results(parts, checked, time.perf_counter() - started)
+
+
+class _RenumberedIterations:
+    """Forwards per-task iteration reports numbered continuously across tasks."""
+
+    def __init__(self, target: IterationCallback | None) -> None:
+        self.target, self.offset = target, 0
+
+    def __call__(self, report: IterationReport) -> None:
+        if self.target is not None:
+            self.target(dataclasses.replace(report, iteration=report.iteration + self.offset))
+
+    def advance(self, iterations: int) -> None:
+        self.offset += iterations + 1
+
+
+def _task_slice(warm_start: SolveResult | None, index: int, count: int) -> SolveResult | None:
+    """The warm start of one task, as a one-task result."""
+    if warm_start is None or len(warm_start.tasks) != count:
+        return None
+    return dataclasses.replace(warm_start, tasks=(warm_start.tasks[index],), primal=None)
+
+
+def evaluate_baseline(
+    robot: RobotModel,
+    tasks: Sequence[TaskSpec],
+    actuators: Sequence[ActuatorParameters],
+    *,
+    design: Design | None = None,
+    setup: ProblemSetup | None = None,
+) -> SolveResult:
+    """Evaluate the trapezoidal initial trajectories without optimising (Table I case 1)."""
+    setup = setup or ProblemSetup()
+    checked = _prepare(robot, tasks, setup)
+    started = time.perf_counter()
+    duration = setup.transcription.initial_duration
+    solution = [(*initial_trajectory(robot, task, actuators, setup), duration) for task in checked]
+    return optimised_result(
+        robot,
+        checked,
+        setup,
+        actuators,
+        design,
+        solution,
+        (SolveStatus.EVALUATED, "evaluated", 0),
+        (time.perf_counter() - started, 0.0, 0.0),
+        float("nan"),
+        (),
+        None,
+    )
+
+
+def _prepare(
+    robot: RobotModel, tasks: Sequence[TaskSpec], setup: ProblemSetup
+) -> tuple[TaskSpec, ...]:
+    setup.weights.validate()
+    setup.transcription.validate()
+    if not (np.isfinite(setup.payload_mass) and setup.payload_mass >= 0.0):
+        raise TaskError(f"robot.payload_mass must be >= 0 kg, got {setup.payload_mass}")
+    return validate_tasks(robot, tasks)

@@ -1,0 +1,217 @@
+"""The paper's four-case comparison (Table I) and the multi-task design (Table II).
+
+1. baseline: the initial design and the trapezoidal initial trajectories, evaluated;
+2. baseline_to: the initial design, trajectories optimised (design fixed);
+3. codesign: one design shared by all tasks, optimised with every trajectory;
+4. single_task: a separate co-design for each task alone (N_t independent solves, in parallel).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from dataclasses import dataclass
+from enum import StrEnum
+
+import numpy as np
+import numpy.typing as npt
+
+from codesign.model.design import Design
+from codesign.ocp.results import SolveResult, SolveStatus
+from codesign.parallel import run_units, unit_cancel
+from codesign.solvers.solve import (
+    IterationCallback,
+    evaluate_baseline,
+    optimise_trajectories,
+)
+from sessions.runs.inputs import ProblemInputs, problem_inputs, session_codesign
+from sessions.spec import SessionSpec
+
+
+class Case(StrEnum):
+    """The four rows of Table I."""
+
+    BASELINE = "baseline"
+    BASELINE_TO = "baseline_to"
+    CODESIGN = "codesign"
+    SINGLE_TASK = "single_task"
+
+
+CASE_TITLES = {
+    Case.BASELINE: "Baseline design + trajectory",
+    Case.BASELINE_TO: "Baseline design + TO",
+    Case.CODESIGN: "Co-design, all tasks",
+    Case.SINGLE_TASK: "Co-design, single task",
+}
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class CaseResult:
+    """Per-task metrics of one case."""
+
+    case: Case
+    energy: npt.NDArray[np.float64]
+    """Energy per task, J, shape (N_t,)."""
+    duration: npt.NDArray[np.float64]
+    """Duration per task, s, shape (N_t,)."""
+    cost: npt.NDArray[np.float64]
+    """Cost per task, shape (N_t,)."""
+    statuses: tuple[SolveStatus, ...]
+    """One per solve (one for cases 1-3, N_t for case 4)."""
+    designs: tuple[Design, ...]
+    """The design(s) of the case: one, or one per task for case 4."""
+    iterations: int
+    wall_time: float
+    solves: tuple[SolveResult, ...] = ()
+    """The underlying solves (trajectories for plots): one, or one per task for case 4."""
+
+    @property
+    def mean_energy(self) -> float:
+        """Mean task energy, J."""
+        return float(np.mean(self.energy))
+
+    @property
+    def mean_duration(self) -> float:
+        """Mean task duration, s."""
+        return float(np.mean(self.duration))
+
+    @property
+    def mean_cost(self) -> float:
+        """Mean task cost."""
+        return float(np.mean(self.cost))
+
+    @property
+    def all_usable(self) -> bool:
+        """Whether every solve of the case reached a usable point."""
+        return all(status.usable for status in self.statuses)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class CaseComparison:
+    """Table I (the cases) and Table II (the multi-task design)."""
+
+    cases: tuple[CaseResult, ...]
+
+    def case(self, case: Case) -> CaseResult | None:
+        """The result of one case, if it was run."""
+        return next((result for result in self.cases if result.case is case), None)
+
+    @property
+    def codesign_design(self) -> Design | None:
+        """Table II: the multi-task co-design."""
+        result = self.case(Case.CODESIGN)
+        return result.designs[0] if result and result.designs else None
+
+
+def case_from_result(case: Case, result: SolveResult, design: Design) -> CaseResult:
+    """Summarise one solve (cases 1-3)."""
+    return CaseResult(
+        case=case,
+        energy=np.array([task.energy for task in result.tasks]),
+        duration=np.array([task.duration for task in result.tasks]),
+        cost=np.array([task.cost for task in result.tasks]),
+        statuses=(result.status,),
+        designs=(result.design or design,),
+        iterations=result.iterations,
+        wall_time=result.wall_time,
+        solves=(result,),
+    )
+
+
+def single_task_codesign(spec: SessionSpec, task_index: int) -> SolveResult:
+    """Co-design for one task of the session alone (a picklable work unit)."""
+    inputs = problem_inputs(spec)
+    return session_codesign(inputs, tasks=(inputs.tasks[task_index],), cancel=unit_cancel())
+
+
+def compare_cases(
+    inputs: ProblemInputs,
+    *,
+    codesign_result: SolveResult | None = None,
+    cases: tuple[Case, ...] = tuple(Case),
+    workers: int | None = None,
+    cluster: str | None = None,
+    on_iteration: IterationCallback | None = None,
+    on_progress: Callable[[Case, int, int], None] | None = None,
+    cancel: Callable[[], bool] | None = None,
+) -> CaseComparison:
+    """Run the requested cases of Table I; reuses `codesign_result` for case 3 when given."""
+    robot, tasks, setup = inputs.robot, inputs.tasks, inputs.setup
+    initial = inputs.initial_design
+    baseline_actuators = inputs.actuation.for_design(initial)
+    results: list[CaseResult] = []
+    for case in cases:
+        if cancel is not None and cancel():
+            break
+        if on_progress is not None:
+            on_progress(case, 0, len(tasks) if case is Case.SINGLE_TASK else 1)
+        if case is Case.BASELINE:
+            solved = evaluate_baseline(
+                robot, tasks, baseline_actuators, design=initial, setup=setup
+            )
+        elif case is Case.BASELINE_TO:
+            solved = optimise_trajectories(
+                robot,
+                tasks,
+                baseline_actuators,
+                design=initial,
+                setup=setup,
+                on_iteration=on_iteration,
+                cancel=cancel,
+            )
+        elif case is Case.CODESIGN:
+            solved = codesign_result or session_codesign(
+                inputs, on_iteration=on_iteration, cancel=cancel
+            )
+        else:
+            single = _single_task_case(inputs, workers, cluster, on_progress, cancel)
+            if single is not None:
+                results.append(single)
+            continue
+        if solved.status is SolveStatus.CANCELLED:
+            break
+        summary = case_from_result(case, solved, initial)
+        if solved is codesign_result:  # reused: its iterations belong to the co-design stage
+            summary = dataclasses.replace(summary, iterations=0)
+        results.append(summary)
+    return CaseComparison(tuple(results))
+
+
+def _single_task_case(
+    inputs: ProblemInputs,
+    workers: int | None,
+    cluster: str | None,
+    on_progress: Callable[[Case, int, int], None] | None,
+    cancel: Callable[[], bool] | None,
+) -> CaseResult | None:
+    """Case 4, or None when it was cancelled before every task finished."""
+    count = len(inputs.tasks)
+    finished = [0]
+
+    def progressed(_index: int, _result: SolveResult) -> None:
+        finished[0] += 1
+        if on_progress is not None:
+            on_progress(Case.SINGLE_TASK, finished[0], count)
+
+    solved = run_units(
+        single_task_codesign,
+        [(inputs.spec, index) for index in range(count)],
+        workers=workers,
+        cluster=cluster,
+        on_done=progressed,
+        cancel=cancel,
+    )
+    if any(result is None or result.status is SolveStatus.CANCELLED for result in solved):
+        return None
+    done = [result for result in solved if result is not None]
+    return CaseResult(
+        case=Case.SINGLE_TASK,
+        energy=np.array([result.tasks[0].energy for result in done]),
+        duration=np.array([result.tasks[0].duration for result in done]),
+        cost=np.array([result.tasks[0].cost for result in done]),
+        statuses=tuple(result.status for result in done),
+        designs=tuple(result.design for result in done if result.design is not None),
+        iterations=sum(result.iterations for result in done),
+        wall_time=sum(result.wall_time for result in done),
+        solves=tuple(done),
+    )

@@ -1,0 +1,325 @@
+"""The files a batch run writes into its output folder: `summary.json`, `ranking.csv`, `bom.csv`.
+
+Every file is written atomically (a temporary file in the same folder, flushed to disk, then
+renamed over the target), so a reader never sees half a file. A stage that did not run leaves
+its part out: no `ranking.csv` without the selection stage, no `bom.csv` without the BOM stage.
+
+summary.json (schema version 1)
+-------------------------------
+A stable contract: keys are only ever added, never renamed or removed, within one
+`schema_version`. All values are SI units; non-finite numbers are written as `null`. A key
+marked *(stage)* is absent when that stage did not run (skipped, or the run stopped before it).
+
+```text
+{
+  "schema_version": 1,
+  "session": str,                     # the session's `name`
+  "robot": str,                       # the robot's name (URDF robot name)
+  "status": str,                      # run status: finished | failed | cancelled
+  "tasks": int,                       # N_t, number of tasks
+  "points": int,                      # N_p, collocation points per task
+  "cases": {                          # (compare) Table I, the cases that ran, means over tasks
+    "baseline" | "baseline_to" | "codesign" | "single_task": {
+      "energy_J": float, "duration_s": float, "cost": float
+    }
+  },
+  "design": [                         # (codesign, else compare) Table II, one row per joint
+    {"joint": str, "motor_mass_kg": float, "gear_ratio": float}
+  ],
+  "checks": {                         # (codesign) independent re-checks of the solution
+    "max_dynamics_residual_Nm": float, "max_constraint_violation": float
+  },
+  "stages": {                         # every stage that ran, in run order
+    "codesign" | "compare" | "select" | "simulate" | "bom": {
+      "status": str, "iterations": int, "wall_s": float
+    }
+  },
+  "selection": [                      # (select) ranked catalogue combinations, best first
+    {"rank": int, "cost": float,      # cost: total (weighted sum over tasks), the ranking key
+     "energy_J": float, "duration_s": float,   # means over tasks
+     "actuator_mass_kg": float,       # motors plus gearheads of all joints
+     "parts": [{"joint": str, "motor": str, "gearhead": str}]}   # part numbers
+  ],
+  "simulation": {                     # (simulate) simulated vs. predicted energy, relative
+    "energy_rel_error_median": float, "energy_rel_error_max": float
+  },
+  "software": {str: str},             # python and package versions the run used
+  "run_id": int | null,               # the run's id in the result store
+  "store": str | null                 # absolute path of the result store
+}
+```
+
+A stage's `status` is the engine's word for how it ended: the co-design's solver status
+(`converged`, `acceptable`, `max_iter`, `infeasible`, `restoration_failed`, `cancelled`,
+`failed`), or `finished` / `cancelled` for the other stages.
+
+ranking.csv has one row per ranked combination: `rank, total_cost, mean_energy_J,
+mean_duration_s, actuator_mass_kg`, then for each joint `<joint>_motor`, `<joint>_gearhead`
+(part numbers), `<joint>_motor_mass_kg` and `<joint>_gear_ratio`; numbers at full precision,
+text that a spreadsheet would run as a formula prefixed with `'`. bom.csv is the BOM stage's
+own CSV.
+
+Only one batch run at a time writes into a folder (`sessions.runs.output_folder`).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import tempfile
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from codesign.errors import CodesignError
+from codesign.model.design import Design
+from codesign.selection.bom import spreadsheet_safe
+from codesign.studies.compare import Case, CaseComparison
+from sessions.runs.output_folder import OUT_HINT, ensure_folder
+from sessions.runs.pipeline import PipelineOutcome, Stage
+from sessions.store import software_versions
+from sessions.store_records import StoredRun
+
+SUMMARY_SCHEMA_VERSION = 1
+"""Version of the `summary.json` layout documented above."""
+
+SUMMARY_FILE, RANKING_FILE, BOM_FILE = "summary.json", "ranking.csv", "bom.csv"
+
+
+def build_summary(
+    outcome: PipelineOutcome,
+    *,
+    stored: StoredRun | None = None,
+    store_path: Path | None = None,
+) -> dict[str, Any]:
+    """The `summary.json` document of a run (see the module docstring).
+
+    Args:
+        outcome: What `run_pipeline` returned.
+        stored: The run as recorded in the store; its stage records (status, iterations, wall
+            time) and software versions are used when given.
+        store_path: Where the result store is.
+    """
+    inputs = outcome.inputs
+    summary: dict[str, Any] = {
+        "schema_version": SUMMARY_SCHEMA_VERSION,
+        "session": inputs.spec.name,
+        "robot": inputs.robot.name,
+        "status": outcome.status.value,
+        "tasks": len(inputs.tasks),
+        "points": inputs.setup.transcription.points,
+    }
+    if outcome.comparison is not None:
+        summary["cases"] = case_rows(outcome.comparison)
+    design = _design(outcome)
+    if design is not None:
+        summary["design"] = design_rows(inputs.robot.joint_names, design)
+    if outcome.codesign is not None:
+        summary["checks"] = {
+            "max_dynamics_residual_Nm": outcome.codesign.max_dynamics_residual,
+            "max_constraint_violation": outcome.codesign.max_constraint_violation,
+        }
+    summary["stages"] = _stage_rows(outcome, stored)
+    selection = getattr(outcome, "selection", None)
+    if selection is not None:
+        summary["selection"] = selection_rows(selection, inputs.robot.joint_names)
+    simulation = getattr(outcome, "simulation", None)
+    if simulation is not None:
+        summary["simulation"] = {
+            "energy_rel_error_median": simulation.energy_rel_error_median,
+            "energy_rel_error_max": simulation.energy_rel_error_max,
+        }
+    summary["software"] = dict(stored.info.versions) if stored else software_versions()
+    summary["run_id"] = outcome.run_id
+    summary["store"] = str(store_path) if store_path is not None else None
+    return json_ready(summary)
+
+
+def case_rows(comparison: CaseComparison) -> dict[str, dict[str, float]]:
+    """Table I: mean energy (J), duration (s) and cost per case that ran, in Table I order."""
+    rows: dict[str, dict[str, float]] = {}
+    for case in Case:
+        result = comparison.case(case)
+        if result is not None:
+            rows[case.value] = {
+                "energy_J": result.mean_energy,
+                "duration_s": result.mean_duration,
+                "cost": result.mean_cost,
+            }
+    return rows
+
+
+def design_rows(joint_names: Sequence[str], design: Design) -> list[dict[str, Any]]:
+    """Table II: motor mass (kg) and gear ratio per joint."""
+    return [
+        {"joint": name, "motor_mass_kg": float(mass), "gear_ratio": float(ratio)}
+        for name, mass, ratio in zip(joint_names, design.motor_mass, design.gear_ratio, strict=True)
+    ]
+
+
+def selection_rows(selection: Any, joint_names: Sequence[str]) -> list[dict[str, Any]]:
+    """The ranked catalogue combinations of a `SelectionResult`, best first."""
+    return [
+        {
+            "rank": None if candidate.rank is None else int(candidate.rank),
+            "cost": float(candidate.total_cost),
+            "energy_J": float(candidate.mean_energy),
+            "duration_s": float(candidate.mean_duration),
+            "actuator_mass_kg": float(candidate.total_mass),
+            "parts": [
+                {
+                    "joint": _joint_name(part.joint, joint_names),
+                    "motor": part.motor.part_number,
+                    "gearhead": part.gearhead.part_number,
+                }
+                for part in candidate.parts
+            ],
+        }
+        for candidate in selection.candidates
+    ]
+
+
+def ranking_csv(selection: Any, joint_names: Sequence[str]) -> str:
+    """`ranking.csv`: one row per ranked combination (columns in the module docstring)."""
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    header = ["rank", "total_cost", "mean_energy_J", "mean_duration_s", "actuator_mass_kg"]
+    for name in joint_names:
+        header += [f"{name}_motor", f"{name}_gearhead", f"{name}_motor_mass_kg"]
+        header.append(f"{name}_gear_ratio")
+    writer.writerow([spreadsheet_safe(cell) for cell in header])
+    for candidate in selection.candidates:
+        row: list[Any] = [
+            "" if candidate.rank is None else candidate.rank,
+            repr(float(candidate.total_cost)),
+            repr(float(candidate.mean_energy)),
+            repr(float(candidate.mean_duration)),
+            repr(float(candidate.total_mass)),
+        ]
+        for part in candidate.parts:
+            motor, gearhead = part.motor, part.gearhead
+            row += [spreadsheet_safe(motor.part_number), spreadsheet_safe(gearhead.part_number)]
+            row += [repr(motor.mass), repr(gearhead.ratio)]
+        writer.writerow(row)
+    return buffer.getvalue()
+
+
+def write_batch_outputs(
+    out_dir: Path, summary: Mapping[str, Any], outcome: PipelineOutcome
+) -> tuple[Path, ...]:
+    """Write `summary.json` and, when their stages ran, `ranking.csv` and `bom.csv`.
+
+    Args:
+        out_dir: The output folder (created if missing).
+        summary: The document from `build_summary`.
+        outcome: The run, for the ranking and the BOM.
+
+    Returns:
+        The files written.
+
+    Raises:
+        CodesignError: The folder or a file cannot be written.
+    """
+    files: dict[str, str] = {SUMMARY_FILE: summary_text(summary)}
+    selection = getattr(outcome, "selection", None)
+    if selection is not None:
+        files[RANKING_FILE] = ranking_csv(selection, outcome.inputs.robot.joint_names)
+    bom = getattr(outcome, "bom_csv", None)
+    if bom is not None:
+        files[BOM_FILE] = bom
+    ensure_folder(out_dir)
+    written = []
+    for name, text in files.items():
+        write_atomically(out_dir / name, text)
+        written.append(out_dir / name)
+    return tuple(written)
+
+
+def summary_text(summary: Mapping[str, Any]) -> str:
+    """The summary as strict JSON text (indented, newline-terminated)."""
+    return json.dumps(summary, indent=2, allow_nan=False) + "\n"
+
+
+def write_atomically(path: Path, text: str) -> None:
+    """Write `text` to `path` via a temporary file in the same folder, fsync and rename.
+
+    An existing file keeps its permissions; a new one gets 0644.
+
+    Raises:
+        CodesignError: The file cannot be written.
+    """
+    try:
+        mode = path.stat().st_mode & 0o777 if path.exists() else 0o644
+        handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", text=True)
+        try:
+            with os.fdopen(handle, "w", encoding="utf-8", newline="") as stream:
+                stream.write(text)
+                stream.flush()
+                os.fsync(stream.fileno())
+            os.chmod(temporary, mode)
+            os.replace(temporary, path)
+        except BaseException:
+            Path(temporary).unlink(missing_ok=True)
+            raise
+    except OSError as error:
+        raise CodesignError(
+            f"{path}: cannot write ({error.strerror or error})", hint=OUT_HINT
+        ) from None
+
+
+def _design(outcome: PipelineOutcome) -> Design | None:
+    """The multi-task design: from the co-design stage, else from the comparison's case 3."""
+    if outcome.codesign is not None and outcome.codesign.design is not None:
+        return outcome.codesign.design
+    return outcome.comparison.codesign_design if outcome.comparison is not None else None
+
+
+def _stage_rows(outcome: PipelineOutcome, stored: StoredRun | None) -> dict[str, dict[str, Any]]:
+    """{stage: {status, iterations, wall_s}} from the store's records, else from the outcome."""
+    if stored is not None:
+        return {
+            record.name: {
+                "status": record.status,
+                "iterations": record.iterations,
+                "wall_s": record.wall_s,
+            }
+            for record in stored.stages
+        }
+    return {
+        Stage(stage).value: {
+            "status": status,
+            "iterations": _stage_iterations(outcome, Stage(stage)),
+            "wall_s": wall,
+        }
+        for stage, status, wall in outcome.stage_status
+    }
+
+
+def _stage_iterations(outcome: PipelineOutcome, stage: Stage) -> int:
+    """Solver iterations a stage took, from its result (0 when it reports none)."""
+    if stage is Stage.CODESIGN and outcome.codesign is not None:
+        return outcome.codesign.iterations
+    if stage is Stage.COMPARE and outcome.comparison is not None:
+        return sum(case.iterations for case in outcome.comparison.cases)
+    attribute = {Stage.SELECT: "selection", Stage.SIMULATE: "simulation"}.get(stage)
+    result = getattr(outcome, attribute, None) if attribute else None
+    return int(getattr(result, "iterations", 0) or 0)
+
+
+def _joint_name(joint: int | str, joint_names: Sequence[str]) -> str:
+    """A joint given by index or by name, as its name."""
+    return joint if isinstance(joint, str) else joint_names[int(joint)]
+
+
+def json_ready(value: Any) -> Any:
+    """`value` with every non-finite float replaced by None (strict JSON has no NaN)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, Mapping):
+        return {str(key): json_ready(item) for key, item in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_ready(item) for item in value]
+    return value

@@ -1,0 +1,253 @@
+"""Turn a session spec into the engine's inputs: robot, tasks, catalogue fits, problem settings.
+
+The CLI and the TUI both go through `problem_inputs`, so a session means the same thing in each.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from catalogues.fits import MotorFits, fit_motors, nominal_gearhead_mass
+from catalogues.friction import PAPER_PAIRINGS, FrictionModel, fit_friction, load_measured_friction
+from catalogues.loading import load_catalogue
+from catalogues.records import Catalogue
+from codesign.errors import TaskError
+from codesign.model.design import Design, DesignBounds, ParametricActuation
+from codesign.model.robot import RobotModel, load_robot
+from codesign.model.tasks import TaskSpec, random_tasks, validate_tasks
+from codesign.ocp.evaluation import CostWeights
+from codesign.ocp.results import SolveResult
+from codesign.ocp.size import SizeCheck, check_size, session_size
+from codesign.ocp.transcription import Transcription
+from codesign.selection.ranking import SelectionSettings
+from codesign.simulation.closed_loop import SimulationSettings
+from codesign.solvers.solve import (
+    CancelCheck,
+    IterationCallback,
+    ProblemSetup,
+    SolverOptions,
+    solve_codesign,
+)
+from sessions.spec import SessionSpec
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class ProblemInputs:
+    """Everything the pipeline's stages need, built once from a session."""
+
+    spec: SessionSpec
+    robot: RobotModel
+    tasks: tuple[TaskSpec, ...]
+    catalogue: Catalogue
+    fits: MotorFits
+    friction: FrictionModel
+    actuation: ParametricActuation
+    initial_design: Design
+    bounds: DesignBounds
+    setup: ProblemSetup
+    simulation: SimulationSettings
+    warnings: tuple[str, ...]
+
+
+def load_session_robot(spec: SessionSpec) -> RobotModel:
+    """The session's robot, with its actuator frames, payload frame and locked joints."""
+    robot_spec = spec.robot
+    return load_robot(
+        robot_spec.urdf_path,
+        actuator_frames=robot_spec.actuator_frame_map,
+        payload_frame=robot_spec.payload_frame,
+        locked_joints=robot_spec.locked_joints,
+        lock_grippers=robot_spec.lock_grippers,
+    )
+
+
+def check_session_size(
+    spec: SessionSpec, *, workers: int | None = None, available: float | None = None
+) -> SizeCheck:
+    """Refuse a session too large for this machine before anything is built (loads the robot).
+
+    Args:
+        spec: The session, overrides applied.
+        workers: Local worker processes the run may use (None: one per core).
+        available: Free memory in bytes; None reads it from this machine.
+
+    Raises:
+        TaskError: The problem is too large (`codesign.ocp.size.check_size`).
+        RobotModelError: The session's robot cannot be loaded.
+    """
+    robot = load_session_robot(spec)
+    return check_size(session_size(spec, robot.nv, workers=workers), available=available)
+
+
+def session_tasks(spec: SessionSpec, robot: RobotModel) -> tuple[TaskSpec, ...]:
+    """Listed tasks first, then the generated ones, all validated against the robot."""
+    listed = [
+        TaskSpec(
+            start=np.array(task.start, dtype=float),
+            start_velocity=np.array(task.start_velocity, dtype=float),
+            target=np.array(task.target, dtype=float),
+            weight=task.weight,
+            name=task.name or f"task {index + 1}",
+        )
+        for index, task in enumerate(spec.tasks.listed)
+    ]
+    generated: tuple[TaskSpec, ...] = ()
+    if spec.tasks.generate is not None and spec.tasks.generate.count > 0:
+        generator = spec.tasks.generate
+        generated = random_tasks(robot, generator.count, generator.seed, space=generator.space)
+        offset = len(listed)
+        generated = tuple(
+            TaskSpec(
+                start=t.start, target=t.target, end_guess=t.end_guess, name=f"task {offset + i + 1}"
+            )
+            for i, t in enumerate(generated)
+        )
+    return validate_tasks(robot, [*listed, *generated])
+
+
+def session_catalogue(spec: SessionSpec) -> tuple[Catalogue, MotorFits, FrictionModel]:
+    """The catalogue (bundled plus the user's files), the motor fits and the friction model."""
+    catalogue = load_catalogue(extra_files=[ref.path for ref in spec.catalogue.extra_files])
+    families = spec.catalogue.motor_families or None
+    voltages = spec.catalogue.voltages or None
+    where = f"{spec.source}: " if spec.source is not None else ""
+    catalogue.check_motor_choice(
+        families,
+        voltages,
+        families_field=f"{where}catalogue.motor_families",
+        voltages_field=f"{where}catalogue.voltages",
+    )
+    fits = fit_motors(catalogue, families, voltages)
+    measured = (
+        load_measured_friction(spec.catalogue.friction_file.path)
+        if spec.catalogue.friction_file is not None
+        else None
+    )
+    friction = fit_friction(
+        catalogue, families, voltages, extra_pairings=PAPER_PAIRINGS, measured=measured
+    )
+    return catalogue, fits, friction
+
+
+def problem_setup(spec: SessionSpec) -> ProblemSetup:
+    """Weights, transcription and IPOPT options of the session."""
+    transcription_spec, solver_spec = spec.transcription, spec.solver
+    return ProblemSetup(
+        payload_mass=spec.robot.payload_mass,
+        weights=CostWeights(w_t=spec.weights.w_t, w_pos=spec.weights.w_pos),
+        transcription=Transcription(
+            points=transcription_spec.points,
+            power_smoothing=transcription_spec.power_smoothing,
+            friction_smoothing=transcription_spec.friction_smoothing,
+            duration_bounds=tuple(transcription_spec.duration_bounds),
+            initial_duration=transcription_spec.initial_duration,
+        ),
+        solver=SolverOptions(
+            max_iter=solver_spec.max_iter,
+            tol=solver_spec.tol,
+            acceptable_tol=solver_spec.acceptable_tol,
+            linear_solver=solver_spec.linear_solver,
+            print_level=solver_spec.print_level,
+            codesign_solver=solver_spec.codesign_solver,
+        ),
+    )
+
+
+def selection_settings(spec: SessionSpec, *, workers: int | None = None) -> SelectionSettings:
+    """The session's component selection: its catalogue filters and neighbours per side."""
+    return SelectionSettings(
+        neighbours=spec.catalogue.neighbours_per_side,
+        motor_families=spec.catalogue.motor_families or None,
+        voltages=spec.catalogue.voltages or None,
+        workers=workers,
+    )
+
+
+def _check_fits_cover(fits: MotorFits, bounds: DesignBounds) -> None:
+    """Refuse motor masses where a linear fit turns non-positive (negative inertia etc.)."""
+    lowest = max(
+        (fit.zero_mass for fit in fits.fits if fit.slope > 0.0 and np.isfinite(fit.zero_mass)),
+        default=0.0,
+    )
+    if bounds.motor_mass[0] <= lowest:
+        raise TaskError(
+            f"design.motor_mass_bounds min {bounds.motor_mass[0]} kg is at or below "
+            f"{lowest:.3f} kg, where a catalogue fit turns non-positive",
+            hint=f"raise the lower bound above {lowest:.3f} kg",
+        )
+
+
+def _simulation_settings(spec: SessionSpec) -> SimulationSettings:
+    settings = SimulationSettings(
+        rate=spec.simulation.rate,
+        position_gain=spec.simulation.position_gain,
+        velocity_gain=spec.simulation.velocity_gain,
+    )
+    settings.validate()
+    return settings
+
+
+def problem_inputs(spec: SessionSpec) -> ProblemInputs:
+    """Load and check everything a session names; raises CodesignError subclasses on bad input."""
+    robot = load_session_robot(spec)
+    check_size(session_size(spec, robot.nv, workers=1))  # before the tasks and any NLP
+    setup = problem_setup(spec)
+    setup.weights.validate()
+    setup.transcription.validate()
+    tasks = session_tasks(spec, robot)
+    catalogue, fits, friction = session_catalogue(spec)
+    gearhead_mass = spec.design.gearhead_mass
+    if gearhead_mass is None:
+        gearhead_mass = nominal_gearhead_mass(
+            catalogue, spec.catalogue.motor_families or None, spec.catalogue.voltages or None
+        )
+    design_spec = spec.design
+    initial = Design(
+        np.array(design_spec.initial_motor_masses(robot.nv), dtype=float),
+        np.array(design_spec.initial_gear_ratios(robot.nv), dtype=float),
+    )
+    bounds = DesignBounds(
+        motor_mass=tuple(design_spec.motor_mass_bounds),
+        gear_ratio=tuple(design_spec.gear_ratio_bounds),
+    )
+    bounds.validate(initial)
+    _check_fits_cover(fits, bounds)
+    actuation = ParametricActuation(fits, friction, float(gearhead_mass))
+    warnings = (*robot.warnings, *actuation.warnings_for(initial))
+    return ProblemInputs(
+        spec=spec,
+        robot=robot,
+        tasks=tasks,
+        catalogue=catalogue,
+        fits=fits,
+        friction=friction,
+        actuation=actuation,
+        initial_design=initial,
+        bounds=bounds,
+        setup=setup,
+        simulation=_simulation_settings(spec),
+        warnings=tuple(warnings),
+    )
+
+
+def session_codesign(
+    inputs: ProblemInputs,
+    *,
+    tasks: tuple[TaskSpec, ...] | None = None,
+    initial_design: Design | None = None,
+    on_iteration: IterationCallback | None = None,
+    cancel: CancelCheck | None = None,
+) -> SolveResult:
+    """The session's co-design: all tasks and its initial design unless given."""
+    return solve_codesign(
+        inputs.robot,
+        inputs.tasks if tasks is None else tasks,
+        inputs.actuation,
+        initial_design=inputs.initial_design if initial_design is None else initial_design,
+        bounds=inputs.bounds,
+        setup=inputs.setup,
+        on_iteration=on_iteration,
+        cancel=cancel,
+    )

@@ -1,0 +1,292 @@
+"""Hyperparameter studies (paper Sec. IV-B): sweeps over w_t, N_t and N_p, and the single-task
+co-designs of Table I row 4.
+
+Every point is an independent co-design of a modified session, so points run as work units on a
+local process pool (default) or a Dask cluster (`codesign.parallel`), the same code either way.
+Each finished point is committed to the session's result store as its own stage the moment it
+arrives; a rerun of the same study on the same session finds those stages and skips them; a
+point whose solve failed is recorded with its status and does not stop the study.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from enum import StrEnum
+
+import numpy as np
+
+from codesign.errors import TaskError
+from codesign.ocp.results import SolveResult, SolveStatus
+from codesign.ocp.size import (
+    POINTS_KNOB,
+    TASKS_KNOB,
+    SizeCheck,
+    check_size,
+    estimate_size,
+    session_size,
+)
+from codesign.parallel import default_workers, run_units, unit_cancel
+from codesign.studies.compare import single_task_codesign
+from sessions.runs.inputs import load_session_robot, problem_inputs, session_codesign
+from sessions.spec import SessionSpec, with_overrides
+from sessions.store import ResultStore, software_versions
+from sessions.store_records import RunStatus
+from sessions.toml_io import dump_session
+
+
+class StudyKind(StrEnum):
+    """What a study varies."""
+
+    W_T = "wt"
+    N_T = "nt"
+    N_P = "np"
+    SINGLE = "single"
+
+
+DEFAULT_VALUES: dict[StudyKind, tuple[float, ...]] = {
+    StudyKind.W_T: tuple(float(v) for v in np.logspace(-1, 4, 11)),
+    StudyKind.N_T: (1, 2, 5, 10, 20, 30, 50),
+    StudyKind.N_P: (12, 20, 35, 50),
+}
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class StudyPoint:
+    """One point of a study: the value varied and what the co-design found there."""
+
+    value: float
+    status: str
+    iterations: int
+    wall_time: float
+    motor_mass: tuple[float, ...]
+    """kg per joint."""
+    gear_ratio: tuple[float, ...]
+    mean_energy: float
+    """J."""
+    mean_duration: float
+    """s."""
+    mean_cost: float
+    reused: bool = False
+    """Found in the store from an earlier run of the same study."""
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class StudyResult:
+    """All points of a study, in the order of their values."""
+
+    kind: StudyKind
+    joint_names: tuple[str, ...]
+    points: tuple[StudyPoint, ...]
+    run_id: int | None
+
+
+def study_spec(spec: SessionSpec, kind: StudyKind, value: float) -> SessionSpec:
+    """The session a study point solves."""
+    if kind is StudyKind.W_T:
+        return with_overrides(spec, w_t=float(value))
+    if kind is StudyKind.N_T:
+        return with_overrides(spec, tasks=int(value))
+    if kind is StudyKind.N_P:
+        return with_overrides(spec, points=int(value))
+    return spec
+
+
+def check_study_size(
+    spec: SessionSpec,
+    kind: StudyKind,
+    values: Sequence[float] | None = None,
+    *,
+    workers: int | None = None,
+    available: float | None = None,
+) -> SizeCheck:
+    """Refuse a study whose largest point does not fit this machine, before any point runs.
+
+    Points run `workers` at a time (None: one per core; 1: in this process), so that many of
+    the largest point must fit at once.
+
+    Raises:
+        TaskError: The largest point is too large (`codesign.ocp.size.check_size`).
+        RobotModelError: The session's robot cannot be loaded.
+    """
+    joints = load_session_robot(spec).nv
+    if kind is StudyKind.SINGLE:
+        values = tuple(range(spec.tasks.count))
+        point = dataclasses.replace(session_size(spec, joints, workers=1), tasks=1)
+        sizes = {0.0: point}
+    else:
+        values = tuple(values if values is not None else DEFAULT_VALUES[kind])
+        sizes = {v: session_size(study_spec(spec, kind, v), joints, workers=1) for v in values}
+    value, largest = max(sizes.items(), key=lambda item: estimate_size(item[1]).memory)
+    together = min(workers or default_workers(), max(len(values), 1))
+    size = dataclasses.replace(largest, copies=largest.copies * together)
+    knobs = {
+        StudyKind.N_T: ("the study's N_t values", POINTS_KNOB),
+        StudyKind.N_P: (TASKS_KNOB, "the study's N_p values"),
+    }.get(kind, (TASKS_KNOB, POINTS_KNOB))
+    try:
+        return check_size(size, available=available, knobs=knobs)
+    except TaskError as error:
+        where = "each point" if kind is StudyKind.SINGLE else f"the point {value:g}"
+        raise TaskError(f"study {kind.value}, {where}: {error.message}", hint=error.hint) from None
+
+
+def study_point(spec: SessionSpec, kind: StudyKind, value: float) -> StudyPoint:
+    """Solve one point (a picklable work unit)."""
+    if kind is StudyKind.SINGLE:
+        result = single_task_codesign(spec, int(value))
+    else:
+        inputs = problem_inputs(study_spec(spec, kind, value))
+        result = session_codesign(inputs, cancel=unit_cancel())
+    return _point(value, result)
+
+
+def _point(value: float, result: SolveResult) -> StudyPoint:
+    design = result.design
+    return StudyPoint(
+        value=float(value),
+        status=result.status.value,
+        iterations=result.iterations,
+        wall_time=result.wall_time,
+        motor_mass=tuple(float(m) for m in design.motor_mass) if design else (),
+        gear_ratio=tuple(float(n) for n in design.gear_ratio) if design else (),
+        mean_energy=result.mean_energy,
+        mean_duration=result.mean_duration,
+        mean_cost=result.mean_cost,
+    )
+
+
+def run_study(
+    spec: SessionSpec,
+    kind: StudyKind,
+    *,
+    values: Sequence[float] | None = None,
+    store: ResultStore | None = None,
+    workers: int | None = None,
+    cluster: str | None = None,
+    on_point: Callable[[int, int, StudyPoint], None] | None = None,
+    cancel: Callable[[], bool] | None = None,
+) -> StudyResult:
+    """Run every point of a study not already in the store; bad input raises before any solve."""
+    check_study_size(spec, kind, values, workers=1 if cluster is not None else workers)
+    inputs = problem_inputs(spec)
+    if kind is StudyKind.SINGLE:
+        values = tuple(range(len(inputs.tasks)))
+    values = tuple(values if values is not None else DEFAULT_VALUES[kind])
+    for value in values:  # every point's session must be valid before the pool starts
+        if kind is not StudyKind.SINGLE:
+            study_spec(spec, kind, value)
+    fingerprint = _fingerprint(spec, kind)
+    done = _stored_points(store, fingerprint) if store is not None else {}
+    run_id = None
+    if store is not None:
+        run_id = store.start_run(dump_session(spec), spec.name, software_versions())
+    todo = [value for value in values if _stage_name(kind, value) not in done]
+    points: dict[float, StudyPoint] = {
+        value: done[_stage_name(kind, value)] for value in values if value not in todo
+    }
+
+    def finished(index: int, point: StudyPoint) -> None:
+        points[todo[index]] = point
+        if store is not None and run_id is not None:
+            summary = {"fingerprint": fingerprint, "kind": kind.value, **_as_dict(point)}
+            store.finish_stage(
+                run_id,
+                _stage_name(kind, todo[index]),
+                point.status,
+                point.wall_time,
+                point.iterations,
+                summary,
+            )
+        if on_point is not None:
+            on_point(len(points), len(values), point)
+
+    status = RunStatus.FINISHED
+    try:
+        run_units(
+            study_point,
+            [(spec, kind, value) for value in todo],
+            workers=workers,
+            cluster=cluster,
+            on_done=finished,
+            cancel=cancel,
+        )
+        cut_short = any(p.status == SolveStatus.CANCELLED.value for p in points.values())
+        if len(points) < len(values) or cut_short:
+            status = RunStatus.CANCELLED
+    except KeyboardInterrupt:
+        status = RunStatus.CANCELLED
+        raise
+    finally:
+        if store is not None and run_id is not None:
+            store.finish_run(run_id, status)
+    ordered = tuple(points[value] for value in values if value in points)
+    return StudyResult(kind, inputs.robot.joint_names, ordered, run_id)
+
+
+def _stage_name(kind: StudyKind, value: float) -> str:
+    return f"study:{kind.value}:{float(value):.6g}"
+
+
+def _fingerprint(spec: SessionSpec, kind: StudyKind) -> str:
+    """Identifies 'the same study on the same session' across reruns."""
+    text = f"{kind.value}\n{dump_session(spec)}"
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
+
+
+def _stored_points(store: ResultStore, fingerprint: str) -> dict[str, StudyPoint]:
+    found: dict[str, StudyPoint] = {}
+    for info in store.list_runs():
+        for stage in store.load_run(info.run_id, arrays=False).stages:
+            summary = stage.summary
+            reusable = summary.get("status") != SolveStatus.CANCELLED.value  # cut short: rerun
+            if (
+                stage.name.startswith("study:")
+                and summary.get("fingerprint") == fingerprint
+                and reusable
+            ):
+                found[stage.name] = StudyPoint(
+                    value=float(summary["value"]),
+                    status=str(summary["status"]),
+                    iterations=int(summary["iterations"]),
+                    wall_time=float(summary["wall_s"]),
+                    motor_mass=tuple(summary["motor_mass_kg"]),
+                    gear_ratio=tuple(summary["gear_ratio"]),
+                    mean_energy=float(summary["mean_energy_J"]),
+                    mean_duration=float(summary["mean_duration_s"]),
+                    mean_cost=float(summary["mean_cost"]),
+                    reused=True,
+                )
+    return found
+
+
+def _as_dict(point: StudyPoint) -> dict[str, object]:
+    return {
+        "value": point.value,
+        "status": point.status,
+        "iterations": point.iterations,
+        "wall_s": point.wall_time,
+        "motor_mass_kg": list(point.motor_mass),
+        "gear_ratio": list(point.gear_ratio),
+        "mean_energy_J": point.mean_energy,
+        "mean_duration_s": point.mean_duration,
+        "mean_cost": point.mean_cost,
+    }
+
+
+def study_csv(result: StudyResult) -> str:
+    """The study as CSV: value, status, design per joint, mean energy/duration/cost."""
+    header = ["value", "status", "iterations"]
+    header += [f"motor_mass_kg_{name}" for name in result.joint_names]
+    header += [f"gear_ratio_{name}" for name in result.joint_names]
+    header += ["mean_energy_J", "mean_duration_s", "mean_cost", "reused"]
+    lines = [",".join(header)]
+    for p in result.points:
+        cells = [f"{p.value:.6g}", p.status, str(p.iterations)]
+        cells += [f"{m:.6g}" for m in p.motor_mass] + [f"{n:.6g}" for n in p.gear_ratio]
+        cells += [f"{p.mean_energy:.6g}", f"{p.mean_duration:.6g}", f"{p.mean_cost:.6g}"]
+        cells.append("yes" if p.reused else "no")
+        lines.append(",".join(cells))
+    return "\n".join(lines) + "\n"
