@@ -1,6 +1,7 @@
 """Benchmark: the public-arm matrix, a 2-task co-design per arm on fatrop and on IPOPT.
 
-    python bench/bench_robot_matrix.py [--robots ur5 panda ...] [--timeout 120] [--markdown]
+    python bench/bench_robot_matrix.py [--robots ur5 ...] [--timeout 120] [--cold-cache]
+        [--markdown]
 
 Each arm (`tests/robot_matrix.py`) is written as a session TOML a user would write (URDF path,
 payload frame, `robot.lock_grippers = true`, generated tasks), loaded, and its symbolic RNEA
@@ -142,7 +143,9 @@ def compile_cell(name: str, args: argparse.Namespace) -> str:
     """The one-off C compile of the arm's fatrop stage functions: seconds, or 'cached'."""
     command = [sys.executable, __file__, "--compile", name, *_problem_options(args)]
     try:
-        done = subprocess.run(command, capture_output=True, text=True, timeout=COMPILE_LIMIT_S)
+        done = subprocess.run(
+            command, capture_output=True, text=True, timeout=COMPILE_LIMIT_S, env=args.env
+        )
     except subprocess.TimeoutExpired:
         return f"timeout > {COMPILE_LIMIT_S:.0f} s"
     if done.returncode != 0:
@@ -164,7 +167,9 @@ def run_cell(name: str, solver: str, args: argparse.Namespace) -> dict[str, obje
     command += _problem_options(args)
     started = time.perf_counter()
     try:
-        done = subprocess.run(command, capture_output=True, text=True, timeout=args.timeout)
+        done = subprocess.run(
+            command, capture_output=True, text=True, timeout=args.timeout, env=args.env
+        )
     except subprocess.TimeoutExpired:
         return {"cell": f"timeout > {args.timeout:.0f} s", "status": "timeout"}
     wall = time.perf_counter() - started
@@ -174,7 +179,7 @@ def run_cell(name: str, solver: str, args: argparse.Namespace) -> dict[str, obje
     outcome: dict[str, object] = json.loads(done.stdout.strip().splitlines()[-1])
     outcome["wall_s"] = wall
     text = f"{wall:.1f} s / {outcome['iterations']} it"
-    outcome["cell"] = text if outcome["converged"] else f"{text}, {outcome['status']}"
+    outcome["cell"] = text if outcome["status"] == "converged" else f"{text}, {outcome['status']}"
     return outcome
 
 
@@ -226,6 +231,7 @@ def main() -> None:
     parser.add_argument("--payload-mass", type=float, default=0.1, help="kg")
     parser.add_argument("--timeout", type=float, default=120.0, help="s per co-design")
     parser.add_argument("--markdown", action="store_true")
+    parser.add_argument("--cold-cache", action="store_true", help="an empty C cache per run")
     parser.add_argument("--one", help=argparse.SUPPRESS)
     parser.add_argument("--compile", help=argparse.SUPPRESS)
     parser.add_argument("--solver", choices=SOLVERS, default="fatrop", help=argparse.SUPPRESS)
@@ -237,9 +243,14 @@ def main() -> None:
         print(json.dumps(compile_stage_functions(args.compile, args)))
         return
     names = args.robots or list(MATRIX_BY_NAME)
+    scratch_cache = tempfile.TemporaryDirectory() if args.cold_cache else None
+    args.env = dict(os.environ)
+    if scratch_cache is not None:
+        args.env["CODESIGN_CACHE_DIR"] = scratch_cache.name  # this bench's compiles only
     print(
         f"machine: {machine()}; N_t = {args.tasks} (seed {args.seed}); N_p = {args.points}; "
-        f"payload {args.payload_mass} kg; limit {args.timeout:.0f} s per co-design",
+        f"payload {args.payload_mass} kg; limit {args.timeout:.0f} s per co-design; "
+        f"C cache: {'empty at start' if args.cold_cache else 'as found'}",
         flush=True,
     )
     if not args.markdown:

@@ -22,8 +22,9 @@ def _still(pilot: Pilot) -> None:
 
 @pytest.mark.parametrize("size", SIZES)
 def test_robot_view(snap_compare, size: tuple[int, int]) -> None:
-    """Robot tab: arm3 summary (3 joints, 0.620 kg structure, 0.25 kg payload), a joint table
-    with limits in rad and degrees and actuator frames, the session notes; footer keys."""
+    """Robot tab: arm3 summary (3 joints, 0.620 kg structure, 0.25 kg payload), a "Payload
+    frame... (p)" button, a joint table with limits in rad and degrees and actuator frames, the
+    session notes; footer keys starting with "p Payload frame"."""
     assert snap_compare(CodesignApp(), terminal_size=size, run_before=_still)
 
 
