@@ -71,7 +71,9 @@ def test_symbolic_rnea_matches_pinocchio_on_arm(matrix_robot: MatrixRobot, tmp_p
 
 
 def _slow_selected(config: pytest.Config) -> bool:
-    return "slow" in str(config.getoption("markexpr", ""))
+    """Whether the run asked for slow tests (`-m slow`), not just left them unexcluded."""
+    expression = str(config.getoption("markexpr", ""))
+    return "slow" in expression and "not slow" not in expression
 
 
 @needs_robots
