@@ -20,7 +20,7 @@ from rich.console import Console
 from app.cli_render import OutputFormat, print_summary, report_line, stderr_console, stdout_console
 from app.exit_codes import ExitCode, exit_code_for_run
 from app.number_format import number
-from codesign.errors import EnvironmentProblem, SessionError
+from codesign.errors import EnvironmentProblem
 from codesign.studies.compare import Case
 from sessions import (
     SessionSpec,
@@ -31,6 +31,7 @@ from sessions import (
     store_path_for,
     with_overrides,
 )
+from sessions.errors import SessionError
 from sessions.runs.batch_outputs import build_summary, ensure_folder, write_batch_outputs
 from sessions.runs.inputs import check_session_size
 from sessions.runs.output_folder import claimed_output_folder

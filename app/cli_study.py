@@ -13,8 +13,8 @@ from rich.table import Table
 from app.cli_batch import BatchOptions, InterruptFlag, resolve_session, store_location
 from app.cli_render import report_line, stderr_console, stdout_console
 from app.exit_codes import ExitCode
-from codesign.errors import SessionError
 from sessions import open_store, with_overrides
+from sessions.errors import SessionError
 from sessions.runs.batch_outputs import ensure_folder
 from sessions.runs.studies import (
     StudyKind,

@@ -9,12 +9,8 @@ from enum import IntEnum
 import typer
 
 from app.cli_render import report_error, report_line
-from codesign.errors import (
-    CodesignError,
-    EnvironmentProblem,
-    SelectionError,
-    StoreError,
-)
+from codesign.errors import CodesignError, EnvironmentProblem, SelectionError
+from sessions.errors import StoreError
 from sessions.store_records import RunStatus
 
 

@@ -21,6 +21,7 @@ from app.run_child import child_main
 from codesign import errors
 from codesign.ocp.results import IterationReport
 from sessions import SessionSpec
+from sessions import errors as session_errors
 from sessions.runs.pipeline import (
     PipelineEvent,
     PipelineOutcome,
@@ -56,9 +57,10 @@ class EventRelay:
 
 def _error(kind: str, message: str, hint: str) -> Exception:
     """Rebuild the child's error (a CodesignError subclass when it was one)."""
-    cls = getattr(errors, kind, None) if kind else None
-    if isinstance(cls, type) and issubclass(cls, errors.CodesignError):
-        return cls(message, hint=hint)
+    for module in (errors, session_errors):
+        cls = getattr(module, kind, None) if kind else None
+        if isinstance(cls, type) and issubclass(cls, errors.CodesignError):
+            return cls(message, hint=hint)
     return errors.EnvironmentProblem(message, hint=hint)
 
 

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from catalogues.errors import CatalogueError
 from catalogues.file_kind import KindDecision
-from codesign.errors import CatalogueError
 
 if TYPE_CHECKING:
     from _csv import Reader

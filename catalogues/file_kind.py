@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
 
-from codesign.errors import CatalogueError
+from catalogues.errors import CatalogueError
 
 EXAMPLES = 3
 """Columns a message names per kind before it says "and N more"."""

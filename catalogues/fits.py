@@ -16,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
+from catalogues.errors import CatalogueError
 from catalogues.records import Catalogue, MotorRecord
-from codesign.errors import CatalogueError
 
 OFFICIAL_PREFIX = "official maxon"
 """`MotorRecord.source_kind` prefix of rows copied from maxon's own pages."""

@@ -35,10 +35,10 @@ from typing import Any
 
 import numpy as np
 
+from catalogues.errors import CatalogueError
 from catalogues.fits import fittable_motors
 from catalogues.loading import CsvRow, read_rows
 from catalogues.records import Catalogue, GearheadRecord, MotorRecord
-from codesign.errors import CatalogueError
 
 PAPER_PAIRINGS: Mapping[str, tuple[str, ...]] = {"EC 90 flat": ("GP 52 C",)}
 """The paper's pairing of motor family -> gearhead families that maxon does not list."""

@@ -15,9 +15,9 @@ from fractions import Fraction
 from pathlib import Path
 
 from catalogues.csv_rows import MISSING, CsvRow, read_header, read_rows
+from catalogues.errors import CatalogueError
 from catalogues.file_kind import FileKind, KindDecision, decide_kind, declared
 from catalogues.records import Catalogue, GearheadRecord, MotorRecord
-from codesign.errors import CatalogueError
 
 __all__ = ["CsvRow", "file_kind", "load_catalogue", "load_gearheads", "load_motors", "read_rows"]
 

@@ -13,7 +13,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import TypeVar
 
-from codesign.errors import CatalogueError
+from catalogues.errors import CatalogueError
 
 _T = TypeVar("_T")
 

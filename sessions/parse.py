@@ -14,8 +14,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from codesign.errors import SessionError
 from codesign.model.bundled import bundled_robot_names, resolve_robot_source
+from sessions.errors import SessionError
 from sessions.spec import (
     CatalogueSpec,
     DesignSpec,

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
-from codesign.errors import SessionError
+from sessions.errors import SessionError
 
 SCHEMA_VERSION = 1
 """Version of the TOML layout this code reads and writes."""

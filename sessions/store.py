@@ -28,8 +28,8 @@ from typing import Any
 
 import numpy.typing as npt
 
-from codesign.errors import StoreError
 from codesign.liveness import process_alive, start_marker
+from sessions.errors import StoreError
 from sessions.store_records import (
     IterationBuffer,
     IterationRow,

@@ -16,7 +16,7 @@ from typing import Any, ClassVar
 import numpy as np
 import numpy.typing as npt
 
-from codesign.errors import StoreError
+from sessions.errors import StoreError
 
 
 class RunStatus(enum.StrEnum):

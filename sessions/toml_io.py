@@ -18,7 +18,7 @@ from typing import Any
 
 import tomli_w
 
-from codesign.errors import SessionError
+from sessions.errors import SessionError
 from sessions.parse import bundled_robot_names, spec_from_dict
 from sessions.spec import SCHEMA_VERSION, FileRef, SessionSpec
 

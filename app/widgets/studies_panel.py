@@ -19,7 +19,7 @@ from app.dialogs.error_dialog import ErrorDialog
 from app.dialogs.path_dialog import PathDialog
 from app.formatting import number
 from app.widgets.study_plot import StudyPlot
-from codesign.errors import SessionError
+from sessions.errors import SessionError
 from sessions.runs.studies import DEFAULT_VALUES, StudyKind, StudyPoint, StudyResult, study_csv
 
 KIND_TITLES = {

@@ -58,8 +58,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from codesign.errors import TaskError
-from codesign.parallel import default_workers
-from sessions.spec import SessionSpec
 
 SOLVERS = ("fatrop", "ipopt")
 
@@ -154,26 +152,6 @@ def estimate_size(size: ProblemSize) -> SizeEstimate:
     timed = size.scaled_task_points(TIME_NV_EXPONENT)
     wall = fixed + linear * timed + quadratic * timed**2
     return SizeEstimate(size, one * max(size.copies, 1), wall)
-
-
-def session_size(spec: SessionSpec, joints: int, *, workers: int | None = None) -> ProblemSize:
-    """The co-design `spec` runs on a robot with `joints` joints.
-
-    Args:
-        spec: The session, overrides applied.
-        joints: nv of the session's robot.
-        workers: Local worker processes the run may use (None: one per core); with multistart
-            the extra starts run that many at a time beside the first one's process.
-    """
-    starts, count = spec.solver.multistart, workers or default_workers()
-    parallel = min(count, starts - 1) if starts > 1 and count > 1 else 0
-    return ProblemSize(
-        tasks=spec.tasks.count,
-        points=spec.transcription.points,
-        joints=joints,
-        solver=spec.solver.codesign_solver,
-        copies=1 + parallel,
-    )
 
 
 def available_memory() -> float | None:

@@ -20,6 +20,7 @@ from codesign.model.design import Design, DesignBounds, ParametricActuation
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec, validate_tasks
 from codesign.ocp.assembly import combine_task_results, initial_trajectory, optimised_result
+from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import IterationReport, SolveResult, SolveStatus
 from codesign.ocp.setup import (
     CancelCheck,
@@ -38,6 +39,7 @@ __all__ = [
     "evaluate_baseline",
     "optimise_trajectories",
     "solve_codesign",
+    "solve_problem",
 ]
 
 
@@ -172,3 +174,26 @@ def _prepare(
     if not (np.isfinite(setup.payload_mass) and setup.payload_mass >= 0.0):
         raise TaskError(f"robot.payload_mass must be >= 0 kg, got {setup.payload_mass}")
     return validate_tasks(robot, tasks)
+
+
+def solve_problem(
+    problem: CodesignProblem,
+    *,
+    tasks: Sequence[TaskSpec] | None = None,
+    initial_design: Design | None = None,
+    on_iteration: IterationCallback | None = None,
+    cancel: CancelCheck | None = None,
+    warm_start: SolveResult | None = None,
+) -> SolveResult:
+    """The problem's co-design: all its tasks from its initial design unless given."""
+    return solve_codesign(
+        problem.robot,
+        problem.tasks if tasks is None else tasks,
+        problem.actuation,
+        initial_design=problem.initial_design if initial_design is None else initial_design,
+        bounds=problem.bounds,
+        setup=problem.setup,
+        on_iteration=on_iteration,
+        cancel=cancel,
+        warm_start=warm_start,
+    )

@@ -17,15 +17,15 @@ import numpy as np
 import numpy.typing as npt
 
 from codesign.model.design import Design
+from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult, SolveStatus
 from codesign.parallel import run_units, unit_cancel
 from codesign.solvers.solve import (
     IterationCallback,
     evaluate_baseline,
     optimise_trajectories,
+    solve_problem,
 )
-from sessions.runs.inputs import ProblemInputs, problem_inputs, session_codesign
-from sessions.spec import SessionSpec
 
 
 class Case(StrEnum):
@@ -118,14 +118,14 @@ def case_from_result(case: Case, result: SolveResult, design: Design) -> CaseRes
     )
 
 
-def single_task_codesign(spec: SessionSpec, task_index: int) -> SolveResult:
-    """Co-design for one task of the session alone (a picklable work unit)."""
-    inputs = problem_inputs(spec)
-    return session_codesign(inputs, tasks=(inputs.tasks[task_index],), cancel=unit_cancel())
+def single_task_codesign(problem: CodesignProblem, task_index: int) -> SolveResult:
+    """Co-design for one task of the problem alone (a picklable work unit)."""
+    task = (problem.tasks[task_index],)
+    return solve_problem(problem, tasks=task, cancel=unit_cancel())
 
 
 def compare_cases(
-    inputs: ProblemInputs,
+    problem: CodesignProblem,
     *,
     codesign_result: SolveResult | None = None,
     cases: tuple[Case, ...] = tuple(Case),
@@ -136,9 +136,9 @@ def compare_cases(
     cancel: Callable[[], bool] | None = None,
 ) -> CaseComparison:
     """Run the requested cases of Table I; reuses `codesign_result` for case 3 when given."""
-    robot, tasks, setup = inputs.robot, inputs.tasks, inputs.setup
-    initial = inputs.initial_design
-    baseline_actuators = inputs.actuation.for_design(initial)
+    robot, tasks, setup = problem.robot, problem.tasks, problem.setup
+    initial = problem.initial_design
+    baseline_actuators = problem.actuation.for_design(initial)
     results: list[CaseResult] = []
     for case in cases:
         if cancel is not None and cancel():
@@ -160,11 +160,11 @@ def compare_cases(
                 cancel=cancel,
             )
         elif case is Case.CODESIGN:
-            solved = codesign_result or session_codesign(
-                inputs, on_iteration=on_iteration, cancel=cancel
+            solved = codesign_result or solve_problem(
+                problem, on_iteration=on_iteration, cancel=cancel
             )
         else:
-            single = _single_task_case(inputs, workers, cluster, on_progress, cancel)
+            single = _single_task_case(problem, workers, cluster, on_progress, cancel)
             if single is not None:
                 results.append(single)
             continue
@@ -178,14 +178,14 @@ def compare_cases(
 
 
 def _single_task_case(
-    inputs: ProblemInputs,
+    problem: CodesignProblem,
     workers: int | None,
     cluster: str | None,
     on_progress: Callable[[Case, int, int], None] | None,
     cancel: Callable[[], bool] | None,
 ) -> CaseResult | None:
     """Case 4, or None when it was cancelled before every task finished."""
-    count = len(inputs.tasks)
+    count = len(problem.tasks)
     finished = [0]
 
     def progressed(_index: int, _result: SolveResult) -> None:
@@ -195,7 +195,7 @@ def _single_task_case(
 
     solved = run_units(
         single_task_codesign,
-        [(inputs.spec, index) for index in range(count)],
+        [(problem, index) for index in range(count)],
         workers=workers,
         cluster=cluster,
         on_done=progressed,

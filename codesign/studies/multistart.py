@@ -9,10 +9,10 @@ from __future__ import annotations
 import numpy as np
 
 from codesign.model.design import Design, DesignBounds
+from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult
 from codesign.parallel import unit_cancel
-from sessions.runs.inputs import problem_inputs, session_codesign
-from sessions.spec import SessionSpec
+from codesign.solvers.solve import solve_problem
 
 START_SEED = 20261213
 """Seed of the extra starting designs (fixed: reruns start from the same designs)."""
@@ -31,11 +31,10 @@ def start_designs(initial: Design, bounds: DesignBounds, count: int) -> list[Des
     return starts
 
 
-def codesign_from(spec: SessionSpec, gamma: tuple[float, ...]) -> SolveResult:
-    """The session's co-design started from the design gamma (a picklable work unit)."""
-    return session_codesign(
-        problem_inputs(spec), initial_design=Design.from_vector(gamma), cancel=unit_cancel()
-    )
+def codesign_from(problem: CodesignProblem, gamma: tuple[float, ...]) -> SolveResult:
+    """The problem's co-design started from the design gamma (a picklable work unit)."""
+    start = Design.from_vector(gamma)
+    return solve_problem(problem, initial_design=start, cancel=unit_cancel())
 
 
 def best_of(results: list[SolveResult]) -> int:

@@ -18,9 +18,11 @@ from codesign.model.design import Design, DesignBounds, ParametricActuation
 from codesign.model.robot import RobotModel, load_robot
 from codesign.model.tasks import TaskSpec, random_tasks, validate_tasks
 from codesign.ocp.evaluation import CostWeights
+from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult
-from codesign.ocp.size import SizeCheck, check_size, session_size
+from codesign.ocp.size import ProblemSize, SizeCheck, check_size
 from codesign.ocp.transcription import Transcription
+from codesign.parallel import default_workers
 from codesign.selection.ranking import SelectionSettings
 from codesign.simulation.closed_loop import SimulationSettings
 from codesign.solvers.solve import (
@@ -28,7 +30,7 @@ from codesign.solvers.solve import (
     IterationCallback,
     ProblemSetup,
     SolverOptions,
-    solve_codesign,
+    solve_problem,
 )
 from sessions.spec import SessionSpec
 
@@ -38,17 +40,37 @@ class ProblemInputs:
     """Everything the pipeline's stages need, built once from a session."""
 
     spec: SessionSpec
-    robot: RobotModel
-    tasks: tuple[TaskSpec, ...]
+    problem: CodesignProblem
+    """What the engine solves: robot, tasks, actuation model, initial design, bounds, setup."""
     catalogue: Catalogue
     fits: MotorFits
     friction: FrictionModel
-    actuation: ParametricActuation
-    initial_design: Design
-    bounds: DesignBounds
-    setup: ProblemSetup
     simulation: SimulationSettings
     warnings: tuple[str, ...]
+
+    @property
+    def robot(self) -> RobotModel:
+        return self.problem.robot
+
+    @property
+    def tasks(self) -> tuple[TaskSpec, ...]:
+        return self.problem.tasks
+
+    @property
+    def actuation(self) -> ParametricActuation:
+        return self.problem.actuation
+
+    @property
+    def initial_design(self) -> Design:
+        return self.problem.initial_design
+
+    @property
+    def bounds(self) -> DesignBounds:
+        return self.problem.bounds
+
+    @property
+    def setup(self) -> ProblemSetup:
+        return self.problem.setup
 
 
 def load_session_robot(spec: SessionSpec) -> RobotModel:
@@ -216,17 +238,13 @@ def problem_inputs(spec: SessionSpec) -> ProblemInputs:
     _check_fits_cover(fits, bounds)
     actuation = ParametricActuation(fits, friction, float(gearhead_mass))
     warnings = (*robot.warnings, *actuation.warnings_for(initial))
+    problem = CodesignProblem(robot, tasks, actuation, initial, bounds, setup)
     return ProblemInputs(
         spec=spec,
-        robot=robot,
-        tasks=tasks,
+        problem=problem,
         catalogue=catalogue,
         fits=fits,
         friction=friction,
-        actuation=actuation,
-        initial_design=initial,
-        bounds=bounds,
-        setup=setup,
         simulation=_simulation_settings(spec),
         warnings=tuple(warnings),
     )
@@ -241,13 +259,30 @@ def session_codesign(
     cancel: CancelCheck | None = None,
 ) -> SolveResult:
     """The session's co-design: all tasks and its initial design unless given."""
-    return solve_codesign(
-        inputs.robot,
-        inputs.tasks if tasks is None else tasks,
-        inputs.actuation,
-        initial_design=inputs.initial_design if initial_design is None else initial_design,
-        bounds=inputs.bounds,
-        setup=inputs.setup,
+    return solve_problem(
+        inputs.problem,
+        tasks=tasks,
+        initial_design=initial_design,
         on_iteration=on_iteration,
         cancel=cancel,
+    )
+
+
+def session_size(spec: SessionSpec, joints: int, *, workers: int | None = None) -> ProblemSize:
+    """The co-design `spec` runs on a robot with `joints` joints.
+
+    Args:
+        spec: The session, overrides applied.
+        joints: nv of the session's robot.
+        workers: Local worker processes the run may use (None: one per core); with multistart
+            the extra starts run that many at a time beside the first one's process.
+    """
+    starts, count = spec.solver.multistart, workers or default_workers()
+    parallel = min(count, starts - 1) if starts > 1 and count > 1 else 0
+    return ProblemSize(
+        tasks=spec.tasks.count,
+        points=spec.transcription.points,
+        joints=joints,
+        solver=spec.solver.codesign_solver,
+        copies=1 + parallel,
     )

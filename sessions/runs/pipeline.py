@@ -265,7 +265,7 @@ def _codesign_stage(run: _Run, workers: int | None, cluster: str | None) -> tupl
     if len(starts) > 1 and not run.cancelled():
         extra = run_units(
             codesign_from,
-            [(inputs.spec, tuple(d.vector)) for d in starts[1:]],
+            [(inputs.problem, tuple(d.vector)) for d in starts[1:]],
             workers=workers,
             cluster=cluster,
             cancel=run.cancel,
@@ -286,7 +286,7 @@ def _compare_stage(run: _Run, workers: int | None, cluster: str | None) -> tuple
 
     sink = run.iteration_sink(Stage.COMPARE)
     comparison = compare_cases(
-        run.inputs,
+        run.inputs.problem,
         codesign_result=run.codesign,
         cases=run.cases,
         workers=workers,

@@ -26,11 +26,15 @@ from codesign.ocp.size import (
     SizeCheck,
     check_size,
     estimate_size,
-    session_size,
 )
 from codesign.parallel import default_workers, run_units, unit_cancel
 from codesign.studies.compare import single_task_codesign
-from sessions.runs.inputs import load_session_robot, problem_inputs, session_codesign
+from sessions.runs.inputs import (
+    load_session_robot,
+    problem_inputs,
+    session_codesign,
+    session_size,
+)
 from sessions.spec import SessionSpec, with_overrides
 from sessions.store import ResultStore, software_versions
 from sessions.store_records import RunStatus
@@ -136,7 +140,7 @@ def check_study_size(
 def study_point(spec: SessionSpec, kind: StudyKind, value: float) -> StudyPoint:
     """Solve one point (a picklable work unit)."""
     if kind is StudyKind.SINGLE:
-        result = single_task_codesign(spec, int(value))
+        result = single_task_codesign(problem_inputs(spec).problem, int(value))
     else:
         inputs = problem_inputs(study_spec(spec, kind, value))
         result = session_codesign(inputs, cancel=unit_cancel())

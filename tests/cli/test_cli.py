@@ -28,12 +28,11 @@ from codesign.errors import (
     EnvironmentProblem,
     RobotModelError,
     SelectionError,
-    SessionError,
-    StoreError,
     TaskError,
 )
 from codesign.selection.ranking import Candidate, JointParts, SelectionResult
 from sessions import RunStatus, open_store
+from sessions.errors import SessionError, StoreError
 from sessions.runs.batch_outputs import json_ready, ranking_csv, selection_rows
 from sessions.runs.inputs import problem_inputs
 from sessions.runs.pipeline import PipelineOutcome, Stage

@@ -13,7 +13,7 @@ from app.main import CodesignApp
 from app.messages import StudyFinished, StudyPointFinished
 from app.screens.main_screen import MainScreen
 from app.widgets.studies_panel import StudiesPanel, parse_values
-from codesign.errors import SessionError
+from sessions.errors import SessionError
 from sessions.runs.studies import StudyKind
 from tests.tui.conftest import of_type, wait_for, write_session
 

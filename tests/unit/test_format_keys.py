@@ -22,10 +22,10 @@ import pytest
 import tomli_w
 
 import sessions
-from codesign.errors import SessionError
 from codesign.simulation.closed_loop import SimulationSettings
 from codesign.solvers.solve import ProblemSetup
 from codesign.studies.multistart import start_designs
+from sessions.errors import SessionError
 from sessions.runs.inputs import problem_inputs, selection_settings
 from sessions.spec import SessionSpec
 from sessions.toml_io import dump_session, session_from_text

@@ -17,10 +17,9 @@ from codesign.ocp.size import (
     check_size,
     estimate_size,
     largest_task_points,
-    session_size,
 )
 from sessions import default_session, open_store, with_overrides
-from sessions.runs.inputs import check_session_size, problem_inputs
+from sessions.runs.inputs import check_session_size, problem_inputs, session_size
 from sessions.runs.studies import StudyKind, check_study_size, run_study
 
 PAPER = ProblemSize(tasks=50, points=35, joints=3)

@@ -6,10 +6,11 @@ from pathlib import Path
 
 import pytest
 
-from codesign.errors import RobotModelError, SessionError
+from codesign.errors import RobotModelError
 from codesign.model.grippers import gripper_joints, looks_like_gripper
 from codesign.model.robot import load_robot, payload_frame_candidates
 from sessions import load_session, save_session
+from sessions.errors import SessionError
 from tests.helpers import DATA_DIR
 from tests.robot_matrix import MATRIX_BY_NAME, example_robot_data_dir
 

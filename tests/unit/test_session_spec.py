@@ -11,7 +11,6 @@ from pathlib import Path
 
 import pytest
 
-from codesign.errors import SessionError
 from sessions import (
     MIGRATIONS,
     GeneratedTasks,
@@ -25,6 +24,7 @@ from sessions import (
     session_from_text,
     with_overrides,
 )
+from sessions.errors import SessionError
 from sessions.toml_io import DEFAULTS_DIR
 
 DATA = Path(__file__).parents[1] / "data" / "sessions"

@@ -16,7 +16,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from codesign.errors import StoreError
 from sessions import (
     IterationRow,
     RunStatus,
@@ -25,6 +24,7 @@ from sessions import (
     open_store,
     store_path_for,
 )
+from sessions.errors import StoreError
 from sessions.store_schema import STORE_VERSION, TABLES
 
 REPO = Path(__file__).parents[2]
