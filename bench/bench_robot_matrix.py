@@ -226,7 +226,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--robots", nargs="+", choices=sorted(MATRIX_BY_NAME))
     parser.add_argument("--tasks", type=int, default=2)
-    parser.add_argument("--seed", type=int, default=3, help="task generator seed")
+    parser.add_argument("--seed", type=int, default=4, help="task generator seed")
     parser.add_argument("--points", type=int, default=12)
     parser.add_argument("--payload-mass", type=float, default=0.1, help="kg")
     parser.add_argument("--timeout", type=float, default=120.0, help="s per co-design")

@@ -83,7 +83,7 @@ def write_matrix_session(
     *,
     robots_dir: Path,
     tasks: int = 2,
-    seed: int = 3,
+    seed: int = 4,
     points: int = 12,
     payload_mass: float = 0.1,
     solver: str = "fatrop",
