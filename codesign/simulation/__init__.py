@@ -1,1 +1,1 @@
-"""codesign.simulation.closed_loop."""
+"""codesign.simulation: the closed-loop check of optimised trajectories (plant, settings, runs)."""

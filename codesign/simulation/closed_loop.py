@@ -1,86 +1,38 @@
 """Closed-loop forward simulation of optimised trajectories at a high rate (paper Sec. IV-C).
 
-The plant is Pinocchio's articulated-body algorithm on the robot with the design's point masses,
-``model.armature = n^2 I`` (reflected rotor inertia) and drivetrain friction as a joint torque:
-
-    (D(q) + N^2 I) qdd + C(q, qd) qd + tau_g(q) = N tau_m - N tau_f(N qd),
-
-integrated with semi-implicit Euler (``v += dt a``, then ``q += dt v``) at ``dt ~ 1 / rate``.
-
-The references follow the transcription's zero-order hold: on interval k, ``[t_k, t_k+1)``, the
-feed-forward motor torque is ``tau_m,k`` and the reference acceleration ``a_k``. ``v_ref`` and
-``q_ref`` are integrated exactly from that piecewise-constant acceleration (``v_ref`` is then
-linear and passes through every node speed; ``q_ref`` is piecewise quadratic), so the references
-are kinematically consistent with each other and with the plant. They differ from the
-optimiser's node positions by ``h (v_k - v_0) / 2``, the first-order error of semi-implicit
-Euler, and end at the same point when the task starts at rest.
-
-Control law, cascaded proportional loops per joint, gains in 1/s whatever the robot's size:
-
-    v_cmd = v_ref(t) + K_p (q_ref(t) - q)
-    tau_m = tau_ff(t) + K_v M_jj (v_cmd - v) / n
-
-``M_jj`` is the diagonal of the joint-space inertia (armature included) at the reference node of
-the current interval, so ``K_v M_jj (v_cmd - v)`` is a joint torque and ``K_v`` the velocity
-loop's bandwidth. The command is clipped to the peak torque ``|tau_m| <= 3 tau_nom`` and then into
-the voltage envelope ``|tau_m + K_m^2 w_m| <= tau_stall`` (the envelope wins where they disagree:
-at high speed the back-EMF leaves no headroom for the current limit).
+Each task's trajectory is tracked by the joint controllers on the simulated plant
+(`codesign.simulation.plant`: the plant equation, the references and the control law), and what
+the simulation measures (energy, cost, tracking error, saturation) is set against what the
+optimiser predicted. Tasks are independent work units, so they run in worker processes.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
-import pinocchio as pin
 
 from codesign.errors import TaskError
-from codesign.model.actuation import (
-    PEAK_TORQUE_FACTOR,
-    ActuatorParameters,
-    electrical_power,
-    friction_torque,
-    reflected_inertia,
-)
+from codesign.model.actuation import ActuatorParameters, electrical_power
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec
 from codesign.ocp.evaluation import CostWeights
 from codesign.ocp.results import SolveResult, TaskTrajectory
 from codesign.parallel import run_units
+from codesign.simulation.plant import (
+    Plant,
+    Reference,
+    build_plant,
+    integrate,
+    plant_model,
+    step_references,
+)
+from codesign.simulation.settings import SimulationSettings
 
 FloatArray = npt.NDArray[np.float64]
-
-
-@dataclass(frozen=True, slots=True)
-class SimulationSettings:
-    """Rate, controller gains and trace downsampling of the simulation check."""
-
-    rate: float = 10000.0
-    """Integration rate, Hz; each task's step is its duration over round(T * rate) steps."""
-    position_gain: float = 40.0
-    """Position loop gain K_p, 1/s."""
-    velocity_gain: float = 400.0
-    """Velocity loop gain K_v, 1/s (scaled by each joint's inertia)."""
-    record_every: int = 10
-    """Store every this many steps in the traces (the metrics use every step)."""
-
-    def validate(self) -> None:
-        """Raise TaskError for settings no simulation can use."""
-        checks = {
-            "rate must be > 0 Hz": self.rate > 0.0 and np.isfinite(self.rate),
-            "position_gain must be >= 0 1/s": self.position_gain >= 0.0
-            and np.isfinite(self.position_gain),
-            "velocity_gain must be >= 0 1/s": self.velocity_gain >= 0.0
-            and np.isfinite(self.velocity_gain),
-            "record_every must be an integer >= 1": isinstance(self.record_every, int)
-            and self.record_every >= 1,
-        }
-        for message, ok in checks.items():
-            if not ok:
-                raise TaskError(f"simulation.{message}, got {self}", hint="fix the settings")
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -150,42 +102,14 @@ class SimulationReport:
 
 
 @dataclass(frozen=True, slots=True, eq=False)
-class _Plant:
-    """What every task of one simulation shares; picklable (so is a `pin.Model`)."""
-
-    robot: RobotModel
-    model: pin.Model
-    """From `plant_model`."""
-    drive: ActuatorParameters
-    """Every joint's parameters stacked into arrays of shape (nv,)."""
-    weights: CostWeights
-    settings: SimulationSettings
-    friction_smoothing: float
-
-
-@dataclass(frozen=True, slots=True, eq=False)
 class _Job:
     """One task's work unit."""
 
-    plant: _Plant
+    plant: Plant
     trajectory: TaskTrajectory
     target: FloatArray
     initial_state: FloatArray
     """Plant start [q, v], shape (2 nv,)."""
-
-
-@dataclass(frozen=True, slots=True, eq=False)
-class _Reference:
-    """References at every step i = 0..S (S = number of steps)."""
-
-    q: FloatArray
-    """shape (S + 1, nv)."""
-    v: FloatArray
-    """shape (S, nv)."""
-    tau_ff: FloatArray
-    """shape (S, nv)."""
-    gain: FloatArray
-    """K_v M_jj / n, motor N·m per joint rad/s, shape (S, nv)."""
 
 
 def simulate_result(
@@ -222,7 +146,9 @@ def simulate_result(
             f"{len(tasks)} tasks given for a result with {len(result.tasks)} trajectories",
             hint="pass the task list the result was solved for",
         )
-    plant = _plant(robot, result.actuators, payload_mass, weights, settings, friction_smoothing)
+    plant = build_plant(
+        robot, result.actuators, payload_mass, weights, settings, friction_smoothing
+    )
     units = [
         (_Job(plant, trajectory, np.asarray(task.target, dtype=float), _start(trajectory)),)
         for trajectory, task in zip(result.tasks, tasks, strict=True)
@@ -269,7 +195,7 @@ def simulate_trajectory(
             first node (the references always start there).
     """
     settings = settings or SimulationSettings()
-    plant = _plant(robot, actuators, payload_mass, weights, settings, friction_smoothing)
+    plant = build_plant(robot, actuators, payload_mass, weights, settings, friction_smoothing)
     start = _start(trajectory) if initial_state is None else np.asarray(initial_state, float)
     if start.shape != (2 * robot.nv,):
         raise TaskError(
@@ -277,45 +203,6 @@ def simulate_trajectory(
             hint="pass [q, v] for every joint",
         )
     return _run_job(_Job(plant, trajectory, np.asarray(task.target, dtype=float), start))
-
-
-def plant_model(
-    robot: RobotModel, actuators: Sequence[ActuatorParameters], payload_mass: float
-) -> pin.Model:
-    """The simulated robot: design point masses, payload and reflected rotor inertia."""
-    if len(actuators) != robot.nv:
-        raise TaskError(
-            f"{len(actuators)} actuators for a robot with {robot.nv} joints",
-            hint="pass one actuator per joint",
-        )
-    masses = [float(act.motor_mass + act.gearhead_mass) for act in actuators]
-    model = robot.model_with_masses(masses, payload_mass)
-    model.armature = np.array([float(reflected_inertia(act)) for act in actuators])
-    return model
-
-
-def _plant(
-    robot: RobotModel,
-    actuators: Sequence[ActuatorParameters],
-    payload_mass: float,
-    weights: CostWeights,
-    settings: SimulationSettings,
-    friction_smoothing: float,
-) -> _Plant:
-    settings.validate()
-    if not (np.isfinite(friction_smoothing) and friction_smoothing > 0.0):
-        raise TaskError(
-            f"friction_smoothing must be > 0 rad/s, got {friction_smoothing}",
-            hint="use the solve's transcription.friction_smoothing",
-        )
-    drive = ActuatorParameters(
-        **{
-            item.name: np.array([float(getattr(act, item.name)) for act in actuators])
-            for item in fields(ActuatorParameters)
-        }
-    )
-    model = plant_model(robot, actuators, payload_mass)
-    return _Plant(robot, model, drive, weights, settings, float(friction_smoothing))
 
 
 def _start(trajectory: TaskTrajectory) -> FloatArray:
@@ -327,80 +214,14 @@ def _run_job(job: _Job) -> TaskSimulation:
     """Simulate one work unit (module level, so worker processes can run it)."""
     steps = max(1, round(job.trajectory.duration * job.plant.settings.rate))
     dt = job.trajectory.duration / steps
-    reference = _reference(job, steps)
-    q, v, demand, applied = _integrate(job, reference, dt)
+    reference = step_references(job.plant, job.trajectory, steps)
+    q, v, demand, applied = integrate(job.plant, reference, job.initial_state, dt)
     return _measure(job, reference, dt, q, v, demand, applied)
-
-
-def _reference(job: _Job, steps: int) -> _Reference:
-    """Zero-order-hold references sampled at every simulation step."""
-    trajectory = job.trajectory
-    a, duration = trajectory.a, trajectory.duration
-    intervals = a.shape[0]
-    h = duration / intervals
-    v_nodes = np.vstack([trajectory.v[0], trajectory.v[0] + h * np.cumsum(a, axis=0)])
-    q_steps = h * v_nodes[:-1] + 0.5 * h**2 * a
-    q_nodes = np.vstack([trajectory.q[0], trajectory.q[0] + np.cumsum(q_steps, axis=0)])
-    index = np.arange(steps + 1)
-    k = np.minimum(index * intervals // steps, intervals - 1)
-    s = (index * (duration / steps) - k * h)[:, None]
-    q_ref = q_nodes[k] + s * v_nodes[k] + 0.5 * s**2 * a[k]
-    v_ref = v_nodes[k[:-1]] + s[:-1] * a[k[:-1]]
-    data = job.plant.model.createData()
-    inertia = np.array(
-        [np.diag(pin.crba(job.plant.model, data, q_nodes[j])) for j in range(intervals)]
-    )  # crba includes model.armature
-    gain = job.plant.settings.velocity_gain * inertia / job.plant.drive.gear_ratio
-    return _Reference(q=q_ref, v=v_ref, tau_ff=trajectory.tau_m[k[:-1]], gain=gain[k[:-1]])
-
-
-def _integrate(
-    job: _Job, reference: _Reference, dt: float
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """Run the closed loop; returns q, v (S + 1, nv), demanded and applied tau_m (S, nv)."""
-    model, drive, nv = job.plant.model, job.plant.drive, job.plant.model.nv
-    data, aba, smoothing = model.createData(), pin.aba, job.plant.friction_smoothing
-    steps = reference.tau_ff.shape[0]
-    q_hist, v_hist = np.empty((steps + 1, nv)), np.empty((steps + 1, nv))
-    demand, applied = np.empty((steps, nv)), np.empty((steps, nv))
-    q, v = job.initial_state[:nv].copy(), job.initial_state[nv:].copy()
-    q_hist[0], v_hist[0] = q, v
-    kp = job.plant.settings.position_gain
-    command = reference.v + kp * reference.q[:-1]  # v_cmd = command - K_p q
-    ratio, k2 = drive.gear_ratio, drive.motor_constant**2
-    peak, stall = PEAK_TORQUE_FACTOR * drive.nominal_torque, drive.stall_torque
-    low_peak, low_stall = -peak, -stall
-    tau, w, bound, scratch = np.empty(nv), np.empty(nv), np.empty(nv), np.empty(nv)
-    rows = zip(command, reference.gain, reference.tau_ff, demand, applied, strict=True)
-    for i, (target, gain, feed_forward, demanded, clipped) in enumerate(rows, start=1):
-        np.multiply(q, -kp, out=tau)
-        tau += target
-        tau -= v
-        tau *= gain
-        tau += feed_forward
-        demanded[:] = tau
-        np.multiply(v, ratio, out=w)
-        np.minimum(tau, peak, out=tau)
-        np.maximum(tau, low_peak, out=tau)
-        np.multiply(w, k2, out=scratch)  # K_m^2 w_m; the voltage envelope is clipped last
-        np.subtract(stall, scratch, out=bound)
-        np.minimum(tau, bound, out=tau)
-        np.subtract(low_stall, scratch, out=bound)
-        np.maximum(tau, bound, out=tau)
-        clipped[:] = tau
-        np.subtract(tau, friction_torque(drive, w, smoothing), out=scratch)
-        scratch *= ratio
-        np.multiply(aba(model, data, q, v, scratch), dt, out=scratch)
-        v += scratch
-        np.multiply(v, dt, out=scratch)
-        q += scratch
-        q_hist[i], v_hist[i] = q, v
-    return q_hist, v_hist, demand, applied
 
 
 def _measure(
     job: _Job,
-    reference: _Reference,
+    reference: Reference,
     dt: float,
     q: FloatArray,
     v: FloatArray,
