@@ -2,9 +2,11 @@
 
 Pinocchio's URDF parser answers every malformed file with one message that names no line or
 element, and silently accepts some invalid ones (a negative mass, lower limit above upper, a zero
-joint axis, a link with two parents). `check_urdf` reads the file with the standard library only,
-checks what the product relies on and raises `RobotModelError` with one line such as
-``arm.urdf:42: <joint name="elbow">: <limit> attribute lower="abc" is not a finite number``.
+joint axis, a link with two parents). `check_urdf` reads the file with the standard library only
+(`codesign.model.urdf_reader`), checks each element and the kinematic tree
+(`codesign.model.urdf_tree`) for what the product relies on, and raises `RobotModelError` with one
+line such as ``arm.urdf:42: <joint name="elbow">: <limit> attribute lower="abc" is not a finite
+number``.
 
 A file that passes comes back as a `UrdfReport` whose `xml_text` is what to hand to Pinocchio:
 continuous joints rewritten as revolute (so every actuated joint has nq = nv = 1) and locked joints
@@ -19,15 +21,14 @@ carry them and the dynamics stay well posed.
 from __future__ import annotations
 
 import math
-import re
 import xml.etree.ElementTree as ET
-from collections.abc import Collection, Iterator
+from collections.abc import Collection
 from dataclasses import dataclass
 from pathlib import Path
-from xml.parsers import expat
 
-from codesign.errors import RobotModelError
 from codesign.model.grippers import looks_like_gripper
+from codesign.model.urdf_reader import UrdfChecker, element_name, read_urdf
+from codesign.model.urdf_tree import tree_order
 
 ACTUATED_TYPES = frozenset({"revolute", "continuous"})
 """Joint types that carry an actuator (one degree of freedom each)."""
@@ -40,11 +41,9 @@ UNBOUNDED_RATE = 1.0e9
 SMALL_INERTIA = 1.0e-9
 """Principal moment in kg·m² below which a body with mass gets a warning."""
 
-_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 _INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 _UNITS = {"lower": "rad", "upper": "rad", "velocity": "rad/s", "effort": "N·m"}
 _LIMIT_HINT = 'add <limit lower="..." upper="..." velocity="..." effort="..."/>, in rad, rad/s, N·m'
-_TREE_HINT = "a URDF describes one tree: every link but the root has exactly one parent joint"
 
 
 @dataclass(frozen=True, slots=True)
@@ -69,68 +68,6 @@ class UrdfReport:
     warnings: tuple[str, ...]
 
 
-@dataclass(frozen=True, slots=True)
-class _Issue:
-    line: int
-    message: str
-    hint: str
-
-
-class _Checker:
-    """Collects errors and warnings about one parsed file."""
-
-    def __init__(self, path: Path, root: ET.Element, lines: dict[ET.Element, int]) -> None:
-        self.path, self.root, self.lines = path, root, lines
-        self.errors: list[_Issue] = []
-        self.warnings: list[str] = []
-
-    def _where(self, owner: ET.Element, el: ET.Element | None) -> tuple[int, str]:
-        line = self.lines.get(el if el is not None else owner, 0)
-        return line, f"{self.path}:{line}: {_describe(owner)}"
-
-    def error(self, owner: ET.Element, el: ET.Element | None, text: str, hint: str) -> None:
-        """Record an error about `owner`, located at the line of `el` (or of `owner`)."""
-        line, where = self._where(owner, el)
-        self.errors.append(_Issue(line, f"{where}: {text}", hint))
-
-    def warn(self, owner: ET.Element, el: ET.Element | None, text: str) -> None:
-        self.warnings.append(f"{self._where(owner, el)[1]}: {text}")
-
-    def raise_first(self) -> None:
-        """Raise the earliest recorded error in the file, if there is one."""
-        if not self.errors:
-            return
-        first = min(self.errors, key=lambda issue: issue.line)
-        more = len(self.errors) - 1
-        hint = first.hint + (f"; {more} more problem(s) in the file" if more else "")
-        raise RobotModelError(first.message, hint=hint)
-
-    def number(self, owner: ET.Element, el: ET.Element, attr: str) -> float | None:
-        """The finite number in attribute `attr` of `el`, or None after recording an error."""
-        raw = el.get(attr)
-        if raw is None:
-            self.error(owner, el, f"<{el.tag}> has no attribute {attr}", f'add {attr}="..."')
-            return None
-        value = float(raw) if _NUMBER.fullmatch(raw.strip()) else math.nan
-        if math.isfinite(value):
-            return value
-        hint = "run xacro first" if "${" in raw else "write a plain decimal number"
-        self.error(owner, el, f'<{el.tag}> attribute {attr}="{raw}" is not a finite number', hint)
-        return None
-
-    def vector(self, owner: ET.Element, el: ET.Element, attr: str) -> tuple[float, ...] | None:
-        """Three finite numbers in attribute `attr` ((0, 0, 0) if absent), or None on error."""
-        raw = el.get(attr, "0 0 0")
-        parts = raw.split()
-        bad = [p for p in parts if not _NUMBER.fullmatch(p) or not math.isfinite(float(p))]
-        if len(parts) == 3 and not bad:
-            return tuple(float(p) for p in parts)
-        problem = f"non-numeric value {bad[0]!r}" if bad else f"{len(parts)} values, expected 3"
-        hint = f'write {attr}="x y z" with three plain numbers'
-        self.error(owner, el, f'<{el.tag}> attribute {attr}="{raw}" has {problem}', hint)
-        return None
-
-
 def check_urdf(path: Path, *, locked_joints: Collection[str] | None = None) -> UrdfReport:
     """Validate the URDF at `path` and normalise it for Pinocchio.
 
@@ -147,17 +84,19 @@ def check_urdf(path: Path, *, locked_joints: Collection[str] | None = None) -> U
             The message is one line naming the file, line, element and attribute at fault.
     """
     path = Path(path)
-    root, lines = _parse(path, _read(path))
-    checker = _Checker(path, root, lines)
+    root, lines = read_urdf(path)
+    checker = UrdfChecker(path, root, lines)
     locked = frozenset(locked_joints or ())
     links, joints = _check_elements(checker, locked)
     checker.raise_first()
-    root_link, order = _tree_order(checker, list(joints.values()))
+    root_link, order = tree_order(checker, list(joints.values()))
     for link in (el for name, el in links.items() if name != root_link):
         if link.find("inertial") is None:  # the root link's mass never matters
             checker.warn(link, None, "no <inertial>: treated as massless")
     actuated = tuple(
-        name for name in map(_name, order) if name not in locked and _is_actuated(joints[name])
+        name
+        for name in map(element_name, order)
+        if name not in locked and _is_actuated(joints[name])
     )
     if not actuated:
         checker.error(root, None, "no actuated (revolute or continuous) joint", "nothing to size")
@@ -171,57 +110,11 @@ def check_urdf(path: Path, *, locked_joints: Collection[str] | None = None) -> U
         xml_text=ET.tostring(root, encoding="unicode"),
         actuated_joints=actuated,
         continuous_joints=continuous,
-        locked_joints=tuple(name for name in map(_name, order) if name in locked),
+        locked_joints=tuple(name for name in map(element_name, order) if name in locked),
         link_masses=masses,
         structural_mass=math.fsum(masses.values()),
         warnings=tuple(checker.warnings),
     )
-
-
-def _read(path: Path) -> bytes:
-    try:
-        return path.read_bytes()
-    except FileNotFoundError:
-        hint = "check the robot path in the session spec"
-        raise RobotModelError(f"robot file not found: {path}", hint=hint) from None
-    except OSError as exc:
-        hint = "check the path and its permissions"
-        raise RobotModelError(f"cannot read robot file {path}: {exc.strerror}", hint=hint) from None
-
-
-def _parse(path: Path, data: bytes) -> tuple[ET.Element, dict[ET.Element, int]]:
-    """Parse a <robot> document with expat, remembering the line where each element starts."""
-    builder = ET.TreeBuilder()
-    lines: dict[ET.Element, int] = {}
-    parser = expat.ParserCreate()
-
-    def start(tag: str, attrs: dict[str, str]) -> None:
-        lines[builder.start(tag, attrs)] = parser.CurrentLineNumber
-
-    parser.StartElementHandler = start
-    parser.EndElementHandler = builder.end
-    parser.CharacterDataHandler = builder.data
-    try:
-        parser.Parse(data, True)
-    except expat.ExpatError as exc:
-        where = f"{path}:{exc.lineno}:{exc.offset + 1}"
-        message = f"{where}: invalid XML: {expat.ErrorString(exc.code)}"
-        raise RobotModelError(message, hint="fix the XML syntax at that position") from None
-    root = builder.close()
-    if root.tag != "robot":
-        message = f"{path}:{lines[root]}: root element is <{root.tag}>, expected <robot>"
-        hint = "is this a URDF file? SDF, MJCF and unexpanded xacro are not"
-        raise RobotModelError(message, hint=hint)
-    return root, lines
-
-
-def _describe(el: ET.Element) -> str:
-    name = el.get("name")
-    return f'<{el.tag} name="{name}">' if name is not None else f"<{el.tag}>"
-
-
-def _name(el: ET.Element) -> str:
-    return el.get("name", "")
 
 
 def _is_actuated(joint: ET.Element) -> bool:
@@ -229,7 +122,7 @@ def _is_actuated(joint: ET.Element) -> bool:
 
 
 def _check_elements(
-    checker: _Checker, locked: frozenset[str]
+    checker: UrdfChecker, locked: frozenset[str]
 ) -> tuple[dict[str, ET.Element], dict[str, ET.Element]]:
     """Check the robot, its links and joints one by one; return links and joints by name."""
     root = checker.root
@@ -246,7 +139,7 @@ def _check_elements(
     return links, joints
 
 
-def _unique(checker: _Checker, tag: str) -> dict[str, ET.Element]:
+def _unique(checker: UrdfChecker, tag: str) -> dict[str, ET.Element]:
     """The top-level `tag` elements by name, recording missing and duplicate names."""
     found: dict[str, ET.Element] = {}
     for el in checker.root.findall(tag):
@@ -267,7 +160,7 @@ def _mass(link: ET.Element) -> float:
     return float(mass_el.get("value", "0")) if mass_el is not None else 0.0
 
 
-def _check_link(checker: _Checker, link: ET.Element) -> None:
+def _check_link(checker: UrdfChecker, link: ET.Element) -> None:
     """Check a link's origins, mass and inertia."""
     for origin in link.iter("origin"):
         _check_origin(checker, link, origin)
@@ -289,7 +182,7 @@ def _check_link(checker: _Checker, link: ET.Element) -> None:
         _check_inertia(checker, link, inertia_el, mass)
 
 
-def _check_inertia(checker: _Checker, link: ET.Element, el: ET.Element, mass: float) -> None:
+def _check_inertia(checker: UrdfChecker, link: ET.Element, el: ET.Element, mass: float) -> None:
     values = [checker.number(link, el, key) for key in _INERTIA_KEYS]
     if any(v is None for v in values):
         return
@@ -326,13 +219,13 @@ def _principal_moments(
     return low, 3.0 * q - high - low, high
 
 
-def _check_origin(checker: _Checker, owner: ET.Element, origin: ET.Element) -> None:
+def _check_origin(checker: UrdfChecker, owner: ET.Element, origin: ET.Element) -> None:
     checker.vector(owner, origin, "xyz")
     checker.vector(owner, origin, "rpy")
 
 
 def _check_joint(
-    checker: _Checker, joint: ET.Element, links: dict[str, ET.Element], *, locked: bool
+    checker: UrdfChecker, joint: ET.Element, links: dict[str, ET.Element], *, locked: bool
 ) -> None:
     """Check a joint's type, links, origin and, if actuated, its axis and limits."""
     jtype = joint.get("type")
@@ -343,7 +236,7 @@ def _check_joint(
         checker.error(joint, None, f'type="{jtype}": fixed-base robots only', hint)
     elif jtype not in SUPPORTED_TYPES and not locked:
         text = f'type="{jtype}" is not supported (only revolute, continuous, fixed)'
-        checker.error(joint, None, text, _lock_hint(_name(joint)))
+        checker.error(joint, None, text, _lock_hint(element_name(joint)))
     for tag in ("parent", "child"):
         el = joint.find(tag)
         if el is None or not el.get("link"):
@@ -365,7 +258,7 @@ def _lock_hint(joint_name: str) -> str:
     return f'add "{joint_name}" to robot.locked_joints, or make it fixed'
 
 
-def _check_axis(checker: _Checker, joint: ET.Element) -> None:
+def _check_axis(checker: UrdfChecker, joint: ET.Element) -> None:
     """Check the axis (URDF default: 1 0 0); normalise it in place if it is not unit length."""
     axis = joint.find("axis")
     xyz = checker.vector(joint, axis, "xyz") if axis is not None else None
@@ -380,7 +273,7 @@ def _check_axis(checker: _Checker, joint: ET.Element) -> None:
         axis.set("xyz", " ".join(f"{v / norm:.17g}" for v in xyz))
 
 
-def _check_limit(checker: _Checker, joint: ET.Element, jtype: str) -> None:
+def _check_limit(checker: UrdfChecker, joint: ET.Element, jtype: str) -> None:
     limit = joint.find("limit")
     if limit is None:
         if jtype == "revolute":
@@ -405,71 +298,6 @@ def _check_limit(checker: _Checker, joint: ET.Element, jtype: str) -> None:
         if (value := values[key]) is not None and value <= 0:
             text = f'<limit> attribute {key}="{limit.get(key)}" is not positive'
             checker.error(joint, limit, text, f"give the {key} limit in {_UNITS[key]}, > 0")
-
-
-def _tree_order(checker: _Checker, joints: list[ET.Element]) -> tuple[str, list[ET.Element]]:
-    """The root link and the joints depth-first from it, siblings sorted by joint name.
-
-    Raises:
-        RobotModelError: A link has two parents, or the links do not form one tree.
-    """
-    parent_joint: dict[str, ET.Element] = {}
-    children: dict[str, list[ET.Element]] = {}
-    for joint in joints:
-        child = _link_of(joint, "child")
-        if (first := parent_joint.get(child)) is not None:
-            text = f'<child> attribute link="{child}": link already has parent joint '
-            text += f'"{_name(first)}" (line {checker.lines[first]})'
-            checker.error(joint, joint.find("child"), text, _TREE_HINT)
-            checker.raise_first()
-        parent_joint[child] = joint
-        children.setdefault(_link_of(joint, "parent"), []).append(joint)
-    link_els = {_name(el): el for el in checker.root.findall("link")}
-    roots = [name for name in link_els if name not in parent_joint]
-    if len(roots) > 1:
-        text = f'is a second root link (first: "{roots[0]}"); links must form one tree'
-        checker.error(link_els[roots[1]], None, text, "connect it with a joint or remove it")
-        checker.raise_first()
-    order = list(_depth_first(roots[0], children)) if roots else []
-    if len(order) < len(joints):
-        seen = set(map(id, order))
-        loop = _loop(next(j for j in joints if id(j) not in seen), parent_joint)
-        start = min(range(len(loop)), key=lambda i: checker.lines[loop[i]])
-        first, loop = loop[start], loop[start:] + loop[:start]
-        text = f"closes a kinematic loop ({' -> '.join(map(_name, [*loop, first]))})"
-        checker.error(first, None, text, _TREE_HINT)
-        checker.raise_first()
-    return (roots[0] if roots else ""), order
-
-
-def _loop(joint: ET.Element, parent_joint: dict[str, ET.Element]) -> list[ET.Element]:
-    """The loop met walking up from `joint` (which reaches no root), parent to child."""
-    path: list[ET.Element] = []
-    current: ET.Element | None = joint
-    while current is not None and current not in path:
-        path.append(current)
-        current = parent_joint.get(_link_of(current, "parent"))
-    loop = path[path.index(current) :] if current is not None else path
-    return loop[::-1]
-
-
-def _depth_first(root: str, children: dict[str, list[ET.Element]]) -> Iterator[ET.Element]:
-    stack = sorted(children.get(root, []), key=_name_key, reverse=True)
-    while stack:
-        joint = stack.pop()
-        yield joint
-        below = children.get(_link_of(joint, "child"), [])
-        stack.extend(sorted(below, key=_name_key, reverse=True))
-
-
-def _name_key(joint: ET.Element) -> bytes:
-    """Byte order of the name, as in urdfdom's std::map of joints."""
-    return _name(joint).encode()
-
-
-def _link_of(joint: ET.Element, tag: str) -> str:
-    el = joint.find(tag)
-    return el.get("link", "") if el is not None else ""
 
 
 def _normalise(joints: dict[str, ET.Element], locked: frozenset[str]) -> None:
