@@ -194,7 +194,7 @@ class SimulationSpec:
 
     The outer loop forms `v_ref = v_ff + position_gain (q_ref - q)`; the inner loop adds a
     correction proportional to `velocity_gain (v_ref - v)` to the feed-forward torque. The
-    engine (`codesign.simulation.closed_loop`) defines how that correction is scaled; this spec
+    engine (`codesign.simulation.plant`) defines how that correction is scaled; this spec
     only holds the two gains.
     """
 

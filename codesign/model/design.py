@@ -2,18 +2,21 @@
 
 `ParametricActuation` turns a continuous design into each joint's actuator parameters through the
 catalogue regressions; it works on floats and on CasADi symbols alike, so the same model serves
-the NLP and the checks of its solution.
+the NLP and the checks of its solution. `actuation_from_catalogue` builds one from a catalogue in
+one call, the way a session does.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 
-from catalogues.fits import MotorFits
-from catalogues.friction import FrictionModel
+from catalogues.fits import MotorFits, fit_motors, nominal_gearhead_mass
+from catalogues.friction import PAPER_PAIRINGS, FrictionModel, MeasuredFriction, fit_friction
+from catalogues.records import Catalogue
 from codesign.errors import TaskError
 from codesign.model.actuation import ActuatorParameters, parametric_actuator
 
@@ -112,3 +115,45 @@ class ParametricActuation:
         return tuple(
             message for mass in design.motor_mass for message in self.fits.warnings_for(float(mass))
         )
+
+
+def actuation_from_catalogue(
+    catalogue: Catalogue,
+    *,
+    motor_families: Iterable[str] | None = None,
+    voltages: Iterable[float] | None = None,
+    gearhead_mass: float | None = None,
+    measured_friction: MeasuredFriction | None = None,
+    extra_pairings: Mapping[str, Sequence[str]] = PAPER_PAIRINGS,
+) -> ParametricActuation:
+    """The parametric actuation fitted on a catalogue's motors, as a session builds it.
+
+    Args:
+        catalogue: Where the motors and gearheads come from (`catalogues.load_catalogue()`).
+        motor_families: Motor families to fit on; ``None``: every bare motor (the EC flat series).
+        voltages: Nominal motor voltages in V to fit on; ``None`` keeps all.
+        gearhead_mass: Fixed gearhead mass per actuator in kg; ``None``: the median mass of the
+            gearheads compatible with the fitted motors (`catalogues.fits.nominal_gearhead_mass`).
+        measured_friction: Measured friction replacing the catalogue-derived friction model.
+        extra_pairings: Motor family -> gearhead families paired beyond maxon's lists; the
+            default is the paper's (EC 90 flat with GP 52 C).
+
+    Raises:
+        CatalogueError: An unknown family or voltage, or too few motors to fit on.
+    """
+    families = tuple(motor_families or ()) or None  # empty means all, as in a session
+    chosen_voltages = tuple(voltages or ()) or None
+    catalogue.check_motor_choice(
+        families, chosen_voltages, families_field="motor_families", voltages_field="voltages"
+    )
+    fits = fit_motors(catalogue, families, chosen_voltages)
+    friction = fit_friction(
+        catalogue,
+        families,
+        chosen_voltages,
+        extra_pairings=extra_pairings,
+        measured=measured_friction,
+    )
+    if gearhead_mass is None:
+        gearhead_mass = nominal_gearhead_mass(catalogue, families, chosen_voltages)
+    return ParametricActuation(fits, friction, float(gearhead_mass))

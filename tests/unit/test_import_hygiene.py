@@ -29,3 +29,18 @@ def test_engine_package_imports_without_ui(package: str) -> None:
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "", f"{package} imports UI modules: {done.stdout.strip()}"
+
+
+def test_import_codesign_loads_no_numerical_library() -> None:
+    """`import codesign` is cheap: the public names load their modules on first use."""
+    probe = (
+        "import sys\n"
+        "import codesign\n"
+        "heavy = {'casadi', 'pinocchio', 'numpy', 'catalogues'}\n"
+        "print(','.join(sorted(m for m in sys.modules if m.split('.')[0] in heavy)))\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", probe], capture_output=True, text=True, check=False, timeout=60
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "", f"import codesign loads {done.stdout.strip()}"
