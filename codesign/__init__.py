@@ -24,16 +24,10 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from catalogues.errors import CatalogueError, CodesignError
     from catalogues.loading import load_catalogue
     from catalogues.records import Catalogue
-    from codesign.errors import (
-        CatalogueError,
-        CodesignError,
-        EnvironmentProblem,
-        RobotModelError,
-        SelectionError,
-        TaskError,
-    )
+    from codesign.errors import EnvironmentProblem, RobotModelError, SelectionError, TaskError
     from codesign.model.actuation import ActuatorParameters
     from codesign.model.bundled import bundled_robot_names
     from codesign.model.design import (
@@ -71,56 +65,32 @@ if TYPE_CHECKING:
     )
     from codesign.studies.compare import Case, CaseComparison, CaseResult, compare_cases
 
-_HOMES: dict[str, tuple[str, ...]] = {
-    "catalogues.loading": ("load_catalogue",),
-    "catalogues.records": ("Catalogue",),
-    "codesign.errors": (
-        "CatalogueError",
-        "CodesignError",
-        "EnvironmentProblem",
-        "RobotModelError",
-        "SelectionError",
-        "TaskError",
-    ),
-    "codesign.model.actuation": ("ActuatorParameters",),
-    "codesign.model.bundled": ("bundled_robot_names",),
-    "codesign.model.design": (
-        "Design",
-        "DesignBounds",
-        "ParametricActuation",
-        "actuation_from_catalogue",
-    ),
-    "codesign.model.robot": ("RobotModel", "load_robot"),
-    "codesign.model.tasks": ("TaskSpec", "random_tasks", "validate_tasks"),
-    "codesign.ocp.evaluation": ("CostWeights",),
-    "codesign.ocp.problem": ("CodesignProblem",),
-    "codesign.ocp.results": ("IterationReport", "SolveResult", "SolveStatus", "TaskTrajectory"),
-    "codesign.ocp.setup": ("ProblemSetup", "SolverOptions"),
-    "codesign.ocp.transcription": ("Transcription",),
-    "codesign.selection.bom": ("bom_csv", "write_bom"),
-    "codesign.selection.ranking": (
-        "Candidate",
-        "SelectionResult",
-        "SelectionSettings",
-        "select_components",
-    ),
-    "codesign.simulation.closed_loop": (
-        "SimulationReport",
-        "TaskSimulation",
-        "simulate_result",
-        "simulate_trajectory",
-    ),
-    "codesign.simulation.settings": ("SimulationSettings",),
-    "codesign.solvers.solve": (
-        "evaluate_baseline",
-        "optimise_trajectories",
-        "solve_codesign",
-        "solve_problem",
-    ),
-    "codesign.studies.compare": ("Case", "CaseComparison", "CaseResult", "compare_cases"),
+_HOMES = {
+    "catalogues.loading": "load_catalogue",
+    "catalogues.records": "Catalogue",
+    "catalogues.errors": "CodesignError CatalogueError",
+    "codesign.errors": "RobotModelError TaskError SelectionError EnvironmentProblem",
+    "codesign.model.actuation": "ActuatorParameters",
+    "codesign.model.bundled": "bundled_robot_names",
+    "codesign.model.design": "Design DesignBounds ParametricActuation actuation_from_catalogue",
+    "codesign.model.robot": "RobotModel load_robot",
+    "codesign.model.tasks": "TaskSpec random_tasks validate_tasks",
+    "codesign.ocp.evaluation": "CostWeights",
+    "codesign.ocp.problem": "CodesignProblem",
+    "codesign.ocp.results": "IterationReport SolveResult SolveStatus TaskTrajectory",
+    "codesign.ocp.setup": "ProblemSetup SolverOptions",
+    "codesign.ocp.transcription": "Transcription",
+    "codesign.selection.bom": "bom_csv write_bom",
+    "codesign.selection.ranking": "Candidate SelectionResult SelectionSettings select_components",
+    "codesign.simulation.closed_loop": "SimulationReport TaskSimulation simulate_result"
+    " simulate_trajectory",
+    "codesign.simulation.settings": "SimulationSettings",
+    "codesign.solvers.solve": "solve_problem solve_codesign optimise_trajectories"
+    " evaluate_baseline",
+    "codesign.studies.compare": "Case CaseComparison CaseResult compare_cases",
 }
-"""Module of every public name; `__all__` lists the same names (a test keeps them equal)."""
-_MODULE_OF = {name: module for module, names in _HOMES.items() for name in names}
+"""The module of every public name; `__all__` lists the same names (a test keeps them equal)."""
+_MODULE_OF = {name: module for module, names in _HOMES.items() for name in names.split()}
 
 __all__ = [
     "ActuatorParameters",
