@@ -1,1 +1,1 @@
-"""codesign.ocp."""
+"""codesign.ocp: the optimal control problem: setup, transcription, evaluation, results, size."""

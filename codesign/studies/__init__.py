@@ -1,1 +1,1 @@
-"""sessions.runs.studies."""
+"""codesign.studies: the paper's Table I comparison of four cases, and multistart co-designs."""
