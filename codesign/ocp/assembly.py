@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
@@ -41,17 +42,6 @@ def initial_trajectory(
     return guess.q, guess.v, guess.a, tau
 
 
-def ipopt_timings(stats: dict, solve_wall: float) -> tuple[float, float, float]:
-    """(IPOPT's own time, time in NLP evaluations, final objective) from `solver.stats()`."""
-    evaluation = sum(
-        float(value)
-        for key, value in stats.items()
-        if key.startswith("t_wall_") and key != "t_wall_total"
-    )
-    objective = float(stats.get("iterations", {}).get("obj", [float("nan")])[-1])
-    return max(solve_wall - evaluation, 0.0), evaluation, objective
-
-
 TaskArrays = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]
 """One task's (q, v, a, tau_m, T), node-major arrays."""
 
@@ -79,23 +69,37 @@ def task_guesses(
     return guesses
 
 
+@dataclass(frozen=True, slots=True, eq=False)
+class SolveRecord:
+    """How one solve (or evaluation) went, as its solver reported it; stamped on the result."""
+
+    status: SolveStatus
+    return_code: str
+    """The solver's return status (see `SolveResult.return_code`)."""
+    iterations: int
+    wall_time: float
+    """Whole solve including NLP construction, s."""
+    solver_time: float
+    """Time inside the solver excluding function evaluations, s."""
+    evaluation_time: float
+    """Time in NLP function/derivative evaluations, s."""
+    objective: float
+    log: tuple[IterationReport, ...] = ()
+    primal: npt.NDArray[np.float64] | None = None
+    """The raw NLP solution (warm starts of the same layout); None for evaluations."""
+
+
 def optimised_result(
     robot: RobotModel,
     tasks: Sequence[TaskSpec],
     setup: ProblemSetup,
+    solution: Sequence[TaskArrays],
+    *,
     actuators: Sequence[ActuatorParameters],
     design: Design | None,
-    solution: Sequence[TaskArrays],
-    outcome: tuple[SolveStatus, str, int],
-    timings: tuple[float, float, float],
-    objective: float,
-    log: tuple[IterationReport, ...],
-    primal: npt.NDArray[np.float64] | None,
+    record: SolveRecord,
 ) -> SolveResult:
-    """The result of an optimisation (or evaluation): each task re-evaluated from its arrays.
-
-    `outcome` is (status, solver return code, iterations), `timings` (wall, solver, evaluations).
-    """
+    """The result of an optimisation (or evaluation): each task re-evaluated from its arrays."""
     trajectories = [
         evaluate_trajectory(
             robot,
@@ -112,25 +116,18 @@ def optimised_result(
         for task, (q, v, a, tau, duration) in zip(tasks, solution, strict=True)
     ]
     return finish_result(
-        robot, trajectories, actuators, design, setup, *outcome, *timings, objective, log, primal
+        robot, trajectories, setup, actuators=actuators, design=design, record=record
     )
 
 
 def finish_result(
     robot: RobotModel,
     trajectories: list[TaskTrajectory],
+    setup: ProblemSetup,
+    *,
     actuators: Sequence[ActuatorParameters],
     design: Design | None,
-    setup: ProblemSetup,
-    status: SolveStatus,
-    return_code: str,
-    iterations: int,
-    wall_time: float,
-    solver_time: float,
-    evaluation_time: float,
-    objective: float,
-    log: tuple[IterationReport, ...],
-    primal: npt.NDArray[np.float64] | None = None,
+    record: SolveRecord,
 ) -> SolveResult:
     """The result of a solve or an evaluation, with residuals recomputed by Pinocchio."""
     smoothing = setup.transcription.friction_smoothing
@@ -145,21 +142,21 @@ def finish_result(
         for trajectory in trajectories
     ]
     return SolveResult(
-        status=status,
-        return_code=return_code,
-        iterations=iterations,
-        wall_time=wall_time,
-        solver_time=solver_time,
-        evaluation_time=evaluation_time,
+        status=record.status,
+        return_code=record.return_code,
+        iterations=record.iterations,
+        wall_time=record.wall_time,
+        solver_time=record.solver_time,
+        evaluation_time=record.evaluation_time,
         design=design,
         actuators=tuple(numeric_actuator(act) for act in actuators),
         tasks=tuple(trajectories),
-        objective=objective,
+        objective=record.objective,
         max_dynamics_residual=max(r.dynamics for r in residuals),
         max_constraint_violation=max(r.constraints for r in residuals),
         power_smoothing=setup.transcription.power_smoothing,
-        iteration_log=log,
-        primal=primal,
+        iteration_log=record.log,
+        primal=record.primal,
     )
 
 

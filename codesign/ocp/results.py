@@ -32,18 +32,6 @@ class SolveStatus(Enum):
         return self in {SolveStatus.CONVERGED, SolveStatus.ACCEPTABLE, SolveStatus.EVALUATED}
 
 
-IPOPT_STATUS = {
-    "Solve_Succeeded": SolveStatus.CONVERGED,
-    "Solved_To_Acceptable_Level": SolveStatus.ACCEPTABLE,
-    "Maximum_Iterations_Exceeded": SolveStatus.MAX_ITER,
-    "Maximum_CpuTime_Exceeded": SolveStatus.MAX_ITER,
-    "Maximum_WallTime_Exceeded": SolveStatus.MAX_ITER,
-    "Infeasible_Problem_Detected": SolveStatus.INFEASIBLE,
-    "Restoration_Failed": SolveStatus.RESTORATION_FAILED,
-    "User_Requested_Stop": SolveStatus.CANCELLED,
-}
-
-
 @dataclass(frozen=True, slots=True)
 class IterationReport:
     """One solver iteration, as the solver itself logs it (fatrop: NaN where it reports none)."""

@@ -19,7 +19,12 @@ from codesign.model.actuation import ActuatorParameters
 from codesign.model.design import Design, DesignBounds, ParametricActuation
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec, validate_tasks
-from codesign.ocp.assembly import combine_task_results, initial_trajectory, optimised_result
+from codesign.ocp.assembly import (
+    SolveRecord,
+    combine_task_results,
+    initial_trajectory,
+    optimised_result,
+)
 from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import IterationReport, SolveResult, SolveStatus
 from codesign.ocp.setup import (
@@ -151,18 +156,17 @@ def evaluate_baseline(
     started = time.perf_counter()
     duration = setup.transcription.initial_duration
     solution = [(*initial_trajectory(robot, task, actuators, setup), duration) for task in checked]
+    record = SolveRecord(
+        status=SolveStatus.EVALUATED,
+        return_code="evaluated",
+        iterations=0,
+        wall_time=time.perf_counter() - started,
+        solver_time=0.0,
+        evaluation_time=0.0,
+        objective=float("nan"),
+    )
     return optimised_result(
-        robot,
-        checked,
-        setup,
-        actuators,
-        design,
-        solution,
-        (SolveStatus.EVALUATED, "evaluated", 0),
-        (time.perf_counter() - started, 0.0, 0.0),
-        float("nan"),
-        (),
-        None,
+        robot, checked, setup, solution, actuators=actuators, design=design, record=record
     )
 
 

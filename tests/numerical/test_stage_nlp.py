@@ -16,10 +16,11 @@ import pytest
 
 from codesign.model.design import Design
 from codesign.model.tasks import random_tasks, validate_tasks
-from codesign.ocp.assembly import task_guesses
 from codesign.ocp.results import SolveStatus
 from codesign.ocp.transcription import Transcription
+from codesign.solvers.description import describe
 from codesign.solvers.fatrop.builder import StageCodesign
+from codesign.solvers.fatrop.parameters import stage_parameters
 from codesign.solvers.fatrop.stage_functions import boundary_stage, final_stage, interval_stage
 from codesign.solvers.fatrop.stage_nlp import StageKinds, StageNlp
 from codesign.solvers.native import compiled, native_enabled
@@ -50,9 +51,11 @@ def chain(inputs):
     nlp = StageNlp(builder.layout, kinds)
     design = Design.uniform(3, 0.8, 15.0)
     actuators = inputs.actuation.for_design(design)
-    guesses = task_guesses(inputs.robot, tasks, actuators, setup, None)
-    x0, scale = builder._initial_point(guesses, design)
-    return builder, nlp, x0 / scale, builder._parameter_values(nlp, scale)
+    description = describe(
+        inputs.robot, tasks, setup, actuators, design_guess=design, bounds=inputs.bounds
+    )
+    x0, scale = builder.start_point(description)
+    return builder, nlp, x0 / scale, stage_parameters(nlp, description, scale)
 
 
 def test_assembled_derivatives_are_exact(chain) -> None:

@@ -12,16 +12,18 @@ placed in the stage NLP (`codesign.solvers.fatrop.stage_nlp`) stand in:
   gap-identity entries of the constraint Jacobian. fatrop's interface insists those entries are
   exactly 1 and raises otherwise, which unwinds the solve at the next Jacobian evaluation. The
   solver wrapper catches that one error and returns the last reported iterate as "cancelled".
+
+The log, the report callback and the cancel request are the shared
+`codesign.solvers.monitor.IterationMonitor`'s, as for IPOPT.
 """
 
 from __future__ import annotations
 
-import time
-from collections.abc import Callable
-
 import casadi as ca
+import numpy.typing as npt
 
 from codesign.ocp.results import IterationReport
+from codesign.solvers.monitor import IterationMonitor
 
 
 class _OfX(ca.Callback):
@@ -53,7 +55,7 @@ class _Gate(_OfX):
         super().__init__("cancel_gate", size_x)
 
     def eval(self, arg: list) -> list[float]:
-        return [1.0 if self._probe.stopping else 0.0]
+        return [1.0 if self._probe.monitor.stopping else 0.0]
 
 
 class IterationProbe(_OfX):
@@ -62,7 +64,10 @@ class IterationProbe(_OfX):
     def __init__(self, size_x: int) -> None:
         self._progress: ca.Function | None = None
         self._arguments: list[ca.DM] = []
-        self.reset(None, None, time.perf_counter(), None)
+        self._objective_scale = 1.0
+        self.monitor = IterationMonitor()
+        self.last_x: ca.DM | None = None
+        """The latest iterate reported (a cancelled solve returns it)."""
         super().__init__("iteration_probe", size_x)
         self._gate = _Gate(self, size_x)
 
@@ -84,53 +89,25 @@ class IterationProbe(_OfX):
             "progress", [x, p, lbx, ubx, lbg, ubg], [objective(x, p), worst]
         )
 
-    def reset(
+    def arm(
         self,
-        on_iteration: Callable[[IterationReport], None] | None,
-        cancel: Callable[[], bool] | None,
-        started: float,
-        parameters: object,
-        objective_scale: float = 1.0,
+        parameters: npt.ArrayLike,
+        objective_scale: float,
+        bounds: tuple[npt.ArrayLike, npt.ArrayLike, npt.ArrayLike, npt.ArrayLike],
     ) -> None:
-        """Point the probe at the next solve (compiled solvers are reused).
+        """This solve's parameters and scaled bounds (lbx, ubx, lbg, ubg), for the reports.
 
         `objective_scale` is the factor the solver's objective carries; reports divide it out.
         """
-        self._on_iteration, self._cancel, self._started = on_iteration, cancel, started
-        self._parameters, self._objective_scale = parameters, objective_scale
-        self.reports: list[IterationReport] = []
-        self.callback_error: BaseException | None = None
-        self.cancelled = False
-        self.last_x: ca.DM | None = None
-
-    def set_bounds(self, lbx: object, ubx: object, lbg: object, ubg: object) -> None:
-        """Bounds of the scaled problem, for the primal infeasibility."""
-        self._arguments = [ca.DM(self._parameters)] + [ca.DM(b) for b in (lbx, ubx, lbg, ubg)]
-
-    @property
-    def stopping(self) -> bool:
-        """Whether the solve must stop (cancel requested or the report callback failed)."""
-        return self.cancelled or self.callback_error is not None
-
-    @property
-    def log(self) -> tuple[IterationReport, ...]:
-        """Every iteration seen so far."""
-        return tuple(self.reports)
+        self._objective_scale = objective_scale
+        self._arguments = [ca.DM(parameters)] + [ca.DM(b) for b in bounds]
+        self.last_x = None
 
     def eval(self, arg: list) -> list[float]:
-        if self.stopping:
+        if self.monitor.stopping:
             return [0.0]
         self.last_x = arg[0]
-        report = self._report(arg[0])
-        self.reports.append(report)
-        if self._on_iteration is not None:
-            try:
-                self._on_iteration(report)
-            except Exception as error:  # re-raised by the solver wrapper after unwinding
-                self.callback_error = error
-                return [0.0]
-        if self._cancel is not None and self._cancel():
-            self.cancelled = True
+        self.monitor.record(self._report(arg[0]))  # a stop shows through the gate
         return [0.0]
 
     def _report(self, x: ca.DM) -> IterationReport:
@@ -139,11 +116,11 @@ class IterationProbe(_OfX):
             f, worst = self._progress(x, *self._arguments)
             objective, violation = float(f) / self._objective_scale, float(worst)
         return IterationReport(
-            iteration=len(self.reports),
+            iteration=len(self.monitor.reports),
             objective=objective,
             primal_infeasibility=violation,
             dual_infeasibility=float("nan"),
             barrier_parameter=float("nan"),
             step_size=float("nan"),
-            elapsed=time.perf_counter() - self._started,
+            elapsed=self.monitor.elapsed(),
         )

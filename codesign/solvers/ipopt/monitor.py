@@ -2,17 +2,17 @@
 
 CasADi calls `iteration_callback` once per IPOPT iteration, after IPOPT has logged it; the
 solver's `stats()` already hold that iteration's objective, infeasibilities, barrier parameter
-and step, so the report carries IPOPT's own numbers rather than recomputed ones.
+and step, so the report carries IPOPT's own numbers rather than recomputed ones. What then
+happens to a report (log, callback, cancel) is the shared
+`codesign.solvers.monitor.IterationMonitor`'s business.
 """
 
 from __future__ import annotations
 
-import time
-from collections.abc import Callable
-
 import casadi as ca
 
 from codesign.ocp.results import IterationReport
+from codesign.solvers.monitor import IterationMonitor
 
 
 class IterationRelay(ca.Callback):
@@ -22,28 +22,12 @@ class IterationRelay(ca.Callback):
         ca.Callback.__init__(self)
         self._size_x, self._size_g = size_x, size_g
         self._solver: ca.Function | None = None
-        self.reset(None, None, time.perf_counter())
+        self.monitor = IterationMonitor()
         self.construct("iteration_relay", {})
-
-    def reset(
-        self,
-        on_iteration: Callable[[IterationReport], None] | None,
-        cancel: Callable[[], bool] | None,
-        started: float,
-    ) -> None:
-        """Point the relay at the next solve's callbacks (compiled solvers are reused)."""
-        self._on_iteration, self._cancel, self._started = on_iteration, cancel, started
-        self.reports: list[IterationReport] = []
-        self.callback_error: BaseException | None = None
 
     def attach(self, solver: ca.Function) -> None:
         """Give the relay the solver whose statistics it reads."""
         self._solver = solver
-
-    @property
-    def log(self) -> tuple[IterationReport, ...]:
-        """Every iteration seen so far."""
-        return tuple(self.reports)
 
     def get_n_in(self) -> int:
         return ca.nlpsol_n_out()
@@ -73,15 +57,8 @@ class IterationRelay(ca.Callback):
     def eval(self, arg: list) -> list[int]:
         report = self._latest()
         if report is not None:
-            self.reports.append(report)
-            if self._on_iteration is not None:
-                try:
-                    self._on_iteration(report)
-                except Exception as error:
-                    self.callback_error = error
-                    return [1]
-        stop = self._cancel is not None and self._cancel()
-        return [1 if stop else 0]
+            return [1 if self.monitor.record(report) else 0]
+        return [1 if self.monitor.cancel_requested() else 0]
 
     def _latest(self) -> IterationReport | None:
         if self._solver is None:
@@ -98,5 +75,5 @@ class IterationRelay(ca.Callback):
             dual_infeasibility=float(history["inf_du"][k]),
             barrier_parameter=float(history["mu"][k]),
             step_size=float(history["alpha_pr"][k]),
-            elapsed=time.perf_counter() - self._started,
+            elapsed=self.monitor.elapsed(),
         )
