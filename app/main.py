@@ -11,6 +11,8 @@ from app.commands import DesignerCommands
 from app.screens.main_screen import MainScreen
 from codesign.errors import CodesignError
 from sessions import SessionSpec, default_session, load_session
+from sessions.controller import Runner, SessionController
+from sessions.runs.child import ChildProcessRunner
 
 
 class CodesignApp(App[None]):
@@ -18,14 +20,17 @@ class CodesignApp(App[None]):
 
     Args:
         session_path: A session TOML file to open.
+        runner: What runs the pipeline and the studies (None: each in a child process,
+            `sessions.runs.child.ChildProcessRunner`).
     """
 
     CSS_PATH = "app.tcss"
     TITLE = "codesign-tui"
     COMMANDS = App.COMMANDS | {DesignerCommands}
 
-    def __init__(self, session_path: Path | None = None) -> None:
+    def __init__(self, session_path: Path | None = None, *, runner: Runner | None = None) -> None:
         super().__init__()
+        self.runner: Runner = runner if runner is not None else ChildProcessRunner()
         # Textual replaces sys.stderr with an object whose fileno() is -1 while it runs; the
         # engine's process pool would then fail to start multiprocessing's resource tracker
         # ("bad value(s) in fds_to_keep"). Starting the tracker now, while stderr is real,
@@ -45,7 +50,7 @@ class CodesignApp(App[None]):
     def on_mount(self) -> None:
         self.theme = "textual-dark"
         spec, path = self._initial_session()
-        self.push_screen(MainScreen(spec, path))
+        self.push_screen(MainScreen(SessionController(spec, path, runner=self.runner)))
         if self.startup_error is not None:
             from app.dialogs.error_dialog import ErrorDialog
 

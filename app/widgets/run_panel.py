@@ -13,11 +13,12 @@ from textual.containers import Horizontal, Vertical
 from textual.message import Message
 from textual.widgets import Button, Label, RichLog, SelectionList
 
+from app.messages import RunIterated, RunStageChanged, RunStageProgressed
 from app.number_format import number
 from app.widgets.convergence_plot import ConvergencePlot
 from app.widgets.stage_row import StageRow
 from codesign.ocp.results import IterationReport
-from sessions.runs.pipeline import Stage
+from sessions.runs.pipeline import Stage, StageStarted
 
 STAGE_TITLES = {
     Stage.CODESIGN: "Co-design",
@@ -49,7 +50,8 @@ def log_line(report: IterationReport) -> str:
 
 
 class RunPanel(Horizontal):
-    """Shows a run as it happens; the buttons post `RunRequested` and `CancelRequested`."""
+    """Shows a run as it happens (the run worker posts its events here); the buttons post
+    `RunRequested` and `CancelRequested`."""
 
     @dataclass
     class RunRequested(Message):
@@ -157,6 +159,26 @@ class RunPanel(Horizontal):
         """Append a line to the log."""
         self._flush_lines()
         self.query_one("#run-log", RichLog).write(text)
+
+    @on(RunIterated)
+    def _iterated(self, message: RunIterated) -> None:
+        message.stop()
+        self.iterated(message.stage, message.log)
+
+    @on(RunStageProgressed)
+    def _progressed(self, message: RunStageProgressed) -> None:
+        message.stop()
+        event = message.event
+        self.stage_row(event.stage).advance(event.done, event.total, event.message)
+
+    @on(RunStageChanged)
+    def _stage_changed(self, message: RunStageChanged) -> None:
+        message.stop()
+        event = message.event
+        if isinstance(event, StageStarted):
+            self.stage_started(event.stage)
+        else:
+            self.stage_row(event.stage).finish(event.status, event.wall_time)
 
     @on(Button.Pressed, "#run-start")
     def _run_pressed(self, event: Button.Pressed) -> None:

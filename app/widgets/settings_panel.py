@@ -6,7 +6,6 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
-import numpy as np
 from textual import on
 from textual.app import ComposeResult
 from textual.containers import Horizontal, VerticalScroll
@@ -16,33 +15,16 @@ from textual.widgets import Input, Label, SelectionList, Static
 from app.widgets.settings_fields import FIELDS, Field
 from catalogues.records import Catalogue
 from codesign.errors import CodesignError
-from codesign.model.design import Design, DesignBounds
 from sessions import SessionSpec
-from sessions.runs.inputs import problem_setup
+from sessions.controller import check_settings
 
 
-def check_settings(spec: SessionSpec, joint_count: int | None) -> None:
-    """Run the engine's own checks on the settings (weights, transcription, design bounds).
-
-    Raises:
-        CodesignError: A setting no solve can use, with the engine's message.
-    """
-    setup = problem_setup(spec)
-    setup.weights.validate()
-    setup.transcription.validate()
-    bounds = DesignBounds(
-        motor_mass=tuple(spec.design.motor_mass_bounds),
-        gear_ratio=tuple(spec.design.gear_ratio_bounds),
-    )
-    if joint_count is None:
-        bounds.validate()
-        return
-    bounds.validate(
-        Design(
-            np.array(spec.design.initial_motor_masses(joint_count)),
-            np.array(spec.design.initial_gear_ratios(joint_count)),
-        )
-    )
+def _choices(catalogue: Catalogue | None) -> tuple[tuple[str, ...], tuple[float, ...]]:
+    """The motor families and the finite nominal voltages, V, a catalogue offers."""
+    if catalogue is None:
+        return (), ()
+    voltages = {motor.voltage for motor in catalogue.motors if math.isfinite(motor.voltage)}
+    return catalogue.motor_families, tuple(sorted(voltages))
 
 
 class SettingsPanel(VerticalScroll):
@@ -58,9 +40,7 @@ class SettingsPanel(VerticalScroll):
         super().__init__(**kwargs)  # type: ignore[arg-type]
         self.spec: SessionSpec | None = None
         self.joint_count: int | None = None
-        self.families = catalogue.motor_families if catalogue else ()
-        voltages = {m.voltage for m in catalogue.motors} if catalogue else set()
-        self.voltages = tuple(sorted(v for v in voltages if math.isfinite(v)))
+        self.families, self.voltages = _choices(catalogue)
 
     def compose(self) -> ComposeResult:
         yield Static("", id="settings-error", classes="field-error", markup=False)
@@ -72,6 +52,18 @@ class SettingsPanel(VerticalScroll):
         yield SelectionList[str](*((f, f) for f in self.families), id="setting-families")
         yield Label("Nominal voltages, V (none ticked: all)", classes="section-title")
         yield SelectionList[float](*((f"{v:g} V", v) for v in self.voltages), id="setting-voltages")
+
+    def set_catalogue(self, catalogue: Catalogue | None) -> None:
+        """Offer the families and voltages of another catalogue (the session's files changed);
+        call `show` afterwards to tick the session's."""
+        self.families, self.voltages = _choices(catalogue)
+        with self.prevent(SelectionList.SelectedChanged):
+            families = self.query_one("#setting-families", SelectionList)
+            families.clear_options()
+            families.add_options((f, f) for f in self.families)
+            voltages = self.query_one("#setting-voltages", SelectionList)
+            voltages.clear_options()
+            voltages.add_options((f"{v:g} V", v) for v in self.voltages)
 
     def show(self, spec: SessionSpec, joint_count: int | None) -> None:
         """Put the session's values in the form (without posting edits)."""

@@ -18,6 +18,7 @@ from textual.widgets import Button, DataTable, Input, Label, Select, Static
 from app.dialogs.error_dialog import ErrorDialog
 from app.dialogs.path_dialog import PathDialog
 from app.formatting import number
+from app.messages import StudyPointFinished
 from app.widgets.study_plot import StudyPlot
 from sessions.errors import SessionError
 from sessions.runs.studies import DEFAULT_VALUES, StudyKind, StudyPoint, StudyResult, study_csv
@@ -69,7 +70,8 @@ def _defaults_text(kind: StudyKind) -> str:
 
 
 class StudiesPanel(VerticalScroll):
-    """Shows a study as it runs; posts `StudyRequested` and `CancelRequested` to the screen."""
+    """Shows a study as it runs (the study worker posts its points here); posts
+    `StudyRequested` and `CancelRequested` to the screen."""
 
     BINDINGS: ClassVar[list[BindingType]] = [
         Binding(
@@ -201,6 +203,11 @@ class StudiesPanel(VerticalScroll):
             f"{point.status} in {point.wall_time:.1f} s, cost {number(point.mean_cost)}"
         )
         self._draw()
+
+    @on(StudyPointFinished)
+    def _point_arrived(self, message: StudyPointFinished) -> None:
+        message.stop()
+        self.point_finished(message.done, message.total, message.point)
 
     def finished(self, result: StudyResult) -> None:
         """The study returned (finished or cancelled): show every point, reused ones too."""

@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from typing import ClassVar
 
-import numpy as np
 from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
@@ -17,29 +15,13 @@ from textual.widgets import DataTable, Static
 from app.dialogs.generate_dialog import GenerateDialog
 from app.dialogs.task_dialog import TaskDialog
 from app.formatting import vector
-from codesign.errors import CodesignError
 from codesign.model.robot import RobotModel
-from codesign.model.tasks import random_tasks
 from sessions import GeneratedTasks, ListedTask, TasksSpec
-
-
-def _listed_from_generated(robot: RobotModel, generate: GeneratedTasks, offset: int) -> tuple:
-    """The generated tasks as editable listed ones (same start and target)."""
-    return tuple(
-        ListedTask(
-            start=tuple(float(x) for x in task.start),
-            start_velocity=(0.0,) * robot.nv,
-            target=tuple(float(x) for x in task.target),  # type: ignore[arg-type]
-            name=f"task {offset + index + 1}",
-        )
-        for index, task in enumerate(
-            random_tasks(robot, generate.count, generate.seed, space=generate.space)
-        )
-    )
+from sessions.controller import expanded_tasks, generated_tasks, new_task
 
 
 class TasksPanel(Vertical):
-    """Shows the tasks; edits post `TasksEdited` with the new task set (the screen owns it)."""
+    """Shows the tasks; each edit posts what the user did (the screen's controller does it)."""
 
     BINDINGS: ClassVar[list[BindingType]] = [
         Binding("a", "add", "Add", id="tasks.add", tooltip="Add a task"),
@@ -52,10 +34,35 @@ class TasksPanel(Vertical):
     ]
 
     @dataclass
-    class TasksEdited(Message):
-        """The user changed the task set."""
+    class TaskAdded(Message):
+        """The user added `task` (listed after the listed tasks)."""
 
-        tasks: TasksSpec
+        task: ListedTask
+
+    @dataclass
+    class TaskReplaced(Message):
+        """The user edited task `index` (0-based, listed then generated) into `task`."""
+
+        index: int
+        task: ListedTask
+
+    @dataclass
+    class TaskDeleted(Message):
+        """The user deleted task `index`."""
+
+        index: int
+
+    @dataclass
+    class TaskDuplicated(Message):
+        """The user copied task `index`."""
+
+        index: int
+
+    @dataclass
+    class TasksGenerated(Message):
+        """The user asked for other generated tasks."""
+
+        generate: GeneratedTasks
 
     def __init__(self, **kwargs: object) -> None:
         super().__init__(**kwargs)  # type: ignore[arg-type]
@@ -89,7 +96,7 @@ class TasksPanel(Vertical):
                 "listed",
                 key=str(index),
             )
-        generated = self._generated()
+        generated = generated_tasks(tasks, self.robot)
         offset = len(tasks.listed)
         for index, task in enumerate(generated):
             table.add_row(
@@ -109,22 +116,9 @@ class TasksPanel(Vertical):
             + (f", {gen.count} generated (seed {gen.seed}, {gen.space} space)" if gen else "")
         )
 
-    def _generated(self) -> tuple[ListedTask, ...]:
-        gen = self.tasks.generate
-        if self.robot is None or gen is None or gen.count < 1:
-            return ()
-        return _listed_from_generated(self.robot, gen, len(self.tasks.listed))
-
     def _cursor(self) -> int | None:
         table = self.query_one("#tasks-table", DataTable)
         return table.cursor_row if table.row_count else None
-
-    def _editable(self) -> tuple[ListedTask, ...]:
-        """Every task as a listed one (turning generated tasks into listed tasks)."""
-        return (*self.tasks.listed, *self._generated())
-
-    def _post(self, listed: tuple[ListedTask, ...], generate: GeneratedTasks | None) -> None:
-        self.post_message(self.TasksEdited(TasksSpec(listed=listed, generate=generate)))
 
     def _needs_robot(self) -> bool:
         if self.robot is None:
@@ -135,78 +129,47 @@ class TasksPanel(Vertical):
         """Open the task dialog with a task in the middle of the joint range."""
         if self._needs_robot():
             return
-        robot = self.robot
-        assert robot is not None
-        start = np.clip(np.zeros(robot.nv), robot.q_min, robot.q_max)
-        target = robot.payload_position(np.clip(start + 0.5, robot.q_min, robot.q_max))
-        task = ListedTask(
-            tuple(start.tolist()),
-            (0.0,) * robot.nv,
-            tuple(target.tolist()),  # type: ignore[arg-type]
-            name=f"task {self.tasks.count + 1}",
-        )
+        assert self.robot is not None
+        task = new_task(self.robot, self.tasks.count + 1)
 
         def added(result: ListedTask | None) -> None:
             if result is not None:
-                self._post((*self.tasks.listed, result), self.tasks.generate)
+                self.post_message(self.TaskAdded(result))
 
-        self.app.push_screen(TaskDialog("Add task", robot, task), added)
+        self.app.push_screen(TaskDialog("Add task", self.robot, task), added)
 
     def action_edit(self) -> None:
         """Edit the task under the cursor."""
         index = self._cursor()
         if index is None or self._needs_robot():
             return
-        tasks = self._editable()
-        materialise = index >= len(self.tasks.listed)
+        assert self.robot is not None
+        task = expanded_tasks(self.tasks, self.robot)[index]
 
         def edited(result: ListedTask | None) -> None:
             if result is not None:
-                updated = list(tasks if materialise else self.tasks.listed)
-                updated[index] = result
-                self._post(tuple(updated), None if materialise else self.tasks.generate)
+                self.post_message(self.TaskReplaced(index, result))
 
-        assert self.robot is not None
-        self.app.push_screen(TaskDialog(f"Edit task {index + 1}", self.robot, tasks[index]), edited)
-
-    def _reshape(self, index: int, change: str) -> None:
-        materialise = index >= len(self.tasks.listed)
-        tasks = list(self._editable() if materialise else self.tasks.listed)
-        if change == "delete":
-            del tasks[index]
-        else:
-            copy = tasks[index]
-            tasks.insert(index + 1, dataclasses.replace(copy, name=f"{copy.name or 'task'} copy"))
-        generate = None if materialise else self.tasks.generate
-        if not tasks and generate is None:
-            self.notify("A session needs at least one task", severity="error")
-            return
-        self._post(tuple(tasks), generate)
+        self.app.push_screen(TaskDialog(f"Edit task {index + 1}", self.robot, task), edited)
 
     def action_delete(self) -> None:
         """Delete the task under the cursor."""
         index = self._cursor()
         if index is not None and not self._needs_robot():
-            self._reshape(index, "delete")
+            self.post_message(self.TaskDeleted(index))
 
     def action_duplicate(self) -> None:
         """Insert a copy of the task under the cursor after it."""
         index = self._cursor()
         if index is not None and not self._needs_robot():
-            self._reshape(index, "duplicate")
+            self.post_message(self.TaskDuplicated(index))
 
     def action_generate(self) -> None:
         """Ask for N and a seed; the generated tasks replace the current generated ones."""
 
         def generated(result: GeneratedTasks | None) -> None:
-            if result is None or self.robot is None:
-                return
-            try:
-                random_tasks(self.robot, result.count, result.seed, space=result.space)
-            except CodesignError as error:
-                self.notify(error.message, severity="error")
-                return
-            self._post(self.tasks.listed, result)
+            if result is not None and self.robot is not None:
+                self.post_message(self.TasksGenerated(result))
 
         self.app.push_screen(GenerateDialog(self.tasks.generate), generated)
 

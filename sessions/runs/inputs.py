@@ -129,9 +129,18 @@ def session_tasks(spec: SessionSpec, robot: RobotModel) -> tuple[TaskSpec, ...]:
     return validate_tasks(robot, [*listed, *generated])
 
 
+def session_parts(spec: SessionSpec) -> Catalogue:
+    """The session's catalogue parts: the bundled files plus its `catalogue.extra_files`.
+
+    Raises:
+        CatalogueError: A file is missing or malformed (the message names it).
+    """
+    return load_catalogue(extra_files=[ref.path for ref in spec.catalogue.extra_files])
+
+
 def session_catalogue(spec: SessionSpec) -> tuple[Catalogue, MotorFits, FrictionModel]:
     """The catalogue (bundled plus the user's files), the motor fits and the friction model."""
-    catalogue = load_catalogue(extra_files=[ref.path for ref in spec.catalogue.extra_files])
+    catalogue = session_parts(spec)
     families = spec.catalogue.motor_families or None
     voltages = spec.catalogue.voltages or None
     where = f"{spec.source}: " if spec.source is not None else ""

@@ -12,7 +12,10 @@ from textual.message import Message
 from textual.pilot import Pilot
 
 from sessions import load_session, save_session, with_overrides
+from sessions.runs.child import ChildProcessRunner
+from sessions.runs.pipeline import PipelineEvent
 from sessions.toml_io import DEFAULTS_DIR
+from tests.tui.fake_runner import RecordedRun
 
 QUICK = DEFAULTS_DIR / "quick.toml"
 
@@ -35,6 +38,22 @@ def quick_session(tmp_path: Path) -> Path:
 def slow_session(tmp_path: Path) -> Path:
     """Twelve tasks, 35 points: runs long enough to cancel or to press keys during it."""
     return write_session(tmp_path, "slow", tasks=12, points=35)
+
+
+@pytest.fixture(scope="session")
+def recorded_run(tmp_path_factory: pytest.TempPathFactory) -> RecordedRun:
+    """A real run of every stage on one task, solved once (by the app's runner, so the outcome
+    crossed the process boundary like the app's) for the tests that replay it."""
+    session = write_session(tmp_path_factory.mktemp("recorded"), "full", tasks=1)
+    events: list[PipelineEvent] = []
+    outcome = ChildProcessRunner().run_pipeline(
+        load_session(session),
+        store_path=None,
+        skip=(),
+        on_event=events.append,
+        cancel=lambda: False,
+    )
+    return RecordedRun(session, tuple(events), outcome)
 
 
 async def wait_for(

@@ -11,6 +11,7 @@ from app.screens.main_screen import MainScreen
 from sessions.toml_io import DEFAULTS_DIR
 from tests.helpers import DATA_DIR
 from tests.tui.conftest import wait_for
+from tests.tui.fake_runner import FakeRunner
 
 TWO_JOINT_URDF = DATA_DIR / "urdf" / "valid_two_joint.urdf"
 
@@ -26,7 +27,7 @@ def _session_without_payload_frame(folder: Path) -> Path:
 
 
 async def test_pick_a_payload_frame_after_the_missing_frame_error(tmp_path: Path) -> None:
-    app = CodesignApp(_session_without_payload_frame(tmp_path))
+    app = CodesignApp(_session_without_payload_frame(tmp_path), runner=FakeRunner())
     async with app.run_test(size=(120, 40)) as pilot:
         await wait_for(pilot, lambda: isinstance(app.screen, ErrorDialog), what="the error")
         error = app.screen
@@ -35,7 +36,7 @@ async def test_pick_a_payload_frame_after_the_missing_frame_error(tmp_path: Path
         assert "leaf links first: fore, base, upper" in error.message
         await pilot.press("escape")
         screen = app.screen
-        assert isinstance(screen, MainScreen) and screen.robot is None
+        assert isinstance(screen, MainScreen) and screen.controller.robot is None
         await pilot.press("1", "p")
         dialog = app.screen
         assert isinstance(dialog, FrameDialog)
@@ -43,13 +44,16 @@ async def test_pick_a_payload_frame_after_the_missing_frame_error(tmp_path: Path
         await pilot.press("down", "down", "enter")
         await pilot.pause()
         assert app.screen is screen
-        assert screen.spec.robot.payload_frame == "upper"
-        assert screen.robot is not None and screen.robot.payload_anchor.name == "upper"
-        assert screen.dirty
+        assert screen.controller.spec.robot.payload_frame == "upper"
+        assert (
+            screen.controller.robot is not None
+            and screen.controller.robot.payload_anchor.name == "upper"
+        )
+        assert screen.controller.dirty
 
 
 async def test_escape_keeps_the_payload_frame(tmp_path: Path) -> None:
-    app = CodesignApp(_session_without_payload_frame(tmp_path))
+    app = CodesignApp(_session_without_payload_frame(tmp_path), runner=FakeRunner())
     async with app.run_test(size=(120, 40)) as pilot:
         await wait_for(pilot, lambda: isinstance(app.screen, ErrorDialog), what="the error")
         await pilot.press("escape")
@@ -59,5 +63,5 @@ async def test_escape_keeps_the_payload_frame(tmp_path: Path) -> None:
         assert isinstance(app.screen, FrameDialog)
         await pilot.press("escape")
         await pilot.pause()
-        assert app.screen is screen and screen.spec.robot.payload_frame == "tool"
-        assert not screen.dirty
+        assert app.screen is screen and screen.controller.spec.robot.payload_frame == "tool"
+        assert not screen.controller.dirty

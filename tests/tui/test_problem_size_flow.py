@@ -13,18 +13,19 @@ from app.messages import RunStageChanged
 from app.screens.main_screen import MainScreen
 from sessions import open_store, store_path_for
 from tests.tui.conftest import of_type, wait_for
+from tests.tui.fake_runner import FakeRunner
 
 
 async def test_a_too_large_point_count_is_refused_at_run_start(quick_session: Path) -> None:
     messages: list[Message] = []
-    app = CodesignApp(quick_session)
+    app = CodesignApp(quick_session, runner=FakeRunner())
     async with app.run_test(size=(120, 40), message_hook=messages.append) as pilot:
         await pilot.press("3")
         screen = app.screen_stack[1]
         assert isinstance(screen, MainScreen)
         screen.query_one("#setting-points", Input).value = "400000"
         await pilot.pause()
-        assert screen.spec.transcription.points == 400_000
+        assert screen.controller.spec.transcription.points == 400_000
         await pilot.press("f5")
         await wait_for(pilot, lambda: isinstance(app.screen, ErrorDialog), what="error dialog")
         dialog = app.screen
@@ -32,7 +33,7 @@ async def test_a_too_large_point_count_is_refused_at_run_start(quick_session: Pa
         assert dialog.title_text == "The run was not started"
         assert dialog.message.startswith("problem too large: N_t=2 x N_p=400,000")
         assert "transcription.points to at most" in dialog.hint
-        assert not screen.running
+        assert not screen.controller.running
         await pilot.press("enter")
         await pilot.pause()
         assert screen.query_one("#run-start").disabled is False

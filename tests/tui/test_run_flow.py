@@ -1,4 +1,6 @@
-"""Pilot tests with real solves: run, watch iterations, cancel, results, history, selection."""
+"""Pilot tests of a run: real solves for the run itself (iterations, cancel, store, history,
+responsiveness), a replayed real run for the views of its results, the fake runner for input
+errors."""
 
 from __future__ import annotations
 
@@ -15,7 +17,8 @@ from app.screens.main_screen import MainScreen
 from app.widgets.results_panel import ResultsPanel, trajectory_sources
 from sessions import RunStatus, open_store, store_path_for
 from sessions.runs.pipeline import Stage
-from tests.tui.conftest import of_type, wait_for, write_session
+from tests.tui.conftest import of_type, wait_for
+from tests.tui.fake_runner import FakeRunner, RecordedRun, ReplayRunner
 
 
 def main_screen(app: CodesignApp) -> MainScreen:
@@ -124,7 +127,7 @@ async def test_keys_are_handled_within_100_ms_during_a_solve(slow_session: Path)
 
 
 async def test_bad_input_at_run_time_shows_the_error_dialog(quick_session: Path) -> None:
-    app = CodesignApp(quick_session)
+    app = CodesignApp(quick_session, runner=FakeRunner())
     async with app.run_test(size=(120, 40)) as pilot:
         await pilot.press("3")
         main_screen(app).query_one("#setting-mass_min", Input).value = "0.001"
@@ -138,12 +141,12 @@ async def test_bad_input_at_run_time_shows_the_error_dialog(quick_session: Path)
 
 
 async def test_step_through_the_ranking_and_export_a_bom(
-    quick_session: Path, tmp_path: Path
+    recorded_run: RecordedRun, tmp_path: Path
 ) -> None:
     messages: list[Message] = []
-    app = CodesignApp(quick_session)
+    app = CodesignApp(recorded_run.session, runner=ReplayRunner(recorded_run))
     async with app.run_test(size=(120, 40), message_hook=messages.append) as pilot:
-        await pilot.press("4", "shift+tab", "space", "f5")  # Table I cases unticked
+        await pilot.press("f5")
         await app.workers.wait_for_complete()
         await wait_for(pilot, lambda: bool(of_type(messages, RunFinished)), what="RunFinished")
         outcome = of_type(messages, RunFinished)[-1].outcome
@@ -161,11 +164,11 @@ async def test_step_through_the_ranking_and_export_a_bom(
         )
 
 
-async def test_results_plot_switches_between_every_solve(tmp_path: Path) -> None:
+async def test_results_plot_switches_between_every_solve(recorded_run: RecordedRun) -> None:
     """A full run (all stages, one task): the torque-speed plot offers baseline, baseline + TO,
     co-design and the selected parts, each with the isolines of its own actuators."""
     messages: list[Message] = []
-    app = CodesignApp(write_session(tmp_path, "full", tasks=1))
+    app = CodesignApp(recorded_run.session, runner=ReplayRunner(recorded_run))
     async with app.run_test(size=(120, 40), message_hook=messages.append) as pilot:
         await pilot.press("f5")
         await wait_for(pilot, lambda: bool(of_type(messages, RunFinished)), what="RunFinished")

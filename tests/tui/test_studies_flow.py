@@ -1,4 +1,5 @@
-"""Pilot tests with real solves: a tiny w_t study in the Studies tab, its store and its CSV."""
+"""Pilot tests with real solves: a tiny w_t study in the Studies tab (solved in a child process,
+like runs), its store and its CSV."""
 
 from __future__ import annotations
 
@@ -38,7 +39,7 @@ async def test_wt_study_streams_points_plots_and_exports_csv(tmp_path: Path) -> 
         await wait_for(pilot, lambda: bool(of_type(messages, StudyFinished)), what="study")
         await app.workers.wait_for_complete()
         await pilot.pause()
-        # each message is seen twice: by the screen and by the app it bubbles to
+        # the hook sees a message at every pump it reaches: keep one of each
         points = list({id(m): m for m in of_type(messages, StudyPointFinished)}.values())
         assert [(m.done, m.total) for m in points] == [(1, 2), (2, 2)]
         result = of_type(messages, StudyFinished)[-1].result
@@ -72,7 +73,7 @@ async def test_bad_study_values_show_the_error_dialog(tmp_path: Path) -> None:
         await pilot.click("#studies-run")
         await wait_for(pilot, lambda: isinstance(app.screen, ErrorDialog), what="error dialog")
         assert "ten" in app.screen.message
-        assert not main_screen(app).studying
+        assert not main_screen(app).controller.studying
 
 
 def test_parse_values() -> None:

@@ -1,0 +1,244 @@
+"""The designer's session without a UI: the spec, its file, edits, open and save, runs.
+
+A front end (the Textual screen, a script, a test) holds one `SessionController`, calls its
+methods for what the user does and shows what they leave in its attributes. Every edit marks
+the session dirty; saving clears it. Runs and studies go through the injected `Runner`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Collection
+from enum import StrEnum
+from pathlib import Path
+
+from catalogues.records import Catalogue
+from codesign.errors import CodesignError
+from codesign.model.robot import RobotModel
+from sessions.controller import tasks as task_edits
+from sessions.controller.edits import swap_robot, with_payload_frame
+from sessions.controller.runner import RunJob, Runner, StudyJob, is_running
+from sessions.errors import SessionError
+from sessions.runs.inputs import check_session_size, load_session_robot, session_parts
+from sessions.runs.pipeline import Stage
+from sessions.runs.studies import DEFAULT_VALUES, StudyKind, check_study_size
+from sessions.spec import GeneratedTasks, ListedTask, SessionSpec, TasksSpec
+from sessions.store import store_path_for
+from sessions.toml_io import load_session, save_session, session_from_text
+
+
+class Opened(StrEnum):
+    """What `SessionController.open` opened."""
+
+    SESSION = "session"
+    ROBOT = "robot"
+    """A URDF, put into the current session."""
+
+
+class SessionController:
+    """One designer session: its spec, file, robot and catalogue, and the runs on it.
+
+    Args:
+        spec: The session.
+        path: The file it was loaded from (None: not saved yet).
+        runner: What runs the pipeline and the studies.
+
+    Attributes:
+        robot: The session's robot; None when it cannot be loaded (see `robot_error`).
+        robot_error: Why the robot of the last session change cannot be loaded.
+    """
+
+    def __init__(self, spec: SessionSpec, path: Path | None, *, runner: Runner) -> None:
+        self.runner = runner
+        self.spec, self.path, self.dirty = spec, path, False
+        self.robot: RobotModel | None = None
+        self.robot_error: CodesignError | None = None
+        self._parts: tuple[tuple[Path, ...], Catalogue] | None = None
+        self._run: RunJob | None = None
+        self._study: StudyJob | None = None
+        self.adopt(spec, path)
+
+    # -- the session ---------------------------------------------------------------------
+
+    def adopt(self, spec: SessionSpec, path: Path | None, *, dirty: bool = False) -> None:
+        """Make `spec` (loaded from `path`; None: not saved) the session and load its robot."""
+        self.spec, self.path, self.dirty = spec, path, dirty
+        try:
+            self.robot, self.robot_error = load_session_robot(spec), None
+        except CodesignError as error:
+            self.robot, self.robot_error = None, error
+
+    @property
+    def store_path(self) -> Path | None:
+        """Where this session's runs are stored (None until it is saved)."""
+        return store_path_for(self.path) if self.path is not None else None
+
+    @property
+    def catalogue_files(self) -> tuple[Path, ...]:
+        """The user's catalogue files the session names (beside the bundled ones)."""
+        return tuple(ref.path for ref in self.spec.catalogue.extra_files)
+
+    def catalogue(self) -> Catalogue:
+        """The session's catalogue: the bundled parts plus `catalogue.extra_files` (read once
+        per list of files).
+
+        Raises:
+            CatalogueError: A file is missing or malformed; the message names it.
+        """
+        files = self.catalogue_files
+        if self._parts is None or self._parts[0] != files:
+            self._parts = (files, session_parts(self.spec))
+        return self._parts[1]
+
+    def _edited(self, spec: SessionSpec) -> None:
+        self.spec, self.dirty = spec, True
+
+    def edit_settings(self, spec: SessionSpec) -> None:
+        """The form changed settings; `spec` passed `edits.check_settings` (robot unchanged)."""
+        self._edited(spec)
+
+    def set_tasks(self, tasks: TasksSpec) -> None:
+        """Replace the whole task set."""
+        self._edited(dataclasses.replace(self.spec, tasks=tasks))
+
+    def add_task(self, task: ListedTask) -> None:
+        """List `task` after the listed tasks."""
+        self.set_tasks(task_edits.add_task(self.spec.tasks, task))
+
+    def replace_task(self, index: int, task: ListedTask) -> None:
+        """Replace task `index` (0-based; a generated one lists all generated tasks)."""
+        self.set_tasks(task_edits.replace_task(self.spec.tasks, self.robot, index, task))
+
+    def delete_task(self, index: int) -> None:
+        """Delete task `index`. Raises SessionError for the session's only task."""
+        self.set_tasks(task_edits.delete_task(self.spec.tasks, self.robot, index))
+
+    def duplicate_task(self, index: int) -> None:
+        """Insert a copy of task `index` after it."""
+        self.set_tasks(task_edits.duplicate_task(self.spec.tasks, self.robot, index))
+
+    def generate_tasks(self, generate: GeneratedTasks) -> None:
+        """Replace the generated tasks. Raises CodesignError when they cannot be drawn."""
+        robot = self._loaded_robot()
+        self.set_tasks(task_edits.generate_tasks(self.spec.tasks, robot, generate))
+
+    def _loaded_robot(self) -> RobotModel:
+        if self.robot is None:
+            raise SessionError("Load a robot first", hint="open a URDF (Ctrl+O)")
+        return self.robot
+
+    def set_payload_frame(self, frame: str) -> None:
+        """Carry the payload on link `frame` (the robot is reloaded)."""
+        self.adopt(with_payload_frame(self.spec, frame), self.path, dirty=True)
+
+    def swap_robot(self, urdf: Path) -> None:
+        """Put the robot in `urdf` into the session (`edits.swap_robot` says what changes)."""
+        self.adopt(swap_robot(self.spec, urdf.expanduser().absolute()), self.path, dirty=True)
+
+    def recall(self, spec_toml: str, run_id: int) -> None:
+        """Take the settings a stored run was started with (the session keeps its file).
+
+        Raises:
+            CodesignError: The stored text is no longer a valid session.
+        """
+        base = self.path.parent if self.path is not None else None
+        spec = session_from_text(spec_toml, f"run {run_id}", base_dir=base)
+        self.adopt(spec, self.path, dirty=True)
+
+    # -- open and save -------------------------------------------------------------------
+
+    def open(self, path: Path) -> Opened:
+        """Open a session file, or put a URDF (`.urdf`) into the current session.
+
+        Raises:
+            CodesignError: The session file cannot be read. (A robot that cannot be loaded
+                is left in `robot_error`.)
+        """
+        if path.suffix == ".urdf":
+            self.swap_robot(path)
+            return Opened.ROBOT
+        self.adopt(load_session(path), path.expanduser().absolute())
+        return Opened.SESSION
+
+    def save(self, path: Path) -> Path:
+        """Write the session atomically to `path`, make it the session's file, and return it.
+
+        Raises:
+            CodesignError: The file cannot be written.
+        """
+        path = path.expanduser().absolute()
+        save_session(self.spec, path)
+        self.spec, self.path, self.dirty = load_session(path), path, False
+        return path
+
+    # -- runs and studies ----------------------------------------------------------------
+
+    @property
+    def running(self) -> bool:
+        """Whether an accepted run has not returned yet."""
+        return is_running(self._run)
+
+    @property
+    def studying(self) -> bool:
+        """Whether an accepted study has not returned yet."""
+        return is_running(self._study)
+
+    def start_run(self, skip: Collection[Stage]) -> RunJob:
+        """Accept a run of the session, skipping `skip`; execute the job on a worker thread.
+
+        Raises:
+            SessionError: A run is going on.
+            CodesignError: The session is too large for this machine, or its robot is bad.
+        """
+        if self.running:
+            raise SessionError("A run is already going on", hint="cancel it first (F6)")
+        size = check_session_size(self.spec)
+        self._run = RunJob(self.spec, self.store_path, frozenset(skip), size.warning, self.runner)
+        return self._run
+
+    def cancel_run(self) -> bool:
+        """Ask the run to stop at its next iteration; False when none is going on."""
+        if not self.running or self._run is None:
+            return False
+        self._run.cancel.set()
+        return True
+
+    def start_study(self, kind: StudyKind, values: tuple[float, ...] | None) -> StudyJob:
+        """Accept a study of `kind` over `values` (None: the defaults), run point by point.
+
+        Raises:
+            SessionError: A study is going on.
+            CodesignError: The study's largest point is too large, or the robot is bad.
+        """
+        if self.studying:
+            raise SessionError("A study is already going on", hint="cancel it first (c)")
+        size = check_study_size(self.spec, kind, values, workers=1)
+        if kind is StudyKind.SINGLE:
+            total = None
+        else:
+            total = len(values) if values is not None else len(DEFAULT_VALUES[kind])
+        names = self.robot.joint_names if self.robot is not None else ()
+        self._study = StudyJob(
+            self.spec,
+            self.store_path,
+            kind,
+            values,
+            total,
+            names,
+            size.warning,
+            self.runner,
+        )
+        return self._study
+
+    def cancel_study(self) -> bool:
+        """Ask the study to stop after its current point; False when none is going on."""
+        if not self.studying or self._study is None:
+            return False
+        self._study.cancel.set()
+        return True
+
+    def stop(self) -> None:
+        """Stop the run and the study at their next iteration (the front end is closing)."""
+        for job in (self._run, self._study):
+            if job is not None:
+                job.cancel.set()
