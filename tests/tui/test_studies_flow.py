@@ -36,7 +36,9 @@ async def test_wt_study_streams_points_plots_and_exports_csv(tmp_path: Path) -> 
         panel = screen.query_one(StudiesPanel)
         screen.query_one("#studies-values", Input).value = "1, 100"
         await pilot.click("#studies-run")
-        await wait_for(pilot, lambda: bool(of_type(messages, StudyFinished)), what="study", timeout=120.0)
+        await wait_for(
+            pilot, lambda: bool(of_type(messages, StudyFinished)), what="study", timeout=120.0
+        )
         await app.workers.wait_for_complete()
         await pilot.pause()
         # the hook sees a message at every pump it reaches: keep one of each
@@ -58,7 +60,12 @@ async def test_wt_study_streams_points_plots_and_exports_csv(tmp_path: Path) -> 
         # A rerun of the same study finds both points in the store and solves nothing.
         mark = len(messages)
         await pilot.press("r")
-        await wait_for(pilot, lambda: bool(of_type(messages[mark:], StudyFinished)), what="rerun", timeout=120.0)
+        await wait_for(
+            pilot,
+            lambda: bool(of_type(messages[mark:], StudyFinished)),
+            what="rerun",
+            timeout=120.0,
+        )
         rerun = of_type(messages[mark:], StudyFinished)[-1].result
         assert [p.reused for p in rerun.points] == [True, True]
         assert not of_type(messages[mark:], StudyPointFinished)
