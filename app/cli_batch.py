@@ -42,6 +42,7 @@ from sessions.runs.pipeline import (
     StageFinished,
     StageIteration,
     StageProgress,
+    StageReport,
     StageStarted,
     run_pipeline,
 )
@@ -182,7 +183,7 @@ def run_batch(options: BatchOptions) -> ExitCode:
             "interrupted", f"run {outcome.run_id} cancelled; finished stages kept in {where}"
         )
     elif code is ExitCode.SOLVER_FAILURE:
-        report_line("error", f"run {outcome.run_id} {_failure(outcome.stage_status)}")
+        report_line("error", f"run {outcome.run_id} {_failure(outcome.stages)}")
     return code
 
 
@@ -210,10 +211,10 @@ def _run_with_store(
     return outcome, stored
 
 
-def _failure(stages: tuple[tuple[Stage, str, float], ...]) -> str:
+def _failure(stages: tuple[StageReport, ...]) -> str:
     """Which stage ended the run badly, for the one-line report."""
-    stage, status, _ = stages[-1] if stages else (Stage.CODESIGN, "failed", 0.0)
-    return f"ended with {Stage(stage).value} {status} (see the store for the solver log)"
+    stage, status = (stages[-1].stage, stages[-1].status) if stages else (Stage.CODESIGN, "failed")
+    return f"ended with {stage.value} {status} (see the store for the solver log)"
 
 
 SignalHandler = Callable[[int, FrameType | None], Any] | int | signal.Handlers | None

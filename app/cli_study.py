@@ -6,8 +6,6 @@ there. The table goes to stdout, progress to stderr, and `study_<kind>.csv` into
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from rich.table import Table
 
 from app.cli_batch import BatchOptions, InterruptFlag, resolve_session, store_location
@@ -15,7 +13,7 @@ from app.cli_render import report_line, stderr_console, stdout_console
 from app.exit_codes import ExitCode
 from sessions import open_store, with_overrides
 from sessions.errors import SessionError
-from sessions.runs.batch_outputs import ensure_folder
+from sessions.runs.batch_outputs import ensure_folder, write_atomically
 from sessions.runs.studies import (
     StudyKind,
     StudyPoint,
@@ -72,7 +70,7 @@ def run_study_batch(options: BatchOptions, kind: StudyKind) -> ExitCode:
     stdout_console().print(study_table(result))
     if options.out is not None:
         ensure_folder(options.out)
-        _write_atomically(options.out / f"study_{kind.value}.csv", study_csv(result))
+        write_atomically(options.out / f"study_{kind.value}.csv", study_csv(result))
     if interrupt.requested:
         report_line("interrupted", f"study stopped; finished points kept in {store_path}")
         return ExitCode.INTERRUPTED
@@ -98,8 +96,3 @@ def study_table(result: StudyResult) -> Table:
         )
     return table
 
-
-def _write_atomically(path: Path, text: str) -> None:
-    temporary = path.with_suffix(path.suffix + ".tmp")
-    temporary.write_text(text, encoding="utf-8")
-    temporary.replace(path)

@@ -5,21 +5,30 @@ submission order whatever order they finish in. `on_done(index, result)` is call
 finishes, so callers can stream results into the session store. No home-made scheduler: the
 local path is `concurrent.futures.ProcessPoolExecutor` (spawned workers, safe beside the TUI's
 threads), the cluster path is `dask.distributed.Client`.
+
+A `WorkerPool` keeps its worker processes for as long as it is open, so a whole pipeline run or
+study starts them (and each builds its compiled solvers) once, not once per stage. `run_units`
+without a pool opens one for the call.
 """
 
 from __future__ import annotations
 
+import importlib
 import multiprocessing
 import os
 import signal
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
+from types import TracebackType
 from typing import Any, TypeVar
 
 from codesign.errors import EnvironmentProblem
 
 Result = TypeVar("Result")
+
+POLL_INTERVAL = 0.2
+"""How often a pool run checks its caller's `cancel`, s."""
 
 
 def default_workers() -> int:
@@ -44,12 +53,119 @@ def unit_cancel() -> Callable[[], bool] | None:
     return _UNIT_CANCEL[0]
 
 
-def ignore_interrupts(stop: Any = None) -> None:
+def ignore_interrupts(stop: Any = None, preload: Sequence[str] = ()) -> None:
     """Pool initializer: Ctrl-C is the parent's to handle (it cancels and keeps results);
-    `stop` (an Event) becomes this worker's `unit_cancel`."""
+    `stop` (an Event) becomes this worker's `unit_cancel`; `preload` names modules to import
+    now, while the parent is still preparing the work."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     if stop is not None:
         _UNIT_CANCEL[0] = stop.is_set
+    for module in preload:
+        importlib.import_module(module)
+
+
+class WorkerPool:
+    """Where work units run: spawned local processes kept while the pool is open, this process
+    (one worker), or a Dask cluster.
+
+    Use it as a context manager; closing it stops running units and ends the workers.
+
+    Args:
+        workers: Local worker processes; None = one per core; 1 = run in this process.
+        cluster: A Dask scheduler address (`tcp://host:port`); None = local.
+        preload: Modules each worker imports as it starts (its units' modules, say).
+    """
+
+    def __init__(
+        self,
+        workers: int | None = None,
+        *,
+        cluster: str | None = None,
+        preload: Sequence[str] = (),
+    ) -> None:
+        self.workers = workers or default_workers()
+        self.cluster = cluster
+        self._preload = tuple(preload)
+        self._executor: ProcessPoolExecutor | None = None
+        self._stop: Any = None  # a multiprocessing Event, shared with the workers
+
+    @property
+    def inline(self) -> bool:
+        """Whether units run in this process."""
+        return self.cluster is None and self.workers <= 1
+
+    def start(self) -> WorkerPool:
+        """Spawn the local workers now, so they start while this process prepares the work
+        (otherwise the first parallel `run` spawns them); nothing to do inline or on Dask."""
+        if self._executor is None and self.cluster is None and self.workers > 1:
+            context = multiprocessing.get_context("spawn")
+            self._stop = context.Event()
+            self._executor = ProcessPoolExecutor(
+                self.workers,
+                mp_context=context,
+                initializer=ignore_interrupts,
+                initargs=(self._stop, self._preload),
+            )
+            for _ in range(self.workers):  # a submit with no idle worker spawns one
+                self._executor.submit(_ready)
+        return self
+
+    def close(self) -> None:
+        """Stop running units, drop queued ones and wait for the workers to exit."""
+        if self._executor is not None:
+            self._stop.set()
+            self._executor.shutdown(wait=True, cancel_futures=True)
+            self._executor = None
+
+    def __enter__(self) -> WorkerPool:
+        return self
+
+    def __exit__(
+        self,
+        kind: type[BaseException] | None,
+        error: BaseException | None,
+        traceback: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    def run(
+        self,
+        function: Callable[..., Result],
+        arguments: Sequence[tuple[Any, ...]],
+        *,
+        on_done: Callable[[int, Result], None] | None = None,
+        cancel: Callable[[], bool] | None = None,
+    ) -> list[Result | None]:
+        """Run `function(*args)` for each args tuple; a cancelled unit's slot stays None.
+
+        Args:
+            function: A module-level (picklable) function.
+            arguments: One tuple of picklable arguments per unit.
+            on_done: Called in this process with (index, result) as each unit finishes.
+            cancel: Polled between completions; True drops pending units and tells running
+                ones to stop (they return their best point, kept like any other result).
+        """
+        if self.cluster is not None:
+            return _run_on_dask(function, arguments, self.cluster, on_done, cancel)
+        if self.workers <= 1 or len(arguments) <= 1:
+            return _run_inline(function, arguments, on_done, cancel)
+        executor = self.start()._executor
+        assert executor is not None
+        self._stop.clear()  # the previous run waited for all its units
+        results: list[Result | None] = [None] * len(arguments)
+        try:
+            futures = {
+                executor.submit(_unit, function, *args): index
+                for index, args in enumerate(arguments)
+            }
+            _collect(futures, results, on_done, cancel, self._stop)
+        except BrokenProcessPool:
+            raise EnvironmentProblem(
+                "a worker process died before finishing its work unit",
+                hint="rerun with --workers 1 to see the error here; a script that starts work "
+                "must guard it with `if __name__ == '__main__':`",
+            ) from None
+        return results
 
 
 def run_units(
@@ -60,43 +176,24 @@ def run_units(
     cluster: str | None = None,
     on_done: Callable[[int, Result], None] | None = None,
     cancel: Callable[[], bool] | None = None,
+    pool: WorkerPool | None = None,
 ) -> list[Result | None]:
-    """Run `function(*args)` for each args tuple; a cancelled unit's slot stays None.
+    """`WorkerPool.run` on `pool`, or on a pool of `workers` opened for this call only.
 
     Args:
         function: A module-level (picklable) function.
         arguments: One tuple of picklable arguments per unit.
-        workers: Local worker processes; None = one per core; 1 = run in this process.
-        cluster: A Dask scheduler address (`tcp://host:port`); None = local.
+        workers: Local worker processes without a pool; None = one per core; 1 = inline.
+        cluster: A Dask scheduler address without a pool; None = local.
         on_done: Called in this process with (index, result) as each unit finishes.
         cancel: Polled between completions; True stops submitting and drops pending units.
+        pool: An open pool to run on (its workers and cluster win over the arguments).
     """
-    if cluster is not None:
-        return _run_on_dask(function, arguments, cluster, on_done, cancel)
-    count = workers or default_workers()
-    if count <= 1 or len(arguments) <= 1:
-        return _run_inline(function, arguments, on_done, cancel)
-    context = multiprocessing.get_context("spawn")
-    stop = context.Event()
-    results: list[Result | None] = [None] * len(arguments)
-    try:
-        with ProcessPoolExecutor(
-            max_workers=min(count, len(arguments)),
-            mp_context=context,
-            initializer=ignore_interrupts,
-            initargs=(stop,),
-        ) as pool:
-            futures = {
-                pool.submit(_unit, function, *args): index for index, args in enumerate(arguments)
-            }
-            _collect(futures, results, on_done, cancel, stop)
-    except BrokenProcessPool:
-        raise EnvironmentProblem(
-            "a worker process died before finishing its work unit",
-            hint="rerun with --workers 1 to see the error here; a script that starts work "
-            "must guard it with `if __name__ == '__main__':`",
-        ) from None
-    return results
+    if pool is not None:
+        return pool.run(function, arguments, on_done=on_done, cancel=cancel)
+    count = min(workers or default_workers(), max(len(arguments), 1))
+    with WorkerPool(count, cluster=cluster) as own:
+        return own.run(function, arguments, on_done=on_done, cancel=cancel)
 
 
 def _collect(
@@ -107,19 +204,32 @@ def _collect(
     stop: Any,
 ) -> None:
     """Results as they finish; on cancel, pending units are dropped and running ones told to
-    stop (they return their best point, which is kept like any other result)."""
+    stop. Returns only when every unit has ended, so the pool's next run starts clean."""
     pending = set(futures)
-    while pending:
-        done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
-        for future in (f for f in done if not f.cancelled()):
-            index = futures[future]
-            results[index] = future.result()
-            if on_done is not None and results[index] is not None:
-                on_done(index, results[index])
-        if cancel is not None and not stop.is_set() and cancel():
-            stop.set()
-            for future in pending:
-                future.cancel()
+    try:
+        while pending:
+            done, pending = wait(pending, timeout=POLL_INTERVAL, return_when=FIRST_COMPLETED)
+            for future in (f for f in done if not f.cancelled()):
+                index = futures[future]
+                results[index] = future.result()
+                if on_done is not None and results[index] is not None:
+                    on_done(index, results[index])
+            if cancel is not None and not stop.is_set() and cancel():
+                _stop_units(stop, pending)
+    except BaseException:  # Ctrl-C, a failed unit, a failing on_done: stop the rest first
+        _stop_units(stop, pending)
+        wait(pending)
+        raise
+
+
+def _stop_units(stop: Any, pending: set[Future]) -> None:
+    stop.set()
+    for future in pending:
+        future.cancel()
+
+
+def _ready() -> None:
+    """A no-op unit: submitting one per worker makes the executor spawn them all."""
 
 
 def _unit(function: Callable[..., Result], *args: Any) -> Result | None:

@@ -27,7 +27,6 @@ from sessions.store import (
 )
 from sessions.store_records import (
     IterationBuffer,
-    IterationRow,
     RunInfo,
     RunStatus,
     StageRecord,
@@ -50,7 +49,6 @@ __all__ = [
     "FileRef",
     "GeneratedTasks",
     "IterationBuffer",
-    "IterationRow",
     "ListedTask",
     "ResultStore",
     "RobotSpec",

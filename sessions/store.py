@@ -29,17 +29,18 @@ from typing import Any
 import numpy.typing as npt
 
 from codesign.liveness import process_alive, start_marker
+from codesign.ocp.results import IterationReport
 from sessions.errors import StoreError
 from sessions.store_records import (
     IterationBuffer,
-    IterationRow,
     RunInfo,
     RunStatus,
     StageRecord,
     StoredRun,
-    as_iteration_row,
     decode_array,
     encode_array,
+    iteration_from_values,
+    iteration_values,
     json_default,
 )
 from sessions.store_schema import APPLICATION_ID, SCHEMA_SQL, STORE_VERSION, TABLES
@@ -238,16 +239,17 @@ class ResultStore:
             )
             return int(cursor.lastrowid or 0)
 
-    def record_iterations(self, run_id: int, stage: str, rows: Iterable[Any]) -> None:
+    def record_iterations(
+        self, run_id: int, stage: str, reports: Iterable[IterationReport]
+    ) -> None:
         """Append a batch of solver iterations to a stage's log, in one transaction.
 
         Args:
             run_id: The run.
             stage: Stage name (e.g. "codesign").
-            rows: `IterationRow`s, objects shaped like `codesign.ocp.results.IterationReport`, or
-                sequences (k, objective, inf_pr, inf_du, mu, alpha_pr[, elapsed]).
+            reports: The solver's iteration reports, in order.
         """
-        values = [(run_id, stage, *as_iteration_row(row).values()) for row in rows]
+        values = [(run_id, stage, *iteration_values(report)) for report in reports]
         if not values:
             return
         with self._transaction() as db:
@@ -399,14 +401,14 @@ class ResultStore:
                 loaded[stage][key] = decode_array(dtype, shape, data)
         return tuple(StageRecord.from_row(row, loaded[row[0]]) for row in rows)
 
-    def _iterations(self, run_id: int) -> dict[str, tuple[IterationRow, ...]]:
-        log: dict[str, list[IterationRow]] = {}
+    def _iterations(self, run_id: int) -> dict[str, tuple[IterationReport, ...]]:
+        log: dict[str, list[IterationReport]] = {}
         for stage, *values in self._query(
             "SELECT stage, k, objective, inf_pr, inf_du, mu, alpha_pr, elapsed FROM iterations"
             " WHERE run_id = ? ORDER BY rowid",
             (run_id,),
         ):
-            log.setdefault(stage, []).append(IterationRow.from_values(values))
+            log.setdefault(stage, []).append(iteration_from_values(values))
         return {stage: tuple(rows) for stage, rows in log.items()}
 
     def load_array(self, run_id: int, stage: str, key: str) -> npt.NDArray[Any]:

@@ -1,4 +1,7 @@
-"""What the result store hands back: frozen records of runs, stages and iteration logs."""
+"""What the result store hands back: frozen records of runs, stages and iteration logs.
+
+An iteration log is a tuple of the engine's own `codesign.ocp.results.IterationReport`s.
+"""
 
 from __future__ import annotations
 
@@ -16,6 +19,7 @@ from typing import Any, ClassVar
 import numpy as np
 import numpy.typing as npt
 
+from codesign.ocp.results import IterationReport
 from sessions.errors import StoreError
 
 
@@ -35,58 +39,28 @@ def _number(value: Any) -> float:
     return math.nan if value is None else float(value)
 
 
-@dataclass(frozen=True, slots=True)
-class IterationRow:
-    """One solver iteration as logged in the store."""
-
-    k: int
-    """Iteration number."""
-    objective: float
-    inf_pr: float
-    """Primal infeasibility."""
-    inf_du: float
-    """Dual infeasibility."""
-    mu: float
-    """Barrier parameter."""
-    alpha_pr: float
-    """Primal step length."""
-    elapsed: float = math.nan
-    """Wall time since the solve started, s (NaN when not reported)."""
-
-    def values(self) -> tuple[Any, ...]:
-        """The fields in column order."""
-        return dataclasses.astuple(self)
-
-    @classmethod
-    def from_values(cls, values: Sequence[Any]) -> IterationRow:
-        """Build from a stored row (k, objective, inf_pr, inf_du, mu, alpha_pr, elapsed)."""
-        k, *rest = values
-        return cls(int(k), *(_number(v) for v in rest))
+def iteration_values(report: IterationReport) -> tuple[int | float, ...]:
+    """An iteration as an `iterations` table row: (k, objective, inf_pr, inf_du, mu, alpha_pr,
+    elapsed)."""
+    return (
+        int(report.iteration),
+        float(report.objective),
+        float(report.primal_infeasibility),
+        float(report.dual_infeasibility),
+        float(report.barrier_parameter),
+        float(report.step_size),
+        float(report.elapsed),
+    )
 
 
-def as_iteration_row(item: Any) -> IterationRow:
-    """Accept an `IterationRow`, an engine `IterationReport`-like object, or a sequence.
-
-    An `IterationReport`-like object has `iteration`, `objective`, `primal_infeasibility`,
-    `dual_infeasibility`, `barrier_parameter`, `step_size` and optionally `elapsed`.
-    """
-    if isinstance(item, IterationRow):
-        return item
-    if hasattr(item, "primal_infeasibility"):
-        return IterationRow(
-            int(item.iteration),
-            float(item.objective),
-            float(item.primal_infeasibility),
-            float(item.dual_infeasibility),
-            float(item.barrier_parameter),
-            float(item.step_size),
-            float(getattr(item, "elapsed", math.nan)),
-        )
-    return IterationRow.from_values(tuple(item))
+def iteration_from_values(values: Sequence[Any]) -> IterationReport:
+    """An iteration from a stored row (NULL, SQLite's NaN, reads back as NaN)."""
+    k, *rest = values
+    return IterationReport(int(k), *(_number(v) for v in rest))
 
 
 class IterationBuffer:
-    """Collect iteration reports and write them in batches, one transaction per batch.
+    """Collect `IterationReport`s and write them in batches, one transaction per batch.
 
     Pass it as a solver's `on_iteration` callback; use it from one thread and as a context
     manager, so the last partial batch is written on exit.
@@ -99,13 +73,17 @@ class IterationBuffer:
     """
 
     def __init__(
-        self, write: Callable[[list[Any]], None], *, batch_size: int = 50, max_delay: float = 1.0
+        self,
+        write: Callable[[list[IterationReport]], None],
+        *,
+        batch_size: int = 50,
+        max_delay: float = 1.0,
     ) -> None:
         self._write, self._batch_size, self._max_delay = write, batch_size, max_delay
-        self._pending: list[Any] = []
+        self._pending: list[IterationReport] = []
         self._since = time.monotonic()
 
-    def __call__(self, report: Any) -> None:
+    def __call__(self, report: IterationReport) -> None:
         if not self._pending:
             self._since = time.monotonic()
         self._pending.append(report)
@@ -211,7 +189,7 @@ class StoredRun:
     """Finished stages, in the order they finished."""
     files: dict[str, str]
     """Attached text files (e.g. the BOM CSV) by name."""
-    iterations: dict[str, tuple[IterationRow, ...]]
+    iterations: dict[str, tuple[IterationReport, ...]]
     """Iteration log per stage, in the order recorded (includes an unfinished stage's log)."""
 
     def stage(self, name: str) -> StageRecord:

@@ -10,7 +10,6 @@ from __future__ import annotations
 import dataclasses
 import os
 import re
-import tempfile
 import tomllib
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -18,6 +17,7 @@ from typing import Any
 
 import tomli_w
 
+from codesign.files import write_text_atomically
 from sessions.errors import SessionError
 from sessions.parse import bundled_robot_names, spec_from_dict
 from sessions.spec import SCHEMA_VERSION, FileRef, SessionSpec
@@ -153,7 +153,7 @@ def default_session(name: str = "arm3_paper") -> SessionSpec:
 
 
 def save_session(spec: SessionSpec, path: str | os.PathLike[str]) -> None:
-    """Write `spec` to `path` atomically (temporary file in the same folder, fsync, replace).
+    """Write `spec` to `path` atomically (`codesign.files.write_text_atomically`).
 
     Relative file paths in the spec keep their text when they still resolve to the same file
     from the new folder; otherwise they are rewritten relative to the new folder.
@@ -164,40 +164,12 @@ def save_session(spec: SessionSpec, path: str | os.PathLike[str]) -> None:
     file = Path(path).expanduser().absolute()
     text = dump_session(spec, base_dir=file.parent)
     try:
-        _write_atomically(file, text)
+        write_text_atomically(file, text)
     except OSError as error:
         raise SessionError(
             f"{file}: cannot save session: {error.strerror or error}",
             hint="check that the folder exists and is writable",
         ) from None
-
-
-def _write_atomically(file: Path, text: str) -> None:
-    mode = file.stat().st_mode & 0o777 if file.exists() else 0o644
-    handle = tempfile.NamedTemporaryFile(
-        "w",
-        encoding="utf-8",
-        dir=file.parent,
-        prefix=f".{file.name}.",
-        suffix=".tmp",
-        delete=False,
-    )
-    try:
-        with handle:
-            handle.write(text)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.chmod(handle.name, mode)
-        os.replace(handle.name, file)
-    except BaseException:
-        Path(handle.name).unlink(missing_ok=True)
-        raise
-    if hasattr(os, "O_DIRECTORY"):
-        folder = os.open(file.parent, os.O_RDONLY | os.O_DIRECTORY)
-        try:
-            os.fsync(folder)
-        finally:
-            os.close(folder)
 
 
 _BARE_KEY = re.compile(r"^[A-Za-z0-9_-]+$")

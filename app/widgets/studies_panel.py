@@ -19,6 +19,7 @@ from app.dialogs.error_dialog import ErrorDialog
 from app.dialogs.path_dialog import PathDialog
 from app.formatting import number
 from app.widgets.study_plot import StudyPlot
+from codesign.files import write_text_atomically
 from sessions.errors import SessionError
 from sessions.runs.studies import DEFAULT_VALUES, StudyKind, StudyPoint, StudyResult, study_csv
 
@@ -275,10 +276,8 @@ class StudiesPanel(VerticalScroll):
         if self.result is None:
             return
         path = path.expanduser().absolute()
-        temporary = path.with_suffix(path.suffix + ".tmp")
         try:
-            temporary.write_text(study_csv(self.result), encoding="utf-8")
-            temporary.replace(path)
+            write_text_atomically(path, study_csv(self.result))
         except OSError as error:
             self.app.push_screen(ErrorDialog.from_error("Study export failed", error))
             return

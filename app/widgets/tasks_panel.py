@@ -25,16 +25,17 @@ from sessions import GeneratedTasks, ListedTask, TasksSpec
 
 def _listed_from_generated(robot: RobotModel, generate: GeneratedTasks, offset: int) -> tuple:
     """The generated tasks as editable listed ones (same start and target)."""
+    generated = random_tasks(
+        robot, generate.count, generate.seed, space=generate.space, first_number=offset + 1
+    )
     return tuple(
         ListedTask(
             start=tuple(float(x) for x in task.start),
             start_velocity=(0.0,) * robot.nv,
             target=tuple(float(x) for x in task.target),  # type: ignore[arg-type]
-            name=f"task {offset + index + 1}",
+            name=task.name,
         )
-        for index, task in enumerate(
-            random_tasks(robot, generate.count, generate.seed, space=generate.space)
-        )
+        for task in generated
     )
 
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from types import ModuleType
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -186,18 +186,42 @@ def joint_friction_torque(
     )
 
 
+class MotorRatings(Protocol):
+    """What the power and limit formulas read: an `ActuatorParameters` or a catalogue
+    `MotorRecord` (same names, so selection checks a part with the NLP's own formulas)."""
+
+    @property
+    def motor_constant(self) -> Expression: ...
+    @property
+    def nominal_torque(self) -> Expression: ...
+    @property
+    def stall_torque(self) -> Expression: ...
+
+
 def electrical_power(
-    params: ActuatorParameters, motor_speed: Expression, motor_torque: Expression
+    params: MotorRatings, motor_speed: Expression, motor_torque: Expression
 ) -> Expression:
     """Electrical power P = w_m tau_m + tau_m^2 / K_m^2 in W (paper (19))."""
     return motor_speed * motor_torque + motor_torque**2 / params.motor_constant**2
+
+
+def peak_motor_torque(params: MotorRatings) -> Expression:
+    """The peak torque limit 3 tau_nom in N m (paper (14))."""
+    return PEAK_TORQUE_FACTOR * params.nominal_torque
+
+
+def back_emf_torque(
+    params: MotorRatings, motor_speed: Expression, motor_torque: Expression
+) -> Expression:
+    """``tau_m + K_m^2 w_m`` in N m; the voltage limit keeps it within +-tau_stall (paper (21))."""
+    return motor_torque + params.motor_constant**2 * motor_speed
 
 
 def torque_limit_residuals(
     params: ActuatorParameters, motor_torque: Expression
 ) -> tuple[Expression, Expression]:
     """``|tau_m| <= 3 tau_nom`` as two residuals ``<= 0``: (upper, lower) (paper (14))."""
-    peak = PEAK_TORQUE_FACTOR * params.nominal_torque
+    peak = peak_motor_torque(params)
     return motor_torque - peak, -motor_torque - peak
 
 
@@ -217,5 +241,5 @@ def speed_limit_residuals(
     ``V = R tau_m / K_t + K_t w_m`` and ``tau_stall = V_max K_t / R`` it reads ``|V| <= V_max``.
     Returns (upper, lower).
     """
-    back_emf_torque = motor_torque + params.motor_constant**2 * motor_speed
-    return back_emf_torque - params.stall_torque, -back_emf_torque - params.stall_torque
+    torque = back_emf_torque(params, motor_speed, motor_torque)
+    return torque - params.stall_torque, -torque - params.stall_torque

@@ -78,9 +78,16 @@ class InitialGuess:
 
 
 def random_tasks(
-    robot: RobotModel, count: int, seed: int, *, space: TaskSpace = "joint"
+    robot: RobotModel,
+    count: int,
+    seed: int,
+    *,
+    space: TaskSpace = "joint",
+    first_number: int = 1,
 ) -> tuple[TaskSpec, ...]:
     """Sample `count` tasks: starts inside the joint limits, targets drawn in `space`.
+
+    The one way tasks are generated: the session inputs and the task editor both call it.
 
     Args:
         robot: The robot the tasks are for.
@@ -88,6 +95,8 @@ def random_tasks(
         seed: Seed of the draw (same seed and space, same tasks).
         space: "joint": end configurations uniform in the joint limits, p* = FK(q_end);
             "cartesian": p* uniform over the reachable workspace, q_end by inverse kinematics.
+        first_number: The tasks are named "task <first_number>", "task <first_number + 1>", ...
+            (after listed tasks, the number that follows them).
 
     Raises:
         TaskError: `count` < 1, an unknown `space`, or a workspace too thin to draw targets in.
@@ -107,7 +116,8 @@ def random_tasks(
             target = robot.payload_position(end)
         else:
             target, end = _reachable_target(robot, start, box, rng)
-        tasks.append(TaskSpec(start=start, target=target, end_guess=end, name=f"task {index + 1}"))
+        name = f"task {first_number + index}"
+        tasks.append(TaskSpec(start=start, target=target, end_guess=end, name=name))
     return tuple(tasks)
 
 

@@ -10,14 +10,13 @@ from __future__ import annotations
 
 import csv
 import io
-import os
 import re
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
 from codesign.errors import CodesignError
-from codesign.selection.ranking import Candidate
+from codesign.files import write_text_atomically
+from codesign.selection.candidates import Candidate
 
 BOM_COLUMNS: tuple[str, ...] = (
     "rank",
@@ -90,27 +89,16 @@ def write_bom(
     *,
     joint_names: Sequence[str] | None = None,
 ) -> Path:
-    """Write `bom_csv` to `path` atomically (temporary file in the same folder, then replace).
+    """Write `bom_csv` to `path` atomically (`codesign.files.write_text_atomically`).
 
     Raises:
         CodesignError: the file cannot be written (names the path).
     """
     path = Path(path)
     text = bom_csv(candidates, joint_names=joint_names)
-    temporary: str | None = None
     try:
-        with tempfile.NamedTemporaryFile(
-            "w", encoding="utf-8", newline="", dir=path.parent, prefix=f".{path.name}.",
-            suffix=".tmp", delete=False,
-        ) as handle:  # fmt: skip
-            temporary = handle.name
-            handle.write(text)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(temporary, path)
+        write_text_atomically(path, text)
     except OSError as error:
-        if temporary is not None and os.path.exists(temporary):
-            os.unlink(temporary)
         raise CodesignError(
             f"cannot write the bill of materials to {path}: {error.strerror or error}",
             hint="check that the folder exists and is writable",

@@ -49,7 +49,7 @@ from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec
 from codesign.ocp.evaluation import CostWeights
 from codesign.ocp.results import SolveResult, TaskTrajectory
-from codesign.parallel import run_units
+from codesign.parallel import WorkerPool, run_units
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -198,6 +198,7 @@ def simulate_result(
     settings: SimulationSettings | None = None,
     friction_smoothing: float = 1.0,
     workers: int | None = None,
+    pool: WorkerPool | None = None,
 ) -> SimulationReport:
     """Simulate every task of `result` in closed loop and compare with the optimiser.
 
@@ -211,6 +212,7 @@ def simulate_result(
         friction_smoothing: Motor speed over which Coulomb friction's sign is smoothed, rad/s;
             use the solve's `Transcription.friction_smoothing`.
         workers: Worker processes; None = one per core, 1 = in this process.
+        pool: The run's worker pool (its workers win over `workers`); None opens one.
 
     Raises:
         TaskError: the tasks do not match the result, or a setting is invalid.
@@ -227,7 +229,7 @@ def simulate_result(
         (_Job(plant, trajectory, np.asarray(task.target, dtype=float), _start(trajectory)),)
         for trajectory, task in zip(result.tasks, tasks, strict=True)
     ]
-    outcomes = run_units(_run_job, units, workers=workers)
+    outcomes = run_units(_run_job, units, workers=workers, pool=pool)
     simulations = tuple(sim for sim in outcomes if sim is not None)
     energy = [sim.energy_rel_error for sim in simulations]
     cost = [sim.cost_rel_error for sim in simulations]

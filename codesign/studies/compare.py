@@ -19,7 +19,7 @@ import numpy.typing as npt
 from codesign.model.design import Design
 from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult, SolveStatus
-from codesign.parallel import run_units, unit_cancel
+from codesign.parallel import WorkerPool, run_units, unit_cancel
 from codesign.solvers.solve import (
     IterationCallback,
     evaluate_baseline,
@@ -131,11 +131,16 @@ def compare_cases(
     cases: tuple[Case, ...] = tuple(Case),
     workers: int | None = None,
     cluster: str | None = None,
+    pool: WorkerPool | None = None,
     on_iteration: IterationCallback | None = None,
     on_progress: Callable[[Case, int, int], None] | None = None,
     cancel: Callable[[], bool] | None = None,
 ) -> CaseComparison:
-    """Run the requested cases of Table I; reuses `codesign_result` for case 3 when given."""
+    """Run the requested cases of Table I; reuses `codesign_result` for case 3 when given.
+
+    Case 4's co-designs run on `pool` (the run's worker pool) or, without one, on a pool of
+    `workers` processes or the Dask `cluster`, opened for the case.
+    """
     robot, tasks, setup = problem.robot, problem.tasks, problem.setup
     initial = problem.initial_design
     baseline_actuators = problem.actuation.for_design(initial)
@@ -164,7 +169,9 @@ def compare_cases(
                 problem, on_iteration=on_iteration, cancel=cancel
             )
         else:
-            single = _single_task_case(problem, workers, cluster, on_progress, cancel)
+            single = _single_task_case(
+                problem, on_progress, cancel, workers=workers, cluster=cluster, pool=pool
+            )
             if single is not None:
                 results.append(single)
             continue
@@ -179,10 +186,12 @@ def compare_cases(
 
 def _single_task_case(
     problem: CodesignProblem,
-    workers: int | None,
-    cluster: str | None,
     on_progress: Callable[[Case, int, int], None] | None,
     cancel: Callable[[], bool] | None,
+    *,
+    workers: int | None,
+    cluster: str | None,
+    pool: WorkerPool | None,
 ) -> CaseResult | None:
     """Case 4, or None when it was cancelled before every task finished."""
     count = len(problem.tasks)
@@ -200,6 +209,7 @@ def _single_task_case(
         cluster=cluster,
         on_done=progressed,
         cancel=cancel,
+        pool=pool,
     )
     if any(result is None or result.status is SolveStatus.CANCELLED for result in solved):
         return None

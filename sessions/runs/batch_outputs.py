@@ -49,9 +49,9 @@ marked *(stage)* is absent when that stage did not run (skipped, or the run stop
 }
 ```
 
-A stage's `status` is the engine's word for how it ended: the co-design's solver status
-(`converged`, `acceptable`, `max_iter`, `infeasible`, `restoration_failed`, `cancelled`,
-`failed`), or `finished` / `cancelled` for the other stages.
+A stage's `status` is a `sessions.runs.stage_outcomes.StageStatus` word: the co-design's solver
+status (`converged`, `acceptable`, `max_iter`, `infeasible`, `restoration_failed`, `cancelled`,
+`failed`), or `finished` / `skipped` / `no_feasible_design` / `cancelled` for the other stages.
 
 ranking.csv has one row per ranked combination: `rank, total_cost, mean_energy_J,
 mean_duration_s, actuator_mass_kg`, then for each joint `<joint>_motor`, `<joint>_gearhead`
@@ -68,18 +68,18 @@ import csv
 import io
 import json
 import math
-import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 from codesign.errors import CodesignError
+from codesign.files import write_text_atomically
 from codesign.model.design import Design
 from codesign.selection.bom import spreadsheet_safe
+from codesign.selection.candidates import SelectionResult
 from codesign.studies.compare import Case, CaseComparison
 from sessions.runs.output_folder import OUT_HINT, ensure_folder
-from sessions.runs.pipeline import PipelineOutcome, Stage
+from sessions.runs.pipeline import PipelineOutcome
 from sessions.store import software_versions
 from sessions.store_records import StoredRun
 
@@ -123,10 +123,9 @@ def build_summary(
             "max_constraint_violation": outcome.codesign.max_constraint_violation,
         }
     summary["stages"] = _stage_rows(outcome, stored)
-    selection = getattr(outcome, "selection", None)
-    if selection is not None:
-        summary["selection"] = selection_rows(selection, inputs.robot.joint_names)
-    simulation = getattr(outcome, "simulation", None)
+    if outcome.selection is not None:
+        summary["selection"] = selection_rows(outcome.selection, inputs.robot.joint_names)
+    simulation = outcome.simulation
     if simulation is not None:
         summary["simulation"] = {
             "energy_rel_error_median": simulation.energy_rel_error_median,
@@ -160,7 +159,9 @@ def design_rows(joint_names: Sequence[str], design: Design) -> list[dict[str, An
     ]
 
 
-def selection_rows(selection: Any, joint_names: Sequence[str]) -> list[dict[str, Any]]:
+def selection_rows(
+    selection: SelectionResult, joint_names: Sequence[str]
+) -> list[dict[str, Any]]:
     """The ranked catalogue combinations of a `SelectionResult`, best first."""
     return [
         {
@@ -182,7 +183,7 @@ def selection_rows(selection: Any, joint_names: Sequence[str]) -> list[dict[str,
     ]
 
 
-def ranking_csv(selection: Any, joint_names: Sequence[str]) -> str:
+def ranking_csv(selection: SelectionResult, joint_names: Sequence[str]) -> str:
     """`ranking.csv`: one row per ranked combination (columns in the module docstring)."""
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
@@ -224,12 +225,10 @@ def write_batch_outputs(
         CodesignError: The folder or a file cannot be written.
     """
     files: dict[str, str] = {SUMMARY_FILE: summary_text(summary)}
-    selection = getattr(outcome, "selection", None)
-    if selection is not None:
-        files[RANKING_FILE] = ranking_csv(selection, outcome.inputs.robot.joint_names)
-    bom = getattr(outcome, "bom_csv", None)
-    if bom is not None:
-        files[BOM_FILE] = bom
+    if outcome.selection is not None:
+        files[RANKING_FILE] = ranking_csv(outcome.selection, outcome.inputs.robot.joint_names)
+    if outcome.bom_csv is not None:
+        files[BOM_FILE] = outcome.bom_csv
     ensure_folder(out_dir)
     written = []
     for name, text in files.items():
@@ -244,26 +243,13 @@ def summary_text(summary: Mapping[str, Any]) -> str:
 
 
 def write_atomically(path: Path, text: str) -> None:
-    """Write `text` to `path` via a temporary file in the same folder, fsync and rename.
-
-    An existing file keeps its permissions; a new one gets 0644.
+    """Write `text` to `path` atomically (`codesign.files.write_text_atomically`).
 
     Raises:
         CodesignError: The file cannot be written.
     """
     try:
-        mode = path.stat().st_mode & 0o777 if path.exists() else 0o644
-        handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", text=True)
-        try:
-            with os.fdopen(handle, "w", encoding="utf-8", newline="") as stream:
-                stream.write(text)
-                stream.flush()
-                os.fsync(stream.fileno())
-            os.chmod(temporary, mode)
-            os.replace(temporary, path)
-        except BaseException:
-            Path(temporary).unlink(missing_ok=True)
-            raise
+        write_text_atomically(path, text)
     except OSError as error:
         raise CodesignError(
             f"{path}: cannot write ({error.strerror or error})", hint=OUT_HINT
@@ -289,24 +275,13 @@ def _stage_rows(outcome: PipelineOutcome, stored: StoredRun | None) -> dict[str,
             for record in stored.stages
         }
     return {
-        Stage(stage).value: {
-            "status": status,
-            "iterations": _stage_iterations(outcome, Stage(stage)),
-            "wall_s": wall,
+        report.stage.value: {
+            "status": report.status.value,
+            "iterations": report.iterations,
+            "wall_s": report.wall_time,
         }
-        for stage, status, wall in outcome.stage_status
+        for report in outcome.stages
     }
-
-
-def _stage_iterations(outcome: PipelineOutcome, stage: Stage) -> int:
-    """Solver iterations a stage took, from its result (0 when it reports none)."""
-    if stage is Stage.CODESIGN and outcome.codesign is not None:
-        return outcome.codesign.iterations
-    if stage is Stage.COMPARE and outcome.comparison is not None:
-        return sum(case.iterations for case in outcome.comparison.cases)
-    attribute = {Stage.SELECT: "selection", Stage.SIMULATE: "simulation"}.get(stage)
-    result = getattr(outcome, attribute, None) if attribute else None
-    return int(getattr(result, "iterations", 0) or 0)
 
 
 def _joint_name(joint: int | str, joint_names: Sequence[str]) -> str:

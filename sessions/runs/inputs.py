@@ -118,14 +118,10 @@ def session_tasks(spec: SessionSpec, robot: RobotModel) -> tuple[TaskSpec, ...]:
     generated: tuple[TaskSpec, ...] = ()
     if spec.tasks.generate is not None and spec.tasks.generate.count > 0:
         generator = spec.tasks.generate
-        generated = random_tasks(robot, generator.count, generator.seed, space=generator.space)
-        offset = len(listed)
-        generated = tuple(
-            TaskSpec(
-                start=t.start, target=t.target, end_guess=t.end_guess, name=f"task {offset + i + 1}"
-            )
-            for i, t in enumerate(generated)
-        )
+        generated = random_tasks(
+            robot, generator.count, generator.seed, space=generator.space,
+            first_number=len(listed) + 1,
+        )  # fmt: skip
     return validate_tasks(robot, [*listed, *generated])
 
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 from collections.abc import Callable, Sequence
+from contextlib import ExitStack
 from dataclasses import dataclass
 from enum import StrEnum
 
@@ -27,7 +28,7 @@ from codesign.ocp.size import (
     check_size,
     estimate_size,
 )
-from codesign.parallel import default_workers, run_units, unit_cancel
+from codesign.parallel import WorkerPool, default_workers, unit_cancel
 from codesign.studies.compare import single_task_codesign
 from sessions.runs.inputs import (
     load_session_robot,
@@ -170,11 +171,32 @@ def run_study(
     store: ResultStore | None = None,
     workers: int | None = None,
     cluster: str | None = None,
+    pool: WorkerPool | None = None,
     on_point: Callable[[int, int, StudyPoint], None] | None = None,
     cancel: Callable[[], bool] | None = None,
 ) -> StudyResult:
-    """Run every point of a study not already in the store; bad input raises before any solve."""
-    check_study_size(spec, kind, values, workers=1 if cluster is not None else workers)
+    """Run every point of a study not already in the store; bad input raises before any solve.
+
+    Points run on `pool` (left open) or on a pool of `workers` processes (or the Dask
+    `cluster`) opened for the study.
+    """
+    with ExitStack() as closing:
+        if pool is None:
+            own = WorkerPool(workers, cluster=cluster, preload=(__name__,))
+            pool = closing.enter_context(own)
+        return _run_study(spec, kind, values, store, pool, on_point, cancel)
+
+
+def _run_study(
+    spec: SessionSpec,
+    kind: StudyKind,
+    values: Sequence[float] | None,
+    store: ResultStore | None,
+    pool: WorkerPool,
+    on_point: Callable[[int, int, StudyPoint], None] | None,
+    cancel: Callable[[], bool] | None,
+) -> StudyResult:
+    check_study_size(spec, kind, values, workers=1 if pool.cluster is not None else pool.workers)
     inputs = problem_inputs(spec)
     if kind is StudyKind.SINGLE:
         values = tuple(range(len(inputs.tasks)))
@@ -182,6 +204,8 @@ def run_study(
     for value in values:  # every point's session must be valid before the pool starts
         if kind is not StudyKind.SINGLE:
             study_spec(spec, kind, value)
+    if len(values) > 1:
+        pool.start()  # the workers start while the store is read
     fingerprint = _fingerprint(spec, kind)
     done = _stored_points(store, fingerprint) if store is not None else {}
     run_id = None
@@ -209,11 +233,9 @@ def run_study(
 
     status = RunStatus.FINISHED
     try:
-        run_units(
+        pool.run(
             study_point,
             [(spec, kind, value) for value in todo],
-            workers=workers,
-            cluster=cluster,
             on_done=finished,
             cancel=cancel,
         )

@@ -2,14 +2,25 @@
 
 from __future__ import annotations
 
+import multiprocessing
+import threading
+import time
 from pathlib import Path
 
 import pytest
 
+from codesign.parallel import WorkerPool
 from codesign.solvers.native import native_enabled
 from codesign.studies.compare import Case
 from sessions import RunStatus, default_session, open_store, with_overrides
-from sessions.runs.pipeline import Stage, StageFinished, StageProgress, run_pipeline
+from sessions.runs.batch_outputs import build_summary
+from sessions.runs.pipeline import (
+    Stage,
+    StageFinished,
+    StageProgress,
+    StageStatus,
+    run_pipeline,
+)
 
 
 @pytest.fixture(scope="module")
@@ -88,3 +99,35 @@ def test_the_first_codesign_of_a_robot_says_it_compiles(spec, tmp_path, monkeypa
     assert any("compiling the stage functions" in m for m in messages())
     assert list((tmp_path / "cache").glob("codesign_stages_*.so"))
     assert not any("compiling" in m for m in messages())  # cached now
+
+
+def test_stages_share_the_runs_pool_and_report_typed_outcomes(spec, tmp_path: Path) -> None:
+    """Every stage runs its units on the one pool passed in (no other worker process appears),
+    and the stage rows of summary.json are the same whether read from the store or the run."""
+    seen: set[int] = set()
+    running = threading.Event()
+
+    def sample() -> None:
+        while running.is_set():
+            seen.update(child.pid for child in multiprocessing.active_children())
+            time.sleep(0.01)
+
+    with WorkerPool(2) as pool, open_store(tmp_path / "run.sqlite") as store:
+        pool.start()
+        workers = {child.pid for child in multiprocessing.active_children()}
+        assert len(workers) == 2
+        running.set()
+        sampler = threading.Thread(target=sample)
+        sampler.start()
+        try:
+            outcome = run_pipeline(spec, store=store, pool=pool)
+        finally:
+            running.clear()
+            sampler.join()
+        stored = store.load_run(outcome.run_id, arrays=False)
+    assert outcome.status is RunStatus.FINISHED
+    assert seen and seen <= workers
+    assert all(isinstance(report.status, StageStatus) for report in outcome.stages)
+    from_run = build_summary(outcome)["stages"]
+    assert from_run == build_summary(outcome, stored=stored)["stages"]
+    assert from_run["select"]["iterations"] > 0 and from_run["compare"]["iterations"] > 0

@@ -18,13 +18,13 @@ from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec, random_tasks
 from codesign.ocp.results import SolveResult, SolveStatus, TaskTrajectory
 from codesign.ocp.transcription import Transcription
-from codesign.selection.feasibility import (
-    JointLoads,
+from codesign.selection.feasibility import pair_rejections
+from codesign.selection.loads import JointLoads
+from codesign.selection.options import (
     compatible_gearheads,
     joint_options,
     mass_levels,
     neighbours,
-    pair_rejections,
 )
 from codesign.selection.ranking import (
     Candidate,

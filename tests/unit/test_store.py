@@ -10,14 +10,13 @@ import subprocess
 import sys
 import textwrap
 import threading
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from codesign.ocp.results import IterationReport
 from sessions import (
-    IterationRow,
     RunStatus,
     default_session,
     dump_session,
@@ -67,7 +66,9 @@ def write_finished_run(path: Path) -> int:
     spec = default_session("quick")
     with open_store(path) as store:
         run = store.start_run(dump_session(spec), spec.name, VERSIONS)
-        rows = [IterationRow(k, 10.0 / (k + 1), 1e-3, 1e-2, 0.1, 1.0, 0.01 * k) for k in range(5)]
+        rows = [
+            IterationReport(k, 10.0 / (k + 1), 1e-3, 1e-2, 0.1, 1.0, 0.01 * k) for k in range(5)
+        ]
         store.record_iterations(run, "codesign", rows[:3])
         store.record_iterations(run, "codesign", rows[3:])
         summary = {"energy": np.float64(12.5), "design": np.array([0.8, 15.0]), "ok": True}
@@ -105,31 +106,26 @@ def test_run_round_trip_with_arrays_files_and_iterations(tmp_path: Path) -> None
     np.testing.assert_array_equal(single, sample_arrays()["q"])
     assert lazy.stage("codesign").arrays == {}
     assert run.files == {"bom.csv": "joint,motor\nbase_yaw,EC 45 flat\n"}
-    assert [row.k for row in run.iterations["codesign"]] == [0, 1, 2, 3, 4]
-    assert run.iterations["codesign"][2] == IterationRow(2, 10.0 / 3, 1e-3, 1e-2, 0.1, 1.0, 0.02)
+    assert [row.iteration for row in run.iterations["codesign"]] == [0, 1, 2, 3, 4]
+    expected = IterationReport(2, 10.0 / 3, 1e-3, 1e-2, 0.1, 1.0, 0.02)
+    assert run.iterations["codesign"][2] == expected
 
 
-@dataclass(frozen=True)
-class FakeReport:
-    """Shaped like codesign.ocp.results.IterationReport."""
-
-    iteration: int
-    objective: float
-    primal_infeasibility: float
-    dual_infeasibility: float
-    barrier_parameter: float
-    step_size: float
-
-
-def test_iterations_accept_engine_reports_and_keep_nan(tmp_path: Path) -> None:
+def test_iterations_keep_nan(tmp_path: Path) -> None:
+    """fatrop reports NaN where it logs nothing; SQLite stores NULL and it reads back as NaN."""
     with open_store(tmp_path / "s.sqlite") as store:
         run = store.start_run("", "x", VERSIONS)
-        store.record_iterations(run, "codesign", [FakeReport(0, 1.0, np.nan, 0.5, 0.1, 0.0)])
-        store.record_iterations(run, "codesign", [(1, 0.5, 0.1, 0.2, 0.01, 1.0)])
+        store.record_iterations(
+            run, "codesign", [IterationReport(0, 1.0, np.nan, 0.5, 0.1, 0.0, np.nan)]
+        )
+        store.record_iterations(
+            run, "codesign", [IterationReport(1, 0.5, 0.1, 0.2, 0.01, 1.0, 0.3)]
+        )
         store.record_iterations(run, "codesign", [])
         rows = store.load_run(run).iterations["codesign"]
-    assert rows[0].k == 0 and np.isnan(rows[0].inf_pr) and np.isnan(rows[0].elapsed)
-    assert rows[1].values()[:6] == (1, 0.5, 0.1, 0.2, 0.01, 1.0)
+    assert rows[0].iteration == 0 and np.isnan(rows[0].primal_infeasibility)
+    assert np.isnan(rows[0].elapsed)
+    assert rows[1] == IterationReport(1, 0.5, 0.1, 0.2, 0.01, 1.0, 0.3)
 
 
 def test_iteration_buffer_writes_in_batches_and_on_exit(tmp_path: Path) -> None:
@@ -137,7 +133,7 @@ def test_iteration_buffer_writes_in_batches_and_on_exit(tmp_path: Path) -> None:
         run = store.start_run("", "x", VERSIONS)
         with store.iteration_buffer(run, "codesign", batch_size=4) as log:
             for k in range(6):
-                log(IterationRow(k, 1.0, 0.0, 0.0, 0.1, 1.0))
+                log(IterationReport(k, 1.0, 0.0, 0.0, 0.1, 1.0, 0.0))
             assert len(store.load_run(run).iterations["codesign"]) == 4
         assert len(store.load_run(run).iterations["codesign"]) == 6
 
@@ -166,7 +162,7 @@ def test_stage_transaction_rolls_back_as_a_whole(tmp_path: Path) -> None:
 def test_writes_from_a_worker_thread(tmp_path: Path) -> None:
     with open_store(tmp_path / "s.sqlite") as store:
         run = store.start_run("", "x", VERSIONS)
-        rows = [(k, 1.0, 0.0, 0.0, 0.1, 1.0) for k in range(10)]
+        rows = [IterationReport(k, 1.0, 0.0, 0.0, 0.1, 1.0, 0.0) for k in range(10)]
         worker = threading.Thread(target=store.record_iterations, args=(run, "codesign", rows))
         worker.start()
         worker.join()
@@ -207,6 +203,7 @@ def test_runs_of_dead_processes_are_marked_interrupted_on_open(tmp_path: Path) -
 KILLED_WRITER = """
     import sys
     import numpy as np
+    from codesign.ocp.results import IterationReport
     from sessions.store import open_store
 
     with open_store(sys.argv[1]) as store:
@@ -216,7 +213,8 @@ KILLED_WRITER = """
         k = 0
         while True:
             store.record_iterations(
-                run, "select", [(k + i, 1.0, 1e-3, 1e-3, 0.1, 1.0) for i in range(25)]
+                run, "select",
+                [IterationReport(k + i, 1.0, 1e-3, 1e-3, 0.1, 1.0, 0.0) for i in range(25)],
             )
             k += 25
             if k == 250:
@@ -247,19 +245,21 @@ def test_kill_9_while_writing_leaves_the_store_sound(tmp_path: Path) -> None:
             np.testing.assert_array_equal(new.arrays[key], array)
     assert killed.info.status is RunStatus.INTERRUPTED
     np.testing.assert_array_equal(killed.stage("codesign").arrays["q"], np.ones((35, 3)))
-    logged = [row.k for row in killed.iterations["select"]]
+    logged = [row.iteration for row in killed.iterations["select"]]
     assert len(logged) >= 250 and len(logged) % 25 == 0
     assert logged == list(range(len(logged)))
 
 
 CONCURRENT_WRITER = """
     import sys
+    from codesign.ocp.results import IterationReport
     from sessions.store import open_store
 
     with open_store(sys.argv[1]) as store:
         run = store.start_run("", sys.argv[2], {"python": "x"})
         for k in range(200):
-            store.record_iterations(run, "codesign", [(k, float(k), 0.0, 0.0, 0.1, 1.0)])
+            report = IterationReport(k, float(k), 0.0, 0.0, 0.1, 1.0, 0.0)
+            store.record_iterations(run, "codesign", [report])
         store.finish_stage(run, "codesign", "converged", 0.1, 200, {"writer": sys.argv[2]})
         store.finish_run(run, "finished")
 """
@@ -278,7 +278,7 @@ def test_two_processes_write_to_one_store_at_once(tmp_path: Path) -> None:
         for info in runs:
             stored = store.load_run(info.run_id)
             assert info.status is RunStatus.FINISHED
-            assert [row.k for row in stored.iterations["codesign"]] == list(range(200))
+            assert [row.iteration for row in stored.iterations["codesign"]] == list(range(200))
             assert stored.stage("codesign").summary == {"writer": info.session_name}
 
 

@@ -1,0 +1,56 @@
+"""How component selection searches the catalogue and how it solves the designs it finds."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+from catalogues.friction import PAPER_PAIRINGS
+from codesign.errors import SelectionError
+
+
+@dataclass(frozen=True, slots=True)
+class SelectionSettings:
+    """How many catalogue neighbours to try, from which families, and how to solve them."""
+
+    neighbours: int = 1
+    """k: motors just below and just above the optimal mass, and gearheads around the ratio."""
+    motor_families: tuple[str, ...] | None = None
+    """Motor families to choose from; ``None``: every bare, selectable motor in the catalogue."""
+    voltages: tuple[float, ...] | None = None
+    """Nominal motor voltages in V to keep; ``None`` keeps all."""
+    extra_pairings: Mapping[str, tuple[str, ...]] = field(
+        default_factory=lambda: dict(PAPER_PAIRINGS)
+    )
+    """Motor family -> gearhead families paired beyond maxon's lists. Without an entry, a family
+    maxon lists no gearhead for (EC 90 flat) has no candidates."""
+    workers: int | None = None
+    """Parallel solver processes; ``None``: one per core (`codesign.parallel.default_workers`);
+    1 solves in this process. A pool passed to `select_components` wins."""
+    max_designs: int = 256
+    """Refuse to re-optimise more designs than this (SelectionError)."""
+    limit_tolerance: float = 0.0
+    """Relative allowance over each catalogue limit before a pair is rejected (0.2: 20 %)."""
+
+    def validate(self) -> None:
+        """Raise SelectionError for settings selection cannot use."""
+        if self.neighbours < 1:
+            raise SelectionError(
+                f"SelectionSettings.neighbours must be >= 1, got {self.neighbours}",
+                hint="use 1 or 2 (parts on each side of the optimum)",
+            )
+        if self.workers is not None and self.workers < 1:
+            raise SelectionError(
+                f"SelectionSettings.workers must be >= 1, got {self.workers}",
+                hint="leave it unset to use every core",
+            )
+        if self.max_designs < 1:
+            raise SelectionError(
+                f"SelectionSettings.max_designs must be >= 1, got {self.max_designs}"
+            )
+        if not (math.isfinite(self.limit_tolerance) and self.limit_tolerance >= 0.0):
+            raise SelectionError(
+                f"SelectionSettings.limit_tolerance must be >= 0, got {self.limit_tolerance}",
+                hint="0 rejects a pair as soon as a load exceeds a catalogue limit",
+            )

@@ -1,0 +1,125 @@
+"""What a pipeline stage reports: its status word, its outcome, and the events of a run.
+
+One vocabulary for every stage's status (`StageStatus`): a solve's own status words for the
+stages whose result is one solve (the co-design), and `finished`, `skipped`,
+`no_feasible_design`, `cancelled`, `failed` for the others. These are the strings the result
+store and `summary.json` carry.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from codesign.ocp.results import IterationReport, SolveStatus
+
+
+class Stage(StrEnum):
+    """The pipeline's stages, in the order they run."""
+
+    CODESIGN = "codesign"
+    COMPARE = "compare"
+    SELECT = "select"
+    SIMULATE = "simulate"
+    BOM = "bom"
+
+
+class StageStatus(StrEnum):
+    """How a stage ended."""
+
+    CONVERGED = "converged"
+    ACCEPTABLE = "acceptable"
+    MAX_ITER = "max_iter"
+    INFEASIBLE = "infeasible"
+    RESTORATION_FAILED = "restoration_failed"
+    EVALUATED = "evaluated"
+    FINISHED = "finished"
+    """Every unit of the stage ran (whatever each unit's own status)."""
+    SKIPPED = "skipped"
+    """Nothing to do (e.g. no co-design to simulate); later stages still run."""
+    NO_FEASIBLE_DESIGN = "no_feasible_design"
+    """Component selection found no usable catalogue design."""
+    CANCELLED = "cancelled"
+    FAILED = "failed"
+
+    @classmethod
+    def of_solve(cls, status: SolveStatus) -> StageStatus:
+        """The stage status of a stage whose result is one solve: the solve's own word."""
+        return cls(status.value)
+
+    @property
+    def stops_run(self) -> bool:
+        """Whether the stages after this one cannot run."""
+        return self in {StageStatus.CANCELLED, StageStatus.FAILED}
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class StageOutcome:
+    """What one stage function returns; the pipeline stores it and times it."""
+
+    status: StageStatus
+    iterations: int = 0
+    """Solver iterations the stage took (every solve it ran)."""
+    summary: Mapping[str, Any] = field(default_factory=dict)
+    """JSON-ready record of the stage (`sessions.runs.stage_records`)."""
+    arrays: Mapping[str, npt.NDArray[np.generic]] = field(default_factory=dict)
+    """Arrays stored with the stage, by key."""
+
+    @classmethod
+    def skipped(cls, reason: str) -> StageOutcome:
+        """A stage with nothing to do, and why."""
+        return cls(StageStatus.SKIPPED, summary={"reason": reason})
+
+
+@dataclass(frozen=True, slots=True)
+class StageReport:
+    """A stage as it ran: its status, effort and wall time."""
+
+    stage: Stage
+    status: StageStatus
+    iterations: int
+    wall_time: float
+    """s."""
+
+
+@dataclass(frozen=True, slots=True)
+class StageStarted:
+    """A stage began."""
+
+    stage: Stage
+
+
+@dataclass(frozen=True, slots=True)
+class StageIteration:
+    """One IPOPT iteration inside a stage."""
+
+    stage: Stage
+    report: IterationReport
+
+
+@dataclass(frozen=True, slots=True)
+class StageProgress:
+    """Progress over a stage's independent units (cases, candidates, tasks)."""
+
+    stage: Stage
+    done: int
+    total: int
+    message: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class StageFinished:
+    """A stage ended (or was skipped because an earlier one failed)."""
+
+    stage: Stage
+    status: StageStatus
+    wall_time: float
+
+
+PipelineEvent = StageStarted | StageIteration | StageProgress | StageFinished
+EventCallback = Callable[[PipelineEvent], None]

@@ -1,0 +1,223 @@
+"""The pipeline's stage functions: each runs one stage on the run's state and says how it ended.
+
+Every function takes the `RunState` (inputs, store, worker pool, and what earlier stages left)
+and returns a `StageOutcome`; the pipeline times it, stores it and reports it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+
+from codesign.errors import SelectionError
+from codesign.ocp.results import SolveResult
+from codesign.parallel import run_units
+from codesign.selection.bom import bom_csv
+from codesign.selection.candidates import SelectionResult
+from codesign.selection.ranking import select_components
+from codesign.simulation.closed_loop import simulate_result
+from codesign.solvers.fatrop.builder import StageCodesign
+from codesign.solvers.solve import optimise_trajectories
+from codesign.studies.compare import Case, compare_cases
+from codesign.studies.multistart import best_of, codesign_from, start_designs
+from sessions.runs.inputs import selection_settings, session_codesign
+from sessions.runs.run_state import RunState
+from sessions.runs.stage_outcomes import Stage, StageOutcome, StageProgress, StageStatus
+from sessions.runs.stage_records import (
+    codesign_arrays,
+    codesign_summary,
+    comparison_summary,
+    multistart_rows,
+    selection_summary,
+    simulation_summary,
+)
+
+BOM_CANDIDATES = 3
+"""Ranks exported in the BOM: the winner and two runners-up."""
+
+
+def codesign_stage(run: RunState) -> StageOutcome:
+    """The multi-task co-design, from the session's initial design and any extra starts."""
+    inputs = run.inputs
+    if inputs.setup.solver.codesign_solver == "fatrop":
+        chain = StageCodesign(
+            inputs.robot, tuple(inputs.tasks), inputs.setup, inputs.actuation, inputs.bounds
+        )
+        if chain.needs_compiling():
+            message = "compiling the stage functions to C (once per robot and machine)"
+            run.emit(StageProgress(Stage.CODESIGN, 0, 1, message))
+    sink = run.iteration_sink(Stage.CODESIGN)
+    result = session_codesign(inputs, on_iteration=sink, cancel=run.cancel)
+    sink.flush()
+    starts = start_designs(inputs.initial_design, inputs.bounds, inputs.spec.solver.multistart)
+    results = [result]
+    if len(starts) > 1 and not run.cancelled():
+        extra = run_units(
+            codesign_from,
+            [(inputs.problem, tuple(d.vector)) for d in starts[1:]],
+            cancel=run.cancel,
+            pool=run.spread,
+        )
+        results += [r for r in extra if r is not None]
+    best = best_of(results)
+    run.codesign = results[best]
+    summary = codesign_summary(inputs, results[best])
+    if len(results) > 1:
+        summary["multistart"] = multistart_rows(inputs, starts, results, best)
+    return StageOutcome(
+        StageStatus.of_solve(results[best].status),
+        iterations=sum(r.iterations for r in results),
+        summary=summary,
+        arrays=codesign_arrays(results[best]),
+    )
+
+
+def compare_stage(run: RunState) -> StageOutcome:
+    """Table I: the cases of the comparison that were not skipped."""
+
+    def progressed(case: Case, done: int, total: int) -> None:
+        run.emit(StageProgress(Stage.COMPARE, done, total, case.value))
+
+    sink = run.iteration_sink(Stage.COMPARE)
+    comparison = compare_cases(
+        run.inputs.problem,
+        codesign_result=run.codesign,
+        cases=run.cases,
+        pool=run.spread,
+        on_iteration=sink,
+        on_progress=progressed,
+        cancel=run.cancel,
+    )
+    sink.flush()
+    run.comparison = comparison
+    complete = len(comparison.cases) == len(run.cases)
+    return StageOutcome(
+        StageStatus.FINISHED if complete else StageStatus.CANCELLED,
+        iterations=sum(case.iterations for case in comparison.cases),
+        summary=comparison_summary(comparison),
+    )
+
+
+def select_stage(run: RunState) -> StageOutcome:
+    """Rank the catalogue combinations around the co-design, each re-optimised."""
+    if run.codesign is None or not run.codesign.converged:
+        return StageOutcome.skipped("no converged co-design to select parts for")
+    try:
+        selection = _select(run, run.codesign)
+    except SelectionError as error:  # no candidates is an outcome of this stage, not a crash
+        reason = f"{error.message} ({error.hint})" if error.hint else error.message
+        return StageOutcome(StageStatus.NO_FEASIBLE_DESIGN, summary={"reason": reason})
+    run.selection = selection
+    if selection.cancelled:
+        status = StageStatus.CANCELLED
+    elif selection.winner is None:
+        status = StageStatus.NO_FEASIBLE_DESIGN
+    else:
+        status = StageStatus.FINISHED
+    return StageOutcome(
+        status,
+        iterations=sum(c.result.iterations for c in selection.candidates if c.result is not None),
+        summary=selection_summary(selection, run.inputs.robot.joint_names),
+    )
+
+
+def _select(run: RunState, codesign: SolveResult) -> SelectionResult:
+    def progressed(done: int, total: int) -> None:
+        run.emit(StageProgress(Stage.SELECT, done, total, "designs re-optimised"))
+
+    inputs = run.inputs
+    return select_components(
+        inputs.robot,
+        inputs.tasks,
+        codesign,
+        inputs.catalogue,
+        inputs.friction,
+        setup=inputs.setup,
+        settings=selection_settings(inputs.spec, workers=run.workers),
+        pool=run.pool,
+        on_progress=progressed,
+        cancel=run.cancel,
+    )
+
+
+def simulate_stage(run: RunState) -> StageOutcome:
+    """Predicted against simulated cost, as the paper's Fig. 11.
+
+    Simulates the co-design, the selected parts' trajectories at the session's N_p, and the
+    selected parts re-optimised on a finer grid (2 (N_p - 1) + 1 points). The winner at N_p (or
+    the co-design, without a selection) is the stage's headline check.
+    """
+    sources = _simulation_sources(run)
+    if not sources:
+        return StageOutcome.skipped("no usable trajectories to simulate")
+    inputs, checks, iterations = run.inputs, [], 0
+    for label, result in sources:
+        if run.cancelled():
+            return StageOutcome(StageStatus.CANCELLED, iterations, {"checks": checks})
+        iterations += result.iterations if label.startswith("selected parts, fine") else 0
+        report = simulate_result(
+            inputs.robot,
+            result,
+            inputs.tasks,
+            payload_mass=inputs.setup.payload_mass,
+            weights=inputs.setup.weights,
+            settings=inputs.simulation,
+            friction_smoothing=inputs.setup.transcription.friction_smoothing,
+            pool=run.pool,
+        )
+        checks.append({"simulated": label, **simulation_summary(report)})
+        run.simulations.append((label, report))
+    headline = 1 if len(sources) > 1 else 0
+    run.simulation = run.simulations[headline][1]
+    summary = {**checks[headline], "checks": checks}
+    return StageOutcome(StageStatus.FINISHED, iterations, summary)
+
+
+def _simulation_sources(run: RunState) -> list[tuple[str, SolveResult]]:
+    """(label, result) pairs to simulate, usable ones only."""
+    points = run.inputs.setup.transcription.points
+    sources = []
+    if run.codesign is not None and run.codesign.status.usable:
+        sources.append((f"co-design, N_p={points}", run.codesign))
+    winner = run.selection.winner if run.selection is not None else None
+    if winner is not None and winner.result is not None:
+        sources.append((f"selected parts, N_p={points}", winner.result))
+        fine = _fine_reoptimisation(run, winner.result, 2 * (points - 1) + 1)
+        if fine.status.usable:
+            sources.append((f"selected parts, fine N_p={2 * (points - 1) + 1}", fine))
+    return sources
+
+
+def _fine_reoptimisation(run: RunState, result: SolveResult, points: int) -> SolveResult:
+    inputs = run.inputs
+    transcription = dataclasses.replace(inputs.setup.transcription, points=points)
+    setup = dataclasses.replace(inputs.setup, transcription=transcription)
+    return optimise_trajectories(
+        inputs.robot,
+        inputs.tasks,
+        result.actuators,
+        setup=setup,
+        warm_start=result,
+        cancel=run.cancel,
+    )
+
+
+def bom_stage(run: RunState) -> StageOutcome:
+    """The bill of materials of the winner and the runners-up."""
+    if run.selection is None or run.selection.winner is None:
+        return StageOutcome.skipped("no selected parts")
+    candidates = run.selection.candidates[:BOM_CANDIDATES]
+    run.bom_csv = bom_csv(candidates, joint_names=run.inputs.robot.joint_names)
+    if run.store is not None and run.run_id is not None:
+        run.store.add_file(run.run_id, "bom.csv", run.bom_csv)
+    return StageOutcome(StageStatus.FINISHED, summary={"ranks": [c.rank for c in candidates]})
+
+
+STAGES: tuple[tuple[Stage, Callable[[RunState], StageOutcome]], ...] = (
+    (Stage.CODESIGN, codesign_stage),
+    (Stage.COMPARE, compare_stage),
+    (Stage.SELECT, select_stage),
+    (Stage.SIMULATE, simulate_stage),
+    (Stage.BOM, bom_stage),
+)
+"""Every stage with its function, in run order."""

@@ -1,0 +1,51 @@
+"""The one atomic text writer: whole files, kept permissions, nothing left behind, fsyncs."""
+
+from __future__ import annotations
+
+import os
+import stat
+from pathlib import Path
+
+import pytest
+
+from codesign.files import NEW_FILE_MODE, write_text_atomically
+
+
+def test_writes_the_text_verbatim_with_new_file_permissions(tmp_path: Path) -> None:
+    path = tmp_path / "summary.json"
+    text = '{\n  "energy_J": 5.6,\r\n  "name": "bras à 3 axes"\n}\n'
+    assert write_text_atomically(path, text) == path
+    assert path.read_bytes() == text.encode("utf-8")
+    assert stat.S_IMODE(path.stat().st_mode) == NEW_FILE_MODE
+
+
+def test_replacing_a_file_keeps_its_permissions(tmp_path: Path) -> None:
+    path = tmp_path / "session.toml"
+    path.write_text("old\n", encoding="utf-8")
+    path.chmod(0o600)
+    write_text_atomically(path, "new\n")
+    assert path.read_text(encoding="utf-8") == "new\n"
+    assert stat.S_IMODE(path.stat().st_mode) == 0o600
+
+
+def test_a_failed_write_keeps_the_old_target_and_leaves_no_temporary(tmp_path: Path) -> None:
+    target = tmp_path / "bom.csv"
+    target.mkdir()  # a rename over a folder fails after the temporary file is written
+    (target / "inside.txt").write_text("kept", encoding="utf-8")
+    with pytest.raises(OSError):
+        write_text_atomically(target, "a,b\n")
+    assert (target / "inside.txt").read_text(encoding="utf-8") == "kept"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bom.csv"]
+
+
+def test_file_and_folder_are_both_synced(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    synced: list[bool] = []
+    real_fsync = os.fsync
+
+    def recording_fsync(descriptor: int) -> None:
+        synced.append(stat.S_ISDIR(os.fstat(descriptor).st_mode))
+        real_fsync(descriptor)
+
+    monkeypatch.setattr(os, "fsync", recording_fsync)
+    write_text_atomically(tmp_path / "ranking.csv", "rank\n1\n")
+    assert synced == [False, True]  # the file's data first, then the folder's rename

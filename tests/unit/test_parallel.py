@@ -1,0 +1,103 @@
+"""The worker pool: workers kept across runs, submission order, streaming, cancel, inline."""
+
+from __future__ import annotations
+
+import os
+import signal
+import time
+
+import pytest
+
+from codesign.parallel import WorkerPool, run_units, unit_cancel
+
+WAIT_LIMIT = 20.0
+"""Longest a waiting unit waits for its stop, s (a test that needs it has failed)."""
+
+
+def worker_pid(delay: float) -> int:
+    time.sleep(delay)
+    return os.getpid()
+
+
+def echo_after(index: int, delay: float) -> int:
+    time.sleep(delay)
+    return index
+
+
+def interrupt_handler() -> object:
+    return signal.getsignal(signal.SIGINT)
+
+
+def wait_for_stop(label: str) -> str:
+    """'quick' returns at once; 'wait' returns 'stopped' when the pool tells it to stop."""
+    if label == "quick":
+        return "done"
+    cancel = unit_cancel()
+    deadline = time.monotonic() + WAIT_LIMIT
+    while time.monotonic() < deadline:
+        if cancel is not None and cancel():
+            return "stopped"
+        time.sleep(0.01)
+    return "timed out"
+
+
+@pytest.fixture(scope="module")
+def pool() -> WorkerPool:
+    with WorkerPool(2) as opened:
+        yield opened.start()
+
+
+def test_workers_start_once_for_every_run(pool: WorkerPool) -> None:
+    first = pool.run(worker_pid, [(0.3,), (0.3,)])
+    second = pool.run(worker_pid, [(0.3,), (0.3,), (0.3,)])
+    assert os.getpid() not in first
+    assert len(set(first) | set(second)) == 2  # a pool per run would show 4 processes
+
+
+def test_results_in_submission_order_as_they_stream(pool: WorkerPool) -> None:
+    streamed: list[int] = []
+    delays = [0.6, 0.0, 0.3, 0.0]
+    results = pool.run(
+        echo_after,
+        [(i, d) for i, d in enumerate(delays)],
+        on_done=lambda index, result: streamed.append(index),
+    )
+    assert results == [0, 1, 2, 3]
+    assert sorted(streamed) == [0, 1, 2, 3] and streamed != [0, 1, 2, 3]
+
+
+def test_workers_leave_ctrl_c_to_the_parent(pool: WorkerPool) -> None:
+    assert set(pool.run(interrupt_handler, [(), ()])) == {signal.SIG_IGN}
+
+
+def test_cancel_stops_running_units_and_drops_pending_ones(pool: WorkerPool) -> None:
+    finished: list[int] = []
+    labels = ["quick", "wait", "wait", "wait", "wait", "wait"]
+    started = time.monotonic()
+    results = pool.run(
+        wait_for_stop,
+        [(label,) for label in labels],
+        on_done=lambda index, result: finished.append(index),
+        cancel=lambda: bool(finished),
+    )
+    assert time.monotonic() - started < WAIT_LIMIT / 2
+    assert results[0] == "done" and "stopped" in results and None in results
+    assert "timed out" not in results
+    again = pool.run(wait_for_stop, [("quick",), ("quick",)])  # the stop is cleared
+    assert again == ["done", "done"]
+
+
+def test_one_worker_runs_in_this_process_with_the_callers_cancel() -> None:
+    assert run_units(worker_pid, [(0.0,), (0.0,)], workers=1) == [os.getpid()] * 2
+    results = run_units(wait_for_stop, [("wait",)], workers=1, cancel=lambda: True)
+    assert results == [None]  # cancelled before it began
+
+
+def test_inline_unit_sees_the_callers_cancel() -> None:
+    calls: list[bool] = []
+
+    def cancel() -> bool:
+        calls.append(True)
+        return len(calls) > 1  # lets the unit start, then asks it to stop
+
+    assert run_units(wait_for_stop, [("wait",)], workers=1, cancel=cancel) == ["stopped"]
