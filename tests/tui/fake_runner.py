@@ -25,7 +25,9 @@ from sessions.runs.pipeline import (
     PipelineOutcome,
     Stage,
     StageFinished,
+    StageReport,
     StageStarted,
+    StageStatus,
 )
 from sessions.runs.studies import StudyKind, StudyResult
 
@@ -63,15 +65,15 @@ class FakeRunner:
         """Every stage not skipped starts and finishes at once (a hold keeps the first open)."""
         self.runs.append(spec)
         inputs = problem_inputs(spec)
-        stages: list[tuple[Stage, str, float]] = []
+        stages: list[StageReport] = []
         for stage in (stage for stage in Stage if stage not in skip):
             on_event(StageStarted(stage))
             if self._held(cancel):
-                on_event(StageFinished(stage, "cancelled", 0.0))
+                on_event(StageFinished(stage, StageStatus.CANCELLED, 0.0))
                 return PipelineOutcome(RunStatus.CANCELLED, None, inputs)
-            on_event(StageFinished(stage, "finished", 0.0))
-            stages.append((stage, "finished", 0.0))
-        return PipelineOutcome(RunStatus.FINISHED, None, inputs, stage_status=tuple(stages))
+            on_event(StageFinished(stage, StageStatus.FINISHED, 0.0))
+            stages.append(StageReport(stage, StageStatus.FINISHED, 0, 0.0))
+        return PipelineOutcome(RunStatus.FINISHED, None, inputs, stages=tuple(stages))
 
     def run_study(
         self,
