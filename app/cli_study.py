@@ -8,12 +8,19 @@ from __future__ import annotations
 
 from rich.table import Table
 
-from app.cli_batch import BatchOptions, InterruptFlag, resolve_session, store_location
+from app.cli_batch import (
+    BatchOptions,
+    InterruptFlag,
+    ResolvedSession,
+    resolve_session,
+    store_location,
+)
 from app.cli_render import report_line, stderr_console, stdout_console
 from app.exit_codes import ExitCode
-from sessions import open_store, with_overrides
+from sessions import SessionSpec, open_store, with_overrides
 from sessions.errors import SessionError
 from sessions.runs.batch_outputs import ensure_folder, write_atomically
+from sessions.runs.output_folder import claimed_output_folder
 from sessions.runs.studies import (
     StudyKind,
     StudyPoint,
@@ -45,6 +52,13 @@ def run_study_batch(options: BatchOptions, kind: StudyKind) -> ExitCode:
     size = check_study_size(spec, kind, workers=workers)  # before the store is opened
     if size.warning and not options.quiet:
         report_line("warning", size.warning)
+    with claimed_output_folder(options.out):  # checked and locked before the first point
+        return _run_claimed(options, kind, session, spec)
+
+
+def _run_claimed(
+    options: BatchOptions, kind: StudyKind, session: ResolvedSession, spec: SessionSpec
+) -> ExitCode:
     store_path = store_location(session.path, options.out)
     if session.bundled:
         ensure_folder(store_path.parent)

@@ -104,6 +104,14 @@ def test_an_out_below_a_file_is_refused_before_anything_runs(tmp_path: Path) -> 
     assert (tmp_path / "taken").read_text(encoding="utf-8") == "keep me"
 
 
+def test_a_study_checks_its_out_before_the_first_point(tmp_path: Path) -> None:
+    session = session_copy(tmp_path / "work")
+    (tmp_path / "taken").write_text("keep me", encoding="utf-8")
+    args = ("--study", "wt", "--tasks", "1", "--out", tmp_path / "taken" / "sub")
+    assert_refused(batch(session, *args), "Not a directory")
+    assert sorted(p.name for p in session.parent.iterdir()) == ["session.toml"]  # no store
+
+
 def test_an_out_that_is_a_file_is_refused(tmp_path: Path) -> None:
     (tmp_path / "taken").write_text("keep me", encoding="utf-8")
     done = batch(QUICK, "--out", tmp_path / "taken", *CHEAP)
