@@ -35,7 +35,7 @@ def run_one(
     started = time.perf_counter()
     import dataclasses
 
-    from codesign.solvers.solve import solve_codesign
+    from codesign.solvers.solve import solve_problem
     from sessions import default_session, with_overrides
     from sessions.runs.inputs import problem_inputs
 
@@ -45,14 +45,7 @@ def run_one(
         inputs.setup.solver, lift_shared=lifted, codesign_solver=solver_name
     )
     setup = dataclasses.replace(inputs.setup, solver=solver)
-    result = solve_codesign(
-        inputs.robot,
-        inputs.tasks,
-        inputs.actuation,
-        initial_design=inputs.initial_design,
-        bounds=inputs.bounds,
-        setup=setup,
-    )
+    result = solve_problem(dataclasses.replace(inputs.problem, setup=setup))
     assert result.design is not None
     return {
         "tasks": tasks,

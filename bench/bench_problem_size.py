@@ -32,7 +32,7 @@ from machine_info import cpu_model
 def run_one(robot: str, tasks: int, points: int, solver: str, max_iter: int | None) -> dict:
     """One co-design in this process; returns its outcome (the parent adds memory and time)."""
     from codesign.model.bundled import BUNDLED_ROBOTS_DIR
-    from codesign.solvers.solve import solve_codesign
+    from codesign.solvers.solve import solve_problem
     from sessions import default_session, with_overrides
     from sessions.runs.inputs import problem_inputs
 
@@ -45,14 +45,7 @@ def run_one(robot: str, tasks: int, points: int, solver: str, max_iter: int | No
     )
     spec = dataclasses.replace(spec, robot=robot_spec, solver=solver_spec)
     inputs = problem_inputs(spec)
-    result = solve_codesign(
-        inputs.robot,
-        inputs.tasks,
-        inputs.actuation,
-        initial_design=inputs.initial_design,
-        bounds=inputs.bounds,
-        setup=inputs.setup,
-    )
+    result = solve_problem(inputs.problem)
     return {"nv": inputs.robot.nv, "status": result.status.value, "iterations": result.iterations}
 
 

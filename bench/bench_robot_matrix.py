@@ -92,21 +92,14 @@ def robot_facts(name: str, args: argparse.Namespace) -> dict[str, object]:
 
 def run_one(name: str, solver: str, args: argparse.Namespace) -> dict[str, object]:
     """One co-design of arm `name` on `solver` in this process; its outcome as a dict."""
-    from codesign.solvers.solve import solve_codesign
+    from codesign.solvers.solve import solve_problem
     from sessions import load_session
     from sessions.runs.inputs import problem_inputs
 
     with tempfile.TemporaryDirectory() as scratch:
         spec = load_session(session_for(name, solver, Path(scratch), args))
     inputs = problem_inputs(spec)
-    result = solve_codesign(
-        inputs.robot,
-        inputs.tasks,
-        inputs.actuation,
-        initial_design=inputs.initial_design,
-        bounds=inputs.bounds,
-        setup=inputs.setup,
-    )
+    result = solve_problem(inputs.problem)
     design = result.design
     return {
         "status": result.status.value,

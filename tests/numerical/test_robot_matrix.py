@@ -14,7 +14,7 @@ import pinocchio as pin
 import pytest
 
 from codesign.model.dynamics import inverse_dynamics_function
-from codesign.solvers.solve import solve_codesign
+from codesign.solvers.solve import solve_problem
 from sessions import load_session
 from sessions.runs.inputs import load_session_robot, problem_inputs
 from tests.robot_matrix import MATRIX, MatrixRobot, example_robot_data_dir, write_matrix_session
@@ -90,13 +90,6 @@ def test_two_task_codesign_on_arm(
         write_matrix_session(matrix_robot, tmp_path, robots_dir=_robots_dir(), solver=solver)
     )
     inputs = problem_inputs(spec)
-    result = solve_codesign(
-        inputs.robot,
-        inputs.tasks,
-        inputs.actuation,
-        initial_design=inputs.initial_design,
-        bounds=inputs.bounds,
-        setup=inputs.setup,
-    )
+    result = solve_problem(inputs.problem)
     assert result.converged, f"{matrix_robot.name} on {solver}: {result.status.value}"
     assert result.design is not None and np.all(np.isfinite(result.design.motor_mass))

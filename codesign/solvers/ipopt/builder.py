@@ -201,20 +201,6 @@ class NlpBuilder(SolveTemplate[_Compiled]):
             return mapping.map(intervals)(parts.interval_design)
         return ca.repmat(mapping(parts.design), 1, intervals)
 
-    def _interval_actuators(self, parts: SplitVariables, par: _Parameters) -> ca.MX:
-        """Packed actuator parameters for every interval (columns)."""
-        intervals = self.layout.intervals
-        if self.actuation is None:
-            assert par.actuators is not None
-            return ca.repmat(par.actuators, 1, intervals)
-        n = self.robot.nv
-        gamma = ca.SX.sym("gamma", 2 * n)
-        symbolic = self.actuation.actuators(ca.vertsplit(gamma[:n]), ca.vertsplit(gamma[n:]))
-        mapping = ca.Function("actuation", [gamma], [pack_actuators(symbolic)])
-        if parts.interval_design is not None:
-            return mapping.map(intervals)(parts.interval_design)
-        return ca.repmat(mapping(parts.design), 1, intervals)
-
     # -- the description on this layout --------------------------------------------------------
 
     def numeric_problem(
