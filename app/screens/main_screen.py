@@ -241,6 +241,8 @@ class MainScreen(Screen[None]):
             self.notify(f"Opened {path}")
         elif self.controller.robot is not None:
             self.notify(f"Robot {path.name} loaded; listed tasks were dropped (new joints)")
+            if self.controller.robot_note:
+                self.notify(self.controller.robot_note, severity="warning", timeout=10)
 
     def action_save(self) -> None:
         """Save to the session's file; a session without one asks for a path."""

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from catalogues.records import Catalogue
 from codesign.errors import CodesignError
-from codesign.model.robot import RobotModel
+from codesign.model.robot import RobotModel, payload_frame_candidates
 from sessions.controller import tasks as task_edits
 from sessions.controller.edits import swap_robot, with_payload_frame
 from sessions.controller.runner import RunJob, Runner, StudyJob, is_running
@@ -53,6 +53,8 @@ class SessionController:
         self.spec, self.path, self.dirty = spec, path, False
         self.robot: RobotModel | None = None
         self.robot_error: CodesignError | None = None
+        self.robot_note: str | None = None
+        """What `open` changed beyond the robot (e.g. the payload frame), for the user."""
         self._parts: tuple[tuple[Path, ...], Catalogue] | None = None
         self._run: RunJob | None = None
         self._study: StudyJob | None = None
@@ -131,9 +133,33 @@ class SessionController:
         """Carry the payload on link `frame` (the robot is reloaded)."""
         self.adopt(with_payload_frame(self.spec, frame), self.path, dirty=True)
 
-    def swap_robot(self, urdf: Path) -> None:
-        """Put the robot in `urdf` into the session (`edits.swap_robot` says what changes)."""
-        self.adopt(swap_robot(self.spec, urdf.expanduser().absolute()), self.path, dirty=True)
+    def swap_robot(self, urdf: Path) -> str | None:
+        """Put the robot in `urdf` into the session (`edits.swap_robot` says what changes).
+
+        The new robot is loaded before anything changes: a URDF that cannot be used raises and
+        leaves the session, its tasks and its robot exactly as they were. A URDF without the
+        session's payload frame gets its first candidate link (leaf links first); the returned
+        note says so (None when the frame was kept).
+
+        Raises:
+            CodesignError: The URDF cannot be loaded (the session is unchanged).
+        """
+        path = urdf.expanduser().absolute()
+        spec, note = swap_robot(self.spec, path), None
+        robot_spec = spec.robot
+        frames = payload_frame_candidates(
+            path, locked_joints=robot_spec.locked_joints, lock_grippers=robot_spec.lock_grippers
+        )
+        if frames and robot_spec.payload_frame not in frames:
+            note = (
+                f"{path.name} has no frame '{robot_spec.payload_frame}': the payload now sits "
+                f"at '{frames[0]}' (press p in the Robot tab to choose another)"
+            )
+            spec = with_payload_frame(spec, frames[0])
+        robot = load_session_robot(spec)
+        self.spec, self.dirty = spec, True
+        self.robot, self.robot_error = robot, None
+        return note
 
     def recall(self, spec_toml: str, run_id: int) -> None:
         """Take the settings a stored run was started with (the session keeps its file).
@@ -151,11 +177,12 @@ class SessionController:
         """Open a session file, or put a URDF (`.urdf`) into the current session.
 
         Raises:
-            CodesignError: The session file cannot be read. (A robot that cannot be loaded
-                is left in `robot_error`.)
+            CodesignError: The session file cannot be read, or the URDF cannot be loaded (the
+                session is then unchanged). A session whose own robot cannot be loaded opens,
+                with the error in `robot_error`.
         """
         if path.suffix == ".urdf":
-            self.swap_robot(path)
+            self.robot_note = self.swap_robot(path)
             return Opened.ROBOT
         self.adopt(load_session(path), path.expanduser().absolute())
         return Opened.SESSION

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from codesign.errors import CatalogueError, RobotModelError, TaskError
+from codesign.errors import CatalogueError, CodesignError, TaskError
 from sessions import (
     FileRef,
     GeneratedTasks,
@@ -19,7 +19,7 @@ from sessions import (
     store_path_for,
     with_overrides,
 )
-from sessions.controller import Opened, SessionController
+from sessions.controller import Opened, SessionController, new_task
 from sessions.errors import SessionError
 from sessions.runs.child import ChildProcessRunner
 from sessions.runs.pipeline import PipelineOutcome, StageFinished, StageStarted
@@ -110,14 +110,27 @@ def test_swapping_the_robot_adapts_the_session(tmp_path: Path) -> None:
     assert adapted.design.initial_motor_mass == 0.4, "per-joint values become one for all"
     assert adapted.design.initial_gear_ratio == 30
     assert adapted.weights == spec.weights and adapted.solver == spec.solver
-    # The two-joint URDF has no link "payload": the robot waits for a payload frame.
-    assert controller.robot is None
-    assert isinstance(controller.robot_error, RobotModelError)
-    assert "no frame named 'payload'" in controller.robot_error.message
-    controller.set_payload_frame("fore")
+    # The two-joint URDF has no link "payload": the first candidate (a leaf link) takes it.
     assert controller.robot_error is None
     assert controller.robot is not None and controller.robot.nv == 2
-    assert controller.robot.payload_anchor.name == "fore"
+    assert adapted.robot.payload_frame == "fore" == controller.robot.payload_anchor.name
+    assert controller.robot_note is not None and "'fore'" in controller.robot_note
+    controller.set_payload_frame("upper")
+    assert controller.robot is not None and controller.robot.payload_anchor.name == "upper"
+
+
+@pytest.mark.parametrize("broken", ["malformed.urdf", "floating.urdf", "missing_link.urdf"])
+def test_a_failed_robot_load_leaves_the_session_as_it_was(quick_file: Path, broken: str) -> None:
+    controller = controller_for(quick_file)
+    assert controller.robot is not None
+    controller.add_task(new_task(controller.robot, 3))
+    before_spec, before_robot = controller.spec, controller.robot
+    with pytest.raises(CodesignError):
+        controller.open(DATA / "urdf" / broken)
+    assert controller.spec is before_spec and controller.robot is before_robot
+    assert controller.robot_error is None and controller.dirty  # the added task is still unsaved
+    saved = controller.save(quick_file)
+    assert load_session(saved).robot.urdf == before_spec.robot.urdf
 
 
 def test_a_robot_swap_without_generated_tasks_generates_ten(quick_file: Path) -> None:
