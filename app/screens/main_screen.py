@@ -259,8 +259,26 @@ class MainScreen(Screen[None]):
             lambda path: self.save_to(path) if path is not None else None,
         )
 
+    def _refused_settings(self, what: str) -> bool:
+        """Whether a settings field holds a refused value; then say which and do nothing.
+
+        A refused field keeps its last valid value in the session, so running or saving would
+        use numbers the form does not show.
+        """
+        refused = self.query_one(SettingsPanel).refused
+        if refused:
+            self.notify(
+                f"Not {what}: Settings refused {', '.join(refused)}; correct "
+                f"{'it' if len(refused) == 1 else 'them'} first (3 Settings)",
+                severity="error",
+                timeout=10,
+            )
+        return bool(refused)
+
     def save_to(self, path: Path) -> None:
         """Write the session atomically to `path` and make it the session's file."""
+        if self._refused_settings("saved"):
+            return
         try:
             saved = self.controller.save(path)
         except CodesignError as error:
@@ -311,12 +329,8 @@ class MainScreen(Screen[None]):
         if self.controller.running:
             self.notify("A run is already going on; cancel it first (F6)", severity="warning")
             return
-        refused = self.query_one(SettingsPanel).refused
-        if refused:
-            self.notify(
-                f"Settings refused {', '.join(refused)}: running with the last valid values",
-                severity="warning",
-            )
+        if self._refused_settings("started"):
+            return
         try:
             job = self.controller.start_run(skip)
         except CodesignError as error:
