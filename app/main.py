@@ -8,6 +8,7 @@ from pathlib import Path
 from textual.app import App
 
 from app.commands import DesignerCommands
+from app.dialogs.confirm_dialog import ConfirmDialog
 from app.screens.main_screen import MainScreen
 from codesign.errors import CodesignError
 from sessions import SessionSpec, default_session, load_session
@@ -62,9 +63,21 @@ class CodesignApp(App[None]):
             )
 
     async def action_quit(self) -> None:
-        """Stop running solves first, then exit: Textual unmounts the screens (whose handler
-        would stop them) only late in its shutdown, 2 s after the key press."""
-        for screen in self.screen_stack:
-            if isinstance(screen, MainScreen):
-                screen.stop_work()
+        """Ask first when the session has unsaved changes; then stop running solves and exit.
+
+        The solves are stopped here because Textual unmounts the screens (whose handler would
+        stop them) only late in its shutdown, 2 s after the key press.
+        """
+        screens = [screen for screen in self.screen_stack if isinstance(screen, MainScreen)]
+        if any(screen.controller.dirty for screen in screens):
+            question = ConfirmDialog(
+                "Unsaved changes", "Quit and drop the unsaved changes of this session?", "Quit"
+            )
+            self.push_screen(question, lambda quit_: self._quit(screens) if quit_ else None)
+            return
+        self._quit(screens)
+
+    def _quit(self, screens: list[MainScreen]) -> None:
+        for screen in screens:
+            screen.stop_work()
         self.exit()

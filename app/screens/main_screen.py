@@ -14,6 +14,7 @@ from textual.screen import Screen
 from textual.widgets import Footer, Header, TabbedContent, TabPane
 from textual.worker import Worker, WorkerState
 
+from app.dialogs.confirm_dialog import ConfirmDialog
 from app.dialogs.error_dialog import ErrorDialog
 from app.dialogs.path_dialog import PathDialog
 from app.messages import RunFinished, StudyFinished
@@ -75,7 +76,7 @@ class MainScreen(Screen[None]):
         Binding("ctrl+s", "save", "Save", id="save", tooltip="Save the session"),
         Binding("f2", "save_as", "Save as", id="save_as", tooltip="Save the session elsewhere"),
         Binding("f5,ctrl+r", "run", "Run", id="run", tooltip="Run the pipeline on this session"),
-        Binding("f6,x", "cancel", "Cancel run", id="cancel", tooltip="Stop the running solve"),
+        Binding("f6", "cancel", "Cancel run", id="cancel", tooltip="Stop the running solve"),
         *(_tab_binding(number, tab) for number, tab in enumerate(TABS, start=1)),
     ]
 
@@ -230,7 +231,19 @@ class MainScreen(Screen[None]):
         )
 
     def open_path(self, path: Path) -> None:
-        """Open a session file, or put a URDF into the current session."""
+        """Open a session file (asking first when this one has unsaved changes), or put a URDF
+        into the current session (an edit: nothing is dropped)."""
+        if path.suffix != ".urdf" and self.controller.dirty:
+            question = ConfirmDialog(
+                "Unsaved changes",
+                f"Open {path.name} and drop the unsaved changes of this session?",
+                "Open",
+            )
+            self.app.push_screen(question, lambda drop: self._open(path) if drop else None)
+            return
+        self._open(path)
+
+    def _open(self, path: Path) -> None:
         try:
             opened = self.controller.open(path)
         except CodesignError as error:

@@ -12,6 +12,7 @@ from textual.containers import Vertical
 from textual.message import Message
 from textual.widgets import DataTable, Static
 
+from app.dialogs.confirm_dialog import ConfirmDialog
 from app.dialogs.generate_dialog import GenerateDialog
 from app.dialogs.task_dialog import TaskDialog
 from app.formatting import vector
@@ -155,8 +156,17 @@ class TasksPanel(Vertical):
     def action_delete(self) -> None:
         """Delete the task under the cursor."""
         index = self._cursor()
-        if index is not None and not self._needs_robot():
-            self.post_message(self.TaskDeleted(index))
+        if index is None or self._needs_robot():
+            return
+
+        def answered(delete: bool | None) -> None:
+            if delete:
+                self.post_message(self.TaskDeleted(index))
+
+        self.app.push_screen(
+            ConfirmDialog("Delete task", f"Delete task {index + 1} from the session?", "Delete"),
+            answered,
+        )
 
     def action_duplicate(self) -> None:
         """Insert a copy of the task under the cursor after it."""

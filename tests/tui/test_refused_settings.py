@@ -6,6 +6,7 @@ from pathlib import Path
 
 from textual.widgets import Input
 
+from app.dialogs.confirm_dialog import ConfirmDialog
 from app.main import CodesignApp
 from app.screens.main_screen import MainScreen
 from tests.tui.fake_runner import FakeRunner
@@ -41,3 +42,32 @@ async def test_a_refused_field_blocks_run_and_save(quick_session: Path) -> None:
         await pilot.press("f5")
         await pilot.pause()
         assert len(runner.runs) == 1 and runner.runs[0].weights.w_t == 20.0
+
+
+async def test_quit_and_open_ask_before_dropping_unsaved_changes(quick_session: Path) -> None:
+    app = CodesignApp(quick_session, runner=FakeRunner())
+    async with app.run_test(size=(80, 24)) as pilot:
+        screen = app.screen_stack[1]
+        assert isinstance(screen, MainScreen)
+        await pilot.press("2", "c")  # duplicate a task: the session is modified
+        assert screen.controller.dirty
+        await pilot.press("ctrl+q")
+        await pilot.pause()
+        assert isinstance(app.screen, ConfirmDialog), "quitting with unsaved changes asks"
+        await pilot.press("n")
+        await pilot.pause()
+        assert app.is_running and app.screen is screen and screen.controller.dirty
+        other = quick_session.with_name("other.toml")
+        other.write_text(quick_session.read_text(encoding="utf-8"), encoding="utf-8")
+        screen.open_path(other)
+        await pilot.pause()
+        assert isinstance(app.screen, ConfirmDialog), "opening another session asks"
+        await pilot.press("escape")
+        await pilot.pause()
+        assert screen.controller.path == quick_session and screen.controller.dirty
+        await pilot.press("ctrl+q")
+        await pilot.pause()
+        assert app.return_code is None, "still open until answered"
+        await pilot.press("y")
+        await pilot.pause()
+        assert app.return_code == 0, "y quits"

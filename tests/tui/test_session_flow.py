@@ -7,6 +7,7 @@ from pathlib import Path
 from textual.widgets import Input, SelectionList, Static
 
 from app.commands import DesignerCommands, action_catalogue
+from app.dialogs.confirm_dialog import ConfirmDialog
 from app.dialogs.error_dialog import ErrorDialog
 from app.dialogs.path_dialog import PathDialog
 from app.dialogs.task_dialog import TaskDialog
@@ -62,6 +63,10 @@ async def test_duplicate_delete_and_generate_tasks(quick_session: Path) -> None:
         await pilot.press("2", "c")
         assert main_screen(app).controller.spec.tasks.count == 3
         await pilot.press("d")
+        assert isinstance(app.screen, ConfirmDialog), "a delete asks first"
+        await pilot.press("n")
+        assert main_screen(app).controller.spec.tasks.count == 3
+        await pilot.press("d", "y")
         assert main_screen(app).controller.spec.tasks.count == 2
         await pilot.press("g")
         dialog = app.screen
