@@ -68,8 +68,20 @@ def new_task(robot: RobotModel, number: int) -> ListedTask:
 
 
 def add_task(tasks: TasksSpec, task: ListedTask) -> TasksSpec:
-    """`task` listed after the listed tasks (the generated ones stay generated)."""
-    return TasksSpec(listed=(*tasks.listed, task), generate=tasks.generate)
+    """`task` listed after the listed tasks (the generated ones stay generated).
+
+    Generated tasks are named after their place ("task <listed + i>"), so one more listed task
+    renames them; a new task whose name one of them (or a listed task) then has gets the first
+    free "task <k>" instead, so no two rows share a name.
+    """
+    generate = tasks.generate
+    count = generate.count if generate is not None else 0
+    offset = len(tasks.listed) + 1
+    taken = {t.name for t in tasks.listed} | {f"task {offset + i + 1}" for i in range(count)}
+    if task.name in taken:
+        free = next(k for k in range(1, len(taken) + 2) if f"task {k}" not in taken)
+        task = dataclasses.replace(task, name=f"task {free}")
+    return TasksSpec(listed=(*tasks.listed, task), generate=generate)
 
 
 def _editable(

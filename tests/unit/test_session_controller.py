@@ -19,7 +19,7 @@ from sessions import (
     store_path_for,
     with_overrides,
 )
-from sessions.controller import Opened, SessionController, new_task
+from sessions.controller import Opened, SessionController, expanded_tasks, new_task
 from sessions.errors import SessionError
 from sessions.runs.child import ChildProcessRunner
 from sessions.runs.pipeline import PipelineOutcome, StageFinished, StageStarted
@@ -244,3 +244,14 @@ def test_the_child_runner_reports_bad_input_as_the_engines_error(quick_file: Pat
             cancel=lambda: False,
         )
     assert raised.value.hint, "the hint crosses the process boundary too"
+
+
+def test_an_added_task_never_repeats_a_name(quick_file: Path) -> None:
+    """Two generated tasks (task 1, task 2); the added task would be "task 3", which the
+    generated ones become once one task is listed before them."""
+    controller = controller_for(quick_file)
+    assert controller.robot is not None
+    for _ in range(3):
+        controller.add_task(new_task(controller.robot, controller.spec.tasks.count + 1))
+        names = [task.name for task in expanded_tasks(controller.spec.tasks, controller.robot)]
+        assert len(names) == len(set(names)), names
