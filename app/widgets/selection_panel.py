@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+from collections import Counter
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -15,9 +17,15 @@ from app.dialogs.path_dialog import PathDialog
 from app.dialogs.rank_dialog import RankDialog
 from app.formatting import number, percent_change
 from codesign.errors import CodesignError
-from sessions.runs.pipeline import PipelineOutcome
+from sessions.runs.pipeline import PipelineOutcome, Stage, StageStatus
 
 NOT_RUN = "Selection has not run: tick 'Selection' on the Run tab and run the session."
+
+
+def _reason_kind(rejection: Any) -> str:
+    """What kind of check rejected a pair ("peak joint torque", ...), without joint or numbers."""
+    text = str(getattr(rejection, "reason", rejection)).split(": ", 1)[-1]
+    return re.split(r"\s[\d(]", text, maxsplit=1)[0]
 
 
 class SelectionPanel(VerticalScroll):
@@ -80,6 +88,26 @@ class SelectionPanel(VerticalScroll):
         """The candidate on screen."""
         return self.candidates[self.index] if self.candidates else None
 
+    def _empty_status(self) -> str:
+        """Why there is no candidate to show: not run, or run and nothing was feasible."""
+        report = None
+        if self.outcome is not None:
+            report = next((r for r in self.outcome.stages if r.stage is Stage.SELECT), None)
+        if report is None:
+            return NOT_RUN
+        if report.status is StageStatus.NO_FEASIBLE_DESIGN:
+            if not self.rejections:
+                return f"Selection ran and found no feasible design: {report.reason}"
+            counts = Counter(_reason_kind(r) for r in self.rejections)
+            reasons = "; ".join(f"{kind} ({n})" for kind, n in counts.most_common(4))
+            return (
+                f"Selection ran and found no feasible design: all {len(self.rejections)} "
+                f"combinations were rejected: {reasons} (rows below)"
+            )
+        if report.status is StageStatus.SKIPPED:
+            return f"Selection was skipped: {report.reason or 'nothing to select for'}"
+        return f"Selection {report.status.value}: no candidate to show"
+
     def _joint_name(self, joint: Any) -> str:
         names = self.outcome.inputs.robot.joint_names if self.outcome else ()
         return names[joint] if isinstance(joint, int) and joint < len(names) else str(joint)
@@ -90,11 +118,7 @@ class SelectionPanel(VerticalScroll):
         status = self.query_one("#selection-status", Static)
         candidate = self.shown
         if candidate is None:
-            status.update(
-                NOT_RUN
-                if self.outcome is None or getattr(self.outcome, "selection", None) is None
-                else "Selection found no feasible combination (see the rejections)."
-            )
+            status.update(self._empty_status())
             self._fill_rejections()
             return
         constraints = getattr(candidate, "active_constraints", ()) or ()

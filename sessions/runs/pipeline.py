@@ -178,7 +178,8 @@ def _run_stage(run: RunState, stage: Stage, action: Callable[[RunState], StageOu
             outcome.summary,
             outcome.arrays,
         )
-    run.reports.append(StageReport(stage, outcome.status, outcome.iterations, wall))
+    reason = str(outcome.summary.get("reason", ""))
+    run.reports.append(StageReport(stage, outcome.status, outcome.iterations, wall, reason))
     run.emit(StageFinished(stage, outcome.status, wall))
     # "skipped" (nothing to do, e.g. no co-design to simulate) lets later stages run.
     return not outcome.status.stops_run and not run.cancelled()

@@ -85,6 +85,8 @@ class StageReport:
     iterations: int
     wall_time: float
     """s."""
+    reason: str = ""
+    """Why a stage was skipped or found nothing (its summary's `reason`), for the user."""
 
 
 @dataclass(frozen=True, slots=True)
