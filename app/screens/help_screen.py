@@ -7,6 +7,7 @@ from typing import ClassVar
 from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
 from textual.containers import VerticalScroll
+from textual.keys import format_key
 from textual.screen import ModalScreen
 from textual.widgets import Markdown
 
@@ -24,7 +25,8 @@ Ctrl+P opens the command palette (every action below). Mouse clicks work everywh
 
 
 def _key_text(binding: Binding) -> str:
-    return " / ".join(binding.key_display or key for key in binding.key.split(","))
+    """The keys as a user types them ("?" for question_mark, "]" for right_square_bracket)."""
+    return " / ".join(binding.key_display or format_key(key) for key in binding.key.split(","))
 
 
 def help_markdown() -> str:

@@ -11,7 +11,7 @@ from textual import on, work
 from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
 from textual.screen import Screen
-from textual.widgets import Footer, Header, TabbedContent, TabPane
+from textual.widgets import Footer, Header, Input, TabbedContent, TabPane
 from textual.worker import Worker, WorkerState
 
 from app.dialogs.confirm_dialog import ConfirmDialog
@@ -77,6 +77,14 @@ class MainScreen(Screen[None]):
         Binding("f2", "save_as", "Save as", id="save_as", tooltip="Save the session elsewhere"),
         Binding("f5,ctrl+r", "run", "Run", id="run", tooltip="Run the pipeline on this session"),
         Binding("f6", "cancel", "Cancel run", id="cancel", tooltip="Stop the running solve"),
+        Binding(
+            "escape",
+            "leave_field",
+            "Leave field",
+            show=False,
+            id="leave_field",
+            tooltip="Leave the text field (digits then switch views again)",
+        ),
         *(_tab_binding(number, tab) for number, tab in enumerate(TABS, start=1)),
     ]
 
@@ -302,6 +310,11 @@ class MainScreen(Screen[None]):
         self.notify(f"Saved {saved}")
 
     # -- navigation ----------------------------------------------------------------------
+
+    def action_leave_field(self) -> None:
+        """Take the focus off a text field, so that digit keys switch views again."""
+        if isinstance(self.focused, Input):
+            self.set_focus(None)
 
     def action_show_tab(self, tab: str) -> None:
         """Switch to one of the views."""

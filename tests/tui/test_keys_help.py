@@ -1,0 +1,35 @@
+"""Keyboard details: Escape leaves a text field; the help names keys as they are typed."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from textual.widgets import Input, TabbedContent
+
+from app.main import CodesignApp
+from app.screens.help_screen import help_markdown
+from app.screens.main_screen import MainScreen
+from tests.tui.fake_runner import FakeRunner
+
+
+def test_help_shows_keys_as_typed() -> None:
+    text = help_markdown()
+    assert "`f1 / ?`" in text
+    for raw in ("question_mark", "right_square_bracket", "left_square_bracket"):
+        assert raw not in text
+
+
+async def test_escape_leaves_a_field_so_digits_switch_views(quick_session: Path) -> None:
+    app = CodesignApp(quick_session, runner=FakeRunner())
+    async with app.run_test(size=(80, 24)) as pilot:
+        screen = app.screen_stack[1]
+        assert isinstance(screen, MainScreen)
+        await pilot.press("3")
+        field = screen.query_one("#setting-points", Input)
+        field.focus()
+        await pilot.pause()
+        before = field.value
+        await pilot.press("escape", "2")
+        await pilot.pause()
+        assert field.value == before, "the digit must not type into the field"
+        assert screen.query_one("#tabs", TabbedContent).active == "tasks"
