@@ -9,6 +9,7 @@ from textual.app import App
 
 from app.commands import DesignerCommands
 from app.dialogs.confirm_dialog import ConfirmDialog
+from app.preferences import DEFAULT_THEME, save_theme, saved_theme
 from app.screens.main_screen import MainScreen
 from codesign.errors import CodesignError
 from sessions import SessionSpec, default_session, load_session
@@ -49,7 +50,9 @@ class CodesignApp(App[None]):
         return default_session(), None
 
     def on_mount(self) -> None:
-        self.theme = "textual-dark"
+        theme = saved_theme()
+        self.theme = theme if theme in self.available_themes else DEFAULT_THEME
+        self.theme_changed_signal.subscribe(self, lambda chosen: save_theme(chosen.name))
         spec, path = self._initial_session()
         self.push_screen(MainScreen(SessionController(spec, path, runner=self.runner)))
         if self.startup_error is not None:

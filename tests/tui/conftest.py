@@ -71,3 +71,9 @@ async def wait_for(
 def of_type(messages: list[Message], kind: type[Message]) -> list[Message]:
     """The messages of one type, in arrival order."""
     return [message for message in messages if isinstance(message, kind)]
+
+
+@pytest.fixture(autouse=True)
+def _own_preferences(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch):
+    """Each test keeps its app preferences (the theme) out of the user's ~/.config."""
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path_factory.mktemp("config")))
