@@ -172,9 +172,9 @@ def run_batch(options: BatchOptions) -> ExitCode:
             for warning in (*outcome.inputs.warnings, *solved):
                 report_line("warning", warning)
         summary = build_summary(outcome, stored=stored, store_path=store_path.absolute())
-        print_summary(stdout_console(), summary, options.output)
-        if options.out is not None:
+        if options.out is not None:  # first: stdout may be a pipe that closes early (| head)
             write_batch_outputs(options.out, summary, outcome)
+        print_summary(stdout_console(), summary, options.output)
     usable = outcome.codesign.status.usable if outcome.codesign is not None else None
     code = exit_code_for_run(outcome.status, codesign_usable=usable)
     if code is ExitCode.INTERRUPTED:

@@ -197,3 +197,17 @@ def test_a_failing_c_compile_says_it_fell_back_and_leaves_no_scratch(tmp_path: P
         "to interpreted CasADi functions (same results, slower) (0/1 done)"
     ]
     assert not list(cache.glob(f"{SCRATCH_PREFIX}*")) and not list(cache.glob("*.so"))
+
+
+def test_a_stdout_pipe_closed_early_still_gets_the_out_files(tmp_path: Path) -> None:
+    """`codesign-tui --batch ... | head -1`: the files are written before the tables."""
+    process = subprocess.Popen(
+        [sys.executable, "-m", "app", "--batch", str(QUICK), "--out", str(tmp_path), *CHEAP],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+    )
+    assert process.stdout is not None
+    process.stdout.close()  # the reader went away before the first table
+    process.wait(timeout=TIMEOUT_S)
+    summary = json.loads((tmp_path / "summary.json").read_text(encoding="utf-8"))
+    assert summary["status"] == "finished"
