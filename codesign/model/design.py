@@ -125,6 +125,7 @@ def actuation_from_catalogue(
     gearhead_mass: float | None = None,
     measured_friction: MeasuredFriction | None = None,
     extra_pairings: Mapping[str, Sequence[str]] = PAPER_PAIRINGS,
+    field_prefix: str = "",
 ) -> ParametricActuation:
     """The parametric actuation fitted on a catalogue's motors, as a session builds it.
 
@@ -137,6 +138,8 @@ def actuation_from_catalogue(
         measured_friction: Measured friction replacing the catalogue-derived friction model.
         extra_pairings: Motor family -> gearhead families paired beyond maxon's lists; the
             default is the paper's (EC 90 flat with GP 52 C).
+        field_prefix: Put before the field names an unknown family or voltage error names
+            (a session passes "<file>: catalogue.").
 
     Raises:
         CatalogueError: An unknown family or voltage, or too few motors to fit on.
@@ -144,7 +147,10 @@ def actuation_from_catalogue(
     families = tuple(motor_families or ()) or None  # empty means all, as in a session
     chosen_voltages = tuple(voltages or ()) or None
     catalogue.check_motor_choice(
-        families, chosen_voltages, families_field="motor_families", voltages_field="voltages"
+        families,
+        chosen_voltages,
+        families_field=f"{field_prefix}motor_families",
+        voltages_field=f"{field_prefix}voltages",
     )
     fits = fit_motors(catalogue, families, chosen_voltages)
     friction = fit_friction(

@@ -9,12 +9,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from catalogues.fits import MotorFits, fit_motors, nominal_gearhead_mass
-from catalogues.friction import PAPER_PAIRINGS, FrictionModel, fit_friction, load_measured_friction
+from catalogues.fits import MotorFits
+from catalogues.friction import FrictionModel, load_measured_friction
 from catalogues.loading import load_catalogue
 from catalogues.records import Catalogue
 from codesign.errors import TaskError
-from codesign.model.design import Design, DesignBounds, ParametricActuation
+from codesign.model.design import (
+    Design,
+    DesignBounds,
+    ParametricActuation,
+    actuation_from_catalogue,
+)
 from codesign.model.robot import RobotModel, load_robot
 from codesign.model.tasks import TaskSpec, random_tasks, validate_tasks
 from codesign.ocp.evaluation import CostWeights
@@ -134,28 +139,25 @@ def session_parts(spec: SessionSpec) -> Catalogue:
     return load_catalogue(extra_files=[ref.path for ref in spec.catalogue.extra_files])
 
 
-def session_catalogue(spec: SessionSpec) -> tuple[Catalogue, MotorFits, FrictionModel]:
-    """The catalogue (bundled plus the user's files), the motor fits and the friction model."""
+def session_catalogue(spec: SessionSpec) -> tuple[Catalogue, ParametricActuation]:
+    """The catalogue (bundled plus the user's files) and the actuation fitted on it, as the
+    session chooses (families, voltages, gearhead mass, measured friction)."""
     catalogue = session_parts(spec)
-    families = spec.catalogue.motor_families or None
-    voltages = spec.catalogue.voltages or None
     where = f"{spec.source}: " if spec.source is not None else ""
-    catalogue.check_motor_choice(
-        families,
-        voltages,
-        families_field=f"{where}catalogue.motor_families",
-        voltages_field=f"{where}catalogue.voltages",
-    )
-    fits = fit_motors(catalogue, families, voltages)
     measured = (
         load_measured_friction(spec.catalogue.friction_file.path)
         if spec.catalogue.friction_file is not None
         else None
     )
-    friction = fit_friction(
-        catalogue, families, voltages, extra_pairings=PAPER_PAIRINGS, measured=measured
+    actuation = actuation_from_catalogue(
+        catalogue,
+        motor_families=spec.catalogue.motor_families,
+        voltages=spec.catalogue.voltages,
+        gearhead_mass=spec.design.gearhead_mass,
+        measured_friction=measured,
+        field_prefix=f"{where}catalogue.",
     )
-    return catalogue, fits, friction
+    return catalogue, actuation
 
 
 def problem_setup(spec: SessionSpec) -> ProblemSetup:
@@ -224,12 +226,7 @@ def problem_inputs(spec: SessionSpec) -> ProblemInputs:
     setup.weights.validate()
     setup.transcription.validate()
     tasks = session_tasks(spec, robot)
-    catalogue, fits, friction = session_catalogue(spec)
-    gearhead_mass = spec.design.gearhead_mass
-    if gearhead_mass is None:
-        gearhead_mass = nominal_gearhead_mass(
-            catalogue, spec.catalogue.motor_families or None, spec.catalogue.voltages or None
-        )
+    catalogue, actuation = session_catalogue(spec)
     design_spec = spec.design
     initial = Design(
         np.array(design_spec.initial_motor_masses(robot.nv), dtype=float),
@@ -240,16 +237,15 @@ def problem_inputs(spec: SessionSpec) -> ProblemInputs:
         gear_ratio=tuple(design_spec.gear_ratio_bounds),
     )
     bounds.validate(initial)
-    _check_fits_cover(fits, bounds)
-    actuation = ParametricActuation(fits, friction, float(gearhead_mass))
+    _check_fits_cover(actuation.fits, bounds)
     warnings = (*robot.warnings, *actuation.warnings_for(initial))
     problem = CodesignProblem(robot, tasks, actuation, initial, bounds, setup)
     return ProblemInputs(
         spec=spec,
         problem=problem,
         catalogue=catalogue,
-        fits=fits,
-        friction=friction,
+        fits=actuation.fits,
+        friction=actuation.friction,
         simulation=_simulation_settings(spec),
         warnings=tuple(warnings),
     )

@@ -46,7 +46,7 @@ def test_a_session_extra_file_without_ratio_loads_as_gearheads(tmp_path: Path) -
     session = tmp_path / "session.toml"
     text = QUICK.read_text(encoding="utf-8")
     session.write_text(text.replace("extra_files = []", 'extra_files = ["my_gearheads.csv"]'))
-    catalogue, _, _ = session_catalogue(load_session(session))
+    catalogue, _ = session_catalogue(load_session(session))
     assert catalogue.gearhead("TEST-G1").family == "Test GP"
 
 
