@@ -14,6 +14,7 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -47,6 +48,37 @@ def command(*args: str | Path) -> list[str]:
     script = shutil.which("codesign-tui", path=str(Path(sys.executable).parent))
     launcher = [script] if script else [sys.executable, "-c", "from app.cli import main; main()"]
     return [*launcher, *(str(arg) for arg in args)]
+
+
+@dataclasses.dataclass
+class Interrupted:
+    """A batch run that got SIGINT: exit code, outputs, and seconds from SIGINT to exit."""
+
+    returncode: int
+    stdout: str
+    stderr: str
+    stopped_after: float
+
+
+def interrupt_when(args: list[str], ready: Callable[[str], bool]) -> Interrupted:
+    """Run `args`, send SIGINT once a stderr line satisfies `ready`, and wait for the exit."""
+    process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    watchdog = threading.Timer(TIMEOUT_S, process.kill)
+    watchdog.start()
+    try:
+        assert process.stderr is not None
+        seen = []
+        for line in process.stderr:
+            seen.append(line)
+            if ready(line):
+                break
+        sent = time.monotonic()
+        os.kill(process.pid, signal.SIGINT)
+        stdout, rest = process.communicate(timeout=TIMEOUT_S)
+        stopped_after = time.monotonic() - sent
+    finally:
+        watchdog.cancel()
+    return Interrupted(process.returncode, stdout, "".join(seen) + rest, stopped_after)
 
 
 def test_quick_batch_run_writes_the_summary_and_the_store(tmp_path: Path) -> None:
@@ -94,29 +126,14 @@ def test_quick_batch_run_writes_the_summary_and_the_store(tmp_path: Path) -> Non
 def test_sigint_after_the_first_stage_cancels_the_run_and_keeps_that_stage(
     tmp_path: Path,
 ) -> None:
-    process = subprocess.Popen(
+    run = interrupt_when(
         command("--batch", QUICK, "--out", tmp_path, "--workers", "1"),
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
+        lambda line: line.startswith("codesign: ") and " in " in line,  # "converged in 1 s"
     )
-    watchdog = threading.Timer(TIMEOUT_S, process.kill)
-    watchdog.start()
-    try:
-        assert process.stderr is not None
-        seen = []
-        for line in process.stderr:
-            seen.append(line)
-            if line.startswith("codesign: ") and " in " in line:  # "codesign: converged in 1 s"
-                os.kill(process.pid, signal.SIGINT)
-                break
-        stdout, rest = process.communicate(timeout=TIMEOUT_S)
-    finally:
-        watchdog.cancel()
-    stderr = "".join(seen) + rest
-    if process.returncode == ExitCode.OK:
+    stdout, stderr = run.stdout, run.stderr
+    if run.returncode == ExitCode.OK:
         pytest.fail(f"the run finished before SIGINT reached it:\n{stderr}")
-    assert process.returncode == ExitCode.INTERRUPTED, stderr
+    assert run.returncode == ExitCode.INTERRUPTED, stderr
     assert "Traceback" not in stderr
     assert stderr.splitlines()[-1].startswith("interrupted: ")
     with open_store(tmp_path / "quick.sqlite") as store:
@@ -151,31 +168,21 @@ def test_sigint_stops_a_fatrop_solve_that_cannot_converge_within_2_s(tmp_path: P
     solver = dataclasses.replace(spec.solver, tol=1e-30, acceptable_tol=1e-30, max_iter=1000000)
     session = tmp_path / "stuck.toml"
     save_session(dataclasses.replace(spec, solver=solver), session)
-    process = subprocess.Popen(
-        command("--batch", session, "--out", tmp_path, "--workers", "1"),
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
+
+    def deep_in_the_solve(line: str) -> bool:
+        words = line.split()  # an iteration line: "codesign:    20  1.2e+01 ..."
+        return (
+            len(words) > 1
+            and words[0] == "codesign:"
+            and words[1].isdigit()
+            and (int(words[1]) >= 20)
+        )
+
+    run = interrupt_when(
+        command("--batch", session, "--out", tmp_path, "--workers", "1"), deep_in_the_solve
     )
-    watchdog = threading.Timer(TIMEOUT_S, process.kill)
-    watchdog.start()
-    try:
-        assert process.stderr is not None
-        seen = []
-        for line in process.stderr:
-            seen.append(line)
-            words = line.split()
-            if len(words) > 1 and words[0] == "codesign:" and words[1].isdigit():
-                if int(words[1]) >= 20:  # well inside the solve
-                    break
-        sent = time.monotonic()
-        os.kill(process.pid, signal.SIGINT)
-        _, rest = process.communicate(timeout=TIMEOUT_S)
-        stopped_after = time.monotonic() - sent
-    finally:
-        watchdog.cancel()
-    stderr = "".join(seen) + rest
-    assert process.returncode == ExitCode.INTERRUPTED, stderr
+    stderr, stopped_after = run.stderr, run.stopped_after
+    assert run.returncode == ExitCode.INTERRUPTED, stderr
     assert stopped_after < 2.0, f"took {stopped_after:.2f} s to stop:\n{stderr}"
     assert "Traceback" not in stderr
     with open_store(tmp_path / "stuck.sqlite") as store:
