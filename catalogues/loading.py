@@ -43,6 +43,15 @@ MOTOR_NUMBERS: dict[str, tuple[str, float]] = {
     "no_load_speed": ("no_load_speed_rpm", RPM),
 }
 """Motor record field -> (CSV column, catalogue units per SI unit); all are required columns."""
+MOTOR_THERMAL: dict[str, tuple[str, float]] = {
+    "thermal_resistance_winding_housing": ("thermal_resistance_winding_housing_K_per_W", 1.0),
+    "thermal_resistance_housing_ambient": ("thermal_resistance_housing_ambient_K_per_W", 1.0),
+    "thermal_time_constant_winding": ("thermal_time_constant_winding_s", 1.0),
+    "thermal_time_constant_motor": ("thermal_time_constant_motor_s", 1.0),
+    "max_winding_temperature": ("max_winding_temperature_C", 1.0),
+}
+"""Optional motor columns of the thermal check (`codesign.model.thermal`); NaN when absent.
+The maximum winding temperature stays in degrees Celsius, as maxon gives it."""
 MOTOR_REQUIRED = (
     "part_number",
     "family",
@@ -79,6 +88,7 @@ MOTOR_ONLY_COLUMNS = tuple(
     for column in (
         *MOTOR_REQUIRED,
         "max_speed_rpm",
+        *(column for column, _ in MOTOR_THERMAL.values()),
         MOTOR_CONSTANT_COLUMN,
         "variant",
     )
@@ -137,6 +147,7 @@ def _motor_from_row(row: CsvRow) -> MotorRecord:
         source=row.source(),
         source_kind=row.text("source_kind"),
         **values,
+        **{field: row.number(column, per_si) for field, (column, per_si) in MOTOR_THERMAL.items()},
     )
 
 

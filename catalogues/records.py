@@ -68,6 +68,16 @@ class MotorRecord:
     """Where the row's values come from."""
     source_kind: str = ""
     """How much to trust the source, e.g. ``"official maxon product page ..."``."""
+    thermal_resistance_winding_housing: float = math.nan
+    """R_th1, winding to housing, K/W."""
+    thermal_resistance_housing_ambient: float = math.nan
+    """R_th2, housing to ambient (motor mounted in free air), K/W."""
+    thermal_time_constant_winding: float = math.nan
+    """tau_w, s (maxon: the winding's heat capacity times R_th1)."""
+    thermal_time_constant_motor: float = math.nan
+    """tau_s, s (maxon: the housing's heat capacity times R_th2)."""
+    max_winding_temperature: float = math.nan
+    """Maximum permissible winding temperature, degrees Celsius."""
 
     @property
     def missing_fields(self) -> tuple[str, ...]:
