@@ -23,6 +23,7 @@ from sessions.spec import (
     GeneratedTasks,
     ListedTask,
     RobotSpec,
+    SelectionSpec,
     SessionSpec,
     SimulationSpec,
     SolverSpec,
@@ -367,6 +368,27 @@ def _catalogue(table: _Table, base_dir: Path) -> CatalogueSpec:
     return spec
 
 
+AMBIENT_RANGE = (-50.0, 100.0)
+"""degC: ambient temperatures the thermal check accepts (maxon's motors are rated to 100-155)."""
+
+
+def _selection(table: _Table, base_dir: Path) -> SelectionSpec:
+    ambient = table.raw("ambient_temperature", _ABSENT)
+    if ambient is not _ABSENT:
+        low, high = AMBIENT_RANGE
+        ok = type(ambient) in (int, float) and math.isfinite(ambient) and low <= ambient < high
+        if not ok:
+            raise table.expect(
+                "ambient_temperature",
+                f"a temperature in degC from {low:g} to below {high:g}",
+                ambient,
+            )
+    value = ambient if ambient is _ABSENT else float(ambient)
+    spec = SelectionSpec(**_given(ambient_temperature=value))
+    table.close()
+    return spec
+
+
 def _solver(table: _Table, base_dir: Path) -> SolverSpec:
     spec = SolverSpec(
         **_given(
@@ -402,6 +424,7 @@ _SECTIONS = {
     "transcription": _transcription,
     "design": _design,
     "catalogue": _catalogue,
+    "selection": _selection,
     "solver": _solver,
     "simulation": _simulation,
 }

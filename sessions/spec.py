@@ -173,6 +173,14 @@ class CatalogueSpec:
 
 
 @dataclass(frozen=True, slots=True)
+class SelectionSpec:
+    """How component selection checks the catalogue parts beyond their ratings."""
+
+    ambient_temperature: float = 25.0
+    """Ambient temperature of the thermal check, degC (maxon rates its motors at 25 degC)."""
+
+
+@dataclass(frozen=True, slots=True)
 class SolverSpec:
     """IPOPT options."""
 
@@ -217,6 +225,7 @@ class SessionSpec:
     transcription: TranscriptionSpec = field(default_factory=TranscriptionSpec)
     design: DesignSpec = field(default_factory=DesignSpec)
     catalogue: CatalogueSpec = field(default_factory=CatalogueSpec)
+    selection: SelectionSpec = field(default_factory=SelectionSpec)
     solver: SolverSpec = field(default_factory=SolverSpec)
     simulation: SimulationSpec = field(default_factory=SimulationSpec)
     source: Path | None = field(default=None, compare=False)

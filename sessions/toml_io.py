@@ -255,6 +255,8 @@ def _lines(spec: SessionSpec, base_dir: Path | None) -> Iterator[str]:
     yield _line("gear_ratio_bounds", d.gear_ratio_bounds)
     yield _optional("gearhead_mass", d.gearhead_mass, "kg", "derived from the catalogue")
     yield from _catalogue_lines(spec, base_dir)
+    yield from ("", "[selection]")
+    yield _line("ambient_temperature", spec.selection.ambient_temperature, "degC")
     s, sim = spec.solver, spec.simulation
     yield from ("", "[solver]", _line("max_iter", s.max_iter), _line("tol", s.tol))
     yield _line("acceptable_tol", s.acceptable_tol)

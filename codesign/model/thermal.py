@@ -221,7 +221,9 @@ def winding_temperature(
 ) -> WindingTemperature:
     """Steady and peak winding temperature of `cycle` repeated for ever at `ambient` degC."""
     steady = ambient + steady_rise(network, cycle.mean_loss, ambient)
-    start = periodic_start(network, cycle, ambient) if cycle.loss.size else np.zeros(2)
+    if cycle.period <= 0.0:  # no time passes: the winding stays at ambient
+        return WindingTemperature(ambient, ambient, ambient, network.max_winding_temperature)
+    start = periodic_start(network, cycle, ambient)
     if start is None or not math.isfinite(steady):
         return WindingTemperature(math.inf, math.inf, ambient, network.max_winding_temperature)
     ends = propagate(network, cycle, ambient, start)

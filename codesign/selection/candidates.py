@@ -6,9 +6,12 @@ import math
 from dataclasses import dataclass
 
 from codesign.model.actuation import ActuatorParameters
+from codesign.model.thermal import WindingTemperature
 from codesign.ocp.results import SolveResult, SolveStatus
 from codesign.selection.feasibility import ActiveConstraint, Rejection
+from codesign.selection.margins import PairMargins
 from codesign.selection.options import JointParts
+from codesign.selection.relax import Relaxation
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -26,8 +29,17 @@ class Candidate:
     active_constraints: tuple[ActiveConstraint, ...] = ()
     """Actuator limits the re-optimised trajectories ride on."""
     limit_violations: tuple[str, ...] = ()
-    """Catalogue limits the NLP does not enforce (gearhead torque and input speed, motor max
-    speed) that the re-optimised trajectories exceed."""
+    """Catalogue limits the re-optimised trajectories exceed. The NLP imposes the gearhead
+    ratings and the max motor speed, so for a converged solve only the winding temperature (not
+    a constraint) can appear here; a candidate with any is not ranked."""
+    margins: tuple[PairMargins, ...] = ()
+    """Per joint, every check of the re-optimised trajectories against the parts' limits
+    (with the winding temperature); empty without a result."""
+
+    @property
+    def temperatures(self) -> tuple[WindingTemperature | None, ...]:
+        """Predicted winding temperature per joint (None: no thermal data or no result)."""
+        return tuple(m.temperature for m in self.margins)
 
     @property
     def status(self) -> SolveStatus | None:
@@ -67,7 +79,8 @@ class SelectionResult:
     candidates: tuple[Candidate, ...]
     """Usable solves, best total cost first."""
     failed: tuple[Candidate, ...]
-    """Solves that did not converge (see `Candidate.status`)."""
+    """Solves that did not converge (see `Candidate.status`), or whose motion breaks a
+    catalogue limit (see `Candidate.limit_violations`)."""
     rejections: tuple[Rejection, ...]
     """Parts dropped before any solve, with reasons."""
     options_per_joint: tuple[tuple[JointParts, ...], ...]
@@ -76,6 +89,10 @@ class SelectionResult:
     """Whole selection, s."""
     cancelled: bool = False
     """The user stopped the selection; the lists hold what finished."""
+    screened: tuple[PairMargins, ...] = ()
+    """Every pair checked against the co-design's loads, passed or rejected, with its margins."""
+    relaxations: tuple[Relaxation, ...] = ()
+    """For each joint whose every pair was rejected: what to relax to admit one."""
 
     @property
     def winner(self) -> Candidate | None:

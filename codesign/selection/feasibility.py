@@ -1,10 +1,13 @@
 """The checks that prune catalogue pairs before any solve, and the limits a solve rides on.
 
 Component selection (paper Sec. III-C) checks each (motor, gearhead) pair of a joint against the
-loads the co-design trajectories put on that joint (`codesign.selection.loads`). Every check that
-fails becomes one `Rejection` with a sentence naming the joint, the parts and the numbers. A limit
-the catalogue does not give (NaN) is not checked. The motor's torque, power and voltage come from
-the actuation model's own formulas (`codesign.model.actuation`), the ones the NLP constrains.
+loads the co-design trajectories put on that joint (`codesign.selection.loads`), through the
+margins of `codesign.selection.margins` (torques, speeds, power, voltage and the winding
+temperature of the tasks repeated as a duty cycle). Every check that fails becomes one
+`Rejection` with a sentence naming the joint, the parts and the numbers, and carries all the
+pair's margins. A limit the catalogue does not give (NaN) is not checked. The motor's torque,
+power and voltage come from the actuation model's own formulas (`codesign.model.actuation`), the
+ones the NLP constrains.
 """
 
 from __future__ import annotations
@@ -25,6 +28,13 @@ from codesign.model.actuation import (
 )
 from codesign.ocp.results import TaskTrajectory
 from codesign.selection.loads import JointLoads
+from codesign.selection.margins import (
+    DEFAULT_AMBIENT_TEMPERATURE,
+    Check,
+    CheckMargin,
+    PairMargins,
+    pair_margins,
+)
 
 ACTIVE_TOLERANCE = 1e-3
 """Relative distance to a limit within which a node counts as on the limit."""
@@ -41,10 +51,8 @@ class Rejection:
     """``""`` when the motor was rejected before any gearhead was considered."""
     reason: str
     """One sentence naming the joint, the parts and the numbers."""
-
-
-def _exceeds(value: float, limit: float, tolerance: float) -> bool:
-    return math.isfinite(limit) and value > limit * (1.0 + tolerance)
+    margins: PairMargins | None = None
+    """Every check of the pair (None when no gearhead could be tried)."""
 
 
 def pair_rejections(
@@ -53,6 +61,7 @@ def pair_rejections(
     gearhead: GearheadRecord,
     *,
     tolerance: float = 0.0,
+    ambient: float = DEFAULT_AMBIENT_TEMPERATURE,
 ) -> tuple[Rejection, ...]:
     """Every catalogue limit of the pair that the joint loads exceed (empty: feasible).
 
@@ -61,73 +70,92 @@ def pair_rejections(
         motor: Candidate motor.
         gearhead: Candidate gearhead; its exact `ratio` is used.
         tolerance: Relative allowance over each limit before it counts as exceeded.
+        ambient: Ambient temperature of the thermal check, degC.
     """
-    reasons = [*_gearhead_reasons(loads, gearhead, tolerance)]
-    reasons += _motor_reasons(loads, motor, gearhead, tolerance)
+    margins = pair_margins(loads, motor, gearhead, ambient=ambient)
+    return rejections_of(margins, loads, motor, gearhead, tolerance=tolerance)
+
+
+def rejections_of(
+    margins: PairMargins,
+    loads: JointLoads,
+    motor: MotorRecord,
+    gearhead: GearheadRecord,
+    *,
+    tolerance: float = 0.0,
+) -> tuple[Rejection, ...]:
+    """One `Rejection` per check of `margins` exceeded by more than `tolerance`."""
     return tuple(
-        Rejection(loads.joint, motor.part_number, gearhead.part_number, reason)
-        for reason in reasons
+        Rejection(
+            loads.joint,
+            motor.part_number,
+            gearhead.part_number,
+            _reason(margin, margins, loads, motor, gearhead),
+            margins,
+        )
+        for margin in margins.failing(tolerance)
     )
 
 
-def _gearhead_reasons(loads: JointLoads, gearhead: GearheadRecord, tolerance: float) -> list[str]:
-    joint, label, ratio = loads.joint_name, gearhead.label, gearhead.ratio
-    input_speed = ratio * loads.peak_speed
-    reasons = []
-    if _exceeds(loads.peak_torque, gearhead.intermittent_torque, tolerance):
-        reasons.append(
-            f"{joint}: peak joint torque {loads.peak_torque:.3g} N·m exceeds {label} max "
-            f"intermittent torque {gearhead.intermittent_torque:.3g} N·m"
-        )
-    if _exceeds(loads.rms_torque, gearhead.continuous_torque, tolerance):
-        reasons.append(
-            f"{joint}: RMS joint torque {loads.rms_torque:.3g} N·m ({loads.rms_task}) exceeds "
-            f"{label} max continuous torque {gearhead.continuous_torque:.3g} N·m"
-        )
-    if _exceeds(input_speed, gearhead.max_input_speed_intermittent, tolerance):
-        reasons.append(
-            f"{joint}: peak motor speed {input_speed:.4g} rad/s at {ratio:.4g}:1 exceeds {label} "
-            f"max intermittent input speed {gearhead.max_input_speed_intermittent:.4g} rad/s"
-        )
-    return reasons
-
-
-def _motor_reasons(
-    loads: JointLoads, motor: MotorRecord, gearhead: GearheadRecord, tolerance: float
-) -> list[str]:
-    joint, label, ratio = loads.joint_name, motor.label, gearhead.ratio
+def _reason(
+    margin: CheckMargin,
+    margins: PairMargins,
+    loads: JointLoads,
+    motor: MotorRecord,
+    gearhead: GearheadRecord,
+) -> str:
+    """The sentence for one exceeded check (joint, parts and numbers)."""
+    joint, ratio, value, limit = loads.joint_name, gearhead.ratio, margin.value, margin.limit
     at = f"at {ratio:.4g}:1 ({gearhead.part_number})"
-    motor_torque = loads.joint_torque / ratio
-    motor_speed = loads.joint_speed * ratio
-    peak_speed = ratio * loads.peak_speed
-    required_torque = loads.peak_torque / ratio
-    torque_limit = peak_motor_torque(motor)
-    power = electrical_power(motor, motor_speed, motor_torque)
-    peak_power = float(np.max(power, initial=-math.inf))
-    back_emf = np.abs(back_emf_torque(motor, motor_speed, motor_torque))
-    peak_back_emf = float(np.max(back_emf, initial=0.0))
-    reasons = []
-    if _exceeds(peak_speed, motor.max_speed, tolerance):
-        reasons.append(
-            f"{joint}: peak motor speed {peak_speed:.4g} rad/s {at} exceeds {label} max speed "
-            f"{motor.max_speed:.4g} rad/s"
+    text = {
+        Check.GEARHEAD_PEAK_TORQUE: lambda: (
+            f"peak joint torque {value:.3g} N·m exceeds {gearhead.label} max intermittent "
+            f"torque {limit:.3g} N·m"
+        ),
+        Check.GEARHEAD_RMS_TORQUE: lambda: (
+            f"RMS joint torque {value:.3g} N·m ({loads.rms_task}) exceeds {gearhead.label} max "
+            f"continuous torque {limit:.3g} N·m"
+        ),
+        Check.GEARHEAD_INPUT_SPEED: lambda: (
+            f"peak motor speed {value:.4g} rad/s at {ratio:.4g}:1 exceeds {gearhead.label} max "
+            f"intermittent input speed {limit:.4g} rad/s"
+        ),
+        Check.MOTOR_SPEED: lambda: (
+            f"peak motor speed {value:.4g} rad/s {at} exceeds {motor.label} max speed "
+            f"{limit:.4g} rad/s"
+        ),
+        Check.MOTOR_PEAK_TORQUE: lambda: (
+            f"required motor torque {value:.3g} N·m {at} exceeds {PEAK_TORQUE_FACTOR:g} x "
+            f"nominal torque of {motor.label} ({limit:.3g} N·m)"
+        ),
+        Check.MOTOR_POWER: lambda: (
+            f"peak electrical power {value:.4g} W {at} exceeds {motor.label} nominal power "
+            f"{limit:.4g} W"
+        ),
+        Check.MOTOR_VOLTAGE: lambda: (
+            f"voltage limit |tau_m + K_m^2 w_m| reaches {value:.3g} N·m {at}, above the stall "
+            f"torque of {motor.label} ({limit:.3g} N·m)"
+        ),
+        Check.WINDING_TEMPERATURE: lambda: _temperature_reason(margin, margins, motor, at),
+    }[margin.check]()
+    return f"{joint}: {text}"
+
+
+def _temperature_reason(
+    margin: CheckMargin, margins: PairMargins, motor: MotorRecord, at: str
+) -> str:
+    temperature = margins.temperature
+    ambient = f"{margin.reference:g} °C ambient"
+    if temperature is None or not math.isfinite(temperature.peak):
+        return (
+            f"the copper loss {at} runs {motor.label} into thermal runaway ({ambient}): no "
+            f"steady winding temperature below its max {margin.limit:g} °C"
         )
-    if _exceeds(required_torque, torque_limit, tolerance):
-        reasons.append(
-            f"{joint}: required motor torque {required_torque:.3g} N·m {at} exceeds "
-            f"{PEAK_TORQUE_FACTOR:g} x nominal torque of {label} ({torque_limit:.3g} N·m)"
-        )
-    if _exceeds(peak_power, motor.nominal_power, tolerance):
-        reasons.append(
-            f"{joint}: peak electrical power {peak_power:.4g} W {at} exceeds {label} nominal "
-            f"power {motor.nominal_power:.4g} W"
-        )
-    if _exceeds(peak_back_emf, motor.stall_torque, tolerance):
-        reasons.append(
-            f"{joint}: voltage limit |tau_m + K_m^2 w_m| reaches {peak_back_emf:.3g} N·m {at}, "
-            f"above the stall torque of {label} ({motor.stall_torque:.3g} N·m)"
-        )
-    return reasons
+    return (
+        f"peak winding temperature {temperature.peak:.4g} °C (steady {temperature.steady:.4g} "
+        f"°C, {ambient}, the tasks repeated) {at} exceeds {motor.label} max winding "
+        f"temperature {margin.limit:g} °C (margin {margin.margin:+.0%})"
+    )
 
 
 @dataclass(frozen=True, slots=True)

@@ -30,6 +30,9 @@ class JointLoads:
     """RMS joint torque over time of the worst task, N·m."""
     rms_task: str
     """Name of that task."""
+    interval_durations: npt.NDArray[np.float64] | None = None
+    """How long each node's torque is held, s, shape (K,): the tasks one after the other make
+    the duty cycle of the thermal check (`codesign.selection.margins`). None: not known."""
 
     @property
     def peak_torque(self) -> float:
@@ -49,6 +52,7 @@ class JointLoads:
         torques: Sequence[npt.ArrayLike],
         speeds: Sequence[npt.ArrayLike],
         task_names: Sequence[str],
+        durations: Sequence[npt.ArrayLike] | None = None,
     ) -> JointLoads:
         """Loads from per-task node arrays (uniform time steps within each task).
 
@@ -58,6 +62,8 @@ class JointLoads:
             torques: Joint torque per task, N·m, each shape (K_i,).
             speeds: Joint speed per task, rad/s, each shape (K_i,).
             task_names: One name per task.
+            durations: How long each node's torque is held per task, s, each shape (K_i,);
+                None leaves the thermal check out.
         """
         torque_arrays = [np.asarray(t, dtype=float).ravel() for t in torques]
         rms = [float(np.sqrt(np.mean(t**2))) for t in torque_arrays]
@@ -69,6 +75,9 @@ class JointLoads:
             joint_speed=np.concatenate([np.asarray(s, dtype=float).ravel() for s in speeds]),
             rms_torque=rms[worst],
             rms_task=task_names[worst] or f"task {worst + 1}",
+            interval_durations=None
+            if durations is None
+            else np.concatenate([np.asarray(d, dtype=float).ravel() for d in durations]),
         )
 
 
@@ -76,6 +85,8 @@ def trajectory_loads(
     trajectories: Sequence[TaskTrajectory], ratios: Sequence[float], joint_names: Sequence[str]
 ) -> tuple[JointLoads, ...]:
     """Per-joint loads of solved trajectories: ``tau_joint = n tau_m``, ``qd = w_m / n``.
+
+    Node k's torque is held over interval k (``timepts[k + 1] - timepts[k]``).
 
     Args:
         trajectories: The tasks' trajectories of one solve.
@@ -90,6 +101,7 @@ def trajectory_loads(
             [ratio * t.tau_m[:, j] for t in trajectories],
             [t.motor_speed[:, j] / ratio for t in trajectories],
             names,
+            [np.diff(t.timepts) for t in trajectories],
         )
         for j, (name, ratio) in enumerate(zip(joint_names, ratios, strict=True))
     )

@@ -19,6 +19,7 @@ from codesign.errors import CatalogueError
 from codesign.model.actuation import ActuatorParameters, discrete_actuator
 from codesign.selection.feasibility import Rejection, pair_rejections
 from codesign.selection.loads import JointLoads
+from codesign.selection.margins import DEFAULT_AMBIENT_TEMPERATURE
 
 _T = TypeVar("_T")
 
@@ -119,6 +120,7 @@ def joint_options(
     count: int,
     pairings: Mapping[str, Sequence[str]],
     tolerance: float = 0.0,
+    ambient: float = DEFAULT_AMBIENT_TEMPERATURE,
 ) -> tuple[list[tuple[JointParts, ActuatorParameters]], list[Rejection]]:
     """Feasible (parts, actuator) options of one joint, and every rejected motor or pair.
 
@@ -135,6 +137,7 @@ def joint_options(
         count: k, neighbours per side for motors and for gearheads.
         pairings: Motor family -> extra gearhead families.
         tolerance: Relative allowance over each catalogue limit (`pair_rejections`).
+        ambient: Ambient temperature of the thermal check, degC.
     """
     motor_mass, gear_ratio = target
     options: list[tuple[JointParts, ActuatorParameters]] = []
@@ -142,8 +145,9 @@ def joint_options(
     for level in mass_levels(motors, motor_mass, count):
         for motor in level:
             found, dropped = _motor_options(
-                loads, motor, gear_ratio, catalogue, friction, count, pairings, tolerance
-            )
+                loads, motor, gear_ratio, catalogue, friction, count, pairings,
+                (tolerance, ambient),
+            )  # fmt: skip
             rejections += dropped
             if found:
                 options += found
@@ -172,9 +176,12 @@ def _motor_options(
     friction: FrictionModel,
     count: int,
     pairings: Mapping[str, Sequence[str]],
-    tolerance: float,
+    allowance: tuple[float, float],
 ) -> tuple[list[tuple[JointParts, ActuatorParameters]], list[Rejection]]:
-    """Feasible pairs of one motor with its gearheads nearest to `gear_ratio`."""
+    """Feasible pairs of one motor with its gearheads nearest to `gear_ratio`.
+
+    `allowance` is (relative tolerance over each limit, ambient temperature in degC).
+    """
     compatible = compatible_gearheads(catalogue, motor, pairings)
     if not compatible:
         return [], [
@@ -184,7 +191,7 @@ def _motor_options(
     for gearhead in neighbours(
         compatible, lambda g: g.ratio, gear_ratio, count, gearhead_preference
     ):
-        option, dropped = _pair_option(loads, motor, gearhead, friction, tolerance)
+        option, dropped = _pair_option(loads, motor, gearhead, friction, allowance)
         rejections += dropped
         options += [option] if option is not None else []
     return options, rejections
@@ -195,10 +202,11 @@ def _pair_option(
     motor: MotorRecord,
     gearhead: GearheadRecord,
     friction: FrictionModel,
-    tolerance: float,
+    allowance: tuple[float, float],
 ) -> tuple[tuple[JointParts, ActuatorParameters] | None, tuple[Rejection, ...]]:
     """The pair as an option, or the reasons it is not one."""
-    dropped = pair_rejections(loads, motor, gearhead, tolerance=tolerance)
+    tolerance, ambient = allowance
+    dropped = pair_rejections(loads, motor, gearhead, tolerance=tolerance, ambient=ambient)
     if dropped:
         return None, dropped
     try:

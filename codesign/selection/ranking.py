@@ -29,6 +29,7 @@ from catalogues.records import Catalogue, MotorRecord
 from codesign.errors import SelectionError
 from codesign.model.actuation import ActuatorParameters
 from codesign.model.design import Design
+from codesign.model.ratings import DriveRatings
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec
 from codesign.ocp.results import SolveResult
@@ -39,10 +40,12 @@ from codesign.selection.feasibility import (
     ActiveConstraint,
     Rejection,
     active_constraints,
-    pair_rejections,
+    rejections_of,
 )
-from codesign.selection.loads import trajectory_loads
+from codesign.selection.loads import JointLoads, trajectory_loads
+from codesign.selection.margins import DEFAULT_AMBIENT_TEMPERATURE, PairMargins, pair_margins
 from codesign.selection.options import JointParts, joint_options
+from codesign.selection.relax import relaxation
 from codesign.selection.reoptimise import SolveContext, reoptimise_all
 from codesign.selection.settings import SelectionSettings
 
@@ -97,23 +100,39 @@ def select_components(
     design = _checked_design(codesign_result, tasks, robot)
     loads = trajectory_loads(codesign_result.tasks, list(design.gear_ratio), robot.joint_names)
     motors = _motors(catalogue, settings)
-    options, rejections = [], []
+    options, rejections, relaxations = [], [], []
     for j, joint_loads in enumerate(loads):
         target = (float(design.motor_mass[j]), float(design.gear_ratio[j]))
         found, dropped = joint_options(
             joint_loads, target, motors, catalogue, friction,
             count=settings.neighbours, pairings=settings.extra_pairings,
-            tolerance=settings.limit_tolerance,
+            tolerance=settings.limit_tolerance, ambient=settings.ambient_temperature,
         )  # fmt: skip
         options.append(found)
         rejections += dropped
+        if not found:
+            relaxations.append(
+                relaxation(
+                    joint_loads,
+                    dropped,
+                    target,
+                    motors,
+                    catalogue,
+                    count=settings.neighbours,
+                    pairings=settings.extra_pairings,
+                    tolerance=settings.limit_tolerance,
+                    ambient=settings.ambient_temperature,
+                )
+            )
     designs = _designs(options, robot.joint_names, settings)
     context = SolveContext(robot, tuple(tasks), setup, codesign_result)
     jobs = [tuple(actuator for _, actuator in design) for design in designs]
+    ratings = [tuple(DriveRatings.of_parts(p.motor, p.gearhead) for p, _ in d) for d in designs]
     results, cancelled = reoptimise_all(
-        context, jobs, workers=settings.workers, pool=pool, on_progress=on_progress, cancel=cancel
-    )
-    ranked, failed = _rank(designs, results, robot.joint_names)
+        context, jobs, ratings=ratings, workers=settings.workers, pool=pool,
+        on_progress=on_progress, cancel=cancel,
+    )  # fmt: skip
+    ranked, failed = _rank(designs, results, robot.joint_names, settings.ambient_temperature)
     return SelectionResult(
         candidates=ranked,
         failed=failed,
@@ -121,7 +140,25 @@ def select_components(
         options_per_joint=tuple(tuple(parts for parts, _ in found) for found in options),
         wall_time=time.perf_counter() - started,
         cancelled=cancelled,
+        screened=_screened(loads, options, rejections, settings.ambient_temperature),
+        relaxations=tuple(relaxations),
     )
+
+
+def _screened(
+    loads: Sequence[JointLoads],
+    options: Sequence[Sequence[tuple[JointParts, ActuatorParameters]]],
+    rejections: Sequence[Rejection],
+    ambient: float,
+) -> tuple[PairMargins, ...]:
+    """The margins of every pair checked: the passed ones, then the rejected ones."""
+    passed = [
+        pair_margins(loads[parts.joint], parts.motor, parts.gearhead, ambient=ambient)
+        for found in options
+        for parts, _ in found
+    ]
+    rejected = {(r.joint, r.motor_part, r.gearhead_part): r.margins for r in rejections}
+    return (*passed, *(m for m in rejected.values() if m is not None))
 
 
 def _checked_design(result: SolveResult, tasks: Sequence[TaskSpec], robot: RobotModel) -> Design:
@@ -181,38 +218,52 @@ def _rank(
     designs: Sequence[tuple[tuple[JointParts, ActuatorParameters], ...]],
     results: Sequence[SolveResult | None],
     joint_names: Sequence[str],
+    ambient: float = DEFAULT_AMBIENT_TEMPERATURE,
 ) -> tuple[tuple[Candidate, ...], tuple[Candidate, ...]]:
-    """Usable solves by total cost (ties: design order), then the failed ones in design order."""
+    """Usable solves within every catalogue limit by total cost (ties: design order), then the
+    failed or limit-breaking ones in design order."""
     usable, failed = [], []
     for index, (design, result) in enumerate(zip(designs, results, strict=True)):
         if result is None:
             continue  # cancelled before it started
         parts = tuple(parts for parts, _ in design)
         actuators = tuple(actuator for _, actuator in design)
+        margins, violations = _post_solve_checks(result, parts, joint_names, ambient)
         candidate = Candidate(
             rank=None,
             parts=parts,
             actuators=actuators,
             result=result,
             active_constraints=active_constraints(result.tasks, actuators, joint_names),
-            limit_violations=_limit_violations(result, parts, joint_names),
+            limit_violations=violations,
+            margins=margins,
         )
-        (usable if result.status.usable else failed).append((index, candidate))
+        ok = result.status.usable and not violations
+        (usable if ok else failed).append((index, candidate))
     usable.sort(key=lambda pair: (pair[1].total_cost, pair[0]))
     ranked = tuple(dataclasses.replace(c, rank=rank) for rank, (_, c) in enumerate(usable, 1))
     return ranked, tuple(candidate for _, candidate in failed)
 
 
-def _limit_violations(
-    result: SolveResult, parts: Sequence[JointParts], joint_names: Sequence[str]
-) -> tuple[str, ...]:
-    """Catalogue limits the re-optimised trajectories exceed (the NLP only has motor limits)."""
+def _post_solve_checks(
+    result: SolveResult, parts: Sequence[JointParts], joint_names: Sequence[str], ambient: float
+) -> tuple[tuple[PairMargins, ...], tuple[str, ...]]:
+    """Every joint's margins on the re-optimised trajectories, and the limits they exceed.
+
+    The NLP imposes the motor limits, the gearhead ratings and the max motor speed, so a
+    converged solve exceeds at most the winding temperature, which is not a constraint.
+    """
     ratios = [p.gearhead.ratio for p in parts]
     loads = trajectory_loads(result.tasks, ratios, joint_names)
-    return tuple(
-        rejection.reason
+    margins = tuple(
+        pair_margins(joint_loads, p.motor, p.gearhead, ambient=ambient)
         for joint_loads, p in zip(loads, parts, strict=True)
-        for rejection in pair_rejections(
-            joint_loads, p.motor, p.gearhead, tolerance=POST_SOLVE_TOLERANCE
+    )
+    violations = tuple(
+        rejection.reason
+        for joint_loads, p, joint_margins in zip(loads, parts, margins, strict=True)
+        for rejection in rejections_of(
+            joint_margins, joint_loads, p.motor, p.gearhead, tolerance=POST_SOLVE_TOLERANCE
         )
     )
+    return margins, violations

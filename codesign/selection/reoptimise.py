@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from codesign.model.actuation import ActuatorParameters
+from codesign.model.ratings import DriveRatings
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec
 from codesign.ocp.results import SolveResult, SolveStatus
@@ -23,6 +24,8 @@ from codesign.solvers.solve import optimise_trajectories
 
 Job = tuple[ActuatorParameters, ...]
 """One design's actuators, per joint."""
+Ratings = tuple[DriveRatings, ...]
+"""One design's drive ratings, per joint (imposed as constraints)."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -35,12 +38,16 @@ class SolveContext:
     warm_start: SolveResult
 
 
-def reoptimise(context: SolveContext, job: Job) -> SolveResult:
-    """Re-optimise every task with the design's actuators (a picklable work unit)."""
+def reoptimise(context: SolveContext, job: Job, ratings: Ratings | None = None) -> SolveResult:
+    """Re-optimise every task with the design's actuators (a picklable work unit).
+
+    With `ratings` the gearhead torque ratings and the max motor speed are constraints, so the
+    motion found is one the parts can deliver (`codesign.model.ratings`).
+    """
     warm_start = rescaled_warm_start(context.warm_start, [float(a.gear_ratio) for a in job])
     return optimise_trajectories(
         context.robot, context.tasks, job, setup=context.setup, cancel=unit_cancel(),
-        warm_start=warm_start,
+        warm_start=warm_start, ratings=ratings,
     )  # fmt: skip
 
 
@@ -62,6 +69,7 @@ def reoptimise_all(
     context: SolveContext,
     jobs: Sequence[Job],
     *,
+    ratings: Sequence[Ratings] | None = None,
     workers: int | None,
     pool: WorkerPool | None,
     on_progress: Callable[[int, int], None] | None,
@@ -72,6 +80,7 @@ def reoptimise_all(
     Args:
         context: What the solves share.
         jobs: One design per unit.
+        ratings: Each design's drive ratings, imposed as constraints; None: none.
         workers: Processes when no pool is given (None: one per core; 1: this process).
         pool: The run's pool; its workers win over `workers`.
         on_progress: Called with (solves done, solves in total), first with (0, total).
@@ -87,7 +96,10 @@ def reoptimise_all(
 
     results = run_units(
         reoptimise,
-        [(context, job) for job in jobs],
+        [
+            (context, job) if ratings is None else (context, job, rated)
+            for job, rated in zip(jobs, ratings or [None] * len(jobs), strict=True)
+        ],
         workers=workers,
         on_done=done,
         cancel=cancel,

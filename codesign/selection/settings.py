@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 
 from catalogues.friction import PAPER_PAIRINGS
 from codesign.errors import SelectionError
+from codesign.selection.margins import DEFAULT_AMBIENT_TEMPERATURE
 
 
 @dataclass(frozen=True, slots=True)
@@ -32,6 +33,8 @@ class SelectionSettings:
     """Refuse to re-optimise more designs than this (SelectionError)."""
     limit_tolerance: float = 0.0
     """Relative allowance over each catalogue limit before a pair is rejected (0.2: 20 %)."""
+    ambient_temperature: float = DEFAULT_AMBIENT_TEMPERATURE
+    """Ambient temperature of the thermal check, degC (maxon rates its motors at 25 degC)."""
 
     def validate(self) -> None:
         """Raise SelectionError for settings selection cannot use."""
@@ -53,4 +56,10 @@ class SelectionSettings:
             raise SelectionError(
                 f"SelectionSettings.limit_tolerance must be >= 0, got {self.limit_tolerance}",
                 hint="0 rejects a pair as soon as a load exceeds a catalogue limit",
+            )
+        if not (math.isfinite(self.ambient_temperature) and -50.0 <= self.ambient_temperature):
+            raise SelectionError(
+                "SelectionSettings.ambient_temperature must be a temperature in degC >= -50, "
+                f"got {self.ambient_temperature}",
+                hint="maxon rates its motors at 25 degC",
             )

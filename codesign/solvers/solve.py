@@ -17,6 +17,7 @@ import numpy as np
 from codesign.errors import TaskError
 from codesign.model.actuation import ActuatorParameters
 from codesign.model.design import Design, DesignBounds, ParametricActuation
+from codesign.model.ratings import DriveRatings
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec, validate_tasks
 from codesign.ocp.assembly import (
@@ -96,17 +97,22 @@ def optimise_trajectories(
     on_iteration: IterationCallback | None = None,
     cancel: CancelCheck | None = None,
     warm_start: SolveResult | None = None,
+    ratings: Sequence[DriveRatings] | None = None,
 ) -> SolveResult:
     """Optimise every task's trajectory for fixed actuators (Table I case 2, selection).
 
     With the design fixed the tasks do not interact, so by default each is solved as its own
     small NLP (`SolverOptions.decompose_tasks`): one barrier and line search per task instead
     of one for all, and one compiled solver reused for every task.
+
+    `ratings` (one per joint) adds a catalogue drive's gearhead torque ratings and max input
+    speed as constraints (`codesign.model.ratings`); without them only the actuation model's
+    own limits apply.
     """
     setup = setup or ProblemSetup()
     checked = _prepare(robot, tasks, setup)
     if not setup.solver.decompose_tasks or len(checked) == 1:
-        nlp = NlpBuilder(robot, checked, setup, fixed_actuators=actuators)
+        nlp = NlpBuilder(robot, checked, setup, fixed_actuators=actuators, ratings=ratings)
         return nlp.solve(list(actuators), design, warm_start, on_iteration, cancel)
     started = time.perf_counter()
     relay = _RenumberedIterations(on_iteration)
@@ -115,7 +121,7 @@ def optimise_trajectories(
         if cancel is not None and cancel() and parts:
             break
         part_start = _task_slice(warm_start, index, len(checked))
-        nlp = NlpBuilder(robot, (task,), setup, fixed_actuators=actuators)
+        nlp = NlpBuilder(robot, (task,), setup, fixed_actuators=actuators, ratings=ratings)
         parts.append(nlp.solve(list(actuators), design, part_start, relay, cancel))
         relay.advance(parts[-1].iterations)
     return combine_task_results(parts, checked, time.perf_counter() - started)

@@ -191,6 +191,7 @@ def selection_settings(spec: SessionSpec, *, workers: int | None = None) -> Sele
         motor_families=spec.catalogue.motor_families or None,
         voltages=spec.catalogue.voltages or None,
         workers=workers,
+        ambient_temperature=spec.selection.ambient_temperature,
     )
 
 

@@ -10,6 +10,7 @@ import dataclasses
 from collections.abc import Callable
 
 from codesign.errors import SelectionError
+from codesign.model.ratings import DriveRatings
 from codesign.ocp.results import SolveResult
 from codesign.parallel import run_units
 from codesign.selection.bom import bom_csv
@@ -182,13 +183,17 @@ def _simulation_sources(run: RunState) -> list[tuple[str, SolveResult]]:
     winner = run.selection.winner if run.selection is not None else None
     if winner is not None and winner.result is not None:
         sources.append((f"selected parts, N_p={points}", winner.result))
-        fine = _fine_reoptimisation(run, winner.result, 2 * (points - 1) + 1)
+        ratings = tuple(DriveRatings.of_parts(p.motor, p.gearhead) for p in winner.parts)
+        fine = _fine_reoptimisation(run, winner.result, 2 * (points - 1) + 1, ratings)
         if fine.status.usable:
             sources.append((f"selected parts, fine N_p={2 * (points - 1) + 1}", fine))
     return sources
 
 
-def _fine_reoptimisation(run: RunState, result: SolveResult, points: int) -> SolveResult:
+def _fine_reoptimisation(
+    run: RunState, result: SolveResult, points: int, ratings: tuple[DriveRatings, ...]
+) -> SolveResult:
+    """The selected parts re-optimised on a finer grid, with their ratings as constraints."""
     inputs = run.inputs
     transcription = dataclasses.replace(inputs.setup.transcription, points=points)
     setup = dataclasses.replace(inputs.setup, transcription=transcription)
@@ -198,6 +203,7 @@ def _fine_reoptimisation(run: RunState, result: SolveResult, points: int) -> Sol
         result.actuators,
         setup=setup,
         warm_start=result,
+        ratings=ratings,
         cancel=run.cancel,
     )
 

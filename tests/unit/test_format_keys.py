@@ -68,6 +68,7 @@ ALTERNATIVES: dict[str, Any] = {
     "catalogue.extra_files": ["user_motors.csv"],
     "catalogue.friction_file": "measured_friction.csv",
     "catalogue.neighbours": 4,
+    "selection.ambient_temperature": 40.0,
     "solver.max_iter": 100,
     "solver.tol": 1e-8,
     "solver.acceptable_tol": 1e-5,
@@ -223,6 +224,7 @@ SECTION_CLASSES = {
     "transcription": sessions.TranscriptionSpec,
     "design": sessions.DesignSpec,
     "catalogue": sessions.CatalogueSpec,
+    "selection": sessions.SelectionSpec,
     "solver": sessions.SolverSpec,
     "simulation": sessions.SimulationSpec,
 }

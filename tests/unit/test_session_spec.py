@@ -30,7 +30,8 @@ from sessions.toml_io import DEFAULTS_DIR
 DATA = Path(__file__).parents[1] / "data" / "sessions"
 MINIMAL = 'schema_version = 1\nname = "minimal"\n[robot]\nurdf = "arm3"\n'
 SECTION_ORDER = [
-    "robot", "tasks", "weights", "transcription", "design", "catalogue", "solver", "simulation",
+    "robot", "tasks", "weights", "transcription", "design", "catalogue", "selection",
+    "solver", "simulation",
 ]  # fmt: skip
 
 

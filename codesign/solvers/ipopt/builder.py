@@ -21,6 +21,7 @@ import numpy.typing as npt
 from codesign.model.actuation import ActuatorParameters
 from codesign.model.design import DesignBounds, ParametricActuation
 from codesign.model.dynamics import payload_position_function
+from codesign.model.ratings import DriveRatings
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec
 from codesign.ocp.assembly import TaskArrays
@@ -68,6 +69,8 @@ class _Parameters:
     w_t: ca.MX
     w_pos: ca.MX
     payload_mass: ca.MX
+    rms_weights: ca.MX | None = None
+    """(n / tau_cont)^2 per joint, shape (nv, 1), of a rated solve (0: no limit)."""
 
 
 class NlpBuilder(SolveTemplate[_Compiled]):
@@ -85,7 +88,11 @@ class NlpBuilder(SolveTemplate[_Compiled]):
         actuation: ParametricActuation | None = None,
         bounds: DesignBounds | None = None,
         fixed_actuators: Sequence[ActuatorParameters] | None = None,
+        ratings: Sequence[DriveRatings] | None = None,
     ) -> None:
+        if ratings is not None and (fixed_actuators is None or actuation is not None):
+            raise ValueError("drive ratings apply to fixed-actuator solves only")
+        self.ratings = None if ratings is None else tuple(ratings)
         layout = NlpLayout(
             robot.nv,
             len(tasks),
@@ -121,10 +128,15 @@ class NlpBuilder(SolveTemplate[_Compiled]):
         relay.attach(solver)
         return _Compiled(solver=solver, monitor=relay.monitor, lbg=lbg, ubg=ubg, relay=relay)
 
+    def cache_key(self) -> tuple:
+        """The shape's key; rated solves have the RMS rows and one more parameter block."""
+        return (*super().cache_key(), self.ratings is not None)
+
     def _parameter_sizes(self) -> list[int]:
         n, tasks = self.robot.nv, len(self.tasks)
         fixed = 0 if self.actuation is not None else n * len(ACTUATOR_FIELDS)
-        return [self.layout.size, 3 * tasks, tasks, n, fixed, 1, 1, 1]
+        rms = n if self.ratings is not None else 0
+        return [self.layout.size, 3 * tasks, tasks, n, fixed, 1, 1, 1, rms]
 
     def _parameters(self, p: ca.MX) -> _Parameters:
         sizes = self._parameter_sizes()
@@ -139,6 +151,7 @@ class NlpBuilder(SolveTemplate[_Compiled]):
             w_t=parts[5],
             w_pos=parts[6],
             payload_mass=parts[7],
+            rms_weights=parts[8] if self.ratings is not None else None,
         )
 
     def parameter_values(self, description: ProblemDescription, scale: Vector) -> Vector:
@@ -151,8 +164,17 @@ class NlpBuilder(SolveTemplate[_Compiled]):
                 description.torque_scale,
                 description.fixed_actuators,
                 [description.w_t, description.w_pos, description.payload_mass],
+                self._rms_weights(),
             ]
         )
+
+    def _rms_weights(self) -> Vector:
+        """(n / tau_cont)^2 per joint: the RMS rows read mean(tau_m^2) times it <= 1."""
+        if self.ratings is None:
+            return np.zeros(0)
+        ratios = np.array([float(a.gear_ratio) for a in self.fixed_actuators])
+        limits = np.array([r.continuous_output_torque for r in self.ratings])
+        return (ratios / limits) ** 2
 
     def _build(self) -> tuple[dict[str, ca.MX], np.ndarray, np.ndarray]:
         layout, robot, n = self.layout, self.robot, self.robot.nv
@@ -180,12 +202,28 @@ class NlpBuilder(SolveTemplate[_Compiled]):
         interval_weights = ca.kron(par.weights.T, ca.DM.ones(1, layout.points - 1))
         objective = ca.sum2(running * interval_weights) + ca.mtimes(terminal, par.weights)
         links = parts.copy_links if parts.copy_links is not None else ca.MX(0, 1)
-        g = ca.vertcat(ca.vec(defects), links, ca.vec(limits))
+        rms = self._rms_rows(parts, par)
+        g = ca.vertcat(ca.vec(defects), links, ca.vec(limits), rms)
         equalities = defects.numel() + links.numel()
         rows = layout.intervals * n
-        lbg = np.concatenate([np.zeros(equalities), np.tile(LIMIT_ROWS_LOWER, rows)])
-        ubg = np.concatenate([np.zeros(equalities), np.tile(LIMIT_ROWS_UPPER, rows)])
+        lbg = np.concatenate(
+            [np.zeros(equalities), np.tile(LIMIT_ROWS_LOWER, rows), np.full(rms.numel(), -np.inf)]
+        )
+        ubg = np.concatenate(
+            [np.zeros(equalities), np.tile(LIMIT_ROWS_UPPER, rows), np.ones(rms.numel())]
+        )
         return {"x": x_scaled, "f": objective, "g": g, "p": p}, lbg, ubg
+
+    def _rms_rows(self, parts: SplitVariables, par: _Parameters) -> ca.MX:
+        """Rated solves: mean(tau_m^2) (n / tau_cont)^2 per task and joint, each <= 1."""
+        if par.rms_weights is None:
+            return ca.MX(0, 1)
+        width = self.layout.points - 1
+        rows = [
+            ca.sum2(parts.tau[:, i * width : (i + 1) * width] ** 2) / width * par.rms_weights
+            for i in range(len(self.tasks))
+        ]
+        return ca.vertcat(*rows)
 
     def _interval_actuators(self, parts: SplitVariables, par: _Parameters) -> ca.MX:
         """Packed actuator parameters for every interval (columns)."""
@@ -228,7 +266,28 @@ class NlpBuilder(SolveTemplate[_Compiled]):
         if layout.with_design and description.design_lower is not None:
             lower[layout.design()] = description.design_lower
             upper[layout.design()] = description.design_upper
+        if self.ratings is not None:
+            self._rated_bounds(lower, upper)
         return layout.spread_copies(lower), layout.spread_copies(upper)
+
+    def _rated_bounds(self, lower: Vector, upper: Vector) -> None:
+        """Peak output torque bounds tau_m, the max motor speed bounds the moving nodes' v.
+
+        Motor speed over interval k is n v_{k+1}, so nodes 1 ... N_p - 1 carry the speed bound
+        (node 0 is the task's given start).
+        """
+        assert self.ratings is not None
+        layout, points = self.layout, self.layout.points
+        ratios = np.array([float(a.gear_ratio) for a in self.fixed_actuators])
+        torque = np.array([r.peak_output_torque for r in self.ratings]) / ratios
+        speed = np.array([r.max_motor_speed for r in self.ratings]) / ratios
+        for i in range(len(self.tasks)):
+            tau = layout.tau(i)
+            lower[tau] = np.maximum(lower[tau], np.tile(-torque, points - 1))
+            upper[tau] = np.minimum(upper[tau], np.tile(torque, points - 1))
+            moving = slice(layout.v(i).start + layout.nv, layout.v(i).stop)
+            lower[moving] = np.maximum(lower[moving], np.tile(-speed, points - 1))
+            upper[moving] = np.minimum(upper[moving], np.tile(speed, points - 1))
 
     def start_point(self, description: ProblemDescription) -> tuple[Vector, Vector]:
         """x0 and the per-variable scales (scaled variables of order one), unscaled."""

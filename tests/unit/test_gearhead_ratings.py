@@ -1,0 +1,138 @@
+"""Selection's re-optimisation imposes the gearhead ratings, so a ranked candidate keeps them.
+
+A real co-design (arm3, 2 tasks, N_p 12) is selected against a catalogue whose GP 42 C 203122
+(the shoulder's gearhead) is rated below what the co-design asks of it. Before the ratings were
+NLP constraints such a pair ranked with a `limit_violations` entry; now its re-optimised motion
+keeps every rating, and a motion that breaks one cannot rank.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from catalogues.fits import fit_motors, nominal_gearhead_mass
+from catalogues.friction import FrictionModel, fit_friction
+from catalogues.loading import load_catalogue
+from catalogues.records import Catalogue
+from codesign.model.actuation import discrete_actuator
+from codesign.model.design import Design, ParametricActuation
+from codesign.model.ratings import DriveRatings
+from codesign.model.robot import RobotModel
+from codesign.model.tasks import TaskSpec, random_tasks
+from codesign.ocp.results import SolveResult
+from codesign.ocp.transcription import Transcription
+from codesign.selection.loads import trajectory_loads
+from codesign.selection.ranking import SelectionSettings, _rank, select_components
+from codesign.selection.reoptimise import SolveContext, reoptimise
+from codesign.solvers.solve import ProblemSetup, optimise_trajectories, solve_codesign
+
+SETUP = ProblemSetup(transcription=Transcription(points=12))
+SHOULDER = 1
+GEARHEAD = "203122"
+
+
+@pytest.fixture(scope="module")
+def catalogue() -> Catalogue:
+    return load_catalogue()
+
+
+@pytest.fixture(scope="module")
+def friction(catalogue: Catalogue) -> FrictionModel:
+    return fit_friction(catalogue)
+
+
+@pytest.fixture(scope="module")
+def codesign(
+    arm3: RobotModel, catalogue: Catalogue, friction: FrictionModel
+) -> tuple[tuple[TaskSpec, ...], SolveResult]:
+    actuation = ParametricActuation(
+        fit_motors(catalogue), friction, nominal_gearhead_mass(catalogue)
+    )
+    tasks = tuple(random_tasks(arm3, 2, seed=1))
+    result = solve_codesign(
+        arm3, tasks, actuation, initial_design=Design.uniform(3, 0.8, 15), setup=SETUP
+    )
+    assert result.status.usable and result.design is not None
+    return tasks, result
+
+
+def _codesign_peak(arm3: RobotModel, result: SolveResult, ratio: float) -> float:
+    """Peak shoulder joint torque of the co-design's motion (it is the same at any ratio)."""
+    assert result.design is not None
+    loads = trajectory_loads(result.tasks, list(result.design.gear_ratio), arm3.joint_names)
+    return loads[SHOULDER].peak_torque
+
+
+def _peak_joint_torque(result: SolveResult, ratio: float) -> float:
+    return max(float(np.max(np.abs(ratio * t.tau_m[:, SHOULDER]))) for t in result.tasks)
+
+
+def test_lowered_torque_rating_is_kept_by_every_ranked_candidate(
+    arm3: RobotModel,
+    catalogue: Catalogue,
+    friction: FrictionModel,
+    codesign: tuple[tuple[TaskSpec, ...], SolveResult],
+) -> None:
+    tasks, result = codesign
+    original = catalogue.gearhead(GEARHEAD)
+    rating = 0.85 * _codesign_peak(arm3, result, original.ratio)
+    weak = dataclasses.replace(original, intermittent_torque=rating)
+    weakened = dataclasses.replace(
+        catalogue,
+        gearheads=tuple(weak if g.part_number == GEARHEAD else g for g in catalogue.gearheads),
+    )
+    # 25 % allowance: the pre-solve screen lets the pair through on the co-design's motion.
+    settings = SelectionSettings(neighbours=1, workers=1, limit_tolerance=0.25)
+    selection = select_components(
+        arm3, tasks, result, weakened, friction, setup=SETUP, settings=settings
+    )
+    using = [c for c in selection.candidates if c.parts[SHOULDER].gearhead.part_number == GEARHEAD]
+    assert using, "the weakened gearhead must reach the ranking for this test to mean anything"
+    for candidate in using:
+        assert candidate.result is not None and not candidate.limit_violations
+        peak = _peak_joint_torque(candidate.result, weak.ratio)
+        assert peak <= rating * (1.0 + 1e-6)
+
+    # The same design re-optimised without the ratings (as before) breaks the rating, and
+    # such a motion is no longer ranked: it lands among the failed candidates with the reason.
+    design = next(
+        tuple(
+            (parts, discrete_actuator(parts.motor, parts.gearhead, friction))
+            for parts in candidate.parts
+        )
+        for candidate in using
+    )
+    context = SolveContext(arm3, tasks, SETUP, result)
+    unrated = reoptimise(context, tuple(actuator for _, actuator in design))
+    assert _peak_joint_torque(unrated, weak.ratio) > rating * 1.01
+    ranked, failed = _rank([design], [unrated], arm3.joint_names)
+    assert ranked == ()
+    (candidate,) = failed
+    assert any("max intermittent torque" in v for v in candidate.limit_violations)
+
+
+def test_continuous_torque_and_input_speed_ratings_are_constraints(
+    arm3: RobotModel,
+    catalogue: Catalogue,
+    friction: FrictionModel,
+    codesign: tuple[tuple[TaskSpec, ...], SolveResult],
+) -> None:
+    tasks, _ = codesign
+    motor, gearhead = catalogue.motor("339287"), catalogue.gearhead(GEARHEAD)
+    actuators = [discrete_actuator(motor, gearhead, friction)] * 3
+    free = optimise_trajectories(arm3, tasks, actuators, setup=SETUP)
+    ratio = gearhead.ratio
+    loads = trajectory_loads(free.tasks, [ratio] * 3, arm3.joint_names)[SHOULDER]
+    rms_limit, speed_limit = 0.8 * loads.rms_torque, 0.8 * ratio * loads.peak_speed
+    unlimited = DriveRatings(np.inf, np.inf, np.inf)
+    rated = DriveRatings(np.inf, rms_limit, speed_limit)
+    ratings = [unlimited, rated, unlimited]
+    bound = optimise_trajectories(arm3, tasks, actuators, setup=SETUP, ratings=ratings)
+    assert bound.status.usable
+    after = trajectory_loads(bound.tasks, [ratio] * 3, arm3.joint_names)[SHOULDER]
+    assert after.rms_torque <= rms_limit * (1.0 + 1e-6)
+    assert ratio * after.peak_speed <= speed_limit * (1.0 + 1e-6)
+    assert bound.total_cost > free.total_cost  # the ratings bind: the motion had to change
