@@ -164,8 +164,59 @@ def _summary_blocks(summary: Mapping[str, Any]) -> list[_Block]:
     if checks or simulation:
         rows = [[name, value] for name, value in {**checks, **simulation}.items()]
         blocks.append(("Checks", ["check", "value"], rows))
+    blocks += _fitted_thermal_blocks(summary.get("design", ()))
     if "selection" in summary:
         blocks.append(_selection_block(summary["selection"]))
+        blocks += _winner_margin_blocks(summary)
+    return blocks
+
+
+def _temperature_cells(row: Mapping[str, Any] | None) -> list[Any]:
+    """peak, steady, max (degC) and margin (%) of a winding temperature row."""
+    row = row or {}
+    return [row.get("peak_C"), row.get("steady_C"), row.get("max_C"), row.get("margin_pct")]
+
+
+TEMPERATURE_HEADER = ["peak [°C]", "steady [°C]", "max [°C]", "margin [%]"]
+
+
+def _fitted_thermal_blocks(design: Sequence[Mapping[str, Any]]) -> list[_Block]:
+    """The co-design's predicted winding temperature per joint, when it was computed."""
+    rows = [
+        [row["joint"], *_temperature_cells(row["winding_temperature"]),
+         row["winding_temperature"]["reference_motor"]]
+        for row in design
+        if row.get("winding_temperature")
+    ]  # fmt: skip
+    if not rows:
+        return []
+    title = "Co-design winding temperature (fitted motors; thermal figures of the nearest motor)"
+    return [(title, ["joint", *TEMPERATURE_HEADER, "figures of"], rows)]
+
+
+def _winner_margin_blocks(summary: Mapping[str, Any]) -> list[_Block]:
+    """The winner's thermal figures and margins per joint, and what to relax without one."""
+    blocks: list[_Block] = []
+    checks = summary.get("selection_checks", {})
+    ambient = checks.get("ambient_temperature_C")
+    selection = summary["selection"]
+    if selection:
+        parts = selection[0]["parts"]
+        checks_made = parts[0].get("margins_pct", {}) if parts else {}
+        names = [n for n in checks_made if n != "winding temperature"]  # the margin column
+        rows = [
+            [part["joint"], part["motor"], *_temperature_cells(part.get("winding_temperature")),
+             *(part.get("margins_pct", {}).get(name) for name in names)]
+            for part in parts
+        ]  # fmt: skip
+        at = f" at {ambient:g} °C ambient" if ambient is not None else ""
+        header = ["joint", "motor", *TEMPERATURE_HEADER, *(f"{n} [%]" for n in names)]
+        blocks.append((f"Winner: winding temperature{at} and margins", header, rows))
+    relax = checks.get("relax", [])
+    if relax:
+        blocks.append(("Selection: what to relax", ["joint with no catalogue pair left"], [
+            [line] for line in relax
+        ]))  # fmt: skip
     return blocks
 
 

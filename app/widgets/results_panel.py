@@ -12,6 +12,7 @@ from textual.containers import VerticalScroll
 from textual.widgets import DataTable, Label, Static
 
 from app.formatting import number, percent_change
+from app.widgets.margins_view import FittedThermalTable
 from app.widgets.torque_speed_plot import TorqueSpeedPlot
 from codesign.model.actuation import ActuatorParameters
 from codesign.ocp.results import SolveResult
@@ -118,6 +119,7 @@ class ResultsPanel(VerticalScroll):
             "Torque-speed ([ ] joint, v source)", id="results-plot-title", classes="section-title"
         )
         yield TorqueSpeedPlot(id="results-plot")
+        yield FittedThermalTable(id="results-thermal")
 
     @staticmethod
     def _table(table_id: str, *columns: str) -> DataTable[str]:
@@ -140,6 +142,7 @@ class ResultsPanel(VerticalScroll):
             self._fill_tasks(outcome.codesign)
         self._fill_cases(outcome)
         self._fill_simulation(outcome)
+        self.query_one(FittedThermalTable).show(outcome)
         self._plot()
 
     @staticmethod

@@ -16,6 +16,7 @@ from app.dialogs.error_dialog import ErrorDialog
 from app.dialogs.path_dialog import PathDialog
 from app.dialogs.rank_dialog import RankDialog
 from app.formatting import number, percent_change
+from app.widgets.margins_view import MarginsView
 from codesign.errors import CodesignError
 from sessions.runs.pipeline import PipelineOutcome, Stage, StageStatus
 
@@ -67,6 +68,7 @@ class SelectionPanel(VerticalScroll):
         yield self._table("selection-compare", "", "Selected", "Continuous", "Change")
         yield Label("Rejected combinations", classes="section-title")
         yield self._table("selection-rejections", "Joint", "Motor", "Gearhead", "Reason")
+        yield MarginsView(id="selection-margins")
 
     @staticmethod
     def _table(table_id: str, *columns: str) -> DataTable[str]:
@@ -117,6 +119,7 @@ class SelectionPanel(VerticalScroll):
             table.clear()
         status = self.query_one("#selection-status", Static)
         candidate = self.shown
+        self.query_one(MarginsView).show(self.outcome, candidate)
         if candidate is None:
             status.update(self._empty_status())
             self._fill_rejections()

@@ -1,7 +1,11 @@
 """Bill of materials: the catalogue parts of ranked candidates as CSV.
 
 One row per joint per candidate, then one totals row per candidate whose mass cells hold the
-summed motor and gearhead masses and whose quantity is the number of actuators. Text cells that a
+summed motor and gearhead masses and whose quantity is the number of actuators. The last four
+columns are the motor's maximum winding temperature (catalogue) and, for a re-optimised
+candidate, its predicted peak and steady winding temperature over the tasks repeated as a duty
+cycle and the share of the allowed rise left (`codesign.model.thermal`); a cell is empty when the
+figure is not known. Text cells that a
 spreadsheet would run as a formula (starting with ``=``, ``+``, ``-``, ``@``, a tab or a carriage
 return) get a leading single quote; a plain negative number stays a number.
 """
@@ -10,12 +14,14 @@ from __future__ import annotations
 
 import csv
 import io
+import math
 import re
 from collections.abc import Sequence
 from pathlib import Path
 
 from codesign.errors import CodesignError
 from codesign.files import write_text_atomically
+from codesign.model.thermal import WindingTemperature
 from codesign.selection.candidates import Candidate
 
 BOM_COLUMNS: tuple[str, ...] = (
@@ -31,6 +37,10 @@ BOM_COLUMNS: tuple[str, ...] = (
     "quantity",
     "motor_source",
     "gearhead_source",
+    "max_winding_temperature_C",
+    "peak_winding_temperature_C",
+    "steady_winding_temperature_C",
+    "thermal_margin_pct",
 )
 TOTAL_LABEL = "total"
 """The `joint` cell of a candidate's totals row."""
@@ -53,6 +63,7 @@ def _number(value: float) -> str:
 def _candidate_rows(candidate: Candidate, joint_names: Sequence[str] | None) -> list[list[str]]:
     rank = "" if candidate.rank is None else str(candidate.rank)
     rows = []
+    temperatures = candidate.temperatures
     for part in candidate.parts:
         joint = joint_names[part.joint] if joint_names is not None else f"joint {part.joint + 1}"
         motor, gearhead = part.motor, part.gearhead
@@ -60,12 +71,27 @@ def _candidate_rows(candidate: Candidate, joint_names: Sequence[str] | None) -> 
         numbers = [_number(gearhead.ratio), _number(motor.mass), _number(gearhead.mass), "1"]
         sources = [motor.source, gearhead.source]
         safe = [spreadsheet_safe(cell) for cell in text]
-        rows.append([rank, *safe, *numbers, *(spreadsheet_safe(cell) for cell in sources)])
+        thermal = _thermal_cells(
+            motor.max_winding_temperature,
+            temperatures[part.joint] if part.joint < len(temperatures) else None,
+        )
+        rows.append(
+            [rank, *safe, *numbers, *(spreadsheet_safe(cell) for cell in sources), *thermal]
+        )
     motor_mass = sum(part.motor.mass for part in candidate.parts)
     gearhead_mass = sum(part.gearhead.mass for part in candidate.parts)
     totals = [rank, TOTAL_LABEL, "", "", "", "", "", _number(motor_mass), _number(gearhead_mass)]
-    rows.append([*totals, str(len(candidate.parts)), "", ""])
+    rows.append([*totals, str(len(candidate.parts)), "", "", "", "", "", ""])
     return rows
+
+
+def _thermal_cells(limit: float, temperature: WindingTemperature | None) -> list[str]:
+    """Max, peak and steady winding temperature (degC) and the thermal margin (%)."""
+    known = [limit]
+    if temperature is not None:
+        known += [temperature.peak, temperature.steady, 100.0 * temperature.margin]
+    cells = [_number(v) if math.isfinite(v) else "" for v in known]
+    return cells + [""] * (4 - len(cells))
 
 
 def bom_csv(candidates: Sequence[Candidate], *, joint_names: Sequence[str] | None = None) -> str:

@@ -10,6 +10,7 @@ chosen catalogue, not only the neighbours selection tried.
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -64,12 +65,17 @@ class Relaxation:
         if self.commonest is None or self.closest is None:
             head = f"{name}: no motor near the optimum has a compatible gearhead to check"
         else:
-            allow = " and ".join(f"{share:.0%} more {check.value}" for check, share in self.needed)
             motor, gearhead = self.closest_labels
+            runaway = any(math.isinf(share) for _, share in self.needed)
+            admit = (
+                f"the closest, {motor} with {gearhead}, runs away thermally, so no higher "
+                "limit admits it"
+                if runaway
+                else f"{_allowance(self.needed)} to admit {motor} with {gearhead}"
+            )
             head = (
                 f"{name}: all {self.pairs_tried} catalogue pairs rejected, most by "
-                f"{self.commonest.value} ({self.commonest_count} of {self.pairs_tried}); allow "
-                f"{allow} to admit {motor} with {gearhead}"
+                f"{self.commonest.value} ({self.commonest_count} of {self.pairs_tried}); {admit}"
             )
         if self.heavier is None:
             return f"{head}; no heavier motor of the chosen families passes every check"
@@ -79,6 +85,22 @@ class Relaxation:
             f"{self.target_mass:.3g} kg ({heavier.motor.label} with {heavier.gearhead.label} "
             "passes every check)"
         )
+
+
+def _allowance(needed: Sequence[tuple[Check, float]]) -> str:
+    """E.g. "allow 12 % more motor speed and 3 % more motor power" (whole %, rounded up)."""
+    parts = [f"{max(1, math.ceil(100.0 * share - 1e-9))} % more {c.value}" for c, share in needed]
+    return "allow " + " and ".join(parts)
+
+
+def _closest_key(rejection: Rejection, tolerance: float) -> tuple[float, int, float]:
+    """Order rejected pairs by the largest relaxation they need, then by how many checks fail,
+    then by the total finite relaxation."""
+    if rejection.margins is None:
+        return (math.inf, 0, math.inf)
+    shares = [m.relaxation for m in rejection.margins.failing(tolerance)]
+    finite = sum(share for share in shares if math.isfinite(share))
+    return (max(shares, default=0.0), len(shares), finite)
 
 
 def relaxation(
@@ -112,15 +134,7 @@ def relaxation(
         assert rejection.margins is not None
         tally.update(m.check for m in rejection.margins.failing(tolerance))
     commonest, commonest_count = tally.most_common(1)[0] if tally else (None, 0)
-    closest = min(
-        checked,
-        key=lambda r: (
-            max((m.relaxation for m in r.margins.failing(tolerance)), default=0.0)
-            if r.margins
-            else 0.0
-        ),
-        default=None,
-    )
+    closest = min(checked, key=lambda r: _closest_key(r, tolerance), default=None)
     labels = ("", "")
     if closest is not None:
         labels = (

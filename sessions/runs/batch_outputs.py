@@ -24,7 +24,12 @@ marked *(stage)* is absent when that stage did not run (skipped, or the run stop
     }
   },
   "design": [                         # (codesign, else compare) Table II, one row per joint
-    {"joint": str, "motor_mass_kg": float, "gear_ratio": float}
+    {"joint": str, "motor_mass_kg": float, "gear_ratio": float,
+     "winding_temperature": {         # (codesign) predicted for the fitted motor, see below
+       "peak_C": float, "steady_C": float, "max_C": float, "ambient_C": float,
+       "margin_pct": float,           # share of the allowed rise (max - ambient) left, %
+       "runaway": bool,               # no steady state: peak, steady and margin are null
+       "reference_motor": str, "reference_motor_mass_kg": float}}   # whose thermal figures
   ],
   "checks": {                         # (codesign) independent re-checks of the solution
     "max_dynamics_residual_Nm": float, "max_constraint_violation": float
@@ -38,8 +43,18 @@ marked *(stage)* is absent when that stage did not run (skipped, or the run stop
     {"rank": int, "cost": float,      # cost: total (weighted sum over tasks), the ranking key
      "energy_J": float, "duration_s": float,   # means over tasks
      "actuator_mass_kg": float,       # motors plus gearheads of all joints
-     "parts": [{"joint": str, "motor": str, "gearhead": str}]}   # part numbers
+     "parts": [{"joint": str, "motor": str, "gearhead": str,    # part numbers
+                "winding_temperature": {"peak_C", "steady_C", "max_C", "ambient_C",
+                                        "margin_pct", "runaway"} | null,
+                "margins_pct": {check: float | null}}]}   # every check, % of its limit
   ],
+  "selection_checks": {               # (select) the pre-solve screen of catalogue pairs
+    "ambient_temperature_C": float,   # the session's selection.ambient_temperature
+    "screened": [{"joint": str, "motor": str, "gearhead": str, "passed": bool,
+                  "winding_temperature": {...} | null, "margins_pct": {check: float | null}}],
+    "rejected_by": {check: int},      # pairs each check rejected, most first
+    "relax": [str]                    # per joint with no pair left: what to relax
+  },
   "simulation": {                     # (simulate) simulated vs. predicted energy, relative
     "energy_rel_error_median": float, "energy_rel_error_max": float
   },
@@ -48,6 +63,15 @@ marked *(stage)* is absent when that stage did not run (skipped, or the run stop
   "store": str | null                 # absolute path of the result store
 }
 ```
+
+Checks (the keys of `margins_pct` and `rejected_by`) are the values of
+`codesign.selection.margins.Check`: gearhead peak torque, gearhead continuous torque, gearhead
+input speed, motor speed, motor peak torque, motor power, motor voltage, winding temperature. A
+margin is ``(limit - value) / limit`` in % (negative: exceeded; null: the catalogue gives no
+limit, or a thermal runaway); for the winding temperature it is the share of the allowed rise
+over the ambient. The winding temperature is the tasks run one after the other as a duty cycle,
+repeated for ever (`codesign.model.thermal`); the co-design's continuous motors borrow the
+thermal figures of the catalogue motor nearest in mass (`reference_motor`).
 
 A stage's `status` is a `sessions.runs.stage_outcomes.StageStatus` word: the co-design's solver
 status (`converged`, `acceptable`, `max_iter`, `infeasible`, `restoration_failed`, `cancelled`,
@@ -78,6 +102,12 @@ from codesign.model.design import Design
 from codesign.selection.bom import spreadsheet_safe
 from codesign.selection.candidates import SelectionResult
 from codesign.studies.compare import Case, CaseComparison
+from sessions.runs.margin_rows import (
+    ambient_temperature,
+    candidate_part_extras,
+    fitted_temperature_rows,
+    selection_checks,
+)
 from sessions.runs.output_folder import OUT_HINT, ensure_folder
 from sessions.runs.pipeline import PipelineOutcome
 from sessions.store import software_versions
@@ -117,6 +147,8 @@ def build_summary(
     design = _design(outcome)
     if design is not None:
         summary["design"] = design_rows(inputs.robot.joint_names, design)
+        for joint, row in fitted_temperature_rows(outcome).items():
+            summary["design"][joint]["winding_temperature"] = row
     if outcome.codesign is not None:
         summary["checks"] = {
             "max_dynamics_residual_Nm": outcome.codesign.max_dynamics_residual,
@@ -124,7 +156,11 @@ def build_summary(
         }
     summary["stages"] = _stage_rows(outcome, stored)
     if outcome.selection is not None:
-        summary["selection"] = selection_rows(outcome.selection, inputs.robot.joint_names)
+        names = inputs.robot.joint_names
+        summary["selection"] = selection_rows(outcome.selection, names)
+        summary["selection_checks"] = selection_checks(
+            outcome.selection, names, ambient_temperature(outcome)
+        )
     simulation = outcome.simulation
     if simulation is not None:
         summary["simulation"] = {
@@ -159,9 +195,7 @@ def design_rows(joint_names: Sequence[str], design: Design) -> list[dict[str, An
     ]
 
 
-def selection_rows(
-    selection: SelectionResult, joint_names: Sequence[str]
-) -> list[dict[str, Any]]:
+def selection_rows(selection: SelectionResult, joint_names: Sequence[str]) -> list[dict[str, Any]]:
     """The ranked catalogue combinations of a `SelectionResult`, best first."""
     return [
         {
@@ -175,8 +209,9 @@ def selection_rows(
                     "joint": _joint_name(part.joint, joint_names),
                     "motor": part.motor.part_number,
                     "gearhead": part.gearhead.part_number,
+                    **candidate_part_extras(candidate, index),
                 }
-                for part in candidate.parts
+                for index, part in enumerate(candidate.parts)
             ],
         }
         for candidate in selection.candidates

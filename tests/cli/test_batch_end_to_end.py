@@ -113,6 +113,7 @@ def test_quick_batch_run_writes_the_summary_and_the_store(tmp_path: Path) -> Non
     assert summary["stages"]["codesign"]["iterations"] > 0
     assert summary["stages"]["compare"]["status"] == "finished"
     assert summary["checks"]["max_dynamics_residual_Nm"] < 1e-6
+    _check_thermal_and_margins(summary, done.stdout)
     assert (out / RANKING_FILE).exists() == ("selection" in summary)
     assert (out / BOM_FILE).exists() == ("bom" in summary["stages"])
     store_path = Path(summary["store"])
@@ -121,6 +122,34 @@ def test_quick_batch_run_writes_the_summary_and_the_store(tmp_path: Path) -> Non
         stored = store.load_run(summary["run_id"], arrays=False)
     assert stored.info.status is RunStatus.FINISHED
     assert [stage.name for stage in stored.stages] == list(summary["stages"])
+
+
+CHECKS = {
+    "gearhead peak torque", "gearhead continuous torque", "gearhead input speed", "motor speed",
+    "motor peak torque", "motor power", "motor voltage", "winding temperature",
+}  # fmt: skip
+
+
+def _check_thermal_and_margins(summary: dict, stdout: str) -> None:
+    """Every joint of the co-design and of every ranked candidate has a winding temperature
+    between the ambient and the motor's maximum, and a margin for every check; ranked candidates
+    are within every limit."""
+    for row in summary["design"]:
+        thermal = row["winding_temperature"]
+        assert 25.0 < thermal["steady_C"] <= thermal["peak_C"] < thermal["max_C"]
+        assert thermal["reference_motor"]
+    for candidate in summary["selection"]:
+        for part in candidate["parts"]:
+            assert set(part["margins_pct"]) == CHECKS
+            assert all(v is None or v >= -0.1 for v in part["margins_pct"].values())
+            thermal = part["winding_temperature"]
+            assert part["margins_pct"]["winding temperature"] == thermal["margin_pct"]
+            share = (thermal["max_C"] - thermal["peak_C"]) / (thermal["max_C"] - 25.0)
+            assert thermal["margin_pct"] == pytest.approx(100.0 * share)
+    checks = summary["selection_checks"]
+    assert checks["ambient_temperature_C"] == 25.0 and checks["screened"]
+    assert "Winner: winding temperature at 25 °C ambient and margins" in stdout
+    assert "Co-design winding temperature" in stdout
 
 
 def test_sigint_after_the_first_stage_cancels_the_run_and_keeps_that_stage(

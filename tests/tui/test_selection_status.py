@@ -63,3 +63,45 @@ async def test_a_skipped_selection_says_so(quick_session: Path) -> None:
     assert await _status(_outcome(quick_session, report, None)) == (
         f"Selection was skipped: {reason}"
     )
+
+
+async def test_a_rejected_joint_shows_what_to_relax(quick_session: Path) -> None:
+    """The margins view appears with the engine's relax line when a joint has no pair left."""
+    from app.widgets.margins_view import MarginsView
+    from catalogues.friction import PAPER_PAIRINGS
+    from catalogues.loading import load_catalogue
+    from codesign.selection.feasibility import pair_rejections
+    from codesign.selection.loads import JointLoads
+    from codesign.selection.relax import relaxation
+
+    catalogue = load_catalogue()
+    loads = JointLoads.from_arrays(2, "elbow_pitch", [[3.0]], [[0.0]], ["hold"], [[10.0]])
+    motors = catalogue.filter_motors(selectable_only=True)
+    rejections = tuple(
+        pair_rejections(loads, catalogue.motor("339287"), catalogue.gearhead("203119"))
+    )
+    relax = relaxation(
+        loads, rejections, (0.11, 26.0), motors, catalogue,
+        count=1, pairings=PAPER_PAIRINGS, tolerance=0.0, ambient=25.0,
+    )  # fmt: skip
+    selection = SelectionResult((), (), rejections, (), 0.1, relaxations=(relax,))
+    report = StageReport(Stage.SELECT, StageStatus.NO_FEASIBLE_DESIGN, 0, 0.1)
+    app = _Host()
+    async with app.run_test(size=(120, 40)) as pilot:
+        app.query_one(SelectionPanel).show(_outcome(quick_session, report, selection))
+        await pilot.pause()
+        view = app.query_one(MarginsView)
+        assert view.display
+        text = str(app.query_one("#margins-relax", Static).render())
+    assert text.startswith("What to relax: elbow_pitch: all 1 catalogue pairs rejected")
+    assert "more winding temperature" in text and "kg heavier motor" in text
+
+
+async def test_margins_view_is_hidden_without_a_run() -> None:
+    from app.widgets.margins_view import MarginsView
+
+    app = _Host()
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.query_one(SelectionPanel).show(None)
+        await pilot.pause()
+        assert not app.query_one(MarginsView).display

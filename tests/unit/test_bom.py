@@ -132,3 +132,26 @@ def test_write_bom_reports_the_path(catalogue: Catalogue, tmp_path: Path) -> Non
     path = tmp_path / "missing" / "bom.csv"
     with pytest.raises(CodesignError, match="missing"):
         write_bom([_candidate(catalogue, 1, TABLE_III)], path)
+
+
+def test_bom_rows_carry_the_predicted_winding_temperature(catalogue: Catalogue) -> None:
+    from codesign.selection.loads import JointLoads
+    from codesign.selection.margins import pair_margins
+
+    candidate = _candidate(catalogue, 1, TABLE_III)
+    loads = JointLoads.from_arrays(0, "j", [[1.0, -1.0]], [[0.0, 0.0]], ["t"], [[1.0, 1.0]])
+    margins = tuple(
+        pair_margins(dataclasses.replace(loads, joint=p.joint), p.motor, p.gearhead)
+        for p in candidate.parts
+    )
+    rows = list(
+        csv.DictReader(io.StringIO(bom_csv([dataclasses.replace(candidate, margins=margins)])))
+    )
+    for row, joint_margins in zip(rows[:3], margins, strict=True):
+        temperature = joint_margins.temperature
+        assert temperature is not None
+        assert float(row["max_winding_temperature_C"]) == 125.0
+        assert float(row["peak_winding_temperature_C"]) == pytest.approx(temperature.peak)
+        assert float(row["steady_winding_temperature_C"]) == pytest.approx(temperature.steady)
+        assert float(row["thermal_margin_pct"]) == pytest.approx(100 * temperature.margin)
+    assert rows[3]["peak_winding_temperature_C"] == ""  # the totals row
