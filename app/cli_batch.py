@@ -34,6 +34,7 @@ from sessions import (
 from sessions.errors import SessionError
 from sessions.runs.batch_outputs import build_summary, ensure_folder, write_batch_outputs
 from sessions.runs.inputs import check_session_size
+from sessions.runs.margin_rows import thermal_warnings
 from sessions.runs.output_folder import claimed_output_folder
 from sessions.runs.pipeline import (
     PipelineEvent,
@@ -169,7 +170,7 @@ def run_batch(options: BatchOptions) -> ExitCode:
         outcome, stored = _run_with_store(spec, store_path, options)
         if not options.quiet:
             solved = outcome.codesign.warnings if outcome.codesign is not None else ()
-            for warning in (*outcome.inputs.warnings, *solved):
+            for warning in (*outcome.inputs.warnings, *solved, *thermal_warnings(outcome)):
                 report_line("warning", warning)
         summary = build_summary(outcome, stored=stored, store_path=store_path.absolute())
         if options.out is not None:  # first: stdout may be a pipe that closes early (| head)

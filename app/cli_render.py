@@ -184,14 +184,21 @@ def _fitted_thermal_blocks(design: Sequence[Mapping[str, Any]]) -> list[_Block]:
     """The co-design's predicted winding temperature per joint, when it was computed."""
     rows = [
         [row["joint"], *_temperature_cells(row["winding_temperature"]),
-         row["winding_temperature"]["reference_motor"]]
+         row["winding_temperature"]["reference_motor"],
+         "OVER MAX" if _too_hot(row["winding_temperature"]) else "ok"]
         for row in design
         if row.get("winding_temperature")
     ]  # fmt: skip
     if not rows:
         return []
     title = "Co-design winding temperature (fitted motors; thermal figures of the nearest motor)"
-    return [(title, ["joint", *TEMPERATURE_HEADER, "figures of"], rows)]
+    return [(title, ["joint", *TEMPERATURE_HEADER, "figures of", "thermal"], rows)]
+
+
+def _too_hot(row: Mapping[str, Any]) -> bool:
+    """Whether a temperature row is over its maximum (or runs away)."""
+    margin = row.get("margin_pct")
+    return bool(row.get("runaway")) or (margin is not None and margin < 0.0)
 
 
 def _winner_margin_blocks(summary: Mapping[str, Any]) -> list[_Block]:

@@ -63,38 +63,50 @@ class FittedThermalTable(Vertical):
 
 
 class MarginsView(Vertical):
-    """A candidate's margin to every limit per joint, its winding temperature, and, when no
-    candidate was found, what to relax (hidden while there is neither)."""
+    """A candidate's margin to every limit, one row per check and one column per joint, its
+    winding temperature, and, when no candidate was found, what to relax (hidden while there is
+    neither)."""
 
     DEFAULT_CSS = "MarginsView { height: auto; display: none; }"
 
     def compose(self) -> ComposeResult:
         yield Label("Margins to the catalogue limits", id="margins-title", classes="section-title")
-        table: DataTable[str] = DataTable(id="margins-table", cursor_type="row")
-        table.add_columns("Joint", "Winding, °C", "Max, °C", "Thermal", "Smallest other margin")
-        yield table
+        yield DataTable(id="margins-table", cursor_type="row")
         yield Static("", id="margins-relax", markup=False)
 
     def show(self, outcome: PipelineOutcome | None, candidate: Any | None) -> None:
         """Show `candidate`'s margins (None: none shown) and the selection's relax lines."""
-        table = self.query_one("#margins-table", DataTable)
-        table.clear()
+        table: DataTable[str] = self.query_one("#margins-table", DataTable)
+        table.clear(columns=True)
         selection = getattr(outcome, "selection", None) if outcome else None
         names = outcome.inputs.robot.joint_names if outcome else ()
         if outcome is not None:
             title = f"Margins to the catalogue limits ({ambient_temperature(outcome):g} °C ambient)"
             self.query_one("#margins-title", Label).update(title)
-        for joint, margins in enumerate(getattr(candidate, "margins", ()) or ()):
-            temperature = margins.margin(Check.WINDING_TEMPERATURE)
-            others = [m for m in margins.margins if m.checked and m is not temperature]
-            smallest = min(others, key=lambda m: m.margin, default=None)
+        per_joint = tuple(getattr(candidate, "margins", ()) or ())
+        if per_joint:
+            table.add_columns("Check", *(names[m.joint] if m.joint < len(names) else str(m.joint)
+                                         for m in per_joint))  # fmt: skip
             table.add_row(
-                names[joint] if joint < len(names) else str(joint),
-                _celsius(margins.temperature.peak if margins.temperature else None),
-                _celsius(margins.temperature.limit if margins.temperature else None),
-                _percent(temperature.margin if temperature is not None else None),
-                f"{smallest.check.value} {_percent(smallest.margin)}" if smallest else "-",
+                "winding peak / max, °C",
+                *(
+                    f"{_celsius(m.temperature.peak)} / {_celsius(m.temperature.limit)}"
+                    if m.temperature
+                    else "-"
+                    for m in per_joint
+                ),
             )
+            for check in Check:
+                cells = []
+                for joint_margins in per_joint:
+                    margin = joint_margins.margin(check)
+                    cells.append(
+                        "-"
+                        if margin is None or not margin.checked
+                        else f"{_percent(margin.margin)} ({margin.value:.3g} of "
+                        f"{margin.limit:.3g} {check.unit})"
+                    )
+                table.add_row(check.value, *cells)
         relax = [r.describe() for r in getattr(selection, "relaxations", ()) or ()]
         self.query_one("#margins-relax", Static).update(
             "What to relax: " + "\n".join(relax) if relax else ""

@@ -148,8 +148,8 @@ def _temperature_reason(
     ambient = f"{margin.reference:g} °C ambient"
     if temperature is None or not math.isfinite(temperature.peak):
         return (
-            f"the copper loss {at} runs {motor.label} into thermal runaway ({ambient}): no "
-            f"steady winding temperature below its max {margin.limit:g} °C"
+            f"thermal runaway ({ambient}): the copper loss {at} heats {motor.label} without "
+            f"bound, past its max winding temperature {margin.limit:g} °C"
         )
     return (
         f"peak winding temperature {temperature.peak:.4g} °C (steady {temperature.steady:.4g} "

@@ -74,6 +74,23 @@ def fitted_temperature_rows(outcome: PipelineOutcome) -> dict[int, dict[str, Any
     return rows
 
 
+def thermal_warnings(outcome: PipelineOutcome) -> list[str]:
+    """A sentence per co-design joint whose predicted winding temperature is over the maximum."""
+    names = outcome.inputs.robot.joint_names
+    warnings = []
+    for fitted in fitted_temperatures(outcome):
+        t = fitted.temperature
+        if t.exceeded:
+            peak = "runs away thermally" if math.isinf(t.peak) else f"reaches {t.peak:.0f} °C"
+            warnings.append(
+                f"the co-design's {names[fitted.joint]} motor ({fitted.motor_mass:.3g} kg) {peak} "
+                f"with the tasks repeated at {t.ambient:g} °C, over its {t.limit:g} °C maximum "
+                f"(thermal figures of {fitted.reference.label}); the co-design does not constrain "
+                "temperature, selection's thermal check judges the catalogue parts"
+            )
+    return warnings
+
+
 def candidate_part_extras(candidate: Candidate, joint: int) -> dict[str, Any]:
     """The winding temperature and margins of one joint of a ranked candidate."""
     if joint >= len(candidate.margins):

@@ -164,6 +164,9 @@ def selection_summary(selection: SelectionResult, joint_names: tuple[str, ...]) 
             ],
             "active_constraints": [c.describe() for c in candidate.active_constraints],
             "limit_violations": list(candidate.limit_violations),
+            "peak_winding_temperature_C": [
+                None if t is None else t.peak for t in candidate.temperatures
+            ],
         }
 
     return {
@@ -178,5 +181,6 @@ def selection_summary(selection: SelectionResult, joint_names: tuple[str, ...]) 
             }
             for r in selection.rejections
         ],
+        "relax": [relaxation.describe() for relaxation in selection.relaxations],
         "wall_s": selection.wall_time,
     }

@@ -105,3 +105,51 @@ async def test_margins_view_is_hidden_without_a_run() -> None:
         app.query_one(SelectionPanel).show(None)
         await pilot.pause()
         assert not app.query_one(MarginsView).display
+
+
+async def test_a_candidate_shows_every_check_per_joint(quick_session: Path) -> None:
+    from textual.widgets import DataTable
+
+    from app.widgets.margins_view import MarginsView
+    from catalogues.loading import load_catalogue
+    from codesign.model.actuation import discrete_actuator
+    from codesign.selection.candidates import Candidate
+    from codesign.selection.loads import JointLoads
+    from codesign.selection.margins import Check, pair_margins
+    from codesign.selection.options import JointParts
+
+    catalogue = load_catalogue()
+    pairs = [("339287", "203118"), ("597974", "223083"), ("339287", "203119")]
+    parts = tuple(
+        JointParts(j, catalogue.motor(m), catalogue.gearhead(g)) for j, (m, g) in enumerate(pairs)
+    )
+    margins = tuple(
+        pair_margins(
+            JointLoads.from_arrays(p.joint, "j", [[1.0, -1.0]], [[1.0, 0.0]], ["t"], [[1.0, 1.0]]),
+            p.motor,
+            p.gearhead,
+        )
+        for p in parts
+    )
+    candidate = Candidate(
+        rank=1,
+        parts=parts,
+        actuators=tuple(discrete_actuator(p.motor, p.gearhead) for p in parts),
+        margins=margins,
+    )
+    selection = SelectionResult((candidate,), (), (), (), 0.1)
+    report = StageReport(Stage.SELECT, StageStatus.FINISHED, 0, 0.1)
+    app = _Host()
+    async with app.run_test(size=(120, 40)) as pilot:
+        app.query_one(SelectionPanel).show(_outcome(quick_session, report, selection))
+        await pilot.pause()
+        assert app.query_one(MarginsView).display
+        table = app.query_one("#margins-table", DataTable)
+        assert table.row_count == 1 + len(Check)
+        assert [str(c.label) for c in table.columns.values()] == [
+            "Check", "base_yaw", "shoulder_pitch", "elbow_pitch",
+        ]  # fmt: skip
+        speed = table.get_row_at(1 + list(Check).index(Check.MOTOR_SPEED))
+    expected = margins[0].margin(Check.MOTOR_SPEED)
+    assert expected is not None
+    assert speed[1].startswith(f"{100 * expected.margin:+.0f} %")
