@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from enum import StrEnum
 from typing import Annotated, Any
 
@@ -17,7 +18,9 @@ from app.cli_render import (
     stdout_console,
 )
 from app.exit_codes import handled_errors
-from catalogues.fits import FIT_TABLE_HEADER, fit_motors, fit_table_rows
+from catalogues.families import group_names
+from catalogues.family_summary import FamilySummary, family_summaries, group_summaries
+from catalogues.fits import FIT_TABLE_HEADER, MotorFits, fit_motors, fit_table_rows, fittable_motors
 from catalogues.loading import load_catalogue
 from catalogues.records import Catalogue
 
@@ -43,7 +46,8 @@ FamilyOption = Annotated[
     typer.Option(
         "--family",
         metavar="FAMILY",
-        help="Keep only this family (repeatable), e.g. 'EC 45 flat'.",
+        help="Keep only this family or family group (repeatable), e.g. 'EC 45 flat', 'EC-i', "
+        "'brushless GP'; `catalogue families` lists them.",
         show_default=False,
     ),
 ]
@@ -88,26 +92,109 @@ def fit(
             "--voltage", metavar="VOLTS", help="Keep only this nominal voltage in V (repeatable)."
         ),
     ] = None,
+    each: Annotated[
+        bool,
+        typer.Option(
+            "--each",
+            help="One fit per --family given (without --family: per line and group) instead "
+            "of one fit on all of them.",
+        ),
+    ] = False,
     output: FormatOption = OutputFormat.TABLE,
 ) -> None:
-    """Print the five linear fits of motor parameters on motor mass (coefficients, R^2, range)."""
+    """Print the five linear fits of motor parameters on motor mass (coefficients, R^2, range).
+
+    Rows that repeat one winding count once; the title gives rows and windings fitted.
+    """
+    names: list[list[str] | None] = [family or None]
+    if each:
+        names = [[name] for name in (family or group_names())]
     with handled_errors():
         catalogue = load_catalogue()
         catalogue.check_motor_choice(
             family or None, voltage or None, families_field="--family", voltages_field="--voltage"
         )
-        fits = fit_motors(catalogue, family or None, voltage or None)
+        results = [_family_fit(catalogue, chosen, voltage or None) for chosen in names]
     console = stdout_console()
     if output is OutputFormat.TABLE:
-        title = f"Motor parameter fits on mass (bare motors, mass range {_range(fits.mass_range)})"
-        print_table(console, FIT_TABLE_HEADER, fit_table_rows(fits), title=title)
+        for label, rows, windings, fits in results:
+            title = (
+                f"Motor parameter fits on mass: {label} ({windings} windings of {rows} bare "
+                f"motors with a mass; fitted mass range {_range(fits.mass_range)})"
+            )
+            print_table(console, FIT_TABLE_HEADER, fit_table_rows(fits), title=title)
         return
-    records = [dataclasses.asdict(item) for item in fits.fits]
+    records = [
+        {"family": label, **dataclasses.asdict(item)} if each else dataclasses.asdict(item)
+        for label, _, _, fits in results
+        for item in fits.fits
+    ]
     if output is OutputFormat.JSON:
         console.out(json_text(records), end="")
     else:
         keys = list(records[0])
         console.out(csv_text(keys, ([r[k] for k in keys] for r in records)), end="")
+
+
+def _family_fit(
+    catalogue: Catalogue, families: list[str] | None, voltages: list[float] | None
+) -> tuple[str, int, int, MotorFits]:
+    """(label, bare rows with a mass, distinct windings among them, fits) of a family choice."""
+    label = ", ".join(families) if families else "default families (the EC flat file)"
+    rows = sum(1 for m in catalogue.filter_motors(families, voltages) if math.isfinite(m.mass))
+    windings = len(fittable_motors(catalogue, families, voltages))
+    return label, rows, windings, fit_motors(catalogue, families, voltages)
+
+
+@catalogue_app.command("families")
+def families(*, output: FormatOption = OutputFormat.TABLE) -> None:
+    """List the motor families and family groups with rows, windings and GP-compatible motors."""
+    with handled_errors():
+        catalogue = load_catalogue()
+    console = stdout_console()
+    family_rows, group_rows = family_summaries(catalogue), group_summaries(catalogue)
+    if output is OutputFormat.JSON:
+        records = {
+            "families": [dataclasses.asdict(item) for item in family_rows],
+            "groups": [dataclasses.asdict(item) for item in group_rows],
+        }
+        console.out(json_text(records), end="")
+        return
+    if output is OutputFormat.CSV:
+        keys = ["table", *(f.name for f in dataclasses.fields(FamilySummary))]
+        rows = [
+            [table, *dataclasses.astuple(item)]
+            for table, items in (("family", family_rows), ("group", group_rows))
+            for item in items
+        ]
+        console.out(csv_text(keys, rows), end="")
+        return
+    header = ("name", "line", "kind", "families", "rows", "windings", "with GP", "mass [kg]")
+    for title, items in (
+        (f"{len(family_rows)} motor families (rows repeating one winding count once)", family_rows),
+        ("Family groups (give one wherever a family is asked for)", group_rows),
+    ):
+        print_table(console, (*header, "default"), [_summary_cells(i) for i in items], title=title)
+    console.out(
+        "default: used when a session names no family. 'with GP': motors with a compatible GP "
+        "gearhead;\nDCX, DC-max and ECX SPEED pair only with maxon's GPX gearheads, which the "
+        "catalogue lacks,\nso they can be fitted on but not selected."
+    )
+
+
+def _summary_cells(item: FamilySummary) -> tuple[str, ...]:
+    masses = f"{item.mass_min:.3g}-{item.mass_max:.3g}" if math.isfinite(item.mass_min) else ""
+    return (
+        item.name,
+        item.line,
+        item.kind,
+        str(item.families),
+        str(item.rows),
+        str(item.windings),
+        str(item.with_gearhead),
+        masses,
+        "yes" if item.default else "",
+    )
 
 
 @catalogue_app.command("list")

@@ -2,8 +2,10 @@
 
 Each fit is an ordinary least-squares line ``value = intercept + slope * mass`` over the bare
 motors (no integrated electronics) that have a mass and the fitted value; every fit uses all such
-rows, so the counts may differ between fits. A fit is pure arithmetic, so it evaluates floats,
-numpy arrays and casadi symbols alike.
+rows, so the counts may differ between fits. Rows that repeat one winding (same
+`MotorRecord.winding` key: the full maxon range lists many bearing, sensor and sterilisable
+variants of a winding) count once, by their first row in file order (`distinct_windings`).
+A fit is pure arithmetic, so it evaluates floats, numpy arrays and casadi symbols alike.
 """
 
 from __future__ import annotations
@@ -112,6 +114,22 @@ class MotorFits:
         return tuple(messages)
 
 
+def distinct_windings(motors: Iterable[MotorRecord]) -> tuple[MotorRecord, ...]:
+    """The first row of each winding, in order; rows with an empty key are each their own.
+
+    The first row, not an average, so every sample is a real catalogue part (its part number
+    still finds its gearheads for the friction fit).
+    """
+    seen: set[str] = set()
+    kept = []
+    for motor in motors:
+        if motor.winding and motor.winding in seen:
+            continue
+        seen.add(motor.winding)
+        kept.append(motor)
+    return tuple(kept)
+
+
 def fittable_motors(
     catalogue: Catalogue,
     families: Iterable[str] | None = None,
@@ -119,7 +137,7 @@ def fittable_motors(
     *,
     official_only: bool = False,
 ) -> tuple[MotorRecord, ...]:
-    """The bare motors with a mass that the regressions may use.
+    """The bare motors with a mass that the regressions may use, one row per winding.
 
     Args:
         catalogue: Where the motors come from.
@@ -127,7 +145,7 @@ def fittable_motors(
         voltages: Nominal voltages (V) to use; ``None`` uses all.
         official_only: Use only rows copied from maxon's own pages (`OFFICIAL_PREFIX`).
     """
-    return tuple(
+    return distinct_windings(
         motor
         for motor in catalogue.filter_motors(families, voltages, bare_only=True)
         if math.isfinite(motor.mass)
@@ -233,9 +251,9 @@ def nominal_gearhead_mass(
     if gearhead_families is not None:
         candidates = catalogue.gearheads_in_families(gearhead_families)
     else:
-        numbers = {m.part_number for m in fittable_motors(catalogue, families, voltages)}
+        motors = [m for m in fittable_motors(catalogue, families, voltages) if m.part_number]
         candidates = tuple(
-            g for g in catalogue.gearheads if numbers.intersection(g.compatible_motors)
+            dict.fromkeys(g for m in motors for g in catalogue.gearheads_for(m.part_number))
         )
     masses = [
         g.mass

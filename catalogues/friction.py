@@ -265,7 +265,7 @@ def _pairs(
     extra = {k.casefold(): v for k, v in (extra_pairings or {}).items()}
     pairs = []
     for motor in motors:
-        listed = [g for g in catalogue.gearheads if motor.part_number in g.compatible_motors]
+        listed = list(catalogue.gearheads_for(motor.part_number)) if motor.part_number else []
         paired = catalogue.gearheads_in_families(extra.get(motor.family.casefold(), ()))
         pairs += [(motor, g) for g in dict.fromkeys(listed + list(paired))]
     return pairs

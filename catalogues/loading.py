@@ -1,10 +1,20 @@
 """Load and validate the motor and gearhead catalogue CSV files.
 
-The bundled files live in ``catalogues/data`` (provenance in ``data/SOURCES.md``); a user may add
-files in the same format (``catalogues/FORMAT.md``). Every problem with a file raises
-`CatalogueError` naming the file, the row (the line number a spreadsheet shows: the header is
-row 1, the first data row is row 2) and the column. A user's file of either kind is told apart by
-its header (`file_kind`).
+The bundled files live in ``catalogues/data`` (provenance in ``data/SOURCES.md`` and
+``data/SOURCES-all-motors.md``); a user may add files in the same format
+(``catalogues/FORMAT.md``).
+
+The bundled motors are two files: the EC flat file (the paper's data, 46 rows from several
+sources) and the full maxon range (640 rows, 56 families, `BUNDLED_RANGE_MOTORS`). The range
+file repeats the 26 EC flat rows of maxon's pages; those rows are checked cell by cell against
+the EC flat file (all columns but ``notes``) and loaded once, from the EC flat file. Rows of the
+range file that repeat one winding (family, U, K_t, R) share a `MotorRecord.winding` key, so the
+regressions count each winding once. The bundled catalogue's `Catalogue.default_families` are
+the EC flat file's families: a session that names no family is fitted and selected as before.
+
+Every problem with a file raises `CatalogueError` naming the file, the row (the line number a
+spreadsheet shows: the header is row 1, the first data row is row 2) and the column. A user's
+file of either kind is told apart by its header (`file_kind`).
 """
 
 from __future__ import annotations
@@ -24,6 +34,20 @@ __all__ = ["CsvRow", "file_kind", "load_catalogue", "load_gearheads", "load_moto
 DATA_DIR = Path(__file__).resolve().parent / "data"
 BUNDLED_MOTORS = DATA_DIR / "maxon_ec_flat_motors.csv"
 BUNDLED_GEARHEADS = DATA_DIR / "maxon_gp_gearheads.csv"
+BUNDLED_RANGE_MOTORS = DATA_DIR / "maxon_motors.csv"
+"""Every maxon motor family of the archived product pages (see ``SOURCES-all-motors.md``)."""
+BUNDLED_COMPATIBILITY = DATA_DIR / "maxon_motor_gearhead_compatibility.csv"
+"""maxon's motor -> GP gearhead pairs for the range file's motors."""
+COMPATIBILITY_REQUIRED = ("motor_part_number", "gearhead_part_number")
+REPEATED_ROW_IGNORED = frozenset({"notes"})
+"""Columns allowed to differ between a range row and the EC flat row it repeats."""
+WINDING_COLUMNS = (
+    "family",
+    "nominal_voltage_V",
+    "torque_constant_mNm_per_A",
+    "terminal_resistance_ohm",
+)
+"""The cells that identify one winding in the range file."""
 
 RPM = 60.0 / (2.0 * math.pi)
 """rpm per rad/s."""
@@ -120,7 +144,7 @@ def _motor_constant(row: CsvRow, torque_constant: float, resistance: float) -> f
     return computed
 
 
-def _motor_from_row(row: CsvRow) -> MotorRecord:
+def _motor_from_row(row: CsvRow, *, winding: bool = False) -> MotorRecord:
     values = {
         field: row.number(column, per_si) for field, (column, per_si) in MOTOR_NUMBERS.items()
     }
@@ -136,8 +160,20 @@ def _motor_from_row(row: CsvRow) -> MotorRecord:
         integrated_electronics=row.flag("integrated_electronics"),
         source=row.source(),
         source_kind=row.text("source_kind"),
+        winding=_winding_key(row) if winding else "",
         **values,
     )
+
+
+def _winding_key(row: CsvRow) -> str:
+    """``family|U|K_t|R`` as written; the row's own part number when K_t or R is missing.
+
+    Never empty: an empty key marks a row of the default files (`load_catalogue`).
+    """
+    cells = [row.raw(column) for column in WINDING_COLUMNS]
+    if any(cell.casefold() in MISSING for cell in cells[2:]):
+        return f"part|{row.raw('part_number')}|row {row.line}"
+    return "|".join([cells[0].casefold(), *cells[1:]])
 
 
 def _ratio(row: CsvRow) -> float:
@@ -214,8 +250,13 @@ def _check_unique(entries: Iterable[tuple[Path, int, str]], kind: str) -> None:
 
 
 def _read_motor_files(
-    paths: Sequence[Path], kinds: Sequence[KindDecision] | None = None
+    paths: Sequence[Path],
+    kinds: Sequence[KindDecision] | None = None,
+    *,
+    with_range: bool = False,
 ) -> tuple[MotorRecord, ...]:
+    """Motors of the files, in order; `with_range` appends the range file's new rows (which
+    carry a `MotorRecord.winding` key)."""
     kinds = kinds or [declared(FileKind.MOTOR)] * len(paths)
     rows = [
         row
@@ -223,10 +264,66 @@ def _read_motor_files(
         for row in read_rows(path, MOTOR_REQUIRED, kind=kind)
     ]
     records = [_motor_from_row(row) for row in rows]
+    if with_range:
+        extra = _new_range_rows()
+        rows += extra
+        records += [_motor_from_row(row, winding=True) for row in extra]
     _check_unique(
         ((r.path, r.line, m.part_number) for r, m in zip(rows, records, strict=True)), "motor"
     )
     return tuple(records)
+
+
+def _new_range_rows() -> list[CsvRow]:
+    """The range file's rows that no bundled EC flat row already holds.
+
+    A range row whose part number the EC flat file has must repeat that row in every column but
+    `REPEATED_ROW_IGNORED`; the copy is dropped so the part loads once.
+
+    Raises:
+        CatalogueError: A repeated row differs (naming both files, rows and the column).
+    """
+    ec_flat = read_rows(BUNDLED_MOTORS, MOTOR_REQUIRED, kind=declared(FileKind.MOTOR))
+    bundled = {row.raw("part_number"): row for row in ec_flat}
+    new = []
+    for row in read_rows(BUNDLED_RANGE_MOTORS, MOTOR_REQUIRED, kind=declared(FileKind.MOTOR)):
+        first = bundled.get(row.raw("part_number"))
+        if first is None:
+            new.append(row)
+            continue
+        for column in sorted((row.cells.keys() | first.cells.keys()) - REPEATED_ROW_IGNORED):
+            if row.raw(column) != first.raw(column):
+                raise row.error(
+                    column,
+                    f"'{row.raw(column)}' differs from '{first.raw(column)}' in "
+                    f"{first.path} row {first.line}, which holds the same part",
+                    "the two bundled motor files must agree on a part they both list",
+                )
+    return new
+
+
+def _read_compatibility(
+    path: Path, motors: Sequence[MotorRecord], gearheads: Sequence[GearheadRecord]
+) -> frozenset[tuple[str, str]]:
+    """(motor, gearhead) part-number pairs of a compatibility file, both parts checked.
+
+    Raises:
+        CatalogueError: A row names a part the catalogue lacks (file, row and column).
+    """
+    motor_numbers = {m.part_number for m in motors}
+    gearhead_numbers = {g.part_number for g in gearheads}
+    pairs = set()
+    for row in read_rows(path, COMPATIBILITY_REQUIRED):
+        motor = row.text("motor_part_number", required=True)
+        gearhead = row.text("gearhead_part_number", required=True)
+        for column, value, known in (
+            ("motor_part_number", motor, motor_numbers),
+            ("gearhead_part_number", gearhead, gearhead_numbers),
+        ):
+            if value not in known:
+                raise row.error(column, f"no part {value} in the catalogue's files")
+        pairs.add((motor, gearhead))
+    return frozenset(pairs)
 
 
 def _read_gearhead_files(
@@ -286,7 +383,8 @@ def load_catalogue(
         motor_files: Extra motor CSV files.
         gearhead_files: Extra gearhead CSV files.
         extra_files: Extra CSV files of either kind, told apart by `file_kind`.
-        include_bundled: Start from the bundled maxon files.
+        include_bundled: Start from the bundled maxon files (EC flat, the full range, GP
+            gearheads and their compatibility).
 
     Raises:
         CatalogueError: a file is missing or malformed, or a part number appears twice (the
@@ -300,7 +398,18 @@ def load_catalogue(
     if include_bundled:
         motors.insert(0, (BUNDLED_MOTORS, declared(FileKind.MOTOR)))
         gearheads.insert(0, (BUNDLED_GEARHEADS, declared(FileKind.GEARHEAD)))
+    motor_records = _read_motor_files(
+        [p for p, _ in motors], [k for _, k in motors], with_range=include_bundled
+    )
+    gearhead_records = _read_gearhead_files([p for p, _ in gearheads], [k for _, k in gearheads])
+    if not include_bundled:
+        return Catalogue(motors=motor_records, gearheads=gearhead_records)
+    default = tuple(dict.fromkeys(m.family for m in motor_records if not m.winding))
     return Catalogue(
-        motors=_read_motor_files([p for p, _ in motors], [k for _, k in motors]),
-        gearheads=_read_gearhead_files([p for p, _ in gearheads], [k for _, k in gearheads]),
+        motors=motor_records,
+        gearheads=gearhead_records,
+        compatible_pairs=_read_compatibility(
+            BUNDLED_COMPATIBILITY, motor_records, gearhead_records
+        ),
+        default_families=default,
     )

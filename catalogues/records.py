@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import TypeVar
 
 from catalogues.errors import CatalogueError
+from catalogues.families import expand_families, group_names, in_group, is_group
 
 _T = TypeVar("_T")
 
@@ -68,6 +69,10 @@ class MotorRecord:
     """Where the row's values come from."""
     source_kind: str = ""
     """How much to trust the source, e.g. ``"official maxon product page ..."``."""
+    winding: str = ""
+    """Rows sharing a non-empty key repeat one winding (bearing, sensor or sterilisable variants
+    of one family, voltage, K_t and R); regressions count such rows once
+    (`catalogues.fits.distinct_windings`). ``""``: the row is its own winding."""
 
     @property
     def missing_fields(self) -> tuple[str, ...]:
@@ -130,6 +135,16 @@ def _matches(value: str, wanted: Iterable[str] | None) -> bool:
     return wanted is None or value.casefold() in {item.casefold() for item in wanted}
 
 
+def _family_matches(family: str, wanted: Iterable[str] | None) -> bool:
+    """`family` is named in `wanted` or belongs to a group named there (None: every family)."""
+    if wanted is None:
+        return True
+    return any(
+        family.casefold() == name.casefold() or (is_group(name) and in_group(family, name))
+        for name in wanted
+    )
+
+
 def _voltage_matches(voltage: float, wanted: Iterable[float] | None) -> bool:
     return wanted is None or any(math.isclose(voltage, float(v), abs_tol=1e-9) for v in wanted)
 
@@ -138,14 +153,26 @@ def _voltage_matches(voltage: float, wanted: Iterable[float] | None) -> bool:
 class Catalogue:
     """Motors and gearheads available to the designer.
 
-    Compatibility comes from the gearhead column ``compatible_ec_flat_motors_in_source`` (maxon's
-    combination data). A motor no gearhead lists gets none from `gearheads_for`: in the bundled
-    data that is every EC 90 flat (maxon lists no gearhead for it). Pair such motors explicitly
-    with `gearheads_in_families`, as the paper did with GP 52 C for the EC 90 flat.
+    Compatibility is maxon's combination data: the gearhead column
+    ``compatible_ec_flat_motors_in_source`` and the pairs of a compatibility file
+    (`compatible_pairs`). A motor neither lists gets none from `gearheads_for`: in the bundled
+    data that is every EC 90 flat (maxon lists no gearhead for it) and every configurable motor
+    (DCX, DC-max, ECX SPEED: maxon pairs them only with GPX gearheads, not in the GP file). Pair
+    such motors explicitly with `gearheads_in_families`, as the paper did with GP 52 C for the
+    EC 90 flat.
+
+    Motor families may be named by family or by group (`catalogues.families`). Where no family is
+    named (``None``), `default_families` apply.
     """
 
     motors: tuple[MotorRecord, ...]
     gearheads: tuple[GearheadRecord, ...]
+    compatible_pairs: frozenset[tuple[str, str]] = frozenset()
+    """(motor part number, gearhead part number) pairs from compatibility files."""
+    default_families: tuple[str, ...] | None = None
+    """Families meant when none are named; ``None``: every family. The bundled catalogue sets
+    the EC flat file's families (and a user file's), so the full maxon range is used only when
+    a session or command names its families."""
 
     @property
     def motor_families(self) -> tuple[str, ...]:
@@ -168,16 +195,18 @@ class Catalogue:
         """Motors of the given families (case-insensitive) and nominal voltages in V.
 
         Args:
-            families: Family names to keep; ``None`` keeps all.
+            families: Family or group names to keep; ``None`` keeps the `default_families`.
             voltages: Nominal voltages to keep; ``None`` keeps all (also those without one).
             bare_only: Leave out motors with integrated electronics.
             selectable_only: Keep only motors with a part number and full actuation data.
         """
         families, voltages = _frozen(families), _frozen(voltages)
+        if families is None:
+            families = self.default_families
         return tuple(
             motor
             for motor in self.motors
-            if _matches(motor.family, families)
+            if _family_matches(motor.family, families)
             and _voltage_matches(motor.voltage, voltages)
             and not (bare_only and motor.integrated_electronics)
             and not (selectable_only and not motor.selectable)
@@ -194,7 +223,8 @@ class Catalogue:
         """Raise unless every family is in the catalogue and every voltage in those families.
 
         Args:
-            families: Motor family names (case-insensitive); ``None`` means all.
+            families: Motor family or group names (case-insensitive); ``None`` means the
+                `default_families`.
             voltages: Nominal voltages in V; ``None`` means all.
             families_field: Where the families were given, for the message (a session key or
                 a CLI option).
@@ -204,13 +234,20 @@ class Catalogue:
             CatalogueError: Naming the field, the unknown value and the values there are.
         """
         families, voltages = _frozen(families), _frozen(voltages)
-        known = {family.casefold() for family in self.motor_families}
-        unknown = [family for family in families or () if family.casefold() not in known]
-        if unknown:
-            raise CatalogueError(
-                f"{families_field}: unknown motor family {', '.join(map(repr, unknown))}",
-                hint=f"the catalogue has {', '.join(self.motor_families)}",
-            )
+        for name in families or ():
+            try:
+                expand_families([name], self.motor_families)
+            except CatalogueError as error:
+                hint = error.hint
+                if not is_group(name):
+                    listed = self.motor_families
+                    shown = ", ".join(listed[:12]) + (", ..." if len(listed) > 12 else "")
+                    hint = (
+                        f"the catalogue has {shown} ({len(listed)} families; "
+                        "`codesign-tui catalogue families` lists them), or give a group: "
+                        f"{', '.join(group_names())}"
+                    )
+                raise CatalogueError(f"{families_field}: {error.message}", hint=hint) from None
         chosen = self.filter_motors(families, None, bare_only=False)
         offered = sorted({m.voltage for m in chosen if math.isfinite(m.voltage)})
         missing = [v for v in voltages or () if not _voltage_matches(float(v), offered)]
@@ -245,9 +282,19 @@ class Catalogue:
         )
 
     def gearheads_for(self, motor_part_number: str) -> tuple[GearheadRecord, ...]:
-        """Gearheads the source lists as compatible with the motor (may be empty)."""
+        """Gearheads the source lists as compatible with the motor (may be empty), in file order.
+
+        A gearhead counts when its compatibility column lists the motor or a compatibility file
+        pairs the two.
+        """
         self.motor(motor_part_number)
-        return tuple(g for g in self.gearheads if motor_part_number in g.compatible_motors)
+        pairs = self.compatible_pairs
+        return tuple(
+            g
+            for g in self.gearheads
+            if motor_part_number in g.compatible_motors
+            or (motor_part_number, g.part_number) in pairs
+        )
 
     def gearheads_in_families(self, families: Iterable[str]) -> tuple[GearheadRecord, ...]:
         """All gearheads of the given families (case-insensitive), e.g. ``["GP 52 C"]``."""

@@ -396,3 +396,27 @@ def test_skip_accepts_the_single_task_case() -> None:
     from sessions.runs.pipeline import Stage
 
     assert parse_skip(["select,single_task"]) == frozenset({Stage.SELECT, Case.SINGLE_TASK})
+
+
+def test_catalogue_families_lists_families_and_groups_with_counts(cli: Any) -> None:
+    result = cli("catalogue", "families", "--format", "json")
+    assert result.code == 0, result.stderr
+    listing = json.loads(result.stdout)
+    groups = {group["name"]: group for group in listing["groups"]}
+    assert groups["all"]["rows"] == 660 and groups["DCX"]["windings"] == 136
+    assert groups["DCX"]["with_gearhead"] == 0 and groups["EC-i"]["with_gearhead"] == 16
+    assert groups["EC flat"]["default"] and not groups["EC-i"]["default"]
+    assert len(listing["families"]) == 57
+    table = cli("catalogue", "families").stdout
+    assert "brushless GP" in table and "GPX" in table
+
+
+def test_catalogue_fit_each_group_counts_windings_once(cli: Any) -> None:
+    result = cli("catalogue", "fit", "--each", "--family", "DCX", "--family", "EC-i")
+    assert result.code == 0, result.stderr
+    assert "DCX (136 windings of 250 bare motors" in result.stdout
+    assert "EC-i (16 windings of 16 bare motors" in result.stdout
+    rows = cli("catalogue", "fit", "--each", "--family", "RE", "--format", "csv").stdout
+    lines = rows.splitlines()
+    assert lines[0].startswith("family,name,slope") and len(lines) == 1 + len(FIT_NAMES)
+    assert all(line.startswith("RE,") for line in lines[1:])

@@ -22,9 +22,12 @@ def catalogue() -> Catalogue:
 
 
 def test_bundled_files_load_every_row(catalogue: Catalogue) -> None:
-    assert len(catalogue.motors) == 46
+    # 46 EC flat rows, and the full range's 640 less the 26 EC flat rows it repeats
+    assert len(catalogue.motors) == 46 + 640 - 26
+    default = catalogue.filter_motors(bare_only=False)
+    assert len(default) == 46 and all(not motor.winding for motor in default)
     assert len(catalogue.gearheads) == 887
-    assert sum(1 for motor in catalogue.motors if motor.part_number) == 38
+    assert sum(1 for motor in default if motor.part_number) == 38
 
 
 def test_motor_500267_is_converted_to_si(catalogue: Catalogue) -> None:
@@ -175,7 +178,8 @@ def test_user_files_merge_with_bundled() -> None:
     catalogue = load_catalogue(
         motor_files=[DATA / "user_motors.csv"], gearhead_files=[DATA / "user_gearheads.csv"]
     )
-    assert len(catalogue.motors) == 47 and len(catalogue.gearheads) == 888
+    assert len(catalogue.motors) == 661 and len(catalogue.gearheads) == 888
+    assert "Test flat" in (catalogue.default_families or ())
     motor = catalogue.motor("TEST-M1")
     assert motor.source == "user_motors.csv, row 2"  # default when the file has no source
     assert [g.part_number for g in catalogue.gearheads_for("TEST-M1")] == ["TEST-G1"]

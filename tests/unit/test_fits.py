@@ -41,7 +41,8 @@ def test_fit_matches_polyfit_on_the_same_rows(
     rows = [
         (m.mass, getattr(m, field))
         for m in catalogue.motors
-        if not m.integrated_electronics
+        if not m.winding  # the default fit is on the EC flat file's rows
+        and not m.integrated_electronics
         and math.isfinite(m.mass)
         and math.isfinite(getattr(m, field))
     ]
