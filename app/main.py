@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from multiprocessing import resource_tracker
 from pathlib import Path
+from typing import ClassVar
 
 from textual.app import App
 
@@ -29,6 +30,10 @@ class CodesignApp(App[None]):
     CSS_PATH = "app.tcss"
     TITLE = "codesign-tui"
     COMMANDS = App.COMMANDS | {DesignerCommands}
+    HORIZONTAL_BREAKPOINTS: ClassVar[list[tuple[int, str]]] = [(0, "-narrow"), (100, "-wide")]
+    """Under 100 columns the screens get the class -narrow (app.tcss packs the tab strip)."""
+    VERTICAL_BREAKPOINTS: ClassVar[list[tuple[int, str]]] = [(0, "-short"), (36, "-tall")]
+    """Under 36 rows the screens get the class -short (app.tcss makes controls one line high)."""
 
     def __init__(self, session_path: Path | None = None, *, runner: Runner | None = None) -> None:
         super().__init__()

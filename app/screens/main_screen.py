@@ -11,7 +11,7 @@ from textual import on, work
 from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
 from textual.screen import Screen
-from textual.widgets import Footer, Header, Input, TabbedContent, TabPane
+from textual.widgets import Header, Input, TabbedContent, TabPane
 from textual.worker import Worker, WorkerState
 
 from app.dialogs.confirm_dialog import ConfirmDialog
@@ -21,6 +21,7 @@ from app.messages import RunFinished, StudyFinished
 from app.run_worker import EventRelay, PointRelay
 from app.screens.help_screen import HelpScreen
 from app.widgets.history_panel import HistoryPanel
+from app.widgets.key_footer import KeyFooter
 from app.widgets.results_panel import ResultsPanel
 from app.widgets.robot_panel import RobotPanel
 from app.widgets.run_panel import RunPanel
@@ -76,7 +77,7 @@ class MainScreen(Screen[None]):
         Binding("ctrl+s", "save", "Save", id="save", tooltip="Save the session"),
         Binding("f2", "save_as", "Save as", id="save_as", tooltip="Save the session elsewhere"),
         Binding("f5,ctrl+r", "run", "Run", id="run", tooltip="Run the pipeline on this session"),
-        Binding("f6", "cancel", "Cancel run", id="cancel", tooltip="Stop the running solve"),
+        Binding("f6", "cancel", "Cancel", id="cancel", tooltip="Stop the running solve"),
         Binding(
             "escape",
             "leave_field",
@@ -115,7 +116,7 @@ class MainScreen(Screen[None]):
                 yield HistoryPanel(id="history-panel")
             with TabPane("8 Studies", id="studies"):
                 yield StudiesPanel(id="studies-panel")
-        yield Footer()
+        yield KeyFooter()
 
     def on_mount(self) -> None:
         if self._catalogue_error is not None:

@@ -1,0 +1,60 @@
+"""At 80x24 the tab strip, the footer's run key and the Studies plots all show."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from textual.widgets import Tab
+from textual.widgets._footer import FooterKey
+
+from app.main import CodesignApp
+from app.widgets.studies_panel import StudiesPanel
+from sessions.runs.studies import DEFAULT_VALUES, StudyKind, StudyPoint, StudyResult
+from tests.tui.fake_runner import FakeRunner
+from tests.tui.layout_checks import fully_visible
+
+
+async def test_every_tab_label_shows_whole_at_80_columns(quick_session: Path) -> None:
+    app = CodesignApp(quick_session, runner=FakeRunner())
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        tabs = list(app.screen.query(Tab))
+        assert len(tabs) == 8
+        for tab in tabs:
+            assert tab.region.right <= 80, f"{tab.label.plain!r} cut at {tab.region}"
+
+
+async def test_footer_shows_run_and_save_on_every_tab_at_80_columns(quick_session: Path) -> None:
+    app = CodesignApp(quick_session, runner=FakeRunner())
+    async with app.run_test(size=(80, 24)) as pilot:
+        for tab in "12345678":
+            await pilot.press(tab)
+            await pilot.pause()
+            screen = app.screen
+            keys = {key.key: key for key in screen.query(FooterKey)}
+            palette = next(key for key in keys.values() if key.has_class("-command-palette"))
+            for wanted in ("f5", "ctrl+s"):
+                key = keys[wanted]
+                assert fully_visible(screen, key), f"tab {tab}: {wanted} hidden at {key.region}"
+                assert key.region.right <= palette.region.x, f"tab {tab}: {wanted} under ^p"
+
+
+def _point(value: float) -> StudyPoint:
+    return StudyPoint(
+        value, "converged", 40, 1.5, (0.3, 0.4, 0.2), (20.0, 30.0, 10.0), 5.0, 0.6, 11.0
+    )
+
+
+async def test_studies_plots_show_without_scrolling_at_80x24(quick_session: Path) -> None:
+    app = CodesignApp(quick_session, runner=FakeRunner())
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("8")
+        panel = app.screen.query_one(StudiesPanel)
+        points = tuple(_point(value) for value in DEFAULT_VALUES[StudyKind.W_T])
+        names = ("base_yaw", "shoulder_pitch", "elbow_pitch")
+        panel.finished(StudyResult(StudyKind.W_T, names, points, None))
+        await pilot.pause()
+        for plot_id in ("#studies-plot-metrics", "#studies-plot-design"):
+            plot = app.screen.query_one(plot_id)
+            assert plot.region.height >= 8, f"{plot_id} is {plot.region.height} rows"
+            assert fully_visible(app.screen, plot), f"{plot_id} at {plot.region}, below the fold"
