@@ -98,7 +98,12 @@ class ResultsPanel(VerticalScroll):
         )
         yield Label("Tasks (co-design)", classes="section-title")
         yield self._table(
-            "results-tasks", "Task", "Energy, J", "Duration, s", "Cost", "Pos. error, mm"
+            "results-tasks",
+            "Task",
+            "Energy, J",
+            "Duration, s",
+            "Cost",
+            "Pos. error, mm",
         )
         yield Label("Table I: mean per task", classes="section-title")
         yield self._table(
@@ -125,10 +130,18 @@ class ResultsPanel(VerticalScroll):
         table.add_columns(*columns)
         return table
 
+    @staticmethod
+    def _pin_summary(table: DataTable[str]) -> None:
+        """Keep the first row (the mean or median) under the header while the task rows
+        scroll (tables show at most 16 rows). Set only once the row exists: Textual fails to
+        draw an empty table with a fixed row."""
+        table.fixed_rows = 1
+
     def show(self, outcome: PipelineOutcome | None) -> None:
         """Fill every table and the plot from `outcome`."""
         self.outcome, self.joint, self.source_index = outcome, 0, 0
         for table in self.query(DataTable):
+            table.fixed_rows = 0
             table.clear()
         if outcome is None:
             self.query_one("#results-status", Static).update("No results yet: run the session.")
@@ -185,6 +198,14 @@ class ResultsPanel(VerticalScroll):
 
     def _fill_tasks(self, solve: SolveResult) -> None:
         table = self.query_one("#results-tasks", DataTable)
+        table.add_row(
+            f"mean of {len(solve.tasks)}",
+            number(solve.mean_energy),
+            number(solve.mean_duration),
+            number(solve.mean_cost),
+            "",
+        )
+        self._pin_summary(table)
         for task in solve.tasks:
             table.add_row(
                 task.name,
@@ -193,13 +214,6 @@ class ResultsPanel(VerticalScroll):
                 number(task.cost),
                 number(1e3 * task.position_error, 3),
             )
-        table.add_row(
-            "mean",
-            number(solve.mean_energy),
-            number(solve.mean_duration),
-            number(solve.mean_cost),
-            "",
-        )
 
     def _fill_cases(self, outcome: PipelineOutcome) -> None:
         table = self.query_one("#results-cases", DataTable)
@@ -222,6 +236,15 @@ class ResultsPanel(VerticalScroll):
         if report is None:
             table.add_row("Simulation was not run", "", "", "", "", "")
             return
+        table.add_row(
+            "median rel. error",
+            f"{report.energy_rel_error_median:.1%}",
+            "",
+            f"{report.cost_rel_error_median:.1%}",
+            "",
+            "",
+        )
+        self._pin_summary(table)
         for task in report.tasks:
             table.add_row(
                 task.name,
@@ -231,15 +254,6 @@ class ResultsPanel(VerticalScroll):
                 number(task.predicted_cost),
                 number(1e3 * task.position_error, 3),
             )
-        table.add_row(
-            f"median rel. error: energy {report.energy_rel_error_median:.1%}, "
-            f"cost {report.cost_rel_error_median:.1%}",
-            "",
-            "",
-            "",
-            "",
-            "",
-        )
 
     def _plot(self) -> None:
         plot = self.query_one(TorqueSpeedPlot)

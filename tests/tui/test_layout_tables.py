@@ -1,0 +1,58 @@
+"""Summary rows stay on screen: the tasks' mean and the simulation's median rel. error are
+pinned under the header of their (16-row) tables while 20 task rows scroll."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from textual.widgets import DataTable
+
+from app.main import CodesignApp
+from app.widgets.results_panel import ResultsPanel
+from sessions.runs.pipeline import PipelineOutcome
+from tests.tui.fake_runner import FakeRunner, RecordedRun
+
+COPIES = 20
+
+
+def _twenty_tasks(outcome: PipelineOutcome) -> PipelineOutcome:
+    """The recorded one-task run with its task listed 20 times (a real result, more rows)."""
+    assert outcome.codesign is not None and outcome.simulation is not None
+    solve = outcome.codesign
+    tasks = tuple(replace(solve.tasks[0], name=f"task {k + 1}") for k in range(COPIES))
+    report = outcome.simulation
+    simulated = tuple(replace(report.tasks[0], name=f"task {k + 1}") for k in range(COPIES))
+    return replace(
+        outcome,
+        codesign=replace(solve, tasks=tasks),
+        simulation=replace(report, tasks=simulated),
+    )
+
+
+def _visible_lines(table: DataTable) -> list[str]:
+    return [table.render_line(y).text for y in range(table.region.height)]
+
+
+async def test_summary_rows_stay_in_view_while_twenty_tasks_scroll(
+    recorded_run: RecordedRun,
+) -> None:
+    app = CodesignApp(recorded_run.session, runner=FakeRunner())
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("5")
+        panel = app.screen.query_one(ResultsPanel)
+        panel.show(_twenty_tasks(recorded_run.outcome))
+        await pilot.pause()
+        for table_id, summary in (
+            ("#results-tasks", f"mean of {COPIES}"),
+            ("#results-simulation", "median rel. error"),
+        ):
+            table = app.screen.query_one(table_id, DataTable)
+            assert table.row_count == COPIES + 1
+            assert table.region.height <= 17, "tables show at most 16 rows (+ header)"
+            for where in ("top", "end"):
+                if where == "end":
+                    table.move_cursor(row=table.row_count - 1)
+                    await pilot.pause()
+                lines = _visible_lines(table)
+                assert summary in lines[1], f"{table_id} at the {where}: {lines[:3]}"
+            assert f"task {COPIES} " in "\n".join(lines), "the last task scrolls into view"
