@@ -16,6 +16,7 @@ from app.dialogs.error_dialog import ErrorDialog
 from app.dialogs.path_dialog import PathDialog
 from app.dialogs.rank_dialog import RankDialog
 from app.formatting import number, percent_change
+from app.widgets.candidate_detail import candidate_detail, rejections_detail
 from codesign.errors import CodesignError
 from sessions.runs.pipeline import PipelineOutcome, Stage, StageStatus
 
@@ -60,13 +61,12 @@ class SelectionPanel(VerticalScroll):
 
     def compose(self) -> ComposeResult:
         yield Static(NOT_RUN, id="selection-status", markup=False)
-        yield self._table(
-            "selection-parts", "Joint", "Motor", "Motor kg", "Gearhead", "Ratio", "Gearhead kg"
-        )
         yield Label("Against the continuous optimum", classes="section-title")
         yield self._table("selection-compare", "", "Selected", "Continuous", "Change")
+        yield Label("Parts per joint", classes="section-title")
+        yield Static("", id="selection-parts")
         yield Label("Rejected combinations", classes="section-title")
-        yield self._table("selection-rejections", "Joint", "Motor", "Gearhead", "Reason")
+        yield Static("", id="selection-rejections")
 
     @staticmethod
     def _table(table_id: str, *columns: str) -> DataTable[str]:
@@ -108,13 +108,14 @@ class SelectionPanel(VerticalScroll):
             return f"Selection was skipped: {report.reason or 'nothing to select for'}"
         return f"Selection {report.status.value}: no candidate to show"
 
-    def _joint_name(self, joint: Any) -> str:
-        names = self.outcome.inputs.robot.joint_names if self.outcome else ()
-        return names[joint] if isinstance(joint, int) and joint < len(names) else str(joint)
+    @property
+    def _joint_names(self) -> tuple[str, ...]:
+        return tuple(self.outcome.inputs.robot.joint_names) if self.outcome else ()
 
     def _draw(self) -> None:
         for table in self.query(DataTable):
             table.clear()
+        self.query_one("#selection-parts", Static).update("")
         status = self.query_one("#selection-status", Static)
         candidate = self.shown
         if candidate is None:
@@ -130,17 +131,9 @@ class SelectionPanel(VerticalScroll):
             f"Active constraints: {'; '.join(described) or 'none'}"
             + (f"\n! Exceeds: {'; '.join(violations)}" if violations else "")
         )
-        parts = self.query_one("#selection-parts", DataTable)
-        for joint in getattr(candidate, "parts", ()):
-            motor, gearhead = joint.motor, joint.gearhead
-            parts.add_row(
-                self._joint_name(joint.joint),
-                f"{motor.part_number} {motor.name}",
-                number(motor.mass, 3),
-                f"{gearhead.part_number} {gearhead.name}",
-                number(gearhead.ratio, 4),
-                number(gearhead.mass, 3),
-            )
+        self.query_one("#selection-parts", Static).update(
+            candidate_detail(candidate, self._joint_names)
+        )
         self._fill_comparison(candidate)
         self._fill_rejections()
 
@@ -172,14 +165,7 @@ class SelectionPanel(VerticalScroll):
         )
 
     def _fill_rejections(self) -> None:
-        table = self.query_one("#selection-rejections", DataTable)
-        for rejection in self.rejections:
-            table.add_row(
-                self._joint_name(rejection.joint),
-                rejection.motor_part,
-                rejection.gearhead_part or "-",
-                rejection.reason,
-            )
+        self.query_one("#selection-rejections", Static).update(rejections_detail(self.rejections))
 
     def action_step(self, step: int) -> None:
         """Show the next or previous ranked candidate."""
