@@ -74,10 +74,32 @@ def _library(functions: Sequence[ca.Function], label: str) -> tuple[Path, str]:
     for function in functions:
         generator.add(function)
     source = generator.dump()
+    return _source_library(source, label), source
+
+
+def _source_library(source: str, label: str) -> Path:
+    """Where the library built from C `source` is (or would be) cached."""
     digest = hashlib.sha256(
         "\n".join([ca.__version__, " ".join(COMPILE_FLAGS), source]).encode()
     ).hexdigest()[:20]
-    return cache_directory() / f"{label}_{digest}.so", source
+    return cache_directory() / f"{label}_{digest}.so"
+
+
+def built_library(source: str, label: str) -> Path | None:
+    """The cached shared library of hand-written C `source`, compiled on first use.
+
+    None when compiling is off or impossible, or failed (logged as a warning, as `compiled`).
+    """
+    compiler = _compiler()
+    if compiler is None or os.environ.get("CODESIGN_NATIVE", "1") == "0":
+        return None
+    library = _source_library(source, label)
+    if not library.exists():
+        problem = _build(compiler, source, library)
+        if problem is not None:
+            _log.warning("compiling %s to C failed (%s); %s", label, problem, FALLBACK)
+            return None
+    return library
 
 
 def needs_compiling(functions: Sequence[ca.Function], label: str) -> bool:
@@ -91,21 +113,28 @@ def compiled(functions: Sequence[ca.Function], label: str) -> list[ca.Function]:
     Falls back to the originals when no compiler is found or compiling fails; the result is
     the same either way, only slower. A failure is logged as a warning (see `fallback_notices`).
     """
+    return compiled_library(functions, label)[0]
+
+
+def compiled_library(
+    functions: Sequence[ca.Function], label: str
+) -> tuple[list[ca.Function], Path | None]:
+    """`compiled(functions, label)` and the library they were loaded from (None: originals)."""
     compiler = _compiler()
     if compiler is None or os.environ.get("CODESIGN_NATIVE", "1") == "0":
-        return list(functions)
+        return list(functions), None
     library, source = _library(functions, label)
     if not library.exists():
         problem = _build(compiler, source, library)
         if problem is not None:
             _log.warning("compiling %s to C failed (%s); %s", label, problem, FALLBACK)
-            return list(functions)
+            return list(functions), None
     try:
-        return [ca.external(function.name(), str(library)) for function in functions]
+        return [ca.external(function.name(), str(library)) for function in functions], library
     except RuntimeError as error:
         first = str(error).strip().splitlines()[0] if str(error).strip() else "no detail"
         _log.warning("loading %s failed (%s); %s", library, first, FALLBACK)
-        return list(functions)
+        return list(functions), None
 
 
 @contextmanager

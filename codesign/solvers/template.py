@@ -15,6 +15,7 @@ import threading
 import time
 from abc import ABC, abstractmethod
 from collections.abc import Hashable, Sequence
+from contextlib import AbstractContextManager, nullcontext
 from dataclasses import dataclass, field
 from typing import Any, ClassVar, Generic, TypeVar
 
@@ -161,19 +162,19 @@ class SolveTemplate(ABC, Generic[Compiled]):
             with monitor.muted():
                 failure = self.check_start(compiled, numeric)
             monitor.reset(on_iteration, cancel, started)
-            self.arm_monitor(compiled, numeric)
             solve_started = time.perf_counter()
             try:
                 if failure is not None:
                     raise StartFailure(failure)
-                output = compiled.solver(
-                    x0=numeric.x0,
-                    lbx=numeric.lbx,
-                    ubx=numeric.ubx,
-                    lbg=compiled.lbg,
-                    ubg=compiled.ubg,
-                    p=numeric.parameters,
-                )
+                with self.armed(compiled, numeric):
+                    output = compiled.solver(
+                        x0=numeric.x0,
+                        lbx=numeric.lbx,
+                        ubx=numeric.ubx,
+                        lbg=compiled.lbg,
+                        ubg=compiled.ubg,
+                        p=numeric.parameters,
+                    )
                 stats = compiled.solver.stats()
             except RuntimeError as error:
                 output, stats = self.recover(error, compiled, numeric)
@@ -220,8 +221,10 @@ class SolveTemplate(ABC, Generic[Compiled]):
         """Why the start point cannot be solved from, or None (the monitor records nothing)."""
         return None
 
-    def arm_monitor(self, compiled: Compiled, numeric: NumericProblem) -> None:
-        """Anything the solver's callbacks need of this solve beyond the monitor's reset."""
+    def armed(self, compiled: Compiled, numeric: NumericProblem) -> AbstractContextManager:
+        """Anything the solver's callbacks need of this solve beyond the monitor's reset,
+        for the duration of the solver call."""
+        return nullcontext()
 
     def recover(
         self, error: RuntimeError, compiled: Compiled, numeric: NumericProblem

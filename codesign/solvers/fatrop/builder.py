@@ -12,7 +12,9 @@ description onto the stage chain and reads fatrop's statistics.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from contextlib import AbstractContextManager
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import casadi as ca
@@ -29,13 +31,14 @@ from codesign.ocp.setup import ProblemSetup
 from codesign.ocp.transcription import LIMIT_ROWS_LOWER, LIMIT_ROWS_UPPER
 from codesign.solvers.cache import SolverCache
 from codesign.solvers.description import ProblemDescription
+from codesign.solvers.fatrop import saved
 from codesign.solvers.fatrop.layout import StageLayout
 from codesign.solvers.fatrop.parameters import stage_parameters
 from codesign.solvers.fatrop.probe import IterationProbe
-from codesign.solvers.fatrop.regularity import first_non_finite
+from codesign.solvers.fatrop.regularity import CHECKED_FUNCTIONS, first_non_finite
 from codesign.solvers.fatrop.stage_functions import boundary_stage, final_stage, interval_stage
 from codesign.solvers.fatrop.stage_nlp import StageKinds, StageNlp
-from codesign.solvers.native import compiled, needs_compiling
+from codesign.solvers.native import compiled_library, needs_compiling
 from codesign.solvers.status import SolverOutcome, fatrop_outcome
 from codesign.solvers.template import (
     CompiledSolver,
@@ -50,6 +53,12 @@ STAGE_LIBRARY = "codesign_stages"
 """Name stem of the compiled stage-function libraries in the cache directory."""
 MAX_START_GRADIENT = 100.0
 """IPOPT's nlp_scaling_max_gradient: the largest objective gradient entry allowed at the start."""
+
+ASSEMBLY_SOURCES = tuple(
+    Path(__file__).with_name(name)
+    for name in ("builder.py", "layout.py", "stage_nlp.py", "probe.py", "probe_hooks.py")
+)
+"""The modules whose code shapes a built solver: a saved one is keyed on their source."""
 
 Vector = npt.NDArray[np.float64]
 
@@ -110,13 +119,11 @@ class StageCodesign(SolveTemplate[_Compiled]):
 
     def compile(self) -> _Compiled:
         kinds = self.stage_kinds()
-        kinds = kinds.with_functions(compiled(kinds.functions(), STAGE_LIBRARY))
+        native, library = compiled_library(kinds.functions(), STAGE_LIBRARY)
+        kinds = kinds.with_functions(native)
         nlp = StageNlp(self.layout, kinds)
         probe = IterationProbe(self.layout.size)
-        problem, functions = nlp.functions(probe)
-        probe.attach(functions["nlp_f"], functions["nlp_g"])
         options: dict[str, object] = {
-            "cache": functions,
             **self.layout.fatrop_structure(),
             "fatrop": self.setup.solver.fatrop_options(),
             "print_time": False,
@@ -126,7 +133,21 @@ class StageCodesign(SolveTemplate[_Compiled]):
             "calc_lam_p": False,
             "calc_lam_x": False,
         }
-        solver = ca.nlpsol("codesign_stages", "fatrop", problem, options)
+        # Only an all-C solver can be saved (`saved`): its libraries are named by content.
+        key = None
+        if probe.hooks is not None and library is not None:
+            key = saved.solver_key(
+                [library, probe.hooks.library, self.layout, options], ASSEMBLY_SOURCES
+            )
+        solver = saved.load(key) if key is not None else None
+        if solver is None:
+            problem, functions = nlp.functions(probe)
+            options["cache"] = functions
+            solver = ca.nlpsol("codesign_stages", "fatrop", problem, options)
+            if key is not None:
+                saved.save(key, solver)
+        functions = {name: solver.get_function(name) for name in CHECKED_FUNCTIONS}
+        probe.attach(functions["nlp_f"], functions["nlp_g"])
         lbg, ubg = self._row_bounds()
         return _Compiled(
             solver=solver,
@@ -221,9 +242,10 @@ class StageCodesign(SolveTemplate[_Compiled]):
         # fatrop steps through a NaN for ever, without calling back (see `regularity`).
         return first_non_finite(compiled.functions, self.layout, numeric.x0, numeric.parameters)
 
-    def arm_monitor(self, compiled: _Compiled, numeric: NumericProblem) -> None:
+    def armed(self, compiled: _Compiled, numeric: NumericProblem) -> AbstractContextManager:
         bounds = (numeric.lbx, numeric.ubx, compiled.lbg, compiled.ubg)
         compiled.probe.arm(numeric.parameters, numeric.objective_scale, bounds)
+        return compiled.probe.listening()
 
     def recover(
         self, error: RuntimeError, compiled: _Compiled, numeric: NumericProblem

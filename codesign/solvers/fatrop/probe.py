@@ -1,7 +1,7 @@
 """Progress reports and cancellation for fatrop, which has neither.
 
 fatrop calls no iteration callback and treats a failed evaluation as a number to step through,
-so a solve can neither report nor be stopped the way IPOPT's can. Two small `casadi.Callback`s
+so a solve can neither report nor be stopped the way IPOPT's can. Two small functions of x
 placed in the stage NLP (`codesign.solvers.fatrop.stage_nlp`) stand in:
 
 - the *probe* takes x and returns 0; it sits in the Lagrangian Hessian, which fatrop evaluates
@@ -13,25 +13,34 @@ placed in the stage NLP (`codesign.solvers.fatrop.stage_nlp`) stand in:
   exactly 1 and raises otherwise, which unwinds the solve at the next Jacobian evaluation. The
   solver wrapper catches that one error and returns the last reported iterate as "cancelled".
 
+Both are compiled C functions calling back into Python (`codesign.solvers.fatrop.probe_hooks`),
+so the solver holding them can be saved and loaded (`codesign.solvers.fatrop.saved`); without a
+C compiler they are `casadi.Callback`s, same behaviour, and the solver is not saved.
+
 The log, the report callback and the cancel request are the shared
 `codesign.solvers.monitor.IterationMonitor`'s, as for IPOPT.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
+
 import casadi as ca
+import numpy as np
 import numpy.typing as npt
 
 from codesign.ocp.results import IterationReport
+from codesign.solvers.fatrop.probe_hooks import NativeHooks, active, native_hooks
 from codesign.solvers.monitor import IterationMonitor
 
 
 class _OfX(ca.Callback):
-    """A callback from the decision vector x to one scalar."""
+    """A Python callback from the decision vector x to one scalar (the fallback hooks)."""
 
-    def __init__(self, name: str, size_x: int) -> None:
+    def __init__(self, name: str, probe: IterationProbe, size_x: int) -> None:
         ca.Callback.__init__(self)
-        self._size_x = size_x
+        self._probe, self._size_x = probe, size_x
         self.construct(name, {})
 
     def get_n_in(self) -> int:
@@ -47,33 +56,47 @@ class _OfX(ca.Callback):
         return ca.Sparsity.dense(1)
 
 
-class _Gate(_OfX):
-    """0 while the solve may go on, 1 once it must stop."""
-
-    def __init__(self, probe: IterationProbe, size_x: int) -> None:
-        self._probe = probe
-        super().__init__("cancel_gate", size_x)
-
+class _PythonProbe(_OfX):
     def eval(self, arg: list) -> list[float]:
-        return [1.0 if self._probe.monitor.stopping else 0.0]
+        self._probe.observe(np.asarray(arg[0], dtype=float).ravel())
+        return [0.0]
 
 
-class IterationProbe(_OfX):
+class _PythonGate(_OfX):
+    def eval(self, arg: list) -> list[float]:
+        return [self._probe.gate_value()]
+
+
+class IterationProbe:
     """x -> 0, once per fatrop iteration: records, reports and checks for cancel."""
 
-    def __init__(self, size_x: int) -> None:
+    def __init__(self, size_x: int, *, native: bool = True) -> None:
         self._progress: ca.Function | None = None
         self._arguments: list[ca.DM] = []
         self._objective_scale = 1.0
         self.monitor = IterationMonitor()
-        self.last_x: ca.DM | None = None
+        self.last_x: npt.NDArray[np.float64] | None = None
         """The latest iterate reported (a cancelled solve returns it)."""
-        super().__init__("iteration_probe", size_x)
-        self._gate = _Gate(self, size_x)
+        self.hooks: NativeHooks | None = native_hooks(size_x) if native else None
+        """The compiled probe and gate; None when they are Python callbacks."""
+        if self.hooks is None:
+            self._callbacks = (
+                _PythonProbe("iteration_probe", self, size_x),
+                _PythonGate("cancel_gate", self, size_x),
+            )
+
+    @property
+    def native(self) -> bool:
+        """Whether the probe and gate are compiled (the solver can then be saved)."""
+        return self.hooks is not None
+
+    def __call__(self, x: ca.MX) -> ca.MX:
+        """The probe as an expression of x (0)."""
+        return self.hooks.probe(x) if self.hooks is not None else self._callbacks[0](x)
 
     def gate(self, x: ca.MX) -> ca.MX:
         """The cancel gate as an expression of x (see the module docstring)."""
-        return self._gate(x)
+        return self.hooks.gate(x) if self.hooks is not None else self._callbacks[1](x)
 
     def attach(self, objective: ca.Function, constraints: ca.Function) -> None:
         """The NLP's objective and constraint functions of (x, p)."""
@@ -103,14 +126,31 @@ class IterationProbe(_OfX):
         self._arguments = [ca.DM(parameters)] + [ca.DM(b) for b in bounds]
         self.last_x = None
 
-    def eval(self, arg: list) -> list[float]:
-        if self.monitor.stopping:
-            return [0.0]
-        self.last_x = arg[0]
-        self.monitor.record(self._report(arg[0]))  # a stop shows through the gate
-        return [0.0]
+    @contextmanager
+    def listening(self) -> Iterator[None]:
+        """The compiled probe and gate of this thread report to this probe inside the block."""
+        with active(self):
+            yield
 
-    def _report(self, x: ca.DM) -> IterationReport:
+    # -- what the probe and the gate call -------------------------------------------------------
+
+    def observe(self, x: npt.NDArray[np.float64]) -> None:
+        """One iteration at x: record and report it, unless the solve is stopping."""
+        if self.monitor.stopping:
+            return
+        self.last_x = x
+        self.monitor.record(self._report(x))  # a stop shows through the gate
+
+    def gate_value(self) -> float:
+        """1 once the solve must stop, else 0."""
+        return 1.0 if self.monitor.stopping else 0.0
+
+    def interrupted(self, error: BaseException) -> None:
+        """An exception (e.g. a second Ctrl-C) inside a compiled hook: stop, and re-raise later."""
+        if self.monitor.callback_error is None:
+            self.monitor.callback_error = error
+
+    def _report(self, x: npt.NDArray[np.float64]) -> IterationReport:
         objective, violation = float("nan"), float("nan")
         if self._progress is not None and self._arguments:
             f, worst = self._progress(x, *self._arguments)

@@ -1,0 +1,124 @@
+"""Built fatrop solvers kept on disk, one per problem shape, so a later process loads, not builds.
+
+CasADi's fatrop interface sets itself up in time quadratic in the number of stages (it writes
+each stage block into a sparse pattern one slice at a time: 7 s of CPU at 50 tasks, 26 s at
+100). A solver saved with `Function.serialize` loads without repeating it. The file holds the
+whole MX graph with its index vectors (1.9 MB per task at N_p 35), so it is compressed (zlib,
+about 16x) and the folder is bounded: at most `MAX_FILES` files and `MAX_BYTES` in all, the
+least recently used removed first.
+
+A solver is saved only when everything in it is compiled C (stage functions and the probe):
+those are loaded from their libraries in the cache directory, whose names (content hashes) are
+part of the saved graph and of the key. The key also covers the layout, the solver options,
+CasADi's version and the source of the modules that assemble the NLP, so a change to any of
+them builds afresh. A file that cannot be read or loaded is removed and the solver is built.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+import os
+import tempfile
+import zlib
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+
+import casadi as ca
+
+from codesign.solvers.native import cache_directory
+
+FOLDER = "solvers"
+"""Sub-folder of the cache directory."""
+MAX_FILES = 8
+MAX_BYTES = 400_000_000
+SUFFIX = ".casadi.z"
+COMPRESSION = 1
+"""zlib level: 1 compresses the 95 MB of a 50-task solver to 6 MB in about 0.4 s; 6 to 5.4 MB
+in three times that."""
+
+_log = logging.getLogger(__name__)
+
+
+def solver_key(parts: Sequence[object], sources: Sequence[Path]) -> str:
+    """A file-name-safe key from the shape's description and the assembling modules' source."""
+    digest = hashlib.sha256(ca.__version__.encode())
+    for part in parts:
+        digest.update(repr(part).encode())
+    for source in sources:
+        digest.update(source.read_bytes())
+    return digest.hexdigest()[:24]
+
+
+def _path(key: str) -> Path:
+    return cache_directory() / FOLDER / f"fatrop_{key}{SUFFIX}"
+
+
+def load(key: str) -> ca.Function | None:
+    """The solver saved under `key`, or None (not saved, or unreadable: then removed)."""
+    path = _path(key)
+    try:
+        data = zlib.decompress(path.read_bytes())
+    except FileNotFoundError:
+        return None
+    except (OSError, zlib.error) as error:
+        _log.debug("dropping unreadable saved solver %s: %s", path, error)
+        path.unlink(missing_ok=True)
+        return None
+    try:
+        with _scratch(path.parent) as scratch:
+            scratch.write_bytes(data)
+            solver = ca.Function.load(str(scratch))
+    except (OSError, RuntimeError) as error:  # e.g. a library it names is gone
+        _log.debug("dropping saved solver %s that does not load: %s", path, error)
+        path.unlink(missing_ok=True)
+        return None
+    os.utime(path)  # recently used
+    return solver
+
+
+@contextmanager
+def _scratch(folder: Path) -> Iterator[Path]:
+    """A scratch file name in `folder`, removed afterwards."""
+    handle, name = tempfile.mkstemp(dir=folder, prefix=".scratch-")
+    os.close(handle)
+    try:
+        yield Path(name)
+    finally:
+        Path(name).unlink(missing_ok=True)
+
+
+def save(key: str, solver: ca.Function) -> None:
+    """Save `solver` under `key` (atomically), then bound the folder. Failures are ignored:
+    the cache only saves time."""
+    path = _path(key)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with _scratch(path.parent) as scratch:
+            solver.save(str(scratch))
+            scratch.write_bytes(zlib.compress(scratch.read_bytes(), COMPRESSION))
+            os.replace(scratch, path)
+    except (OSError, RuntimeError) as error:
+        _log.debug("could not save solver %s: %s", path, error)
+        return
+    prune(path.parent)
+
+
+def prune(folder: Path, max_files: int = MAX_FILES, max_bytes: int = MAX_BYTES) -> list[Path]:
+    """Remove the least recently used saved solvers beyond the bounds; return those removed."""
+    entries = []
+    for path in folder.glob(f"*{SUFFIX}"):
+        try:
+            status = path.stat()
+        except OSError:
+            continue
+        entries.append((status.st_mtime, status.st_size, path))
+    entries.sort(reverse=True)  # newest first
+    kept_bytes, removed = 0, []
+    for index, (_, size, path) in enumerate(entries):
+        kept_bytes += size
+        if index >= max_files or kept_bytes > max_bytes:
+            path.unlink(missing_ok=True)
+            removed.append(path)
+    return removed
