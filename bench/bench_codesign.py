@@ -29,10 +29,15 @@ from machine_info import cpu_model
 
 
 def run_one(
-    tasks: int, points: int, lifted: bool, solver_name: str, seed: int | None
+    tasks: int,
+    points: int,
+    lifted: bool,
+    solver_name: str,
+    seed: int | None,
+    threads: int | None = None,
 ) -> dict[str, object]:
     """One co-design in this process; returns its timings and outcome."""
-    started = time.perf_counter()
+    started, started_cpu = time.perf_counter(), time.process_time()
     import dataclasses
 
     from codesign.solvers.solve import solve_problem
@@ -44,6 +49,8 @@ def run_one(
     solver = dataclasses.replace(
         inputs.setup.solver, lift_shared=lifted, codesign_solver=solver_name
     )
+    if threads is not None:
+        solver = dataclasses.replace(solver, evaluation_threads=threads)
     setup = dataclasses.replace(inputs.setup, solver=solver)
     result = solve_problem(dataclasses.replace(inputs.problem, setup=setup))
     assert result.design is not None
@@ -52,6 +59,7 @@ def run_one(
         "status": result.status.value,
         "iterations": result.iterations,
         "wall_s": time.perf_counter() - started,
+        "cpu_s": time.process_time() - started_cpu,
         "ipopt_s": result.solver_time,
         "evaluation_s": result.evaluation_time,
         "mean_energy_J": result.mean_energy,
@@ -76,10 +84,13 @@ def main() -> None:
     parser.add_argument("--solver", choices=("fatrop", "ipopt"), default="fatrop")
     parser.add_argument("--cold-cache", action="store_true", help="an empty C cache per run")
     parser.add_argument("--seed", type=int, help="task seed (default: the session's, 7)")
+    parser.add_argument("--threads", type=int, help="fatrop evaluation threads (default: option)")
     parser.add_argument("--one", type=int, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.one is not None:
-        result = run_one(args.one, args.points, not args.plain, args.solver, args.seed)
+        result = run_one(
+            args.one, args.points, not args.plain, args.solver, args.seed, args.threads
+        )
         print(json.dumps(result))
         return
     layout = "stage chain" if args.solver == "fatrop" else ("plain" if args.plain else "lifted")
@@ -88,16 +99,20 @@ def main() -> None:
         f"machine: {machine()}; N_p = {args.points}; solver: {args.solver} ({layout}); "
         f"C cache: {cache}; task seed: {args.seed if args.seed is not None else 'session'}"
     )
-    print(f"{'N_t':>4} {'wall s':>8} {'iters':>6} {'solver s':>8} {'eval s':>7}  status, design")
+    print(
+        f"{'N_t':>4} {'wall s':>8} {'cpu s':>7} {'iters':>6} {'solver s':>8} {'eval s':>7}  "
+        "status, design"
+    )
     for tasks in args.tasks:
         runs = [_child(tasks, args) for _ in range(args.repeats)]
         median = {
             key: statistics.median(run[key] for run in runs)
-            for key in ("wall_s", "iterations", "ipopt_s", "evaluation_s")
+            for key in ("wall_s", "cpu_s", "iterations", "ipopt_s", "evaluation_s")
         }
         last = runs[-1]
         print(
-            f"{tasks:>4} {median['wall_s']:>8.1f} {median['iterations']:>6.0f} "
+            f"{tasks:>4} {median['wall_s']:>8.1f} {median['cpu_s']:>7.1f} "
+            f"{median['iterations']:>6.0f} "
             f"{median['ipopt_s']:>8.1f} {median['evaluation_s']:>7.1f}  {last['status']}, "
             f"m={last['motor_mass_kg']} n={last['gear_ratio']}",
             flush=True,
@@ -108,6 +123,7 @@ def _child(tasks: int, args: argparse.Namespace) -> dict:
     command = [sys.executable, __file__, "--one", str(tasks), "--points", str(args.points)]
     command += ["--solver", args.solver] + (["--plain"] if args.plain else [])
     command += ["--seed", str(args.seed)] if args.seed is not None else []
+    command += ["--threads", str(args.threads)] if args.threads is not None else []
     with tempfile.TemporaryDirectory() as scratch:
         env = dict(os.environ)
         if args.cold_cache:

@@ -1,6 +1,6 @@
 """Per-phase breakdown of one fatrop co-design on arm3, in a fresh process.
 
-    python bench/bench_phases.py --tasks 50 [--points 35] [--seed S] [--json]
+    python bench/bench_phases.py --tasks 50 [--points 35] [--seed S] [--threads N] [--json]
 
 Wraps the solve's steps with timers (wall and this process's CPU time) and prints where the
 time from process start to result goes:
@@ -25,6 +25,7 @@ so CPU time is printed next to wall time.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import subprocess
@@ -78,7 +79,7 @@ class Timers:
         setattr(owner, name, timed)
 
 
-def run_one(tasks: int, points: int, seed: int | None) -> dict[str, Any]:
+def run_one(tasks: int, points: int, seed: int | None, threads: int | None) -> dict[str, Any]:
     """One co-design in this process with timed phases; returns the phases and the outcome."""
     timers = Timers()
     import casadi as ca
@@ -91,6 +92,12 @@ def run_one(tasks: int, points: int, seed: int | None) -> dict[str, Any]:
 
     spec = with_overrides(default_session(), tasks=tasks, points=points, seed=seed)
     inputs = problem_inputs(spec)
+    problem = inputs.problem
+    if threads is not None:
+        solver = dataclasses.replace(problem.setup.solver, evaluation_threads=threads)
+        problem = dataclasses.replace(
+            problem, setup=dataclasses.replace(problem.setup, solver=solver)
+        )
     timers.wall["imports and session"] = time.perf_counter() - _STARTED
     timers.cpu["imports and session"] = time.process_time() - _STARTED_CPU
 
@@ -105,7 +112,7 @@ def run_one(tasks: int, points: int, seed: int | None) -> dict[str, Any]:
     timers.wrap(builder.StageCodesign, "check_start", "start")
     timers.wrap(template, "optimised_result", "result")
     solve_wall, solve_cpu = time.perf_counter(), time.process_time()
-    result = solve_problem(inputs.problem)
+    result = solve_problem(problem)
     solve_wall, solve_cpu = time.perf_counter() - solve_wall, time.process_time() - solve_cpu
     del ca
     compiled = builder.StageCodesign.cache.values()[-1]
@@ -149,15 +156,17 @@ def main() -> None:
     parser.add_argument("--tasks", type=int, default=50)
     parser.add_argument("--points", type=int, default=35)
     parser.add_argument("--seed", type=int)
+    parser.add_argument("--threads", type=int, help="evaluation threads (default: the option's)")
     parser.add_argument("--json", action="store_true", help="print the raw JSON only")
     parser.add_argument("--one", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.one:
-        print(json.dumps(run_one(args.tasks, args.points, args.seed)))
+        print(json.dumps(run_one(args.tasks, args.points, args.seed, args.threads)))
         return
     command = [sys.executable, __file__, "--one", "--tasks", str(args.tasks)]
     command += ["--points", str(args.points)]
     command += ["--seed", str(args.seed)] if args.seed is not None else []
+    command += ["--threads", str(args.threads)] if args.threads is not None else []
     started = time.perf_counter()
     done = subprocess.run(command, capture_output=True, text=True, check=True, env=os.environ)
     outer = time.perf_counter() - started

@@ -19,6 +19,7 @@ from codesign.model.tasks import random_tasks, validate_tasks
 from codesign.ocp.results import SolveStatus
 from codesign.ocp.transcription import Transcription
 from codesign.solvers.description import describe
+from codesign.solvers.fatrop import stage_nlp
 from codesign.solvers.fatrop.builder import StageCodesign
 from codesign.solvers.fatrop.parameters import stage_parameters
 from codesign.solvers.fatrop.stage_functions import boundary_stage, final_stage, interval_stage
@@ -81,6 +82,28 @@ def test_assembled_derivatives_are_exact(chain) -> None:
     scale = max(1.0, np.abs(hess_l).max())
     assert np.abs(np.asarray(gradient).ravel() - grad_l.ravel()).max() < 1e-9 * scale
     assert np.abs(np.asarray(ca.densify(hessian)) - hess_l).max() < 1e-12 * scale
+
+
+def test_threaded_evaluation_gives_the_serial_numbers(chain, monkeypatch) -> None:
+    builder, nlp, x, p = chain
+    monkeypatch.setattr(stage_nlp, "MIN_STAGES_PER_THREAD", 1)  # thread even these few stages
+    threaded = StageNlp(builder.layout, nlp.kinds, threads=2)
+    _, serial_functions = nlp.functions()
+    _, threaded_functions = threaded.functions()
+    inner = [f.class_name() for f in threaded_functions["nlp_hess_l"].find_functions()]
+    assert "ThreadMap" in inner, "really threaded"
+    lam = np.random.default_rng(4).normal(size=builder.layout.rows)
+    for name, arguments in [
+        ("nlp_f", [x, p]),
+        ("nlp_g", [x, p]),
+        ("nlp_grad_f", [x, p]),
+        ("nlp_jac_g", [x, p]),
+        ("nlp_hess_l", [x, p, 0.7, lam]),
+    ]:
+        serial = serial_functions[name].call(arguments)
+        parallel = threaded_functions[name].call(arguments)
+        for a, b in zip(serial, parallel, strict=True):
+            assert np.array_equal(np.asarray(ca.densify(a)), np.asarray(ca.densify(b))), name
 
 
 @pytest.mark.skipif(not native_enabled(), reason="no C compiler")

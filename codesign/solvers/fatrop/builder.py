@@ -121,7 +121,7 @@ class StageCodesign(SolveTemplate[_Compiled]):
         kinds = self.stage_kinds()
         native, library = compiled_library(kinds.functions(), STAGE_LIBRARY)
         kinds = kinds.with_functions(native)
-        nlp = StageNlp(self.layout, kinds)
+        nlp = StageNlp(self.layout, kinds, self.setup.solver.evaluation_threads)
         probe = IterationProbe(self.layout.size)
         options: dict[str, object] = {
             **self.layout.fatrop_structure(),
@@ -137,7 +137,8 @@ class StageCodesign(SolveTemplate[_Compiled]):
         key = None
         if probe.hooks is not None and library is not None:
             key = saved.solver_key(
-                [library, probe.hooks.library, self.layout, options], ASSEMBLY_SOURCES
+                [library, probe.hooks.library, self.layout, self.setup.solver, options],
+                ASSEMBLY_SOURCES,
             )
         solver = saved.load(key) if key is not None else None
         if solver is None:
@@ -147,7 +148,8 @@ class StageCodesign(SolveTemplate[_Compiled]):
             if key is not None:
                 saved.save(key, solver)
         functions = {name: solver.get_function(name) for name in CHECKED_FUNCTIONS}
-        probe.attach(functions["nlp_f"], functions["nlp_g"])
+        x, p = ca.MX.sym("x", self.layout.size), ca.MX.sym("p", nlp.parameter_count)
+        probe.attach(x, p, *nlp.objective_and_constraints(x, p))
         lbg, ubg = self._row_bounds()
         return _Compiled(
             solver=solver,

@@ -98,19 +98,18 @@ class IterationProbe:
         """The cancel gate as an expression of x (see the module docstring)."""
         return self.hooks.gate(x) if self.hooks is not None else self._callbacks[1](x)
 
-    def attach(self, objective: ca.Function, constraints: ca.Function) -> None:
-        """The NLP's objective and constraint functions of (x, p)."""
-        x = ca.MX.sym("x", objective.size1_in(0))
-        p = ca.MX.sym("p", objective.size1_in(1))
-        rows = constraints.size1_out(0)
+    def attach(self, x: ca.MX, p: ca.MX, objective: ca.MX, constraints: ca.MX) -> None:
+        """The NLP's objective and constraints as expressions of its symbols (x, p).
+
+        One graph for both: the stage functions are evaluated once per report, not twice.
+        """
+        rows = constraints.numel()
         lbx, ubx = ca.MX.sym("lbx", x.numel()), ca.MX.sym("ubx", x.numel())
         lbg, ubg = ca.MX.sym("lbg", rows), ca.MX.sym("ubg", rows)
-        g = constraints(x, p)
+        g = constraints
         worst = ca.mmax(ca.vertcat(lbx - x, x - ubx, lbg - g, g - ubg, 0))
         # One call returning two scalars: no large vectors cross into Python per iteration.
-        self._progress = ca.Function(
-            "progress", [x, p, lbx, ubx, lbg, ubg], [objective(x, p), worst]
-        )
+        self._progress = ca.Function("progress", [x, p, lbx, ubx, lbg, ubg], [objective, worst])
 
     def arm(
         self,

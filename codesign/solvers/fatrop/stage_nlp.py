@@ -20,6 +20,9 @@ import numpy.typing as npt
 from codesign.solvers.fatrop.layout import IntArray, StageLayout
 from codesign.solvers.fatrop.stage_functions import StageFunctions
 
+MIN_STAGES_PER_THREAD = 16
+"""Fewer stages than this per thread are evaluated serially (a thread's start costs more)."""
+
 
 @dataclass(frozen=True, slots=True)
 class StageKinds:
@@ -146,8 +149,8 @@ class _SparseAssembly:
 class StageNlp:
     """Global NLP functions of one stage layout, for CasADi's fatrop interface."""
 
-    def __init__(self, layout: StageLayout, kinds: StageKinds) -> None:
-        self.layout, self.kinds = layout, kinds
+    def __init__(self, layout: StageLayout, kinds: StageKinds, threads: int = 1) -> None:
+        self.layout, self.kinds, self.threads = layout, kinds, max(int(threads), 1)
         lay = layout
         final = np.array([lay.final_stage])
         # (kind, stages, control count, has a next stage)
@@ -188,9 +191,12 @@ class StageNlp:
         parameters = ca.reshape(p[group.parameters], group.kind.parameters, group.count)
         return [states, controls, parameters]
 
-    @staticmethod
-    def _mapped(function: ca.Function, count: int) -> ca.Function:
-        return function if count == 1 else function.map(count)
+    def _mapped(self, function: ca.Function, count: int) -> ca.Function:
+        """`function` over `count` stages side by side, on `threads` threads when worth it."""
+        if count == 1:
+            return function
+        threads = min(self.threads, count // MIN_STAGES_PER_THREAD)
+        return function.map(count, "thread", threads) if threads > 1 else function.map(count)
 
     def objective_and_constraints(self, x: ca.MX, p: ca.MX) -> tuple[ca.MX, ca.MX]:
         """(f, g) of the NLP."""
