@@ -85,10 +85,11 @@ def _source_library(source: str, label: str) -> Path:
     return cache_directory() / f"{label}_{digest}.so"
 
 
-def built_library(source: str, label: str) -> Path | None:
+def built_library(source: str, label: str, fallback: str = FALLBACK) -> Path | None:
     """The cached shared library of hand-written C `source`, compiled on first use.
 
-    None when compiling is off or impossible, or failed (logged as a warning, as `compiled`).
+    None when compiling is off or impossible, or failed (logged as a warning, as `compiled`,
+    ending with `fallback`: what happens instead).
     """
     compiler = _compiler()
     if compiler is None or os.environ.get("CODESIGN_NATIVE", "1") == "0":
@@ -97,7 +98,7 @@ def built_library(source: str, label: str) -> Path | None:
     if not library.exists():
         problem = _build(compiler, source, library)
         if problem is not None:
-            _log.warning("compiling %s to C failed (%s); %s", label, problem, FALLBACK)
+            _log.warning("compiling %s to C failed (%s); %s", label, problem, fallback)
             return None
     return library
 

@@ -122,7 +122,8 @@ class StageCodesign(SolveTemplate[_Compiled]):
         native, library = compiled_library(kinds.functions(), STAGE_LIBRARY)
         kinds = kinds.with_functions(native)
         nlp = StageNlp(self.layout, kinds, self.setup.solver.evaluation_threads)
-        probe = IterationProbe(self.layout.size)
+        # Compiled hooks only serve saving, which needs compiled stage functions too.
+        probe = IterationProbe(self.layout.size, native=library is not None)
         options: dict[str, object] = {
             **self.layout.fatrop_structure(),
             "fatrop": self.setup.solver.fatrop_options(),

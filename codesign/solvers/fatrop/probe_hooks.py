@@ -144,7 +144,8 @@ class NativeHooks:
 
 def native_hooks(size_x: int) -> NativeHooks | None:
     """The compiled probe and gate for x of `size_x`, or None (no compiler, or it failed)."""
-    library = built_library(_SOURCE.format(size=int(size_x)), f"{LIBRARY}{int(size_x)}")
+    source = _SOURCE.format(size=int(size_x))
+    library = built_library(source, f"{LIBRARY}{int(size_x)}", PYTHON_FALLBACK)
     if library is None:
         return None
     try:
