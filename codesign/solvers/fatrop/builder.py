@@ -124,30 +124,7 @@ class StageCodesign(SolveTemplate[_Compiled]):
         nlp = StageNlp(self.layout, kinds, self.setup.solver.evaluation_threads)
         # Compiled hooks only serve saving, which needs compiled stage functions too.
         probe = IterationProbe(self.layout.size, native=library is not None)
-        options: dict[str, object] = {
-            **self.layout.fatrop_structure(),
-            "fatrop": self.setup.solver.fatrop_options(),
-            "print_time": False,
-            "error_on_fail": False,
-            # The multipliers of p and the bound-multiplier post-processing would need
-            # derivatives of the oracle itself, which the compiled stage functions do not have.
-            "calc_lam_p": False,
-            "calc_lam_x": False,
-        }
-        # Only an all-C solver can be saved (`saved`): its libraries are named by content.
-        key = None
-        if probe.hooks is not None and library is not None:
-            key = saved.solver_key(
-                [library, probe.hooks.library, self.layout, self.setup.solver, options],
-                ASSEMBLY_SOURCES,
-            )
-        solver = saved.load(key) if key is not None else None
-        if solver is None:
-            problem, functions = nlp.functions(probe)
-            options["cache"] = functions
-            solver = ca.nlpsol("codesign_stages", "fatrop", problem, options)
-            if key is not None:
-                saved.save(key, solver)
+        solver = self._solver(nlp, probe, library)
         functions = {name: solver.get_function(name) for name in CHECKED_FUNCTIONS}
         x, p = ca.MX.sym("x", self.layout.size), ca.MX.sym("p", nlp.parameter_count)
         probe.attach(x, p, *nlp.objective_and_constraints(x, p))
@@ -162,6 +139,32 @@ class StageCodesign(SolveTemplate[_Compiled]):
             nlp=nlp,
             probe=probe,
         )
+
+    def _solver(self, nlp: StageNlp, probe: IterationProbe, library: Path | None) -> ca.Function:
+        """The fatrop solver of this shape: loaded when saved before, else built (and saved)."""
+        options: dict[str, object] = {
+            **self.layout.fatrop_structure(),
+            "fatrop": self.setup.solver.fatrop_options(),
+            "print_time": False,
+            "error_on_fail": False,
+            # The multipliers of p and the bound-multiplier post-processing would need
+            # derivatives of the oracle itself, which the compiled stage functions do not have.
+            "calc_lam_p": False,
+            "calc_lam_x": False,
+        }
+        # Only an all-C solver can be saved (`saved`): its libraries are named by content.
+        key = None
+        if probe.hooks is not None and library is not None:
+            parts = [library, probe.hooks.library, self.layout, self.setup.solver, options]
+            key = saved.solver_key(parts, ASSEMBLY_SOURCES)
+            solver = saved.load(key)
+            if solver is not None:
+                return solver
+        problem, functions = nlp.functions(probe)
+        solver = ca.nlpsol("codesign_stages", "fatrop", problem, {"cache": functions, **options})
+        if key is not None:
+            saved.save(key, solver)
+        return solver
 
     def _row_bounds(self) -> tuple[Vector, Vector]:
         """Gap rows are equalities; limit rows as LIMIT_ROWS_*; inner-node bounds in [-1, 1]."""
