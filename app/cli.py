@@ -91,6 +91,16 @@ def root(
         float | None,
         typer.Option("--w-t", help="Weight on task duration, J/s.", show_default=False),
     ] = None,
+    validate_tasks: Annotated[
+        int | None,
+        typer.Option(
+            "--validate-tasks",
+            metavar="N",
+            help="Validate the baseline, multi-task and single-task designs on N held-out "
+            "tasks drawn with another seed (tasks.validation_count; 0: off).",
+            show_default=False,
+        ),
+    ] = None,
     skip: Annotated[
         list[str] | None,
         typer.Option(
@@ -144,6 +154,7 @@ def root(
         "--points": points,
         "--seed": seed,
         "--w-t": w_t,
+        "--validate-tasks": validate_tasks,
         "--skip": skip,
         "--workers": workers,
         "--cluster": cluster,
@@ -165,6 +176,7 @@ def root(
             points=points,
             seed=seed,
             w_t=w_t,
+            validate_tasks=validate_tasks,
             skip=parse_skip(skip or ()),
             workers=workers,
             cluster=cluster,

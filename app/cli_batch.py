@@ -62,6 +62,7 @@ class BatchOptions:
     points: int | None = None
     seed: int | None = None
     w_t: float | None = None
+    validate_tasks: int | None = None
     skip: frozenset[Stage | Case] = frozenset()
     workers: int | None = None
     cluster: str | None = None
@@ -158,6 +159,7 @@ def run_batch(options: BatchOptions) -> ExitCode:
         points=options.points,
         seed=options.seed,
         w_t=options.w_t,
+        validate_tasks=options.validate_tasks,
     )
     size = check_session_size(spec, workers=1 if options.cluster else options.workers)
     if size.warning and not options.quiet:
@@ -167,11 +169,11 @@ def run_batch(options: BatchOptions) -> ExitCode:
         if session.bundled:
             ensure_folder(store_path.parent)
         outcome, stored = _run_with_store(spec, store_path, options)
+        summary = build_summary(outcome, stored=stored, store_path=store_path.absolute())
         if not options.quiet:
             solved = outcome.codesign.warnings if outcome.codesign is not None else ()
-            for warning in (*outcome.inputs.warnings, *solved):
+            for warning in (*outcome.inputs.warnings, *solved, *summary["warnings"]):
                 report_line("warning", warning)
-        summary = build_summary(outcome, stored=stored, store_path=store_path.absolute())
         if options.out is not None:  # first: stdout may be a pipe that closes early (| head)
             write_batch_outputs(options.out, summary, outcome)
         print_summary(stdout_console(), summary, options.output)

@@ -20,6 +20,7 @@ from rich.table import Table
 from rich.text import Text
 
 from codesign.studies.compare import CASE_TITLES, Case
+from codesign.studies.validation import VALIDATION_TITLES
 from sessions.runs.batch_outputs import json_ready, summary_text
 
 SELECTION_ROWS_SHOWN = 10
@@ -151,22 +152,61 @@ def _summary_blocks(summary: Mapping[str, Any]) -> list[_Block]:
     count = f"{summary['tasks']} tasks, {summary['points']} points"
     if "cases" in summary:
         rows = [
-            [CASE_TITLES[Case(name)], row["energy_J"], row["duration_s"], row["cost"]]
+            [
+                CASE_TITLES[Case(name)],
+                row["energy_J"],
+                row["duration_s"],
+                row["cost"],
+                row.get("missed", 0),
+                row.get("cost_on_target"),
+            ]
             for name, row in summary["cases"].items()
         ]
-        header = ["case", "energy [J]", "duration [s]", "cost"]
+        validation = summary.get("validation")
+        if validation is not None:
+            count += f"; held-out: {validation['tasks']} tasks, seed {validation['seed']}"
+            for label, row in validation["designs"].items():
+                cells = [row["energy_J"], row["duration_s"], row["cost"], row["missed"], None]
+                rows.append([VALIDATION_TITLES[label], *cells])
+        header = ["case", "energy [J]", "duration [s]", "cost", "missed (>1 mm)", "cost on target"]
         blocks.append((f"Table I: means over tasks ({count})", header, rows))
     if "design" in summary:
         rows = [[r["joint"], r["motor_mass_kg"], r["gear_ratio"]] for r in summary["design"]]
         blocks.append(("Table II: multi-task design", ["joint", "motor mass [kg]", "ratio"], rows))
+    if "multistart" in summary:
+        blocks.append(_multistart_block(summary["multistart"]))
     checks = summary.get("checks", {})
     simulation = summary.get("simulation", {})
     if checks or simulation:
-        rows = [[name, value] for name, value in {**checks, **simulation}.items()]
+        scalars = {k: v for k, v in {**checks, **simulation}.items() if not isinstance(v, list)}
+        rows = [[name, value] for name, value in scalars.items()]
         blocks.append(("Checks", ["check", "value"], rows))
+    if summary.get("warnings"):
+        rows = [[index + 1, line] for index, line in enumerate(summary["warnings"])]
+        blocks.append(("Warnings", ["#", "warning"], rows))
     if "selection" in summary:
         blocks.append(_selection_block(summary["selection"]))
     return blocks
+
+
+def _multistart_block(multistart: Mapping[str, Any]) -> _Block:
+    """Every co-design start: its cost and the design it ended at, and the spread."""
+    grid = multistart["screen_points"]
+    where = f"screened at N_p = {grid}, best refined" if grid else "each solved in full"
+    title = (
+        f"Multistart: {multistart['starts']} starts ({where}); worst/best "
+        f"{number(multistart['worst_over_best'], 5)}"
+    )
+    if multistart.get("refined_cost") is not None:
+        title += f"; refined cost {number(multistart['refined_cost'])}"
+    rows = []
+    for entry in multistart["designs"]:
+        mark = " *" if entry["start"] == multistart["best_start"] else ""
+        final = ", ".join(
+            f"{r['motor_mass_kg']:.2f} kg/{r['gear_ratio']:.3g}" for r in entry["final"]
+        )
+        rows.append([f"{entry['start']}{mark}", entry["cost"] if entry["usable"] else None, final])
+    return (title, ["start", "cost", "design (mass/ratio per joint)"], rows)
 
 
 def _selection_block(selection: Sequence[Mapping[str, Any]]) -> _Block:

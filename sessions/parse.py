@@ -256,6 +256,8 @@ def _robot(table: _Table, base_dir: Path) -> RobotSpec:
 def _tasks(table: _Table, base_dir: Path) -> TasksSpec:
     generator = table.table("generate")
     listed = tuple(_listed_task(entry) for entry in table.tables("list"))
+    validation_count = table.integer("validation_count", 0, low=0)
+    validation_seed = table.integer("validation_seed", None, low=0)
     table.close()
     generate = None
     if generator is not None:
@@ -276,7 +278,18 @@ def _tasks(table: _Table, base_dir: Path) -> TasksSpec:
     names = [task.name for task in listed if task.name is not None]
     if len(set(names)) != len(names):
         raise table.fail("list", "task names must be unique")
-    return TasksSpec(listed=listed, generate=generate)
+    if generate is not None and validation_seed == generate.seed:
+        raise table.fail(
+            "validation_seed",
+            f"equals generate.seed ({generate.seed}): the held-out tasks would be the same tasks",
+            hint="choose another seed, or leave validation_seed out (generate.seed + 1)",
+        )
+    return TasksSpec(
+        listed=listed,
+        generate=generate,
+        validation_count=validation_count,
+        validation_seed=validation_seed,
+    )
 
 
 def _listed_task(table: _Table) -> ListedTask:
@@ -376,6 +389,8 @@ def _solver(table: _Table, base_dir: Path) -> SolverSpec:
             linear_solver=table.text("linear_solver", choices=LINEAR_SOLVERS),
             print_level=table.integer("print_level", low=0, high=12),
             multistart=table.integer("multistart", low=1),
+            multistart_points=table.integer("multistart_points", low=0),
+            multistart_seed=table.integer("multistart_seed", low=0),
             codesign_solver=table.text("codesign_solver", choices=CODESIGN_SOLVERS),
         )
     )

@@ -94,6 +94,17 @@ class TasksSpec:
 
     listed: tuple[ListedTask, ...] = ()
     generate: GeneratedTasks | None = field(default_factory=GeneratedTasks)
+    validation_count: int = 0
+    """Held-out tasks drawn to validate the designs on (0: no held-out validation)."""
+    validation_seed: int | None = None
+    """Seed of the held-out tasks; None: the generator's seed + 1 (or 8 without one)."""
+
+    @property
+    def held_out_seed(self) -> int:
+        """The seed the held-out tasks are drawn with."""
+        if self.validation_seed is not None:
+            return self.validation_seed
+        return (self.generate.seed if self.generate is not None else 7) + 1
 
     @property
     def count(self) -> int:
@@ -182,8 +193,12 @@ class SolverSpec:
     """IPOPT's and fatrop's "acceptable" tolerance (looser than IPOPT's own default of 1e-6)."""
     linear_solver: str = "mumps"
     print_level: int = 0
-    multistart: int = 1
+    multistart: int = 4
     """Number of co-design starts (the landscape is non-convex; the engine reports the spread)."""
+    multistart_points: int = 12
+    """N_p the starts are screened at before the best is refined (0: every start in full)."""
+    multistart_seed: int = 20261213
+    """Seed of the random starting designs."""
     codesign_solver: str = "fatrop"
     """"fatrop" (the co-design as a stage chain) or "ipopt" (one sparse NLP with MUMPS)."""
 
@@ -251,6 +266,7 @@ def with_overrides(
     points: int | None = None,
     seed: int | None = None,
     w_t: float | None = None,
+    validate_tasks: int | None = None,
 ) -> SessionSpec:
     """Return `spec` with command-line overrides applied (None leaves a value as it is).
 
@@ -263,6 +279,7 @@ def with_overrides(
         seed: Seed of the task generator; the session must generate tasks (or `tasks` must add
             some).
         w_t: Weight on the duration, J/s (finite, > 0).
+        validate_tasks: Held-out tasks to validate the designs on (`tasks.validation_count`).
 
     Raises:
         SessionError: An override is out of range, or `seed` is given without generated tasks.
@@ -282,6 +299,16 @@ def with_overrides(
         if isinstance(points, bool) or int(points) != points or points < 3:
             raise SessionError(f"--points: expected an integer >= 3, got {points!r}")
         transcription = dataclasses.replace(transcription, points=int(points))
+    if validate_tasks is not None:
+        if (
+            isinstance(validate_tasks, bool)
+            or int(validate_tasks) != validate_tasks
+            or (validate_tasks < 0)
+        ):
+            raise SessionError(
+                f"--validate-tasks: expected an integer >= 0, got {validate_tasks!r}"
+            )
+        task_set = dataclasses.replace(task_set, validation_count=int(validate_tasks))
     weights = spec.weights
     if w_t is not None:
         if not math.isfinite(w_t) or w_t <= 0:
@@ -296,7 +323,12 @@ def _resize_tasks(task_set: TasksSpec, total: int) -> TasksSpec:
         raise SessionError(f"--tasks: expected an integer >= 1, got {total!r}")
     listed = task_set.listed[:total]
     remaining = int(total) - len(listed)
+    kept = {
+        "validation_count": task_set.validation_count,
+        "validation_seed": task_set.validation_seed,
+    }
     if remaining == 0:
-        return TasksSpec(listed=listed, generate=None)
+        return TasksSpec(listed=listed, generate=None, **kept)  # type: ignore[arg-type]
     generator = task_set.generate or GeneratedTasks()
-    return TasksSpec(listed=listed, generate=dataclasses.replace(generator, count=remaining))
+    generate = dataclasses.replace(generator, count=remaining)
+    return TasksSpec(listed=listed, generate=generate, **kept)  # type: ignore[arg-type]

@@ -261,6 +261,8 @@ def _lines(spec: SessionSpec, base_dir: Path | None) -> Iterator[str]:
     yield _line("linear_solver", s.linear_solver)
     yield _line("print_level", s.print_level)
     yield _line("multistart", s.multistart)
+    yield _line("multistart_points", s.multistart_points)
+    yield _line("multistart_seed", s.multistart_seed)
     yield _line("codesign_solver", s.codesign_solver)
     yield from ("", "[simulation]", _line("rate", sim.rate, "Hz"))
     yield _line("position_gain", sim.position_gain, "1/s")
@@ -291,6 +293,12 @@ def _task_lines(spec: SessionSpec) -> Iterator[str]:
     if tasks.generate is not None:
         generate = dataclasses.asdict(tasks.generate)
         yield from ("", "[tasks]", _line("generate", generate))
+    if tasks.validation_count or tasks.validation_seed is not None:
+        if tasks.generate is None:
+            yield from ("", "[tasks]")
+        yield _line("validation_count", tasks.validation_count)
+        if tasks.validation_seed is not None:
+            yield _line("validation_seed", tasks.validation_seed)
     for task in tasks.listed:
         yield from ("", "[[tasks.list]]")
         if task.name is not None:

@@ -12,11 +12,20 @@ from textual.containers import VerticalScroll
 from textual.widgets import DataTable, Label, Static
 
 from app.formatting import number, percent_change
+from app.widgets.held_out_rows import held_out_rows
+from app.widgets.multistart_view import MultistartView
+from app.widgets.run_warnings_view import (
+    RunWarningsView,
+    design_mark,
+    missed_mark,
+    simulation_mark,
+)
 from app.widgets.torque_speed_plot import TorqueSpeedPlot
 from codesign.model.actuation import ActuatorParameters
 from codesign.ocp.results import SolveResult
 from codesign.studies.compare import CASE_TITLES, Case
 from sessions.runs.pipeline import PipelineOutcome
+from sessions.runs.run_warnings import RunWarnings, run_warnings
 
 
 @dataclass(frozen=True, slots=True)
@@ -89,9 +98,12 @@ class ResultsPanel(VerticalScroll):
         self.outcome: PipelineOutcome | None = None
         self.joint = 0
         self.source_index = 0
+        self.warnings = RunWarnings()
 
     def compose(self) -> ComposeResult:
         yield Static("No results yet: run the session (F5).", id="results-status", markup=False)
+        yield RunWarningsView(id="results-warnings")
+        yield MultistartView(id="results-multistart")
         yield Label("Design per joint (initial -> optimised)", classes="section-title")
         yield self._table(
             "results-design", "Joint", "Motor mass, kg", "Gear ratio", "K_m", "Actuator mass, kg"
@@ -132,9 +144,14 @@ class ResultsPanel(VerticalScroll):
             table.clear()
         if outcome is None:
             self.query_one("#results-status", Static).update("No results yet: run the session.")
+            self.query_one(RunWarningsView).show(None)
+            self.query_one(MultistartView).show(None)
             self._plot()
             return
         self.query_one("#results-status", Static).update(self._status_text(outcome))
+        self.warnings = run_warnings(outcome)
+        self.query_one(RunWarningsView).show(self.warnings)
+        self.query_one(MultistartView).show(getattr(outcome, "multistart", None))
         if outcome.codesign is not None:
             self._fill_design(outcome, outcome.codesign)
             self._fill_tasks(outcome.codesign)
@@ -177,8 +194,8 @@ class ResultsPanel(VerticalScroll):
             )
             table.add_row(
                 name,
-                mass,
-                ratio,
+                mass + design_mark(self.warnings, name, "motor_mass"),
+                ratio + design_mark(self.warnings, name, "gear_ratio"),
                 number(float(actuator.motor_constant)) if actuator else "-",
                 number(float(actuator.actuator_mass)) if actuator else "-",
             )
@@ -209,12 +226,16 @@ class ResultsPanel(VerticalScroll):
         baseline = outcome.comparison.case(Case.BASELINE)
         for case in outcome.comparison.cases:
             table.add_row(
-                CASE_TITLES[case.case] + ("" if case.all_usable else " (!)"),
+                CASE_TITLES[case.case]
+                + ("" if case.all_usable else " (!)")
+                + missed_mark(self.warnings, case.case),
                 number(case.mean_energy),
                 number(case.mean_duration),
                 number(case.mean_cost),
                 percent_change(case.mean_energy, baseline.mean_energy) if baseline else "-",
             )
+        for row in held_out_rows(outcome.comparison):
+            table.add_row(*row)
 
     def _fill_simulation(self, outcome: PipelineOutcome) -> None:
         table = self.query_one("#results-simulation", DataTable)
@@ -222,9 +243,9 @@ class ResultsPanel(VerticalScroll):
         if report is None:
             table.add_row("Simulation was not run", "", "", "", "", "")
             return
-        for task in report.tasks:
+        for index, task in enumerate(report.tasks):
             table.add_row(
-                task.name,
+                task.name + simulation_mark(self.warnings, index),
                 number(task.energy),
                 number(task.predicted_energy),
                 number(task.cost),

@@ -194,6 +194,15 @@ STATUS_SEVERITY = (
 )
 
 
+UNUSABLE_MARK = "not usable: "
+"""Start of the warning that names a task whose solve did not reach a usable point."""
+
+
+def unusable_line(task: str, status: SolveStatus, return_code: str) -> str:
+    """The warning for a task whose solve ended at `status` (not usable)."""
+    return f"{UNUSABLE_MARK}{task}: the solver stopped with {status.value} ({return_code})"
+
+
 def combine_task_results(
     parts: Sequence[SolveResult], tasks: Sequence[TaskSpec], wall_time: float
 ) -> SolveResult:
@@ -221,4 +230,12 @@ def combine_task_results(
         max_constraint_violation=max(part.max_constraint_violation for part in parts),
         power_smoothing=first.power_smoothing,
         iteration_log=tuple(report for part in parts for report in part.iteration_log),
+        warnings=(
+            *dict.fromkeys(warning for part in parts for warning in part.warnings),
+            *(
+                unusable_line(part.tasks[0].name, part.status, part.return_code)
+                for part in parts
+                if not part.status.usable and part.tasks
+            ),
+        ),
     )

@@ -63,6 +63,9 @@ class TaskSimulation:
     """Root mean square of q_ref - q over joints and steps, rad."""
     saturation_time: float
     """Time during which any joint's torque command was clipped, s."""
+    feedback_share: float
+    """RMS of the controller's correction (applied minus feed-forward motor torque) over the RMS
+    of the feed-forward, all joints and steps: how much torque the optimised motion lacked."""
     timepts: FloatArray
     """Sample times, s, shape (K,)."""
     q: FloatArray
@@ -239,6 +242,8 @@ def _measure(
         job.plant.weights.w_t * trajectory.duration + job.plant.weights.w_pos * position_error**2
     )
     error = reference.q - q
+    feedback = float(np.sqrt(np.mean((applied - reference.tau_ff) ** 2)))
+    feed_forward = float(np.sqrt(np.mean(reference.tau_ff**2)))
     saturated = np.count_nonzero(np.any(applied != demand, axis=1))
     every = np.arange(0, applied.shape[0], job.plant.settings.record_every)
     return TaskSimulation(
@@ -253,6 +258,7 @@ def _measure(
         max_tracking_error=float(np.max(np.abs(error))),
         rms_tracking_error=float(np.sqrt(np.mean(error**2))),
         saturation_time=float(dt * saturated),
+        feedback_share=feedback / feed_forward if feed_forward > 0.0 else 0.0,
         timepts=every * dt,
         q=q[every],
         q_ref=reference.q[every],

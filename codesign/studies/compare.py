@@ -17,6 +17,8 @@ import numpy as np
 import numpy.typing as npt
 
 from codesign.model.design import Design
+from codesign.model.tasks import TaskSpec
+from codesign.ocp.assembly import UNUSABLE_MARK, unusable_line
 from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult, SolveStatus
 from codesign.parallel import WorkerPool, run_units, unit_cancel
@@ -26,6 +28,8 @@ from codesign.solvers.solve import (
     optimise_trajectories,
     solve_problem,
 )
+from codesign.studies.flags import TaskMiss, task_misses
+from codesign.studies.validation import ValidationResult, validate_designs
 
 
 class Case(StrEnum):
@@ -85,12 +89,41 @@ class CaseResult:
         """Whether every solve of the case reached a usable point."""
         return all(status.usable for status in self.statuses)
 
+    @property
+    def misses(self) -> tuple[TaskMiss, ...]:
+        """The tasks whose payload ended away from the target (`flags.MISS_TOLERANCE`)."""
+        tasks = [task for solve in self.solves for task in solve.tasks]
+        return task_misses(tasks)
+
+    @property
+    def mean_cost_on_target(self) -> float:
+        """Mean cost over the tasks that reached their target (NaN when none did)."""
+        missed = {miss.index for miss in self.misses}
+        kept = [cost for index, cost in enumerate(self.cost) if index not in missed]
+        return float(np.mean(kept)) if kept else float("nan")
+
+    @property
+    def unusable_solves(self) -> tuple[str, ...]:
+        """Why the case is not `all_usable`: one line per solve (or per task of a solve made
+        task by task) that did not reach a usable point; empty when every solve did."""
+        lines: list[str] = []
+        for solve in self.solves:
+            if solve.status.usable:
+                continue
+            found = [w for w in solve.warnings if w.startswith(UNUSABLE_MARK)]
+            if not found and len(solve.tasks) == 1:
+                found = [unusable_line(solve.tasks[0].name, solve.status, solve.return_code)]
+            lines.extend(found or [f"solver stopped with {solve.status.value}"])
+        return tuple(lines)
+
 
 @dataclass(frozen=True, slots=True, eq=False)
 class CaseComparison:
     """Table I (the cases) and Table II (the multi-task design)."""
 
     cases: tuple[CaseResult, ...]
+    validation: ValidationResult | None = None
+    """The designs on held-out tasks (`codesign.studies.validation`), when asked for."""
 
     def case(self, case: Case) -> CaseResult | None:
         """The result of one case, if it was run."""
@@ -133,13 +166,16 @@ def compare_cases(
     cluster: str | None = None,
     pool: WorkerPool | None = None,
     on_iteration: IterationCallback | None = None,
-    on_progress: Callable[[Case, int, int], None] | None = None,
+    on_progress: Callable[[str, int, int], None] | None = None,
     cancel: Callable[[], bool] | None = None,
+    held_out: HeldOutTasks | None = None,
 ) -> CaseComparison:
     """Run the requested cases of Table I; reuses `codesign_result` for case 3 when given.
 
     Case 4's co-designs run on `pool` (the run's worker pool) or, without one, on a pool of
-    `workers` processes or the Dask `cluster`, opened for the case.
+    `workers` processes or the Dask `cluster`, opened for the case. With `held_out`, the
+    baseline, multi-task and first single-task designs are then validated on those tasks
+    (progress reported as the case `validation`).
     """
     robot, tasks, setup = problem.robot, problem.tasks, problem.setup
     initial = problem.initial_design
@@ -181,12 +217,70 @@ def compare_cases(
         if solved is codesign_result:  # reused: its iterations belong to the co-design stage
             summary = dataclasses.replace(summary, iterations=0)
         results.append(summary)
-    return CaseComparison(tuple(results))
+    comparison = CaseComparison(tuple(results))
+    if held_out is None or (cancel is not None and cancel()):
+        return comparison
+    validation = _validation(
+        problem, comparison, codesign_result, held_out, pool, workers, on_progress, cancel
+    )
+    return dataclasses.replace(comparison, validation=validation)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class HeldOutTasks:
+    """Tasks drawn apart from the problem's, to validate its designs on."""
+
+    seed: int
+    tasks: tuple[TaskSpec, ...]
+
+
+VALIDATION_PROGRESS = "validation"
+"""The name `on_progress` reports the held-out validation under (in place of a Case)."""
+
+
+def _validation(
+    problem: CodesignProblem,
+    comparison: CaseComparison,
+    codesign_result: SolveResult | None,
+    held_out: HeldOutTasks,
+    pool: WorkerPool | None,
+    workers: int | None,
+    on_progress: Callable[[str, int, int], None] | None,
+    cancel: Callable[[], bool] | None,
+) -> ValidationResult | None:
+    """The held-out validation of the comparison's designs (solving those it lacks)."""
+    multi = comparison.codesign_design
+    if multi is None:
+        solved = codesign_result or solve_problem(problem, cancel=cancel)
+        multi = solved.design if solved.status.usable else None
+    single_case = comparison.case(Case.SINGLE_TASK)
+    if single_case is not None and single_case.designs:
+        single: Design | None = single_case.designs[0]
+    else:
+        first = single_task_codesign(problem, 0)
+        single = first.design if first.status.usable else None
+    designs = [("baseline", problem.initial_design)]
+    designs += [(label, d) for label, d in (("codesign", multi), ("single_task", single)) if d]
+
+    def progressed(done: int, total: int) -> None:
+        if on_progress is not None:
+            on_progress(VALIDATION_PROGRESS, done, total)
+
+    return validate_designs(
+        problem,
+        held_out.tasks,
+        designs,
+        seed=held_out.seed,
+        pool=pool,
+        workers=workers,
+        on_progress=progressed,
+        cancel=cancel,
+    )
 
 
 def _single_task_case(
     problem: CodesignProblem,
-    on_progress: Callable[[Case, int, int], None] | None,
+    on_progress: Callable[[str, int, int], None] | None,
     cancel: Callable[[], bool] | None,
     *,
     workers: int | None,

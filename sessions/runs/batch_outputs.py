@@ -23,6 +23,14 @@ marked *(stage)* is absent when that stage did not run (skipped, or the run stop
       "energy_J": float, "duration_s": float, "cost": float
     }
   },
+  "multistart": {                     # (codesign, solver.multistart > 1) the starts' spread
+    "starts": int, "screen_points": int,   # screen_points 0: every start solved in full
+    "seed": int, "best_start": int,
+    "best_cost": float, "worst_cost": float, "worst_over_best": float,  # over usable starts,
+    "refined_cost": float | null,     # at screen_points when screened; refined: the full
+    "designs": [{"start": int, "usable": bool, "cost": float,           # co-design kept
+                 "initial": [{"joint", "motor_mass_kg", "gear_ratio"}], "final": [...]}]
+  },
   "design": [                         # (codesign, else compare) Table II, one row per joint
     {"joint": str, "motor_mass_kg": float, "gear_ratio": float}
   ],
@@ -41,7 +49,12 @@ marked *(stage)* is absent when that stage did not run (skipped, or the run stop
      "parts": [{"joint": str, "motor": str, "gearhead": str}]}   # part numbers
   ],
   "simulation": {                     # (simulate) simulated vs. predicted energy, relative
-    "energy_rel_error_median": float, "energy_rel_error_max": float
+    "energy_rel_error_median": float, "energy_rel_error_max": float,
+    "energy_tolerance": float,        # relative gap above which a task is flagged
+    "disagreements": [                # tasks out of tolerance (gap also > 0.1 J)
+      {"task": str, "index": int, "predicted_energy_J": float, "simulated_energy_J": float,
+       "relative_gap": float, "cause": "saturation" | "coarse_grid", "explanation": str}
+    ]
   },
   "software": {str: str},             # python and package versions the run used
   "run_id": int | null,               # the run's id in the result store
@@ -77,9 +90,15 @@ from codesign.files import write_text_atomically
 from codesign.model.design import Design
 from codesign.selection.bom import spreadsheet_safe
 from codesign.selection.candidates import SelectionResult
+from codesign.simulation.agreement import ENERGY_TOLERANCE
 from codesign.studies.compare import Case, CaseComparison
+from codesign.studies.flags import MISS_TOLERANCE
+from codesign.studies.multistart import MultistartSpread
+from codesign.studies.validation import ValidationResult
 from sessions.runs.output_folder import OUT_HINT, ensure_folder
 from sessions.runs.pipeline import PipelineOutcome
+from sessions.runs.run_warnings import run_warnings
+from sessions.runs.stage_records import miss_rows
 from sessions.store import software_versions
 from sessions.store_records import StoredRun
 
@@ -114,9 +133,28 @@ def build_summary(
     }
     if outcome.comparison is not None:
         summary["cases"] = case_rows(outcome.comparison)
+        if outcome.comparison.validation is not None:
+            summary["validation"] = validation_rows(outcome.comparison.validation)
     design = _design(outcome)
     if design is not None:
         summary["design"] = design_rows(inputs.robot.joint_names, design)
+    doubts = run_warnings(outcome)
+    summary["warnings"] = list(doubts.lines())
+    if outcome.codesign is not None and outcome.codesign.design is not None:
+        summary["design_warnings"] = [
+            {
+                "joint": flag.joint,
+                "quantity": flag.quantity,
+                "value": flag.value,
+                "kind": flag.kind,
+                "message": flag.message,
+            }
+            for flag in doubts.design
+        ]
+    if outcome.multistart is not None:
+        summary["multistart"] = multistart_rows(
+            outcome.multistart, inputs.robot.joint_names, seed=inputs.multistart.seed
+        )
     if outcome.codesign is not None:
         summary["checks"] = {
             "max_dynamics_residual_Nm": outcome.codesign.max_dynamics_residual,
@@ -130,6 +168,19 @@ def build_summary(
         summary["simulation"] = {
             "energy_rel_error_median": simulation.energy_rel_error_median,
             "energy_rel_error_max": simulation.energy_rel_error_max,
+            "energy_tolerance": ENERGY_TOLERANCE,
+            "disagreements": [
+                {
+                    "task": item.name,
+                    "index": item.index,
+                    "predicted_energy_J": item.predicted_energy,
+                    "simulated_energy_J": item.simulated_energy,
+                    "relative_gap": item.relative_gap,
+                    "cause": item.cause,
+                    "explanation": item.explanation,
+                }
+                for item in doubts.simulation
+            ],
         }
     summary["software"] = dict(stored.info.versions) if stored else software_versions()
     summary["run_id"] = outcome.run_id
@@ -137,18 +188,70 @@ def build_summary(
     return json_ready(summary)
 
 
-def case_rows(comparison: CaseComparison) -> dict[str, dict[str, float]]:
-    """Table I: mean energy (J), duration (s) and cost per case that ran, in Table I order."""
-    rows: dict[str, dict[str, float]] = {}
+def case_rows(comparison: CaseComparison) -> dict[str, dict[str, Any]]:
+    """Table I: mean energy (J), duration (s) and cost per case that ran, in Table I order,
+    with the tasks that missed their target."""
+    rows: dict[str, dict[str, Any]] = {}
     for case in Case:
         result = comparison.case(case)
         if result is not None:
+            misses = result.misses
             rows[case.value] = {
                 "energy_J": result.mean_energy,
                 "duration_s": result.mean_duration,
                 "cost": result.mean_cost,
+                "missed": len(misses),
+                "cost_on_target": result.mean_cost_on_target,
+                "miss_tolerance_m": MISS_TOLERANCE,
+                "missed_tasks": miss_rows(misses),
             }
     return rows
+
+
+def validation_rows(validation: ValidationResult) -> dict[str, Any]:
+    """The held-out validation: seed, task count, and per design its means and misses."""
+    return {
+        "seed": validation.seed,
+        "tasks": len(validation.tasks),
+        "designs": {
+            row.label: {
+                "energy_J": row.mean_energy,
+                "duration_s": row.mean_duration,
+                "cost": row.mean_cost,
+                "missed": len(row.misses),
+                "status": row.result.status.value,
+            }
+            for row in validation.rows
+        },
+    }
+
+
+def multistart_rows(
+    spread: MultistartSpread, joint_names: Sequence[str], *, seed: int
+) -> dict[str, Any]:
+    """The starts of a multistart co-design: the spread of their costs and every design."""
+    return {
+        "starts": len(spread.starts),
+        "screen_points": spread.screen_points,
+        "seed": seed,
+        "best_start": spread.best_start,
+        "best_cost": spread.best_cost,
+        "worst_cost": spread.worst_cost,
+        "worst_over_best": spread.worst_over_best,
+        "refined_cost": spread.refined_cost,
+        "designs": [
+            {
+                "start": index,
+                "usable": usable,
+                "cost": cost,
+                "initial": design_rows(joint_names, start),
+                "final": design_rows(joint_names, final) if final is not None else [],
+            }
+            for index, (start, final, cost, usable) in enumerate(
+                zip(spread.starts, spread.designs, spread.costs, spread.usable, strict=True)
+            )
+        ],
+    }
 
 
 def design_rows(joint_names: Sequence[str], design: Design) -> list[dict[str, Any]]:
@@ -159,9 +262,7 @@ def design_rows(joint_names: Sequence[str], design: Design) -> list[dict[str, An
     ]
 
 
-def selection_rows(
-    selection: SelectionResult, joint_names: Sequence[str]
-) -> list[dict[str, Any]]:
+def selection_rows(selection: SelectionResult, joint_names: Sequence[str]) -> list[dict[str, Any]]:
     """The ranked catalogue combinations of a `SelectionResult`, best first."""
     return [
         {

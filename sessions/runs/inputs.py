@@ -5,7 +5,8 @@ The CLI and the TUI both go through `problem_inputs`, so a session means the sam
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import dataclasses
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -37,6 +38,8 @@ from codesign.solvers.solve import (
     SolverOptions,
     solve_problem,
 )
+from codesign.studies.compare import HeldOutTasks
+from codesign.studies.multistart import MultistartSettings
 from sessions.spec import SessionSpec
 
 
@@ -52,6 +55,10 @@ class ProblemInputs:
     friction: FrictionModel
     simulation: SimulationSettings
     warnings: tuple[str, ...]
+    held_out: HeldOutTasks | None = None
+    """Tasks drawn apart from the training set to validate the designs on (None: off)."""
+    multistart: MultistartSettings = field(default_factory=lambda: MultistartSettings(starts=1))
+    """The co-design's starts and their screening (`solver.multistart*`)."""
 
     @property
     def robot(self) -> RobotModel:
@@ -240,6 +247,13 @@ def problem_inputs(spec: SessionSpec) -> ProblemInputs:
     _check_fits_cover(actuation.fits, bounds)
     warnings = (*robot.warnings, *actuation.warnings_for(initial))
     problem = CodesignProblem(robot, tasks, actuation, initial, bounds, setup)
+    held_out = session_held_out(spec, robot)
+    multistart = MultistartSettings(
+        starts=spec.solver.multistart,
+        screen_points=spec.solver.multistart_points,
+        seed=spec.solver.multistart_seed,
+    )
+    multistart.validate()
     return ProblemInputs(
         spec=spec,
         problem=problem,
@@ -248,7 +262,22 @@ def problem_inputs(spec: SessionSpec) -> ProblemInputs:
         friction=actuation.friction,
         simulation=_simulation_settings(spec),
         warnings=tuple(warnings),
+        held_out=held_out,
+        multistart=multistart,
     )
+
+
+def session_held_out(spec: SessionSpec, robot: RobotModel) -> HeldOutTasks | None:
+    """The held-out tasks of `tasks.validation_count` (None when it is 0), named `held-out i`,
+    drawn in the generator's space with `tasks.validation_seed`."""
+    count = spec.tasks.validation_count
+    if count <= 0:
+        return None
+    space = spec.tasks.generate.space if spec.tasks.generate is not None else "joint"
+    seed = spec.tasks.held_out_seed
+    drawn = random_tasks(robot, count, seed, space=space)
+    named = [dataclasses.replace(task, name=f"held-out {i + 1}") for i, task in enumerate(drawn)]
+    return HeldOutTasks(seed, validate_tasks(robot, named))
 
 
 def session_codesign(
@@ -276,10 +305,13 @@ def session_size(spec: SessionSpec, joints: int, *, workers: int | None = None) 
         spec: The session, overrides applied.
         joints: nv of the session's robot.
         workers: Local worker processes the run may use (None: one per core); with multistart
-            the extra starts run that many at a time beside the first one's process.
+            the extra starts run that many at a time beside the first one's process (when
+            they are screened on a coarser grid, the full co-design runs alone).
     """
     starts, count = spec.solver.multistart, workers or default_workers()
     parallel = min(count, starts - 1) if starts > 1 and count > 1 else 0
+    if 3 <= spec.solver.multistart_points < spec.transcription.points:
+        parallel = 0  # screening: coarse co-designs first, then the one full one alone
     return ProblemSize(
         tasks=spec.tasks.count,
         points=spec.transcription.points,

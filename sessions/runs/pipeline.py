@@ -19,6 +19,7 @@ from codesign.selection.candidates import SelectionResult
 from codesign.simulation.closed_loop import SimulationReport
 from codesign.solvers.native import fallback_notices
 from codesign.studies.compare import Case, CaseComparison
+from codesign.studies.multistart import MultistartSpread
 from sessions.runs.inputs import ProblemInputs, problem_inputs
 from sessions.runs.run_state import RunState
 from sessions.runs.stage_outcomes import (
@@ -71,6 +72,8 @@ class PipelineOutcome:
     run_id: int | None
     inputs: ProblemInputs
     codesign: SolveResult | None = None
+    multistart: MultistartSpread | None = None
+    """The spread of the co-design's starts, when it had more than one."""
     comparison: CaseComparison | None = None
     simulation: SimulationReport | None = None
     selection: SelectionResult | None = None
@@ -125,6 +128,7 @@ def run_pipeline(
         run_id=run_id,
         inputs=inputs,
         codesign=run.codesign,
+        multistart=run.multistart,
         comparison=run.comparison,
         simulation=run.simulation,
         selection=run.selection,

@@ -10,6 +10,7 @@ from codesign.parallel import WorkerPool
 from codesign.selection.candidates import SelectionResult
 from codesign.simulation.closed_loop import SimulationReport
 from codesign.studies.compare import Case, CaseComparison
+from codesign.studies.multistart import MultistartSpread
 from sessions.runs.inputs import ProblemInputs
 from sessions.runs.stage_outcomes import (
     EventCallback,
@@ -41,6 +42,7 @@ class RunState:
     cases: tuple[Case, ...] = tuple(Case)
     reports: list[StageReport] = field(default_factory=list)
     codesign: SolveResult | None = None
+    multistart: MultistartSpread | None = None
     comparison: CaseComparison | None = None
     simulation: SimulationReport | None = None
     selection: SelectionResult | None = None

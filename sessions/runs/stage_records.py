@@ -12,8 +12,12 @@ import numpy as np
 
 from codesign.ocp.results import SolveResult
 from codesign.selection.ranking import SelectionResult
+from codesign.simulation.agreement import ENERGY_TOLERANCE, disagreements
 from codesign.simulation.closed_loop import SimulationReport
 from codesign.studies.compare import CaseComparison
+from codesign.studies.flags import MISS_TOLERANCE, design_flags, task_misses
+from codesign.studies.multistart import MultistartResult
+from codesign.studies.validation import ValidationResult
 from sessions.runs.inputs import ProblemInputs
 
 
@@ -62,27 +66,58 @@ def codesign_summary(inputs: ProblemInputs, result: SolveResult) -> dict[str, An
         }
         for t in result.tasks
     ]
+    summary["missed_tasks"] = miss_rows(task_misses(result.tasks))
+    if result.design is not None:
+        flags = design_flags(
+            result.design, inputs.bounds, inputs.actuation, inputs.robot.joint_names
+        )
+        summary["design_warnings"] = [
+            {
+                "joint": flag.joint,
+                "quantity": flag.quantity,
+                "value": flag.value,
+                "kind": flag.kind,
+                "message": flag.message,
+            }
+            for flag in flags
+        ]
     return summary
 
 
-def multistart_rows(
-    inputs: ProblemInputs, starts: list, results: list[SolveResult], best: int
-) -> dict[str, Any]:
-    """Every start of a multistart co-design and the spread of the usable costs."""
+def miss_rows(misses: Any) -> list[dict[str, Any]]:
+    """[{task, index, distance_m, cost}] of the tasks that missed their target."""
+    return [
+        {"task": m.name, "index": m.index, "distance_m": m.distance, "cost": m.cost} for m in misses
+    ]
+
+
+def multistart_rows(inputs: ProblemInputs, multi: MultistartResult) -> dict[str, Any]:
+    """Every start of a multistart co-design and the spread of the usable costs: best, worst,
+    worst / best (at the screening grid's N_p when the starts were screened)."""
     rows = [
         {
             "start": index,
             "initial_motor_mass_kg": start.motor_mass.tolist(),
             "initial_gear_ratio": start.gear_ratio.tolist(),
             "status": result.status.value,
+            "iterations": result.iterations,
             "total_cost": result.total_cost,
             "design": design_rows(inputs.robot.joint_names, result),
         }
-        for index, (start, result) in enumerate(zip(starts, results, strict=False))
+        for index, (start, result) in enumerate(zip(multi.starts, multi.results, strict=False))
     ]
-    costs = [r.total_cost for r in results if r.status.usable]
-    spread = (max(costs) - min(costs)) / min(costs) if len(costs) > 1 else 0.0
-    return {"best": best, "relative_spread": spread, "starts": rows}
+    costs = multi.usable_costs
+    return {
+        "best": multi.best_start,
+        "screen_points": multi.screen_points,
+        "seed": inputs.multistart.seed,
+        "best_cost": min(costs) if costs else None,
+        "worst_cost": max(costs) if costs else None,
+        "worst_over_best": max(costs) / min(costs) if costs else None,
+        "relative_spread": multi.relative_spread,
+        "refined_cost": multi.best.total_cost if multi.screen_points else None,
+        "starts": rows,
+    }
 
 
 def codesign_arrays(result: SolveResult) -> dict[str, np.ndarray]:
@@ -97,8 +132,48 @@ def codesign_arrays(result: SolveResult) -> dict[str, np.ndarray]:
     }
 
 
-def comparison_summary(comparison: CaseComparison) -> dict[str, Any]:
-    """Table I: mean energy, duration and cost per case, plus per-task values."""
+def comparison_summary(
+    comparison: CaseComparison, joint_names: tuple[str, ...] = ()
+) -> dict[str, Any]:
+    """Table I: mean energy, duration and cost per case, plus per-task values, and the
+    held-out validation when it ran."""
+    summary = _case_summaries(comparison)
+    if comparison.validation is not None:
+        summary["validation"] = validation_summary(comparison.validation, joint_names)
+    return summary
+
+
+def validation_summary(validation: ValidationResult, joint_names: tuple[str, ...]) -> dict:
+    """The designs on the held-out tasks: means, misses, the design and per-task values."""
+    return {
+        "seed": validation.seed,
+        "tasks": len(validation.tasks),
+        "designs": {
+            row.label: {
+                "energy_J": row.mean_energy,
+                "duration_s": row.mean_duration,
+                "cost": row.mean_cost,
+                "status": row.result.status.value,
+                "missed": len(row.misses),
+                "missed_tasks": miss_rows(row.misses),
+                "design": [
+                    {"joint": name, "motor_mass_kg": float(m), "gear_ratio": float(n)}
+                    for name, m, n in zip(
+                        joint_names, row.design.motor_mass, row.design.gear_ratio, strict=False
+                    )
+                ],
+                "per_task": {
+                    "energy_J": [t.energy for t in row.result.tasks],
+                    "duration_s": [t.duration for t in row.result.tasks],
+                    "cost": [t.cost for t in row.result.tasks],
+                },
+            }
+            for row in validation.rows
+        },
+    }
+
+
+def _case_summaries(comparison: CaseComparison) -> dict[str, Any]:
     return {
         "cases": {
             case.case.value: {
@@ -107,6 +182,10 @@ def comparison_summary(comparison: CaseComparison) -> dict[str, Any]:
                 "cost": case.mean_cost,
                 "statuses": sorted({status.value for status in case.statuses}),
                 "iterations": case.iterations,
+                "miss_tolerance_m": MISS_TOLERANCE,
+                "missed_tasks": miss_rows(case.misses),
+                "cost_on_target": case.mean_cost_on_target,
+                "unusable": list(case.unusable_solves),
                 "per_task": {
                     "energy_J": case.energy.tolist(),
                     "duration_s": case.duration.tolist(),
@@ -118,9 +197,23 @@ def comparison_summary(comparison: CaseComparison) -> dict[str, Any]:
     }
 
 
-def simulation_summary(report: SimulationReport) -> dict[str, Any]:
-    """Predicted against simulated energy and cost per task (the paper's Fig. 11)."""
+def simulation_summary(report: SimulationReport, *, points: int) -> dict[str, Any]:
+    """Predicted against simulated energy and cost per task (the paper's Fig. 11), and the
+    tasks out of tolerance (`codesign.simulation.agreement`); `points` is the solve's N_p."""
     return {
+        "energy_tolerance": ENERGY_TOLERANCE,
+        "disagreements": [
+            {
+                "task": d.name,
+                "index": d.index,
+                "predicted_energy_J": d.predicted_energy,
+                "simulated_energy_J": d.simulated_energy,
+                "relative_gap": d.relative_gap,
+                "cause": d.cause,
+                "explanation": d.explanation,
+            }
+            for d in disagreements(report, points=points)
+        ],
         "energy_rel_error_median": report.energy_rel_error_median,
         "energy_rel_error_max": report.energy_rel_error_max,
         "cost_rel_error_median": report.cost_rel_error_median,
@@ -136,6 +229,7 @@ def simulation_summary(report: SimulationReport) -> dict[str, Any]:
                 "simulated_cost": t.cost,
                 "max_tracking_error_rad": t.max_tracking_error,
                 "saturation_s": t.saturation_time,
+                "feedback_share": t.feedback_share,
             }
             for t in report.tasks
         ],

@@ -11,15 +11,14 @@ from collections.abc import Callable
 
 from codesign.errors import SelectionError
 from codesign.ocp.results import SolveResult
-from codesign.parallel import run_units
 from codesign.selection.bom import bom_csv
 from codesign.selection.candidates import SelectionResult
 from codesign.selection.ranking import select_components
 from codesign.simulation.closed_loop import simulate_result
 from codesign.solvers.fatrop.builder import StageCodesign
 from codesign.solvers.solve import optimise_trajectories
-from codesign.studies.compare import Case, compare_cases
-from codesign.studies.multistart import best_of, codesign_from, start_designs
+from codesign.studies.compare import compare_cases
+from codesign.studies.multistart import multistart_codesign
 from sessions.runs.inputs import selection_settings, session_codesign
 from sessions.runs.run_state import RunState
 from sessions.runs.stage_outcomes import Stage, StageOutcome, StageProgress, StageStatus
@@ -47,36 +46,44 @@ def codesign_stage(run: RunState) -> StageOutcome:
             message = "compiling the stage functions to C (once per robot and machine)"
             run.emit(StageProgress(Stage.CODESIGN, 0, 1, message))
     sink = run.iteration_sink(Stage.CODESIGN)
-    result = session_codesign(inputs, on_iteration=sink, cancel=run.cancel)
-    sink.flush()
-    starts = start_designs(inputs.initial_design, inputs.bounds, inputs.spec.solver.multistart)
-    results = [result]
-    if len(starts) > 1 and not run.cancelled():
-        extra = run_units(
-            codesign_from,
-            [(inputs.problem, tuple(d.vector)) for d in starts[1:]],
-            cancel=run.cancel,
-            pool=run.spread,
+    settings = inputs.multistart
+    if settings.screens(inputs.setup.transcription.points):
+        message = (
+            f"screening {settings.starts} starts at N_p = {settings.screen_points}, "
+            "then refining the best"
         )
-        results += [r for r in extra if r is not None]
-    best = best_of(results)
-    run.codesign = results[best]
-    summary = codesign_summary(inputs, results[best])
-    if len(results) > 1:
-        summary["multistart"] = multistart_rows(inputs, starts, results, best)
+        run.emit(StageProgress(Stage.CODESIGN, 0, settings.starts + 1, message))
+    multi = multistart_codesign(
+        inputs.problem,
+        settings,
+        pool=run.spread,
+        first=lambda: session_codesign(inputs, on_iteration=sink, cancel=run.cancel),
+        on_iteration=sink,
+        cancel=run.cancel,
+    )
+    sink.flush()
+    best = multi.best
+    run.codesign = best
+    run.multistart = multi.spread() if len(multi.results) > 1 else None
+    summary = codesign_summary(inputs, best)
+    if len(multi.results) > 1:
+        summary["multistart"] = multistart_rows(inputs, multi)
+    iterations = sum(r.iterations for r in multi.results)
+    if multi.screen_points:
+        iterations += best.iterations
     return StageOutcome(
-        StageStatus.of_solve(results[best].status),
-        iterations=sum(r.iterations for r in results),
+        StageStatus.of_solve(best.status),
+        iterations=iterations,
         summary=summary,
-        arrays=codesign_arrays(results[best]),
+        arrays=codesign_arrays(best),
     )
 
 
 def compare_stage(run: RunState) -> StageOutcome:
     """Table I: the cases of the comparison that were not skipped."""
 
-    def progressed(case: Case, done: int, total: int) -> None:
-        run.emit(StageProgress(Stage.COMPARE, done, total, case.value))
+    def progressed(case: str, done: int, total: int) -> None:
+        run.emit(StageProgress(Stage.COMPARE, done, total, str(case)))
 
     sink = run.iteration_sink(Stage.COMPARE)
     comparison = compare_cases(
@@ -87,6 +94,7 @@ def compare_stage(run: RunState) -> StageOutcome:
         on_iteration=sink,
         on_progress=progressed,
         cancel=run.cancel,
+        held_out=run.inputs.held_out,
     )
     sink.flush()
     run.comparison = comparison
@@ -94,7 +102,7 @@ def compare_stage(run: RunState) -> StageOutcome:
     return StageOutcome(
         StageStatus.FINISHED if complete else StageStatus.CANCELLED,
         iterations=sum(case.iterations for case in comparison.cases),
-        summary=comparison_summary(comparison),
+        summary=comparison_summary(comparison, run.inputs.robot.joint_names),
     )
 
 
@@ -165,7 +173,8 @@ def simulate_stage(run: RunState) -> StageOutcome:
             friction_smoothing=inputs.setup.transcription.friction_smoothing,
             pool=run.pool,
         )
-        checks.append({"simulated": label, **simulation_summary(report)})
+        points = result.tasks[0].timepts.size
+        checks.append({"simulated": label, **simulation_summary(report, points=points)})
         run.simulations.append((label, report))
     headline = 1 if len(sources) > 1 else 0
     run.simulation = run.simulations[headline][1]

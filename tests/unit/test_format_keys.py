@@ -46,6 +46,8 @@ ALTERNATIVES: dict[str, Any] = {
     "tasks.generate.count": 3,
     "tasks.generate.seed": 3,
     "tasks.generate.space": "cartesian",
+    "tasks.validation_count": 2,
+    "tasks.validation_seed": 11,
     "tasks.list[i].start": [0.1, 0.2, -0.3],
     "tasks.list[i].start_velocity": [0.1, 0.0, 0.0],
     "tasks.list[i].target": [0.25, 0.1, 0.4],
@@ -74,6 +76,8 @@ ALTERNATIVES: dict[str, Any] = {
     "solver.linear_solver": "spral",
     "solver.print_level": 5,
     "solver.multistart": 3,
+    "solver.multistart_points": 0,
+    "solver.multistart_seed": 5,
     "solver.codesign_solver": "ipopt",
     "simulation.rate": 5000.0,
     "simulation.position_gain": 20.0,
@@ -97,7 +101,12 @@ def _z1_base() -> dict[str, Any]:
     return {"robot.urdf": str(urdf), "robot.payload_frame": "gripperStator"}
 
 
-BASES = {"robot.lock_grippers": _z1_base}
+BASES = {
+    "robot.lock_grippers": _z1_base,
+    # a [tasks] table needs its tasks: the held-out keys come with a generator
+    "tasks.validation_count": lambda: {"tasks.generate.count": 2},
+    "tasks.validation_seed": lambda: {"tasks.generate.count": 2, "tasks.validation_count": 1},
+}
 """Keys whose change shows only on another baseline than the bundled arm3."""
 
 

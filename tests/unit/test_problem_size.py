@@ -97,10 +97,19 @@ def test_available_memory_reads_this_machine() -> None:
 
 def test_multistart_counts_the_starts_running_beside_the_first() -> None:
     spec = default_session()
-    spec = dataclasses.replace(spec, solver=dataclasses.replace(spec.solver, multistart=4))
+    full = dataclasses.replace(spec.solver, multistart=4, multistart_points=0)
+    spec = dataclasses.replace(spec, solver=full)
     assert session_size(spec, 3, workers=2).copies == 3
     assert session_size(spec, 3, workers=1).copies == 1
-    assert session_size(default_session(), 3, workers=8).copies == 1
+    one = dataclasses.replace(default_session().solver, multistart=1)
+    assert session_size(dataclasses.replace(spec, solver=one), 3, workers=8).copies == 1
+
+
+def test_screened_starts_leave_the_full_codesign_alone_in_memory() -> None:
+    """The paper session screens its 4 starts at 12 points, then refines one in full."""
+    spec = default_session()
+    assert spec.solver.multistart == 4 and spec.solver.multistart_points == 12
+    assert session_size(spec, 3, workers=2).copies == 1
 
 
 @pytest.mark.parametrize(("tasks", "points"), [(100_000, None), (None, 100_000)])

@@ -60,6 +60,8 @@ def test_quick_session_is_the_paper_session_cut_down() -> None:
         robot=dataclasses.replace(paper.robot, notes=quick.robot.notes),
         tasks=quick.tasks,
         transcription=dataclasses.replace(paper.transcription, points=12),
+        # one start: at 12 points there is no coarser grid to screen the starts on
+        solver=dataclasses.replace(paper.solver, multistart=1),
     )
     assert shrunk == quick
 

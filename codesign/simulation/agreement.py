@@ -1,0 +1,95 @@
+"""Tasks whose 10 kHz simulated energy disagrees with the optimiser's prediction, and why.
+
+A median over tasks hides a single task that costs three times its prediction, so every task is
+checked on its own against `ENERGY_TOLERANCE`. The likely cause is named from what the
+simulation measured:
+
+- the controller's torque was clipped by the motor limits (`saturation_time` > 0): the motion
+  asks for more than the motors give, so the simulated robot does something else;
+- otherwise the optimiser's grid is too coarse for the motion. The transcription is first-order
+  (semi-implicit Euler, step h = T / (N_p - 1)): its torques are inverse dynamics at the grid's
+  nodes, the 10 kHz references pass between them, and each interval's power is priced at the
+  interval's end speed. Both errors shrink in proportion to h; the controller's correction
+  (`feedback_share`) is the visible part. Measured on UR5 (example-robot-data, 3 tasks, seed 4):
+  the worst task's gap falls from 92 % at N_p = 12 to 15 % at N_p = 35.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from codesign.simulation.closed_loop import SimulationReport, TaskSimulation
+
+ENERGY_TOLERANCE = 0.2
+"""Relative energy gap |simulated - predicted| / predicted above which a task is flagged; the
+bundled arm at N_p = 35 agrees to 2 % (median) and 4 % (worst)."""
+
+ENERGY_FLOOR = 0.1
+"""J. Gaps smaller than this are never flagged: a task that barely moves has a tiny predicted
+energy and a large relative gap that means nothing."""
+
+
+@dataclass(frozen=True, slots=True)
+class Disagreement:
+    """One task whose simulated energy is out of tolerance, with both figures and the cause."""
+
+    index: int
+    name: str
+    predicted_energy: float
+    """J, the optimiser's."""
+    simulated_energy: float
+    """J, at the simulation rate."""
+    relative_gap: float
+    cause: str
+    """`saturation` or `coarse_grid`."""
+    explanation: str
+
+    def describe(self) -> str:
+        """One line: both figures and the explanation."""
+        return (
+            f"{self.name}: simulated {self.simulated_energy:.3g} J against "
+            f"{self.predicted_energy:.3g} J predicted ({self.relative_gap:+.0%}); "
+            f"{self.explanation}"
+        )
+
+
+def disagreements(
+    report: SimulationReport,
+    *,
+    points: int,
+    tolerance: float = ENERGY_TOLERANCE,
+) -> tuple[Disagreement, ...]:
+    """The tasks of `report` whose simulated energy is out of tolerance.
+
+    Args:
+        report: The simulation check.
+        points: N_p of the simulated solve (for the grid step in the explanation).
+        tolerance: Relative gap above which a task is flagged.
+    """
+    found = []
+    for index, task in enumerate(report.tasks):
+        gap = task.energy - task.predicted_energy
+        if abs(gap) <= ENERGY_FLOOR or task.energy_rel_error <= tolerance:
+            continue
+        cause, explanation = _cause(task, points)
+        relative = gap / task.predicted_energy if task.predicted_energy else float("inf")
+        found.append(
+            Disagreement(
+                index, task.name, task.predicted_energy, task.energy, relative, cause, explanation
+            )
+        )
+    return tuple(found)
+
+
+def _cause(task: TaskSimulation, points: int) -> tuple[str, str]:
+    if task.saturation_time > 0.0:
+        return "saturation", (
+            f"the motor limits clipped the controller for {1e3 * task.saturation_time:.0f} ms, "
+            "so the simulated motion differs from the optimised one"
+        )
+    step = task.duration / max(points - 1, 1)
+    return "coarse_grid", (
+        f"the optimiser's grid is coarse for this motion (N_p = {points}, step {step:.3g} s; "
+        f"the controller added {task.feedback_share:.0%} of the feed-forward torque): "
+        "the first-order transcription's error shrinks with the step, use more points"
+    )

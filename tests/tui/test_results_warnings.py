@@ -1,0 +1,95 @@
+"""Pilot tests of the Results tab's warnings (issue 16 item 13): the `(!)` of a Table I case is
+explained, motor masses at their bounds are marked, and a task whose simulated energy is far
+from its prediction is marked and explained with both figures.
+
+The run is the recorded real run (every stage, one task); the test doctors three parts of its
+outcome the way the real failures look (a case whose task stopped at the iteration limit, a
+design at its bounds, a simulated energy three times the prediction) and replays it through the
+app's own run flow.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from textual.message import Message
+from textual.widgets import DataTable
+
+from app.main import CodesignApp
+from app.messages import RunFinished
+from app.widgets.run_warnings_view import UNUSABLE_NOTE, RunWarningsView
+from codesign.model.design import Design
+from codesign.ocp.assembly import unusable_line
+from codesign.ocp.results import SolveStatus
+from codesign.studies.compare import Case
+from sessions.runs.pipeline import PipelineOutcome
+from tests.tui.conftest import of_type, wait_for
+from tests.tui.fake_runner import RecordedRun, ReplayRunner
+from tests.tui.test_run_flow import main_screen
+
+
+def doctored(outcome: PipelineOutcome) -> PipelineOutcome:
+    """The outcome with a stopped baseline-TO task, a design at its bounds and a simulation
+    that measured three times the predicted energy of its first task."""
+    comparison = outcome.comparison
+    assert comparison is not None and outcome.codesign is not None
+    assert outcome.simulation is not None
+    cases = []
+    for case in comparison.cases:
+        if case.case is Case.BASELINE_TO:
+            solve = case.solves[0]
+            line = unusable_line(solve.tasks[0].name, SolveStatus.MAX_ITER, "Maximum_Iter")
+            solve = dataclasses.replace(solve, status=SolveStatus.MAX_ITER, warnings=(line,))
+            case = dataclasses.replace(case, statuses=(SolveStatus.MAX_ITER,), solves=(solve,))
+        cases.append(case)
+    bounds = outcome.inputs.bounds
+    nv = outcome.inputs.robot.nv
+    masses = np.full(nv, 0.5 * sum(bounds.motor_mass))
+    masses[0], masses[1] = bounds.motor_mass  # first joint at the floor, second at the ceiling
+    design = Design(masses, np.full(nv, 10.0))
+    first = outcome.simulation.tasks[0]
+    tripled = dataclasses.replace(first, energy=3.0 * first.predicted_energy, saturation_time=0.0)
+    simulation = dataclasses.replace(
+        outcome.simulation, tasks=(tripled, *outcome.simulation.tasks[1:])
+    )
+    return dataclasses.replace(
+        outcome,
+        comparison=dataclasses.replace(comparison, cases=tuple(cases)),
+        codesign=dataclasses.replace(outcome.codesign, design=design),
+        simulation=simulation,
+    )
+
+
+async def test_results_explain_the_bang_bounds_and_simulation_gaps(
+    recorded_run: RecordedRun,
+) -> None:
+    outcome = doctored(recorded_run.outcome)
+    runner = ReplayRunner(dataclasses.replace(recorded_run, outcome=outcome))
+    messages: list[Message] = []
+    app = CodesignApp(recorded_run.session, runner=runner)
+    async with app.run_test(size=(120, 40), message_hook=messages.append) as pilot:
+        await pilot.press("f5")
+        await wait_for(pilot, lambda: bool(of_type(messages, RunFinished)), what="RunFinished")
+        await app.workers.wait_for_complete()
+        await pilot.press("5")
+        screen = main_screen(app)
+        view = screen.query_one(RunWarningsView)
+        text = "\n".join(view.lines)
+        task = outcome.simulation.tasks[0]
+        assert "Baseline design + TO (!)" in text and "max_iter" in text
+        assert UNUSABLE_NOTE in str(view.render())
+        joints = outcome.inputs.robot.joint_names
+        assert f"{joints[0]}: motor mass" in text and "lower bound" in text
+        assert f"{joints[1]}: motor mass" in text and "upper bound" in text
+        assert f"simulated {task.energy:.3g} J against {task.predicted_energy:.3g} J" in text
+        assert "use more points" in text, "the gap's cause is explained"
+        design = screen.query_one("#results-design", DataTable)
+        assert "at lower bound" in str(design.get_row_at(0)[1])
+        assert "at upper bound" in str(design.get_row_at(1)[1])
+        assert "(!)" not in str(design.get_row_at(2)[1])
+        cases = screen.query_one("#results-cases", DataTable)
+        titles = [str(cases.get_row_at(i)[0]) for i in range(cases.row_count)]
+        assert titles[1].endswith("(!)") and not titles[0].endswith("(!)")
+        simulated = screen.query_one("#results-simulation", DataTable)
+        assert str(simulated.get_row_at(0)[0]).endswith("(!)")
