@@ -42,6 +42,7 @@ class MultistartView(Static):
 
     def __init__(self, **kwargs: object) -> None:
         super().__init__("", markup=False, **kwargs)  # type: ignore[arg-type]
+        self.display = False
 
     def show(self, spread: MultistartSpread | None) -> None:
         """Show `spread` (None: nothing)."""

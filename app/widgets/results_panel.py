@@ -19,6 +19,7 @@ from app.widgets.run_warnings_view import (
     design_mark,
     missed_mark,
     simulation_mark,
+    task_miss_mark,
 )
 from app.widgets.torque_speed_plot import TorqueSpeedPlot
 from codesign.model.actuation import ActuatorParameters
@@ -202,9 +203,9 @@ class ResultsPanel(VerticalScroll):
 
     def _fill_tasks(self, solve: SolveResult) -> None:
         table = self.query_one("#results-tasks", DataTable)
-        for task in solve.tasks:
+        for index, task in enumerate(solve.tasks):
             table.add_row(
-                task.name,
+                task.name + task_miss_mark(self.warnings, index),
                 number(task.energy),
                 number(task.duration),
                 number(task.cost),

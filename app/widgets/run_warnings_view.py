@@ -37,6 +37,11 @@ def simulation_mark(warnings: RunWarnings, index: int) -> str:
     return " (!)" if any(item.index == index for item in warnings.simulation) else ""
 
 
+def task_miss_mark(warnings: RunWarnings, index: int) -> str:
+    """` (!) missed` after a co-design task that ended away from its target, else ``."""
+    return " (!) missed" if any(m.index == index for m in warnings.codesign_misses) else ""
+
+
 def missed_mark(warnings: RunWarnings, case: object) -> str:
     """` (N missed)` after a Table I case with tasks away from their target, else ``."""
     for found, misses in warnings.case_misses:
@@ -59,10 +64,12 @@ class RunWarningsView(Static):
     def __init__(self, **kwargs: object) -> None:
         super().__init__("", markup=False, **kwargs)  # type: ignore[arg-type]
         self.lines: tuple[str, ...] = ()
+        self.display = False  # nothing to say until a run is shown
 
     def show(self, warnings: RunWarnings | None) -> None:
         """Show `warnings` (None: no run shown)."""
         self.lines = warnings.lines() if warnings is not None else ()
+        self.display = warnings is not None
         if warnings is None:
             self.update("")
             return

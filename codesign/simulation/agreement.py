@@ -8,10 +8,17 @@ simulation measured:
   asks for more than the motors give, so the simulated robot does something else;
 - otherwise the optimiser's grid is too coarse for the motion. The transcription is first-order
   (semi-implicit Euler, step h = T / (N_p - 1)): its torques are inverse dynamics at the grid's
-  nodes, the 10 kHz references pass between them, and each interval's power is priced at the
-  interval's end speed. Both errors shrink in proportion to h; the controller's correction
-  (`feedback_share`) is the visible part. Measured on UR5 (example-robot-data, 3 tasks, seed 4):
-  the worst task's gap falls from 92 % at N_p = 12 to 15 % at N_p = 35.
+  nodes held over each interval, the 10 kHz references pass between the nodes, and each
+  interval's power is priced at the interval's end speed. Both errors shrink with h; the
+  controller's correction (`feedback_share`) is the visible part.
+
+Measured on the UR5 of example-robot-data (3 tasks, seed 4, 0.1 kg payload, N_p = 12, the
+steps about 0.19 s): the worst task simulated 33.7 J against 17.5 J predicted (+92 %), the
+controller adding 13-37 % of the feed-forward torque. Fed the exact inverse dynamics of the
+reference motion instead (`plant.reference_inverse_dynamics`), the controller adds 0.1 % and
+the simulated energy is the same 33.6 J: the simulation is right about the motion, the
+optimiser's coarse torques are 13-34 % (RMS) off it. At N_p = 35 the same tasks agree to 4.6 %
+(median) and 15 % (worst). The remedy is more points, not a change to the simulation.
 """
 
 from __future__ import annotations

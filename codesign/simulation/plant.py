@@ -50,7 +50,15 @@ from codesign.simulation.settings import SimulationSettings
 
 FloatArray = npt.NDArray[np.float64]
 
-__all__ = ["Plant", "Reference", "build_plant", "integrate", "plant_model", "step_references"]
+__all__ = [
+    "Plant",
+    "Reference",
+    "build_plant",
+    "integrate",
+    "plant_model",
+    "reference_inverse_dynamics",
+    "step_references",
+]
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -192,3 +200,26 @@ def integrate(
         q += scratch
         q_hist[i], v_hist[i] = q, v
     return q_hist, v_hist, demand, applied
+
+
+def reference_inverse_dynamics(
+    plant: Plant, trajectory: TaskTrajectory, reference: Reference
+) -> FloatArray:
+    """The motor torque that makes the plant follow `reference` exactly, at every step.
+
+    ``(RNEA(q_ref, v_ref, a) + N^2 I a) / N + tau_f(N v_ref)`` with the zero-order-hold
+    acceleration of `trajectory` (Pinocchio's RNEA includes ``model.armature``). Fed forward in
+    place of the optimiser's torques it leaves the controller nothing to correct, so the gap
+    between the two is the optimiser's own discretisation error. Shape (S, nv), N·m.
+    """
+    steps = reference.tau_ff.shape[0]
+    intervals = trajectory.a.shape[0]
+    k = np.minimum(np.arange(steps) * intervals // steps, intervals - 1)
+    acceleration = trajectory.a[k]
+    data, ratio = plant.model.createData(), plant.drive.gear_ratio
+    torque = np.empty_like(reference.tau_ff)
+    for i in range(steps):
+        joint = pin.rnea(plant.model, data, reference.q[i], reference.v[i], acceleration[i])
+        speed = ratio * reference.v[i]
+        torque[i] = joint / ratio + friction_torque(plant.drive, speed, plant.friction_smoothing)
+    return torque

@@ -169,6 +169,7 @@ def multistart_codesign(
     pool: WorkerPool | None = None,
     first: Callable[[], SolveResult] | None = None,
     on_iteration: IterationCallback | None = None,
+    on_screened: Callable[[int, int], None] | None = None,
     cancel: Callable[[], bool] | None = None,
 ) -> MultistartResult:
     """Co-design from every start of `settings` (see the module docstring) and keep the best.
@@ -180,6 +181,7 @@ def multistart_codesign(
         first: Solves the full co-design from the initial design in this process (the run's
             own call, with its progress sink); default `solve_problem(problem)`.
         on_iteration: Progress of the full co-design solved in this process.
+        on_screened: Called with (screened starts done, starts) as each screening ends.
         cancel: Polled by every solve.
     """
     settings.validate()
@@ -188,7 +190,14 @@ def multistart_codesign(
     if settings.screens(points):
         coarse = coarse_problem(problem, settings.screen_points)
         units = [(coarse, tuple(d.vector)) for d in starts]
-        screened = run_units(codesign_from, units, cancel=cancel, pool=pool)
+        done = [0]
+
+        def screened_one(_index: int, _result: SolveResult) -> None:
+            done[0] += 1
+            if on_screened is not None:
+                on_screened(done[0], len(units))
+
+        screened = run_units(codesign_from, units, cancel=cancel, pool=pool, on_done=screened_one)
         results = [r for r in screened if r is not None]
         index = best_of(results)
         chosen = results[index].design if results and results[index].design is not None else None

@@ -59,6 +59,9 @@ def codesign_stage(run: RunState) -> StageOutcome:
         pool=run.spread,
         first=lambda: session_codesign(inputs, on_iteration=sink, cancel=run.cancel),
         on_iteration=sink,
+        on_screened=lambda done, total: run.emit(
+            StageProgress(Stage.CODESIGN, done, total + 1, "starts screened")
+        ),
         cancel=run.cancel,
     )
     sink.flush()
