@@ -101,9 +101,9 @@ async def test_results_explain_the_bang_bounds_and_simulation_gaps(
         assert titles[1].endswith("(!)") and not titles[0].endswith("(!)")
         assert f"co-design: {outcome.codesign.tasks[0].name} missed its target by 70.0 mm" in text
         tasks = screen.query_one("#results-tasks", DataTable)
-        assert str(tasks.get_row_at(0)[0]).endswith("(!) missed")
+        assert str(tasks.get_row_at(1)[0]).endswith("(!) missed")  # row 0: the pinned mean
         simulated = screen.query_one("#results-simulation", DataTable)
-        assert str(simulated.get_row_at(0)[0]).endswith("(!)")
+        assert str(simulated.get_row_at(1)[0]).endswith("(!)")  # row 0: the pinned median
 
 
 async def test_results_show_held_out_rows_and_the_multistart_spread(
