@@ -101,8 +101,10 @@ def test_quick_batch_run_writes_the_summary_and_the_store(tmp_path: Path) -> Non
     assert summary["status"] == "finished"
     assert set(summary["cases"]) == CASES
     for case in summary["cases"].values():
-        assert set(case) == {"energy_J", "duration_s", "cost"}
+        assert {"energy_J", "duration_s", "cost", "missed", "cost_on_target"} <= set(case)
         assert case["energy_J"] > 0 and case["duration_s"] > 0
+        assert case["missed"] == len(case["missed_tasks"])
+    assert isinstance(summary["warnings"], list)
     assert [row["joint"] for row in summary["design"]] == [
         "base_yaw",
         "shoulder_pitch",
