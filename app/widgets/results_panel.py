@@ -13,6 +13,7 @@ from textual.widgets import DataTable, Label, Static
 
 from app.formatting import number, percent_change
 from app.widgets.held_out_rows import held_out_rows
+from app.widgets.margins_view import FittedThermalTable
 from app.widgets.multistart_view import MultistartView
 from app.widgets.run_warnings_view import (
     RunWarningsView,
@@ -136,6 +137,7 @@ class ResultsPanel(VerticalScroll):
             "Torque-speed ([ ] joint, v source)", id="results-plot-title", classes="section-title"
         )
         yield TorqueSpeedPlot(id="results-plot")
+        yield FittedThermalTable(id="results-thermal")
 
     @staticmethod
     def _table(table_id: str, *columns: str) -> DataTable[str]:
@@ -171,6 +173,7 @@ class ResultsPanel(VerticalScroll):
             self._fill_tasks(outcome.codesign)
         self._fill_cases(outcome)
         self._fill_simulation(outcome)
+        self.query_one(FittedThermalTable).show(outcome)
         self._plot()
 
     @staticmethod
