@@ -18,6 +18,7 @@ from app.cli_render import (
 )
 from app.exit_codes import handled_errors
 from catalogues.fits import FIT_TABLE_HEADER, fit_motors, fit_table_rows
+from catalogues.friction_table import FRICTION_TABLE_HEADER, friction_table_rows
 from catalogues.loading import load_catalogue
 from catalogues.records import Catalogue
 
@@ -90,17 +91,21 @@ def fit(
     ] = None,
     output: FormatOption = OutputFormat.TABLE,
 ) -> None:
-    """Print the five linear fits of motor parameters on motor mass (coefficients, R^2, range)."""
+    """Print the five linear fits of motor parameters on motor mass (coefficients, R^2, range),
+    then the friction regressions of each friction model (catalogue.friction_model)."""
     with handled_errors():
         catalogue = load_catalogue()
         catalogue.check_motor_choice(
             family or None, voltage or None, families_field="--family", voltages_field="--voltage"
         )
         fits = fit_motors(catalogue, family or None, voltage or None)
+        friction_rows = friction_table_rows(catalogue, family or None, voltage or None)
     console = stdout_console()
     if output is OutputFormat.TABLE:
         title = f"Motor parameter fits on mass (bare motors, mass range {_range(fits.mass_range)})"
         print_table(console, FIT_TABLE_HEADER, fit_table_rows(fits), title=title)
+        title = "Friction fits per friction model (m: motor mass kg, n: ratio; R^2 in log space)"
+        print_table(console, FRICTION_TABLE_HEADER, friction_rows, title=title)
         return
     records = [dataclasses.asdict(item) for item in fits.fits]
     if output is OutputFormat.JSON:

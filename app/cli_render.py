@@ -156,6 +156,9 @@ def _summary_blocks(summary: Mapping[str, Any]) -> list[_Block]:
         ]
         header = ["case", "energy [J]", "duration [s]", "cost"]
         blocks.append((f"Table I: means over tasks ({count})", header, rows))
+        split_block = _energy_split_block(summary["cases"])
+        if split_block is not None:
+            blocks.append(split_block)
     if "design" in summary:
         rows = [[r["joint"], r["motor_mass_kg"], r["gear_ratio"]] for r in summary["design"]]
         blocks.append(("Table II: multi-task design", ["joint", "motor mass [kg]", "ratio"], rows))
@@ -167,6 +170,30 @@ def _summary_blocks(summary: Mapping[str, Any]) -> list[_Block]:
     if "selection" in summary:
         blocks.append(_selection_block(summary["selection"]))
     return blocks
+
+
+ENERGY_SPLIT_COLUMNS = (
+    ("copper", "copper"),
+    ("gear_coulomb", "gear + Coulomb"),
+    ("viscous", "viscous"),
+    ("mechanical", "mechanical"),
+    ("negative_discarded", "braking lost"),
+    ("total", "total"),
+)
+"""(summary key, column title) of the energy split table."""
+
+
+def _energy_split_block(cases: Mapping[str, Any]) -> _Block | None:
+    """Where each case's energy goes, J, means over tasks (None when no case has a split)."""
+    rows = [
+        [CASE_TITLES[Case(name)], *(row["energy_split_J"][key] for key, _ in ENERGY_SPLIT_COLUMNS)]
+        for name, row in cases.items()
+        if "energy_split_J" in row
+    ]
+    if not rows:
+        return None
+    header = ["case", *(f"{title} [J]" for _, title in ENERGY_SPLIT_COLUMNS)]
+    return ("Energy split: means over tasks (sums to Table I's energy)", header, rows)
 
 
 def _selection_block(selection: Sequence[Mapping[str, Any]]) -> _Block:

@@ -1,6 +1,7 @@
 """Benchmark: multi-task co-design on arm3 (paper settings), each run a whole fresh process.
 
     python bench/bench_codesign.py --tasks 5 20 50 --points 35 --repeats 3 [--solver ipopt]
+        [--friction-model conservative|paper|efficiency]
 
 Prints, per task count, the median over repeats of wall time (process start to result, NLP
 construction included), solver iterations, time inside the solver itself and time in function
@@ -9,8 +10,9 @@ evaluations, plus the machine it ran on. `--solver fatrop` (default) is the stag
 (`codesign.solvers.ipopt.builder`).
 
 fatrop's stage functions are compiled to C once per machine and cached (`codesign.solvers.native`);
-`--cold-cache` gives every run an empty cache, so each pays that compilation too. `--one N` runs
-a single solve and prints JSON (that is what each child process does).
+`--cold-cache` gives every run an empty cache, so each pays that compilation too.
+`--friction-model` sets the session's `catalogue.friction_model` (default: the session's).
+`--one N` runs a single solve and prints JSON (that is what each child process does).
 """
 
 from __future__ import annotations
@@ -29,7 +31,12 @@ from machine_info import cpu_model
 
 
 def run_one(
-    tasks: int, points: int, lifted: bool, solver_name: str, seed: int | None
+    tasks: int,
+    points: int,
+    lifted: bool,
+    solver_name: str,
+    seed: int | None,
+    friction_model: str | None = None,
 ) -> dict[str, object]:
     """One co-design in this process; returns its timings and outcome."""
     started = time.perf_counter()
@@ -40,6 +47,9 @@ def run_one(
     from sessions.runs.inputs import problem_inputs
 
     spec = with_overrides(default_session(), tasks=tasks, points=points, seed=seed)
+    if friction_model is not None:
+        catalogue = dataclasses.replace(spec.catalogue, friction_model=friction_model)
+        spec = dataclasses.replace(spec, catalogue=catalogue)
     inputs = problem_inputs(spec)
     solver = dataclasses.replace(
         inputs.setup.solver, lift_shared=lifted, codesign_solver=solver_name
@@ -76,17 +86,25 @@ def main() -> None:
     parser.add_argument("--solver", choices=("fatrop", "ipopt"), default="fatrop")
     parser.add_argument("--cold-cache", action="store_true", help="an empty C cache per run")
     parser.add_argument("--seed", type=int, help="task seed (default: the session's, 7)")
+    parser.add_argument(
+        "--friction-model",
+        choices=("conservative", "paper", "efficiency"),
+        help="catalogue.friction_model (default: the session's)",
+    )
     parser.add_argument("--one", type=int, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.one is not None:
-        result = run_one(args.one, args.points, not args.plain, args.solver, args.seed)
+        result = run_one(
+            args.one, args.points, not args.plain, args.solver, args.seed, args.friction_model
+        )
         print(json.dumps(result))
         return
     layout = "stage chain" if args.solver == "fatrop" else ("plain" if args.plain else "lifted")
     cache = "empty per run" if args.cold_cache else "warm"
     print(
         f"machine: {machine()}; N_p = {args.points}; solver: {args.solver} ({layout}); "
-        f"C cache: {cache}; task seed: {args.seed if args.seed is not None else 'session'}"
+        f"C cache: {cache}; task seed: {args.seed if args.seed is not None else 'session'}; "
+        f"friction model: {args.friction_model or 'session'}"
     )
     print(f"{'N_t':>4} {'wall s':>8} {'iters':>6} {'solver s':>8} {'eval s':>7}  status, design")
     for tasks in args.tasks:
@@ -108,6 +126,7 @@ def _child(tasks: int, args: argparse.Namespace) -> dict:
     command = [sys.executable, __file__, "--one", str(tasks), "--points", str(args.points)]
     command += ["--solver", args.solver] + (["--plain"] if args.plain else [])
     command += ["--seed", str(args.seed)] if args.seed is not None else []
+    command += ["--friction-model", args.friction_model] if args.friction_model else []
     with tempfile.TemporaryDirectory() as scratch:
         env = dict(os.environ)
         if args.cold_cache:

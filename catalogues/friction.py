@@ -18,6 +18,21 @@ torque (EC 32 flat 267121 on GP 32 C 166937: 1.8 x its nominal torque). A gear l
 truth mostly load-dependent is treated as constant, so ``d_c`` is an upper bound. Measured values
 should replace it when they exist (`MeasuredFriction`).
 
+Three models (`FRICTION_MODELS`, chosen by the session key ``catalogue.friction_model``):
+
+- ``conservative`` (above): ``d_v(m)``, ``d_c(m, n)`` as derived, an upper bound on the gear loss
+  of a lightly loaded arm, and growing with motor mass.
+- ``paper``: the paper's form, both coefficients power laws in the ratio alone, fitted on the same
+  pair samples as ``conservative`` (the motor's share averaged over the motors each ratio is
+  sold with).
+- ``efficiency``: the gear loss proportional to the transmitted torque, from the gearhead's
+  efficiency ``eta(m, n)`` regressed on the catalogue (`catalogues.gear_efficiency`), plus the
+  motor's no-load drag ``d_v(m)``; no constant Coulomb term (the catalogue gives no no-load drag
+  for the gearheads).
+
+A measured-friction file replaces whichever model is chosen (constant coefficients, no
+load-dependent term).
+
 Parametric model. Both coefficients are regressed as power laws, linear in log space:
 ``d_v = a m^b`` over the bare motors, and ``d_c = c m^p n^q`` over every (motor, gearhead) pair
 the catalogue lists as compatible, plus any explicit pairings. Power laws stay positive for every
@@ -33,11 +48,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from catalogues.errors import CatalogueError
 from catalogues.fits import fittable_motors
+from catalogues.gear_efficiency import EfficiencyLaw, fit_gear_efficiency
 from catalogues.loading import CsvRow, read_rows
+from catalogues.power_law import PowerLaw, fit_power_law
 from catalogues.records import Catalogue, GearheadRecord, MotorRecord
 
 PAPER_PAIRINGS: Mapping[str, tuple[str, ...]] = {"EC 90 flat": ("GP 52 C",)}
@@ -45,6 +60,9 @@ PAPER_PAIRINGS: Mapping[str, tuple[str, ...]] = {"EC 90 flat": ("GP 52 C",)}
 RATIO_MATCH = 0.005
 """Relative tolerance when a measured row is matched to a gearhead by ratio."""
 MEASURED_COLUMNS = ("viscous_Nms_per_rad", "coulomb_Nm")
+FRICTION_MODELS = ("conservative", "paper", "efficiency")
+"""The drivetrain friction models (module docstring); the session key catalogue.friction_model."""
+DEFAULT_FRICTION_MODEL = "conservative"
 
 
 @dataclass(frozen=True, slots=True)
@@ -57,24 +75,8 @@ class FrictionValues:
     """Coulomb torque d_c in N m."""
     source: str
     """Where the values come from (catalogue derivation or measured file and row)."""
-
-
-@dataclass(frozen=True, slots=True)
-class PowerLaw:
-    """A regression ``coefficient * mass**mass_exponent * ratio**ratio_exponent``."""
-
-    name: str
-    coefficient: float
-    mass_exponent: float
-    ratio_exponent: float
-    r_squared: float
-    """Coefficient of determination of the log-space fit (1.0 for a constant)."""
-    count: int
-    unit: str
-
-    def __call__(self, mass: Any, ratio: Any) -> Any:
-        """Evaluate at motor mass (kg) and gear ratio: floats, numpy arrays or casadi symbols."""
-        return self.coefficient * mass**self.mass_exponent * ratio**self.ratio_exponent
+    efficiency: float = 1.0
+    """Gear efficiency eta of the load-dependent loss (1: none, all loss in d_v and d_c)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -175,47 +177,12 @@ def _motor_viscous(motor: MotorRecord) -> float:
     return motor.torque_constant * motor.no_load_current / motor.no_load_speed
 
 
-def _fit_power_law(name: str, unit: str, samples: Sequence[tuple[float, float, float]]) -> PowerLaw:
-    """Least squares of log(value) on log(mass) and log(ratio); constant regressors drop out.
-
-    Args:
-        name: Which coefficient (for messages).
-        unit: Unit of the value.
-        samples: (motor mass in kg, gear ratio, value) triples; all must be positive.
-    """
-    if not samples:
-        raise CatalogueError(
-            f"no data to fit the {name} friction",
-            hint="widen the motor families, or pair gearhead families explicitly",
-        )
-    data = np.log(np.asarray(samples, dtype=float))
-    logs, target = [data[:, 0], data[:, 1]], data[:, 2]
-    used = [bool(np.ptp(column) > 1e-12) for column in logs]
-    design = np.column_stack(
-        [np.ones(len(samples))] + [c for c, u in zip(logs, used, strict=True) if u]
-    )
-    solution, *_ = np.linalg.lstsq(design, target, rcond=None)
-    exponents = iter(solution[1:])
-    mass_exponent, ratio_exponent = (float(next(exponents)) if u else 0.0 for u in used)
-    residual = float(np.sum((target - design @ solution) ** 2))
-    total = float(np.sum((target - target.mean()) ** 2))
-    return PowerLaw(
-        name=name,
-        coefficient=float(np.exp(solution[0])),
-        mass_exponent=mass_exponent,
-        ratio_exponent=ratio_exponent,
-        r_squared=1.0 - residual / total if total > 0.0 else 1.0,
-        count=len(samples),
-        unit=unit,
-    )
-
-
 @dataclass(frozen=True, slots=True)
 class FrictionModel:
-    """Smooth friction coefficients d_v(m, n), d_c(m, n) for the parametric actuator.
+    """Smooth friction coefficients d_v(m, n), d_c(m, n) and gear efficiency eta(m, n).
 
-    `for_pair` gives the coefficients of a real motor + gearhead pair, measured when the model
-    holds a measurement for that gearhead, else derived from the catalogue.
+    `for_pair` gives the values of a real motor + gearhead pair, measured when the model holds a
+    measurement for that gearhead, else derived from the catalogue the way `kind` says.
     """
 
     viscous: PowerLaw
@@ -227,6 +194,15 @@ class FrictionModel:
     ratio_range: tuple[float, float]
     """Gear ratios of the data behind the fits."""
     measured: MeasuredFriction | None = None
+    kind: str = DEFAULT_FRICTION_MODEL
+    """One of `FRICTION_MODELS` ("measured" when a measured file replaced the model)."""
+    efficiency: EfficiencyLaw | None = None
+    """eta(m, n) of the load-dependent gear loss; None: no such loss (eta = 1)."""
+
+    @property
+    def has_gear_loss(self) -> bool:
+        """Whether the drive torque carries the load-dependent gear loss (eta < 1)."""
+        return self.efficiency is not None
 
     def viscous_friction(self, mass: Any, ratio: Any) -> Any:
         """d_v in N m s/rad for motor mass (kg) and ratio; floats, arrays or casadi symbols."""
@@ -236,10 +212,36 @@ class FrictionModel:
         """d_c in N m for motor mass (kg) and ratio; floats, arrays or casadi symbols."""
         return self.coulomb(mass, ratio)
 
+    def gear_efficiency(self, mass: Any, ratio: Any) -> Any:
+        """eta for motor mass (kg) and ratio; 1.0 (a float) when the model has no gear loss."""
+        return 1.0 if self.efficiency is None else self.efficiency(mass, ratio)
+
     def for_pair(self, motor: MotorRecord, gearhead: GearheadRecord) -> FrictionValues:
-        """Friction of a catalogue pair: measured if available, else `pair_friction`."""
+        """Friction of a catalogue pair: measured if available, else as `kind` derives it.
+
+        ``conservative``: `pair_friction`. ``paper``: the ratio laws at the gearhead's ratio.
+        ``efficiency``: the motor's no-load drag and the gearhead's own catalogue efficiency.
+        """
         found = self.measured.for_gearhead(gearhead) if self.measured is not None else None
-        return found if found is not None else pair_friction(motor, gearhead)
+        if found is not None:
+            return found
+        if self.kind == "paper":
+            n = gearhead.ratio
+            return FrictionValues(
+                float(self.viscous(1.0, n)), float(self.coulomb(1.0, n)), "paper: ratio fits"
+            )
+        if self.kind == "efficiency":
+            viscous = _motor_viscous(motor)
+            eta = gearhead.max_efficiency
+            if not (math.isfinite(viscous) and 0.0 < eta <= 1.0):
+                raise CatalogueError(
+                    f"cannot derive friction for motor {motor.label} with gearhead "
+                    f"{gearhead.label}: the catalogue lacks no-load data or efficiency",
+                    hint="supply measured friction for this pair (catalogues/FORMAT.md)",
+                )
+            source = "derived from catalogue (no-load current, gearhead efficiency)"
+            return FrictionValues(viscous, 0.0, source, efficiency=eta)
+        return pair_friction(motor, gearhead)
 
     def warnings_for(self, mass: float, ratio: float) -> tuple[str, ...]:
         """Messages when (mass in kg, ratio) lies outside the data behind the fits."""
@@ -278,6 +280,7 @@ def fit_friction(
     *,
     extra_pairings: Mapping[str, Sequence[str]] | None = None,
     measured: MeasuredFriction | None = None,
+    kind: str = DEFAULT_FRICTION_MODEL,
 ) -> FrictionModel:
     """Fit the parametric friction model on catalogue data (or on measurements).
 
@@ -287,39 +290,70 @@ def fit_friction(
         voltages: Motor nominal voltages in V, as for `fit_motors`.
         extra_pairings: Motor family -> gearhead families to pair beyond maxon's compatibility
             lists, e.g. `PAPER_PAIRINGS` (EC 90 flat with GP 52 C).
-        measured: Measured friction. Its rows replace the catalogue derivation: the power laws
-            are fitted on them against ratio alone, and `FrictionModel.for_pair` uses them.
+        measured: Measured friction. Its rows replace the catalogue derivation (whatever
+            `kind`): the power laws are fitted on them against ratio alone, and
+            `FrictionModel.for_pair` uses them.
+        kind: One of `FRICTION_MODELS` (module docstring).
 
     Raises:
-        CatalogueError: no data to fit, or a measured row names a gearhead not in `catalogue`.
+        CatalogueError: an unknown `kind`, no data to fit, or a measured row names a gearhead
+            not in `catalogue`.
     """
+    if kind not in FRICTION_MODELS:
+        raise CatalogueError(
+            f"unknown friction model {kind!r}; expected one of {', '.join(FRICTION_MODELS)}",
+            hint="set catalogue.friction_model to one of them",
+        )
     if measured is not None:
         return _fit_measured(catalogue, measured)
     motors = [m for m in fittable_motors(catalogue, families, voltages) if m.part_number]
+    pairs = _pairs(catalogue, motors, extra_pairings)
     viscous = [(m.mass, 1.0, _motor_viscous(m)) for m in motors]
     viscous = [sample for sample in viscous if math.isfinite(sample[2])]
-    coulomb = _coulomb_samples(catalogue, motors, extra_pairings)
-    viscous_law = _fit_power_law("viscous", "N m s/rad", viscous)
-    coulomb_law = _fit_power_law("coulomb", "N m", coulomb)
+    coulomb = _coulomb_samples(pairs)
+    viscous_law = fit_power_law("viscous", "N m s/rad", viscous)
+    coulomb_law = fit_power_law("coulomb", "N m", coulomb)  # raises when there are no pairs
+    mass_range = (
+        max(min(v[0] for v in viscous), min(c[0] for c in coulomb)),
+        min(max(v[0] for v in viscous), max(c[0] for c in coulomb)),
+    )
+    ratio_range = (min(c[1] for c in coulomb), max(c[1] for c in coulomb))
+    if kind == "paper":
+        # The paper's form: both coefficients on the ratio alone, over the pairs.
+        pair_viscous = [(1.0, g.ratio, _motor_viscous(m)) for m, g in pairs]
+        pair_viscous = [s for s in pair_viscous if math.isfinite(s[2]) and s[2] > 0.0]
+        return FrictionModel(
+            viscous=fit_power_law("viscous", "N m s/rad", pair_viscous),
+            coulomb=fit_power_law("coulomb", "N m", [(1.0, n, d) for _, n, d in coulomb]),
+            mass_range=mass_range,
+            ratio_range=ratio_range,
+            kind=kind,
+        )
+    if kind == "efficiency":
+        efficiency = fit_gear_efficiency([(m.mass, g.ratio, g.max_efficiency) for m, g in pairs])
+        return FrictionModel(
+            viscous=viscous_law,
+            coulomb=PowerLaw("coulomb", 0.0, 0.0, 0.0, 1.0, 0, "N m"),
+            mass_range=(max(mass_range[0], efficiency.mass_range[0]), mass_range[1]),
+            ratio_range=efficiency.ratio_range,
+            kind=kind,
+            efficiency=efficiency,
+        )
     return FrictionModel(
         viscous=viscous_law,
         coulomb=coulomb_law,
-        mass_range=(
-            max(min(v[0] for v in viscous), min(c[0] for c in coulomb)),
-            min(max(v[0] for v in viscous), max(c[0] for c in coulomb)),
-        ),
-        ratio_range=(min(c[1] for c in coulomb), max(c[1] for c in coulomb)),
+        mass_range=mass_range,
+        ratio_range=ratio_range,
+        kind=kind,
     )
 
 
 def _coulomb_samples(
-    catalogue: Catalogue,
-    motors: Sequence[MotorRecord],
-    extra_pairings: Mapping[str, Sequence[str]] | None,
+    pairs: Sequence[tuple[MotorRecord, GearheadRecord]],
 ) -> list[tuple[float, float, float]]:
     """(motor mass, ratio, d_c) of every pair the catalogue can describe."""
     samples = []
-    for motor, gearhead in _pairs(catalogue, motors, extra_pairings):
+    for motor, gearhead in pairs:
         try:
             samples.append((motor.mass, gearhead.ratio, pair_friction(motor, gearhead).coulomb))
         except CatalogueError:
@@ -337,11 +371,12 @@ def _fit_measured(catalogue: Catalogue, measured: MeasuredFriction) -> FrictionM
     viscous = [(1.0, n, r.viscous) for n, r in zip(ratios, rows, strict=True)]
     coulomb = [(1.0, n, r.coulomb) for n, r in zip(ratios, rows, strict=True)]
     return FrictionModel(
-        viscous=_fit_power_law("viscous", "N m s/rad", viscous),
-        coulomb=_fit_power_law("coulomb", "N m", coulomb),
+        viscous=fit_power_law("viscous", "N m s/rad", viscous),
+        coulomb=fit_power_law("coulomb", "N m", coulomb),
         mass_range=(0.0, math.inf),
         ratio_range=(min(ratios, default=math.nan), max(ratios, default=math.nan)),
         measured=measured,
+        kind="measured",
     )
 
 

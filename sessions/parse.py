@@ -14,6 +14,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from catalogues.friction import FRICTION_MODELS
 from codesign.model.bundled import bundled_robot_names, resolve_robot_source
 from sessions.errors import SessionError
 from sessions.spec import (
@@ -308,9 +309,16 @@ def _transcription(table: _Table, base_dir: Path) -> TranscriptionSpec:
             power_smoothing=table.number("power_smoothing"),
             friction_smoothing=table.number("friction_smoothing"),
             duration_bounds=table.bounds("duration_bounds"),
+            baseline_accel_fraction=table.number("baseline_accel_fraction"),
         )
     )
     table.close()
+    if not spec.baseline_accel_fraction <= 0.5:
+        raise table.fail(
+            "baseline_accel_fraction",
+            f"expected a number in (0, 0.5], got {spec.baseline_accel_fraction}",
+            hint="the share of the trapezoid spent accelerating; 0.5 is a triangle",
+        )
     low, high = spec.duration_bounds
     if not low <= spec.initial_duration <= high:
         raise table.fail("initial_duration", f"must lie within duration_bounds [{low}, {high}]")
@@ -355,6 +363,7 @@ def _catalogue(table: _Table, base_dir: Path) -> CatalogueSpec:
             motor_families=table.texts("motor_families"),
             voltages=table.numbers("voltages", _ABSENT, positive=True, empty=True),
             neighbours=table.integer("neighbours", low=2),
+            friction_model=table.text("friction_model", choices=FRICTION_MODELS),
         ),
     )
     table.close()

@@ -125,6 +125,9 @@ class TranscriptionSpec:
     """Width of the tanh smoothing of sign(w_m) in Coulomb friction, rad/s at the motor."""
     duration_bounds: tuple[float, float] = (0.05, 5.0)
     """Bounds on each task's duration T, s."""
+    baseline_accel_fraction: float = 1.0 / 3.0
+    """Share of the baseline trapezoid's duration spent accelerating (and decelerating), in
+    (0, 0.5]."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -162,6 +165,9 @@ class CatalogueSpec:
     """Additional catalogue CSV files."""
     friction_file: FileRef | None = None
     """Measured friction values replacing the catalogue-derived model."""
+    friction_model: str = "conservative"
+    """Catalogue-derived drivetrain friction: "conservative", "paper" or "efficiency"
+    (`catalogues.friction`); a `friction_file` replaces any of them."""
     neighbours: int = 2
     """Catalogue candidates per joint and part kind around the optimum, an even number: half at
     or below it, half above (2: the nearest below and the nearest above)."""

@@ -249,6 +249,7 @@ def _lines(spec: SessionSpec, base_dir: Path | None) -> Iterator[str]:
     yield _line("power_smoothing", tr.power_smoothing, "W")
     yield _line("friction_smoothing", tr.friction_smoothing, "rad/s at the motor")
     yield _line("duration_bounds", tr.duration_bounds, "s")
+    yield _line("baseline_accel_fraction", tr.baseline_accel_fraction)
     yield from ("", "[design]", _line("initial_motor_mass", d.initial_motor_mass, "kg"))
     yield _line("initial_gear_ratio", d.initial_gear_ratio)
     yield _line("motor_mass_bounds", d.motor_mass_bounds, "kg")
@@ -311,4 +312,5 @@ def _catalogue_lines(spec: SessionSpec, base_dir: Path | None) -> Iterator[str]:
     friction = cat.friction_file
     text = None if friction is None else _file_text(friction, friction.written, base_dir)
     yield _optional("friction_file", text, "", "friction derived from the catalogue")
+    yield _line("friction_model", cat.friction_model)
     yield _line("neighbours", cat.neighbours)

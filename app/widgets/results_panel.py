@@ -12,6 +12,7 @@ from textual.containers import VerticalScroll
 from textual.widgets import DataTable, Label, Static
 
 from app.formatting import number, percent_change
+from app.widgets.energy_split_table import EnergySplitTable
 from app.widgets.torque_speed_plot import TorqueSpeedPlot
 from codesign.model.actuation import ActuatorParameters
 from codesign.ocp.results import SolveResult
@@ -104,6 +105,8 @@ class ResultsPanel(VerticalScroll):
         yield self._table(
             "results-cases", "Case", "Energy, J", "Duration, s", "Cost", "Energy vs baseline"
         )
+        yield Label("Energy split per case and task (sums to the energy)", classes="section-title")
+        yield EnergySplitTable(id="results-energy-split")
         yield Label("10 kHz simulation check (simulated vs optimiser)", classes="section-title")
         yield self._table(
             "results-simulation",
@@ -139,6 +142,7 @@ class ResultsPanel(VerticalScroll):
             self._fill_design(outcome, outcome.codesign)
             self._fill_tasks(outcome.codesign)
         self._fill_cases(outcome)
+        self.query_one(EnergySplitTable).show(outcome.comparison)
         self._fill_simulation(outcome)
         self._plot()
 

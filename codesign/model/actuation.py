@@ -14,6 +14,7 @@ Constraint residuals are written ``g <= 0``.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from types import ModuleType
 from typing import Any, Protocol
@@ -65,6 +66,8 @@ class ActuatorParameters:
     """kg."""
     gearhead_mass: Expression
     """kg."""
+    gear_efficiency: Expression = 1.0
+    """Gear efficiency eta of the load-dependent loss (`gear_output_drive`); 1.0: none."""
 
     @property
     def actuator_mass(self) -> Expression:
@@ -99,6 +102,7 @@ def parametric_actuator(
         coulomb_friction=friction.coulomb_friction(motor_mass, gear_ratio),
         motor_mass=motor_mass,
         gearhead_mass=gearhead_mass,
+        gear_efficiency=friction.gear_efficiency(motor_mass, gear_ratio),
     )
 
 
@@ -144,6 +148,7 @@ def discrete_actuator(
         coulomb_friction=values.coulomb,
         motor_mass=motor.mass,
         gearhead_mass=gearhead.mass,
+        gear_efficiency=values.efficiency,
     )
 
 
@@ -184,6 +189,67 @@ def joint_friction_torque(
     return params.gear_ratio * friction_torque(
         params, motor_speed(params, joint_velocity), smoothing
     )
+
+
+GEAR_TORQUE_SMOOTHING = 0.01
+"""Joint-side torque in N m over which |tau_out| is smoothed in the gear loss (sqrt(x^2 + e^2))."""
+
+
+def has_gear_loss(actuators: Sequence[ActuatorParameters]) -> bool:
+    """Whether any actuator has a load-dependent gear loss (an efficiency that is not 1.0).
+
+    A symbolic efficiency counts as a loss; the models without one hold the float 1.0.
+    """
+    return any(
+        not (isinstance(act.gear_efficiency, int | float) and act.gear_efficiency == 1.0)
+        for act in actuators
+    )
+
+
+def gear_loss_factors(efficiency: Expression) -> tuple[Expression, Expression]:
+    """(c1, c2) = ((1/eta + eta) / 2, (1/eta - eta) / 2): c1 + c2 = 1/eta, c1 - c2 = eta."""
+    return 0.5 * (1.0 / efficiency + efficiency), 0.5 * (1.0 / efficiency - efficiency)
+
+
+def gear_output_drive(
+    params: ActuatorParameters,
+    output_torque: Expression,
+    motor_speed: Expression,
+    smoothing: Expression,
+) -> Expression:
+    """Joint-side torque n tau_in the gear input needs to deliver `output_torque`, N m.
+
+    Driving (power flowing to the load, ``tau_out qd > 0``) the motor side supplies
+    ``tau_out / eta``; back-driven it receives ``tau_out eta``. Since sign(tau_out qd) =
+    sign(tau_out) sign(qd), both cases are ``c1 tau_out + c2 |tau_out| sign(w_m)``
+    (`gear_loss_factors`): a Coulomb friction whose size is proportional to the transmitted
+    torque. Smooth: ``|tau_out|`` by sqrt(tau^2 + e^2) with e = `GEAR_TORQUE_SMOOTHING`, and
+    sign(w_m) by tanh(w_m / smoothing), the same as the Coulomb term of `friction_torque`, so
+    the two smoothings act on quantities of their own kind (measured: a tanh blend on the
+    transmitted power over 1 W took 860 iterations on the paper session).
+
+    Args:
+        params: The actuator (its `gear_efficiency`).
+        output_torque: Torque the gear delivers to the link, N m (the rigid-body torque).
+        motor_speed: w_m in rad/s.
+        smoothing: Motor speed over which tanh replaces sign(w_m), rad/s; > 0.
+    """
+    backend = _math_module(output_torque, motor_speed, params.gear_efficiency)
+    c1, c2 = gear_loss_factors(params.gear_efficiency)
+    size = backend.sqrt(output_torque**2 + GEAR_TORQUE_SMOOTHING**2)
+    return c1 * output_torque + c2 * size * backend.tanh(motor_speed / smoothing)
+
+
+def gear_output_drive_slope(
+    params: ActuatorParameters,
+    output_torque: Expression,
+    motor_speed: Expression,
+    smoothing: Expression,
+) -> Expression:
+    """d `gear_output_drive` / d output_torque (numpy), for the simulation's implicit step."""
+    c1, c2 = gear_loss_factors(params.gear_efficiency)
+    size = np.sqrt(output_torque**2 + GEAR_TORQUE_SMOOTHING**2)
+    return c1 + c2 * output_torque / size * np.tanh(motor_speed / smoothing)
 
 
 class MotorRatings(Protocol):

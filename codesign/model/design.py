@@ -15,7 +15,13 @@ import numpy as np
 import numpy.typing as npt
 
 from catalogues.fits import MotorFits, fit_motors, nominal_gearhead_mass
-from catalogues.friction import PAPER_PAIRINGS, FrictionModel, MeasuredFriction, fit_friction
+from catalogues.friction import (
+    DEFAULT_FRICTION_MODEL,
+    PAPER_PAIRINGS,
+    FrictionModel,
+    MeasuredFriction,
+    fit_friction,
+)
 from catalogues.records import Catalogue
 from codesign.errors import TaskError
 from codesign.model.actuation import ActuatorParameters, parametric_actuator
@@ -97,6 +103,11 @@ class ParametricActuation:
     gearhead_mass: float
     """The paper's nominal fixed gearhead mass, kg, added at each actuator anchor."""
 
+    @property
+    def has_gear_loss(self) -> bool:
+        """Whether the friction model carries the load-dependent gear loss (eta < 1)."""
+        return self.friction.has_gear_loss
+
     def actuators(self, motor_mass: object, gear_ratio: object) -> list[ActuatorParameters]:
         """One `ActuatorParameters` per joint; entries may be floats or CasADi symbols."""
         return [
@@ -124,6 +135,7 @@ def actuation_from_catalogue(
     voltages: Iterable[float] | None = None,
     gearhead_mass: float | None = None,
     measured_friction: MeasuredFriction | None = None,
+    friction_model: str = DEFAULT_FRICTION_MODEL,
     extra_pairings: Mapping[str, Sequence[str]] = PAPER_PAIRINGS,
     field_prefix: str = "",
 ) -> ParametricActuation:
@@ -136,6 +148,8 @@ def actuation_from_catalogue(
         gearhead_mass: Fixed gearhead mass per actuator in kg; ``None``: the median mass of the
             gearheads compatible with the fitted motors (`catalogues.fits.nominal_gearhead_mass`).
         measured_friction: Measured friction replacing the catalogue-derived friction model.
+        friction_model: Which catalogue-derived friction model (`catalogues.friction`
+            ``FRICTION_MODELS``: "conservative", "paper" or "efficiency").
         extra_pairings: Motor family -> gearhead families paired beyond maxon's lists; the
             default is the paper's (EC 90 flat with GP 52 C).
         field_prefix: Put before the field names an unknown family or voltage error names
@@ -159,6 +173,7 @@ def actuation_from_catalogue(
         chosen_voltages,
         extra_pairings=extra_pairings,
         measured=measured_friction,
+        kind=friction_model,
     )
     if gearhead_mass is None:
         gearhead_mass = nominal_gearhead_mass(catalogue, families, chosen_voltages)

@@ -28,7 +28,11 @@ def initial_trajectory(
     transcription = setup.transcription
     assert task.end_guess is not None  # validate_tasks fills it in
     guess = trapezoidal_guess(
-        task.start, task.end_guess, transcription.initial_duration, transcription.points
+        task.start,
+        task.end_guess,
+        transcription.initial_duration,
+        transcription.points,
+        blend_fraction=transcription.baseline_accel_fraction,
     )
     tau = motor_torques_for(
         robot,

@@ -15,7 +15,13 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from codesign.errors import TaskError
-from codesign.model.actuation import ActuatorParameters, electrical_power, friction_torque
+from codesign.model.actuation import (
+    ActuatorParameters,
+    electrical_power,
+    friction_torque,
+    gear_output_drive,
+    has_gear_loss,
+)
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec
 from codesign.ocp.results import TaskTrajectory
@@ -61,15 +67,27 @@ def joint_drive_torques(
     a: npt.NDArray[np.float64],
     friction_smoothing: float,
 ) -> npt.NDArray[np.float64]:
-    """Joint-side torque N tau_m the drive must supply at each node, N·m, shape (K, nv)."""
+    """Joint-side torque N tau_m the drive must supply at each node, N·m, shape (K, nv).
+
+    With a load-dependent gear loss the rigid-body torque passes through `gear_output_drive`,
+    as in the transcription.
+    """
     masses = [float(act.motor_mass + act.gearhead_mass) for act in actuators]
     model = robot.model_with_masses(masses, payload_mass)
     data = model.createData()
     ratio = np.array([float(act.gear_ratio) for act in actuators])
     inertia = np.array([float(act.rotor_inertia) for act in actuators])
+    gear_loss = has_gear_loss(actuators)
     torques = np.empty_like(a)
     for k in range(a.shape[0]):
         rigid = pin.rnea(model, data, q[k], v[k], a[k])
+        if gear_loss:
+            rigid = np.array(
+                [
+                    float(gear_output_drive(act, rigid[j], ratio[j] * v[k, j], friction_smoothing))
+                    for j, act in enumerate(actuators)
+                ]
+            )
         friction = np.array(
             [
                 float(friction_torque(act, ratio[j] * v[k, j], friction_smoothing))

@@ -3,7 +3,11 @@
 One collocation interval k of one task links node k to node k + 1:
 
     v_{k+1} = v_k + dt a_k,    q_{k+1} = q_k + dt v_{k+1},
-    N tau_m,k = RNEA_gamma(q_k, v_k, a_k) + N^2 I a_k + N tau_f(N v_k),
+    N tau_m,k = G(RNEA_gamma(q_k, v_k, a_k)) + N^2 I a_k + N tau_f(N v_k),
+
+where G is the identity, or with a load-dependent gear loss the torque the gear input needs to
+deliver the rigid-body torque (`codesign.model.actuation.gear_output_drive`); `gear_loss` says
+which when the graph is built, so a model without that loss keeps the graph it had.
 
 with dt = T / (N_p - 1). `interval_function` builds that interval once, as an expanded SX
 function of the node values and the packed actuator parameters; the problem maps it over every
@@ -25,6 +29,7 @@ from codesign.model.actuation import (
     ActuatorParameters,
     Expression,
     electrical_power,
+    gear_output_drive,
     joint_friction_torque,
     power_limit_residual,
     reflected_inertia,
@@ -46,6 +51,7 @@ ACTUATOR_FIELDS = (
     "coulomb_friction",
     "motor_mass",
     "gearhead_mass",
+    "gear_efficiency",
 )
 LIMITS_PER_JOINT = 5
 # The NLP states the same limits as three normalised rows per joint: |tau_m| / (3 tau_nom) and
@@ -69,6 +75,10 @@ class Transcription:
     """Bounds on each task's final time T, s."""
     initial_duration: float = 0.5
     """Final time of the trapezoidal initial guess, s."""
+    baseline_accel_fraction: float = 1.0 / 3.0
+    """Share of the trapezoid's duration spent accelerating (and again decelerating), in
+    (0, 0.5]; 0.5 is a triangle. The trapezoid is the baseline of Table I and every solve's
+    initial guess."""
 
     def validate(self) -> None:
         """Raise TaskError for settings no solve can use."""
@@ -84,6 +94,12 @@ class Transcription:
             (
                 low <= self.initial_duration <= high,
                 "transcription.initial_duration must lie within duration_bounds",
+            ),
+            (
+                bool(np.isfinite(self.baseline_accel_fraction))
+                and 0.0 < self.baseline_accel_fraction <= 0.5,
+                "transcription.baseline_accel_fraction must lie in (0, 0.5], "
+                f"got {self.baseline_accel_fraction}",
             ),
         ]
         for ok, message in checks:
@@ -176,11 +192,23 @@ def drive_torques(
     a: ca.SX,
     actuators: Sequence[ActuatorParameters],
     payload_mass: ca.SX,
+    *,
+    gear_loss: bool = False,
 ) -> ca.SX:
-    """Joint torques the drives must deliver at (q, v, a): RNEA + N^2 I a + N tau_f(N v), N·m."""
+    """Joint torques the drives must deliver at (q, v, a): G(RNEA) + N^2 I a + N tau_f(N v), N·m.
+
+    `gear_loss`: G is `gear_output_drive` (load-dependent loss), else the identity.
+    """
     masses = ca.vertcat(*[act.motor_mass + act.gearhead_mass for act in actuators])
     rigid = rigid_body_torque(robot, q, v, a, masses, payload_mass)
     smoothing = transcription.friction_smoothing
+    if gear_loss:
+        rigid = ca.vertcat(
+            *[
+                gear_output_drive(act, rigid[j], act.gear_ratio * v[j], smoothing)
+                for j, act in enumerate(actuators)
+            ]
+        )
     return ca.vertcat(
         *[
             # Drive terms summed before adding RNEA, as measured: same floating-point result.
@@ -224,6 +252,8 @@ def interval_terms(
     dt: ca.SX,
     actuators: Sequence[ActuatorParameters],
     payload_mass: ca.SX,
+    *,
+    gear_loss: bool = False,
 ) -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
     """The physics of one interval: (torque defects, limit rows, running cost, power).
 
@@ -231,13 +261,17 @@ def interval_terms(
     the limit rows lie within LIMIT_ROWS_LOWER/UPPER (3 nv rows); the running cost is the
     smoothed positive electrical energy over the interval (J); power is per joint (W).
     """
-    required = drive_torques(robot, transcription, q, v, a, actuators, payload_mass)
+    required = drive_torques(
+        robot, transcription, q, v, a, actuators, payload_mass, gear_loss=gear_loss
+    )
     ratios = ca.vertcat(*[act.gear_ratio for act in actuators])
     limits, running, power = power_terms(transcription, actuators, v_next, tau, dt)
     return ratios * tau - required, limits, running, power
 
 
-def interval_function(robot: RobotModel, transcription: Transcription) -> ca.Function:
+def interval_function(
+    robot: RobotModel, transcription: Transcription, *, gear_loss: bool = False
+) -> ca.Function:
     """The collocation interval as a `casadi.Function`.
 
     Inputs: q, v, a, tau_m, q_next, v_next (each shape (nv,)), duration T (s), the packed
@@ -245,7 +279,7 @@ def interval_function(robot: RobotModel, transcription: Transcription) -> ca.Fun
     Outputs: `defects` (3 nv, zero when feasible: speed, position, joint torque),
     `limits` (3 nv rows, within LIMIT_ROWS_LOWER/UPPER when feasible), `running_cost` (J over
     the interval, smoothed positive power), `power` (electrical power per joint, W); see
-    `interval_terms`.
+    `interval_terms`. `gear_loss` as in `drive_torques`.
     """
     n = robot.nv
     q, v, a, tau = (ca.SX.sym(name, n) for name in ("q", "v", "a", "tau_m"))
@@ -256,7 +290,7 @@ def interval_function(robot: RobotModel, transcription: Transcription) -> ca.Fun
     actuators = unpack_actuators(packed, n)
     dt = duration / (transcription.points - 1)
     torque_defects, limits, running, power = interval_terms(
-        robot, transcription, q, v, a, tau, v_next, dt, actuators, payload_mass
+        robot, transcription, q, v, a, tau, v_next, dt, actuators, payload_mass, gear_loss=gear_loss
     )
     defects = ca.vertcat(v_next - v - dt * a, q_next - q - dt * v_next, torque_defects)
     return ca.Function(

@@ -7,6 +7,13 @@ The plant is Pinocchio's articulated-body algorithm on the robot with the design
 
 integrated with semi-implicit Euler (``v += dt a``, then ``q += dt v``) at ``dt ~ 1 / rate``.
 
+With a load-dependent gear loss (the `efficiency` friction model) the drive equation is the
+optimiser's, ``N tau_m - N tau_f(N qd) = N^2 I qdd + G(D(q) qdd + C qd + tau_g)``
+(`codesign.model.actuation.gear_output_drive`), implicit in qdd because the loss depends on the
+torque the gear transmits. Each step solves it by Newton's method from the lossless
+acceleration (ABA) with Jacobian ``N^2 I + diag(G') D(q)`` (`_gear_loss_acceleration`), to a
+residual below `GEAR_LOSS_TOLERANCE`.
+
 The references follow the transcription's zero-order hold: on interval k, ``[t_k, t_k+1)``, the
 feed-forward motor torque is ``tau_m,k`` and the reference acceleration ``a_k``. ``v_ref`` and
 ``q_ref`` are integrated exactly from that piecewise-constant acceleration (``v_ref`` is then
@@ -41,6 +48,8 @@ from codesign.model.actuation import (
     PEAK_TORQUE_FACTOR,
     ActuatorParameters,
     friction_torque,
+    gear_output_drive,
+    gear_output_drive_slope,
     reflected_inertia,
 )
 from codesign.model.robot import RobotModel
@@ -51,6 +60,11 @@ from codesign.simulation.settings import SimulationSettings
 FloatArray = npt.NDArray[np.float64]
 
 __all__ = ["Plant", "Reference", "build_plant", "integrate", "plant_model", "step_references"]
+
+GEAR_LOSS_TOLERANCE = 1e-9
+"""Joint torque residual, N m, at which the implicit gear-loss step stops iterating."""
+GEAR_LOSS_ITERATIONS = 8
+"""Most Newton iterations per step (two are typical at 10 kHz)."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -65,6 +79,8 @@ class Plant:
     weights: CostWeights
     settings: SimulationSettings
     friction_smoothing: float
+    gear_loss: bool = False
+    """The drives have a load-dependent gear loss (the implicit step)."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -122,7 +138,8 @@ def build_plant(
         }
     )
     model = plant_model(robot, actuators, payload_mass)
-    return Plant(robot, model, drive, weights, settings, float(friction_smoothing))
+    gear_loss = bool(np.any(drive.gear_efficiency != 1.0))
+    return Plant(robot, model, drive, weights, settings, float(friction_smoothing), gear_loss)
 
 
 def step_references(plant: Plant, trajectory: TaskTrajectory, steps: int) -> Reference:
@@ -186,9 +203,47 @@ def integrate(
         clipped[:] = tau
         np.subtract(tau, friction_torque(drive, w, smoothing), out=scratch)
         scratch *= ratio
-        np.multiply(aba(model, data, q, v, scratch), dt, out=scratch)
+        if plant.gear_loss:
+            acceleration = _gear_loss_acceleration(plant, data, q, v, w, scratch)
+            np.multiply(acceleration, dt, out=scratch)
+        else:
+            np.multiply(aba(model, data, q, v, scratch), dt, out=scratch)
         v += scratch
         np.multiply(v, dt, out=scratch)
         q += scratch
         q_hist[i], v_hist[i] = q, v
     return q_hist, v_hist, demand, applied
+
+
+def _gear_loss_acceleration(
+    plant: Plant,
+    data: pin.Data,
+    q: FloatArray,
+    v: FloatArray,
+    motor_speed: FloatArray,
+    drive_torque: FloatArray,
+) -> FloatArray:
+    """qdd solving ``N^2 I qdd + G(D qdd + h) = drive_torque`` (joint side, N m), by Newton.
+
+    `drive_torque` is N (tau_m - tau_f); h = C qd + tau_g; G and G' per joint from
+    `gear_output_drive`. Starts from the lossless ABA solution.
+    """
+    model, drive, smoothing = plant.model, plant.drive, plant.friction_smoothing
+    armature = model.armature
+    acceleration = pin.aba(model, data, q, v, drive_torque).copy()
+    inertia = pin.crba(model, data, q)
+    inertia = np.triu(inertia) + np.triu(inertia, 1).T - np.diag(armature)  # rigid body only
+    bias = pin.nle(model, data, q, v)
+    for _ in range(GEAR_LOSS_ITERATIONS):
+        output = inertia @ acceleration + bias
+        residual = (
+            armature * acceleration
+            + gear_output_drive(drive, output, motor_speed, smoothing)
+            - drive_torque
+        )
+        if float(np.max(np.abs(residual))) < GEAR_LOSS_TOLERANCE:
+            break
+        slope = gear_output_drive_slope(drive, output, motor_speed, smoothing)
+        jacobian = np.diag(armature) + slope[:, None] * inertia
+        acceleration -= np.linalg.solve(jacobian, residual)
+    return acceleration

@@ -17,6 +17,7 @@ import numpy as np
 import numpy.typing as npt
 
 from codesign.model.design import Design
+from codesign.ocp.energy_split import EnergySplit, energy_split, mean_split
 from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult, SolveStatus
 from codesign.parallel import WorkerPool, run_units, unit_cancel
@@ -64,6 +65,9 @@ class CaseResult:
     wall_time: float
     solves: tuple[SolveResult, ...] = ()
     """The underlying solves (trajectories for plots): one, or one per task for case 4."""
+    energy_splits: tuple[EnergySplit, ...] = ()
+    """Each task's energy by cause (`codesign.ocp.energy_split`), in task order; sums to
+    `energy` task by task."""
 
     @property
     def mean_energy(self) -> float:
@@ -79,6 +83,11 @@ class CaseResult:
     def mean_cost(self) -> float:
         """Mean task cost."""
         return float(np.mean(self.cost))
+
+    @property
+    def mean_energy_split(self) -> EnergySplit | None:
+        """The mean over tasks of each cause, J (sums to `mean_energy`); None when not split."""
+        return mean_split(self.energy_splits) if self.energy_splits else None
 
     @property
     def all_usable(self) -> bool:
@@ -181,7 +190,24 @@ def compare_cases(
         if solved is codesign_result:  # reused: its iterations belong to the co-design stage
             summary = dataclasses.replace(summary, iterations=0)
         results.append(summary)
-    return CaseComparison(tuple(results))
+    return CaseComparison(tuple(with_energy_splits(problem, result) for result in results))
+
+
+def with_energy_splits(problem: CodesignProblem, result: CaseResult) -> CaseResult:
+    """`result` with each task's energy split (from its solve's trajectories and actuators)."""
+    setup = problem.setup
+    splits = tuple(
+        energy_split(
+            problem.robot,
+            task,
+            solve.actuators,
+            payload_mass=setup.payload_mass,
+            friction_smoothing=setup.transcription.friction_smoothing,
+        )
+        for solve in result.solves
+        for task in solve.tasks
+    )
+    return dataclasses.replace(result, energy_splits=splits)
 
 
 def _single_task_case(

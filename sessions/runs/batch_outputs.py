@@ -20,7 +20,12 @@ marked *(stage)* is absent when that stage did not run (skipped, or the run stop
   "points": int,                      # N_p, collocation points per task
   "cases": {                          # (compare) Table I, the cases that ran, means over tasks
     "baseline" | "baseline_to" | "codesign" | "single_task": {
-      "energy_J": float, "duration_s": float, "cost": float
+      "energy_J": float, "duration_s": float, "cost": float,
+      "energy_split_J": {             # energy by cause, mean over tasks; sums to energy_J
+        "copper": float, "gear_coulomb": float, "viscous": float, "mechanical": float,
+        "negative_discarded": float, "total": float,
+        "per_task": [{...the same keys...}]   # one per task, in task order
+      }
     }
   },
   "design": [                         # (codesign, else compare) Table II, one row per joint
@@ -77,7 +82,7 @@ from codesign.files import write_text_atomically
 from codesign.model.design import Design
 from codesign.selection.bom import spreadsheet_safe
 from codesign.selection.candidates import SelectionResult
-from codesign.studies.compare import Case, CaseComparison
+from codesign.studies.compare import Case, CaseComparison, CaseResult
 from sessions.runs.output_folder import OUT_HINT, ensure_folder
 from sessions.runs.pipeline import PipelineOutcome
 from sessions.store import software_versions
@@ -137,9 +142,10 @@ def build_summary(
     return json_ready(summary)
 
 
-def case_rows(comparison: CaseComparison) -> dict[str, dict[str, float]]:
-    """Table I: mean energy (J), duration (s) and cost per case that ran, in Table I order."""
-    rows: dict[str, dict[str, float]] = {}
+def case_rows(comparison: CaseComparison) -> dict[str, dict[str, Any]]:
+    """Table I: mean energy (J), duration (s), cost and energy split per case that ran, in
+    Table I order."""
+    rows: dict[str, dict[str, Any]] = {}
     for case in Case:
         result = comparison.case(case)
         if result is not None:
@@ -148,7 +154,18 @@ def case_rows(comparison: CaseComparison) -> dict[str, dict[str, float]]:
                 "duration_s": result.mean_duration,
                 "cost": result.mean_cost,
             }
+            split = energy_split_rows(result)
+            if split is not None:
+                rows[case.value]["energy_split_J"] = split
     return rows
+
+
+def energy_split_rows(result: CaseResult) -> dict[str, Any] | None:
+    """A case's energy split (J): the mean's causes and total, plus "per_task"."""
+    mean = result.mean_energy_split
+    if mean is None:
+        return None
+    return {**mean.as_dict(), "per_task": [split.as_dict() for split in result.energy_splits]}
 
 
 def design_rows(joint_names: Sequence[str], design: Design) -> list[dict[str, Any]]:

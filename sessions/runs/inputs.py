@@ -155,6 +155,7 @@ def session_catalogue(spec: SessionSpec) -> tuple[Catalogue, ParametricActuation
         voltages=spec.catalogue.voltages,
         gearhead_mass=spec.design.gearhead_mass,
         measured_friction=measured,
+        friction_model=spec.catalogue.friction_model,
         field_prefix=f"{where}catalogue.",
     )
     return catalogue, actuation
@@ -172,6 +173,7 @@ def problem_setup(spec: SessionSpec) -> ProblemSetup:
             friction_smoothing=transcription_spec.friction_smoothing,
             duration_bounds=tuple(transcription_spec.duration_bounds),
             initial_duration=transcription_spec.initial_duration,
+            baseline_accel_fraction=transcription_spec.baseline_accel_fraction,
         ),
         solver=SolverOptions(
             max_iter=solver_spec.max_iter,

@@ -112,6 +112,11 @@ def comparison_summary(comparison: CaseComparison) -> dict[str, Any]:
                     "duration_s": case.duration.tolist(),
                     "cost": case.cost.tolist(),
                 },
+                **(
+                    {"energy_split_J": case.mean_energy_split.as_dict()}
+                    if case.mean_energy_split is not None
+                    else {}
+                ),
             }
             for case in comparison.cases
         }

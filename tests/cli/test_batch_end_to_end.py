@@ -101,8 +101,12 @@ def test_quick_batch_run_writes_the_summary_and_the_store(tmp_path: Path) -> Non
     assert summary["status"] == "finished"
     assert set(summary["cases"]) == CASES
     for case in summary["cases"].values():
-        assert set(case) == {"energy_J", "duration_s", "cost"}
+        assert set(case) == {"energy_J", "duration_s", "cost", "energy_split_J"}
         assert case["energy_J"] > 0 and case["duration_s"] > 0
+        split = case["energy_split_J"]
+        assert abs(split["total"] - case["energy_J"]) < 1e-12
+        assert len(split["per_task"]) == 3
+    assert "Energy split" in done.stdout
     assert [row["joint"] for row in summary["design"]] == [
         "base_yaw",
         "shoulder_pitch",

@@ -196,6 +196,10 @@ def test_iteration_limit_is_a_status_not_an_exception(arm3, actuation, small) ->
         (ProblemSetup(weights=CostWeights(w_t=float("nan"))), "weights.w_t"),
         (ProblemSetup(weights=CostWeights(w_pos=-1.0)), "weights.w_pos"),
         (ProblemSetup(transcription=Transcription(duration_bounds=(1.0, 0.5))), "duration_bounds"),
+        (
+            ProblemSetup(transcription=Transcription(baseline_accel_fraction=0.7)),
+            "baseline_accel_fraction must lie in",
+        ),
     ],
 )
 def test_bad_settings_fail_before_any_solve(arm3, actuation, small, setup, message) -> None:

@@ -88,10 +88,33 @@ def _coasting_trajectory(q0: np.ndarray, v0: np.ndarray, duration: float) -> Tas
     )
 
 
+@pytest.fixture(scope="module")
+def lossy_actuators() -> list[ActuatorParameters]:
+    """The same design with the `efficiency` friction model (load-dependent gear loss)."""
+    catalogue = load_catalogue()
+    friction = fit_friction(catalogue, kind="efficiency")
+    actuation = ParametricActuation(
+        fit_motors(catalogue), friction, nominal_gearhead_mass(catalogue)
+    )
+    return actuation.for_design(Design.uniform(3, 0.8, 15))
+
+
+@pytest.mark.parametrize("model", ["conservative", "efficiency"])
 def test_open_loop_reproduces_exact_inverse_dynamics(
-    arm3: RobotModel, tasks: tuple[TaskSpec, ...], actuators: list[ActuatorParameters]
+    arm3: RobotModel,
+    tasks: tuple[TaskSpec, ...],
+    actuators: list[ActuatorParameters],
+    lossy_actuators: list[ActuatorParameters],
+    model: str,
 ) -> None:
-    """Feed-forward alone reproduces a fine trajectory whose torques are its inverse dynamics."""
+    """Feed-forward alone reproduces a fine trajectory whose torques are its inverse dynamics.
+
+    With the gear loss this checks the plant's implicit step against the evaluation's torques
+    (`motor_torques_for`, the optimiser's model): a plant without the loss would drift.
+    """
+    if model == "efficiency":
+        actuators = lossy_actuators
+        assert all(act.gear_efficiency < 0.95 for act in actuators)
     setup = ProblemSetup(
         payload_mass=PAYLOAD, transcription=Transcription(points=1001, initial_duration=1.0)
     )
@@ -103,8 +126,11 @@ def test_open_loop_reproduces_exact_inverse_dynamics(
         assert sim.saturation_time == 0.0
         # The reference's ZOH error is first order in its step h = 1 ms: measured 3e-3 rad.
         assert sim.max_tracking_error < 1e-2, sim.max_tracking_error
-        # Measured 8e-4 (the same first-order error, seen in the speed).
-        assert sim.energy_rel_error < 2e-3, sim.energy_rel_error
+        # Measured 8e-4 (the same first-order error, seen in the speed); with the gear loss
+        # 2.4e-3 and 6.2e-3, halving with twice the points (first order too). A plant that
+        # left the loss out was 9-40 % off in energy and 1.4-2.9 rad off in position.
+        limit = 2e-3 if model == "conservative" else 1e-2
+        assert sim.energy_rel_error < limit, sim.energy_rel_error
 
 
 def test_closed_loop_energy_on_a_real_solve(

@@ -80,6 +80,16 @@ def test_trapezoid_starts_and_ends_at_rest_and_obeys_semi_implicit_euler() -> No
     np.testing.assert_allclose(np.max(np.abs(guess.v), axis=0), 1.5 * np.abs(end - start) / 0.5)
 
 
+@pytest.mark.parametrize(("fraction", "peak"), [(0.25, 4 / 3), (0.4, 5 / 3), (0.5, 2.0)])
+def test_trapezoid_acceleration_share(fraction: float, peak: float) -> None:
+    """Cruise speed d / (T (1 - f)) for an acceleration share f; 0.5 is a triangle."""
+    start, end = np.zeros(2), np.array([1.0, -2.0])
+    guess = trapezoidal_guess(start, end, 1.0, 201, blend_fraction=fraction)
+    np.testing.assert_allclose(guess.q[-1], end, atol=1e-12)
+    speeds = np.max(np.abs(guess.v), axis=0)
+    np.testing.assert_allclose(speeds, peak * np.abs(end), rtol=1e-2)
+
+
 def test_inverse_kinematics_reaches_an_explicit_target(arm3) -> None:
     q_goal = np.array([0.4, 0.6, -0.9])
     task = TaskSpec(start=np.zeros(3), target=arm3.payload_position(q_goal), name="explicit")

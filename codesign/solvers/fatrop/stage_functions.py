@@ -117,14 +117,15 @@ def interval_stage(
         a = accelerations[step * n : (step + 1) * n]
         v_next = v + dt * a
         q_next = q + dt * v_next
-        tau = drive_torques(robot, transcription, q, v, a, actuators, payload) / ratios
+        tau = drive_torques(
+            robot, transcription, q, v, a, actuators, payload, gear_loss=actuation.has_gear_loss
+        )
+        tau = tau / ratios
         rows, running, _ = power_terms(transcription, actuators, v_next, tau, dt)
         limits.append(rows)
         energy += running
         if step < steps - 1:
-            node_bounds.extend(
-                [position_bound_rows(robot, q_next), v_next / ca.DM(robot.v_max)]
-            )
+            node_bounds.extend([position_bound_rows(robot, q_next), v_next / ca.DM(robot.v_max)])
         q, v = q_next, v_next
     next_state = ca.vertcat(q, v, duration, gamma) / s_next
     rows = ca.vertcat(-next_state, *limits, *node_bounds)

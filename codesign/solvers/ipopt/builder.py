@@ -18,7 +18,7 @@ import casadi as ca
 import numpy as np
 import numpy.typing as npt
 
-from codesign.model.actuation import ActuatorParameters
+from codesign.model.actuation import ActuatorParameters, has_gear_loss
 from codesign.model.design import DesignBounds, ParametricActuation
 from codesign.model.dynamics import payload_position_function
 from codesign.model.robot import RobotModel
@@ -103,6 +103,18 @@ class NlpBuilder(SolveTemplate[_Compiled]):
             fixed_actuators=fixed_actuators,
         )
 
+    @property
+    def gear_loss(self) -> bool:
+        """Whether the graph carries the load-dependent gear loss (the model's, or the fixed
+        actuators' when their efficiency is below 1)."""
+        if self.actuation is not None:
+            return self.actuation.has_gear_loss
+        return has_gear_loss(self.fixed_actuators)
+
+    def cache_key(self) -> tuple:
+        """As the template's, plus whether the graph has the gear loss (fixed designs differ)."""
+        return (*super().cache_key(), self.gear_loss)
+
     # -- compilation ----------------------------------------------------------------------------
 
     def compile(self) -> _Compiled:
@@ -160,7 +172,9 @@ class NlpBuilder(SolveTemplate[_Compiled]):
         p = ca.MX.sym("p", int(sum(self._parameter_sizes())))
         par = self._parameters(p)
         parts = layout.split(x_scaled * par.scale)
-        interval = interval_function(robot, self.setup.transcription).map(layout.intervals)
+        interval = interval_function(robot, self.setup.transcription, gear_loss=self.gear_loss).map(
+            layout.intervals
+        )
         defects, limits, running, _ = interval(
             parts.q_now,
             parts.v_now,
