@@ -18,7 +18,9 @@ from app.cli_render import (
 )
 from app.exit_codes import handled_errors
 from catalogues.fits import FIT_TABLE_HEADER, fit_motors, fit_table_rows
+from catalogues.friction import PAPER_PAIRINGS
 from catalogues.friction_table import FRICTION_TABLE_HEADER, friction_table_rows
+from catalogues.gearhead_mass import fit_gearhead_mass
 from catalogues.loading import load_catalogue
 from catalogues.records import Catalogue
 
@@ -100,12 +102,22 @@ def fit(
         )
         fits = fit_motors(catalogue, family or None, voltage or None)
         friction_rows = friction_table_rows(catalogue, family or None, voltage or None)
+        gearhead = fit_gearhead_mass(
+            catalogue, family or None, voltage or None, extra_pairings=PAPER_PAIRINGS
+        )
     console = stdout_console()
     if output is OutputFormat.TABLE:
         title = f"Motor parameter fits on mass (bare motors, mass range {_range(fits.mass_range)})"
         print_table(console, FIT_TABLE_HEADER, fit_table_rows(fits), title=title)
         title = "Friction fits per friction model (m: motor mass kg, n: ratio; R^2 in log space)"
         print_table(console, FRICTION_TABLE_HEADER, friction_rows, title=title)
+        law = (
+            f"{gearhead.coefficient:.4g} m^{gearhead.mass_exponent:.3g} "
+            f"n^{gearhead.ratio_exponent:.3g}"
+        )
+        row = ("gearhead_mass", law, f"{gearhead.r_squared:.3f}", str(gearhead.count), "kg")
+        title = "Gearhead mass fit (catalogue.gearhead_mass_model = 'fitted'; R^2 in log space)"
+        print_table(console, ("quantity", "law", "R^2", "count", "unit"), (row,), title=title)
         return
     records = [dataclasses.asdict(item) for item in fits.fits]
     if output is OutputFormat.JSON:

@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from catalogues.friction import FRICTION_MODELS
+from catalogues.gearhead_mass import GEARHEAD_MASS_MODELS
 from codesign.model.bundled import bundled_robot_names, resolve_robot_source
 from sessions.errors import SessionError
 from sessions.spec import (
@@ -364,6 +365,7 @@ def _catalogue(table: _Table, base_dir: Path) -> CatalogueSpec:
             voltages=table.numbers("voltages", _ABSENT, positive=True, empty=True),
             neighbours=table.integer("neighbours", low=2),
             friction_model=table.text("friction_model", choices=FRICTION_MODELS),
+            gearhead_mass_model=table.text("gearhead_mass_model", choices=GEARHEAD_MASS_MODELS),
         ),
     )
     table.close()

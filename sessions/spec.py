@@ -166,6 +166,9 @@ class CatalogueSpec:
     friction_file: FileRef | None = None
     """Measured friction values replacing the catalogue-derived model."""
     friction_model: str = "conservative"
+    gearhead_mass_model: str = "nominal"
+    """"nominal": one gearhead mass (design.gearhead_mass, or the catalogue median); "fitted":
+    m_g(m, n) regressed on the catalogue (`catalogues.gearhead_mass`)."""
     """Catalogue-derived drivetrain friction: "conservative", "paper" or "efficiency"
     (`catalogues.friction`); a `friction_file` replaces any of them."""
     neighbours: int = 2

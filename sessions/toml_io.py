@@ -313,4 +313,5 @@ def _catalogue_lines(spec: SessionSpec, base_dir: Path | None) -> Iterator[str]:
     text = None if friction is None else _file_text(friction, friction.written, base_dir)
     yield _optional("friction_file", text, "", "friction derived from the catalogue")
     yield _line("friction_model", cat.friction_model)
+    yield _line("gearhead_mass_model", cat.gearhead_mass_model)
     yield _line("neighbours", cat.neighbours)

@@ -22,8 +22,10 @@ from catalogues.friction import (
     MeasuredFriction,
     fit_friction,
 )
+from catalogues.gearhead_mass import GEARHEAD_MASS_MODELS, fit_gearhead_mass
+from catalogues.power_law import PowerLaw
 from catalogues.records import Catalogue
-from codesign.errors import TaskError
+from codesign.errors import CatalogueError, TaskError
 from codesign.model.actuation import ActuatorParameters, parametric_actuator
 
 
@@ -102,6 +104,9 @@ class ParametricActuation:
     friction: FrictionModel
     gearhead_mass: float
     """The paper's nominal fixed gearhead mass, kg, added at each actuator anchor."""
+    gearhead_mass_law: PowerLaw | None = None
+    """m_g(m, n) in kg regressed on the catalogue (`catalogues.gearhead_mass`); when given it
+    replaces `gearhead_mass`."""
 
     @property
     def has_gear_loss(self) -> bool:
@@ -111,9 +116,15 @@ class ParametricActuation:
     def actuators(self, motor_mass: object, gear_ratio: object) -> list[ActuatorParameters]:
         """One `ActuatorParameters` per joint; entries may be floats or CasADi symbols."""
         return [
-            parametric_actuator(m, n, self.fits, self.friction, self.gearhead_mass)
+            parametric_actuator(m, n, self.fits, self.friction, self._gearhead_mass(m, n))
             for m, n in zip(motor_mass, gear_ratio, strict=True)  # type: ignore[call-overload]
         ]
+
+    def _gearhead_mass(self, motor_mass: object, gear_ratio: object) -> object:
+        """kg: the fitted law at (m, n), or the nominal mass."""
+        if self.gearhead_mass_law is None:
+            return self.gearhead_mass
+        return self.gearhead_mass_law(motor_mass, gear_ratio)
 
     def for_design(self, design: Design) -> list[ActuatorParameters]:
         """Numeric actuator parameters of a continuous design."""
@@ -136,6 +147,7 @@ def actuation_from_catalogue(
     gearhead_mass: float | None = None,
     measured_friction: MeasuredFriction | None = None,
     friction_model: str = DEFAULT_FRICTION_MODEL,
+    gearhead_mass_model: str = "nominal",
     extra_pairings: Mapping[str, Sequence[str]] = PAPER_PAIRINGS,
     field_prefix: str = "",
 ) -> ParametricActuation:
@@ -150,6 +162,8 @@ def actuation_from_catalogue(
         measured_friction: Measured friction replacing the catalogue-derived friction model.
         friction_model: Which catalogue-derived friction model (`catalogues.friction`
             ``FRICTION_MODELS``: "conservative", "paper" or "efficiency").
+        gearhead_mass_model: "nominal" (one mass, `gearhead_mass` or the catalogue median) or
+            "fitted" (m_g(m, n) regressed on the catalogue, `catalogues.gearhead_mass`).
         extra_pairings: Motor family -> gearhead families paired beyond maxon's lists; the
             default is the paper's (EC 90 flat with GP 52 C).
         field_prefix: Put before the field names an unknown family or voltage error names
@@ -175,6 +189,21 @@ def actuation_from_catalogue(
         measured=measured_friction,
         kind=friction_model,
     )
+    if gearhead_mass_model not in GEARHEAD_MASS_MODELS:
+        raise CatalogueError(
+            f"unknown gearhead mass model {gearhead_mass_model!r}; expected one of "
+            f"{', '.join(GEARHEAD_MASS_MODELS)}",
+            hint=f"set {field_prefix}gearhead_mass_model to one of them",
+        )
+    law = None
+    if gearhead_mass_model == "fitted" and gearhead_mass is not None:
+        raise CatalogueError(
+            f"{field_prefix}gearhead_mass_model: 'fitted' replaces the fixed gearhead mass "
+            f"{gearhead_mass:g} kg given too",
+            hint="remove design.gearhead_mass, or use gearhead_mass_model = 'nominal'",
+        )
+    if gearhead_mass_model == "fitted":
+        law = fit_gearhead_mass(catalogue, families, chosen_voltages, extra_pairings=extra_pairings)
     if gearhead_mass is None:
         gearhead_mass = nominal_gearhead_mass(catalogue, families, chosen_voltages)
-    return ParametricActuation(fits, friction, float(gearhead_mass))
+    return ParametricActuation(fits, friction, float(gearhead_mass), law)

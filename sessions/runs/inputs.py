@@ -156,6 +156,7 @@ def session_catalogue(spec: SessionSpec) -> tuple[Catalogue, ParametricActuation
         gearhead_mass=spec.design.gearhead_mass,
         measured_friction=measured,
         friction_model=spec.catalogue.friction_model,
+        gearhead_mass_model=spec.catalogue.gearhead_mass_model,
         field_prefix=f"{where}catalogue.",
     )
     return catalogue, actuation

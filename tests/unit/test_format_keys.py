@@ -70,6 +70,7 @@ ALTERNATIVES: dict[str, Any] = {
     "catalogue.friction_file": "measured_friction.csv",
     "catalogue.neighbours": 4,
     "catalogue.friction_model": "efficiency",
+    "catalogue.gearhead_mass_model": "fitted",
     "solver.max_iter": 100,
     "solver.tol": 1e-8,
     "solver.acceptable_tol": 1e-5,
