@@ -191,8 +191,12 @@ def joint_friction_torque(
     )
 
 
-GEAR_TORQUE_SMOOTHING = 0.01
-"""Joint-side torque in N m over which |tau_out| is smoothed in the gear loss (sqrt(x^2 + e^2))."""
+GEAR_TORQUE_SMOOTHING = 0.1
+"""Joint-side torque in N m over which |tau_out| is smoothed in the gear loss (sqrt(x^2 + e^2)).
+
+Measured on the paper session at 20 tasks (fatrop iterations, mean energy): 0.01 N m 650 it,
+3.500 J; 0.1 N m 295 it, 3.511 J (the lossless-Coulomb models: 219 and 321 it). The smoothing
+adds at most c2 e (about 20 mN m at the joint) where the transmitted torque crosses zero."""
 
 
 def has_gear_loss(actuators: Sequence[ActuatorParameters]) -> bool:

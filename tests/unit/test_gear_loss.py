@@ -109,11 +109,11 @@ def test_gear_loss_follows_the_direction_of_power(
     # Far from the smoothing: tau / eta driving, tau eta back-driven, whatever the signs.
     for torque, speed in ((2.0, 50.0), (-2.0, -50.0)):
         assert gear_output_drive(actuator, torque, speed, smoothing) == pytest.approx(
-            torque / eta, rel=1e-5
+            torque / eta, rel=1e-3
         )
     for torque, speed in ((2.0, -50.0), (-2.0, 50.0)):
         assert gear_output_drive(actuator, torque, speed, smoothing) == pytest.approx(
-            torque * eta, rel=1e-5
+            torque * eta, rel=1e-3
         )
     # Never creates energy: the gear input's power is at least the output's when driving, and
     # what comes back is less than what the load gives.
