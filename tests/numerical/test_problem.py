@@ -34,7 +34,7 @@ RESIDUAL_TOLERANCE = 1e-5
 @pytest.fixture(scope="module")
 def actuation() -> ParametricActuation:
     catalogue = load_catalogue()
-    friction = fit_friction(catalogue, extra_pairings=PAPER_PAIRINGS)
+    friction = fit_friction(catalogue, extra_pairings=PAPER_PAIRINGS, kind="conservative")
     return ParametricActuation(fit_motors(catalogue), friction, nominal_gearhead_mass(catalogue))
 
 

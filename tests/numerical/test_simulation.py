@@ -37,7 +37,9 @@ OPEN_LOOP = SimulationSettings(position_gain=0.0, velocity_gain=0.0)
 def actuators() -> list[ActuatorParameters]:
     catalogue = load_catalogue()
     actuation = ParametricActuation(
-        fit_motors(catalogue), fit_friction(catalogue), nominal_gearhead_mass(catalogue)
+        fit_motors(catalogue),
+        fit_friction(catalogue, kind="conservative"),
+        nominal_gearhead_mass(catalogue),
     )
     return actuation.for_design(Design.uniform(3, 0.8, 15))
 

@@ -53,7 +53,7 @@ def fits(catalogue: Catalogue) -> MotorFits:
 
 @pytest.fixture(scope="module")
 def friction(catalogue: Catalogue) -> FrictionModel:
-    return fit_friction(catalogue, extra_pairings=PAPER_PAIRINGS)
+    return fit_friction(catalogue, extra_pairings=PAPER_PAIRINGS, kind="conservative")
 
 
 @pytest.fixture(scope="module")
@@ -147,7 +147,9 @@ def test_parametric_friction_fit(catalogue: Catalogue, friction: FrictionModel) 
     assert np.all(friction.coulomb_friction(grid_m, grid_n) > 0.0)
     assert friction.warnings_for(0.5, 15.0) == ()
     assert friction.warnings_for(1.5, 15.0)
-    listed_only = fit_friction(catalogue)  # maxon's lists reach only 0.37 kg (EC 60 flat)
+    listed_only = fit_friction(
+        catalogue, kind="conservative"
+    )  # maxon's lists reach only 0.37 kg (EC 60 flat)
     assert listed_only.mass_range == (0.003, 0.37)
     assert listed_only.warnings_for(0.98, N)
 

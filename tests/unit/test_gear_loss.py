@@ -147,9 +147,9 @@ def test_transcription_torques_match_pinocchio_with_gear_loss(
     numeric = joint_drive_torques(arm3, actuators, 0.25, q, v, a, 1.0)
     lossless = joint_drive_torques(
         arm3,
-        ParametricActuation(fit_motors(catalogue), fit_friction(catalogue), 0.19).for_design(
-            Design(np.array([0.3, 1.0, 0.1]), np.array([5.0, 12.0, 40.0]))
-        ),
+        ParametricActuation(
+            fit_motors(catalogue), fit_friction(catalogue, kind="conservative"), 0.19
+        ).for_design(Design(np.array([0.3, 1.0, 0.1]), np.array([5.0, 12.0, 40.0]))),
         0.25,
         q,
         v,

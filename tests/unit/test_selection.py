@@ -46,7 +46,7 @@ def catalogue() -> Catalogue:
 
 @pytest.fixture(scope="module")
 def friction(catalogue: Catalogue) -> FrictionModel:
-    return fit_friction(catalogue)
+    return fit_friction(catalogue, kind="conservative")
 
 
 @pytest.fixture(scope="module")
