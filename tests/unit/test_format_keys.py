@@ -71,6 +71,7 @@ ALTERNATIVES: dict[str, Any] = {
     "catalogue.neighbours": 4,
     "catalogue.friction_model": "efficiency",
     "catalogue.gearhead_mass_model": "fitted",
+    "selection.ambient_temperature": 40.0,
     "solver.max_iter": 100,
     "solver.tol": 1e-8,
     "solver.acceptable_tol": 1e-5,
@@ -226,6 +227,7 @@ SECTION_CLASSES = {
     "transcription": sessions.TranscriptionSpec,
     "design": sessions.DesignSpec,
     "catalogue": sessions.CatalogueSpec,
+    "selection": sessions.SelectionSpec,
     "solver": sessions.SolverSpec,
     "simulation": sessions.SimulationSpec,
 }
