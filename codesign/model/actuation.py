@@ -194,9 +194,11 @@ def joint_friction_torque(
 GEAR_TORQUE_SMOOTHING = 0.1
 """Joint-side torque in N m over which |tau_out| is smoothed in the gear loss (sqrt(x^2 + e^2)).
 
-Measured on the paper session at 20 tasks (fatrop iterations, mean energy): 0.01 N m 650 it,
-3.500 J; 0.1 N m 295 it, 3.511 J (the lossless-Coulomb models: 219 and 321 it). The smoothing
-adds at most c2 e (about 20 mN m at the joint) where the transmitted torque crosses zero."""
+Measured fatrop iterations on the paper session (N_p 35): at 20 tasks 0.01 N m 650, 0.1 N m
+295, 0.5 N m 943 (sqrt(x^2 + e^2) - e with e = 0.1: 337); at 50 tasks 0.01 N m 842, 0.1 N m
+1204 (conservative 219 / 333, paper 321 / 442). The count is erratic in e, so it is not the
+smoothness that costs the iterations; 0.1 N m was kept (the mean energy moves 0.3 % from 0.01).
+The smoothing adds at most c2 e (about 20 mN m at the joint) where the torque crosses zero."""
 
 
 def has_gear_loss(actuators: Sequence[ActuatorParameters]) -> bool:
