@@ -7,12 +7,20 @@ evaluation.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import casadi as ca
 import numpy as np
 import pytest
 
 from catalogues.fits import fit_motors, fittable_motors, nominal_gearhead_mass
-from catalogues.friction import PAPER_PAIRINGS, FrictionModel, _pairs, fit_friction
+from catalogues.friction import (
+    PAPER_PAIRINGS,
+    FrictionModel,
+    _pairs,
+    fit_friction,
+    load_measured_friction,
+)
 from catalogues.friction_table import friction_table_rows
 from catalogues.gear_efficiency import MASS_R2_GAIN, fit_gear_efficiency
 from catalogues.loading import load_catalogue
@@ -167,3 +175,14 @@ def test_fit_table_shows_every_model(catalogue: Catalogue) -> None:
     assert models == {"conservative", "paper", "efficiency"}
     eta = [row for row in rows if row[1].startswith("eta (")]
     assert len(eta) == 1 and float(eta[0][3]) > 0.85
+
+
+def test_measured_friction_overrides_every_model(catalogue: Catalogue) -> None:
+    path = Path(__file__).resolve().parents[1] / "data" / "catalogues" / "measured_friction.csv"
+    measured = load_measured_friction(path)
+    for kind in ("conservative", "paper", "efficiency"):
+        model = fit_friction(catalogue, measured=measured, kind=kind)
+        assert model.kind == "measured" and not model.has_gear_loss
+        actuator = discrete_actuator(catalogue.motor("500267"), catalogue.gearhead("223084"), model)
+        assert (actuator.viscous_friction, actuator.coulomb_friction) == (2.0e-4, 0.05)
+        assert actuator.gear_efficiency == 1.0
