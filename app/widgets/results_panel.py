@@ -13,6 +13,7 @@ from textual.widgets import DataTable, Label, Static
 
 from app.formatting import number, percent_change
 from app.widgets.energy_split_table import EnergySplitTable
+from app.widgets.margins_view import FittedThermalTable
 from app.widgets.torque_speed_plot import TorqueSpeedPlot
 from codesign.model.actuation import ActuatorParameters
 from codesign.ocp.results import SolveResult
@@ -126,6 +127,7 @@ class ResultsPanel(VerticalScroll):
             "Torque-speed ([ ] joint, v source)", id="results-plot-title", classes="section-title"
         )
         yield TorqueSpeedPlot(id="results-plot")
+        yield FittedThermalTable(id="results-thermal")
 
     @staticmethod
     def _table(table_id: str, *columns: str) -> DataTable[str]:
@@ -157,6 +159,7 @@ class ResultsPanel(VerticalScroll):
         self._fill_cases(outcome)
         self.query_one(EnergySplitTable).show(outcome.comparison)
         self._fill_simulation(outcome)
+        self.query_one(FittedThermalTable).show(outcome)
         self._plot()
 
     @staticmethod
