@@ -20,7 +20,14 @@ marked *(stage)* is absent when that stage did not run (skipped, or the run stop
   "points": int,                      # N_p, collocation points per task
   "cases": {                          # (compare) Table I, the cases that ran, means over tasks
     "baseline" | "baseline_to" | "codesign" | "single_task": {
-      "energy_J": float, "duration_s": float, "cost": float
+      "energy_J": float, "duration_s": float, "cost": float,
+      "missed": int, "cost_on_target": float | null,   # tasks ending > miss_tolerance_m away
+      "miss_tolerance_m": float, "missed_tasks": [...],
+      "energy_split_J": {             # energy by cause, mean over tasks; sums to energy_J
+        "copper": float, "gear_coulomb": float, "viscous": float, "mechanical": float,
+        "negative_discarded": float, "total": float,
+        "per_task": [{...the same keys...}]   # one per task, in task order
+      }
     }
   },
   "multistart": {                     # (codesign, solver.multistart > 1) the starts' spread
@@ -115,7 +122,7 @@ from codesign.model.design import Design
 from codesign.selection.bom import spreadsheet_safe
 from codesign.selection.candidates import SelectionResult
 from codesign.simulation.agreement import ENERGY_TOLERANCE
-from codesign.studies.compare import Case, CaseComparison
+from codesign.studies.compare import Case, CaseComparison, CaseResult
 from codesign.studies.flags import MISS_TOLERANCE
 from codesign.studies.multistart import MultistartSpread
 from codesign.studies.validation import ValidationResult
@@ -225,8 +232,8 @@ def build_summary(
 
 
 def case_rows(comparison: CaseComparison) -> dict[str, dict[str, Any]]:
-    """Table I: mean energy (J), duration (s) and cost per case that ran, in Table I order,
-    with the tasks that missed their target."""
+    """Table I: mean energy (J), duration (s), cost and energy split per case that ran, in
+    Table I order, with the tasks that missed their target."""
     rows: dict[str, dict[str, Any]] = {}
     for case in Case:
         result = comparison.case(case)
@@ -241,6 +248,9 @@ def case_rows(comparison: CaseComparison) -> dict[str, dict[str, Any]]:
                 "miss_tolerance_m": MISS_TOLERANCE,
                 "missed_tasks": miss_rows(misses),
             }
+            split = energy_split_rows(result)
+            if split is not None:
+                rows[case.value]["energy_split_J"] = split
     return rows
 
 
@@ -288,6 +298,14 @@ def multistart_rows(
             )
         ],
     }
+
+
+def energy_split_rows(result: CaseResult) -> dict[str, Any] | None:
+    """A case's energy split (J): the mean's causes and total, plus "per_task"."""
+    mean = result.mean_energy_split
+    if mean is None:
+        return None
+    return {**mean.as_dict(), "per_task": [split.as_dict() for split in result.energy_splits]}
 
 
 def design_rows(joint_names: Sequence[str], design: Design) -> list[dict[str, Any]]:

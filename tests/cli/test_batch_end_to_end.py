@@ -104,7 +104,11 @@ def test_quick_batch_run_writes_the_summary_and_the_store(tmp_path: Path) -> Non
         assert {"energy_J", "duration_s", "cost", "missed", "cost_on_target"} <= set(case)
         assert case["energy_J"] > 0 and case["duration_s"] > 0
         assert case["missed"] == len(case["missed_tasks"])
+        split = case["energy_split_J"]
+        assert abs(split["total"] - case["energy_J"]) < 1e-12
+        assert len(split["per_task"]) == 3
     assert isinstance(summary["warnings"], list)
+    assert "Energy split" in done.stdout
     assert [row["joint"] for row in summary["design"]] == [
         "base_yaw",
         "shoulder_pitch",
