@@ -94,14 +94,16 @@ def _run_claimed(
 def study_table(result: StudyResult) -> Table:
     """The study's points as a rich table."""
     table = Table(title=f"Study {result.kind.value}")
-    for column in ("value", "status", "mean energy J", "mean duration s", "mean cost"):
+    first = "family group (motor mass bounds)" if result.kind is StudyKind.FAMILIES else "value"
+    for column in (first, "status", "mean energy J", "mean duration s", "mean cost"):
         table.add_column(column, justify="right")
     for name in result.joint_names:
         table.add_column(f"{name} m kg / n", justify="right")
     for p in result.points:
         design = [f"{m:.3f} / {n:.2f}" for m, n in zip(p.motor_mass, p.gear_ratio, strict=True)]
+        design += [""] * (len(result.joint_names) - len(design))  # a point that did not run
         table.add_row(
-            f"{p.value:.4g}",
+            p.label or f"{p.value:.4g}",
             p.status,
             f"{p.mean_energy:.3f}",
             f"{p.mean_duration:.3f}",
@@ -109,4 +111,3 @@ def study_table(result: StudyResult) -> Table:
             *design,
         )
     return table
-

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TypeVar
 
 from catalogues.errors import CatalogueError
@@ -173,6 +173,29 @@ class Catalogue:
     """Families meant when none are named; ``None``: every family. The bundled catalogue sets
     the EC flat file's families (and a user file's), so the full maxon range is used only when
     a session or command names its families."""
+    _motor_index: dict[str, MotorRecord] = field(
+        default_factory=dict, init=False, repr=False, compare=False
+    )
+    _gearhead_index: dict[str, tuple[GearheadRecord, ...]] = field(
+        default_factory=dict, init=False, repr=False, compare=False
+    )
+
+    def __post_init__(self) -> None:
+        """Index motors by part number and gearheads by the motors they fit (660 motors by 887
+        gearheads are looked up many times by selection and the reach check)."""
+        for motor in self.motors:
+            if motor.part_number:
+                self._motor_index.setdefault(motor.part_number, motor)
+        listed: dict[str, set[str]] = {}
+        for motor_number, gearhead_number in self.compatible_pairs:
+            listed.setdefault(motor_number, set()).add(gearhead_number)
+        for gearhead in self.gearheads:
+            for motor_number in gearhead.compatible_motors:
+                listed.setdefault(motor_number, set()).add(gearhead.part_number)
+        position = {g.part_number: index for index, g in enumerate(self.gearheads)}
+        for motor_number, numbers in listed.items():
+            known = sorted(position[n] for n in numbers if n in position)
+            self._gearhead_index[motor_number] = tuple(self.gearheads[i] for i in known)
 
     @property
     def motor_families(self) -> tuple[str, ...]:
@@ -263,9 +286,8 @@ class Catalogue:
 
     def motor(self, part_number: str) -> MotorRecord:
         """The motor with this part number. Raises `CatalogueError` when there is none."""
-        for motor in self.motors:
-            if part_number and motor.part_number == part_number:
-                return motor
+        if part_number and part_number in self._motor_index:
+            return self._motor_index[part_number]
         raise CatalogueError(
             f"no motor with part number '{part_number}' in the catalogue",
             hint="list the motors with `codesign-tui catalogue list motors`",
@@ -288,13 +310,7 @@ class Catalogue:
         pairs the two.
         """
         self.motor(motor_part_number)
-        pairs = self.compatible_pairs
-        return tuple(
-            g
-            for g in self.gearheads
-            if motor_part_number in g.compatible_motors
-            or (motor_part_number, g.part_number) in pairs
-        )
+        return self._gearhead_index.get(motor_part_number, ())
 
     def gearheads_in_families(self, families: Iterable[str]) -> tuple[GearheadRecord, ...]:
         """All gearheads of the given families (case-insensitive), e.g. ``["GP 52 C"]``."""

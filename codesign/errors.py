@@ -12,6 +12,7 @@ __all__ = [
     "CatalogueError",
     "CodesignError",
     "EnvironmentProblem",
+    "OutOfReachError",
     "RobotModelError",
     "SelectionError",
     "TaskError",
@@ -28,6 +29,12 @@ class TaskError(CodesignError, ValueError):
 
 class SelectionError(CodesignError, ValueError):
     """Component selection cannot proceed (e.g. no catalogue part near the optimum)."""
+
+
+class OutOfReachError(CatalogueError):
+    """A joint needs more torque than the strongest actuator the chosen catalogue offers
+    (`codesign.selection.reach`): the session's catalogue choice is bad input, not a solver
+    failure."""
 
 
 class EnvironmentProblem(CodesignError, RuntimeError):

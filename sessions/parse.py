@@ -353,6 +353,7 @@ def _catalogue(table: _Table, base_dir: Path) -> CatalogueSpec:
         else _file(table, "friction_file", friction, base_dir),
         **_given(
             motor_families=table.texts("motor_families"),
+            selection_families=table.texts("selection_families"),
             voltages=table.numbers("voltages", _ABSENT, positive=True, empty=True),
             neighbours=table.integer("neighbours", low=2),
         ),

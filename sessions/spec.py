@@ -155,7 +155,10 @@ class CatalogueSpec:
     """Which catalogue parts the actuation model is fitted on and selection draws from."""
 
     motor_families: tuple[str, ...] = ()
-    """Motor families to use; empty: every EC flat motor."""
+    """Motor families or family groups the actuation model is fitted on; empty: the EC flat
+    motors (`catalogues.records.Catalogue.default_families`)."""
+    selection_families: tuple[str, ...] = ()
+    """Motor families or groups component selection draws from; empty: `motor_families`."""
     voltages: tuple[float, ...] = ()
     """Nominal voltages to keep, V; empty: all."""
     extra_files: tuple[FileRef, ...] = ()
@@ -165,6 +168,11 @@ class CatalogueSpec:
     neighbours: int = 2
     """Catalogue candidates per joint and part kind around the optimum, an even number: half at
     or below it, half above (2: the nearest below and the nearest above)."""
+
+    @property
+    def selected_families(self) -> tuple[str, ...]:
+        """The families selection draws from (`selection_families`, else `motor_families`)."""
+        return self.selection_families or self.motor_families
 
     @property
     def neighbours_per_side(self) -> int:

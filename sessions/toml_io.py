@@ -306,6 +306,7 @@ def _catalogue_lines(spec: SessionSpec, base_dir: Path | None) -> Iterator[str]:
     cat = spec.catalogue
     extra = [_file_text(ref, ref.written, base_dir) for ref in cat.extra_files]
     yield from ("", "[catalogue]", _line("motor_families", cat.motor_families))
+    yield _line("selection_families", cat.selection_families)
     yield _line("voltages", cat.voltages, "V")
     yield _line("extra_files", extra)
     friction = cat.friction_file

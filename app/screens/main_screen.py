@@ -29,7 +29,7 @@ from app.widgets.settings_panel import SettingsPanel
 from app.widgets.studies_panel import StudiesPanel
 from app.widgets.tasks_panel import TasksPanel
 from catalogues.records import Catalogue
-from codesign.errors import CodesignError
+from codesign.errors import CodesignError, OutOfReachError
 from sessions.controller import Opened, RunJob, SessionController, StudyJob
 from sessions.runs.pipeline import PipelineOutcome, Stage
 from sessions.runs.studies import StudyKind, StudyResult
@@ -463,6 +463,7 @@ class MainScreen(Screen[None]):
             panel.set_running(False)
             panel.note(f"{what.title()} failed: {event.worker.error}")
             error = event.worker.error or RuntimeError("unknown error")
-            self._show_error(f"The {what} failed", error)
+            refused = isinstance(error, OutOfReachError)  # checked before anything is built
+            self._show_error(f"The {what} {'was not started' if refused else 'failed'}", error)
         elif event.state is WorkerState.CANCELLED:
             panel.set_running(False)

@@ -13,6 +13,7 @@ from textual.message import Message
 from textual.widgets import Input, Label, SelectionList, Static
 
 from app.widgets.settings_fields import FIELDS, Field
+from catalogues.family_summary import group_summaries
 from catalogues.records import Catalogue
 from codesign.errors import CodesignError
 from sessions import SessionSpec
@@ -20,11 +21,14 @@ from sessions.controller import check_settings
 
 
 def _choices(catalogue: Catalogue | None) -> tuple[tuple[str, ...], tuple[float, ...]]:
-    """The motor families and the finite nominal voltages, V, a catalogue offers."""
+    """The family groups and motor families, and the finite nominal voltages, V, a catalogue
+    offers (groups first: `catalogues.families`)."""
     if catalogue is None:
         return (), ()
     voltages = {motor.voltage for motor in catalogue.motors if math.isfinite(motor.voltage)}
-    return catalogue.motor_families, tuple(sorted(voltages))
+    groups = tuple(summary.name for summary in group_summaries(catalogue))
+    families = tuple(f for f in catalogue.motor_families if f not in groups)
+    return (*groups, *families), tuple(sorted(voltages))
 
 
 class SettingsPanel(VerticalScroll):
@@ -48,7 +52,10 @@ class SettingsPanel(VerticalScroll):
             with Horizontal(classes="field"):
                 yield Label(field.label, classes="field-label")
                 yield Input(id=f"setting-{field.key}", classes="field-input", compact=True)
-        yield Label("Motor families (none ticked: all EC flat motors)", classes="section-title")
+        yield Label(
+            "Motor families or groups to fit on and select from (none ticked: the EC flat motors)",
+            classes="section-title",
+        )
         yield SelectionList[str](*((f, f) for f in self.families), id="setting-families")
         yield Label("Nominal voltages, V (none ticked: all)", classes="section-title")
         yield SelectionList[float](*((f"{v:g} V", v) for v in self.voltages), id="setting-voltages")

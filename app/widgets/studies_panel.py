@@ -22,6 +22,7 @@ from app.messages import StudyPointFinished
 from app.widgets.study_plot import StudyPlot
 from codesign.files import write_text_atomically
 from sessions.errors import SessionError
+from sessions.runs.family_study import FAMILY_GROUPS
 from sessions.runs.studies import DEFAULT_VALUES, StudyKind, StudyPoint, StudyResult, study_csv
 
 KIND_TITLES = {
@@ -29,6 +30,7 @@ KIND_TITLES = {
     StudyKind.N_T: "N_t: number of tasks",
     StudyKind.N_P: "N_p: points per trajectory",
     StudyKind.SINGLE: "single: each task alone",
+    StudyKind.FAMILIES: "families: one co-design per motor family group",
 }
 VALUE_NAMES = {StudyKind.W_T: "w_t", StudyKind.N_T: "N_t", StudyKind.N_P: "N_p"}
 
@@ -39,7 +41,7 @@ def parse_values(kind: StudyKind, text: str) -> tuple[float, ...] | None:
     Raises:
         SessionError: A value is not a number, or not a positive one.
     """
-    if kind is StudyKind.SINGLE or not text.strip():
+    if kind in (StudyKind.SINGLE, StudyKind.FAMILIES) or not text.strip():
         return None
     values: list[float] = []
     for piece in text.replace(";", ",").split(","):
@@ -67,6 +69,8 @@ def parse_values(kind: StudyKind, text: str) -> tuple[float, ...] | None:
 def _defaults_text(kind: StudyKind) -> str:
     if kind is StudyKind.SINGLE:
         return "one co-design per task of the session (no values)"
+    if kind is StudyKind.FAMILIES:
+        return "one co-design per family group: " + ", ".join(FAMILY_GROUPS)
     return "defaults: " + ", ".join(f"{value:.3g}" for value in DEFAULT_VALUES[kind])
 
 
@@ -157,7 +161,7 @@ class StudiesPanel(VerticalScroll):
         kind = StudyKind(str(event.value))
         field = self.query_one("#studies-values", Input)
         field.placeholder = _defaults_text(kind)
-        field.disabled = kind is StudyKind.SINGLE
+        field.disabled = kind in (StudyKind.SINGLE, StudyKind.FAMILIES)
 
     @property
     def chosen_kind(self) -> StudyKind:
@@ -237,6 +241,8 @@ class StudiesPanel(VerticalScroll):
     def _value_text(self, point: StudyPoint) -> str:
         if self.kind is StudyKind.SINGLE:
             return f"task {int(point.value) + 1}"
+        if point.label:
+            return point.label
         return f"{VALUE_NAMES[self.kind]}={point.value:.4g}"
 
     def _add_row(self, point: StudyPoint) -> None:

@@ -13,6 +13,7 @@ X_LABELS = {
     StudyKind.N_T: "N_t (tasks)",
     StudyKind.N_P: "N_p (points per trajectory)",
     StudyKind.SINGLE: "task",
+    StudyKind.FAMILIES: "family group (study table order)",
 }
 
 

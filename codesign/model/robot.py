@@ -100,6 +100,23 @@ class RobotModel:
         _add_point_mass(model, self.payload_anchor, float(payload_mass))
         return model
 
+    def gravity_torques(
+        self, configurations: npt.ArrayLike, motor_masses: npt.ArrayLike, payload_mass: float
+    ) -> npt.NDArray[np.float64]:
+        """Joint torques that hold each configuration against gravity, N m, shape (K, nv).
+
+        Args:
+            configurations: Joint positions, rad, shape (K, nv).
+            motor_masses: Mass at each joint's actuator anchor, kg, shape (nv,).
+            payload_mass: Mass at the payload anchor, kg.
+        """
+        model = self.model_with_masses(motor_masses, payload_mass)
+        data = model.createData()
+        q_all = np.asarray(configurations, dtype=float).reshape(-1, self.nv)
+        return np.array(
+            [pin.computeGeneralizedGravity(model, data, q) for q in q_all], dtype=float
+        ).reshape(-1, self.nv)
+
     def payload_position(self, q: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """Position of the payload in the base frame, m, shape (3,)."""
         data = self.model.createData()

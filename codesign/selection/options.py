@@ -95,7 +95,7 @@ def compatible_gearheads(
     Only gearheads with the data the models need are returned (`modellable`).
     """
     families = {k.casefold(): v for k, v in pairings.items()}.get(motor.family.casefold())
-    paired = catalogue.gearheads_in_families(families or ())
+    paired = catalogue.gearheads_in_families(families) if families else ()
     listed = catalogue.gearheads_for(motor.part_number)
     return tuple(g for g in dict.fromkeys((*listed, *paired)) if modellable(g))
 

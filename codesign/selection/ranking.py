@@ -10,9 +10,15 @@ every task is re-optimised for each design with its real parameters (design fixe
 from the co-design (`codesign.selection.reoptimise`, one work unit per design on the run's worker
 pool). Designs are ranked by total cost.
 
-Compatibility is maxon's combination data (`Catalogue.gearheads_for`) plus
-`SelectionSettings.extra_pairings`. maxon lists no gearhead for the EC 90 flat, so without a
-pairing an EC 90 flat has no candidates: it is rejected with a reason saying so. The default
+The motors come from `SelectionSettings.motor_families` (families or groups such as
+``brushless GP``), so the neighbours by mass and ratio are taken across lines. Motors with no
+compatible gearhead are left out first (`codesign.selection.pairable`): the configurable DCX,
+DC-max and ECX SPEED lines pair only with GPX gearheads, which the catalogue lacks; those that
+would have been neighbours are reported as rejections saying so.
+
+Compatibility is maxon's combination data (`Catalogue.gearheads_for`: the gearhead file's column
+and the compatibility file's pairs) plus `SelectionSettings.extra_pairings`. maxon lists no
+gearhead for the EC 90 flat, so without a pairing an EC 90 flat has no candidates. The default
 pairing is the paper's (EC 90 flat with GP 52 C, `catalogues.friction.PAPER_PAIRINGS`).
 """
 
@@ -43,6 +49,11 @@ from codesign.selection.feasibility import (
 )
 from codesign.selection.loads import trajectory_loads
 from codesign.selection.options import JointParts, joint_options
+from codesign.selection.pairable import (
+    split_pairable,
+    unpairable_reason,
+    unpairable_rejections,
+)
 from codesign.selection.reoptimise import SolveContext, reoptimise_all
 from codesign.selection.settings import SelectionSettings
 
@@ -97,11 +108,22 @@ def select_components(
     design = _checked_design(codesign_result, tasks, robot)
     loads = trajectory_loads(codesign_result.tasks, list(design.gear_ratio), robot.joint_names)
     motors = _motors(catalogue, settings)
+    pairable, unpairable = split_pairable(catalogue, motors, settings.extra_pairings)
+    if not pairable:
+        raise SelectionError(
+            f"no motor of families {', '.join(settings.motor_families or ('default',))} can be "
+            f"selected: {unpairable_reason(unpairable[0])}",
+            hint="choose families with GP gearheads in catalogue.selection_families, e.g. "
+            "'brushless GP' (`codesign-tui catalogue families` shows which have them)",
+        )
     options, rejections = [], []
     for j, joint_loads in enumerate(loads):
         target = (float(design.motor_mass[j]), float(design.gear_ratio[j]))
+        rejections += unpairable_rejections(
+            joint_loads, target[0], motors, unpairable, settings.neighbours
+        )
         found, dropped = joint_options(
-            joint_loads, target, motors, catalogue, friction,
+            joint_loads, target, pairable, catalogue, friction,
             count=settings.neighbours, pairings=settings.extra_pairings,
             tolerance=settings.limit_tolerance,
         )  # fmt: skip

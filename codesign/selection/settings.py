@@ -17,7 +17,8 @@ class SelectionSettings:
     neighbours: int = 1
     """k: motors just below and just above the optimal mass, and gearheads around the ratio."""
     motor_families: tuple[str, ...] | None = None
-    """Motor families to choose from; ``None``: every bare, selectable motor in the catalogue."""
+    """Motor families or family groups (`catalogues.families`) to choose from; ``None``: every
+    bare, selectable motor of the catalogue's default families (the EC flat file)."""
     voltages: tuple[float, ...] | None = None
     """Nominal motor voltages in V to keep; ``None`` keeps all."""
     extra_pairings: Mapping[str, tuple[str, ...]] = field(

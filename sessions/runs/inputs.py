@@ -157,6 +157,12 @@ def session_catalogue(spec: SessionSpec) -> tuple[Catalogue, ParametricActuation
         measured_friction=measured,
         field_prefix=f"{where}catalogue.",
     )
+    catalogue.check_motor_choice(
+        spec.catalogue.selected_families or None,
+        spec.catalogue.voltages or None,
+        families_field=f"{where}catalogue.selection_families",
+        voltages_field=f"{where}catalogue.voltages",
+    )
     return catalogue, actuation
 
 
@@ -188,7 +194,7 @@ def selection_settings(spec: SessionSpec, *, workers: int | None = None) -> Sele
     """The session's component selection: its catalogue filters and neighbours per side."""
     return SelectionSettings(
         neighbours=spec.catalogue.neighbours_per_side,
-        motor_families=spec.catalogue.motor_families or None,
+        motor_families=spec.catalogue.selected_families or None,
         voltages=spec.catalogue.voltages or None,
         workers=workers,
     )

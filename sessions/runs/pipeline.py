@@ -8,6 +8,7 @@ worker processes start (and build their solvers) once.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable, Collection
 from contextlib import ExitStack
@@ -20,6 +21,7 @@ from codesign.simulation.closed_loop import SimulationReport
 from codesign.solvers.native import fallback_notices
 from codesign.studies.compare import Case, CaseComparison
 from sessions.runs.inputs import ProblemInputs, problem_inputs
+from sessions.runs.reach_check import refuse_out_of_reach
 from sessions.runs.run_state import RunState
 from sessions.runs.stage_outcomes import (
     EventCallback,
@@ -100,12 +102,19 @@ def run_pipeline(
 ) -> PipelineOutcome:
     """Run every stage not in `skip`; bad input raises CodesignError before any solve.
 
+    A robot the catalogue cannot hold against gravity is bad input when the selection stage
+    runs (`sessions.runs.reach_check.OutOfReachError`, before the run is stored), a warning in
+    `ProblemInputs.warnings` when it is skipped.
+
     `skip` may also name comparison cases (e.g. `Case.SINGLE_TASK`, the slowest: one
     co-design per task), which the compare stage then leaves out. Stages share `pool` (left
     open) or a pool of `workers` processes opened for the run; independent co-designs go to the
     Dask `cluster` when one is given.
     """
     inputs = problem_inputs(spec)
+    reach_warnings = refuse_out_of_reach(inputs, selecting=Stage.SELECT not in skip)
+    if reach_warnings:
+        inputs = dataclasses.replace(inputs, warnings=(*inputs.warnings, *reach_warnings))
     with ExitStack() as closing:
         if pool is None:
             pool = closing.enter_context(WorkerPool(workers, preload=PRELOAD))

@@ -1,5 +1,6 @@
-"""Hyperparameter studies (paper Sec. IV-B): sweeps over w_t, N_t and N_p, and the single-task
-co-designs of Table I row 4.
+"""Hyperparameter studies (paper Sec. IV-B): sweeps over w_t, N_t and N_p, the single-task
+co-designs of Table I row 4, and one co-design per motor family group
+(`sessions.runs.family_study`).
 
 Every point is an independent co-design of a modified session, so points run as work units on a
 local process pool (default) or a Dask cluster (`codesign.parallel`), the same code either way.
@@ -19,7 +20,7 @@ from enum import StrEnum
 
 import numpy as np
 
-from codesign.errors import TaskError
+from codesign.errors import CodesignError, TaskError
 from codesign.ocp.results import SolveResult, SolveStatus
 from codesign.ocp.size import (
     POINTS_KNOB,
@@ -30,6 +31,7 @@ from codesign.ocp.size import (
 )
 from codesign.parallel import WorkerPool, default_workers, unit_cancel
 from codesign.studies.compare import single_task_codesign
+from sessions.runs.family_study import FAMILY_GROUPS, family_study_spec
 from sessions.runs.inputs import (
     load_session_robot,
     problem_inputs,
@@ -49,12 +51,14 @@ class StudyKind(StrEnum):
     N_T = "nt"
     N_P = "np"
     SINGLE = "single"
+    FAMILIES = "families"
 
 
 DEFAULT_VALUES: dict[StudyKind, tuple[float, ...]] = {
     StudyKind.W_T: tuple(float(v) for v in np.logspace(-1, 4, 11)),
     StudyKind.N_T: (1, 2, 5, 10, 20, 30, 50),
     StudyKind.N_P: (12, 20, 35, 50),
+    StudyKind.FAMILIES: tuple(float(i) for i in range(len(FAMILY_GROUPS))),
 }
 
 
@@ -76,6 +80,8 @@ class StudyPoint:
     mean_cost: float
     reused: bool = False
     """Found in the store from an earlier run of the same study."""
+    label: str = ""
+    """What the value stands for when it is an index (the family group and its mass bounds)."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -96,6 +102,8 @@ def study_spec(spec: SessionSpec, kind: StudyKind, value: float) -> SessionSpec:
         return with_overrides(spec, tasks=int(value))
     if kind is StudyKind.N_P:
         return with_overrides(spec, points=int(value))
+    if kind is StudyKind.FAMILIES:
+        return family_study_spec(spec, int(value))
     return spec
 
 
@@ -121,6 +129,9 @@ def check_study_size(
         values = tuple(range(spec.tasks.count))
         point = dataclasses.replace(session_size(spec, joints, workers=1), tasks=1)
         sizes = {0.0: point}
+    elif kind is StudyKind.FAMILIES:  # every group solves the session's problem size
+        values = tuple(values if values is not None else DEFAULT_VALUES[kind])
+        sizes = {0.0: session_size(spec, joints, workers=1)}
     else:
         values = tuple(values if values is not None else DEFAULT_VALUES[kind])
         sizes = {v: session_size(study_spec(spec, kind, v), joints, workers=1) for v in values}
@@ -142,13 +153,34 @@ def study_point(spec: SessionSpec, kind: StudyKind, value: float) -> StudyPoint:
     """Solve one point (a picklable work unit)."""
     if kind is StudyKind.SINGLE:
         result = single_task_codesign(problem_inputs(spec).problem, int(value))
+    elif kind is StudyKind.FAMILIES:
+        return family_point(spec, int(value))
     else:
         inputs = problem_inputs(study_spec(spec, kind, value))
         result = session_codesign(inputs, cancel=unit_cancel())
     return _point(value, result)
 
 
-def _point(value: float, result: SolveResult) -> StudyPoint:
+def family_point(spec: SessionSpec, index: int) -> StudyPoint:
+    """One point of the family study; a group that cannot be fitted or bounded is a point with
+    the reason as its status, not a failed study."""
+    group = FAMILY_GROUPS[index] if 0 <= index < len(FAMILY_GROUPS) else str(index)
+    try:
+        point_spec = family_study_spec(spec, index)
+        inputs = problem_inputs(point_spec)
+    except CodesignError as error:
+        return dataclasses.replace(
+            _point(index, None), status=f"not run: {error.message}", label=group
+        )
+    low, high = point_spec.design.motor_mass_bounds
+    result = session_codesign(inputs, cancel=unit_cancel())
+    return dataclasses.replace(_point(index, result), label=f"{group} ({low:.3g}-{high:.3g} kg)")
+
+
+def _point(value: float, result: SolveResult | None) -> StudyPoint:
+    if result is None:
+        nan = float("nan")
+        return StudyPoint(float(value), "", 0, 0.0, (), (), nan, nan, nan)
     design = result.design
     return StudyPoint(
         value=float(value),
@@ -202,7 +234,7 @@ def _run_study(
         values = tuple(range(len(inputs.tasks)))
     values = tuple(values if values is not None else DEFAULT_VALUES[kind])
     for value in values:  # every point's session must be valid before the pool starts
-        if kind is not StudyKind.SINGLE:
+        if kind not in (StudyKind.SINGLE, StudyKind.FAMILIES):  # a group failing is a point
             study_spec(spec, kind, value)
     if len(values) > 1:
         pool.start()  # the workers start while the store is read
@@ -284,6 +316,7 @@ def _stored_points(store: ResultStore, fingerprint: str) -> dict[str, StudyPoint
                     mean_duration=float(summary["mean_duration_s"]),
                     mean_cost=float(summary["mean_cost"]),
                     reused=True,
+                    label=str(summary.get("label", "")),
                 )
     return found
 
@@ -299,18 +332,22 @@ def _as_dict(point: StudyPoint) -> dict[str, object]:
         "mean_energy_J": point.mean_energy,
         "mean_duration_s": point.mean_duration,
         "mean_cost": point.mean_cost,
+        "label": point.label,
     }
 
 
 def study_csv(result: StudyResult) -> str:
     """The study as CSV: value, status, design per joint, mean energy/duration/cost."""
-    header = ["value", "status", "iterations"]
+    labelled = result.kind is StudyKind.FAMILIES
+    header = ["value", *(["family_group"] if labelled else []), "status", "iterations"]
     header += [f"motor_mass_kg_{name}" for name in result.joint_names]
     header += [f"gear_ratio_{name}" for name in result.joint_names]
     header += ["mean_energy_J", "mean_duration_s", "mean_cost", "reused"]
     lines = [",".join(header)]
     for p in result.points:
-        cells = [f"{p.value:.6g}", p.status, str(p.iterations)]
+        label = [f'"{p.label}"'] if labelled else []
+        cells = [f"{p.value:.6g}", *label, f'"{p.status}"' if "," in p.status else p.status]
+        cells.append(str(p.iterations))
         cells += [f"{m:.6g}" for m in p.motor_mass] + [f"{n:.6g}" for n in p.gear_ratio]
         cells += [f"{p.mean_energy:.6g}", f"{p.mean_duration:.6g}", f"{p.mean_cost:.6g}"]
         cells.append("yes" if p.reused else "no")

@@ -64,6 +64,7 @@ ALTERNATIVES: dict[str, Any] = {
     "design.gear_ratio_bounds": [2.0, 80.0],
     "design.gearhead_mass": 0.1,
     "catalogue.motor_families": ["EC 45 flat"],
+    "catalogue.selection_families": ["EC-i"],
     "catalogue.voltages": [24.0, 36.0],
     "catalogue.extra_files": ["user_motors.csv"],
     "catalogue.friction_file": "measured_friction.csv",

@@ -1,0 +1,55 @@
+"""Before a run builds anything: can the session's catalogue hold its robot against gravity?
+
+`session_reach` compares each joint's gravity torque at the tasks with the strongest pair of the
+session's selection families (`codesign.selection.reach`). `run_pipeline` calls
+`refuse_out_of_reach` first: when a joint is out of reach and the run would select parts, the run
+is refused with one line naming the joints, the shortfall and what to change
+(`codesign.errors.OutOfReachError`: the batch exits with code 2, the app shows it in a dialog);
+when selection is skipped it is a warning and the co-design runs.
+"""
+
+from __future__ import annotations
+
+from codesign.errors import OutOfReachError
+from codesign.selection.reach import ReachCheck, check_reach
+
+__all__ = ["OutOfReachError", "refuse_out_of_reach", "session_reach"]
+from sessions.runs.inputs import ProblemInputs, selection_settings
+
+
+def session_reach(inputs: ProblemInputs) -> ReachCheck:
+    """The session's robot and tasks against its selection families' strongest pair."""
+    settings = selection_settings(inputs.spec, workers=1)
+    motors = inputs.catalogue.filter_motors(
+        settings.motor_families, settings.voltages, bare_only=True, selectable_only=True
+    )
+    bounds = inputs.bounds
+    families = ", ".join(settings.motor_families or ("the EC flat motors",))
+    return check_reach(
+        inputs.robot,
+        inputs.tasks,
+        inputs.catalogue,
+        motors,
+        fits=inputs.fits,
+        pairings=settings.extra_pairings,
+        payload_mass=inputs.setup.payload_mass,
+        lightest_actuator=bounds.motor_mass[0] + float(inputs.actuation.gearhead_mass),
+        heaviest_motor=bounds.motor_mass[1],
+        highest_ratio=bounds.gear_ratio[1],
+        families=families,
+    )
+
+
+def refuse_out_of_reach(inputs: ProblemInputs, *, selecting: bool) -> tuple[str, ...]:
+    """Raise when selection would run and a joint is out of reach; else the warnings to show.
+
+    Raises:
+        OutOfReachError: `selecting` and a joint's gravity need exceeds the strongest pair.
+    """
+    reach = session_reach(inputs)
+    warnings = tuple(text for text in (reach.model_message(),) if text)
+    if reach.ok:
+        return warnings
+    if selecting:
+        raise OutOfReachError(reach.message(), hint=reach.hint())
+    return (f"{reach.message()}; the selection is skipped, so the co-design runs", *warnings)

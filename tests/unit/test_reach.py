@@ -1,0 +1,104 @@
+"""Robots the catalogue cannot drive: gravity at the tasks against the strongest catalogue pair."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from catalogues.friction import PAPER_PAIRINGS
+from catalogues.loading import load_catalogue
+from catalogues.records import Catalogue
+from codesign.errors import OutOfReachError
+from codesign.selection.reach import pair_static_torque, strongest_pair
+from sessions.runs.inputs import problem_inputs
+from sessions.runs.reach_check import refuse_out_of_reach, session_reach
+from sessions.toml_io import default_session, load_session
+from tests.helpers import example_robot_data_dir
+
+
+def ur5_session(folder: Path, *, tasks: int = 3, extra: str = "") -> Path:
+    """A session of the UR5 of example-robot-data with the default catalogue."""
+    root = example_robot_data_dir()
+    assert root is not None, "example-robot-data (a test dependency) is not installed"
+    path = folder / "ur5.toml"
+    path.write_text(
+        f"""schema_version = 1
+name = "ur5"
+[robot]
+urdf = "{root / "ur_description/urdf/ur5_robot.urdf"}"
+payload_frame = "tool0"
+[tasks]
+generate = {{ count = {tasks}, seed = 7 }}
+{extra}""",
+        encoding="utf-8",
+    )
+    return path
+
+
+@pytest.fixture(scope="module")
+def catalogue() -> Catalogue:
+    return load_catalogue()
+
+
+def test_the_strongest_pair_is_a_catalogue_row(catalogue: Catalogue) -> None:
+    motors = catalogue.filter_motors(selectable_only=True)
+    pair = strongest_pair(catalogue, motors, PAPER_PAIRINGS)
+    assert pair is not None
+    # GP 52 C 223089: 45 N m max intermittent output torque in maxon_gp_gearheads.csv
+    assert pair.gearhead.part_number == "223089" and pair.limited_by == "gearhead rating"
+    assert pair.torque == pytest.approx(pair.gearhead.intermittent_torque, rel=1e-12) == 45.0
+    torque, limit = pair_static_torque(pair.motor, pair.gearhead)
+    motor = pair.motor
+    by_motor = pair.gearhead.ratio * min(
+        3 * motor.nominal_torque,
+        motor.motor_constant * math.sqrt(motor.nominal_power),
+        motor.stall_torque,
+    )
+    assert torque == min(by_motor, pair.gearhead.intermittent_torque) and limit
+    every = [
+        pair_static_torque(m, g)[0] for m in motors for g in catalogue.gearheads_for(m.part_number)
+    ]
+    assert max(every) <= pair.torque
+
+
+def test_ur5_shoulder_is_out_of_reach_by_gravity(tmp_path: Path) -> None:
+    inputs = problem_inputs(load_session(ur5_session(tmp_path)))
+    reach = session_reach(inputs)
+    names = [j.joint_name for j in reach.out_of_reach]
+    assert names == ["shoulder_lift_joint"]
+    shoulder = reach.out_of_reach[0]
+    # independent: pin.rnea at rest with the same point masses, at the configuration named
+    lightest = inputs.bounds.motor_mass[0] + inputs.actuation.gearhead_mass
+    model = inputs.robot.model_with_masses(np.full(6, lightest), inputs.setup.payload_mass)
+    data = model.createData()
+    task_index, which = shoulder.need_at.split()[1], shoulder.need_at.split()[2]
+    task = inputs.tasks[int(task_index) - 1]
+    q = task.start if which == "start" else task.end_guess
+    tau = pin.rnea(model, data, q, np.zeros(6), np.zeros(6))
+    assert shoulder.need == pytest.approx(abs(tau[1]), rel=1e-9)
+    assert shoulder.need > 60.0 and shoulder.strongest == 45.0
+    assert shoulder.need_without_payload < shoulder.need
+    message, hint = reach.message(), reach.hint()
+    assert "shoulder_lift_joint needs" in message and "1.5x" in message
+    assert "GP 52 C 223089" in message and "gearhead rating" in message
+    assert "no family of the catalogue reaches" in hint and "catalogue.extra_files" in hint
+    assert "with no payload" in hint
+
+
+def test_an_out_of_reach_robot_is_refused_only_when_selecting(tmp_path: Path) -> None:
+    inputs = problem_inputs(load_session(ur5_session(tmp_path)))
+    with pytest.raises(OutOfReachError, match="out of reach of the catalogue"):
+        refuse_out_of_reach(inputs, selecting=True)
+    warnings = refuse_out_of_reach(inputs, selecting=False)
+    assert any("the selection is skipped, so the co-design runs" in w for w in warnings)
+
+
+def test_the_paper_arm_is_in_reach() -> None:
+    inputs = problem_inputs(default_session("quick"))
+    reach = session_reach(inputs)
+    assert reach.ok and reach.message() == "" and reach.wall_time < 5.0
+    assert all(0.0 <= j.need < j.strongest for j in reach.joints)
