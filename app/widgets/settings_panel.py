@@ -13,7 +13,7 @@ from textual.message import Message
 from textual.widgets import Input, Label, SelectionList, Static
 
 from app.widgets.settings_fields import FIELDS, Field
-from catalogues.family_summary import group_summaries
+from catalogues.families import group_names, in_group
 from catalogues.records import Catalogue
 from codesign.errors import CodesignError
 from sessions import SessionSpec
@@ -26,9 +26,9 @@ def _choices(catalogue: Catalogue | None) -> tuple[tuple[str, ...], tuple[float,
     if catalogue is None:
         return (), ()
     voltages = {motor.voltage for motor in catalogue.motors if math.isfinite(motor.voltage)}
-    groups = tuple(summary.name for summary in group_summaries(catalogue))
-    families = tuple(f for f in catalogue.motor_families if f not in groups)
-    return (*groups, *families), tuple(sorted(voltages))
+    families = catalogue.motor_families
+    groups = tuple(g for g in group_names() if any(in_group(f, g) for f in families))
+    return (*groups, *(f for f in families if f not in groups)), tuple(sorted(voltages))
 
 
 class SettingsPanel(VerticalScroll):
