@@ -41,6 +41,7 @@ from sessions.runs.pipeline import (
     Stage,
     StageFinished,
     StageIteration,
+    StagePhase,
     StageProgress,
     StageReport,
     StageStarted,
@@ -285,6 +286,9 @@ class ProgressPrinter:
             self._line(f"{event.stage.value}: {detail}({event.done}/{event.total} done)")
         elif isinstance(event, StageFinished):
             self._line(f"{event.stage.value}: {event.status} in {event.wall_time:.2f} s")
+        elif isinstance(event, StagePhase):
+            rough = f" (rough estimate {event.estimate:.0f} s)" if event.estimate else ""
+            self._line(f"{event.stage.value}: {event.description}{rough}")
 
     def notice(self) -> None:
         """Say that Ctrl-C was seen and the run is stopping."""

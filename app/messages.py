@@ -11,6 +11,7 @@ from sessions.runs.pipeline import (
     PipelineOutcome,
     Stage,
     StageFinished,
+    StagePhase,
     StageProgress,
     StageStarted,
 )
@@ -19,7 +20,8 @@ from sessions.runs.studies import StudyPoint, StudyResult
 
 @dataclass
 class RunIterated(Message):
-    """IPOPT took an iteration; carries the stage's whole log so far (only the newest matters)."""
+    """A solver took an iteration: the co-design's whole log so far (only the newest message
+    matters), or a later stage's latest report."""
 
     stage: Stage
     log: tuple[IterationReport, ...]
@@ -45,6 +47,13 @@ class RunStageChanged(Message):
     """A stage started or finished."""
 
     event: StageStarted | StageFinished
+
+
+@dataclass
+class RunPhaseChanged(Message):
+    """A stage says what it does before its first iteration (building, compiling, solving)."""
+
+    event: StagePhase
 
 
 @dataclass

@@ -11,14 +11,27 @@ from collections.abc import Callable
 
 from textual.message import Message
 
-from app.messages import RunIterated, RunStageChanged, RunStageProgressed, StudyPointFinished
+from app.messages import (
+    RunIterated,
+    RunPhaseChanged,
+    RunStageChanged,
+    RunStageProgressed,
+    StudyPointFinished,
+)
 from codesign.ocp.results import IterationReport
-from sessions.runs.pipeline import PipelineEvent, Stage, StageIteration, StageProgress
+from sessions.runs.pipeline import (
+    PipelineEvent,
+    Stage,
+    StageIteration,
+    StagePhase,
+    StageProgress,
+)
 from sessions.runs.studies import StudyPoint
 
 
 class EventRelay:
-    """Turns pipeline events into UI messages, keeping each stage's iteration log."""
+    """Turns pipeline events into UI messages, keeping the co-design's iteration log (later
+    stages' iterations are shown as progress, so only their latest report goes on)."""
 
     def __init__(self, post: Callable[[Message], object]) -> None:
         self._post = post
@@ -26,11 +39,16 @@ class EventRelay:
 
     def __call__(self, event: PipelineEvent) -> None:
         if isinstance(event, StageIteration):
+            if event.stage is not Stage.CODESIGN:
+                self._post(RunIterated(event.stage, (event.report,)))
+                return
             log = self._logs.setdefault(event.stage, [])
             log.append(event.report)
             self._post(RunIterated(event.stage, tuple(log)))
         elif isinstance(event, StageProgress):
             self._post(RunStageProgressed(event))
+        elif isinstance(event, StagePhase):
+            self._post(RunPhaseChanged(event))
         else:
             self._post(RunStageChanged(event))
 

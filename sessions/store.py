@@ -336,6 +336,18 @@ class ResultStore:
                 (final.value, _now(), run_id),
             )
 
+    def close_runs_of(self, pid: int, marker: str | None, status: RunStatus) -> list[int]:
+        """Close as `status` the open runs that process `pid` (start time `marker`) of this host
+        started and that it could not close itself (it was ended); returns their ids."""
+        sql = (
+            "SELECT id FROM runs WHERE status IN ('running', 'interrupted') AND hostname = ?"
+            " AND pid = ? AND pid_started IS ?"
+        )
+        ids = [int(row[0]) for row in self._query(sql, (self._hostname, pid, marker))]
+        for run_id in ids:
+            self.finish_run(run_id, status)
+        return ids
+
     def delete_run(self, run_id: int) -> None:
         """Remove a run and everything recorded for it."""
         with self._transaction() as db:

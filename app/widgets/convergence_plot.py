@@ -1,4 +1,4 @@
-"""IPOPT convergence: objective, primal and dual infeasibility against iteration (log scale)."""
+"""Solver convergence: objective, primal and dual infeasibility against iteration (log scale)."""
 
 from __future__ import annotations
 
@@ -35,6 +35,8 @@ class ConvergencePlot(CachedPlot):
     def __init__(self, **kwargs: object) -> None:
         super().__init__(**kwargs)  # type: ignore[arg-type]
         self.title = "Convergence"
+        self.shown = ""
+        """The title of the chart drawn last."""
 
     def on_mount(self) -> None:
         self.show_log("", ())
@@ -44,7 +46,8 @@ class ConvergencePlot(CachedPlot):
         plt = self.plt
         plt.clear_data()
         plt.clear_figure()
-        plt.title(f"{stage or 'no run yet'}: solver convergence")
+        self.shown = f"{stage or 'no run yet'}: solver convergence"
+        plt.title(self.shown)
         plt.xlabel("iteration")
         plt.ylabel("log10")
         for attribute, label in (

@@ -1,8 +1,8 @@
-"""The run view: which stages to run, Run / Cancel, per-stage progress, IPOPT log and plot."""
+"""The run view: which stages to run, Run / Cancel, per-stage progress, a live phase line, the
+co-design's solver log and convergence plot (later stages show as progress, not iterations)."""
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -13,12 +13,13 @@ from textual.containers import Horizontal, Vertical
 from textual.message import Message
 from textual.widgets import Button, Label, RichLog, SelectionList
 
-from app.messages import RunIterated, RunStageChanged, RunStageProgressed
-from app.number_format import number
+from app.messages import RunIterated, RunPhaseChanged, RunStageChanged, RunStageProgressed
 from app.widgets.convergence_plot import ConvergencePlot
+from app.widgets.iteration_log import log_header, log_line, solver_title
+from app.widgets.phase_line import PhaseLine
 from app.widgets.stage_row import StageRow
 from codesign.ocp.results import IterationReport
-from sessions.runs.pipeline import Stage, StageStarted
+from sessions.runs.pipeline import Stage, StageFinished, StagePhase, StageProgress, StageStarted
 
 STAGE_TITLES = {
     Stage.CODESIGN: "Co-design",
@@ -32,21 +33,6 @@ LOG_PERIOD = 0.2
 """Period of the log updates while a run goes on, s (5 Hz)."""
 PLOT_PERIOD = 0.5
 """Shortest time between two convergence plot redraws, s (a redraw costs tens of ms)."""
-LOG_HEADER = (
-    f"{'iter':>5} {'objective':>12} {'inf_pr':>9} {'inf_du':>9} {'lg(mu)':>6} "
-    f"{'alpha_pr':>9} {'time':>7}"
-)
-
-
-def log_line(report: IterationReport) -> str:
-    """One IPOPT-style log line (a dash where the solver reports no value)."""
-    mu = math.log10(report.barrier_parameter) if report.barrier_parameter > 0 else math.nan
-    return (
-        f"{report.iteration:>5} {number(report.objective, '>12.6g')} "
-        f"{number(report.primal_infeasibility, '>9.2e')} "
-        f"{number(report.dual_infeasibility, '>9.2e')} {number(mu, '>6.1f')} "
-        f"{number(report.step_size, '>9.2e')} {report.elapsed:>6.1f}s"
-    )
 
 
 class RunPanel(Horizontal):
@@ -68,6 +54,10 @@ class RunPanel(Horizontal):
         self._plot_log: tuple[Stage, Sequence[IterationReport]] | None = None
         self._plotted_at = 0.0
         self._pending_lines: list[str] = []
+        self._solver = ""
+        """The solver whose co-design iterations are coming ("" until the stage says)."""
+        self._last_iteration = -1
+        self._unit_message: dict[Stage, str] = {}
 
     def compose(self) -> ComposeResult:
         with Vertical(id="run-controls"):
@@ -81,11 +71,16 @@ class RunPanel(Horizontal):
             for stage in Stage:
                 yield StageRow(stage.value, STAGE_TITLES[stage])
         with Vertical(id="run-output"):
+            yield PhaseLine(id="run-phase")
             yield RichLog(id="run-log", max_lines=5000, wrap=False, markup=False)
             yield ConvergencePlot(id="run-plot")
 
     def on_mount(self) -> None:
-        self.set_interval(LOG_PERIOD, self._redraw_plot)
+        self.set_interval(LOG_PERIOD, self._tick)
+
+    def _tick(self) -> None:
+        self.query_one(PhaseLine).tick()
+        self._redraw_plot()
 
     @property
     def skip(self) -> frozenset[Stage]:
@@ -103,6 +98,9 @@ class RunPanel(Horizontal):
         self._written.clear()
         self._plot_log = None
         self._pending_lines = []
+        self._solver, self._last_iteration = "", -1
+        self._unit_message.clear()
+        self.query_one(PhaseLine).start("", "starting the solver process")
         log = self.query_one("#run-log", RichLog)
         log.clear()
         log.write(f"Run of session '{session_name}' started {time.strftime('%H:%M:%S')}")
@@ -116,18 +114,42 @@ class RunPanel(Horizontal):
         return self.query_one(f"#stage-{stage.value}", StageRow)
 
     def stage_started(self, stage: Stage) -> None:
-        """A stage began: mark it and start its log section."""
+        """A stage began: mark it and say so (its iterations, if any, follow their header)."""
         self.stage_row(stage).start()
-        self._flush_lines()
-        self.query_one("#run-log", RichLog).write(f"-- {STAGE_TITLES[stage]} --\n{LOG_HEADER}")
+        self.query_one(PhaseLine).start(STAGE_TITLES[stage], "starting")
+        self.note(f"-- {STAGE_TITLES[stage]} --")
+
+    def phase(self, event: StagePhase) -> None:
+        """A stage said what it does now (building the solver, solving with fatrop, ...)."""
+        self.query_one(PhaseLine).start(
+            STAGE_TITLES[event.stage], event.description, estimate=event.estimate
+        )
+        if event.solver:
+            self._solver = event.solver
+        self.note(f"{event.description}")
 
     def iterated(self, stage: Stage, log: Sequence[IterationReport]) -> None:
-        """Write the log lines not written yet; the plot follows at most every PLOT_PERIOD."""
+        """The co-design's new log lines (under a header naming the solver) and its plot, at
+        most every PLOT_PERIOD; a later stage's iteration only moves its progress."""
+        if not log:
+            return
+        latest = log[-1].iteration
+        self.stage_row(stage).iterate(latest)
+        if stage is not Stage.CODESIGN:
+            return
+        self.query_one(PhaseLine).detail(f"iteration {latest}")
         written = self._written.get(stage, 0)
-        self._pending_lines.extend(log_line(report) for report in log[written:])
+        for report in log[written:]:
+            if report.iteration <= self._last_iteration and self._solver == "fatrop":
+                # solve_codesign retries a failed fatrop solve with IPOPT, numbering afresh
+                self._solver = "ipopt"
+                self._pending_lines.append("fatrop failed; solving again with IPOPT")
+            if report.iteration <= self._last_iteration or written == 0:
+                self._pending_lines.append(log_header(self._solver))
+            written = max(written, 1)
+            self._last_iteration = report.iteration
+            self._pending_lines.append(log_line(report, self._solver))
         self._written[stage] = len(log)
-        if log:
-            self.stage_row(stage).iterate(log[-1].iteration)
         self._plot_log = (stage, log)
 
     def _flush_lines(self) -> None:
@@ -136,24 +158,42 @@ class RunPanel(Horizontal):
             lines, self._pending_lines = self._pending_lines, []
             self.query_one("#run-log", RichLog).write("\n".join(lines))
 
-    def _redraw_plot(self) -> None:
+    def _redraw_plot(self, *, force: bool = False) -> None:
         self._flush_lines()
-        if self._plot_log is None or not self.query_one(ConvergencePlot).is_on_screen:
+        if self._plot_log is None:
             return
-        if time.monotonic() - self._plotted_at < PLOT_PERIOD:
+        if not force and not self.query_one(ConvergencePlot).is_on_screen:
+            return
+        if not force and time.monotonic() - self._plotted_at < PLOT_PERIOD:
             return
         stage, log = self._plot_log
         self._plot_log = None
         self._plotted_at = time.monotonic()
-        self.query_one(ConvergencePlot).show_log(STAGE_TITLES[stage], log)
+        title = STAGE_TITLES[stage]
+        if self._solver:
+            title += f" ({solver_title(self._solver)})"
+        self.query_one(ConvergencePlot).show_log(title, log)
 
     def finished(self, status: str) -> None:
-        """The run ended: say so, and mark the stages that never started."""
+        """The run ended: say so, and mark the stage it stopped in and those never started."""
         for stage in Stage:
             row = self.stage_row(stage)
-            if row.status in {"waiting", "running"}:
+            if row.status == "waiting":
                 row.mark("not run")
+            elif row.status not in {"idle", "skipped"} and not row.ended:
+                row.mark(status if status == "cancelled" else "not finished")
+        self._redraw_plot(force=True)
+        self.query_one(PhaseLine).stop(f"Run {status}")
         self.note(f"Run finished: {status}")
+
+    def progressed(self, event: StageProgress) -> None:
+        """A stage finished some of its units: its row, and the phase line with the pace."""
+        self.stage_row(event.stage).advance(event.done, event.total, event.message)
+        line = self.query_one(PhaseLine)
+        if self._unit_message.get(event.stage) != event.message:
+            self._unit_message[event.stage] = event.message
+            line.start(STAGE_TITLES[event.stage], event.message or "working")
+        line.detail(f"{event.done}/{event.total} done", units=(event.done, event.total))
 
     def note(self, text: str) -> None:
         """Append a line to the log."""
@@ -168,8 +208,12 @@ class RunPanel(Horizontal):
     @on(RunStageProgressed)
     def _progressed(self, message: RunStageProgressed) -> None:
         message.stop()
-        event = message.event
-        self.stage_row(event.stage).advance(event.done, event.total, event.message)
+        self.progressed(message.event)
+
+    @on(RunPhaseChanged)
+    def _phase_changed(self, message: RunPhaseChanged) -> None:
+        message.stop()
+        self.phase(message.event)
 
     @on(RunStageChanged)
     def _stage_changed(self, message: RunStageChanged) -> None:
@@ -178,7 +222,14 @@ class RunPanel(Horizontal):
         if isinstance(event, StageStarted):
             self.stage_started(event.stage)
         else:
-            self.stage_row(event.stage).finish(event.status, event.wall_time)
+            self.stage_finished(event)
+
+    def stage_finished(self, event: StageFinished) -> None:
+        """A stage ended: its row, the phase line, and one log line."""
+        self.stage_row(event.stage).finish(event.status, event.wall_time)
+        title = STAGE_TITLES[event.stage]
+        self.query_one(PhaseLine).start(title, f"{event.status} in {event.wall_time:.1f} s")
+        self.note(f"{title}: {event.status} in {event.wall_time:.1f} s")
 
     @on(Button.Pressed, "#run-start")
     def _run_pressed(self, event: Button.Pressed) -> None:

@@ -14,6 +14,8 @@ class StageRow(Horizontal):
         super().__init__(id=f"stage-{stage}", classes="stage-row")
         self.stage, self.stage_title = stage, title
         self._status = "idle"
+        self.ended = False
+        """Whether the stage ended (finished, or marked as never run) since the run began."""
 
     def compose(self) -> ComposeResult:
         yield Label(self.stage_title, classes="stage-name")
@@ -28,6 +30,7 @@ class StageRow(Horizontal):
     def mark(self, status: str) -> None:
         """Show a final word without progress (e.g. "not run")."""
         self._set(status, 1, 0)
+        self.ended = True
 
     def _set(self, status: str, total: float | None, progress: float) -> None:
         self._status = status
@@ -38,6 +41,7 @@ class StageRow(Horizontal):
     def reset(self, skipped: bool) -> None:
         """Before a run: waiting, or skipped by the user's choice."""
         self._set("skipped" if skipped else "waiting", 1, 0)
+        self.ended = False
 
     def start(self) -> None:
         """The stage began (indeterminate until it reports units)."""
@@ -55,3 +59,4 @@ class StageRow(Horizontal):
     def finish(self, status: str, wall_time: float) -> None:
         """The stage ended with the engine's status."""
         self._set(f"{status} {wall_time:.1f}s", 1, 1)
+        self.ended = True

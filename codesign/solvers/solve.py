@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -96,21 +96,28 @@ def optimise_trajectories(
     on_iteration: IterationCallback | None = None,
     cancel: CancelCheck | None = None,
     warm_start: SolveResult | None = None,
+    on_progress: Callable[[int, int], None] | None = None,
 ) -> SolveResult:
     """Optimise every task's trajectory for fixed actuators (Table I case 2, selection).
 
     With the design fixed the tasks do not interact, so by default each is solved as its own
     small NLP (`SolverOptions.decompose_tasks`): one barrier and line search per task instead
-    of one for all, and one compiled solver reused for every task.
+    of one for all, and one compiled solver reused for every task. `on_progress(done, total)`
+    is called as the NLPs finish (one NLP in all when the tasks are not decomposed).
     """
     setup = setup or ProblemSetup()
     checked = _prepare(robot, tasks, setup)
+    progress = on_progress or (lambda done, total: None)
     if not setup.solver.decompose_tasks or len(checked) == 1:
+        progress(0, 1)
         nlp = NlpBuilder(robot, checked, setup, fixed_actuators=actuators)
-        return nlp.solve(list(actuators), design, warm_start, on_iteration, cancel)
+        result = nlp.solve(list(actuators), design, warm_start, on_iteration, cancel)
+        progress(1, 1)
+        return result
     started = time.perf_counter()
     relay = _RenumberedIterations(on_iteration)
     parts = []
+    progress(0, len(checked))
     for index, task in enumerate(checked):
         if cancel is not None and cancel() and parts:
             break
@@ -118,6 +125,7 @@ def optimise_trajectories(
         nlp = NlpBuilder(robot, (task,), setup, fixed_actuators=actuators)
         parts.append(nlp.solve(list(actuators), design, part_start, relay, cancel))
         relay.advance(parts[-1].iterations)
+        progress(len(parts), len(checked))
     return combine_task_results(parts, checked, time.perf_counter() - started)
 
 

@@ -163,6 +163,7 @@ def compare_cases(
                 setup=setup,
                 on_iteration=on_iteration,
                 cancel=cancel,
+                on_progress=_case_progress(on_progress, case),
             )
         elif case is Case.CODESIGN:
             solved = codesign_result or solve_problem(
@@ -182,6 +183,15 @@ def compare_cases(
             summary = dataclasses.replace(summary, iterations=0)
         results.append(summary)
     return CaseComparison(tuple(results))
+
+
+def _case_progress(
+    on_progress: Callable[[Case, int, int], None] | None, case: Case
+) -> Callable[[int, int], None] | None:
+    """`on_progress` for the units (tasks) of one case."""
+    if on_progress is None:
+        return None
+    return lambda done, total: on_progress(case, done, total)
 
 
 def _single_task_case(

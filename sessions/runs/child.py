@@ -15,15 +15,29 @@ import queue as queue_module
 import traceback
 from collections.abc import Callable, Collection, Sequence
 from contextlib import nullcontext
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from codesign import errors
+from codesign.liveness import start_marker
 from sessions import errors as session_errors
-from sessions.runs.pipeline import EventCallback, PipelineOutcome, Stage, run_pipeline
-from sessions.runs.studies import StudyKind, StudyPoint, StudyResult, run_study
+from sessions.runs.inputs import problem_inputs
+from sessions.runs.pipeline import (
+    EventCallback,
+    PipelineEvent,
+    PipelineOutcome,
+    Stage,
+    StageFinished,
+    StageIteration,
+    StagePhase,
+    run_pipeline,
+)
+from sessions.runs.process_tree import kill_tree
+from sessions.runs.studies import StudyKind, StudyPoint, StudyResult, run_study, stopped_study
 from sessions.spec import SessionSpec
 from sessions.store import open_store
+from sessions.store_records import RunStatus
 
 POLL_PERIOD = 0.1
 """How often the parent checks for cancellation and a dead child, s."""
@@ -51,9 +65,18 @@ class ChildProcessRunner:
         Raises:
             CodesignError: Bad input (reported before any solve), or the child died.
         """
-        outcome: PipelineOutcome = run_in_child(
-            pipeline_work, (spec, store_path, tuple(skip)), relay=on_event, cancel=cancel
+        watch = SolveWatch(on_event)
+        outcome = run_in_child(
+            pipeline_work,
+            (spec, store_path, tuple(skip)),
+            relay=watch,
+            cancel=cancel,
+            end_on_cancel=lambda: watch.deaf,
+            store_path=store_path,
         )
+        if isinstance(outcome, Ended):  # cancelled before the co-design's first iteration
+            return PipelineOutcome(RunStatus.CANCELLED, outcome.run_id, problem_inputs(spec))
+        assert isinstance(outcome, PipelineOutcome)
         return outcome
 
     def run_study(
@@ -73,9 +96,23 @@ class ChildProcessRunner:
             CodesignError: Bad input (reported before any point), or the child died.
         """
         arguments = (spec, kind, tuple(values) if values is not None else None, store_path)
-        result: StudyResult = run_in_child(
-            study_work, arguments, relay=lambda item: on_point(*item), cancel=cancel
+        received: list[StudyPoint] = []
+
+        def point_done(done: int, total: int, point: StudyPoint) -> None:
+            received.append(point)
+            on_point(done, total, point)
+
+        result = run_in_child(
+            study_work,
+            arguments,
+            relay=lambda item: point_done(*item),
+            cancel=cancel,
+            end_on_cancel=lambda: True,  # the point in progress is dropped, not waited for
+            store_path=store_path,
         )
+        if isinstance(result, Ended):
+            return stopped_study(spec, kind, values, store_path, received, result.run_id)
+        assert isinstance(result, StudyResult)
         return result
 
 
@@ -118,15 +155,53 @@ def study_work(
         )
 
 
+@dataclass(frozen=True, slots=True)
+class Ended:
+    """What `run_in_child` returns when it ended the child on a cancel."""
+
+    run_ids: tuple[int, ...]
+    """The runs the child had opened in the store, now closed as cancelled."""
+
+    @property
+    def run_id(self) -> int | None:
+        return self.run_ids[0] if self.run_ids else None
+
+
+class SolveWatch:
+    """Relays a pipeline child's events, following whether its solve would see a cancel now.
+
+    It would not before its first stage (spawning, imports, the worker pool) nor in a phase
+    that says so (`StagePhase.interruptible`), until the next iteration or the stage's end.
+    """
+
+    def __init__(self, relay: EventCallback) -> None:
+        self._relay = relay
+        self.deaf = True
+
+    def __call__(self, event: PipelineEvent) -> None:
+        if isinstance(event, StagePhase):
+            self.deaf = not event.interruptible
+        elif isinstance(event, StageIteration | StageFinished):
+            self.deaf = False
+        self._relay(event)
+
+
 def run_in_child(
     work: Callable[..., Any],
     arguments: tuple[Any, ...],
     *,
     relay: Callable[[Any], object],
     cancel: Callable[[], bool],
+    end_on_cancel: Callable[[], bool] = lambda: False,
+    store_path: Path | None = None,
 ) -> Any:
     """`work(*arguments, send=..., cancel=...)` in a spawned child; what it sends goes to
     `relay` here, its return value is returned and its CodesignError raised here.
+
+    A cancel sets the child's stop event (its solve stops at the next iteration), unless
+    `end_on_cancel()` holds then: the child and the processes it started are killed at once, the
+    runs it opened in the store at `store_path` are closed as cancelled, and `Ended` says
+    which.
 
     Raises:
         CodesignError: The child's (rebuilt), or EnvironmentProblem when it died.
@@ -137,10 +212,13 @@ def run_in_child(
     # Not a daemon: the pipeline starts pool workers, which a daemonic process may not have.
     child = context.Process(target=child_main, args=(work, arguments, channel, stop), daemon=False)
     child.start()
+    marker = start_marker(child.pid) if child.pid is not None else None
     try:
         while True:
             if cancel():
                 stop.set()
+                if end_on_cancel():
+                    return Ended(_end(child, marker, store_path))
             try:
                 item = channel.get(timeout=POLL_PERIOD)
             except queue_module.Empty:
@@ -162,6 +240,18 @@ def run_in_child(
         if child.is_alive():  # a solve deaf to the stop event must not keep the caller open
             child.terminate()
             child.join(timeout=STOP_GRACE)
+
+
+def _end(child: Any, marker: str | None, store_path: Path | None) -> tuple[int, ...]:
+    """Kill the child and its workers; close the runs it left open as cancelled."""
+    if child.pid is None:
+        return ()
+    kill_tree(child.pid)
+    child.join(timeout=STOP_GRACE)  # reaped before the store checks whose runs are alive
+    if store_path is None:
+        return ()
+    with open_store(store_path) as store:
+        return tuple(store.close_runs_of(child.pid, marker, RunStatus.CANCELLED))
 
 
 def child_main(work: Callable[..., Any], arguments: tuple[Any, ...], queue: Any, stop: Any) -> None:

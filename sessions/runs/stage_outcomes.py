@@ -123,5 +123,23 @@ class StageFinished:
     wall_time: float
 
 
-PipelineEvent = StageStarted | StageIteration | StageProgress | StageFinished
+@dataclass(frozen=True, slots=True)
+class StagePhase:
+    """What a stage is doing before its first iteration or unit, when that takes a while
+    (building the solver, compiling C code, preparing the start point)."""
+
+    stage: Stage
+    description: str
+    """E.g. "building the fatrop solver (once per problem size)"."""
+    interruptible: bool = True
+    """False while the stage cannot look at its cancel (inside one native call such as CasADi's
+    nlpsol construction, until its first iteration): a caller that can end the process should
+    do so at once on a cancel, nothing is lost."""
+    estimate: float | None = None
+    """Rough wall time of the stage's solve, s (`codesign.ocp.size`); None: no estimate."""
+    solver: str = ""
+    """The solver whose iterations follow ("fatrop", "ipopt"; "" when none)."""
+
+
+PipelineEvent = StageStarted | StageIteration | StageProgress | StageFinished | StagePhase
 EventCallback = Callable[[PipelineEvent], None]

@@ -11,6 +11,7 @@ from collections.abc import Callable
 
 from codesign.errors import SelectionError
 from codesign.ocp.results import SolveResult
+from codesign.ocp.size import estimate_size
 from codesign.parallel import run_units
 from codesign.selection.bom import bom_csv
 from codesign.selection.candidates import SelectionResult
@@ -18,11 +19,17 @@ from codesign.selection.ranking import select_components
 from codesign.simulation.closed_loop import simulate_result
 from codesign.solvers.fatrop.builder import StageCodesign
 from codesign.solvers.solve import optimise_trajectories
-from codesign.studies.compare import Case, compare_cases
+from codesign.studies.compare import CASE_TITLES, Case, compare_cases
 from codesign.studies.multistart import best_of, codesign_from, start_designs
-from sessions.runs.inputs import selection_settings, session_codesign
+from sessions.runs.inputs import selection_settings, session_codesign, session_size
 from sessions.runs.run_state import RunState
-from sessions.runs.stage_outcomes import Stage, StageOutcome, StageProgress, StageStatus
+from sessions.runs.stage_outcomes import (
+    Stage,
+    StageOutcome,
+    StagePhase,
+    StageProgress,
+    StageStatus,
+)
 from sessions.runs.stage_records import (
     codesign_arrays,
     codesign_summary,
@@ -39,13 +46,7 @@ BOM_CANDIDATES = 3
 def codesign_stage(run: RunState) -> StageOutcome:
     """The multi-task co-design, from the session's initial design and any extra starts."""
     inputs = run.inputs
-    if inputs.setup.solver.codesign_solver == "fatrop":
-        chain = StageCodesign(
-            inputs.robot, tuple(inputs.tasks), inputs.setup, inputs.actuation, inputs.bounds
-        )
-        if chain.needs_compiling():
-            message = "compiling the stage functions to C (once per robot and machine)"
-            run.emit(StageProgress(Stage.CODESIGN, 0, 1, message))
+    _prepare_codesign(run)
     sink = run.iteration_sink(Stage.CODESIGN)
     result = session_codesign(inputs, on_iteration=sink, cancel=run.cancel)
     sink.flush()
@@ -72,11 +73,40 @@ def codesign_stage(run: RunState) -> StageOutcome:
     )
 
 
+def _prepare_codesign(run: RunState) -> None:
+    """Build the co-design's solver before solving, saying what takes the time.
+
+    Building the fatrop solver of a new problem size is one native call (CasADi's nlpsol: 1 s
+    at 5 tasks, 10-20 s at 50 on a loaded 2-core machine) that cannot look at the cancel, and
+    so is the start point until the first iteration: those phases say they are not
+    interruptible, so that the caller can end the process on a cancel instead of waiting.
+    """
+    inputs, stage = run.inputs, Stage.CODESIGN
+    solver = inputs.setup.solver.codesign_solver
+    estimate = estimate_size(session_size(inputs.spec, inputs.robot.nv)).wall_time
+    if solver == "fatrop":
+        chain = StageCodesign(
+            inputs.robot, tuple(inputs.tasks), inputs.setup, inputs.actuation, inputs.bounds
+        )
+        if chain.needs_compiling():
+            description = "compiling the stage functions to C (once per robot and machine)"
+            run.emit(StagePhase(stage, description, interruptible=False))
+            run.emit(StageProgress(stage, 0, 1, description))
+        if not chain.is_built():
+            tasks, points = len(inputs.tasks), inputs.setup.transcription.points
+            description = f"building the fatrop solver for {tasks} tasks x {points} points"
+            run.emit(StagePhase(stage, description, interruptible=False))
+            chain.compiled_solver()
+    run.emit(StagePhase(stage, f"solving with {solver}", False, estimate, solver))
+
+
 def compare_stage(run: RunState) -> StageOutcome:
     """Table I: the cases of the comparison that were not skipped."""
 
     def progressed(case: Case, done: int, total: int) -> None:
-        run.emit(StageProgress(Stage.COMPARE, done, total, case.value))
+        units = "tasks" if case in (Case.BASELINE_TO, Case.SINGLE_TASK) and total > 1 else ""
+        message = f"{CASE_TITLES[case]}{', ' + units if units else ''}"
+        run.emit(StageProgress(Stage.COMPARE, done, total, message))
 
     sink = run.iteration_sink(Stage.COMPARE)
     comparison = compare_cases(

@@ -16,6 +16,7 @@ from collections.abc import Callable, Sequence
 from contextlib import ExitStack
 from dataclasses import dataclass
 from enum import StrEnum
+from pathlib import Path
 
 import numpy as np
 
@@ -37,7 +38,7 @@ from sessions.runs.inputs import (
     session_size,
 )
 from sessions.spec import SessionSpec, with_overrides
-from sessions.store import ResultStore, software_versions
+from sessions.store import ResultStore, open_store, software_versions
 from sessions.store_records import RunStatus
 from sessions.toml_io import dump_session
 
@@ -250,6 +251,30 @@ def _run_study(
             store.finish_run(run_id, status)
     ordered = tuple(points[value] for value in values if value in points)
     return StudyResult(kind, inputs.robot.joint_names, ordered, run_id)
+
+
+def stopped_study(
+    spec: SessionSpec,
+    kind: StudyKind,
+    values: Sequence[float] | None,
+    store_path: Path | None,
+    received: Sequence[StudyPoint],
+    run_id: int | None,
+) -> StudyResult:
+    """A study as far as it got when its process was ended on a cancel: the points received,
+    and those of the same study already in the store at `store_path` (reused ones included);
+    the point in progress is lost."""
+    robot = load_session_robot(spec)
+    if kind is StudyKind.SINGLE:
+        values = tuple(range(spec.tasks.count))
+    values = tuple(values if values is not None else DEFAULT_VALUES[kind])
+    points = {point.value: point for point in received}
+    if store_path is not None:
+        with open_store(store_path) as store:
+            for point in _stored_points(store, _fingerprint(spec, kind)).values():
+                points.setdefault(point.value, point)
+    ordered = tuple(points[float(v)] for v in values if float(v) in points)
+    return StudyResult(kind, robot.joint_names, ordered, run_id)
 
 
 def _stage_name(kind: StudyKind, value: float) -> str:

@@ -104,9 +104,13 @@ class StageCodesign(SolveTemplate[_Compiled]):
 
     def needs_compiling(self) -> bool:
         """Whether the next solve will compile C code (seconds; once per robot and machine)."""
-        if self.cache_key() in self.cache:
+        if self.is_built():
             return False
         return needs_compiling(self.stage_kinds().functions(), STAGE_LIBRARY)
+
+    def is_built(self) -> bool:
+        """Whether this process holds the solver of this problem size already."""
+        return self.cache_key() in self.cache
 
     def compile(self) -> _Compiled:
         kinds = self.stage_kinds()
