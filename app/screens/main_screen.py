@@ -3,22 +3,18 @@ session and starts its runs and studies; the screen shows them and its workers r
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from pathlib import Path
 from typing import ClassVar
 
 from textual import on, work
 from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
-from textual.screen import Screen
 from textual.widgets import Footer, Header, Input, TabbedContent, TabPane
 from textual.worker import Worker, WorkerState
 
-from app.dialogs.confirm_dialog import ConfirmDialog
-from app.dialogs.error_dialog import ErrorDialog
-from app.dialogs.path_dialog import PathDialog
 from app.messages import RunFinished, StudyFinished
 from app.run_worker import EventRelay, PointRelay
+from app.screens.editing_screen import EditingScreen
 from app.screens.help_screen import HelpScreen
 from app.widgets.history_panel import HistoryPanel
 from app.widgets.results_panel import ResultsPanel
@@ -30,7 +26,7 @@ from app.widgets.studies_panel import StudiesPanel
 from app.widgets.tasks_panel import TasksPanel
 from catalogues.records import Catalogue
 from codesign.errors import CodesignError
-from sessions.controller import Opened, RunJob, SessionController, StudyJob
+from sessions.controller import RunJob, SessionController, StudyJob
 from sessions.runs.pipeline import PipelineOutcome, Stage
 from sessions.runs.studies import StudyKind, StudyResult
 
@@ -67,7 +63,7 @@ def _tab_binding(number: int, tab: str) -> Binding:
     )
 
 
-class MainScreen(Screen[None]):
+class MainScreen(EditingScreen):
     """Robot, tasks, settings, run, results, selection, history and studies of one session."""
 
     BINDINGS: ClassVar[list[BindingType]] = [
@@ -77,6 +73,15 @@ class MainScreen(Screen[None]):
         Binding("f2", "save_as", "Save as", id="save_as", tooltip="Save the session elsewhere"),
         Binding("f5,ctrl+r", "run", "Run", id="run", tooltip="Run the pipeline on this session"),
         Binding("f6", "cancel", "Cancel run", id="cancel", tooltip="Stop the running solve"),
+        Binding("ctrl+z", "undo", "Undo", show=False, id="undo", tooltip="Undo the last edit"),
+        Binding(
+            "ctrl+y,ctrl+shift+z",
+            "redo",
+            "Redo",
+            show=False,
+            id="redo",
+            tooltip="Redo the edit undone last",
+        ),
         Binding(
             "escape",
             "leave_field",
@@ -129,9 +134,6 @@ class MainScreen(Screen[None]):
         """Stop a running solve and study at their next iteration (the app is closing)."""
         self.controller.stop()
 
-    def _show_error(self, title: str, error: BaseException) -> None:
-        self.app.push_screen(ErrorDialog.from_error(title, error))
-
     # -- the session ---------------------------------------------------------------------
 
     def _load_catalogue(self) -> Catalogue | None:
@@ -160,154 +162,6 @@ class MainScreen(Screen[None]):
         self.query_one(SelectionPanel).export_folder = path.parent if path else Path.cwd()
         self.query_one(StudiesPanel).export_folder = path.parent if path else Path.cwd()
         self._update_title()
-
-    def _edited(self) -> None:
-        """The user changed the session (not its robot)."""
-        self.query_one(SettingsPanel).spec = self.controller.spec  # next edit starts here
-        self._update_title()
-
-    def _update_title(self) -> None:
-        controller = self.controller
-        where = str(controller.path) if controller.path else "bundled example, not saved"
-        self.title = f"codesign-tui: {controller.spec.name}{' *' if controller.dirty else ''}"
-        self.sub_title = where
-
-    def _edit_tasks(self, edit: Callable[[], None]) -> None:
-        try:
-            edit()
-        except CodesignError as error:
-            self.notify(error.message, severity="error")
-            return
-        self._edited()
-        self.query_one(TasksPanel).show(self.controller.spec.tasks, self.controller.robot)
-
-    @on(TasksPanel.TaskAdded)
-    def _task_added(self, event: TasksPanel.TaskAdded) -> None:
-        self._edit_tasks(lambda: self.controller.add_task(event.task))
-
-    @on(TasksPanel.TaskReplaced)
-    def _task_replaced(self, event: TasksPanel.TaskReplaced) -> None:
-        self._edit_tasks(lambda: self.controller.replace_task(event.index, event.task))
-
-    @on(TasksPanel.TaskDeleted)
-    def _task_deleted(self, event: TasksPanel.TaskDeleted) -> None:
-        self._edit_tasks(lambda: self.controller.delete_task(event.index))
-
-    @on(TasksPanel.TaskDuplicated)
-    def _task_duplicated(self, event: TasksPanel.TaskDuplicated) -> None:
-        self._edit_tasks(lambda: self.controller.duplicate_task(event.index))
-
-    @on(TasksPanel.TasksGenerated)
-    def _tasks_generated(self, event: TasksPanel.TasksGenerated) -> None:
-        self._edit_tasks(lambda: self.controller.generate_tasks(event.generate))
-
-    @on(SettingsPanel.SettingsEdited)
-    def _settings_edited(self, event: SettingsPanel.SettingsEdited) -> None:
-        self.controller.edit_settings(event.spec)
-        self._edited()
-        self.query_one(RobotPanel).show(event.spec, self.controller.robot)
-
-    @on(RobotPanel.PayloadFrameChosen)
-    def _payload_frame_chosen(self, event: RobotPanel.PayloadFrameChosen) -> None:
-        self.controller.set_payload_frame(event.frame)
-        self.show_session()
-        self.notify(f"Payload frame: {event.frame}; save to keep it")
-
-    @on(HistoryPanel.SettingsRecalled)
-    def _recalled(self, event: HistoryPanel.SettingsRecalled) -> None:
-        try:
-            self.controller.recall(event.spec_toml, event.run_id)
-        except CodesignError as error:
-            self._show_error("Cannot use that run's settings", error)
-            return
-        self.show_session()
-        self.notify(f"Loaded the settings of run {event.run_id}; save to keep them")
-
-    # -- open and save -------------------------------------------------------------------
-
-    def action_open(self) -> None:
-        """Ask for a session or a URDF and open it."""
-        path = self.controller.path
-        self.app.push_screen(
-            PathDialog(
-                "Open a session (.toml) or a robot (.urdf)",
-                (".toml", ".urdf"),
-                path.parent if path else Path.cwd(),
-                must_exist=True,
-            ),
-            lambda path: self.open_path(path) if path is not None else None,
-        )
-
-    def open_path(self, path: Path) -> None:
-        """Open a session file (asking first when this one has unsaved changes), or put a URDF
-        into the current session (an edit: nothing is dropped)."""
-        if path.suffix != ".urdf" and self.controller.dirty:
-            question = ConfirmDialog(
-                "Unsaved changes",
-                f"Open {path.name} and drop the unsaved changes of this session?",
-                "Open",
-            )
-            self.app.push_screen(question, lambda drop: self._open(path) if drop else None)
-            return
-        self._open(path)
-
-    def _open(self, path: Path) -> None:
-        try:
-            opened = self.controller.open(path)
-        except CodesignError as error:
-            self._show_error(f"Cannot open {path.name}", error)
-            return
-        self.show_session()
-        if opened is Opened.SESSION:
-            self.notify(f"Opened {path}")
-        elif self.controller.robot is not None:
-            self.notify(f"Robot {path.name} loaded; listed tasks were dropped (new joints)")
-            if self.controller.robot_note:
-                self.notify(self.controller.robot_note, severity="warning", timeout=10)
-
-    def action_save(self) -> None:
-        """Save to the session's file; a session without one asks for a path."""
-        if self.controller.path is None:
-            self.action_save_as()
-        else:
-            self.save_to(self.controller.path)
-
-    def action_save_as(self) -> None:
-        """Ask for a path and save there."""
-        start = self.controller.path or Path.cwd() / f"{self.controller.spec.name}.toml"
-        self.app.push_screen(
-            PathDialog("Save session as", (".toml",), start, must_exist=False),
-            lambda path: self.save_to(path) if path is not None else None,
-        )
-
-    def _refused_settings(self, what: str) -> bool:
-        """Whether a settings field holds a refused value; then say which and do nothing.
-
-        A refused field keeps its last valid value in the session, so running or saving would
-        use numbers the form does not show.
-        """
-        refused = self.query_one(SettingsPanel).refused
-        if refused:
-            self.notify(
-                f"Not {what}: Settings refused {', '.join(refused)}; correct "
-                f"{'it' if len(refused) == 1 else 'them'} first (3 Settings)",
-                severity="error",
-                timeout=10,
-            )
-        return bool(refused)
-
-    def save_to(self, path: Path) -> None:
-        """Write the session atomically to `path` and make it the session's file."""
-        if self._refused_settings("saved"):
-            return
-        try:
-            saved = self.controller.save(path)
-        except CodesignError as error:
-            self._show_error("Cannot save the session", error)
-            return
-        self.query_one(HistoryPanel).show(self.controller.store_path)
-        self._update_title()
-        self.notify(f"Saved {saved}")
 
     # -- navigation ----------------------------------------------------------------------
 

@@ -35,6 +35,8 @@ class SettingsPanel(VerticalScroll):
         """The user changed a setting; `spec` passed the engine's checks."""
 
         spec: SessionSpec
+        field: str = "settings"
+        """The label of the field changed (one field's edits undo together)."""
 
     def __init__(self, catalogue: Catalogue | None, **kwargs: object) -> None:
         super().__init__(**kwargs)  # type: ignore[arg-type]
@@ -117,7 +119,7 @@ class SettingsPanel(VerticalScroll):
             return
         event.input.remove_class("-invalid")
         error.update("")
-        self._apply(candidate)
+        self._apply(candidate, field.label)
 
     @on(SelectionList.SelectedChanged)
     def _ticked(self, event: SelectionList.SelectedChanged) -> None:
@@ -129,8 +131,8 @@ class SettingsPanel(VerticalScroll):
         catalogue = dataclasses.replace(
             self.spec.catalogue, motor_families=families, voltages=voltages
         )
-        self._apply(dataclasses.replace(self.spec, catalogue=catalogue))
+        self._apply(dataclasses.replace(self.spec, catalogue=catalogue), "catalogue choice")
 
-    def _apply(self, spec: SessionSpec) -> None:
+    def _apply(self, spec: SessionSpec, field: str) -> None:
         self.spec = spec
-        self.post_message(self.SettingsEdited(spec))
+        self.post_message(self.SettingsEdited(spec, field))

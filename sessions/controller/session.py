@@ -2,7 +2,9 @@
 
 A front end (the Textual screen, a script, a test) holds one `SessionController`, calls its
 methods for what the user does and shows what they leave in its attributes. Every edit marks
-the session dirty; saving clears it. Runs and studies go through the injected `Runner`.
+the session dirty; saving clears it. Task, settings, payload-frame and robot edits can be
+undone and redone (`undo`, `redo`; `sessions.controller.undo`); opening a session starts its
+history afresh. Runs and studies go through the injected `Runner`.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from codesign.model.robot import RobotModel, payload_frame_candidates
 from sessions.controller import tasks as task_edits
 from sessions.controller.edits import swap_robot, with_payload_frame
 from sessions.controller.runner import RunJob, Runner, StudyJob, is_running
+from sessions.controller.undo import EditHistory, Snapshot
 from sessions.errors import SessionError
 from sessions.runs.inputs import check_session_size, load_session_robot, session_parts
 from sessions.runs.pipeline import Stage
@@ -58,6 +61,9 @@ class SessionController:
         self._parts: tuple[tuple[Path, ...], Catalogue] | None = None
         self._run: RunJob | None = None
         self._study: StudyJob | None = None
+        self.history = EditHistory()
+        self._saved = spec
+        """The session as its file holds it (undoing back to it clears `dirty`)."""
         self.adopt(spec, path)
 
     # -- the session ---------------------------------------------------------------------
@@ -65,6 +71,8 @@ class SessionController:
     def adopt(self, spec: SessionSpec, path: Path | None, *, dirty: bool = False) -> None:
         """Make `spec` (loaded from `path`; None: not saved) the session and load its robot."""
         self.spec, self.path, self.dirty = spec, path, dirty
+        if not dirty:
+            self._saved = spec
         try:
             self.robot, self.robot_error = load_session_robot(spec), None
         except CodesignError as error:
@@ -92,37 +100,71 @@ class SessionController:
             self._parts = (files, session_parts(self.spec))
         return self._parts[1]
 
-    def _edited(self, spec: SessionSpec) -> None:
+    def _snapshot(self, edit: str) -> Snapshot:
+        return Snapshot(self.spec, self.robot, edit)
+
+    def _edited(self, spec: SessionSpec, edit: str, *, merge: bool = False) -> None:
+        self.history.record(self._snapshot(edit), merge=merge)
         self.spec, self.dirty = spec, True
 
-    def edit_settings(self, spec: SessionSpec) -> None:
-        """The form changed settings; `spec` passed `edits.check_settings` (robot unchanged)."""
-        self._edited(spec)
+    def edit_settings(self, spec: SessionSpec, field: str = "settings") -> None:
+        """The form changed settings; `spec` passed `edits.check_settings` (robot unchanged).
 
-    def set_tasks(self, tasks: TasksSpec) -> None:
+        `field` names the field edited: consecutive edits of one field undo as one step.
+        """
+        self._edited(spec, field, merge=True)
+
+    def set_tasks(self, tasks: TasksSpec, edit: str = "tasks") -> None:
         """Replace the whole task set."""
-        self._edited(dataclasses.replace(self.spec, tasks=tasks))
+        self._edited(dataclasses.replace(self.spec, tasks=tasks), edit)
 
     def add_task(self, task: ListedTask) -> None:
         """List `task` after the listed tasks."""
-        self.set_tasks(task_edits.add_task(self.spec.tasks, task))
+        self.set_tasks(task_edits.add_task(self.spec.tasks, task), "add a task")
 
     def replace_task(self, index: int, task: ListedTask) -> None:
         """Replace task `index` (0-based; a generated one lists all generated tasks)."""
-        self.set_tasks(task_edits.replace_task(self.spec.tasks, self.robot, index, task))
+        tasks = task_edits.replace_task(self.spec.tasks, self.robot, index, task)
+        self.set_tasks(tasks, f"edit task {index + 1}")
 
     def delete_task(self, index: int) -> None:
         """Delete task `index`. Raises SessionError for the session's only task."""
-        self.set_tasks(task_edits.delete_task(self.spec.tasks, self.robot, index))
+        tasks = task_edits.delete_task(self.spec.tasks, self.robot, index)
+        self.set_tasks(tasks, f"delete task {index + 1}")
 
     def duplicate_task(self, index: int) -> None:
         """Insert a copy of task `index` after it."""
-        self.set_tasks(task_edits.duplicate_task(self.spec.tasks, self.robot, index))
+        tasks = task_edits.duplicate_task(self.spec.tasks, self.robot, index)
+        self.set_tasks(tasks, f"duplicate task {index + 1}")
 
     def generate_tasks(self, generate: GeneratedTasks) -> None:
         """Replace the generated tasks. Raises CodesignError when they cannot be drawn."""
         robot = self._loaded_robot()
-        self.set_tasks(task_edits.generate_tasks(self.spec.tasks, robot, generate))
+        tasks = task_edits.generate_tasks(self.spec.tasks, robot, generate)
+        self.set_tasks(tasks, "generate tasks")
+
+    @property
+    def can_undo(self) -> bool:
+        return bool(self.history.undo_steps)
+
+    @property
+    def can_redo(self) -> bool:
+        return bool(self.history.redo_steps)
+
+    def undo(self) -> str | None:
+        """Go back one edit; returns what it was (None: nothing to undo)."""
+        return self._restore(self.history.undo(self._snapshot("")))
+
+    def redo(self) -> str | None:
+        """Do again the edit undone last; returns what it was (None: nothing to redo)."""
+        return self._restore(self.history.redo(self._snapshot("")))
+
+    def _restore(self, step: Snapshot | None) -> str | None:
+        if step is None:
+            return None
+        self.spec, self.robot, self.robot_error = step.spec, step.robot, None
+        self.dirty = step.spec != self._saved
+        return step.edit
 
     def _loaded_robot(self) -> RobotModel:
         if self.robot is None:
@@ -131,6 +173,7 @@ class SessionController:
 
     def set_payload_frame(self, frame: str) -> None:
         """Carry the payload on link `frame` (the robot is reloaded)."""
+        self.history.record(self._snapshot(f"payload frame {frame}"))
         self.adopt(with_payload_frame(self.spec, frame), self.path, dirty=True)
 
     def swap_robot(self, urdf: Path) -> str | None:
@@ -157,6 +200,7 @@ class SessionController:
             )
             spec = with_payload_frame(spec, frames[0])
         robot = load_session_robot(spec)
+        self.history.record(self._snapshot(f"robot {path.name}"))
         self.spec, self.dirty = spec, True
         self.robot, self.robot_error = robot, None
         return note
@@ -169,6 +213,7 @@ class SessionController:
         """
         base = self.path.parent if self.path is not None else None
         spec = session_from_text(spec_toml, f"run {run_id}", base_dir=base)
+        self.history.record(self._snapshot(f"settings of run {run_id}"))
         self.adopt(spec, self.path, dirty=True)
 
     # -- open and save -------------------------------------------------------------------
@@ -185,6 +230,7 @@ class SessionController:
             self.robot_note = self.swap_robot(path)
             return Opened.ROBOT
         self.adopt(load_session(path), path.expanduser().absolute())
+        self.history.clear()
         return Opened.SESSION
 
     def save(self, path: Path) -> Path:
@@ -196,6 +242,7 @@ class SessionController:
         path = path.expanduser().absolute()
         save_session(self.spec, path)
         self.spec, self.path, self.dirty = load_session(path), path, False
+        self._saved = self.spec
         return path
 
     # -- runs and studies ----------------------------------------------------------------

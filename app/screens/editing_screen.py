@@ -1,0 +1,198 @@
+"""What every view of the designer shares: the session's controller, its edits with undo and
+redo, and opening and saving it. `MainScreen` adds the views, the runs and the studies."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+from textual import on
+from textual.screen import Screen
+
+from app.dialogs.confirm_dialog import ConfirmDialog
+from app.dialogs.error_dialog import ErrorDialog
+from app.dialogs.path_dialog import PathDialog
+from app.widgets.history_panel import HistoryPanel
+from app.widgets.robot_panel import RobotPanel
+from app.widgets.settings_panel import SettingsPanel
+from app.widgets.tasks_panel import TasksPanel
+from codesign.errors import CodesignError
+from sessions.controller import Opened, SessionController
+
+
+class EditingScreen(Screen[None]):
+    """The session's edits, undo and redo, open and save, over a `SessionController`."""
+
+    controller: SessionController
+
+    def show_session(self) -> None:
+        """The session or its robot changed: refresh every view (the subclass's views)."""
+        raise NotImplementedError
+
+    def _show_error(self, title: str, error: BaseException) -> None:
+        self.app.push_screen(ErrorDialog.from_error(title, error))
+
+    # -- edits ---------------------------------------------------------------------------
+
+    def _edited(self) -> None:
+        """The user changed the session (not its robot)."""
+        self.query_one(SettingsPanel).spec = self.controller.spec  # next edit starts here
+        self._update_title()
+
+    def _update_title(self) -> None:
+        controller = self.controller
+        where = str(controller.path) if controller.path else "bundled example, not saved"
+        self.title = f"codesign-tui: {controller.spec.name}{' *' if controller.dirty else ''}"
+        self.sub_title = where
+
+    def _edit_tasks(self, edit: Callable[[], None]) -> None:
+        try:
+            edit()
+        except CodesignError as error:
+            self.notify(error.message, severity="error")
+            return
+        self._edited()
+        self.query_one(TasksPanel).show(self.controller.spec.tasks, self.controller.robot)
+
+    @on(TasksPanel.TaskAdded)
+    def _task_added(self, event: TasksPanel.TaskAdded) -> None:
+        self._edit_tasks(lambda: self.controller.add_task(event.task))
+
+    @on(TasksPanel.TaskReplaced)
+    def _task_replaced(self, event: TasksPanel.TaskReplaced) -> None:
+        self._edit_tasks(lambda: self.controller.replace_task(event.index, event.task))
+
+    @on(TasksPanel.TaskDeleted)
+    def _task_deleted(self, event: TasksPanel.TaskDeleted) -> None:
+        self._edit_tasks(lambda: self.controller.delete_task(event.index))
+
+    @on(TasksPanel.TaskDuplicated)
+    def _task_duplicated(self, event: TasksPanel.TaskDuplicated) -> None:
+        self._edit_tasks(lambda: self.controller.duplicate_task(event.index))
+
+    @on(TasksPanel.TasksGenerated)
+    def _tasks_generated(self, event: TasksPanel.TasksGenerated) -> None:
+        self._edit_tasks(lambda: self.controller.generate_tasks(event.generate))
+
+    @on(SettingsPanel.SettingsEdited)
+    def _settings_edited(self, event: SettingsPanel.SettingsEdited) -> None:
+        self.controller.edit_settings(event.spec, event.field)
+        self._edited()
+        self.query_one(RobotPanel).show(event.spec, self.controller.robot)
+
+    @on(RobotPanel.PayloadFrameChosen)
+    def _payload_frame_chosen(self, event: RobotPanel.PayloadFrameChosen) -> None:
+        self.controller.set_payload_frame(event.frame)
+        self.show_session()
+        self.notify(f"Payload frame: {event.frame}; save to keep it")
+
+    @on(HistoryPanel.SettingsRecalled)
+    def _recalled(self, event: HistoryPanel.SettingsRecalled) -> None:
+        try:
+            self.controller.recall(event.spec_toml, event.run_id)
+        except CodesignError as error:
+            self._show_error("Cannot use that run's settings", error)
+            return
+        self.show_session()
+        self.notify(f"Loaded the settings of run {event.run_id}; save to keep them")
+
+    def action_undo(self) -> None:
+        """Go back one task, settings, payload-frame or robot edit."""
+        self._step(self.controller.undo(), "Undid", "Nothing to undo")
+
+    def action_redo(self) -> None:
+        """Do again the edit undone last."""
+        self._step(self.controller.redo(), "Redid", "Nothing to redo")
+
+    def _step(self, edit: str | None, done: str, nothing: str) -> None:
+        if edit is None:
+            self.notify(nothing)
+            return
+        self.show_session()
+        self.notify(f"{done}: {edit}")
+
+    # -- open and save -------------------------------------------------------------------
+
+    def action_open(self) -> None:
+        """Ask for a session or a URDF and open it."""
+        path = self.controller.path
+        self.app.push_screen(
+            PathDialog(
+                "Open a session (.toml) or a robot (.urdf)",
+                (".toml", ".urdf"),
+                path.parent if path else Path.cwd(),
+                must_exist=True,
+            ),
+            lambda path: self.open_path(path) if path is not None else None,
+        )
+
+    def open_path(self, path: Path) -> None:
+        """Open a session file (asking first when this one has unsaved changes), or put a URDF
+        into the current session (an edit: nothing is dropped)."""
+        if path.suffix != ".urdf" and self.controller.dirty:
+            question = ConfirmDialog(
+                "Unsaved changes",
+                f"Open {path.name} and drop the unsaved changes of this session?",
+                "Open",
+            )
+            self.app.push_screen(question, lambda drop: self._open(path) if drop else None)
+            return
+        self._open(path)
+
+    def _open(self, path: Path) -> None:
+        try:
+            opened = self.controller.open(path)
+        except CodesignError as error:
+            self._show_error(f"Cannot open {path.name}", error)
+            return
+        self.show_session()
+        if opened is Opened.SESSION:
+            self.notify(f"Opened {path}")
+        elif self.controller.robot is not None:
+            self.notify(f"Robot {path.name} loaded; listed tasks were dropped (new joints)")
+            if self.controller.robot_note:
+                self.notify(self.controller.robot_note, severity="warning", timeout=10)
+
+    def action_save(self) -> None:
+        """Save to the session's file; a session without one asks for a path."""
+        if self.controller.path is None:
+            self.action_save_as()
+        else:
+            self.save_to(self.controller.path)
+
+    def action_save_as(self) -> None:
+        """Ask for a path and save there."""
+        start = self.controller.path or Path.cwd() / f"{self.controller.spec.name}.toml"
+        self.app.push_screen(
+            PathDialog("Save session as", (".toml",), start, must_exist=False),
+            lambda path: self.save_to(path) if path is not None else None,
+        )
+
+    def _refused_settings(self, what: str) -> bool:
+        """Whether a settings field holds a refused value; then say which and do nothing.
+
+        A refused field keeps its last valid value in the session, so running or saving would
+        use numbers the form does not show.
+        """
+        refused = self.query_one(SettingsPanel).refused
+        if refused:
+            self.notify(
+                f"Not {what}: Settings refused {', '.join(refused)}; correct "
+                f"{'it' if len(refused) == 1 else 'them'} first (3 Settings)",
+                severity="error",
+                timeout=10,
+            )
+        return bool(refused)
+
+    def save_to(self, path: Path) -> None:
+        """Write the session atomically to `path` and make it the session's file."""
+        if self._refused_settings("saved"):
+            return
+        try:
+            saved = self.controller.save(path)
+        except CodesignError as error:
+            self._show_error("Cannot save the session", error)
+            return
+        self.query_one(HistoryPanel).show(self.controller.store_path)
+        self._update_title()
+        self.notify(f"Saved {saved}")
