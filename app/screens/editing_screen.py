@@ -192,7 +192,9 @@ class EditingScreen(Screen[None]):
             saved = self.controller.save(path)
         except CodesignError as error:
             self._show_error("Cannot save the session", error)
-            return
+            saved = None
         self.query_one(HistoryPanel).show(self.controller.store_path)
         self._update_title()
-        self.notify(f"Saved {saved}")
+        if saved is not None:
+            note = self.controller.save_note
+            self.notify(f"Saved {saved}" + (f"; {note}" if note else ""))

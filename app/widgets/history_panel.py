@@ -86,7 +86,7 @@ class HistoryPanel(Vertical):
         except CodesignError as error:
             status.update(f"Cannot read {store_path}: {error.message}")
             return
-        status.update(f"{len(runs)} runs in {store_path}")
+        status.update(f"{len(runs)} run{'' if len(runs) == 1 else 's'} in {store_path}")
         for run in reversed(runs):
             table.add_row(
                 str(run.run_id),

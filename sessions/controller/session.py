@@ -27,6 +27,7 @@ from sessions.runs.pipeline import Stage
 from sessions.runs.studies import DEFAULT_VALUES, StudyKind, check_study_size
 from sessions.spec import GeneratedTasks, ListedTask, SessionSpec, TasksSpec
 from sessions.store import store_path_for
+from sessions.store_copy import copy_store
 from sessions.toml_io import load_session, save_session, session_from_text
 
 
@@ -56,6 +57,8 @@ class SessionController:
         self.spec, self.path, self.dirty = spec, path, False
         self.robot: RobotModel | None = None
         self.robot_error: CodesignError | None = None
+        self.save_note: str | None = None
+        """What the last `save` did with the session's runs (None: nothing to say)."""
         self.robot_note: str | None = None
         """What `open` changed beyond the robot (e.g. the payload frame), for the user."""
         self._parts: tuple[tuple[Path, ...], Catalogue] | None = None
@@ -236,14 +239,32 @@ class SessionController:
     def save(self, path: Path) -> Path:
         """Write the session atomically to `path`, make it the session's file, and return it.
 
+        Saved under a new name, the session takes its runs along: its result store is copied
+        next to the new file when none is there yet (`save_note` says what happened to them).
+
         Raises:
-            CodesignError: The file cannot be written.
+            CodesignError: The file cannot be written (the store copy failing raises too, after
+                the session was saved).
         """
         path = path.expanduser().absolute()
+        before = self.store_path
         save_session(self.spec, path)
         self.spec, self.path, self.dirty = load_session(path), path, False
         self._saved = self.spec
+        self.save_note = self._move_runs(before, store_path_for(path))
         return path
+
+    @staticmethod
+    def _move_runs(before: Path | None, after: Path) -> str | None:
+        """Copy the runs of the store at `before` to `after`; what to tell the user, if any."""
+        if before is None or before == after or not before.exists():
+            return None
+        if after.exists():
+            return (
+                f"History now shows {after.name}, already there; the earlier runs stay in {before}"
+            )
+        runs = copy_store(before, after)
+        return f"{runs} run{'s' if runs != 1 else ''} copied to {after.name}"
 
     # -- runs and studies ----------------------------------------------------------------
 
