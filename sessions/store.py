@@ -366,6 +366,10 @@ class ResultStore:
         rows = self._query(f"SELECT {RunInfo.COLUMNS} FROM runs ORDER BY id")
         return [RunInfo.from_row(row) for row in rows]
 
+    def session_texts(self) -> dict[int, str]:
+        """The session TOML text every run was started with, by run id."""
+        return {int(i): text for i, text in self._query("SELECT id, spec_toml FROM runs")}
+
     @contextmanager
     def _snapshot(self) -> Iterator[None]:
         """A read transaction, so several queries see one consistent state."""

@@ -1,10 +1,11 @@
-"""Past runs from the session's result store, and the stored summaries of one of them."""
+"""Past runs from the session's result store: what each was started with, one run's stored
+results, and two runs side by side (`sessions.runs.run_records` reads them)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import ClassVar
 
 from textual import on
 from textual.app import ComposeResult
@@ -15,8 +16,13 @@ from textual.widgets import DataTable, Label, Static
 
 from app.formatting import number
 from codesign.errors import CodesignError
-from codesign.studies.compare import CASE_TITLES, Case
 from sessions import StoredRun, open_store
+from sessions.runs.run_records import ComparedRow, compare_runs, run_results, run_settings
+
+
+def _cell(value: int | None) -> str:
+    return "?" if value is None else str(value)
+
 
 NO_STORE = (
     "This session has no file yet, so its runs are not stored. Save it (Ctrl+S): the run "
@@ -36,6 +42,20 @@ class HistoryPanel(Vertical):
             tooltip="Load the session settings the highlighted run was started with",
         ),
         Binding("f", "refresh", "Refresh", id="history.refresh", tooltip="Re-read the store"),
+        Binding(
+            "m",
+            "mark",
+            "Mark to compare",
+            id="history.mark",
+            tooltip="Mark the highlighted run to compare another one with",
+        ),
+        Binding(
+            "c",
+            "compare",
+            "Compare with marked",
+            id="history.compare",
+            tooltip="Show the highlighted run beside the marked one",
+        ),
     ]
 
     @dataclass
@@ -49,11 +69,16 @@ class HistoryPanel(Vertical):
         super().__init__(**kwargs)  # type: ignore[arg-type]
         self.store_path: Path | None = None
         self.opened: StoredRun | None = None
+        self.marked: int | None = None
+        """The run marked to compare with (m)."""
+        self.compared: tuple[ComparedRow, ...] = ()
 
     def compose(self) -> ComposeResult:
         yield Static(NO_STORE, id="history-status", markup=False)
         table: DataTable[str] = DataTable(id="history-runs", cursor_type="row", zebra_stripes=True)
-        table.add_columns("Run", "Started (UTC)", "Status", "Session", "Note")
+        table.add_columns(
+            "Run", "Started (UTC)", "Status", "Robot", "N_t", "N_p", "w_t", "Session", "Note"
+        )
         yield table
         with VerticalScroll(id="history-detail"):
             yield Label(
@@ -67,6 +92,9 @@ class HistoryPanel(Vertical):
             )
             yield stages
             yield Static("", id="history-summary", markup=False)
+            compare: DataTable[str] = DataTable(id="history-compare", cursor_type="row")
+            compare.add_columns("Quantity", "Run", "Run", "Change")
+            yield compare
 
     def show(self, store_path: Path | None) -> None:
         """List the runs in `store_path` (None: the session is not saved)."""
@@ -82,16 +110,25 @@ class HistoryPanel(Vertical):
             return
         try:
             with open_store(store_path) as store:
-                runs = store.list_runs()
+                runs, texts = store.list_runs(), store.session_texts()
         except CodesignError as error:
             status.update(f"Cannot read {store_path}: {error.message}")
             return
-        status.update(f"{len(runs)} run{'' if len(runs) == 1 else 's'} in {store_path}")
+        status.update(
+            f"{len(runs)} run{'' if len(runs) == 1 else 's'} in {store_path}  "
+            "(Enter: its results, m: mark, c: compare with the marked run)"
+        )
         for run in reversed(runs):
+            settings = run_settings(texts.get(run.run_id, ""), store_path.parent)
+            marked = " (marked)" if run.run_id == self.marked else ""
             table.add_row(
-                str(run.run_id),
+                f"{run.run_id}{marked}",
                 run.started_at.strftime("%Y-%m-%d %H:%M:%S"),
                 run.status.value,
+                settings.robot,
+                _cell(settings.tasks),
+                _cell(settings.points),
+                number(settings.w_t),
                 run.session_name,
                 run.note,
                 key=str(run.run_id),
@@ -118,9 +155,11 @@ class HistoryPanel(Vertical):
             self.notify(error.message, severity="error")
             return
         run = self.opened
+        settings = run_settings(run.spec_toml, self.store_path.parent)
         self.query_one("#history-detail-title", Label).update(
-            f"Run {run_id}: {run.info.status.value}, session '{run.info.session_name}'  "
-            f"(o: use its settings)"
+            f"Run {run_id}: {run.info.status.value}, {settings.robot}, N_t "
+            f"{_cell(settings.tasks)}, N_p {_cell(settings.points)}, w_t "
+            f"{number(settings.w_t)}  (o: use its settings)"
         )
         stages = self.query_one("#history-stages", DataTable)
         stages.clear()
@@ -137,28 +176,76 @@ class HistoryPanel(Vertical):
             )
         self.query_one("#history-summary", Static).update(self._summary_text(run))
 
-    @staticmethod
-    def _summary_text(run: StoredRun) -> str:
-        lines: list[str] = []
-        stored = {stage.name: stage.summary for stage in run.stages}
-        for row in stored.get("codesign", {}).get("design", []):
-            lines.append(
-                f"{row['joint']}: motor {row['motor_mass_kg']:.3g} kg, "
-                f"ratio {row['gear_ratio']:.3g}"
-            )
-        cases: dict[str, Any] = stored.get("compare", {}).get("cases", {})
-        for key, case in cases.items():
-            title = CASE_TITLES.get(Case(key), key) if key in Case._value2member_map_ else key
-            lines.append(
-                f"{title}: energy {number(case['energy_J'])} J, duration "
-                f"{number(case['duration_s'])} s, cost {number(case['cost'])}"
-            )
+    def _summary_text(self, run: StoredRun) -> str:
+        """The run's stored results: the design, Table I and the co-design's tasks."""
+        results = run_results(run, self.store_path.parent if self.store_path else None)
+        lines = [f"Co-design: {results.codesign_status or 'did not finish'}"]
+        lines += [
+            f"  {joint}: motor {number(mass, 3)} kg, ratio {number(ratio, 3)}"
+            for joint, mass, ratio in results.design
+        ]
+        if results.cases:
+            lines.append("Table I (means):")
+        lines += [
+            f"  {title}: energy {number(energy)} J, duration {number(duration)} s, cost "
+            f"{number(cost)}"
+            for title, energy, duration, cost in results.cases
+        ]
+        if results.tasks:
+            lines.append("Tasks of the co-design:")
+        lines += [
+            f"  {name}: energy {number(energy)} J, duration {number(duration)} s, cost "
+            f"{number(cost)}"
+            for name, energy, duration, cost in results.tasks
+        ]
         logged = {stage: len(rows) for stage, rows in run.iterations.items()}
         if logged:
             lines.append("Iterations logged: " + ", ".join(f"{k} {v}" for k, v in logged.items()))
         if run.files:
             lines.append("Files: " + ", ".join(run.files))
         return "\n".join(lines)
+
+    def _highlighted(self) -> int | None:
+        table = self.query_one("#history-runs", DataTable)
+        if table.row_count == 0:
+            return None
+        key = table.coordinate_to_cell_key(table.cursor_coordinate).row_key.value
+        return int(key) if key is not None else None
+
+    def action_mark(self) -> None:
+        """Mark the highlighted run; `c` on another shows the two side by side."""
+        run_id = self._highlighted()
+        if run_id is None:
+            self.notify("No run to mark", severity="warning")
+            return
+        self.marked = run_id
+        row = self.query_one("#history-runs", DataTable).cursor_row
+        self.show(self.store_path)
+        self.query_one("#history-runs", DataTable).move_cursor(row=row)
+        self.notify(f"Run {run_id} marked: highlight another and press c to compare")
+
+    def action_compare(self) -> None:
+        """Show the highlighted run beside the marked one."""
+        second = self._highlighted()
+        if self.marked is None or second is None or self.store_path is None:
+            self.notify("Mark a run first (m), then highlight another", severity="warning")
+            return
+        try:
+            with open_store(self.store_path) as store:
+                runs = [store.load_run(i, arrays=False) for i in (self.marked, second)]
+        except CodesignError as error:
+            self.notify(error.message, severity="error")
+            return
+        base = self.store_path.parent
+        self.compared = compare_runs(run_results(runs[0], base), run_results(runs[1], base))
+        table = self.query_one("#history-compare", DataTable)
+        table.clear(columns=True)
+        table.add_columns("Quantity", f"Run {self.marked}", f"Run {second}", "Change")
+        for row in self.compared:
+            table.add_row(row.quantity, row.first, row.second, row.change)
+        self.query_one("#history-detail-title", Label).update(
+            f"Run {self.marked} (marked) against run {second}"
+        )
 
     def action_recall(self) -> None:
         """Ask the screen to load the opened run's session settings."""
