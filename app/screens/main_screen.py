@@ -295,7 +295,9 @@ class MainScreen(EditingScreen):
         if not self.controller.cancel_study():
             self.notify("No study is running")
             return
-        self.query_one(StudiesPanel).note("Cancel requested: stopping after the current point...")
+        self.query_one(StudiesPanel).note(
+            "Cancel requested: stopping, the point in progress is dropped"
+        )
 
     @on(StudyFinished)
     def _study_finished(self, message: StudyFinished) -> None:

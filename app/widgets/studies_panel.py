@@ -87,7 +87,7 @@ class StudiesPanel(VerticalScroll):
             "cancel_study",
             "Cancel study",
             id="studies.cancel",
-            tooltip="Stop the study after the point being solved",
+            tooltip="Stop the study now (the point in progress is dropped)",
         ),
         Binding(
             "e",
@@ -115,6 +115,9 @@ class StudiesPanel(VerticalScroll):
         self.points: list[StudyPoint] = []
         self.result: StudyResult | None = None
         self.export_folder = Path.cwd()
+        self._typed: dict[StudyKind, str] = {}
+        """The values typed for each kind (a kind's values mean nothing for another)."""
+        self._shown_kind = StudyKind.W_T
 
     def compose(self) -> ComposeResult:
         with Horizontal(id="studies-controls"):
@@ -156,8 +159,17 @@ class StudiesPanel(VerticalScroll):
         event.stop()
         kind = StudyKind(str(event.value))
         field = self.query_one("#studies-values", Input)
+        self._typed[self._shown_kind] = field.value
+        self._shown_kind = kind
+        field.value = self._typed.get(kind, "")
         field.placeholder = _defaults_text(kind)
         field.disabled = kind is StudyKind.SINGLE
+
+    @on(Input.Submitted, "#studies-values")
+    def _values_submitted(self, event: Input.Submitted) -> None:
+        """Enter in the values field runs the study (or says what is wrong with them)."""
+        event.stop()
+        self.action_start_study()
 
     @property
     def chosen_kind(self) -> StudyKind:

@@ -24,11 +24,20 @@ from sessions.controller.undo import EditHistory, Snapshot
 from sessions.errors import SessionError
 from sessions.runs.inputs import check_session_size, load_session_robot, session_parts
 from sessions.runs.pipeline import Stage
-from sessions.runs.studies import DEFAULT_VALUES, StudyKind, check_study_size
+from sessions.runs.studies import (
+    DEFAULT_VALUES,
+    StudyKind,
+    check_study_size,
+    check_study_values,
+)
 from sessions.spec import GeneratedTasks, ListedTask, SessionSpec, TasksSpec
 from sessions.store import store_path_for
 from sessions.store_copy import copy_store
 from sessions.toml_io import load_session, save_session, session_from_text
+
+APP_KNOBS = ("N_t (2 Tasks)", "N_p (3 Settings)")
+"""What sets N_t and N_p in the designer, for the advice of a size refusal (the CLI names its
+options instead)."""
 
 
 class Opened(StrEnum):
@@ -287,7 +296,7 @@ class SessionController:
         """
         if self.running:
             raise SessionError("A run is already going on", hint="cancel it first (F6)")
-        size = check_session_size(self.spec)
+        size = check_session_size(self.spec, knobs=APP_KNOBS)
         self._run = RunJob(self.spec, self.store_path, frozenset(skip), size.warning, self.runner)
         return self._run
 
@@ -307,7 +316,9 @@ class SessionController:
         """
         if self.studying:
             raise SessionError("A study is already going on", hint="cancel it first (c)")
-        size = check_study_size(self.spec, kind, values, workers=1)
+        if values is not None:
+            check_study_values(self.spec, kind, values)
+        size = check_study_size(self.spec, kind, values, workers=1, knobs=APP_KNOBS)
         if kind is StudyKind.SINGLE:
             total = None
         else:

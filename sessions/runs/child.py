@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import multiprocessing
 import queue as queue_module
+import time
 import traceback
 from collections.abc import Callable, Collection, Sequence
 from contextlib import nullcontext
@@ -41,6 +42,9 @@ from sessions.store_records import RunStatus
 
 POLL_PERIOD = 0.1
 """How often the parent checks for cancellation and a dead child, s."""
+CANCEL_GRACE = 1.5
+"""How long a cancelled co-design may take to stop and store its best point, s; then its
+process is ended (`SolveWatch.end_now`)."""
 STOP_GRACE = 5.0
 """How long a cancelled child may take to stop its solve and store the run, s; then it is
 terminated (the store marks a run whose process is gone as interrupted)."""
@@ -71,7 +75,7 @@ class ChildProcessRunner:
             (spec, store_path, tuple(skip)),
             relay=watch,
             cancel=cancel,
-            end_on_cancel=lambda: watch.deaf,
+            end_on_cancel=watch.end_now,
             store_path=store_path,
         )
         if isinstance(outcome, Ended):  # cancelled before the co-design's first iteration
@@ -107,7 +111,7 @@ class ChildProcessRunner:
             arguments,
             relay=lambda item: point_done(*item),
             cancel=cancel,
-            end_on_cancel=lambda: True,  # the point in progress is dropped, not waited for
+            end_on_cancel=lambda waited: True,  # the point in progress is dropped
             store_path=store_path,
         )
         if isinstance(result, Ended):
@@ -177,13 +181,24 @@ class SolveWatch:
     def __init__(self, relay: EventCallback) -> None:
         self._relay = relay
         self.deaf = True
+        self.in_codesign = True
+        """No stage has finished yet: ending the child loses only the co-design in progress."""
 
     def __call__(self, event: PipelineEvent) -> None:
         if isinstance(event, StagePhase):
             self.deaf = not event.interruptible
         elif isinstance(event, StageIteration | StageFinished):
             self.deaf = False
+        if isinstance(event, StageFinished):
+            self.in_codesign = False
         self._relay(event)
+
+    def end_now(self, waited: float) -> bool:
+        """Whether to end the child `waited` s after a cancel: at once while it cannot see the
+        cancel; after CANCEL_GRACE in the co-design (it stops at its next iteration and keeps
+        its best point, unless checking and storing that point takes longer, as at 50 tasks
+        on a loaded machine); never in later stages (their finished results would go)."""
+        return self.deaf or (self.in_codesign and waited > CANCEL_GRACE)
 
 
 def run_in_child(
@@ -192,16 +207,16 @@ def run_in_child(
     *,
     relay: Callable[[Any], object],
     cancel: Callable[[], bool],
-    end_on_cancel: Callable[[], bool] = lambda: False,
+    end_on_cancel: Callable[[float], bool] = lambda waited: False,
     store_path: Path | None = None,
 ) -> Any:
     """`work(*arguments, send=..., cancel=...)` in a spawned child; what it sends goes to
     `relay` here, its return value is returned and its CodesignError raised here.
 
-    A cancel sets the child's stop event (its solve stops at the next iteration), unless
-    `end_on_cancel()` holds then: the child and the processes it started are killed at once, the
-    runs it opened in the store at `store_path` are closed as cancelled, and `Ended` says
-    which.
+    A cancel sets the child's stop event (its solve stops at the next iteration); once
+    `end_on_cancel(seconds since the cancel)` holds, the child and the processes it started are
+    killed, the runs it opened in the store at `store_path` are closed as cancelled, and
+    `Ended` says which.
 
     Raises:
         CodesignError: The child's (rebuilt), or EnvironmentProblem when it died.
@@ -213,11 +228,13 @@ def run_in_child(
     child = context.Process(target=child_main, args=(work, arguments, channel, stop), daemon=False)
     child.start()
     marker = start_marker(child.pid) if child.pid is not None else None
+    cancelled_at: float | None = None
     try:
         while True:
             if cancel():
                 stop.set()
-                if end_on_cancel():
+                cancelled_at = cancelled_at or time.monotonic()
+                if end_on_cancel(time.monotonic() - cancelled_at):
                     return Ended(_end(child, marker, store_path))
             try:
                 item = channel.get(timeout=POLL_PERIOD)

@@ -25,7 +25,7 @@ from codesign.model.tasks import TaskSpec, random_tasks, validate_tasks
 from codesign.ocp.evaluation import CostWeights
 from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult
-from codesign.ocp.size import ProblemSize, SizeCheck, check_size
+from codesign.ocp.size import POINTS_KNOB, TASKS_KNOB, ProblemSize, SizeCheck, check_size
 from codesign.ocp.transcription import Transcription
 from codesign.parallel import default_workers
 from codesign.selection.ranking import SelectionSettings
@@ -91,7 +91,11 @@ def load_session_robot(spec: SessionSpec) -> RobotModel:
 
 
 def check_session_size(
-    spec: SessionSpec, *, workers: int | None = None, available: float | None = None
+    spec: SessionSpec,
+    *,
+    workers: int | None = None,
+    available: float | None = None,
+    knobs: tuple[str, str] = (TASKS_KNOB, POINTS_KNOB),
 ) -> SizeCheck:
     """Refuse a session too large for this machine before anything is built (loads the robot).
 
@@ -99,13 +103,15 @@ def check_session_size(
         spec: The session, overrides applied.
         workers: Local worker processes the run may use (None: one per core).
         available: Free memory in bytes; None reads it from this machine.
+        knobs: What sets N_t and N_p, named in the advice (the CLI's options by default).
 
     Raises:
         TaskError: The problem is too large (`codesign.ocp.size.check_size`).
         RobotModelError: The session's robot cannot be loaded.
     """
     robot = load_session_robot(spec)
-    return check_size(session_size(spec, robot.nv, workers=workers), available=available)
+    size = session_size(spec, robot.nv, workers=workers)
+    return check_size(size, available=available, knobs=knobs)
 
 
 def session_tasks(spec: SessionSpec, robot: RobotModel) -> tuple[TaskSpec, ...]:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import re
 from collections.abc import Callable, Sequence
 from contextlib import ExitStack
 from dataclasses import dataclass
@@ -20,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from codesign.errors import TaskError
+from codesign.errors import CodesignError, TaskError
 from codesign.ocp.results import SolveResult, SolveStatus
 from codesign.ocp.size import (
     POINTS_KNOB,
@@ -34,6 +35,7 @@ from codesign.studies.compare import single_task_codesign
 from sessions.runs.inputs import (
     load_session_robot,
     problem_inputs,
+    problem_setup,
     session_codesign,
     session_size,
 )
@@ -100,6 +102,28 @@ def study_spec(spec: SessionSpec, kind: StudyKind, value: float) -> SessionSpec:
     return spec
 
 
+def check_study_values(spec: SessionSpec, kind: StudyKind, values: Sequence[float]) -> None:
+    """Refuse, before anything starts, a value no point can be solved with (e.g. N_p = 2).
+
+    Raises:
+        CodesignError: The first bad value, named with the engine's reason.
+    """
+    if kind is StudyKind.SINGLE:
+        return
+    name = {StudyKind.W_T: "w_t", StudyKind.N_T: "N_t", StudyKind.N_P: "N_p"}[kind]
+    for value in values:
+        try:
+            setup = problem_setup(study_spec(spec, kind, value))
+            setup.weights.validate()
+            setup.transcription.validate()
+        except CodesignError as error:
+            # the overrides speak to the CLI ("--points: expected an integer >= 3, got 2")
+            cli = re.fullmatch(r"--[\w-]+: expected (.+), got .+", error.message)
+            reason = f"{name} must be {cli.group(1)}" if cli else error.message
+            hint = error.hint or "change or remove that value (empty: the defaults)"
+            raise type(error)(f"study {name} = {value:g}: {reason}", hint=hint) from None
+
+
 def check_study_size(
     spec: SessionSpec,
     kind: StudyKind,
@@ -107,11 +131,13 @@ def check_study_size(
     *,
     workers: int | None = None,
     available: float | None = None,
+    knobs: tuple[str, str] = (TASKS_KNOB, POINTS_KNOB),
 ) -> SizeCheck:
     """Refuse a study whose largest point does not fit this machine, before any point runs.
 
     Points run `workers` at a time (None: one per core; 1: in this process), so that many of
-    the largest point must fit at once.
+    the largest point must fit at once. `knobs` name what sets N_t and N_p in the advice (the
+    CLI's options by default; a front end passes its own field names).
 
     Raises:
         TaskError: The largest point is too large (`codesign.ocp.size.check_size`).
@@ -128,12 +154,13 @@ def check_study_size(
     value, largest = max(sizes.items(), key=lambda item: estimate_size(item[1]).memory)
     together = min(workers or default_workers(), max(len(values), 1))
     size = dataclasses.replace(largest, copies=largest.copies * together)
-    knobs = {
-        StudyKind.N_T: ("the study's N_t values", POINTS_KNOB),
-        StudyKind.N_P: (TASKS_KNOB, "the study's N_p values"),
-    }.get(kind, (TASKS_KNOB, POINTS_KNOB))
+    tasks_knob, points_knob = knobs
+    point_knobs = {
+        StudyKind.N_T: ("the study's N_t values", points_knob),
+        StudyKind.N_P: (tasks_knob, "the study's N_p values"),
+    }.get(kind, knobs)
     try:
-        return check_size(size, available=available, knobs=knobs)
+        return check_size(size, available=available, knobs=point_knobs)
     except TaskError as error:
         where = "each point" if kind is StudyKind.SINGLE else f"the point {value:g}"
         raise TaskError(f"study {kind.value}, {where}: {error.message}", hint=error.hint) from None

@@ -55,7 +55,7 @@ async def test_history_shows_settings_results_and_a_comparison(two_runs: Path) -
         await pilot.press("m", "down", "c")
         await pilot.pause()
         compared = screen.query_one("#history-compare", DataTable)
-        rows = {compared.get_row_at(i)[0]: compared.get_row_at(i) for i in range(compared.row_count)}
+        rows = {row[0]: row for row in map(compared.get_row_at, range(compared.row_count))}
         assert rows["w_t, J/s"][1:] == ["100", "10", "-90.0 %"]
         assert rows["N_t"][1:] == ["2", "2", ""]
         assert f"{first_joint['joint']}: gear ratio" in rows

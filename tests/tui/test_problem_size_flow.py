@@ -32,7 +32,7 @@ async def test_a_too_large_point_count_is_refused_at_run_start(quick_session: Pa
         assert isinstance(dialog, ErrorDialog)
         assert dialog.title_text == "The run was not started"
         assert dialog.message.startswith("problem too large: N_t=2 x N_p=400,000")
-        assert "transcription.points to at most" in dialog.hint
+        assert "N_p (3 Settings) to at most" in dialog.hint, "the field, not the CLI flag"
         assert not screen.controller.running
         await pilot.press("enter")
         await pilot.pause()
