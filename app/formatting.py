@@ -13,6 +13,11 @@ def number(value: float | None, digits: int = 4) -> str:
     return f"{value:.{digits}g}"
 
 
+def counted(count: int, noun: str) -> str:
+    """`count` and `noun`, plural unless one: "1 point", "2 points", "0 points"."""
+    return f"{count} {noun}{'' if count == 1 else 's'}"
+
+
 def vector(values: Iterable[float], digits: int = 3) -> str:
     """Comma-separated numbers, e.g. "0.1, -0.25, 1.3"."""
     return ", ".join(f"{float(v):.{digits}g}" for v in values)

@@ -12,6 +12,8 @@ from textual.binding import Binding, BindingType
 from textual.widgets import Footer, Header, Input, TabbedContent, TabPane
 from textual.worker import Worker, WorkerState
 
+from app.export_actions import export_results, save_screenshot
+from app.formatting import counted
 from app.messages import RunFinished, StudyFinished
 from app.run_worker import EventRelay, PointRelay
 from app.screens.editing_screen import EditingScreen
@@ -81,6 +83,22 @@ class MainScreen(EditingScreen):
             show=False,
             id="redo",
             tooltip="Redo the edit undone last",
+        ),
+        Binding(
+            "ctrl+e",
+            "export_results",
+            "Export results",
+            show=False,
+            id="export_results",
+            tooltip="Write Table I, the design and the per-task results (Markdown or CSV)",
+        ),
+        Binding(
+            "f12",
+            "screenshot",
+            "Screenshot",
+            show=False,
+            id="screenshot",
+            tooltip="Save an SVG screenshot of the screen next to the session",
         ),
         Binding(
             "escape",
@@ -183,6 +201,18 @@ class MainScreen(EditingScreen):
                 widget.focus()
             else:
                 self.query_one(f"#{tab}-panel").focus()
+
+    def _work_folder(self) -> Path:
+        """Where exports go first: the session's folder, else the working directory."""
+        return self.controller.path.parent if self.controller.path else Path.cwd()
+
+    def action_export_results(self) -> None:
+        """Ask for a .md or .csv path and write the last run's tables there."""
+        export_results(self, self.outcome, self._work_folder())
+
+    def action_screenshot(self) -> None:
+        """Save the screen as SVG next to the session."""
+        save_screenshot(self.app, self._work_folder())
 
     def action_help(self) -> None:
         """Show the keys."""
@@ -304,7 +334,7 @@ class MainScreen(EditingScreen):
         result = message.result
         self.query_one(StudiesPanel).finished(result)
         self.query_one(HistoryPanel).show(self.controller.store_path)
-        self.notify(f"Study {result.kind.value}: {len(result.points)} points")
+        self.notify(f"Study {result.kind.value}: {counted(len(result.points), 'point')}")
 
     @on(Worker.StateChanged)
     def _worker_changed(self, event: Worker.StateChanged) -> None:

@@ -94,7 +94,12 @@ class ResultsPanel(VerticalScroll):
         yield Static("No results yet: run the session (F5).", id="results-status", markup=False)
         yield Label("Design per joint (initial -> optimised)", classes="section-title")
         yield self._table(
-            "results-design", "Joint", "Motor mass, kg", "Gear ratio", "K_m", "Actuator mass, kg"
+            "results-design",
+            "Joint",
+            "Motor mass, kg",
+            "Gear ratio",
+            "K_m, N·m/√W",
+            "Actuator mass, kg",
         )
         yield Label("Tasks (co-design)", classes="section-title")
         yield self._table(

@@ -12,11 +12,13 @@ from textual.binding import Binding, BindingType
 from textual.containers import VerticalScroll
 from textual.widgets import DataTable, Label, Static
 
+from app.dialogs.confirm_dialog import ConfirmDialog
 from app.dialogs.error_dialog import ErrorDialog
 from app.dialogs.path_dialog import PathDialog
 from app.dialogs.rank_dialog import RankDialog
 from app.formatting import number, percent_change
-from codesign.errors import CodesignError
+from codesign.files import write_text_atomically
+from sessions.runs.exports import bom_with_metadata
 from sessions.runs.pipeline import PipelineOutcome, Stage, StageStatus
 
 NOT_RUN = "Selection has not run: tick 'Selection' on the Run tab and run the session."
@@ -209,20 +211,28 @@ class SelectionPanel(VerticalScroll):
         start = self.export_folder / f"bom_rank{getattr(candidate, 'rank', self.index + 1)}.csv"
         self.app.push_screen(
             PathDialog("Export BOM as CSV", (".csv",), start, must_exist=False),
-            lambda path: self.export_to(path) if path is not None else None,
+            lambda path: self._export_asking(path) if path is not None else None,
         )
 
+    def _export_asking(self, path: Path) -> None:
+        """Export to `path`, asking first when it would replace a file."""
+        if not path.exists():
+            self.export_to(path)
+            return
+        question = ConfirmDialog(
+            "Replace the file?", f"{path.name} already exists in {path.parent}.", "Replace"
+        )
+        self.app.push_screen(question, lambda replace: self.export_to(path) if replace else None)
+
     def export_to(self, path: Path) -> None:
-        """Write the shown candidate's BOM to `path` with the engine's writer."""
-        try:
-            from codesign.selection.bom import write_bom  # optional until the engine ships it
-        except ImportError:
-            self.app.push_screen(ErrorDialog("BOM export", "This build has no BOM writer yet."))
+        """Write the shown candidate's BOM to `path`, led by the run's metadata
+        (`sessions.runs.exports.bom_with_metadata`)."""
+        if self.outcome is None or self.shown is None:
             return
         try:
-            names = self.outcome.inputs.robot.joint_names if self.outcome else None
-            write_bom([self.shown], path, joint_names=names)
-        except (CodesignError, OSError) as error:
+            names = self.outcome.inputs.robot.joint_names
+            write_text_atomically(path, bom_with_metadata(self.outcome, [self.shown], names))
+        except OSError as error:
             self.app.push_screen(ErrorDialog.from_error("BOM export failed", error))
             return
         self.export_folder = path.parent

@@ -17,7 +17,7 @@ from textual.widgets import Button, DataTable, Input, Label, Select, Static
 
 from app.dialogs.error_dialog import ErrorDialog
 from app.dialogs.path_dialog import PathDialog
-from app.formatting import number
+from app.formatting import counted, number
 from app.messages import StudyPointFinished
 from app.widgets.study_plot import StudyPlot
 from codesign.files import write_text_atomically
@@ -202,7 +202,7 @@ class StudiesPanel(VerticalScroll):
         """A study of `kind` started: clear the previous one."""
         self.kind, self.joint_names, self.points, self.result = kind, joint_names, [], None
         self.query_one("#studies-table", DataTable).clear()
-        count = f"{total} points" if total is not None else "points"
+        count = counted(total, "point") if total is not None else "points"
         self._progress(f"Study {kind.value}: started, {count} to go...")
         self._draw()
         self.set_running(True)
@@ -212,7 +212,8 @@ class StudiesPanel(VerticalScroll):
         self.points.append(point)
         self._add_row(point)
         self._progress(
-            f"Study {self.kind.value}: {done}/{total} points; last {self._value_text(point)} "
+            f"Study {self.kind.value}: {done}/{counted(total, 'point')}; last "
+            f"{self._value_text(point)} "
             f"{point.status} in {point.wall_time:.1f} s, cost {number(point.mean_cost)}"
         )
         self._draw()
@@ -233,7 +234,8 @@ class StudiesPanel(VerticalScroll):
         reused = sum(point.reused for point in result.points)
         where = f"run {result.run_id}" if result.run_id is not None else "not stored"
         self._progress(
-            f"Study {result.kind.value}: {len(result.points)} points ({reused} reused from the "
+            f"Study {result.kind.value}: {counted(len(result.points), 'point')} ({reused} reused "
+            "from the "
             f"store), {where}.  e: export CSV"
         )
         self._draw()
