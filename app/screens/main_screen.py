@@ -9,7 +9,7 @@ from typing import ClassVar
 from textual import on, work
 from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
-from textual.widgets import Footer, Header, Input, TabbedContent, TabPane
+from textual.widgets import Header, Input, TabbedContent, TabPane
 from textual.worker import Worker, WorkerState
 
 from app.export_actions import export_results, save_screenshot
@@ -19,6 +19,7 @@ from app.run_worker import EventRelay, PointRelay
 from app.screens.editing_screen import EditingScreen
 from app.screens.help_screen import HelpScreen
 from app.widgets.history_panel import HistoryPanel
+from app.widgets.key_footer import KeyFooter
 from app.widgets.results_panel import ResultsPanel
 from app.widgets.robot_panel import RobotPanel
 from app.widgets.run_panel import RunPanel
@@ -74,7 +75,7 @@ class MainScreen(EditingScreen):
         Binding("ctrl+s", "save", "Save", id="save", tooltip="Save the session"),
         Binding("f2", "save_as", "Save as", id="save_as", tooltip="Save the session elsewhere"),
         Binding("f5,ctrl+r", "run", "Run", id="run", tooltip="Run the pipeline on this session"),
-        Binding("f6", "cancel", "Cancel run", id="cancel", tooltip="Stop the running solve"),
+        Binding("f6", "cancel", "Cancel", id="cancel", tooltip="Stop the running solve"),
         Binding("ctrl+z", "undo", "Undo", show=False, id="undo", tooltip="Undo the last edit"),
         Binding(
             "ctrl+y,ctrl+shift+z",
@@ -138,7 +139,7 @@ class MainScreen(EditingScreen):
                 yield HistoryPanel(id="history-panel")
             with TabPane("8 Studies", id="studies"):
                 yield StudiesPanel(id="studies-panel")
-        yield Footer()
+        yield KeyFooter()
 
     def on_mount(self) -> None:
         if self._catalogue_error is not None:

@@ -17,6 +17,7 @@ import numpy as np
 from codesign.errors import TaskError
 from codesign.model.actuation import ActuatorParameters
 from codesign.model.design import Design, DesignBounds, ParametricActuation
+from codesign.model.ratings import DriveRatings
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec, validate_tasks
 from codesign.ocp.assembly import (
@@ -96,6 +97,7 @@ def optimise_trajectories(
     on_iteration: IterationCallback | None = None,
     cancel: CancelCheck | None = None,
     warm_start: SolveResult | None = None,
+    ratings: Sequence[DriveRatings] | None = None,
     on_progress: Callable[[int, int], None] | None = None,
 ) -> SolveResult:
     """Optimise every task's trajectory for fixed actuators (Table I case 2, selection).
@@ -104,13 +106,17 @@ def optimise_trajectories(
     small NLP (`SolverOptions.decompose_tasks`): one barrier and line search per task instead
     of one for all, and one compiled solver reused for every task. `on_progress(done, total)`
     is called as the NLPs finish (one NLP in all when the tasks are not decomposed).
+
+    `ratings` (one per joint) adds a catalogue drive's gearhead torque ratings and max input
+    speed as constraints (`codesign.model.ratings`); without them only the actuation model's
+    own limits apply.
     """
     setup = setup or ProblemSetup()
     checked = _prepare(robot, tasks, setup)
     progress = on_progress or (lambda done, total: None)
     if not setup.solver.decompose_tasks or len(checked) == 1:
         progress(0, 1)
-        nlp = NlpBuilder(robot, checked, setup, fixed_actuators=actuators)
+        nlp = NlpBuilder(robot, checked, setup, fixed_actuators=actuators, ratings=ratings)
         result = nlp.solve(list(actuators), design, warm_start, on_iteration, cancel)
         progress(1, 1)
         return result
@@ -122,7 +128,7 @@ def optimise_trajectories(
         if cancel is not None and cancel() and parts:
             break
         part_start = _task_slice(warm_start, index, len(checked))
-        nlp = NlpBuilder(robot, (task,), setup, fixed_actuators=actuators)
+        nlp = NlpBuilder(robot, (task,), setup, fixed_actuators=actuators, ratings=ratings)
         parts.append(nlp.solve(list(actuators), design, part_start, relay, cancel))
         relay.advance(parts[-1].iterations)
         progress(len(parts), len(checked))
