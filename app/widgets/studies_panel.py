@@ -142,7 +142,7 @@ class StudiesPanel(VerticalScroll):
         )
         yield table
         yield Label(
-            "Design: m = motor mass, kg (left axis), n = gear ratio (right)",
+            "Design against the varied value: motor mass and gear ratio, one line per joint",
             classes="section-title",
         )
         with Horizontal(id="studies-plots"):

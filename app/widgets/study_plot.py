@@ -70,7 +70,12 @@ class StudyPlot(CachedPlot):
     def show_design(
         self, kind: StudyKind, points: Sequence[StudyPoint], joint_names: Sequence[str]
     ) -> None:
-        """Motor mass per joint (left axis) and gear ratio per joint (right axis)."""
+        """Motor mass per joint (left panel) and gear ratio per joint (right panel), one line
+        per joint in the same colour in both, named in the left panel's legend.
+
+        Two panels, not two y axes on one: six lines over two scales in a terminal chart could
+        not be told apart.
+        """
         plt = self.plt
         plt.clear_data()
         plt.clear_figure()
@@ -82,26 +87,28 @@ class StudyPlot(CachedPlot):
             ),
             key=lambda row: row[0],
         )
+        if not rows:
+            plt.title("design: no finished points yet")
+            plt.xlabel(X_LABELS[kind])
+            self.changed()
+            return
         rows_x = [row[0] for row in rows]
-        plt.title("design: motor mass, gear ratio" + ("" if rows else ": no finished points yet"))
-        plt.xlabel(X_LABELS[kind])
-        plt.ylabel("motor mass, kg", yside="left")
-        plt.ylabel("gear ratio", yside="right")
-        if rows:
-            joints = len(rows[0][1].motor_mass)
-            for joint in range(joints):
-                name = joint_names[joint] if joint < len(joint_names) else f"joint {joint + 1}"
-                plt.plot(
+        joints = len(rows[0][1].motor_mass)
+        names = [
+            joint_names[j] if j < len(joint_names) else f"joint {j + 1}" for j in range(joints)
+        ]
+        plt.subplots(1, 2)
+        for column, (title, values) in enumerate(
+            (("motor mass, kg", "motor_mass"), ("gear ratio", "gear_ratio")), start=1
+        ):
+            panel = plt.subplot(1, column)  # the figure's own calls would draw on both panels
+            panel.title(title)
+            panel.xlabel(X_LABELS[kind])
+            for joint, name in enumerate(names):
+                panel.plot(
                     rows_x,
-                    [point.motor_mass[joint] for _, point in rows],
-                    label=f"m {name}",
+                    [getattr(point, values)[joint] for _, point in rows],
+                    label=name if column == 1 else None,
                     marker="braille",
-                )
-                plt.plot(
-                    rows_x,
-                    [point.gear_ratio[joint] for _, point in rows],
-                    label=f"n {name}",
-                    yside="right",
-                    marker="dot",
                 )
         self.changed()

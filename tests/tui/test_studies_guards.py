@@ -13,12 +13,14 @@ from textual.widgets import DataTable, Input, Select
 from app.dialogs.error_dialog import ErrorDialog
 from app.main import CodesignApp
 from app.messages import StudyFinished, StudyPointFinished
+from app.widgets.study_plot import StudyPlot
 from sessions import RunStatus, open_store, store_path_for
 from sessions.runs.studies import StudyKind
 from tests.tui.conftest import of_type, wait_for, write_session
 from tests.tui.fake_runner import FakeRunner
 
-CANCEL_WITHIN_S = 1.0
+CANCEL_WITHIN_S = 2.0
+"""Was the rest of the point (tens of seconds at 40 tasks); measured 0.15-0.6 s, more under load."""
 
 
 async def test_cancel_drops_the_point_in_progress_and_keeps_the_rest(tmp_path: Path) -> None:
@@ -46,6 +48,10 @@ async def test_cancel_drops_the_point_in_progress_and_keeps_the_rest(tmp_path: P
         print(f"\nstudy cancel: {1e3 * took:.0f} ms")
         assert [p.value for p in result.points] == [1.0], "the finished point stays"
         assert screen.query_one("#studies-table", DataTable).row_count == 1
+        design = screen.query_one("#studies-plot-design", StudyPlot)
+        drawn = str(design.render())
+        assert "motor mass, kg" in drawn and "gear ratio" in drawn, "one panel each"
+        assert all(name in drawn for name in result.joint_names), "joints named in the legend"
         with open_store(store_path_for(session)) as store:
             run = store.list_runs()[-1]
             assert run.status is RunStatus.CANCELLED
@@ -74,9 +80,13 @@ async def test_enter_in_the_values_field_runs_the_study(quick_session: Path) -> 
     app = CodesignApp(quick_session, runner=runner)
     async with app.run_test(size=(120, 40)) as pilot:
         await pilot.press("8")
+        await pilot.pause()
         field = app.screen.query_one("#studies-values", Input)
         field.focus()
-        await pilot.press("0", ".", "5", "enter")
+        await pilot.pause()
+        await pilot.press("0", ".", "5")
+        assert field.value == "0.5"
+        await pilot.press("enter")
         await app.workers.wait_for_complete()
         await pilot.pause()
         assert [kind for _, kind in runner.studies] == [StudyKind.W_T]
