@@ -56,3 +56,22 @@ async def test_undo_a_settings_edit_puts_the_form_back(quick_session: Path) -> N
         await pilot.press("ctrl+y")
         await pilot.pause()
         assert screen.query_one("#setting-points", Input).value == "25"
+
+
+async def test_the_focused_field_stands_out_and_keeps_its_digits(quick_session: Path) -> None:
+    app = CodesignApp(quick_session, runner=FakeRunner())
+    async with app.run_test(size=(120, 40)) as pilot:
+        screen = main_screen(app)
+        await pilot.press("3")
+        points = screen.query_one("#setting-points", Input)
+        w_t = screen.query_one("#setting-w_t", Input)
+        points.focus()
+        await pilot.pause()
+        assert points.styles.background != w_t.styles.background, "focus is marked"
+        label = points.parent.query_one(".field-label")
+        assert label.styles.text_style.bold, "and so is the field's label"
+        await pilot.press("end", "4")  # 12 -> 124: a digit types, it does not switch tabs
+        assert screen.query_one("#tabs").active == "settings"
+        assert points.value == "124"
+        await pilot.press("escape", "4")
+        assert screen.query_one("#tabs").active == "run", "out of the field digits switch"
