@@ -133,10 +133,10 @@ class RunPanel(Horizontal):
         most every PLOT_PERIOD; a later stage's iteration only moves its progress."""
         if not log:
             return
+        if stage is not Stage.CODESIGN:
+            return  # its row and the phase line count its units (tasks, cases) instead
         latest = log[-1].iteration
         self.stage_row(stage).iterate(latest)
-        if stage is not Stage.CODESIGN:
-            return
         self.query_one(PhaseLine).detail(f"iteration {latest}")
         written = self._written.get(stage, 0)
         for report in log[written:]:
