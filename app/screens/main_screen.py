@@ -38,13 +38,14 @@ FOCUS_ON_TAB = {
     "robot": "#robot-joints",
     "tasks": "#tasks-table",
     "settings": "#settings-panel",
-    "run": "#run-start",
+    "run": "#run-start, #run-cancel",
     "results": "#results-panel",
     "selection": "#selection-panel",
     "history": "#history-runs",
     "studies": "#studies-kind",
 }
-"""The widget that takes the focus when a tab opens (so its keys work at once)."""
+"""The widget that takes the focus when a tab opens (so its keys work at once): the first of
+the selector's that can take it (Run's button is disabled while a run goes on, Cancel then)."""
 PANELS = {
     "tasks": TasksPanel,
     "run": RunPanel,
@@ -196,12 +197,15 @@ class MainScreen(EditingScreen):
     @on(TabbedContent.TabActivated)
     def _tab_opened(self, event: TabbedContent.TabActivated) -> None:
         tab = event.pane.id or ""
-        if tab in FOCUS_ON_TAB:
-            widget = self.query_one(FOCUS_ON_TAB[tab])
-            if widget.focusable:
-                widget.focus()
-            else:
-                self.query_one(f"#{tab}-panel").focus()
+        if tab not in FOCUS_ON_TAB:
+            return
+        candidates = [*self.query(FOCUS_ON_TAB[tab]), *event.pane.query("*")]
+        widget = next((w for w in candidates if w.focusable), None)
+        if widget is not None:
+            widget.focus()
+        else:
+            # The focus must leave the pane being hidden: TabbedContent would switch back to it.
+            self.set_focus(None)
 
     def _work_folder(self) -> Path:
         """Where exports go first: the session's folder, else the working directory."""

@@ -17,6 +17,7 @@ from app.messages import RunFinished, RunIterated, RunPhaseChanged
 from app.widgets.phase_line import PhaseLine
 from sessions import RunStatus, open_store, store_path_for
 from tests.tui.conftest import of_type, wait_for, write_session
+from tests.tui.fake_runner import FakeRunner
 
 CANCEL_WITHIN_S = 1.0
 
@@ -90,3 +91,19 @@ async def test_log_shows_the_codesign_in_fatrop_columns(quick_session: Path) -> 
         assert plot.shown == "Co-design (fatrop): solver convergence"
         phases = _phases(messages)
         assert phases[-1] == "solving with fatrop"
+
+
+async def test_f5_from_any_view_shows_the_run_at_once(quick_session: Path) -> None:
+    """F5 on the Robot view opens the Run view, its phase line going and Cancel focused (the
+    disabled Run button used to leave the focus behind, and the view switched back)."""
+    app = CodesignApp(quick_session, runner=FakeRunner(hold=True))
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        assert app.screen.query_one("#tabs").active == "robot"
+        await pilot.press("f5")
+        await pilot.pause(0.5)
+        assert app.screen.query_one("#tabs").active == "run"
+        assert app.screen.focused is app.screen.query_one("#run-cancel")
+        assert app.screen.query_one(PhaseLine).active
+        await pilot.press("f6")
+        await app.workers.wait_for_complete()
