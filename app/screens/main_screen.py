@@ -3,6 +3,7 @@ session and starts its runs and studies; the screen shows them and its workers r
 
 from __future__ import annotations
 
+from itertools import chain
 from pathlib import Path
 from typing import ClassVar
 
@@ -199,8 +200,8 @@ class MainScreen(EditingScreen):
         tab = event.pane.id or ""
         if tab not in FOCUS_ON_TAB:
             return
-        candidates = [*self.query(FOCUS_ON_TAB[tab]), *event.pane.query("*")]
-        widget = next((w for w in candidates if w.focusable), None)
+        candidates = chain(self.query(FOCUS_ON_TAB[tab]), event.pane.query("*"))
+        widget = next((w for w in candidates if w.focusable), None)  # lazily: the first
         if widget is not None:
             widget.focus()
         else:
