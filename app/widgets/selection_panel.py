@@ -18,6 +18,7 @@ from app.dialogs.path_dialog import PathDialog
 from app.dialogs.rank_dialog import RankDialog
 from app.formatting import number, percent_change
 from app.widgets.candidate_detail import candidate_detail, rejections_detail
+from app.widgets.margins_view import MarginsView
 from codesign.files import write_text_atomically
 from sessions.runs.exports import bom_with_metadata
 from sessions.runs.pipeline import PipelineOutcome, Stage, StageStatus
@@ -69,6 +70,7 @@ class SelectionPanel(VerticalScroll):
         yield Static("", id="selection-parts")
         yield Label("Rejected combinations", classes="section-title")
         yield Static("", id="selection-rejections")
+        yield MarginsView(id="selection-margins")
 
     @staticmethod
     def _table(table_id: str, *columns: str) -> DataTable[str]:
@@ -120,6 +122,7 @@ class SelectionPanel(VerticalScroll):
         self.query_one("#selection-parts", Static).update("")
         status = self.query_one("#selection-status", Static)
         candidate = self.shown
+        self.query_one(MarginsView).show(self.outcome, candidate)
         if candidate is None:
             status.update(self._empty_status())
             self._fill_rejections()
