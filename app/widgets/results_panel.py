@@ -109,7 +109,12 @@ class ResultsPanel(VerticalScroll):
         yield MultistartView(id="results-multistart")
         yield Label("Design per joint (initial -> optimised)", classes="section-title")
         yield self._table(
-            "results-design", "Joint", "Motor mass, kg", "Gear ratio", "K_m", "Actuator mass, kg"
+            "results-design",
+            "Joint",
+            "Motor mass, kg",
+            "Gear ratio",
+            "K_m, N·m/√W",
+            "Actuator mass, kg",
         )
         yield Label("Tasks (co-design)", classes="section-title")
         yield self._table(

@@ -208,6 +208,7 @@ def compare_cases(
                 setup=setup,
                 on_iteration=on_iteration,
                 cancel=cancel,
+                on_progress=_case_progress(on_progress, case),
             )
         elif case is Case.CODESIGN:
             solved = codesign_result or solve_problem(
@@ -302,6 +303,15 @@ def with_energy_splits(problem: CodesignProblem, result: CaseResult) -> CaseResu
         for task in solve.tasks
     )
     return dataclasses.replace(result, energy_splits=splits)
+
+
+def _case_progress(
+    on_progress: Callable[[Case, int, int], None] | None, case: Case
+) -> Callable[[int, int], None] | None:
+    """`on_progress` for the units (tasks) of one case."""
+    if on_progress is None:
+        return None
+    return lambda done, total: on_progress(case, done, total)
 
 
 def _single_task_case(
