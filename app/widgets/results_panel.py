@@ -12,7 +12,7 @@ from textual.containers import VerticalScroll
 from textual.widgets import DataTable, Label, Static
 
 from app.formatting import number, percent_change
-from app.widgets.torque_speed_plot import TorqueSpeedPlot
+from app.widgets.torque_speed_plot import TorqueSpeedView
 from codesign.model.actuation import ActuatorParameters
 from codesign.ocp.results import SolveResult
 from codesign.studies.compare import CASE_TITLES, Case
@@ -21,10 +21,15 @@ from sessions.runs.pipeline import PipelineOutcome
 
 @dataclass(frozen=True, slots=True)
 class PlotSource:
-    """One solve to plot, with the actuators whose power isolines go under it."""
+    """One solve to plot, with the actuators whose envelope and isolines go under it."""
 
     result: SolveResult
-    motor_constants: tuple[float, ...]
+    actuators: tuple[ActuatorParameters, ...]
+
+    @property
+    def motor_constants(self) -> tuple[float, ...]:
+        """K_m per joint, N·m/sqrt(W)."""
+        return tuple(float(actuator.motor_constant) for actuator in self.actuators)
 
 
 def _source(
@@ -33,8 +38,7 @@ def _source(
     """A source for `result` (None: nothing to plot); isolines from `actuators` if given."""
     if not isinstance(result, SolveResult) or not result.tasks:
         return None
-    chosen = actuators or result.actuators
-    return PlotSource(result, tuple(float(actuator.motor_constant) for actuator in chosen))
+    return PlotSource(result, tuple(actuators or result.actuators))
 
 
 def trajectory_sources(outcome: PipelineOutcome) -> dict[str, PlotSource]:
@@ -55,6 +59,10 @@ def trajectory_sources(outcome: PipelineOutcome) -> dict[str, PlotSource]:
     if winner is not None:
         found["selected parts"] = _source(winner.result, winner.actuators)
     return {label: source for label, source in found.items() if source is not None}
+
+
+FIRST_SOURCE = "co-design"
+"""The plot opens on the co-design (the design the run is about), not the baseline."""
 
 
 class ResultsPanel(VerticalScroll):
@@ -82,6 +90,13 @@ class ResultsPanel(VerticalScroll):
             id="results.source",
             tooltip="Cycle baseline / TO / co-design / selected parts",
         ),
+        Binding(
+            "z",
+            "zoom",
+            "Zoom",
+            id="results.zoom",
+            tooltip="Torque-speed plot: the whole motor envelope or the data alone",
+        ),
     ]
 
     def __init__(self, **kwargs: object) -> None:
@@ -89,6 +104,7 @@ class ResultsPanel(VerticalScroll):
         self.outcome: PipelineOutcome | None = None
         self.joint = 0
         self.source_index = 0
+        self.zoomed = False
 
     def compose(self) -> ComposeResult:
         yield Static("No results yet: run the session (F5).", id="results-status", markup=False)
@@ -122,7 +138,7 @@ class ResultsPanel(VerticalScroll):
         yield Label(
             "Torque-speed ([ ] joint, v source)", id="results-plot-title", classes="section-title"
         )
-        yield TorqueSpeedPlot(id="results-plot")
+        yield TorqueSpeedView(id="results-plot")
 
     @staticmethod
     def _table(table_id: str, *columns: str) -> DataTable[str]:
@@ -139,7 +155,9 @@ class ResultsPanel(VerticalScroll):
 
     def show(self, outcome: PipelineOutcome | None) -> None:
         """Fill every table and the plot from `outcome`."""
-        self.outcome, self.joint, self.source_index = outcome, 0, 0
+        self.outcome, self.joint = outcome, 0
+        labels = tuple(trajectory_sources(outcome)) if outcome else ()
+        self.source_index = labels.index(FIRST_SOURCE) if FIRST_SOURCE in labels else 0
         for table in self.query(DataTable):
             table.fixed_rows = 0
             table.clear()
@@ -256,7 +274,7 @@ class ResultsPanel(VerticalScroll):
             )
 
     def _plot(self) -> None:
-        plot = self.query_one(TorqueSpeedPlot)
+        plot = self.query_one(TorqueSpeedView)
         sources = trajectory_sources(self.outcome) if self.outcome else {}
         if not sources or self.outcome is None:
             plot.show(None, 0, "no trajectories yet")
@@ -274,7 +292,8 @@ class ResultsPanel(VerticalScroll):
             source.result,
             self.joint,
             f"{joints[self.joint]} ({label})",
-            motor_constant=source.motor_constants[self.joint],
+            actuator=source.actuators[self.joint],
+            zoomed=self.zoomed,
         )
 
     @property
@@ -291,6 +310,11 @@ class ResultsPanel(VerticalScroll):
     def action_joint(self, step: int) -> None:
         """Plot the previous or next joint."""
         self.joint += step
+        self._plot()
+
+    def action_zoom(self) -> None:
+        """Show the whole motor envelope, or zoom on the data."""
+        self.zoomed = not self.zoomed
         self._plot()
 
     def action_source(self) -> None:

@@ -217,6 +217,12 @@ def back_emf_torque(
     return motor_torque + params.motor_constant**2 * motor_speed
 
 
+def no_load_speed(params: MotorRatings) -> Expression:
+    """``tau_stall / K_m^2`` in rad/s: where the voltage limit (21) meets zero torque, the top of
+    the motor's torque-speed envelope (maxon's no-load speed, without friction)."""
+    return params.stall_torque / params.motor_constant**2
+
+
 def torque_limit_residuals(
     params: ActuatorParameters, motor_torque: Expression
 ) -> tuple[Expression, Expression]:

@@ -187,10 +187,11 @@ async def test_results_plot_switches_between_every_solve(recorded_run: RecordedR
         )
         assert sources["baseline"].motor_constants != sources["co-design"].motor_constants
         title = panel.query_one("#results-plot-title", Label)
+        assert panel.source_label == "co-design", "the plot opens on the co-design"
         seen = []
         for _ in expected:
             seen.append(panel.source_label)
             assert f", {panel.source_label}  (" in str(title.render())
             await pilot.press("v")
-        assert tuple(seen) == expected
-        assert panel.source_label == expected[0], "v wraps around"
+        assert tuple(seen) == ("co-design", "selected parts", "baseline", "baseline + TO")
+        assert panel.source_label == "co-design", "v wraps around"
