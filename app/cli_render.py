@@ -10,20 +10,20 @@ import csv
 import io
 import json
 import math
+import os
 import sys
 from collections.abc import Iterable, Mapping, Sequence
 from enum import StrEnum
 from typing import Any
 
 from rich.console import Console
+from rich.measure import Measurement
 from rich.table import Table
 from rich.text import Text
 
+from app.column_format import format_columns
 from codesign.studies.compare import CASE_TITLES, Case
 from sessions.runs.batch_outputs import json_ready, summary_text
-
-SELECTION_ROWS_SHOWN = 10
-"""Ranked combinations shown in the terminal table (all of them go to ranking.csv)."""
 
 
 class OutputFormat(StrEnum):
@@ -34,13 +34,21 @@ class OutputFormat(StrEnum):
     JSON = "json"
 
 
+SELECTION_ROWS_SHOWN = 10
+"""Ranked combinations shown in the terminal table (all of them go to ranking.csv)."""
+SELECTION_TITLE = "Selection: ranked catalogue combinations"
+
+UNBOUNDED_WIDTH = 100_000
+"""Width offered when measuring a table's natural width."""
 PIPE_WIDTH = 200
 """Width tables are laid out for when stdout is not a terminal (a file or a pipe)."""
 
 
 def stdout_console() -> Console:
-    """The console for results: terminal width, or `PIPE_WIDTH` into a file or pipe."""
-    width = None if sys.stdout.isatty() else PIPE_WIDTH
+    """The console for results: terminal width, or into a file or pipe `$COLUMNS` when set,
+    else `PIPE_WIDTH`."""
+    columns = os.environ.get("COLUMNS", "")
+    width = None if sys.stdout.isatty() else int(columns) if columns.isdigit() else PIPE_WIDTH
     return Console(highlight=False, soft_wrap=True, width=width)
 
 
@@ -59,18 +67,7 @@ def report_line(prefix: str, message: str) -> None:
     print(f"{prefix}: {' '.join(message.split())}", file=sys.stderr, flush=True)
 
 
-def number(value: Any, digits: int = 4) -> str:
-    """A number for a table cell (`-` for missing or non-finite)."""
-    if value is None or (isinstance(value, float) and not math.isfinite(value)):
-        return "-"
-    if isinstance(value, int):
-        return str(value)
-    return f"{value:.{digits}g}"
-
-
-def print_table(
-    console: Console, header: Sequence[str], rows: Iterable[Sequence[str]], *, title: str = ""
-) -> None:
+def text_table(header: Sequence[str], rows: Iterable[Sequence[str]], *, title: str = "") -> Table:
     """A rich table of text cells; columns of numbers are right-aligned."""
     table = Table(title=title or None, title_justify="left", show_edge=False, pad_edge=False)
     cells = [list(row) for row in rows]
@@ -79,7 +76,57 @@ def print_table(
         table.add_column(Text(name), justify="right" if numeric else "left")
     for row in cells:
         table.add_row(*(Text(cell) for cell in row))
-    console.print(table)
+    return table
+
+
+def print_table(
+    console: Console, header: Sequence[str], rows: Iterable[Sequence[str]], *, title: str = ""
+) -> None:
+    """Print `text_table` of the cells."""
+    console.print(text_table(header, rows, title=title))
+
+
+def _fits(console: Console, table: Table) -> bool:
+    """Whether the table's natural width fits the console (else rich squeezes and wraps it)."""
+    unbounded = console.options.update(max_width=UNBOUNDED_WIDTH)
+    return Measurement.get(console, unbounded, table).maximum <= console.width
+
+
+def print_selection(console: Console, selection: Sequence[Mapping[str, Any]]) -> None:
+    """The ranked combinations, in the widest layout that fits the console: one row per rank
+    with every joint's parts; else the metrics, then the parts per rank with a column per
+    joint; else the parts one row per rank and joint (ranking.csv always has everything)."""
+    shown = selection[:SELECTION_ROWS_SHOWN]
+    _, header, rows = _selection_block(selection)
+    wide = text_table(header, format_columns(rows), title=SELECTION_TITLE)
+    if _fits(console, wide):
+        console.print(wide)
+        return
+    console.print(
+        text_table(header[:5], format_columns([row[:5] for row in rows]), title=SELECTION_TITLE)
+    )
+    joints = [part["joint"] for part in shown[0]["parts"]] if shown else []
+    by_joint = text_table(
+        ["rank", *joints],
+        [[str(entry["rank"]), *(_parts(part) for part in entry["parts"])] for entry in shown],
+        title="Parts per joint (motor/gearhead part numbers)",
+    )
+    console.print()
+    if _fits(console, by_joint):
+        console.print(by_joint)
+        return
+    long_rows = [  # the rank on its first joint's row only, so the ranks stand out
+        [str(entry["rank"]) if index == 0 else "", part["joint"], part["motor"], part["gearhead"]]
+        for entry in shown
+        for index, part in enumerate(entry["parts"])
+    ]
+    console.print(
+        text_table(["rank", "joint", "motor", "gearhead"], long_rows, title="Parts (part numbers)")
+    )
+
+
+def _parts(part: Mapping[str, Any]) -> str:
+    return f"{part['motor']}/{part['gearhead']}"
 
 
 def _is_number(text: str) -> bool:
@@ -120,7 +167,7 @@ def print_records(
         keys = [key for key, _ in columns]
         console.out(csv_text(keys, ([r[k] for k in keys] for r in records)), end="")
     else:
-        rows = ([_cell(record[key]) for key, _ in columns] for record in records)
+        rows = format_columns([[record[key] for key, _ in columns] for record in records])
         print_table(console, [label for _, label in columns], rows, title=title)
 
 
@@ -136,7 +183,10 @@ def print_summary(console: Console, summary: Mapping[str, Any], output: OutputFo
     for index, (title, header, rows) in enumerate(blocks):
         if index:
             console.print()
-        print_table(console, header, ([_cell(v) for v in row] for row in rows), title=title)
+        if title == SELECTION_TITLE:
+            print_selection(console, summary["selection"])
+        else:
+            print_table(console, header, format_columns(rows), title=title)
     hidden = len(summary.get("selection", ())) - SELECTION_ROWS_SHOWN
     if hidden > 0:
         console.print(f"... and {hidden} more combinations (see ranking.csv with --out)")
@@ -181,21 +231,11 @@ def _selection_block(selection: Sequence[Mapping[str, Any]]) -> _Block:
             entry["energy_J"],
             entry["duration_s"],
             entry["actuator_mass_kg"],
-            *(f"{part['motor']}/{part['gearhead']}" for part in entry["parts"]),
+            *(_parts(part) for part in entry["parts"]),
         ]
         for entry in selection[:SELECTION_ROWS_SHOWN]
     ]
-    return ("Selection: ranked catalogue combinations", header, rows)
-
-
-def _cell(value: Any) -> str:
-    if isinstance(value, bool):
-        return "yes" if value else "no"
-    if isinstance(value, int | float) or value is None:
-        return number(value)
-    if isinstance(value, tuple | list):
-        return ", ".join(str(item) for item in value)
-    return str(value)
+    return (SELECTION_TITLE, header, rows)
 
 
 def _csv_cell(value: Any) -> Any:

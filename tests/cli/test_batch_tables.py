@@ -1,0 +1,104 @@
+"""Batch tables on stdout: one precision per column, and the selection ranking within the
+terminal width (stacked at 80 columns; one wide table where it fits)."""
+
+from __future__ import annotations
+
+import io
+import re
+
+import pytest
+from rich.console import Console
+
+from app.cli_render import OutputFormat, print_summary, stdout_console
+from app.column_format import column_spec, format_columns
+
+JOINTS = ("base_yaw", "shoulder_pitch", "elbow_pitch")
+
+
+def _summary(joints: tuple[str, ...]) -> dict:
+    """A batch summary shaped like `build_summary`'s, with the awkward values of a real run
+    (a duration of exactly 0.5, a motor mass at its bound 1.0, residuals near 1e-16)."""
+    selection = [
+        {
+            "rank": rank,
+            "cost": 44.38 + 0.3 * rank,
+            "energy_J": 8.785 - 0.1 * rank,
+            "duration_s": 0.6009 + 0.01 * rank,
+            "actuator_mass_kg": 2.5 + 0.035 * rank,
+            "parts": [
+                {"joint": joint, "motor": f"33928{k}", "gearhead": f"2031{rank:02d}"}
+                for k, joint in enumerate(joints)
+            ],
+        }
+        for rank in range(1, 13)
+    ]
+    return {
+        "tasks": 3,
+        "points": 12,
+        "cases": {
+            "baseline": {"energy_J": 17.954613826, "duration_s": 0.5, "cost": 22.9546138},
+            "baseline_to": {"energy_J": 12.0645716, "duration_s": 0.67241818, "cost": 18.78893},
+        },
+        "design": [
+            {"joint": joint, "motor_mass_kg": mass, "gear_ratio": ratio}
+            for joint, mass, ratio in zip(
+                joints, (0.1, 1.0, 0.1) * 2, (15.6, 9.84, 39.8) * 2, strict=False
+            )
+        ],
+        "checks": {"max_dynamics_residual_Nm": 8.88e-16, "max_constraint_violation": 1.6e-12},
+        "simulation": {"energy_rel_error_median": 0.06363, "energy_rel_error_max": 0.392},
+        "selection": selection,
+    }
+
+
+def _printed(summary: dict, width: int) -> str:
+    buffer = io.StringIO()
+    console = Console(file=buffer, width=width, highlight=False, soft_wrap=True)
+    print_summary(console, summary, OutputFormat.TABLE)
+    return buffer.getvalue()
+
+
+def _column(text: str, title: str, index: int) -> list[str]:
+    """Cells of column `index` in the table under `title` (rows after the ━ rule)."""
+    block = text.split(title, 1)[1].split("\n\n", 1)[0].splitlines()
+    start = next(k for k, line in enumerate(block) if line.startswith("━")) + 1
+    return [line.split("│")[index].strip() for line in block[start:] if "│" in line]
+
+
+def test_a_column_of_numbers_has_one_precision() -> None:
+    text = _printed(_summary(JOINTS), 200)
+    durations = _column(text, "Table I", 2)
+    assert durations == ["0.5000", "0.6724"]
+    masses = _column(text, "Table II", 1)
+    assert masses == ["0.100", "1.000", "0.100"]
+    checks = _column(text, "Checks", 1)
+    assert all(re.fullmatch(r"\d\.\d{3}e[-+]\d\d", cell) for cell in checks), checks
+
+
+@pytest.mark.parametrize("joints", [JOINTS, JOINTS + tuple(f"wrist_{k}" for k in range(3))])
+def test_selection_fits_80_columns_and_keeps_every_part(joints: tuple[str, ...]) -> None:
+    text = _printed(_summary(joints), 80)
+    too_wide = [line for line in text.splitlines() if len(line) > 80]
+    assert not too_wide, too_wide[:2]
+    assert "…" not in text, "nothing abbreviated away"
+    for rank in range(1, 11):
+        assert f"2031{rank:02d}" in text, f"rank {rank}'s gearhead is shown"
+    assert "203111" not in text and "... and 2 more combinations" in text
+
+
+def test_selection_is_one_table_where_it_fits() -> None:
+    text = _printed(_summary(JOINTS), 200)
+    assert "base_yaw motor/gearhead" in text and "Parts per joint" not in text
+
+
+def test_piped_stdout_takes_the_width_from_columns(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("COLUMNS", "80")
+    assert stdout_console().width == 80
+
+
+def test_column_spec_rules() -> None:
+    assert column_spec([1, 2, 3]) is None, "integers stay integers"
+    assert column_spec([0.5, 0.6724]) == ".4f"
+    assert column_spec([17.95, 6.948]) == ".2f"
+    assert column_spec([8.9e-16, 0.39]) == ".3e"
+    assert format_columns([[None, float("nan")], [1.5, 2.0]]) == [["-", "-"], ["1.500", "2.000"]]
