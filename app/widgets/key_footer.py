@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from textual.app import ComposeResult
 from textual.widgets import Footer
-from textual.widgets._footer import FooterKey
+from textual.widgets._footer import FooterKey  # not exported by textual.widgets (8.2.8, pinned)
 
 FIRST_KEYS = ("f5", "f6", "ctrl+s", "f1")
 """Run, cancel, save and help: shown before the keys of the view in focus."""
