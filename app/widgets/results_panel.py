@@ -123,16 +123,16 @@ class ResultsPanel(VerticalScroll):
         )
         yield Label("Table I: mean per task", classes="section-title")
         yield self._table(
-            "results-cases", "Case", "Energy, J", "Duration, s", "Cost", "Energy vs baseline"
+            "results-cases", "Case", "Energy, J", "Duration, s", "Cost", "Energy Δ"
         )
         yield Label("10 kHz simulation check (simulated vs optimiser)", classes="section-title")
         yield self._table(
             "results-simulation",
             "Task",
             "Energy, J",
-            "Predicted, J",
+            "Pred., J",
             "Cost",
-            "Predicted cost",
+            "Pred. cost",
             "Pos. error, mm",
         )
         yield Label(
@@ -255,7 +255,7 @@ class ResultsPanel(VerticalScroll):
             table.add_row("Simulation was not run", "", "", "", "", "")
             return
         table.add_row(
-            "median rel. error",
+            "median error",
             f"{report.energy_rel_error_median:.1%}",
             "",
             f"{report.cost_rel_error_median:.1%}",

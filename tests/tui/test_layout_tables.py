@@ -44,7 +44,7 @@ async def test_summary_rows_stay_in_view_while_twenty_tasks_scroll(
         await pilot.pause()
         for table_id, summary in (
             ("#results-tasks", f"mean of {COPIES}"),
-            ("#results-simulation", "median rel. error"),
+            ("#results-simulation", "median error"),
         ):
             table = app.screen.query_one(table_id, DataTable)
             assert table.row_count == COPIES + 1
@@ -56,3 +56,17 @@ async def test_summary_rows_stay_in_view_while_twenty_tasks_scroll(
                 lines = _visible_lines(table)
                 assert summary in lines[1], f"{table_id} at the {where}: {lines[:3]}"
             assert f"task {COPIES} " in "\n".join(lines), "the last task scrolls into view"
+
+
+async def test_results_tables_fit_80_columns(recorded_run: RecordedRun) -> None:
+    """No results table needs a horizontal scroll at 80x24 (the last column was cut)."""
+    app = CodesignApp(recorded_run.session, runner=FakeRunner())
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("5")
+        panel = app.screen.query_one(ResultsPanel)
+        panel.show(_twenty_tasks(recorded_run.outcome))
+        await pilot.pause()
+        for table in panel.query(DataTable):
+            assert table.max_scroll_x == 0, f"{table.id} is {table.virtual_size.width} wide"
+        title = panel.query_one("#results-plot-title")
+        assert "selected parts" in "".join(_visible_lines(title)), "the source list wraps"
