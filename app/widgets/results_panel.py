@@ -122,9 +122,7 @@ class ResultsPanel(VerticalScroll):
             "Pos. error, mm",
         )
         yield Label("Table I: mean per task", classes="section-title")
-        yield self._table(
-            "results-cases", "Case", "Energy, J", "Duration, s", "Cost", "Energy Δ"
-        )
+        yield self._table("results-cases", "Case", "Energy, J", "Duration, s", "Cost", "Energy Δ")
         yield Label("10 kHz simulation check (simulated vs optimiser)", classes="section-title")
         yield self._table(
             "results-simulation",
