@@ -61,10 +61,12 @@ class SelectionPanel(VerticalScroll):
 
     def compose(self) -> ComposeResult:
         yield Static(NOT_RUN, id="selection-status", markup=False)
-        yield Label("Against the continuous optimum", classes="section-title")
-        yield self._table("selection-compare", "", "Selected", "Continuous", "Change")
-        yield Label("Parts per joint", classes="section-title")
-        yield Static("", id="selection-parts")
+        yield Label("Against the continuous optimum", classes="section-title candidate-only")
+        compare = self._table("selection-compare", "", "Selected", "Continuous", "Change")
+        compare.add_class("candidate-only")
+        yield compare
+        yield Label("Parts per joint", classes="section-title candidate-only")
+        yield Static("", id="selection-parts", classes="candidate-only")
         yield Label("Rejected combinations", classes="section-title")
         yield Static("", id="selection-rejections")
 
@@ -118,6 +120,8 @@ class SelectionPanel(VerticalScroll):
         self.query_one("#selection-parts", Static).update("")
         status = self.query_one("#selection-status", Static)
         candidate = self.shown
+        for widget in self.query(".candidate-only"):
+            widget.display = candidate is not None  # no empty headings without a candidate
         if candidate is None:
             status.update(self._empty_status())
             self._fill_rejections()

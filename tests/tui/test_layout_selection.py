@@ -34,6 +34,7 @@ async def test_candidate_shows_every_part_and_whole_rejections(
         panel = app.screen.query_one(SelectionPanel)
         panel.show(outcome)
         await pilot.pause()
+        await pilot.pause()  # the candidate's sections appear, then lay out
         shown = []
         for rank in range(min(3, len(outcome.selection.candidates))):
             candidate = panel.shown
@@ -61,3 +62,19 @@ async def test_candidate_shows_every_part_and_whole_rejections(
         assert outcome.selection.rejections, "the recorded run rejects some parts"
         for rejection in outcome.selection.rejections:
             assert _words_in_order(rejection.reason.split(), rejections), rejection.reason
+
+
+async def test_without_a_candidate_no_empty_headings_show(recorded_run: RecordedRun) -> None:
+    """Not run (or nothing feasible): the comparison and parts sections are hidden."""
+    app = CodesignApp(recorded_run.session, runner=FakeRunner())
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("6")
+        panel = app.screen.query_one(SelectionPanel)
+        hidden = list(panel.query(".candidate-only"))
+        assert hidden and not any(widget.display for widget in hidden)
+        panel.show(recorded_run.outcome)
+        await pilot.pause()
+        assert all(widget.display for widget in hidden), "a candidate shows them"
+        panel.show(None)
+        await pilot.pause()
+        assert not any(widget.display for widget in hidden)
