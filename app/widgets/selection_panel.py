@@ -67,8 +67,8 @@ class SelectionPanel(VerticalScroll):
         yield compare
         yield Label("Parts per joint", classes="section-title candidate-only")
         yield Static("", id="selection-parts", classes="candidate-only")
-        yield Label("Rejected combinations", classes="section-title")
-        yield Static("", id="selection-rejections")
+        yield Label("Rejected combinations", classes="section-title selection-ran")
+        yield Static("", id="selection-rejections", classes="selection-ran")
 
     @staticmethod
     def _table(table_id: str, *columns: str) -> DataTable[str]:
@@ -122,6 +122,9 @@ class SelectionPanel(VerticalScroll):
         candidate = self.shown
         for widget in self.query(".candidate-only"):
             widget.display = candidate is not None  # no empty headings without a candidate
+        ran = getattr(self.outcome, "selection", None) is not None
+        for widget in self.query(".selection-ran"):
+            widget.display = ran
         if candidate is None:
             status.update(self._empty_status())
             self._fill_rejections()

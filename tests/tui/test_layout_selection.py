@@ -70,7 +70,7 @@ async def test_without_a_candidate_no_empty_headings_show(recorded_run: Recorded
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.press("6")
         panel = app.screen.query_one(SelectionPanel)
-        hidden = list(panel.query(".candidate-only"))
+        hidden = list(panel.query(".candidate-only, .selection-ran"))
         assert hidden and not any(widget.display for widget in hidden)
         panel.show(recorded_run.outcome)
         await pilot.pause()
