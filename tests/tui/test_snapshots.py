@@ -57,7 +57,7 @@ def test_results_view_empty(snap_compare, size: tuple[int, int]) -> None:
 
 @pytest.mark.parametrize("size", SIZES)
 def test_selection_view_not_run(snap_compare, size: tuple[int, int]) -> None:
-    """Selection tab before a run: "Selection has not run: ..." and the empty tables."""
+    """Selection tab before a run: "Selection has not run: ..." and no empty sections."""
     assert snap_compare(CodesignApp(), press=["6"], terminal_size=size, run_before=_still)
 
 
