@@ -326,10 +326,11 @@ class MainScreen(Screen[None]):
         tab = event.pane.id or ""
         if tab in FOCUS_ON_TAB:
             widget = self.query_one(FOCUS_ON_TAB[tab])
-            if widget.focusable:
-                widget.focus()
-            else:
-                self.query_one(f"#{tab}-panel").focus()
+            if not widget.focusable:  # e.g. Run is disabled while a run goes on
+                widget = self.query_one(f"#{tab}-panel")
+            # Focus must leave the old view: a widget focused there pulls its tab back
+            # (F5 on the Robot tab stayed on Robot).
+            self.set_focus(widget if widget.focusable else None)
 
     def action_help(self) -> None:
         """Show the keys."""

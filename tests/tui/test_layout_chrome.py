@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from textual.widgets import Tab
+from textual.widgets import Tab, TabbedContent
 from textual.widgets._footer import FooterKey
 
 from app.main import CodesignApp
@@ -58,3 +58,16 @@ async def test_studies_plots_show_without_scrolling_at_80x24(quick_session: Path
             plot = app.screen.query_one(plot_id)
             assert plot.region.height >= 8, f"{plot_id} is {plot.region.height} rows"
             assert fully_visible(app.screen, plot), f"{plot_id} at {plot.region}, below the fold"
+
+
+async def test_f5_from_the_robot_tab_shows_the_run(quick_session: Path) -> None:
+    """The robot table kept the focus in its hidden tab and pulled the view back to Robot."""
+    runner = FakeRunner(hold=True)
+    app = CodesignApp(quick_session, runner=runner)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("1", "f5")
+        await pilot.pause(0.3)
+        assert runner.started.wait(10), "the run started"
+        assert app.screen.query_one(TabbedContent).active == "run"
+        await pilot.press("f6")
+        await app.workers.wait_for_complete()
