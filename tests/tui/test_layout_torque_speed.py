@@ -12,6 +12,7 @@ from app.widgets.envelope import Envelope
 from app.widgets.results_panel import ResultsPanel, trajectory_sources
 from app.widgets.torque_speed_plot import VOLTAGE_COLOUR, TorqueSpeedPlot
 from codesign.model.actuation import back_emf_torque
+from tests.tui.conftest import wait_for
 from tests.tui.fake_runner import FakeRunner, RecordedRun
 
 
@@ -51,7 +52,12 @@ async def test_plot_opens_on_the_codesign_with_its_envelope_and_a_legend_outside
         legend = panel.query_one("#torque-speed-legend")
         assert ylabel.region.bottom <= chart.region.y, "y label above the chart"
         assert legend.region.y >= chart.region.bottom, "legend below the chart, off the data"
-        chart_text = "\n".join(chart.render_line(y).text for y in range(chart.region.height))
+
+        def painted() -> str:
+            return "\n".join(chart.render_line(y).text for y in range(chart.region.height))
+
+        await wait_for(pilot, lambda: bool(painted().strip()), what="the chart's first paint")
+        chart_text = painted()
         assert "speed" not in chart_text, "the y label is not on the x label's line"
         assert "torque" in chart_text, "the x label stays under the chart"
         for joint in range(len(outcome.inputs.robot.joint_names)):
