@@ -17,6 +17,7 @@ from app.dialogs.path_dialog import PathDialog
 from app.dialogs.rank_dialog import RankDialog
 from app.formatting import number, percent_change
 from app.widgets.candidate_detail import candidate_detail, rejections_detail
+from app.widgets.margins_view import MarginsView
 from codesign.errors import CodesignError
 from sessions.runs.pipeline import PipelineOutcome, Stage, StageStatus
 
@@ -69,6 +70,7 @@ class SelectionPanel(VerticalScroll):
         yield Static("", id="selection-parts", classes="candidate-only")
         yield Label("Rejected combinations", classes="section-title selection-ran")
         yield Static("", id="selection-rejections", classes="selection-ran")
+        yield MarginsView(id="selection-margins")
 
     @staticmethod
     def _table(table_id: str, *columns: str) -> DataTable[str]:
@@ -125,6 +127,7 @@ class SelectionPanel(VerticalScroll):
         ran = getattr(self.outcome, "selection", None) is not None
         for widget in self.query(".selection-ran"):
             widget.display = ran
+        self.query_one(MarginsView).show(self.outcome, candidate)
         if candidate is None:
             status.update(self._empty_status())
             self._fill_rejections()
