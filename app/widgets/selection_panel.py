@@ -64,12 +64,14 @@ class SelectionPanel(VerticalScroll):
 
     def compose(self) -> ComposeResult:
         yield Static(NOT_RUN, id="selection-status", markup=False)
-        yield Label("Against the continuous optimum", classes="section-title")
-        yield self._table("selection-compare", "", "Selected", "Continuous", "Change")
-        yield Label("Parts per joint", classes="section-title")
-        yield Static("", id="selection-parts")
-        yield Label("Rejected combinations", classes="section-title")
-        yield Static("", id="selection-rejections")
+        yield Label("Against the continuous optimum", classes="section-title candidate-only")
+        compare = self._table("selection-compare", "", "Selected", "Continuous", "Change")
+        compare.add_class("candidate-only")
+        yield compare
+        yield Label("Parts per joint", classes="section-title candidate-only")
+        yield Static("", id="selection-parts", classes="candidate-only")
+        yield Label("Rejected combinations", classes="section-title selection-ran")
+        yield Static("", id="selection-rejections", classes="selection-ran")
         yield MarginsView(id="selection-margins")
 
     @staticmethod
@@ -122,6 +124,11 @@ class SelectionPanel(VerticalScroll):
         self.query_one("#selection-parts", Static).update("")
         status = self.query_one("#selection-status", Static)
         candidate = self.shown
+        for widget in self.query(".candidate-only"):
+            widget.display = candidate is not None  # no empty headings without a candidate
+        ran = getattr(self.outcome, "selection", None) is not None
+        for widget in self.query(".selection-ran"):
+            widget.display = ran
         self.query_one(MarginsView).show(self.outcome, candidate)
         if candidate is None:
             status.update(self._empty_status())

@@ -9,6 +9,7 @@ from textual.widgets import Button, Input, Static
 from app.dialogs.generate_dialog import GenerateDialog
 from app.dialogs.task_dialog import TaskDialog
 from app.main import CodesignApp
+from tests.tui.conftest import wait_for
 from tests.tui.fake_runner import FakeRunner
 from tests.tui.layout_checks import fully_visible
 
@@ -19,6 +20,7 @@ async def test_task_dialog_shows_an_unreachable_target_and_its_buttons_at_80x24(
     app = CodesignApp(quick_session, runner=FakeRunner())
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.press("2", "a")
+        await wait_for(pilot, lambda: isinstance(app.screen, TaskDialog), what="the task dialog")
         dialog = app.screen
         assert isinstance(dialog, TaskDialog)
         dialog.query_one("#task-target", Input).value = "2, 2, 2"
@@ -40,6 +42,7 @@ async def test_generate_dialog_fits_80x24(quick_session: Path) -> None:
     app = CodesignApp(quick_session, runner=FakeRunner())
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.press("2", "g")
+        await wait_for(pilot, lambda: isinstance(app.screen, GenerateDialog), what="the dialog")
         dialog = app.screen
         assert isinstance(dialog, GenerateDialog)
         dialog.query_one("#generate-count", Input).value = "0"

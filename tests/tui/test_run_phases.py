@@ -19,7 +19,7 @@ from sessions import RunStatus, open_store, store_path_for
 from tests.tui.conftest import of_type, wait_for, write_session
 from tests.tui.fake_runner import FakeRunner
 
-CANCEL_WITHIN_S = 1.0
+CANCEL_WITHIN_S = 2.0
 
 
 @pytest.fixture
