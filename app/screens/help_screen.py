@@ -16,7 +16,7 @@ INTRO = """\
 
 Co-optimise each joint's **motor mass and gear ratio** with the motions of all tasks, then
 pick real maxon parts. Work left to right through the tabs: check the **robot**, edit the
-**tasks**, set the **weights**, **run** (live IPOPT log), read the **results** (torque-speed
+**tasks**, set the **weights**, **run** (live solver log), read the **results** (torque-speed
 plots inside the motor's envelope), step through the **selection**, reopen past runs in **history**,
 sweep w_t, N_t or N_p in **studies** (plots, CSV export).
 
