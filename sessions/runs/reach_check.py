@@ -6,15 +6,21 @@ session's selection families (`codesign.selection.reach`). `run_pipeline` calls
 is refused with one line naming the joints, the shortfall and what to change
 (`codesign.errors.OutOfReachError`: the batch exits with code 2, the app shows it in a dialog);
 when selection is skipped it is a warning and the co-design runs.
+
+The baseline's peak is the second need: the trapezoidal motions at the initial design, evaluated
+without any solve (`evaluate_baseline`, milliseconds). A joint whose baseline peak exceeds the
+strongest pair is a warning, not a refusal: trajectory optimisation may slow the motion (free
+final time) until the peak fits, so only gravity is a hard bound.
 """
 
 from __future__ import annotations
 
 from codesign.errors import OutOfReachError
-from codesign.selection.reach import ReachCheck, check_reach
-
-__all__ = ["OutOfReachError", "refuse_out_of_reach", "session_reach"]
+from codesign.selection.reach import ReachCheck, check_reach, peak_shortfalls
+from codesign.solvers.solve import evaluate_baseline
 from sessions.runs.inputs import ProblemInputs, selection_settings
+
+__all__ = ["OutOfReachError", "baseline_peak_warnings", "refuse_out_of_reach", "session_reach"]
 
 
 def session_reach(inputs: ProblemInputs) -> ReachCheck:
@@ -49,7 +55,25 @@ def refuse_out_of_reach(inputs: ProblemInputs, *, selecting: bool) -> tuple[str,
     reach = session_reach(inputs)
     warnings = tuple(text for text in (reach.model_message(),) if text)
     if reach.ok:
-        return warnings
+        return (*warnings, *baseline_peak_warnings(inputs, reach))
     if selecting:
         raise OutOfReachError(reach.message(), hint=reach.hint())
     return (f"{reach.message()}; the selection is skipped, so the co-design runs", *warnings)
+
+
+def baseline_peak_warnings(inputs: ProblemInputs, reach: ReachCheck) -> tuple[str, ...]:
+    """Joints whose baseline (trapezoid at the initial design) peak exceeds the strongest pair."""
+    problem = inputs.problem
+    baseline = evaluate_baseline(
+        problem.robot,
+        problem.tasks,
+        problem.actuation.for_design(problem.initial_design),
+        design=problem.initial_design,
+        setup=problem.setup,
+    )
+    shortfalls = peak_shortfalls(baseline, problem.robot.joint_names, reach.strongest)
+    return tuple(
+        f"the baseline motion asks more than the catalogue gives: {text}; trajectory optimisation "
+        "must slow it down (or choose stronger families)"
+        for text in shortfalls
+    )

@@ -102,3 +102,32 @@ def test_the_paper_arm_is_in_reach() -> None:
     reach = session_reach(inputs)
     assert reach.ok and reach.message() == "" and reach.wall_time < 5.0
     assert all(0.0 <= j.need < j.strongest for j in reach.joints)
+
+
+def test_a_baseline_peak_above_the_strongest_pair_is_a_warning() -> None:
+    """The baseline's trapezoid is the second need: its peak against the strongest pair."""
+    import dataclasses
+
+    from codesign.solvers.solve import evaluate_baseline
+    from sessions.runs.reach_check import baseline_peak_warnings
+
+    inputs = problem_inputs(default_session("quick"))
+    reach = session_reach(inputs)
+    assert reach.ok and reach.strongest is not None
+    assert baseline_peak_warnings(inputs, reach) == ()  # the paper arm's baseline fits
+    problem = inputs.problem
+    baseline = evaluate_baseline(
+        problem.robot,
+        problem.tasks,
+        problem.actuation.for_design(problem.initial_design),
+        setup=problem.setup,
+    )
+    # independent: joint torque = n tau_m at every node of every task
+    ratios = np.array([float(a.gear_ratio) for a in baseline.actuators])
+    peaks = np.max([np.max(np.abs(t.tau_m * ratios), axis=0) for t in baseline.tasks], axis=0)
+    weak = dataclasses.replace(reach.strongest, torque=float(peaks[1]) * 0.9)
+    warnings = baseline_peak_warnings(inputs, dataclasses.replace(reach, strongest=weak))
+    names = [w.split(": ")[1] for w in warnings]
+    assert "shoulder_pitch" in names
+    assert all("trajectory optimisation must slow it down" in w for w in warnings)
+    assert len(warnings) == int(np.sum(peaks > weak.torque))
