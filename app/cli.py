@@ -130,7 +130,8 @@ def root(
         typer.Option(
             "--study",
             help="Run a study instead of the pipeline: wt (w_t sweep), nt (N_t sweep), "
-            "np (N_p sweep) or single (one co-design per task).",
+            "np (N_p sweep), single (one co-design per task) or families (one co-design per "
+            "motor family group, fitted and selected on that group).",
             show_default=False,
         ),
     ] = None,
