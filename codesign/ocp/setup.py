@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -33,9 +32,12 @@ class SolverOptions:
     """Per-interval copies of T and gamma (see `NlpLayout.lifted`)."""
     stage_intervals: int = 2
     """Collocation intervals per fatrop stage (`codesign.solvers.fatrop.layout`)."""
-    evaluation_threads: int = field(default_factory=lambda: min(2, os.cpu_count() or 1))
+    evaluation_threads: int = 1
     """Threads that evaluate fatrop's stage functions (each NLP function maps its stage function
-    over the stages in this many chunks, `codesign.solvers.fatrop.stage_nlp`); 1 = serial."""
+    over the stages in this many chunks, `codesign.solvers.fatrop.stage_nlp`); 1 = serial.
+    Serial by default: with the second core busy (a run's pool solves Table I's cases beside the
+    co-design) two threads were slower, 30.4 s against 25.5 s at 50 tasks
+    (`bench/bench_codesign.py --tasks 50 --threads 1|2`, 2-core machine, load ~2)."""
     codesign_solver: str = "fatrop"
     """Solver of the co-design NLP: "fatrop" (the stage chain, `codesign.solvers.fatrop.builder`)
     or "ipopt" (one sparse NLP, `codesign.solvers.ipopt.builder`). Fixed-design solves always use
