@@ -218,7 +218,7 @@ class SolverSpec:
     """IPOPT's and fatrop's "acceptable" tolerance (looser than IPOPT's own default of 1e-6)."""
     linear_solver: str = "mumps"
     print_level: int = 0
-    multistart: int = 4
+    multistart: int = 1
     """Number of co-design starts (the landscape is non-convex; the engine reports the spread)."""
     multistart_points: int = 12
     """N_p the starts are screened at before the best is refined (0: every start in full)."""

@@ -106,9 +106,10 @@ def test_multistart_counts_the_starts_running_beside_the_first() -> None:
 
 
 def test_screened_starts_leave_the_full_codesign_alone_in_memory() -> None:
-    """The paper session screens its 4 starts at 12 points, then refines one in full."""
+    """Four starts screened at 12 points, then one refined in full: one full copy in memory."""
     spec = default_session()
-    assert spec.solver.multistart == 4 and spec.solver.multistart_points == 12
+    screened = dataclasses.replace(spec.solver, multistart=4, multistart_points=12)
+    spec = dataclasses.replace(spec, solver=screened)
     assert session_size(spec, 3, workers=2).copies == 1
 
 
