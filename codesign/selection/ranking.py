@@ -7,8 +7,8 @@ optimal ratio: k = 1 gives the paper's up to 4 combinations per joint
 (`codesign.selection.options`). Pairs that the co-design trajectories already overload are dropped
 (`codesign.selection.feasibility`), the surviving per-joint options are combined into designs, and
 every task is re-optimised for each design with its real parameters (design fixed), warm-started
-from the co-design (`codesign.selection.reoptimise`, one work unit per design on the run's worker
-pool). Designs are ranked by total cost.
+from the co-design (`codesign.selection.reoptimise`, one work unit per design and task on the
+run's worker pool). Designs are ranked by total cost.
 
 Compatibility is maxon's combination data (`Catalogue.gearheads_for`) plus
 `SelectionSettings.extra_pairings`. maxon lists no gearhead for the EC 90 flat, so without a

@@ -1,25 +1,32 @@
-"""Re-optimise every task for each catalogue design, its real actuators fixed.
+"""Trajectory optimisations with the actuators fixed, one task per work unit on a worker pool.
 
-Each design is one work unit on a `codesign.parallel.WorkerPool` (the run's own, when the caller
-passes it, so its workers and their compiled solvers are reused), warm-started from the
-co-design with motor torque and speed moved to the design's gear ratios.
+With the design fixed the tasks do not interact (`optimise_trajectories` already solves them one
+by one), so each (design, task) pair is a work unit: the comparison's baseline TO, the selection's
+re-optimisation of every catalogue design and the finer-grid check all spread over the run's
+`codesign.parallel.WorkerPool` (its workers keep their compiled solvers between units). Each
+unit solves exactly what the serial loop would, so the combined results are the same; only
+their order of completion differs. Selection warm-starts from the co-design with motor torque and
+speed moved to the design's gear ratios (`rescaled_warm_start`).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from codesign.model.actuation import ActuatorParameters
+from codesign.model.design import Design
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec
+from codesign.ocp.assembly import combine_task_results
 from codesign.ocp.results import SolveResult, SolveStatus
-from codesign.ocp.setup import ProblemSetup
+from codesign.ocp.setup import IterationCallback, ProblemSetup
 from codesign.parallel import WorkerPool, run_units, unit_cancel
-from codesign.solvers.solve import optimise_trajectories
+from codesign.solvers.solve import optimise_trajectories, prepare_tasks
 
 Job = tuple[ActuatorParameters, ...]
 """One design's actuators, per joint."""
@@ -27,7 +34,7 @@ Job = tuple[ActuatorParameters, ...]
 
 @dataclass(frozen=True, slots=True, eq=False)
 class SolveContext:
-    """What every re-optimisation shares (about 70 kB pickled: it travels with each unit)."""
+    """What every re-optimisation of one selection shares."""
 
     robot: RobotModel
     tasks: tuple[TaskSpec, ...]
@@ -35,13 +42,135 @@ class SolveContext:
     warm_start: SolveResult
 
 
-def reoptimise(context: SolveContext, job: Job) -> SolveResult:
-    """Re-optimise every task with the design's actuators (a picklable work unit)."""
-    warm_start = rescaled_warm_start(context.warm_start, [float(a.gear_ratio) for a in job])
+@dataclass(frozen=True, slots=True, eq=False)
+class FixedDesign:
+    """One design whose tasks are to be optimised: its actuators, and optionally its continuous
+    design (carried into the result) and a warm start with one trajectory per task."""
+
+    actuators: Job
+    design: Design | None = None
+    warm_start: SolveResult | None = None
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class _Unit:
+    """One work unit (a few kB pickled): some tasks of one design, usually one."""
+
+    robot: RobotModel
+    tasks: tuple[TaskSpec, ...]
+    setup: ProblemSetup
+    design: FixedDesign
+
+
+def _solve_unit(unit: _Unit) -> SolveResult:
+    """Optimise the unit's tasks (a picklable work unit)."""
+    fixed = unit.design
     return optimise_trajectories(
-        context.robot, context.tasks, job, setup=context.setup, cancel=unit_cancel(),
-        warm_start=warm_start,
+        unit.robot, unit.tasks, fixed.actuators, design=fixed.design, setup=unit.setup,
+        warm_start=fixed.warm_start, cancel=unit_cancel(),
     )  # fmt: skip
+
+
+def optimise_fixed_designs(
+    robot: RobotModel,
+    tasks: Sequence[TaskSpec],
+    designs: Sequence[FixedDesign],
+    *,
+    setup: ProblemSetup,
+    workers: int | None = None,
+    pool: WorkerPool | None = None,
+    on_design_done: Callable[[int, SolveResult], None] | None = None,
+    on_iteration: IterationCallback | None = None,
+    cancel: Callable[[], bool] | None = None,
+) -> list[SolveResult | None]:
+    """Every task optimised for each design, one (design, task) pair per work unit.
+
+    Each result is what `optimise_trajectories` returns for the design (same solves, same
+    iterations); a design cancelled before any of its tasks ran gives None, one cancelled part
+    way a result with status CANCELLED holding the tasks before the first one missing.
+
+    Args:
+        robot: The robot.
+        tasks: Every design's tasks.
+        designs: The designs; a warm start must have one trajectory per task.
+        setup: Points, weights, payload and solver options; with `decompose_tasks` off each
+            design is one unit (one NLP over all its tasks).
+        workers: Processes when no pool is given (None: one per core; 1: this process).
+        pool: The run's pool; its workers win over `workers`.
+        on_design_done: Called in this process with (design index, result) as each design's
+            last task finishes.
+        on_iteration: Every solver iteration, forwarded as each unit finishes (numbered on
+            across units, as the serial loop numbers them).
+        cancel: Polled while solving; True stops the running units and drops the rest.
+
+    Raises:
+        TaskError: a task, the weights or the transcription is invalid (before any solve).
+    """
+    started = time.perf_counter()
+    checked = prepare_tasks(robot, tasks, setup)
+    split = setup.solver.decompose_tasks and len(checked) > 1
+    groups = [(index,) for index in range(len(checked))] if split else [tuple(range(len(checked)))]
+    units = [
+        (_Unit(robot, tuple(checked[i] for i in group), setup, _slice(design, group)),)
+        for design in designs
+        for group in groups
+    ]
+    parts: list[list[SolveResult | None]] = [[None] * len(groups) for _ in designs]
+    relay = _IterationRelay(on_iteration)
+
+    def finished(index: int, result: SolveResult) -> None:
+        design_index, group_index = divmod(index, len(groups))
+        parts[design_index][group_index] = result
+        relay.replay(result)
+        if on_design_done is not None and all(p is not None for p in parts[design_index]):
+            on_design_done(design_index, _combined(parts[design_index], checked, started))
+
+    run_units(_solve_unit, units, workers=workers, on_done=finished, cancel=cancel, pool=pool)
+    return [_combined(design_parts, checked, started) for design_parts in parts]
+
+
+def _slice(design: FixedDesign, group: tuple[int, ...]) -> FixedDesign:
+    """The design with its warm start cut to the tasks of one unit."""
+    warm = design.warm_start
+    if warm is None or len(group) == len(warm.tasks):
+        return design
+    tasks = tuple(warm.tasks[i] for i in group)
+    return dataclasses.replace(
+        design, warm_start=dataclasses.replace(warm, tasks=tasks, iteration_log=(), primal=None)
+    )
+
+
+def _combined(
+    parts: Sequence[SolveResult | None], tasks: tuple[TaskSpec, ...], started: float
+) -> SolveResult | None:
+    """One design's result from its units, like the serial loop's: the finished tasks before the
+    first missing or cancelled one (status CANCELLED if any is)."""
+    done: list[SolveResult] = []
+    for part in parts:
+        if part is None:
+            break
+        done.append(part)
+        if part.status is SolveStatus.CANCELLED:
+            break
+    if not done:
+        return None
+    if len(parts) == 1:
+        return done[0]
+    return combine_task_results(done, tasks, time.perf_counter() - started)
+
+
+class _IterationRelay:
+    """Forwards each finished unit's iterations numbered on from the previous unit's."""
+
+    def __init__(self, target: IterationCallback | None) -> None:
+        self.target, self.offset = target, 0
+
+    def replay(self, result: SolveResult) -> None:
+        if self.target is not None:
+            for report in result.iteration_log:
+                iteration = report.iteration + self.offset
+                self.target(dataclasses.replace(report, iteration=iteration))
+        self.offset += result.iterations + 1
 
 
 def rescaled_warm_start(result: SolveResult, ratios: Sequence[float]) -> SolveResult:
@@ -67,14 +196,15 @@ def reoptimise_all(
     on_progress: Callable[[int, int], None] | None,
     cancel: Callable[[], bool] | None,
 ) -> tuple[list[SolveResult | None], bool]:
-    """One result per job (``None``: cancelled before it started), and whether it was cancelled.
+    """One result per catalogue design (``None``: cancelled before it started), and whether the
+    selection was cancelled; every design warm-started from the co-design.
 
     Args:
         context: What the solves share.
-        jobs: One design per unit.
+        jobs: One design's actuators each.
         workers: Processes when no pool is given (None: one per core; 1: this process).
         pool: The run's pool; its workers win over `workers`.
-        on_progress: Called with (solves done, solves in total), first with (0, total).
+        on_progress: Called with (designs done, designs in total), first with (0, total).
         cancel: Polled while solving; True drops the remaining solves.
     """
     report = on_progress or (lambda done, total: None)
@@ -85,13 +215,14 @@ def reoptimise_all(
         finished[0] += 1
         report(finished[0], len(jobs))
 
-    results = run_units(
-        reoptimise,
-        [(context, job) for job in jobs],
-        workers=workers,
-        on_done=done,
-        cancel=cancel,
-        pool=pool,
-    )
+    warm = context.warm_start
+    designs = [
+        FixedDesign(job, warm_start=rescaled_warm_start(warm, [float(a.gear_ratio) for a in job]))
+        for job in jobs
+    ]
+    results = optimise_fixed_designs(
+        context.robot, context.tasks, designs, setup=context.setup, workers=workers, pool=pool,
+        on_design_done=done, cancel=cancel,
+    )  # fmt: skip
     cancelled = any(r is None or r.status is SolveStatus.CANCELLED for r in results)
     return results, cancelled

@@ -43,6 +43,7 @@ __all__ = [
     "SolverOptions",
     "evaluate_baseline",
     "optimise_trajectories",
+    "prepare_tasks",
     "solve_codesign",
     "solve_problem",
 ]
@@ -69,7 +70,7 @@ def solve_codesign(
     setup = setup or ProblemSetup()
     bounds = bounds or DesignBounds()
     bounds.validate(initial_design)
-    checked = _prepare(robot, tasks, setup)
+    checked = prepare_tasks(robot, tasks, setup)
     start = warm_start.design if warm_start and warm_start.design else initial_design
     guess_actuators = actuation.for_design(start)
     fatrop = None
@@ -104,7 +105,7 @@ def optimise_trajectories(
     of one for all, and one compiled solver reused for every task.
     """
     setup = setup or ProblemSetup()
-    checked = _prepare(robot, tasks, setup)
+    checked = prepare_tasks(robot, tasks, setup)
     if not setup.solver.decompose_tasks or len(checked) == 1:
         nlp = NlpBuilder(robot, checked, setup, fixed_actuators=actuators)
         return nlp.solve(list(actuators), design, warm_start, on_iteration, cancel)
@@ -152,7 +153,7 @@ def evaluate_baseline(
 ) -> SolveResult:
     """Evaluate the trapezoidal initial trajectories without optimising (Table I case 1)."""
     setup = setup or ProblemSetup()
-    checked = _prepare(robot, tasks, setup)
+    checked = prepare_tasks(robot, tasks, setup)
     started = time.perf_counter()
     duration = setup.transcription.initial_duration
     solution = [(*initial_trajectory(robot, task, actuators, setup), duration) for task in checked]
@@ -170,9 +171,11 @@ def evaluate_baseline(
     )
 
 
-def _prepare(
+def prepare_tasks(
     robot: RobotModel, tasks: Sequence[TaskSpec], setup: ProblemSetup
 ) -> tuple[TaskSpec, ...]:
+    """The tasks checked against the robot, with the setup's weights, transcription and
+    payload validated: what every solve checks before it starts (TaskError if not)."""
     setup.weights.validate()
     setup.transcription.validate()
     if not (np.isfinite(setup.payload_mass) and setup.payload_mass >= 0.0):

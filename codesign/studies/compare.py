@@ -20,12 +20,8 @@ from codesign.model.design import Design
 from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult, SolveStatus
 from codesign.parallel import WorkerPool, run_units, unit_cancel
-from codesign.solvers.solve import (
-    IterationCallback,
-    evaluate_baseline,
-    optimise_trajectories,
-    solve_problem,
-)
+from codesign.selection.reoptimise import FixedDesign, optimise_fixed_designs
+from codesign.solvers.solve import IterationCallback, evaluate_baseline, solve_problem
 
 
 class Case(StrEnum):
@@ -138,60 +134,65 @@ def compare_cases(
 ) -> CaseComparison:
     """Run the requested cases of Table I; reuses `codesign_result` for case 3 when given.
 
-    Case 4's co-designs run on `pool` (the run's worker pool) or, without one, on a pool of
-    `workers` processes or the Dask `cluster`, opened for the case.
+    Case 2's trajectory optimisations (one work unit per task) and case 4's co-designs run on
+    `pool` (the run's worker pool) or, without one, on a pool of `workers` processes or the
+    Dask `cluster`, opened for the call.
     """
-    robot, tasks, setup = problem.robot, problem.tasks, problem.setup
-    initial = problem.initial_design
-    baseline_actuators = problem.actuation.for_design(initial)
+    if pool is None:  # one pool for every case, opened for the call
+        with WorkerPool(workers, cluster=cluster) as own:
+            return compare_cases(
+                problem, codesign_result=codesign_result, cases=cases, pool=own,
+                on_iteration=on_iteration, on_progress=on_progress, cancel=cancel,
+            )  # fmt: skip
     results: list[CaseResult] = []
     for case in cases:
         if cancel is not None and cancel():
             break
         if on_progress is not None:
-            on_progress(case, 0, len(tasks) if case is Case.SINGLE_TASK else 1)
-        if case is Case.BASELINE:
-            solved = evaluate_baseline(
-                robot, tasks, baseline_actuators, design=initial, setup=setup
-            )
-        elif case is Case.BASELINE_TO:
-            solved = optimise_trajectories(
-                robot,
-                tasks,
-                baseline_actuators,
-                design=initial,
-                setup=setup,
-                on_iteration=on_iteration,
-                cancel=cancel,
-            )
-        elif case is Case.CODESIGN:
-            solved = codesign_result or solve_problem(
-                problem, on_iteration=on_iteration, cancel=cancel
-            )
-        else:
-            single = _single_task_case(
-                problem, on_progress, cancel, workers=workers, cluster=cluster, pool=pool
-            )
+            on_progress(case, 0, len(problem.tasks) if case is Case.SINGLE_TASK else 1)
+        if case is Case.SINGLE_TASK:
+            single = _single_task_case(problem, on_progress, cancel, pool)
             if single is not None:
                 results.append(single)
             continue
-        if solved.status is SolveStatus.CANCELLED:
+        solved = _solve_case(case, problem, codesign_result, pool, on_iteration, cancel)
+        if solved is None or solved.status is SolveStatus.CANCELLED:
             break
-        summary = case_from_result(case, solved, initial)
+        summary = case_from_result(case, solved, problem.initial_design)
         if solved is codesign_result:  # reused: its iterations belong to the co-design stage
             summary = dataclasses.replace(summary, iterations=0)
         results.append(summary)
     return CaseComparison(tuple(results))
 
 
+def _solve_case(
+    case: Case,
+    problem: CodesignProblem,
+    codesign_result: SolveResult | None,
+    pool: WorkerPool,
+    on_iteration: IterationCallback | None,
+    cancel: Callable[[], bool] | None,
+) -> SolveResult | None:
+    """The solve behind case 1, 2 or 3 (None: cancelled before it began)."""
+    robot, tasks, setup = problem.robot, problem.tasks, problem.setup
+    initial = problem.initial_design
+    actuators = problem.actuation.for_design(initial)
+    if case is Case.BASELINE:
+        return evaluate_baseline(robot, tasks, actuators, design=initial, setup=setup)
+    if case is Case.BASELINE_TO:  # the tasks are independent: one work unit each
+        baseline = FixedDesign(actuators, design=initial)
+        return optimise_fixed_designs(
+            robot, tasks, [baseline], setup=setup, pool=pool, on_iteration=on_iteration,
+            cancel=cancel,
+        )[0]  # fmt: skip
+    return codesign_result or solve_problem(problem, on_iteration=on_iteration, cancel=cancel)
+
+
 def _single_task_case(
     problem: CodesignProblem,
     on_progress: Callable[[Case, int, int], None] | None,
     cancel: Callable[[], bool] | None,
-    *,
-    workers: int | None,
-    cluster: str | None,
-    pool: WorkerPool | None,
+    pool: WorkerPool,
 ) -> CaseResult | None:
     """Case 4, or None when it was cancelled before every task finished."""
     count = len(problem.tasks)
@@ -205,8 +206,6 @@ def _single_task_case(
     solved = run_units(
         single_task_codesign,
         [(problem, index) for index in range(count)],
-        workers=workers,
-        cluster=cluster,
         on_done=progressed,
         cancel=cancel,
         pool=pool,

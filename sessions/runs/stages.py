@@ -15,9 +15,9 @@ from codesign.parallel import run_units
 from codesign.selection.bom import bom_csv
 from codesign.selection.candidates import SelectionResult
 from codesign.selection.ranking import select_components
+from codesign.selection.reoptimise import FixedDesign, optimise_fixed_designs
 from codesign.simulation.closed_loop import simulate_result
 from codesign.solvers.fatrop.builder import StageCodesign
-from codesign.solvers.solve import optimise_trajectories
 from codesign.studies.compare import Case, compare_cases
 from codesign.studies.multistart import best_of, codesign_from, start_designs
 from sessions.runs.inputs import selection_settings, session_codesign
@@ -183,23 +183,20 @@ def _simulation_sources(run: RunState) -> list[tuple[str, SolveResult]]:
     if winner is not None and winner.result is not None:
         sources.append((f"selected parts, N_p={points}", winner.result))
         fine = _fine_reoptimisation(run, winner.result, 2 * (points - 1) + 1)
-        if fine.status.usable:
+        if fine is not None and fine.status.usable:
             sources.append((f"selected parts, fine N_p={2 * (points - 1) + 1}", fine))
     return sources
 
 
-def _fine_reoptimisation(run: RunState, result: SolveResult, points: int) -> SolveResult:
+def _fine_reoptimisation(run: RunState, result: SolveResult, points: int) -> SolveResult | None:
+    """The selected parts' tasks re-optimised on `points` points, one work unit per task."""
     inputs = run.inputs
     transcription = dataclasses.replace(inputs.setup.transcription, points=points)
     setup = dataclasses.replace(inputs.setup, transcription=transcription)
-    return optimise_trajectories(
-        inputs.robot,
-        inputs.tasks,
-        result.actuators,
-        setup=setup,
-        warm_start=result,
-        cancel=run.cancel,
-    )
+    parts = FixedDesign(tuple(result.actuators), warm_start=result)
+    return optimise_fixed_designs(
+        inputs.robot, inputs.tasks, [parts], setup=setup, pool=run.pool, cancel=run.cancel
+    )[0]
 
 
 def bom_stage(run: RunState) -> StageOutcome:
