@@ -8,7 +8,9 @@ threads), the cluster path is `dask.distributed.Client`.
 
 A `WorkerPool` keeps its worker processes for as long as it is open, so a whole pipeline run or
 study starts them (and each builds its compiled solvers) once, not once per stage. `run_units`
-without a pool opens one for the call.
+without a pool opens one for the call. `WorkerPool.submit` starts units whose results are
+collected later: a run hands its workers the work that does not need its own solve (`ahead`)
+while this process solves.
 """
 
 from __future__ import annotations
@@ -17,11 +19,12 @@ import importlib
 import multiprocessing
 import os
 import signal
+import threading
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from types import TracebackType
-from typing import Any, TypeVar
+from typing import Any, Generic, TypeVar
 
 from codesign.errors import EnvironmentProblem
 
@@ -88,6 +91,7 @@ class WorkerPool:
         self._preload = tuple(preload)
         self._executor: ProcessPoolExecutor | None = None
         self._stop: Any = None  # a multiprocessing Event, shared with the workers
+        self._ahead: _AheadFeeder | None = None
 
     @property
     def inline(self) -> bool:
@@ -145,20 +149,90 @@ class WorkerPool:
             cancel: Polled between completions; True drops pending units and tells running
                 ones to stop (they return their best point, kept like any other result).
         """
-        if self.cluster is not None:
-            return _run_on_dask(function, arguments, self.cluster, on_done, cancel)
-        if self.workers <= 1 or len(arguments) <= 1:
-            return _run_inline(function, arguments, on_done, cancel)
-        executor = self.start()._executor
-        assert executor is not None
-        self._stop.clear()  # the previous run waited for all its units
-        results: list[Result | None] = [None] * len(arguments)
+        return self.submit(function, arguments).collect(on_done=on_done, cancel=cancel)
+
+    def submit(
+        self,
+        function: Callable[..., Result],
+        arguments: Sequence[tuple[Any, ...]],
+        *,
+        ahead: bool = False,
+    ) -> Batch[Result]:
+        """Start units now and collect their results later (`Batch.collect`).
+
+        `ahead` is for work that does not wait for this process's own solve: such batches run
+        one after another on every worker but one (the core left to this process), until
+        `collect` sends the rest at once. Inline and on Dask the units run at `collect`.
+        """
+        batch = Batch(self, function, arguments)
+        if batch.local:
+            if ahead:
+                if self._ahead is None:
+                    self._ahead = _AheadFeeder(max(self.workers - 1, 1))
+                self._ahead.add(batch)
+            else:
+                batch.send_rest()
+        return batch
+
+    def _local_executor(self, units: int) -> ProcessPoolExecutor | None:
+        """The running executor when `units` units go to local workers, else None."""
+        if self.cluster is not None or self.workers <= 1 or units <= 1:
+            return None
+        return self.start()._executor
+
+
+class Batch(Generic[Result]):
+    """Work units handed to a pool (`WorkerPool.submit`); end each with `collect` or `cancel`."""
+
+    def __init__(
+        self, pool: WorkerPool, function: Callable[..., Result], arguments: Sequence[tuple]
+    ) -> None:
+        self._pool, self._function, self._arguments = pool, function, list(arguments)
+        self._futures: dict[Future, int] = {}
+        self._lock = threading.Lock()
+        self._executor = pool._local_executor(len(self._arguments))
+        self.local = self._executor is not None
+        """Whether the units go to local worker processes."""
+        if self.local:
+            pool._stop.clear()  # a stop left by an earlier run (which waited for its units)
+
+    def send_next(self) -> Future | None:
+        """Submit the next unsent unit; None when all are sent (or the pool is gone)."""
+        with self._lock:
+            index = len(self._futures)
+            if index >= len(self._arguments) or self._executor is None:
+                return None
+            try:
+                future = self._executor.submit(_unit, self._function, *self._arguments[index])
+            except (BrokenProcessPool, RuntimeError):  # dead or shut down: collect says so
+                self._executor = None
+                return None
+            self._futures[future] = index
+            return future
+
+    def send_rest(self) -> None:
+        while self.send_next() is not None:
+            pass
+
+    def collect(
+        self,
+        *,
+        on_done: Callable[[int, Result], None] | None = None,
+        cancel: Callable[[], bool] | None = None,
+    ) -> list[Result | None]:
+        """Every unit's result in submission order, as `WorkerPool.run` returns them; units
+        that finished before the call are passed to `on_done` first."""
+        pool = self._pool
+        if pool.cluster is not None:
+            return _run_on_dask(self._function, self._arguments, pool.cluster, on_done, cancel)
+        if not self.local:
+            return _run_inline(self._function, self._arguments, on_done, cancel)
+        self.send_rest()
+        results: list[Result | None] = [None] * len(self._arguments)
         try:
-            futures = {
-                executor.submit(_unit, function, *args): index
-                for index, args in enumerate(arguments)
-            }
-            _collect(futures, results, on_done, cancel, self._stop)
+            if len(self._futures) < len(self._arguments):
+                raise BrokenProcessPool
+            _collect(self._futures, results, on_done, cancel, pool._stop)
         except BrokenProcessPool:
             raise EnvironmentProblem(
                 "a worker process died before finishing its work unit",
@@ -166,6 +240,51 @@ class WorkerPool:
                 "must guard it with `if __name__ == '__main__':`",
             ) from None
         return results
+
+    def cancel(self) -> None:
+        """Stop the batch's running units and drop the rest."""
+        with self._lock:
+            self._executor = None  # nothing more is sent
+        pending = {future for future in self._futures if not future.done()}
+        if pending:
+            _stop_units(self._pool._stop, pending)
+            wait(pending)
+
+
+class _AheadFeeder:
+    """Sends the units of ahead batches, in submission order, `width` at a time (a thread)."""
+
+    def __init__(self, width: int) -> None:
+        self.width = width
+        self._queue: list[Batch] = []
+        self._lock = threading.Lock()
+        self._thread: threading.Thread | None = None
+
+    def add(self, batch: Batch) -> None:
+        with self._lock:
+            self._queue.append(batch)
+            if self._thread is None or not self._thread.is_alive():
+                self._thread = threading.Thread(target=self._feed, name="ahead", daemon=True)
+                self._thread.start()
+
+    def _feed(self) -> None:
+        running: set[Future] = set()
+        while True:
+            running = {future for future in running if not future.done()}
+            if len(running) >= self.width:
+                wait(running, timeout=POLL_INTERVAL, return_when=FIRST_COMPLETED)
+                continue
+            with self._lock:
+                if not self._queue:
+                    self._thread = None
+                    return
+                batch = self._queue[0]
+            future = batch.send_next()  # None: collected, cancelled or all sent
+            if future is None:
+                with self._lock:
+                    self._queue.remove(batch)
+            else:
+                running.add(future)
 
 
 def run_units(

@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from collections.abc import Callable, Sequence
+from contextlib import ExitStack
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,7 +26,7 @@ from codesign.model.tasks import TaskSpec
 from codesign.ocp.assembly import combine_task_results
 from codesign.ocp.results import SolveResult, SolveStatus
 from codesign.ocp.setup import IterationCallback, ProblemSetup
-from codesign.parallel import WorkerPool, run_units, unit_cancel
+from codesign.parallel import Batch, WorkerPool, default_workers, unit_cancel
 from codesign.solvers.solve import optimise_trajectories, prepare_tasks
 
 Job = tuple[ActuatorParameters, ...]
@@ -71,6 +72,61 @@ def _solve_unit(unit: _Unit) -> SolveResult:
     )  # fmt: skip
 
 
+class FixedDesignSolves:
+    """Every task of each design as work units (one per (design, task) pair, or one per design
+    with `decompose_tasks` off), and the per-design results assembled from them.
+
+    Raises:
+        TaskError: a task, the weights or the transcription is invalid (before any solve).
+    """
+
+    def __init__(
+        self,
+        robot: RobotModel,
+        tasks: Sequence[TaskSpec],
+        designs: Sequence[FixedDesign],
+        setup: ProblemSetup,
+    ) -> None:
+        self.tasks = prepare_tasks(robot, tasks, setup)
+        split = setup.solver.decompose_tasks and len(self.tasks) > 1
+        count = len(self.tasks)
+        self.groups = [(i,) for i in range(count)] if split else [tuple(range(count))]
+        self.units = [
+            (_Unit(robot, tuple(self.tasks[i] for i in group), setup, _slice(design, group)),)
+            for design in designs
+            for group in self.groups
+        ]
+        self.designs = len(designs)
+        self.started = time.perf_counter()
+
+    def submit(self, pool: WorkerPool, *, ahead: bool = False) -> Batch[SolveResult]:
+        """Hand the units to `pool` (see `WorkerPool.submit`)."""
+        return pool.submit(_solve_unit, self.units, ahead=ahead)
+
+    def collect(
+        self,
+        batch: Batch[SolveResult],
+        *,
+        on_design_done: Callable[[int, SolveResult], None] | None = None,
+        on_iteration: IterationCallback | None = None,
+        cancel: Callable[[], bool] | None = None,
+    ) -> list[SolveResult | None]:
+        """One result per design, as `optimise_fixed_designs` returns them."""
+        per_design = len(self.groups)
+        parts: list[list[SolveResult | None]] = [[None] * per_design for _ in range(self.designs)]
+        relay = _IterationRelay(on_iteration)
+
+        def finished(index: int, result: SolveResult) -> None:
+            design, group = divmod(index, per_design)
+            parts[design][group] = result
+            relay.replay(result)
+            if on_design_done is not None and all(p is not None for p in parts[design]):
+                on_design_done(design, _combined(parts[design], self.tasks, self.started))
+
+        batch.collect(on_done=finished, cancel=cancel)
+        return [_combined(design_parts, self.tasks, self.started) for design_parts in parts]
+
+
 def optimise_fixed_designs(
     robot: RobotModel,
     tasks: Sequence[TaskSpec],
@@ -93,8 +149,7 @@ def optimise_fixed_designs(
         robot: The robot.
         tasks: Every design's tasks.
         designs: The designs; a warm start must have one trajectory per task.
-        setup: Points, weights, payload and solver options; with `decompose_tasks` off each
-            design is one unit (one NLP over all its tasks).
+        setup: Points, weights, payload and solver options.
         workers: Processes when no pool is given (None: one per core; 1: this process).
         pool: The run's pool; its workers win over `workers`.
         on_design_done: Called in this process with (design index, result) as each design's
@@ -106,27 +161,15 @@ def optimise_fixed_designs(
     Raises:
         TaskError: a task, the weights or the transcription is invalid (before any solve).
     """
-    started = time.perf_counter()
-    checked = prepare_tasks(robot, tasks, setup)
-    split = setup.solver.decompose_tasks and len(checked) > 1
-    groups = [(index,) for index in range(len(checked))] if split else [tuple(range(len(checked)))]
-    units = [
-        (_Unit(robot, tuple(checked[i] for i in group), setup, _slice(design, group)),)
-        for design in designs
-        for group in groups
-    ]
-    parts: list[list[SolveResult | None]] = [[None] * len(groups) for _ in designs]
-    relay = _IterationRelay(on_iteration)
-
-    def finished(index: int, result: SolveResult) -> None:
-        design_index, group_index = divmod(index, len(groups))
-        parts[design_index][group_index] = result
-        relay.replay(result)
-        if on_design_done is not None and all(p is not None for p in parts[design_index]):
-            on_design_done(design_index, _combined(parts[design_index], checked, started))
-
-    run_units(_solve_unit, units, workers=workers, on_done=finished, cancel=cancel, pool=pool)
-    return [_combined(design_parts, checked, started) for design_parts in parts]
+    solves = FixedDesignSolves(robot, tasks, designs, setup)
+    with ExitStack() as closing:
+        if pool is None:
+            count = min(workers or default_workers(), max(len(solves.units), 1))
+            pool = closing.enter_context(WorkerPool(count))
+        return solves.collect(
+            solves.submit(pool), on_design_done=on_design_done, on_iteration=on_iteration,
+            cancel=cancel,
+        )  # fmt: skip
 
 
 def _slice(design: FixedDesign, group: tuple[int, ...]) -> FixedDesign:

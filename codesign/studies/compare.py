@@ -19,8 +19,8 @@ import numpy.typing as npt
 from codesign.model.design import Design
 from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult, SolveStatus
-from codesign.parallel import WorkerPool, run_units, unit_cancel
-from codesign.selection.reoptimise import FixedDesign, optimise_fixed_designs
+from codesign.parallel import Batch, WorkerPool, unit_cancel
+from codesign.selection.reoptimise import FixedDesign, FixedDesignSolves
 from codesign.solvers.solve import IterationCallback, evaluate_baseline, solve_problem
 
 
@@ -120,6 +120,31 @@ def single_task_codesign(problem: CodesignProblem, task_index: int) -> SolveResu
     return solve_problem(problem, tasks=task, cancel=unit_cancel())
 
 
+class StartedCases:
+    """Cases 2 and 4 handed to a pool before the comparison runs (`WorkerPool.submit` ahead).
+
+    Neither needs the co-design, so a run's workers can solve them while the run's own process
+    solves the co-design; `compare_cases(started=...)` then collects them. End it with
+    `compare_cases` or `cancel`.
+    """
+
+    def __init__(self, problem: CodesignProblem, cases: tuple[Case, ...], pool: WorkerPool):
+        self.pool = pool
+        self.baseline: tuple[FixedDesignSolves, Batch[SolveResult]] | None = None
+        self.single: Batch[SolveResult] | None = None
+        if Case.BASELINE_TO in cases:
+            solves = _baseline_solves(problem)
+            self.baseline = (solves, solves.submit(pool, ahead=True))
+        if Case.SINGLE_TASK in cases:
+            self.single = pool.submit(single_task_codesign, _single_units(problem), ahead=True)
+
+    def cancel(self) -> None:
+        """Stop whatever of the two cases still runs (nothing to do once compared)."""
+        for batch in (self.baseline[1] if self.baseline else None, self.single):
+            if batch is not None:
+                batch.cancel()
+
+
 def compare_cases(
     problem: CodesignProblem,
     *,
@@ -128,6 +153,7 @@ def compare_cases(
     workers: int | None = None,
     cluster: str | None = None,
     pool: WorkerPool | None = None,
+    started: StartedCases | None = None,
     on_iteration: IterationCallback | None = None,
     on_progress: Callable[[Case, int, int], None] | None = None,
     cancel: Callable[[], bool] | None = None,
@@ -136,8 +162,11 @@ def compare_cases(
 
     Case 2's trajectory optimisations (one work unit per task) and case 4's co-designs run on
     `pool` (the run's worker pool) or, without one, on a pool of `workers` processes or the
-    Dask `cluster`, opened for the call.
+    Dask `cluster`, opened for the call; `started` holds them when they were handed to the
+    pool earlier (its pool wins).
     """
+    if started is not None:
+        pool = started.pool
     if pool is None:  # one pool for every case, opened for the call
         with WorkerPool(workers, cluster=cluster) as own:
             return compare_cases(
@@ -151,18 +180,33 @@ def compare_cases(
         if on_progress is not None:
             on_progress(case, 0, len(problem.tasks) if case is Case.SINGLE_TASK else 1)
         if case is Case.SINGLE_TASK:
-            single = _single_task_case(problem, on_progress, cancel, pool)
+            batch = started.single if started and started.single else None
+            batch = batch or pool.submit(single_task_codesign, _single_units(problem))
+            single = _single_task_case(batch, len(problem.tasks), on_progress, cancel)
             if single is not None:
                 results.append(single)
             continue
-        solved = _solve_case(case, problem, codesign_result, pool, on_iteration, cancel)
+        solved = _solve_case(case, problem, codesign_result, pool, started, on_iteration, cancel)
         if solved is None or solved.status is SolveStatus.CANCELLED:
             break
         summary = case_from_result(case, solved, problem.initial_design)
         if solved is codesign_result:  # reused: its iterations belong to the co-design stage
             summary = dataclasses.replace(summary, iterations=0)
         results.append(summary)
+    if started is not None:
+        started.cancel()  # a case left out by a cancel
     return CaseComparison(tuple(results))
+
+
+def _baseline_solves(problem: CodesignProblem) -> FixedDesignSolves:
+    """Case 2: every task at the initial design, one work unit each."""
+    initial = problem.initial_design
+    baseline = FixedDesign(problem.actuation.for_design(initial), design=initial)
+    return FixedDesignSolves(problem.robot, problem.tasks, [baseline], problem.setup)
+
+
+def _single_units(problem: CodesignProblem) -> list[tuple[CodesignProblem, int]]:
+    return [(problem, index) for index in range(len(problem.tasks))]
 
 
 def _solve_case(
@@ -170,32 +214,34 @@ def _solve_case(
     problem: CodesignProblem,
     codesign_result: SolveResult | None,
     pool: WorkerPool,
+    started: StartedCases | None,
     on_iteration: IterationCallback | None,
     cancel: Callable[[], bool] | None,
 ) -> SolveResult | None:
     """The solve behind case 1, 2 or 3 (None: cancelled before it began)."""
-    robot, tasks, setup = problem.robot, problem.tasks, problem.setup
-    initial = problem.initial_design
-    actuators = problem.actuation.for_design(initial)
     if case is Case.BASELINE:
-        return evaluate_baseline(robot, tasks, actuators, design=initial, setup=setup)
-    if case is Case.BASELINE_TO:  # the tasks are independent: one work unit each
-        baseline = FixedDesign(actuators, design=initial)
-        return optimise_fixed_designs(
-            robot, tasks, [baseline], setup=setup, pool=pool, on_iteration=on_iteration,
-            cancel=cancel,
-        )[0]  # fmt: skip
+        initial = problem.initial_design
+        actuators = problem.actuation.for_design(initial)
+        return evaluate_baseline(
+            problem.robot, problem.tasks, actuators, design=initial, setup=problem.setup
+        )
+    if case is Case.BASELINE_TO:
+        solves, batch = started.baseline if started and started.baseline else (None, None)
+        if solves is None or batch is None:
+            solves = _baseline_solves(problem)
+            batch = solves.submit(pool)
+        return solves.collect(batch, on_iteration=on_iteration, cancel=cancel)[0]
     return codesign_result or solve_problem(problem, on_iteration=on_iteration, cancel=cancel)
 
 
 def _single_task_case(
-    problem: CodesignProblem,
+    batch: Batch[SolveResult],
+    count: int,
     on_progress: Callable[[Case, int, int], None] | None,
     cancel: Callable[[], bool] | None,
-    pool: WorkerPool,
 ) -> CaseResult | None:
-    """Case 4, or None when it was cancelled before every task finished."""
-    count = len(problem.tasks)
+    """Case 4 from its batch of `count` co-designs, or None when it was cancelled before every
+    task finished."""
     finished = [0]
 
     def progressed(_index: int, _result: SolveResult) -> None:
@@ -203,13 +249,7 @@ def _single_task_case(
         if on_progress is not None:
             on_progress(Case.SINGLE_TASK, finished[0], count)
 
-    solved = run_units(
-        single_task_codesign,
-        [(problem, index) for index in range(count)],
-        on_done=progressed,
-        cancel=cancel,
-        pool=pool,
-    )
+    solved = batch.collect(on_done=progressed, cancel=cancel)
     if any(result is None or result.status is SolveStatus.CANCELLED for result in solved):
         return None
     done = [result for result in solved if result is not None]

@@ -18,7 +18,7 @@ from codesign.parallel import WorkerPool
 from codesign.selection.candidates import SelectionResult
 from codesign.simulation.closed_loop import SimulationReport
 from codesign.solvers.native import fallback_notices
-from codesign.studies.compare import Case, CaseComparison
+from codesign.studies.compare import Case, CaseComparison, StartedCases
 from sessions.runs.inputs import ProblemInputs, problem_inputs
 from sessions.runs.run_state import RunState
 from sessions.runs.stage_outcomes import (
@@ -103,7 +103,9 @@ def run_pipeline(
     `skip` may also name comparison cases (e.g. `Case.SINGLE_TASK`, the slowest: one
     co-design per task), which the compare stage then leaves out. Stages share `pool` (left
     open) or a pool of `workers` processes opened for the run; independent co-designs go to the
-    Dask `cluster` when one is given.
+    Dask `cluster` when one is given. The comparison's cases 2 and 4 need no co-design, so they
+    are handed to the workers before it (`StartedCases`): all workers but one solve them while
+    this process solves the co-design, and the compare stage collects what is left.
     """
     inputs = problem_inputs(spec)
     with ExitStack() as closing:
@@ -119,6 +121,9 @@ def run_pipeline(
         )
         run = RunState(inputs, store, run_id, on_event, cancel, pool, spread, workers)
         run.cases = tuple(case for case in Case if case not in skip)
+        if Stage.COMPARE not in skip:  # its cases 2 and 4 need no co-design: start them now
+            run.started_cases = StartedCases(inputs.problem, run.cases, spread)
+            closing.callback(run.started_cases.cancel)
         status = _run_stages(run, skip)
     return PipelineOutcome(
         status=status,

@@ -9,7 +9,7 @@ from codesign.ocp.results import IterationReport, SolveResult
 from codesign.parallel import WorkerPool
 from codesign.selection.candidates import SelectionResult
 from codesign.simulation.closed_loop import SimulationReport
-from codesign.studies.compare import Case, CaseComparison
+from codesign.studies.compare import Case, CaseComparison, StartedCases
 from sessions.runs.inputs import ProblemInputs
 from sessions.runs.stage_outcomes import (
     EventCallback,
@@ -39,6 +39,8 @@ class RunState:
     workers: int | None = None
     """What the caller asked for (the selection settings record it)."""
     cases: tuple[Case, ...] = tuple(Case)
+    started_cases: StartedCases | None = None
+    """The comparison's cases handed to the workers when the run began."""
     reports: list[StageReport] = field(default_factory=list)
     codesign: SolveResult | None = None
     comparison: CaseComparison | None = None

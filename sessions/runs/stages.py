@@ -84,6 +84,7 @@ def compare_stage(run: RunState) -> StageOutcome:
         codesign_result=run.codesign,
         cases=run.cases,
         pool=run.spread,
+        started=run.started_cases,
         on_iteration=sink,
         on_progress=progressed,
         cancel=run.cancel,

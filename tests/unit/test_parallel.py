@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import os
 import signal
 import time
@@ -101,3 +102,41 @@ def test_inline_unit_sees_the_callers_cancel() -> None:
         return len(calls) > 1  # lets the unit start, then asks it to stop
 
     assert run_units(wait_for_stop, [("wait",)], workers=1, cancel=cancel) == ["stopped"]
+
+
+def running_beside(hold: float) -> tuple[float, float, int]:
+    """(start, end, pid) of a unit that takes `hold` s."""
+    start = time.monotonic()
+    time.sleep(hold)
+    return start, time.monotonic(), os.getpid()
+
+
+def test_ahead_batches_leave_one_worker_free_until_collected(pool: WorkerPool) -> None:
+    first = pool.submit(running_beside, [(0.2,)] * 2, ahead=True)
+    second = pool.submit(running_beside, [(0.2,)] * 2, ahead=True)
+    time.sleep(2.0)  # this process "solves" meanwhile: the four units run one at a time
+    spans = sorted(first.collect() + second.collect())
+    assert all(end <= after[0] + 0.05 for (_, end, _), after in itertools.pairwise(spans))
+
+
+def test_collecting_an_ahead_batch_sends_the_rest_at_once(pool: WorkerPool) -> None:
+    batch = pool.submit(running_beside, [(0.4,)] * 4, ahead=True)
+    started = time.monotonic()
+    results = batch.collect()
+    assert time.monotonic() - started < 1.4  # two at a time once collected, not 4 x 0.4 s
+    assert len({pid for _, _, pid in results}) == 2
+
+
+def test_cancelling_an_ahead_batch_stops_it_and_the_pool_runs_on(pool: WorkerPool) -> None:
+    batch = pool.submit(wait_for_stop, [("wait",)] * 3, ahead=True)
+    time.sleep(0.3)
+    started = time.monotonic()
+    batch.cancel()
+    assert time.monotonic() - started < WAIT_LIMIT / 2
+    assert pool.run(wait_for_stop, [("quick",), ("quick",)]) == ["done", "done"]
+
+
+def test_an_inline_batch_runs_when_collected() -> None:
+    with WorkerPool(1) as inline:
+        batch = inline.submit(worker_pid, [(0.0,), (0.0,)], ahead=True)
+        assert batch.collect() == [os.getpid()] * 2
