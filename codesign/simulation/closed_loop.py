@@ -3,7 +3,8 @@
 Each task's trajectory is tracked by the joint controllers on the simulated plant
 (`codesign.simulation.plant`: the plant equation, the references and the control law), and what
 the simulation measures (energy, cost, tracking error, saturation) is set against what the
-optimiser predicted. Tasks are independent work units, so they run in worker processes.
+optimiser predicted. Tasks are independent: they are split into one work unit per worker, and
+each unit steps its tasks together (`codesign.simulation.plant.integrate_tasks`).
 """
 
 from __future__ import annotations
@@ -21,12 +22,12 @@ from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec
 from codesign.ocp.evaluation import CostWeights
 from codesign.ocp.results import SolveResult, TaskTrajectory
-from codesign.parallel import WorkerPool, run_units
+from codesign.parallel import WorkerPool, default_workers, run_units
 from codesign.simulation.plant import (
     Plant,
     Reference,
     build_plant,
-    integrate,
+    integrate_tasks,
     plant_model,
     step_references,
 )
@@ -151,12 +152,20 @@ def simulate_result(
     plant = build_plant(
         robot, result.actuators, payload_mass, weights, settings, friction_smoothing
     )
-    units = [
-        (_Job(plant, trajectory, np.asarray(task.target, dtype=float), _start(trajectory)),)
+    jobs = [
+        _Job(plant, trajectory, np.asarray(task.target, dtype=float), _start(trajectory))
         for trajectory, task in zip(result.tasks, tasks, strict=True)
     ]
-    outcomes = run_units(_run_job, units, workers=workers, pool=pool)
-    simulations = tuple(sim for sim in outcomes if sim is not None)
+    chunks = _chunks(len(jobs), [job.trajectory.duration for job in jobs], pool, workers)
+    outcomes = run_units(
+        _run_jobs, [(tuple(jobs[i] for i in chunk),) for chunk in chunks], workers=workers,
+        pool=pool,
+    )  # fmt: skip
+    by_task: list[TaskSimulation | None] = [None] * len(jobs)
+    for chunk, simulated in zip(chunks, outcomes, strict=True):
+        for index, simulation in zip(chunk, simulated or (), strict=False):
+            by_task[index] = simulation
+    simulations = tuple(sim for sim in by_task if sim is not None)
     energy = [sim.energy_rel_error for sim in simulations]
     cost = [sim.cost_rel_error for sim in simulations]
     return SimulationReport(
@@ -213,12 +222,40 @@ def _start(trajectory: TaskTrajectory) -> FloatArray:
 
 
 def _run_job(job: _Job) -> TaskSimulation:
-    """Simulate one work unit (module level, so worker processes can run it)."""
-    steps = max(1, round(job.trajectory.duration * job.plant.settings.rate))
-    dt = job.trajectory.duration / steps
-    reference = step_references(job.plant, job.trajectory, steps)
-    q, v, demand, applied = integrate(job.plant, reference, job.initial_state, dt)
-    return _measure(job, reference, dt, q, v, demand, applied)
+    """Simulate one task in this process."""
+    return _run_jobs((job,))[0]
+
+
+def _run_jobs(jobs: tuple[_Job, ...]) -> list[TaskSimulation]:
+    """Simulate a work unit's tasks, stepped together (`integrate_tasks`); module level, so
+    worker processes can run it. Every job shares the first one's plant."""
+    plant = jobs[0].plant
+    steps = [max(1, round(job.trajectory.duration * plant.settings.rate)) for job in jobs]
+    dts = [job.trajectory.duration / count for job, count in zip(jobs, steps, strict=True)]
+    references = [
+        step_references(plant, job.trajectory, count)
+        for job, count in zip(jobs, steps, strict=True)
+    ]
+    runs = integrate_tasks(plant, references, [job.initial_state for job in jobs], dts)
+    return [
+        _measure(job, reference, dt, *run)
+        for job, reference, dt, run in zip(jobs, references, dts, runs, strict=True)
+    ]
+
+
+def _chunks(
+    count: int, durations: Sequence[float], pool: WorkerPool | None, workers: int | None
+) -> list[list[int]]:
+    """Task indices split into one work unit per worker, of about equal simulated time
+    (longest first, dealt out back and forth)."""
+    units = pool.workers if pool is not None else (workers or default_workers())
+    units = max(1, min(units, count))
+    chunks: list[list[int]] = [[] for _ in range(units)]
+    longest_first = sorted(range(count), key=lambda i: -durations[i])
+    for rank, index in enumerate(longest_first):
+        lap, seat = divmod(rank, units)
+        chunks[seat if lap % 2 == 0 else units - 1 - seat].append(index)
+    return chunks
 
 
 def _measure(

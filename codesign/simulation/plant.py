@@ -50,7 +50,15 @@ from codesign.simulation.settings import SimulationSettings
 
 FloatArray = npt.NDArray[np.float64]
 
-__all__ = ["Plant", "Reference", "build_plant", "integrate", "plant_model", "step_references"]
+__all__ = [
+    "Plant",
+    "Reference",
+    "build_plant",
+    "integrate",
+    "integrate_tasks",
+    "plant_model",
+    "step_references",
+]
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -154,41 +162,77 @@ def integrate(
     Returns:
         q and v, shape (S + 1, nv); the demanded and the applied (clipped) tau_m, shape (S, nv).
     """
+    return integrate_tasks(plant, [reference], [initial_state], [dt])[0]
+
+
+def integrate_tasks(
+    plant: Plant,
+    references: Sequence[Reference],
+    initial_states: Sequence[FloatArray],
+    dts: Sequence[float],
+) -> list[tuple[FloatArray, FloatArray, FloatArray, FloatArray]]:
+    """`integrate` for several tasks on one plant, stepped together.
+
+    The control law's array operations run once per step on every task still running (tasks
+    ordered by step count, so the running ones are a leading block): in Python each operation
+    costs about a microsecond whatever the array's size, so stepping the tasks together costs
+    little more than stepping one. Only the articulated-body algorithm runs task by task. Each
+    task gets exactly the operations it would get alone.
+    """
     model, drive, nv = plant.model, plant.drive, plant.model.nv
-    data, aba, smoothing = model.createData(), pin.aba, plant.friction_smoothing
-    steps = reference.tau_ff.shape[0]
-    q_hist, v_hist = np.empty((steps + 1, nv)), np.empty((steps + 1, nv))
-    demand, applied = np.empty((steps, nv)), np.empty((steps, nv))
-    q, v = initial_state[:nv].copy(), initial_state[nv:].copy()
-    q_hist[0], v_hist[0] = q, v
+    count = len(references)
+    order = sorted(range(count), key=lambda j: -references[j].tau_ff.shape[0])
+    steps = np.array([references[j].tau_ff.shape[0] for j in order])
     kp = plant.settings.position_gain
-    command = reference.v + kp * reference.q[:-1]  # v_cmd = command - K_p q
+    command = np.zeros((steps[0], count, nv))  # v_cmd = command - K_p q, per step and task
+    gain, feed_forward = np.zeros_like(command), np.zeros_like(command)
+    for row, j in enumerate(order):
+        reference = references[j]
+        command[: steps[row], row] = reference.v + kp * reference.q[:-1]
+        gain[: steps[row], row] = reference.gain
+        feed_forward[: steps[row], row] = reference.tau_ff
+    state = np.array([initial_states[j] for j in order], dtype=float).reshape(count, 2 * nv)
+    q, v = state[:, :nv].copy(), state[:, nv:].copy()
+    dt = np.array([float(dts[j]) for j in order])[:, None]
+    q_hist, v_hist = np.empty((steps[0] + 1, count, nv)), np.empty((steps[0] + 1, count, nv))
+    demand, applied = np.empty_like(command), np.empty_like(command)
+    q_hist[0], v_hist[0] = q, v
     ratio, k2 = drive.gear_ratio, drive.motor_constant**2
     peak, stall = PEAK_TORQUE_FACTOR * drive.nominal_torque, drive.stall_torque
     low_peak, low_stall = -peak, -stall
-    tau, w, bound, scratch = np.empty(nv), np.empty(nv), np.empty(nv), np.empty(nv)
-    rows = zip(command, reference.gain, reference.tau_ff, demand, applied, strict=True)
-    for i, (target, gain, feed_forward, demanded, clipped) in enumerate(rows, start=1):
-        np.multiply(q, -kp, out=tau)
-        tau += target
-        tau -= v
-        tau *= gain
-        tau += feed_forward
-        demanded[:] = tau
-        np.multiply(v, ratio, out=w)
-        np.minimum(tau, peak, out=tau)
-        np.maximum(tau, low_peak, out=tau)
-        np.multiply(w, k2, out=scratch)  # K_m^2 w_m; the voltage envelope is clipped last
-        np.subtract(stall, scratch, out=bound)
-        np.minimum(tau, bound, out=tau)
-        np.subtract(low_stall, scratch, out=bound)
-        np.maximum(tau, bound, out=tau)
-        clipped[:] = tau
-        np.subtract(tau, friction_torque(drive, w, smoothing), out=scratch)
-        scratch *= ratio
-        np.multiply(aba(model, data, q, v, scratch), dt, out=scratch)
-        v += scratch
-        np.multiply(v, dt, out=scratch)
-        q += scratch
-        q_hist[i], v_hist[i] = q, v
-    return q_hist, v_hist, demand, applied
+    data, aba, smoothing = model.createData(), pin.aba, plant.friction_smoothing
+    tau, w, bound, scratch = (np.empty((count, nv)) for _ in range(4))
+    running = np.searchsorted(-steps, -np.arange(1, steps[0] + 1), side="right")
+    for i, n in enumerate(running, start=1):
+        qn, vn, t, wn, b, sn, h = q[:n], v[:n], tau[:n], w[:n], bound[:n], scratch[:n], dt[:n]
+        np.multiply(qn, -kp, out=t)
+        t += command[i - 1, :n]
+        t -= vn
+        t *= gain[i - 1, :n]
+        t += feed_forward[i - 1, :n]
+        demand[i - 1, :n] = t
+        np.multiply(vn, ratio, out=wn)
+        np.minimum(t, peak, out=t)
+        np.maximum(t, low_peak, out=t)
+        np.multiply(wn, k2, out=sn)  # K_m^2 w_m; the voltage envelope is clipped last
+        np.subtract(stall, sn, out=b)
+        np.minimum(t, b, out=t)
+        np.subtract(low_stall, sn, out=b)
+        np.maximum(t, b, out=t)
+        applied[i - 1, :n] = t
+        np.subtract(t, friction_torque(drive, wn, smoothing), out=sn)
+        sn *= ratio
+        acceleration = np.array([aba(model, data, q[j], v[j], sn[j]) for j in range(n)])
+        np.multiply(acceleration, h, out=sn)
+        vn += sn
+        np.multiply(vn, h, out=sn)
+        qn += sn
+        q_hist[i, :n], v_hist[i, :n] = qn, vn
+    outputs: list = [None] * count
+    for row, j in enumerate(order):
+        last = steps[row]
+        outputs[j] = tuple(
+            np.ascontiguousarray(trace[: last + extra, row])
+            for trace, extra in ((q_hist, 1), (v_hist, 1), (demand, 0), (applied, 0))
+        )
+    return outputs

@@ -26,6 +26,7 @@ from codesign.simulation.closed_loop import (
     simulate_result,
     simulate_trajectory,
 )
+from codesign.simulation.plant import build_plant, integrate_tasks, step_references
 from codesign.solvers.solve import ProblemSetup, evaluate_baseline, optimise_trajectories
 
 PAYLOAD = 0.25
@@ -253,3 +254,26 @@ def test_bad_input_is_an_error(
             settings=SimulationSettings(rate=0.0),
             workers=1,
         )
+
+
+def test_tasks_stepped_together_match_each_stepped_alone(
+    arm3: RobotModel, tasks: tuple[TaskSpec, ...], actuators: list[ActuatorParameters], solved
+) -> None:
+    """Tasks of different lengths in one `integrate_tasks` call get exactly their lone runs."""
+    plant = build_plant(arm3, actuators, PAYLOAD, WEIGHTS, SimulationSettings(), 1.0)
+    trajectories = [solved.tasks[0], solved.tasks[1], _coasting_trajectory(
+        solved.tasks[0].q[0], solved.tasks[0].v[0] + 0.3, 0.05
+    )]  # fmt: skip
+    references, starts, dts = [], [], []
+    for trajectory in trajectories:
+        steps = round(trajectory.duration * plant.settings.rate)
+        references.append(step_references(plant, trajectory, steps))
+        starts.append(np.concatenate([trajectory.q[0], trajectory.v[0]]))
+        dts.append(trajectory.duration / steps)
+    assert len({reference.tau_ff.shape[0] for reference in references}) == 3
+    together = integrate_tasks(plant, references, starts, dts)
+    for reference, start, dt, run in zip(references, starts, dts, together, strict=True):
+        alone = integrate_tasks(plant, [reference], [start], [dt])[0]
+        for mine, theirs in zip(run, alone, strict=True):
+            np.testing.assert_array_equal(mine, theirs)
+        assert run[0].shape == (reference.tau_ff.shape[0] + 1, arm3.nv)
