@@ -26,13 +26,12 @@ def run_one(workers: int, points: int, tasks: int, *, reuse: bool = False) -> di
     """One study in this process (`reuse`: a second one on the first one's worker pool, timed
     alone, as a long-lived front end runs its studies)."""
     started = time.perf_counter()
-    from codesign.parallel import WorkerPool
     from sessions import default_session, with_overrides
-    from sessions.runs.studies import StudyKind, run_study
+    from sessions.runs.studies import StudyKind, run_study, study_pool
 
     spec = with_overrides(default_session(), tasks=tasks)
     values = tuple(float(v) for v in np.logspace(-1, 4, points))
-    with WorkerPool(workers) as pool:
+    with study_pool(workers) as pool:  # the pool `run_study` opens itself
         if reuse:
             run_study(spec, StudyKind.W_T, values=values, pool=pool)
             started = time.perf_counter()

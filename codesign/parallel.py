@@ -77,6 +77,9 @@ class WorkerPool:
         workers: Local worker processes; None = one per core; 1 = run in this process.
         cluster: A Dask scheduler address (`tcp://host:port`); None = local.
         preload: Modules each worker imports as it starts (its units' modules, say).
+        participate: This process is one of the `workers` in `run` (it solves units itself
+            while the others run in `workers - 1` processes): for a caller with nothing else to
+            do meanwhile, it saves a process start and keeps this process's compiled solvers.
     """
 
     def __init__(
@@ -85,9 +88,11 @@ class WorkerPool:
         *,
         cluster: str | None = None,
         preload: Sequence[str] = (),
+        participate: bool = False,
     ) -> None:
         self.workers = workers or default_workers()
         self.cluster = cluster
+        self.participate = participate
         self._preload = tuple(preload)
         self._executor: ProcessPoolExecutor | None = None
         self._stop: Any = None  # a multiprocessing Event, shared with the workers
@@ -98,6 +103,12 @@ class WorkerPool:
         """Whether units run in this process."""
         return self.cluster is None and self.workers <= 1
 
+    @property
+    def processes(self) -> int:
+        """Local worker processes the pool spawns (one less than `workers` if this process
+        participates)."""
+        return self.workers - 1 if self.participate else self.workers
+
     def start(self) -> WorkerPool:
         """Spawn the local workers now, so they start while this process prepares the work
         (otherwise the first parallel `run` spawns them); nothing to do inline or on Dask."""
@@ -105,12 +116,12 @@ class WorkerPool:
             context = multiprocessing.get_context("spawn")
             self._stop = context.Event()
             self._executor = ProcessPoolExecutor(
-                self.workers,
+                self.processes,
                 mp_context=context,
                 initializer=ignore_interrupts,
                 initargs=(self._stop, self._preload),
             )
-            for _ in range(self.workers):  # a submit with no idle worker spawns one
+            for _ in range(self.processes):  # a submit with no idle worker spawns one
                 self._executor.submit(_ready)
         return self
 
@@ -149,6 +160,8 @@ class WorkerPool:
             cancel: Polled between completions; True drops pending units and tells running
                 ones to stop (they return their best point, kept like any other result).
         """
+        if self.participate and self._local_executor(len(arguments)) is not None:
+            return _run_beside(self, function, arguments, on_done, cancel)
         return self.submit(function, arguments).collect(on_done=on_done, cancel=cancel)
 
     def submit(
@@ -168,7 +181,7 @@ class WorkerPool:
         if batch.local:
             if ahead:
                 if self._ahead is None:
-                    self._ahead = _AheadFeeder(max(self.workers - 1, 1))
+                    self._ahead = _AheadFeeder(max(self.processes - 1, 1))
                 self._ahead.add(batch)
             else:
                 batch.send_rest()
@@ -358,6 +371,112 @@ def _unit(function: Callable[..., Result], *args: Any) -> Result | None:
     if cancel is not None and cancel():
         return None
     return function(*args)
+
+
+def _run_beside(
+    pool: WorkerPool,
+    function: Callable[..., Result],
+    arguments: Sequence[tuple[Any, ...]],
+    on_done: Callable[[int, Result], None] | None,
+    cancel: Callable[[], bool] | None,
+) -> list[Result | None]:
+    """`WorkerPool.run` with this process solving units beside the worker processes: both
+    take the next unit from one counter; `on_done` is called in this thread only (the workers'
+    results between this process's units)."""
+    executor, stop = pool._executor, pool._stop
+    assert executor is not None
+    stop.clear()
+    claims, lock, halt = iter(range(len(arguments))), threading.Lock(), threading.Event()
+    futures: dict[Future, int] = {}
+
+    def claim() -> int | None:
+        with lock:
+            return None if halt.is_set() else next(claims, None)
+
+    def feed() -> None:  # keeps every worker process busy (a thread)
+        running: set[Future] = set()
+        while True:
+            running = {future for future in running if not future.done()}
+            if len(running) >= pool.processes:
+                wait(running, timeout=POLL_INTERVAL, return_when=FIRST_COMPLETED)
+                continue
+            index = claim()
+            if index is None:
+                return
+            try:
+                future = executor.submit(_unit, function, *arguments[index])
+            except RuntimeError:  # the pool was closed
+                return
+            with lock:
+                futures[future] = index
+            running.add(future)
+
+    results: list[Result | None] = [None] * len(arguments)
+    failure: list[BaseException] = []
+
+    def stopping() -> bool:
+        """The unit's cancel check (called at every solver iteration): passes the workers'
+        finished results on, and the caller's cancel to the workers as it fires."""
+        try:
+            _deliver_finished(futures, lock, results, on_done)
+            if cancel is not None and not stop.is_set() and cancel():
+                halt.set()
+                stop.set()
+        except BaseException as error:  # raised below, once the solve has unwound
+            failure.append(error)
+            halt.set()
+            stop.set()
+        return stop.is_set()
+
+    feeder = threading.Thread(target=feed, name="beside", daemon=True)
+    feeder.start()
+    previous, _UNIT_CANCEL[0] = _UNIT_CANCEL[0], stopping
+    try:
+        while not stopping() and (index := claim()) is not None:
+            results[index] = function(*arguments[index])
+            if failure:
+                raise failure[0]
+            if on_done is not None:
+                on_done(index, results[index])
+        if failure:
+            raise failure[0]
+        halt.set()
+        feeder.join()
+        _collect(_undelivered(futures, lock), results, on_done, cancel, stop)
+    except BaseException:
+        halt.set()
+        feeder.join()
+        pending = set(_undelivered(futures, lock))
+        _stop_units(stop, pending)
+        wait(pending)
+        raise
+    finally:
+        _UNIT_CANCEL[0] = previous
+    return results
+
+
+def _undelivered(futures: dict[Future, int], lock: threading.Lock) -> dict[Future, int]:
+    with lock:
+        return dict(futures)
+
+
+def _deliver_finished(
+    futures: dict[Future, int],
+    lock: threading.Lock,
+    results: list,
+    on_done: Callable[[int, Any], None] | None,
+) -> None:
+    """Pass the workers' finished results on (and forget them)."""
+    with lock:
+        finished = [(f, i) for f, i in futures.items() if f.done()]
+        for future, _ in finished:
+            del futures[future]
+    for future, index in finished:
+        if future.cancelled():
+            continue
+        results[index] = future.result()
+        if on_done is not None and results[index] is not None:
+            on_done(index, results[index])
 
 
 def _run_inline(

@@ -163,6 +163,12 @@ def _point(value: float, result: SolveResult) -> StudyPoint:
     )
 
 
+def study_pool(workers: int | None = None, *, cluster: str | None = None) -> WorkerPool:
+    """The pool a study runs on: `workers` points at a time, this process solving one of them
+    (it has nothing else to do meanwhile, and so the study starts one process fewer)."""
+    return WorkerPool(workers, cluster=cluster, preload=(__name__,), participate=True)
+
+
 def run_study(
     spec: SessionSpec,
     kind: StudyKind,
@@ -177,13 +183,12 @@ def run_study(
 ) -> StudyResult:
     """Run every point of a study not already in the store; bad input raises before any solve.
 
-    Points run on `pool` (left open) or on a pool of `workers` processes (or the Dask
-    `cluster`) opened for the study.
+    Points run on `pool` (left open) or on a `study_pool` of `workers` (or the Dask `cluster`)
+    opened for the study.
     """
     with ExitStack() as closing:
         if pool is None:
-            own = WorkerPool(workers, cluster=cluster, preload=(__name__,))
-            pool = closing.enter_context(own)
+            pool = closing.enter_context(study_pool(workers, cluster=cluster))
         return _run_study(spec, kind, values, store, pool, on_point, cancel)
 
 

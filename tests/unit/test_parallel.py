@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import multiprocessing
 import os
 import signal
 import time
@@ -140,3 +141,36 @@ def test_an_inline_batch_runs_when_collected() -> None:
     with WorkerPool(1) as inline:
         batch = inline.submit(worker_pid, [(0.0,), (0.0,)], ahead=True)
         assert batch.collect() == [os.getpid()] * 2
+
+
+def test_a_participating_pool_solves_beside_one_process_fewer() -> None:
+    streamed: list[int] = []
+    others = {child.pid for child in multiprocessing.active_children()}  # other tests' pools
+    with WorkerPool(2, participate=True) as beside:
+        results = beside.run(
+            echo_pid_after, [(i, 0.2) for i in range(6)], on_done=lambda i, r: streamed.append(i)
+        )
+        workers = {child.pid for child in multiprocessing.active_children()} - others
+    assert [index for index, _ in results] == list(range(6))
+    pids = {pid for _, pid in results}
+    assert os.getpid() in pids and len(pids) == 2 and len(workers) == 1
+    assert sorted(streamed) == list(range(6))
+
+
+def test_a_participating_pool_passes_a_cancel_to_its_workers() -> None:
+    finished: list[int] = []
+    with WorkerPool(2, participate=True) as beside:
+        started = time.monotonic()
+        results = beside.run(
+            wait_for_stop,
+            [("quick",), ("wait",), ("wait",), ("wait",)],
+            on_done=lambda index, result: finished.append(index),
+            cancel=lambda: bool(finished),
+        )
+    assert time.monotonic() - started < WAIT_LIMIT / 2
+    assert "timed out" not in results and results[0] == "done"
+
+
+def echo_pid_after(index: int, delay: float) -> tuple[int, int]:
+    time.sleep(delay)
+    return index, os.getpid()
