@@ -52,7 +52,7 @@ class Runner(Protocol):
         on_point: PointCallback,
         cancel: Callable[[], bool],
     ) -> StudyResult:
-        """Run the study's points not already stored, one after another; stop when `cancel()`.
+        """Run the study's points not already stored; stop when `cancel()`.
 
         Raises:
             CodesignError: Bad input (before any point), or the study could not go on.

@@ -231,7 +231,7 @@ class SessionController:
         return True
 
     def start_study(self, kind: StudyKind, values: tuple[float, ...] | None) -> StudyJob:
-        """Accept a study of `kind` over `values` (None: the defaults), run point by point.
+        """Accept a study of `kind` over `values` (None: the defaults).
 
         Raises:
             SessionError: A study is going on.

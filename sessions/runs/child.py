@@ -21,7 +21,13 @@ from typing import Any
 from codesign import errors
 from sessions import errors as session_errors
 from sessions.runs.pipeline import EventCallback, PipelineOutcome, Stage, run_pipeline
-from sessions.runs.studies import StudyKind, StudyPoint, StudyResult, run_study
+from sessions.runs.studies import (
+    StudyKind,
+    StudyPoint,
+    StudyResult,
+    run_study,
+    study_workers,
+)
 from sessions.spec import SessionSpec
 from sessions.store import open_store
 
@@ -66,8 +72,8 @@ class ChildProcessRunner:
         on_point: Callable[[int, int, StudyPoint], None],
         cancel: Callable[[], bool],
     ) -> StudyResult:
-        """`run_study` on `spec` in a child, point after point (the points stream into the
-        store when given; a rerun skips them); each finished point reaches `on_point`.
+        """`run_study` on `spec` in a child (the points stream into the store when given; a
+        rerun skips them); each finished point reaches `on_point`.
 
         Raises:
             CodesignError: Bad input (reported before any point), or the child died.
@@ -101,7 +107,8 @@ def study_work(
     send: Send,
     cancel: Callable[[], bool],
 ) -> StudyResult:
-    """The study (runs in the child), its points solved in the child one after another."""
+    """The study (runs in the child): one point per core at a time when they fit in memory
+    together, else one after another (the size check before the child allowed one)."""
 
     def point_done(done: int, total: int, point: StudyPoint) -> None:
         send((done, total, point))
@@ -112,7 +119,7 @@ def study_work(
             kind,
             values=values,
             store=store,
-            workers=1,  # the size check allowed one point at a time
+            workers=study_workers(spec, kind, values),
             on_point=point_done,
             cancel=cancel,
         )
