@@ -1,0 +1,152 @@
+"""What runs inside a pool's work units, and the loops every pool shares: a unit's cancel check,
+the worker initializer, collecting futures as they finish, and the inline and Dask runners."""
+
+from __future__ import annotations
+
+import importlib
+import os
+import signal
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, wait
+from typing import Any, TypeVar
+
+from codesign.errors import EnvironmentProblem
+
+Result = TypeVar("Result")
+
+POLL_INTERVAL = 0.2
+"""How often a pool run checks its caller's `cancel`, s."""
+
+
+def default_workers() -> int:
+    """As many workers as this process may use cores."""
+    try:
+        return max(len(os.sched_getaffinity(0)), 1)
+    except AttributeError:  # not on Linux
+        return max(os.cpu_count() or 1, 1)
+
+
+UNIT_CANCEL: list[Callable[[], bool] | None] = [None]
+"""The cancel check of the work unit running in this process (see `unit_cancel`)."""
+
+
+def unit_cancel() -> Callable[[], bool] | None:
+    """The cancel check a work unit passes to its solver.
+
+    In a pool worker it is the pool's stop event, set by the parent as soon as its own cancel
+    fires, so a unit in progress stops at its next solver iteration instead of running to the
+    end; run inline it is the caller's cancel. None outside `run_units` (and on Dask).
+    """
+    return UNIT_CANCEL[0]
+
+
+def ignore_interrupts(stop: Any = None, preload: Sequence[str] = ()) -> None:
+    """Pool initializer: Ctrl-C is the parent's to handle (it cancels and keeps results);
+    `stop` (an Event) becomes this worker's `unit_cancel`; `preload` names modules to import
+    now, while the parent is still preparing the work."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if stop is not None:
+        UNIT_CANCEL[0] = stop.is_set
+    for module in preload:
+        importlib.import_module(module)
+
+
+def collect_units(
+    futures: dict[Future, int],
+    results: list,
+    on_done: Callable[[int, Any], None] | None,
+    cancel: Callable[[], bool] | None,
+    stop: Any,
+) -> None:
+    """Results as they finish; on cancel, pending units are dropped and running ones told to
+    stop. Returns only when every unit has ended, so the pool's next run starts clean."""
+    pending = set(futures)
+    try:
+        while pending:
+            done, pending = wait(pending, timeout=POLL_INTERVAL, return_when=FIRST_COMPLETED)
+            for future in (f for f in done if not f.cancelled()):
+                index = futures[future]
+                results[index] = future.result()
+                if on_done is not None and results[index] is not None:
+                    on_done(index, results[index])
+            if cancel is not None and not stop.is_set() and cancel():
+                stop_units(stop, pending)
+    except BaseException:  # Ctrl-C, a failed unit, a failing on_done: stop the rest first
+        stop_units(stop, pending)
+        wait(pending)
+        raise
+
+
+def stop_units(stop: Any, pending: set[Future]) -> None:
+    stop.set()
+    for future in pending:
+        future.cancel()
+
+
+def ready() -> None:
+    """A no-op unit: submitting one per worker makes the executor spawn them all."""
+
+
+def run_unit(function: Callable[..., Result], *args: Any) -> Result | None:
+    """Run one unit in a pool worker, or None if the pool was stopped before it began (the
+    executor hands a few units to its queue ahead, and those cannot be cancelled)."""
+    cancel = UNIT_CANCEL[0]
+    if cancel is not None and cancel():
+        return None
+    return function(*args)
+
+
+def run_inline(
+    function: Callable[..., Result],
+    arguments: Sequence[tuple[Any, ...]],
+    on_done: Callable[[int, Result], None] | None,
+    cancel: Callable[[], bool] | None,
+) -> list[Result | None]:
+    results: list[Result | None] = [None] * len(arguments)
+    previous, UNIT_CANCEL[0] = UNIT_CANCEL[0], cancel
+    try:
+        for index, args in enumerate(arguments):
+            if cancel is not None and cancel():
+                break
+            results[index] = function(*args)
+            if on_done is not None:
+                on_done(index, results[index])
+    finally:
+        UNIT_CANCEL[0] = previous
+    return results
+
+
+def run_on_dask(
+    function: Callable[..., Result],
+    arguments: Sequence[tuple[Any, ...]],
+    address: str,
+    on_done: Callable[[int, Result], None] | None,
+    cancel: Callable[[], bool] | None,
+) -> list[Result | None]:
+    try:
+        from dask.distributed import Client, as_completed
+    except ImportError:
+        raise EnvironmentProblem(
+            "--cluster needs dask.distributed, which is not installed",
+            hint="pip install 'codesign-tui[cluster]'",
+        ) from None
+    try:
+        client = Client(address, timeout=10)
+    except (OSError, TimeoutError) as error:
+        raise EnvironmentProblem(
+            f"cannot reach the Dask scheduler at {address} ({error})",
+            hint="check the address and that the scheduler is running",
+        ) from None
+    results: list[Result | None] = [None] * len(arguments)
+    with client:
+        futures = [client.submit(function, *args, pure=False) for args in arguments]
+        index_of = {future.key: index for index, future in enumerate(futures)}
+        for future in as_completed(futures):
+            index = index_of[future.key]
+            results[index] = future.result()
+            if on_done is not None:
+                on_done(index, results[index])
+            if cancel is not None and cancel():
+                client.cancel(futures)
+                break
+    return results
