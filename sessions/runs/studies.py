@@ -226,7 +226,9 @@ def _run_study(
     run_id = None
     if store is not None:
         run_id = store.start_run(dump_session(spec), spec.name, software_versions())
-    todo = [value for value in values if _stage_name(kind, value) not in done]
+    todo = _longest_first(
+        spec, kind, [value for value in values if _stage_name(kind, value) not in done]
+    )
     points: dict[float, StudyPoint] = {
         value: done[_stage_name(kind, value)] for value in values if value not in todo
     }
@@ -265,6 +267,21 @@ def _run_study(
             store.finish_run(run_id, status)
     ordered = tuple(points[value] for value in values if value in points)
     return StudyResult(kind, inputs.robot.joint_names, ordered, run_id)
+
+
+def _longest_first(spec: SessionSpec, kind: StudyKind, values: list[float]) -> list[float]:
+    """The points by their estimated solve time, longest first (`estimate_size`), so the
+    last points to finish are short ones and no worker waits long for another (an N_t or N_p
+    study; the points of the others are of one size and keep their order)."""
+    if kind not in (StudyKind.N_T, StudyKind.N_P):
+        return values
+    joints = load_session_robot(spec).nv
+
+    def wall_time(value: float) -> float:
+        size = session_size(study_spec(spec, kind, value), joints, workers=1)
+        return estimate_size(size).wall_time
+
+    return sorted(values, key=wall_time, reverse=True)
 
 
 def _stage_name(kind: StudyKind, value: float) -> str:
