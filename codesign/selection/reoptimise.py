@@ -21,6 +21,7 @@ import numpy as np
 
 from codesign.model.actuation import ActuatorParameters
 from codesign.model.design import Design
+from codesign.model.ratings import DriveRatings
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec
 from codesign.ocp.assembly import combine_task_results
@@ -31,6 +32,8 @@ from codesign.solvers.solve import optimise_trajectories, prepare_tasks
 
 Job = tuple[ActuatorParameters, ...]
 """One design's actuators, per joint."""
+Ratings = tuple[DriveRatings, ...]
+"""One design's drive ratings, per joint (imposed as constraints)."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -46,11 +49,13 @@ class SolveContext:
 @dataclass(frozen=True, slots=True, eq=False)
 class FixedDesign:
     """One design whose tasks are to be optimised: its actuators, and optionally its continuous
-    design (carried into the result) and a warm start with one trajectory per task."""
+    design (carried into the result), a warm start with one trajectory per task and its drive
+    ratings as constraints (`codesign.model.ratings`)."""
 
     actuators: Job
     design: Design | None = None
     warm_start: SolveResult | None = None
+    ratings: Ratings | None = None
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -68,7 +73,7 @@ def _solve_unit(unit: _Unit) -> SolveResult:
     fixed = unit.design
     return optimise_trajectories(
         unit.robot, unit.tasks, fixed.actuators, design=fixed.design, setup=unit.setup,
-        warm_start=fixed.warm_start, cancel=unit_cancel(),
+        warm_start=fixed.warm_start, ratings=fixed.ratings, cancel=unit_cancel(),
     )  # fmt: skip
 
 
@@ -234,6 +239,7 @@ def reoptimise_all(
     context: SolveContext,
     jobs: Sequence[Job],
     *,
+    ratings: Sequence[Ratings] | None = None,
     workers: int | None,
     pool: WorkerPool | None,
     on_progress: Callable[[int, int], None] | None,
@@ -245,6 +251,7 @@ def reoptimise_all(
     Args:
         context: What the solves share.
         jobs: One design's actuators each.
+        ratings: Each design's drive ratings, imposed as constraints; None: none.
         workers: Processes when no pool is given (None: one per core; 1: this process).
         pool: The run's pool; its workers win over `workers`.
         on_progress: Called with (designs done, designs in total), first with (0, total).
@@ -260,8 +267,12 @@ def reoptimise_all(
 
     warm = context.warm_start
     designs = [
-        FixedDesign(job, warm_start=rescaled_warm_start(warm, [float(a.gear_ratio) for a in job]))
-        for job in jobs
+        FixedDesign(
+            job,
+            warm_start=rescaled_warm_start(warm, [float(a.gear_ratio) for a in job]),
+            ratings=rated,
+        )
+        for job, rated in zip(jobs, ratings or [None] * len(jobs), strict=True)
     ]
     results = optimise_fixed_designs(
         context.robot, context.tasks, designs, setup=context.setup, workers=workers, pool=pool,

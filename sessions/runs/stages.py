@@ -10,6 +10,7 @@ import dataclasses
 from collections.abc import Callable
 
 from codesign.errors import SelectionError
+from codesign.model.ratings import DriveRatings
 from codesign.ocp.results import SolveResult
 from codesign.parallel import run_units
 from codesign.selection.bom import bom_csv
@@ -183,18 +184,22 @@ def _simulation_sources(run: RunState) -> list[tuple[str, SolveResult]]:
     winner = run.selection.winner if run.selection is not None else None
     if winner is not None and winner.result is not None:
         sources.append((f"selected parts, N_p={points}", winner.result))
-        fine = _fine_reoptimisation(run, winner.result, 2 * (points - 1) + 1)
+        ratings = tuple(DriveRatings.of_parts(p.motor, p.gearhead) for p in winner.parts)
+        fine = _fine_reoptimisation(run, winner.result, 2 * (points - 1) + 1, ratings)
         if fine is not None and fine.status.usable:
             sources.append((f"selected parts, fine N_p={2 * (points - 1) + 1}", fine))
     return sources
 
 
-def _fine_reoptimisation(run: RunState, result: SolveResult, points: int) -> SolveResult | None:
-    """The selected parts' tasks re-optimised on `points` points, one work unit per task."""
+def _fine_reoptimisation(
+    run: RunState, result: SolveResult, points: int, ratings: tuple[DriveRatings, ...]
+) -> SolveResult | None:
+    """The selected parts re-optimised on a finer grid, with their ratings as constraints, one
+    work unit per task."""
     inputs = run.inputs
     transcription = dataclasses.replace(inputs.setup.transcription, points=points)
     setup = dataclasses.replace(inputs.setup, transcription=transcription)
-    parts = FixedDesign(tuple(result.actuators), warm_start=result)
+    parts = FixedDesign(tuple(result.actuators), warm_start=result, ratings=ratings)
     return optimise_fixed_designs(
         inputs.robot, inputs.tasks, [parts], setup=setup, pool=run.pool, cancel=run.cancel
     )[0]
