@@ -221,6 +221,20 @@ class _IterationRelay:
         self.offset += result.iterations + 1
 
 
+def reoptimise(context: SolveContext, job: Job, ratings: Ratings | None = None) -> SolveResult:
+    """Re-optimise every task with one design's actuators in this process, warm-started from
+    the co-design (what `reoptimise_all` does for each design on a pool).
+
+    With `ratings` the gearhead torque ratings and the max motor speed are constraints, so the
+    motion found is one the parts can deliver (`codesign.model.ratings`).
+    """
+    warm_start = rescaled_warm_start(context.warm_start, [float(a.gear_ratio) for a in job])
+    return optimise_trajectories(
+        context.robot, context.tasks, job, setup=context.setup, cancel=unit_cancel(),
+        warm_start=warm_start, ratings=ratings,
+    )  # fmt: skip
+
+
 def rescaled_warm_start(result: SolveResult, ratios: Sequence[float]) -> SolveResult:
     """The co-design's motion with motor torque and speed moved to the new gear ratios.
 
