@@ -42,6 +42,7 @@ from sessions.runs.pipeline import (
     Stage,
     StageFinished,
     StageIteration,
+    StagePhase,
     StageProgress,
     StageReport,
     StageStarted,
@@ -63,6 +64,7 @@ class BatchOptions:
     points: int | None = None
     seed: int | None = None
     w_t: float | None = None
+    validate_tasks: int | None = None
     skip: frozenset[Stage | Case] = frozenset()
     workers: int | None = None
     cluster: str | None = None
@@ -159,6 +161,7 @@ def run_batch(options: BatchOptions) -> ExitCode:
         points=options.points,
         seed=options.seed,
         w_t=options.w_t,
+        validate_tasks=options.validate_tasks,
     )
     size = check_session_size(spec, workers=1 if options.cluster else options.workers)
     if size.warning and not options.quiet:
@@ -168,11 +171,16 @@ def run_batch(options: BatchOptions) -> ExitCode:
         if session.bundled:
             ensure_folder(store_path.parent)
         outcome, stored = _run_with_store(spec, store_path, options)
+        summary = build_summary(outcome, stored=stored, store_path=store_path.absolute())
         if not options.quiet:
             solved = outcome.codesign.warnings if outcome.codesign is not None else ()
-            for warning in (*outcome.inputs.warnings, *solved, *thermal_warnings(outcome)):
+            for warning in (
+                *outcome.inputs.warnings,
+                *solved,
+                *thermal_warnings(outcome),
+                *summary["warnings"],
+            ):
                 report_line("warning", warning)
-        summary = build_summary(outcome, stored=stored, store_path=store_path.absolute())
         if options.out is not None:  # first: stdout may be a pipe that closes early (| head)
             write_batch_outputs(options.out, summary, outcome)
         print_summary(stdout_console(), summary, options.output)
@@ -286,6 +294,9 @@ class ProgressPrinter:
             self._line(f"{event.stage.value}: {detail}({event.done}/{event.total} done)")
         elif isinstance(event, StageFinished):
             self._line(f"{event.stage.value}: {event.status} in {event.wall_time:.2f} s")
+        elif isinstance(event, StagePhase):
+            rough = f" (rough estimate {event.estimate:.0f} s)" if event.estimate else ""
+            self._line(f"{event.stage.value}: {event.description}{rough}")
 
     def notice(self) -> None:
         """Say that Ctrl-C was seen and the run is stopping."""

@@ -18,9 +18,13 @@ from app.cli_render import (
     stdout_console,
 )
 from app.exit_codes import handled_errors
+from catalogues.errors import CatalogueError
 from catalogues.families import group_names
 from catalogues.family_summary import FamilySummary, family_summaries, group_summaries
 from catalogues.fits import FIT_TABLE_HEADER, MotorFits, fit_motors, fit_table_rows, fittable_motors
+from catalogues.friction import PAPER_PAIRINGS
+from catalogues.friction_table import FRICTION_TABLE_HEADER, friction_table_rows
+from catalogues.gearhead_mass import fit_gearhead_mass
 from catalogues.loading import load_catalogue
 from catalogues.records import Catalogue
 
@@ -102,7 +106,8 @@ def fit(
     ] = False,
     output: FormatOption = OutputFormat.TABLE,
 ) -> None:
-    """Print the five linear fits of motor parameters on motor mass (coefficients, R^2, range).
+    """Print the five linear fits of motor parameters on motor mass (coefficients, R^2, range),
+    then the friction regressions of each friction model and the gearhead mass fit.
 
     Rows that repeat one winding count once; the title gives rows and windings fitted.
     """
@@ -123,6 +128,8 @@ def fit(
                 f"motors with a mass; fitted mass range {_range(fits.mass_range)})"
             )
             print_table(console, FIT_TABLE_HEADER, fit_table_rows(fits), title=title)
+        if not each:
+            _print_drivetrain_fits(console, catalogue, family or None, voltage or None)
         return
     records = [
         {"family": label, **dataclasses.asdict(item)} if each else dataclasses.asdict(item)
@@ -134,6 +141,26 @@ def fit(
     else:
         keys = list(records[0])
         console.out(csv_text(keys, ([r[k] for k in keys] for r in records)), end="")
+
+
+def _print_drivetrain_fits(
+    console: Any, catalogue: Catalogue, families: list[str] | None, voltages: list[float] | None
+) -> None:
+    """The friction fits of every friction model and the gearhead mass fit, as tables."""
+    try:
+        friction_rows = friction_table_rows(catalogue, families, voltages)
+        gearhead = fit_gearhead_mass(catalogue, families, voltages, extra_pairings=PAPER_PAIRINGS)
+    except CatalogueError as error:
+        console.print(f"friction and gearhead mass fits: {error.message}")
+        return
+    title = "Friction fits per friction model (m: motor mass kg, n: ratio; R^2 in log space)"
+    print_table(console, FRICTION_TABLE_HEADER, friction_rows, title=title)
+    law = (
+        f"{gearhead.coefficient:.4g} m^{gearhead.mass_exponent:.3g} n^{gearhead.ratio_exponent:.3g}"
+    )
+    row = ("gearhead_mass", law, f"{gearhead.r_squared:.3f}", str(gearhead.count), "kg")
+    title = "Gearhead mass fit (catalogue.gearhead_mass_model = 'fitted'; R^2 in log space)"
+    print_table(console, ("quantity", "law", "R^2", "count", "unit"), (row,), title=title)
 
 
 def _family_fit(

@@ -10,20 +10,21 @@ import csv
 import io
 import json
 import math
+import os
 import sys
 from collections.abc import Iterable, Mapping, Sequence
 from enum import StrEnum
 from typing import Any
 
 from rich.console import Console
+from rich.measure import Measurement
 from rich.table import Table
 from rich.text import Text
 
+from app.column_format import format_columns
 from codesign.studies.compare import CASE_TITLES, Case
+from codesign.studies.validation import VALIDATION_TITLES
 from sessions.runs.batch_outputs import json_ready, summary_text
-
-SELECTION_ROWS_SHOWN = 10
-"""Ranked combinations shown in the terminal table (all of them go to ranking.csv)."""
 
 
 class OutputFormat(StrEnum):
@@ -34,13 +35,21 @@ class OutputFormat(StrEnum):
     JSON = "json"
 
 
+SELECTION_ROWS_SHOWN = 10
+"""Ranked combinations shown in the terminal table (all of them go to ranking.csv)."""
+SELECTION_TITLE = "Selection: ranked catalogue combinations"
+
+UNBOUNDED_WIDTH = 100_000
+"""Width offered when measuring a table's natural width."""
 PIPE_WIDTH = 200
 """Width tables are laid out for when stdout is not a terminal (a file or a pipe)."""
 
 
 def stdout_console() -> Console:
-    """The console for results: terminal width, or `PIPE_WIDTH` into a file or pipe."""
-    width = None if sys.stdout.isatty() else PIPE_WIDTH
+    """The console for results: terminal width, or into a file or pipe `$COLUMNS` when set,
+    else `PIPE_WIDTH`."""
+    columns = os.environ.get("COLUMNS", "")
+    width = None if sys.stdout.isatty() else int(columns) if columns.isdigit() else PIPE_WIDTH
     return Console(highlight=False, soft_wrap=True, width=width)
 
 
@@ -60,7 +69,8 @@ def report_line(prefix: str, message: str) -> None:
 
 
 def number(value: Any, digits: int = 4) -> str:
-    """A number for a table cell (`-` for missing or non-finite)."""
+    """A number in running text (`-` for missing or non-finite); table columns use
+    `format_columns`, which gives a column one precision."""
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
         return "-"
     if isinstance(value, int):
@@ -68,9 +78,7 @@ def number(value: Any, digits: int = 4) -> str:
     return f"{value:.{digits}g}"
 
 
-def print_table(
-    console: Console, header: Sequence[str], rows: Iterable[Sequence[str]], *, title: str = ""
-) -> None:
+def text_table(header: Sequence[str], rows: Iterable[Sequence[str]], *, title: str = "") -> Table:
     """A rich table of text cells; columns of numbers are right-aligned."""
     table = Table(title=title or None, title_justify="left", show_edge=False, pad_edge=False)
     cells = [list(row) for row in rows]
@@ -79,7 +87,57 @@ def print_table(
         table.add_column(Text(name), justify="right" if numeric else "left")
     for row in cells:
         table.add_row(*(Text(cell) for cell in row))
-    console.print(table)
+    return table
+
+
+def print_table(
+    console: Console, header: Sequence[str], rows: Iterable[Sequence[str]], *, title: str = ""
+) -> None:
+    """Print `text_table` of the cells."""
+    console.print(text_table(header, rows, title=title))
+
+
+def _fits(console: Console, table: Table) -> bool:
+    """Whether the table's natural width fits the console (else rich squeezes and wraps it)."""
+    unbounded = console.options.update(max_width=UNBOUNDED_WIDTH)
+    return Measurement.get(console, unbounded, table).maximum <= console.width
+
+
+def print_selection(console: Console, selection: Sequence[Mapping[str, Any]]) -> None:
+    """The ranked combinations, in the widest layout that fits the console: one row per rank
+    with every joint's parts; else the metrics, then the parts per rank with a column per
+    joint; else the parts one row per rank and joint (ranking.csv always has everything)."""
+    shown = selection[:SELECTION_ROWS_SHOWN]
+    _, header, rows = _selection_block(selection)
+    wide = text_table(header, format_columns(rows), title=SELECTION_TITLE)
+    if _fits(console, wide):
+        console.print(wide)
+        return
+    console.print(
+        text_table(header[:5], format_columns([row[:5] for row in rows]), title=SELECTION_TITLE)
+    )
+    joints = [part["joint"] for part in shown[0]["parts"]] if shown else []
+    by_joint = text_table(
+        ["rank", *joints],
+        [[str(entry["rank"]), *(_parts(part) for part in entry["parts"])] for entry in shown],
+        title="Parts per joint (motor/gearhead part numbers)",
+    )
+    console.print()
+    if _fits(console, by_joint):
+        console.print(by_joint)
+        return
+    long_rows = [  # the rank on its first joint's row only, so the ranks stand out
+        [str(entry["rank"]) if index == 0 else "", part["joint"], part["motor"], part["gearhead"]]
+        for entry in shown
+        for index, part in enumerate(entry["parts"])
+    ]
+    console.print(
+        text_table(["rank", "joint", "motor", "gearhead"], long_rows, title="Parts (part numbers)")
+    )
+
+
+def _parts(part: Mapping[str, Any]) -> str:
+    return f"{part['motor']}/{part['gearhead']}"
 
 
 def _is_number(text: str) -> bool:
@@ -120,7 +178,7 @@ def print_records(
         keys = [key for key, _ in columns]
         console.out(csv_text(keys, ([r[k] for k in keys] for r in records)), end="")
     else:
-        rows = ([_cell(record[key]) for key, _ in columns] for record in records)
+        rows = format_columns([[record[key] for key, _ in columns] for record in records])
         print_table(console, [label for _, label in columns], rows, title=title)
 
 
@@ -136,7 +194,10 @@ def print_summary(console: Console, summary: Mapping[str, Any], output: OutputFo
     for index, (title, header, rows) in enumerate(blocks):
         if index:
             console.print()
-        print_table(console, header, ([_cell(v) for v in row] for row in rows), title=title)
+        if title == SELECTION_TITLE:
+            print_selection(console, summary["selection"])
+        else:
+            print_table(console, header, format_columns(rows), title=title)
     hidden = len(summary.get("selection", ())) - SELECTION_ROWS_SHOWN
     if hidden > 0:
         console.print(f"... and {hidden} more combinations (see ranking.csv with --out)")
@@ -151,20 +212,42 @@ def _summary_blocks(summary: Mapping[str, Any]) -> list[_Block]:
     count = f"{summary['tasks']} tasks, {summary['points']} points"
     if "cases" in summary:
         rows = [
-            [CASE_TITLES[Case(name)], row["energy_J"], row["duration_s"], row["cost"]]
+            [
+                CASE_TITLES[Case(name)],
+                row["energy_J"],
+                row["duration_s"],
+                row["cost"],
+                row.get("missed", 0),
+                row.get("cost_on_target"),
+            ]
             for name, row in summary["cases"].items()
         ]
-        header = ["case", "energy [J]", "duration [s]", "cost"]
+        validation = summary.get("validation")
+        if validation is not None:
+            count += f"; held-out: {validation['tasks']} tasks, seed {validation['seed']}"
+            for label, row in validation["designs"].items():
+                cells = [row["energy_J"], row["duration_s"], row["cost"], row["missed"], None]
+                rows.append([VALIDATION_TITLES[label], *cells])
+        header = ["case", "energy [J]", "duration [s]", "cost", "missed (>1 mm)", "cost on target"]
         blocks.append((f"Table I: means over tasks ({count})", header, rows))
+        split_block = _energy_split_block(summary["cases"])
+        if split_block is not None:
+            blocks.append(split_block)
     if "design" in summary:
         rows = [[r["joint"], r["motor_mass_kg"], r["gear_ratio"]] for r in summary["design"]]
         blocks.append(("Table II: multi-task design", ["joint", "motor mass [kg]", "ratio"], rows))
+    if "multistart" in summary:
+        blocks.append(_multistart_block(summary["multistart"]))
     checks = summary.get("checks", {})
     simulation = summary.get("simulation", {})
     if checks or simulation:
-        rows = [[name, value] for name, value in {**checks, **simulation}.items()]
+        scalars = {k: v for k, v in {**checks, **simulation}.items() if not isinstance(v, list)}
+        rows = [[name, value] for name, value in scalars.items()]
         blocks.append(("Checks", ["check", "value"], rows))
     blocks += _fitted_thermal_blocks(summary.get("design", ()))
+    if summary.get("warnings"):
+        rows = [[index + 1, line] for index, line in enumerate(summary["warnings"])]
+        blocks.append(("Warnings", ["#", "warning"], rows))
     if "selection" in summary:
         blocks.append(_selection_block(summary["selection"]))
         blocks += _winner_margin_blocks(summary)
@@ -227,6 +310,50 @@ def _winner_margin_blocks(summary: Mapping[str, Any]) -> list[_Block]:
     return blocks
 
 
+def _multistart_block(multistart: Mapping[str, Any]) -> _Block:
+    """Every co-design start: its cost and the design it ended at, and the spread."""
+    grid = multistart["screen_points"]
+    where = f"screened at N_p = {grid}, best refined" if grid else "each solved in full"
+    title = (
+        f"Multistart: {multistart['starts']} starts ({where}); worst/best "
+        f"{number(multistart['worst_over_best'], 5)}"
+    )
+    if multistart.get("refined_cost") is not None:
+        title += f"; refined cost {number(multistart['refined_cost'])}"
+    rows = []
+    for entry in multistart["designs"]:
+        mark = " *" if entry["start"] == multistart["best_start"] else ""
+        final = ", ".join(
+            f"{r['motor_mass_kg']:.2f} kg/{r['gear_ratio']:.3g}" for r in entry["final"]
+        )
+        rows.append([f"{entry['start']}{mark}", entry["cost"] if entry["usable"] else None, final])
+    return (title, ["start", "cost", "design (mass/ratio per joint)"], rows)
+
+
+ENERGY_SPLIT_COLUMNS = (
+    ("copper", "copper"),
+    ("gear_coulomb", "gear + Coulomb"),
+    ("viscous", "viscous"),
+    ("mechanical", "mechanical"),
+    ("negative_discarded", "braking lost"),
+    ("total", "total"),
+)
+"""(summary key, column title) of the energy split table."""
+
+
+def _energy_split_block(cases: Mapping[str, Any]) -> _Block | None:
+    """Where each case's energy goes, J, means over tasks (None when no case has a split)."""
+    rows = [
+        [CASE_TITLES[Case(name)], *(row["energy_split_J"][key] for key, _ in ENERGY_SPLIT_COLUMNS)]
+        for name, row in cases.items()
+        if "energy_split_J" in row
+    ]
+    if not rows:
+        return None
+    header = ["case", *(f"{title} [J]" for _, title in ENERGY_SPLIT_COLUMNS)]
+    return ("Energy split: means over tasks (sums to Table I's energy)", header, rows)
+
+
 def _selection_block(selection: Sequence[Mapping[str, Any]]) -> _Block:
     """The ranked catalogue combinations (the first `SELECTION_ROWS_SHOWN`)."""
     joints = [part["joint"] for part in selection[0]["parts"]] if selection else []
@@ -239,21 +366,11 @@ def _selection_block(selection: Sequence[Mapping[str, Any]]) -> _Block:
             entry["energy_J"],
             entry["duration_s"],
             entry["actuator_mass_kg"],
-            *(f"{part['motor']}/{part['gearhead']}" for part in entry["parts"]),
+            *(_parts(part) for part in entry["parts"]),
         ]
         for entry in selection[:SELECTION_ROWS_SHOWN]
     ]
-    return ("Selection: ranked catalogue combinations", header, rows)
-
-
-def _cell(value: Any) -> str:
-    if isinstance(value, bool):
-        return "yes" if value else "no"
-    if isinstance(value, int | float) or value is None:
-        return number(value)
-    if isinstance(value, tuple | list):
-        return ", ".join(str(item) for item in value)
-    return str(value)
+    return (SELECTION_TITLE, header, rows)
 
 
 def _csv_cell(value: Any) -> Any:

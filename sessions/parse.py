@@ -14,6 +14,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from catalogues.friction import FRICTION_MODELS
+from catalogues.gearhead_mass import GEARHEAD_MASS_MODELS
 from codesign.model.bundled import bundled_robot_names, resolve_robot_source
 from sessions.errors import SessionError
 from sessions.spec import (
@@ -257,6 +259,8 @@ def _robot(table: _Table, base_dir: Path) -> RobotSpec:
 def _tasks(table: _Table, base_dir: Path) -> TasksSpec:
     generator = table.table("generate")
     listed = tuple(_listed_task(entry) for entry in table.tables("list"))
+    validation_count = table.integer("validation_count", 0, low=0)
+    validation_seed = table.integer("validation_seed", None, low=0)
     table.close()
     generate = None
     if generator is not None:
@@ -277,7 +281,18 @@ def _tasks(table: _Table, base_dir: Path) -> TasksSpec:
     names = [task.name for task in listed if task.name is not None]
     if len(set(names)) != len(names):
         raise table.fail("list", "task names must be unique")
-    return TasksSpec(listed=listed, generate=generate)
+    if generate is not None and validation_seed == generate.seed:
+        raise table.fail(
+            "validation_seed",
+            f"equals generate.seed ({generate.seed}): the held-out tasks would be the same tasks",
+            hint="choose another seed, or leave validation_seed out (generate.seed + 1)",
+        )
+    return TasksSpec(
+        listed=listed,
+        generate=generate,
+        validation_count=validation_count,
+        validation_seed=validation_seed,
+    )
 
 
 def _listed_task(table: _Table) -> ListedTask:
@@ -309,9 +324,16 @@ def _transcription(table: _Table, base_dir: Path) -> TranscriptionSpec:
             power_smoothing=table.number("power_smoothing"),
             friction_smoothing=table.number("friction_smoothing"),
             duration_bounds=table.bounds("duration_bounds"),
+            baseline_accel_fraction=table.number("baseline_accel_fraction"),
         )
     )
     table.close()
+    if not spec.baseline_accel_fraction <= 0.5:
+        raise table.fail(
+            "baseline_accel_fraction",
+            f"expected a number in (0, 0.5], got {spec.baseline_accel_fraction}",
+            hint="the share of the trapezoid spent accelerating; 0.5 is a triangle",
+        )
     low, high = spec.duration_bounds
     if not low <= spec.initial_duration <= high:
         raise table.fail("initial_duration", f"must lie within duration_bounds [{low}, {high}]")
@@ -354,8 +376,11 @@ def _catalogue(table: _Table, base_dir: Path) -> CatalogueSpec:
         else _file(table, "friction_file", friction, base_dir),
         **_given(
             motor_families=table.texts("motor_families"),
+            selection_families=table.texts("selection_families"),
             voltages=table.numbers("voltages", _ABSENT, positive=True, empty=True),
             neighbours=table.integer("neighbours", low=2),
+            friction_model=table.text("friction_model", choices=FRICTION_MODELS),
+            gearhead_mass_model=table.text("gearhead_mass_model", choices=GEARHEAD_MASS_MODELS),
         ),
     )
     table.close()
@@ -398,6 +423,8 @@ def _solver(table: _Table, base_dir: Path) -> SolverSpec:
             linear_solver=table.text("linear_solver", choices=LINEAR_SOLVERS),
             print_level=table.integer("print_level", low=0, high=12),
             multistart=table.integer("multistart", low=1),
+            multistart_points=table.integer("multistart_points", low=0),
+            multistart_seed=table.integer("multistart_seed", low=0),
             codesign_solver=table.text("codesign_solver", choices=CODESIGN_SOLVERS),
         )
     )

@@ -94,6 +94,17 @@ class TasksSpec:
 
     listed: tuple[ListedTask, ...] = ()
     generate: GeneratedTasks | None = field(default_factory=GeneratedTasks)
+    validation_count: int = 0
+    """Held-out tasks drawn to validate the designs on (0: no held-out validation)."""
+    validation_seed: int | None = None
+    """Seed of the held-out tasks; None: the generator's seed + 1 (or 8 without one)."""
+
+    @property
+    def held_out_seed(self) -> int:
+        """The seed the held-out tasks are drawn with."""
+        if self.validation_seed is not None:
+            return self.validation_seed
+        return (self.generate.seed if self.generate is not None else 7) + 1
 
     @property
     def count(self) -> int:
@@ -125,6 +136,9 @@ class TranscriptionSpec:
     """Width of the tanh smoothing of sign(w_m) in Coulomb friction, rad/s at the motor."""
     duration_bounds: tuple[float, float] = (0.05, 5.0)
     """Bounds on each task's duration T, s."""
+    baseline_accel_fraction: float = 1.0 / 3.0
+    """Share of the baseline trapezoid's duration spent accelerating (and decelerating), in
+    (0, 0.5]."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -155,16 +169,30 @@ class CatalogueSpec:
     """Which catalogue parts the actuation model is fitted on and selection draws from."""
 
     motor_families: tuple[str, ...] = ()
-    """Motor families to use; empty: every EC flat motor."""
+    """Motor families or family groups the actuation model is fitted on; empty: the EC flat
+    motors (`catalogues.records.Catalogue.default_families`)."""
+    selection_families: tuple[str, ...] = ()
+    """Motor families or groups component selection draws from; empty: `motor_families`."""
     voltages: tuple[float, ...] = ()
     """Nominal voltages to keep, V; empty: all."""
     extra_files: tuple[FileRef, ...] = ()
     """Additional catalogue CSV files."""
     friction_file: FileRef | None = None
     """Measured friction values replacing the catalogue-derived model."""
+    friction_model: str = "conservative"
+    gearhead_mass_model: str = "nominal"
+    """"nominal": one gearhead mass (design.gearhead_mass, or the catalogue median); "fitted":
+    m_g(m, n) regressed on the catalogue (`catalogues.gearhead_mass`)."""
+    """Catalogue-derived drivetrain friction: "conservative", "paper" or "efficiency"
+    (`catalogues.friction`); a `friction_file` replaces any of them."""
     neighbours: int = 2
     """Catalogue candidates per joint and part kind around the optimum, an even number: half at
     or below it, half above (2: the nearest below and the nearest above)."""
+
+    @property
+    def selected_families(self) -> tuple[str, ...]:
+        """The families selection draws from (`selection_families`, else `motor_families`)."""
+        return self.selection_families or self.motor_families
 
     @property
     def neighbours_per_side(self) -> int:
@@ -190,8 +218,12 @@ class SolverSpec:
     """IPOPT's and fatrop's "acceptable" tolerance (looser than IPOPT's own default of 1e-6)."""
     linear_solver: str = "mumps"
     print_level: int = 0
-    multistart: int = 1
+    multistart: int = 4
     """Number of co-design starts (the landscape is non-convex; the engine reports the spread)."""
+    multistart_points: int = 12
+    """N_p the starts are screened at before the best is refined (0: every start in full)."""
+    multistart_seed: int = 20261213
+    """Seed of the random starting designs."""
     codesign_solver: str = "fatrop"
     """"fatrop" (the co-design as a stage chain) or "ipopt" (one sparse NLP with MUMPS)."""
 
@@ -260,6 +292,7 @@ def with_overrides(
     points: int | None = None,
     seed: int | None = None,
     w_t: float | None = None,
+    validate_tasks: int | None = None,
 ) -> SessionSpec:
     """Return `spec` with command-line overrides applied (None leaves a value as it is).
 
@@ -272,6 +305,7 @@ def with_overrides(
         seed: Seed of the task generator; the session must generate tasks (or `tasks` must add
             some).
         w_t: Weight on the duration, J/s (finite, > 0).
+        validate_tasks: Held-out tasks to validate the designs on (`tasks.validation_count`).
 
     Raises:
         SessionError: An override is out of range, or `seed` is given without generated tasks.
@@ -291,6 +325,16 @@ def with_overrides(
         if isinstance(points, bool) or int(points) != points or points < 3:
             raise SessionError(f"--points: expected an integer >= 3, got {points!r}")
         transcription = dataclasses.replace(transcription, points=int(points))
+    if validate_tasks is not None:
+        if (
+            isinstance(validate_tasks, bool)
+            or int(validate_tasks) != validate_tasks
+            or (validate_tasks < 0)
+        ):
+            raise SessionError(
+                f"--validate-tasks: expected an integer >= 0, got {validate_tasks!r}"
+            )
+        task_set = dataclasses.replace(task_set, validation_count=int(validate_tasks))
     weights = spec.weights
     if w_t is not None:
         if not math.isfinite(w_t) or w_t <= 0:
@@ -305,7 +349,12 @@ def _resize_tasks(task_set: TasksSpec, total: int) -> TasksSpec:
         raise SessionError(f"--tasks: expected an integer >= 1, got {total!r}")
     listed = task_set.listed[:total]
     remaining = int(total) - len(listed)
+    kept = {
+        "validation_count": task_set.validation_count,
+        "validation_seed": task_set.validation_seed,
+    }
     if remaining == 0:
-        return TasksSpec(listed=listed, generate=None)
+        return TasksSpec(listed=listed, generate=None, **kept)  # type: ignore[arg-type]
     generator = task_set.generate or GeneratedTasks()
-    return TasksSpec(listed=listed, generate=dataclasses.replace(generator, count=remaining))
+    generate = dataclasses.replace(generator, count=remaining)
+    return TasksSpec(listed=listed, generate=generate, **kept)  # type: ignore[arg-type]

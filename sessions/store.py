@@ -336,6 +336,18 @@ class ResultStore:
                 (final.value, _now(), run_id),
             )
 
+    def close_runs_of(self, pid: int, marker: str | None, status: RunStatus) -> list[int]:
+        """Close as `status` the open runs that process `pid` (start time `marker`) of this host
+        started and that it could not close itself (it was ended); returns their ids."""
+        sql = (
+            "SELECT id FROM runs WHERE status IN ('running', 'interrupted') AND hostname = ?"
+            " AND pid = ? AND pid_started IS ?"
+        )
+        ids = [int(row[0]) for row in self._query(sql, (self._hostname, pid, marker))]
+        for run_id in ids:
+            self.finish_run(run_id, status)
+        return ids
+
     def delete_run(self, run_id: int) -> None:
         """Remove a run and everything recorded for it."""
         with self._transaction() as db:
@@ -353,6 +365,10 @@ class ResultStore:
         """Every run, oldest first."""
         rows = self._query(f"SELECT {RunInfo.COLUMNS} FROM runs ORDER BY id")
         return [RunInfo.from_row(row) for row in rows]
+
+    def session_texts(self) -> dict[int, str]:
+        """The session TOML text every run was started with, by run id."""
+        return {int(i): text for i, text in self._query("SELECT id, spec_toml FROM runs")}
 
     @contextmanager
     def _snapshot(self) -> Iterator[None]:

@@ -249,6 +249,7 @@ def _lines(spec: SessionSpec, base_dir: Path | None) -> Iterator[str]:
     yield _line("power_smoothing", tr.power_smoothing, "W")
     yield _line("friction_smoothing", tr.friction_smoothing, "rad/s at the motor")
     yield _line("duration_bounds", tr.duration_bounds, "s")
+    yield _line("baseline_accel_fraction", tr.baseline_accel_fraction)
     yield from ("", "[design]", _line("initial_motor_mass", d.initial_motor_mass, "kg"))
     yield _line("initial_gear_ratio", d.initial_gear_ratio)
     yield _line("motor_mass_bounds", d.motor_mass_bounds, "kg")
@@ -263,6 +264,8 @@ def _lines(spec: SessionSpec, base_dir: Path | None) -> Iterator[str]:
     yield _line("linear_solver", s.linear_solver)
     yield _line("print_level", s.print_level)
     yield _line("multistart", s.multistart)
+    yield _line("multistart_points", s.multistart_points)
+    yield _line("multistart_seed", s.multistart_seed)
     yield _line("codesign_solver", s.codesign_solver)
     yield from ("", "[simulation]", _line("rate", sim.rate, "Hz"))
     yield _line("position_gain", sim.position_gain, "1/s")
@@ -293,6 +296,12 @@ def _task_lines(spec: SessionSpec) -> Iterator[str]:
     if tasks.generate is not None:
         generate = dataclasses.asdict(tasks.generate)
         yield from ("", "[tasks]", _line("generate", generate))
+    if tasks.validation_count or tasks.validation_seed is not None:
+        if tasks.generate is None:
+            yield from ("", "[tasks]")
+        yield _line("validation_count", tasks.validation_count)
+        if tasks.validation_seed is not None:
+            yield _line("validation_seed", tasks.validation_seed)
     for task in tasks.listed:
         yield from ("", "[[tasks.list]]")
         if task.name is not None:
@@ -308,9 +317,12 @@ def _catalogue_lines(spec: SessionSpec, base_dir: Path | None) -> Iterator[str]:
     cat = spec.catalogue
     extra = [_file_text(ref, ref.written, base_dir) for ref in cat.extra_files]
     yield from ("", "[catalogue]", _line("motor_families", cat.motor_families))
+    yield _line("selection_families", cat.selection_families)
     yield _line("voltages", cat.voltages, "V")
     yield _line("extra_files", extra)
     friction = cat.friction_file
     text = None if friction is None else _file_text(friction, friction.written, base_dir)
     yield _optional("friction_file", text, "", "friction derived from the catalogue")
+    yield _line("friction_model", cat.friction_model)
+    yield _line("gearhead_mass_model", cat.gearhead_mass_model)
     yield _line("neighbours", cat.neighbours)

@@ -12,20 +12,36 @@ from textual.containers import VerticalScroll
 from textual.widgets import DataTable, Label, Static
 
 from app.formatting import number, percent_change
+from app.widgets.energy_split_table import EnergySplitTable
+from app.widgets.held_out_rows import held_out_rows
 from app.widgets.margins_view import FittedThermalTable
-from app.widgets.torque_speed_plot import TorqueSpeedPlot
+from app.widgets.multistart_view import MultistartView
+from app.widgets.run_warnings_view import (
+    RunWarningsView,
+    design_mark,
+    missed_mark,
+    simulation_mark,
+    task_miss_mark,
+)
+from app.widgets.torque_speed_plot import TorqueSpeedView
 from codesign.model.actuation import ActuatorParameters
 from codesign.ocp.results import SolveResult
 from codesign.studies.compare import CASE_TITLES, Case
 from sessions.runs.pipeline import PipelineOutcome
+from sessions.runs.run_warnings import RunWarnings, run_warnings
 
 
 @dataclass(frozen=True, slots=True)
 class PlotSource:
-    """One solve to plot, with the actuators whose power isolines go under it."""
+    """One solve to plot, with the actuators whose envelope and isolines go under it."""
 
     result: SolveResult
-    motor_constants: tuple[float, ...]
+    actuators: tuple[ActuatorParameters, ...]
+
+    @property
+    def motor_constants(self) -> tuple[float, ...]:
+        """K_m per joint, N·m/sqrt(W)."""
+        return tuple(float(actuator.motor_constant) for actuator in self.actuators)
 
 
 def _source(
@@ -34,8 +50,7 @@ def _source(
     """A source for `result` (None: nothing to plot); isolines from `actuators` if given."""
     if not isinstance(result, SolveResult) or not result.tasks:
         return None
-    chosen = actuators or result.actuators
-    return PlotSource(result, tuple(float(actuator.motor_constant) for actuator in chosen))
+    return PlotSource(result, tuple(actuators or result.actuators))
 
 
 def trajectory_sources(outcome: PipelineOutcome) -> dict[str, PlotSource]:
@@ -56,6 +71,10 @@ def trajectory_sources(outcome: PipelineOutcome) -> dict[str, PlotSource]:
     if winner is not None:
         found["selected parts"] = _source(winner.result, winner.actuators)
     return {label: source for label, source in found.items() if source is not None}
+
+
+FIRST_SOURCE = "co-design"
+"""The plot opens on the co-design (the design the run is about), not the baseline."""
 
 
 class ResultsPanel(VerticalScroll):
@@ -83,6 +102,13 @@ class ResultsPanel(VerticalScroll):
             id="results.source",
             tooltip="Cycle baseline / TO / co-design / selected parts",
         ),
+        Binding(
+            "z",
+            "zoom",
+            "Zoom",
+            id="results.zoom",
+            tooltip="Torque-speed plot: the whole motor envelope or the data alone",
+        ),
     ]
 
     def __init__(self, **kwargs: object) -> None:
@@ -90,12 +116,21 @@ class ResultsPanel(VerticalScroll):
         self.outcome: PipelineOutcome | None = None
         self.joint = 0
         self.source_index = 0
+        self.zoomed = False
+        self.warnings = RunWarnings()
 
     def compose(self) -> ComposeResult:
         yield Static("No results yet: run the session (F5).", id="results-status", markup=False)
+        yield RunWarningsView(id="results-warnings")
+        yield MultistartView(id="results-multistart")
         yield Label("Design per joint (initial -> optimised)", classes="section-title")
         yield self._table(
-            "results-design", "Joint", "Motor mass, kg", "Gear ratio", "K_m", "Actuator mass, kg"
+            "results-design",
+            "Joint",
+            "Motor mass, kg",
+            "Gear ratio",
+            "K_m, N·m/√W",
+            "Actuator mass, kg",
         )
         yield Label("Tasks (co-design)", classes="section-title")
         yield self._table(
@@ -107,23 +142,23 @@ class ResultsPanel(VerticalScroll):
             "Pos. error, mm",
         )
         yield Label("Table I: mean per task", classes="section-title")
-        yield self._table(
-            "results-cases", "Case", "Energy, J", "Duration, s", "Cost", "Energy vs baseline"
-        )
+        yield self._table("results-cases", "Case", "Energy, J", "Duration, s", "Cost", "Energy Δ")
+        yield Label("Energy split per case and task (sums to the energy)", classes="section-title")
+        yield EnergySplitTable(id="results-energy-split")
         yield Label("10 kHz simulation check (simulated vs optimiser)", classes="section-title")
         yield self._table(
             "results-simulation",
             "Task",
             "Energy, J",
-            "Predicted, J",
+            "Pred., J",
             "Cost",
-            "Predicted cost",
+            "Pred. cost",
             "Pos. error, mm",
         )
         yield Label(
             "Torque-speed ([ ] joint, v source)", id="results-plot-title", classes="section-title"
         )
-        yield TorqueSpeedPlot(id="results-plot")
+        yield TorqueSpeedView(id="results-plot")
         yield FittedThermalTable(id="results-thermal")
 
     @staticmethod
@@ -141,19 +176,27 @@ class ResultsPanel(VerticalScroll):
 
     def show(self, outcome: PipelineOutcome | None) -> None:
         """Fill every table and the plot from `outcome`."""
-        self.outcome, self.joint, self.source_index = outcome, 0, 0
+        self.outcome, self.joint = outcome, 0
+        labels = tuple(trajectory_sources(outcome)) if outcome else ()
+        self.source_index = labels.index(FIRST_SOURCE) if FIRST_SOURCE in labels else 0
         for table in self.query(DataTable):
             table.fixed_rows = 0
             table.clear()
         if outcome is None:
             self.query_one("#results-status", Static).update("No results yet: run the session.")
+            self.query_one(RunWarningsView).show(None)
+            self.query_one(MultistartView).show(None)
             self._plot()
             return
         self.query_one("#results-status", Static).update(self._status_text(outcome))
+        self.warnings = run_warnings(outcome)
+        self.query_one(RunWarningsView).show(self.warnings)
+        self.query_one(MultistartView).show(getattr(outcome, "multistart", None))
         if outcome.codesign is not None:
             self._fill_design(outcome, outcome.codesign)
             self._fill_tasks(outcome.codesign)
         self._fill_cases(outcome)
+        self.query_one(EnergySplitTable).show(outcome.comparison)
         self._fill_simulation(outcome)
         self.query_one(FittedThermalTable).show(outcome)
         self._plot()
@@ -193,8 +236,8 @@ class ResultsPanel(VerticalScroll):
             )
             table.add_row(
                 name,
-                mass,
-                ratio,
+                mass + design_mark(self.warnings, name, "motor_mass"),
+                ratio + design_mark(self.warnings, name, "gear_ratio"),
                 number(float(actuator.motor_constant)) if actuator else "-",
                 number(float(actuator.actuator_mass)) if actuator else "-",
             )
@@ -209,9 +252,9 @@ class ResultsPanel(VerticalScroll):
             "",
         )
         self._pin_summary(table)
-        for task in solve.tasks:
+        for index, task in enumerate(solve.tasks):
             table.add_row(
-                task.name,
+                task.name + task_miss_mark(self.warnings, index),
                 number(task.energy),
                 number(task.duration),
                 number(task.cost),
@@ -226,12 +269,16 @@ class ResultsPanel(VerticalScroll):
         baseline = outcome.comparison.case(Case.BASELINE)
         for case in outcome.comparison.cases:
             table.add_row(
-                CASE_TITLES[case.case] + ("" if case.all_usable else " (!)"),
+                CASE_TITLES[case.case]
+                + ("" if case.all_usable else " (!)")
+                + missed_mark(self.warnings, case.case),
                 number(case.mean_energy),
                 number(case.mean_duration),
                 number(case.mean_cost),
                 percent_change(case.mean_energy, baseline.mean_energy) if baseline else "-",
             )
+        for row in held_out_rows(outcome.comparison):
+            table.add_row(*row)
 
     def _fill_simulation(self, outcome: PipelineOutcome) -> None:
         table = self.query_one("#results-simulation", DataTable)
@@ -240,7 +287,7 @@ class ResultsPanel(VerticalScroll):
             table.add_row("Simulation was not run", "", "", "", "", "")
             return
         table.add_row(
-            "median rel. error",
+            "median error",
             f"{report.energy_rel_error_median:.1%}",
             "",
             f"{report.cost_rel_error_median:.1%}",
@@ -248,9 +295,9 @@ class ResultsPanel(VerticalScroll):
             "",
         )
         self._pin_summary(table)
-        for task in report.tasks:
+        for index, task in enumerate(report.tasks):
             table.add_row(
-                task.name,
+                task.name + simulation_mark(self.warnings, index),
                 number(task.energy),
                 number(task.predicted_energy),
                 number(task.cost),
@@ -259,7 +306,7 @@ class ResultsPanel(VerticalScroll):
             )
 
     def _plot(self) -> None:
-        plot = self.query_one(TorqueSpeedPlot)
+        plot = self.query_one(TorqueSpeedView)
         sources = trajectory_sources(self.outcome) if self.outcome else {}
         if not sources or self.outcome is None:
             plot.show(None, 0, "no trajectories yet")
@@ -277,7 +324,8 @@ class ResultsPanel(VerticalScroll):
             source.result,
             self.joint,
             f"{joints[self.joint]} ({label})",
-            motor_constant=source.motor_constants[self.joint],
+            actuator=source.actuators[self.joint],
+            zoomed=self.zoomed,
         )
 
     @property
@@ -294,6 +342,11 @@ class ResultsPanel(VerticalScroll):
     def action_joint(self, step: int) -> None:
         """Plot the previous or next joint."""
         self.joint += step
+        self._plot()
+
+    def action_zoom(self) -> None:
+        """Show the whole motor envelope, or zoom on the data."""
+        self.zoomed = not self.zoomed
         self._plot()
 
     def action_source(self) -> None:

@@ -17,11 +17,12 @@ from textual.widgets import Button, DataTable, Input, Label, Select, Static
 
 from app.dialogs.error_dialog import ErrorDialog
 from app.dialogs.path_dialog import PathDialog
-from app.formatting import number
+from app.formatting import counted, number
 from app.messages import StudyPointFinished
 from app.widgets.study_plot import StudyPlot
 from codesign.files import write_text_atomically
 from sessions.errors import SessionError
+from sessions.runs.family_study import FAMILY_GROUPS
 from sessions.runs.studies import DEFAULT_VALUES, StudyKind, StudyPoint, StudyResult, study_csv
 
 KIND_TITLES = {
@@ -29,6 +30,7 @@ KIND_TITLES = {
     StudyKind.N_T: "N_t: number of tasks",
     StudyKind.N_P: "N_p: points per trajectory",
     StudyKind.SINGLE: "single: each task alone",
+    StudyKind.FAMILIES: "families: one co-design per motor family group",
 }
 VALUE_NAMES = {StudyKind.W_T: "w_t", StudyKind.N_T: "N_t", StudyKind.N_P: "N_p"}
 
@@ -39,7 +41,7 @@ def parse_values(kind: StudyKind, text: str) -> tuple[float, ...] | None:
     Raises:
         SessionError: A value is not a number, or not a positive one.
     """
-    if kind is StudyKind.SINGLE or not text.strip():
+    if kind in (StudyKind.SINGLE, StudyKind.FAMILIES) or not text.strip():
         return None
     values: list[float] = []
     for piece in text.replace(";", ",").split(","):
@@ -67,6 +69,8 @@ def parse_values(kind: StudyKind, text: str) -> tuple[float, ...] | None:
 def _defaults_text(kind: StudyKind) -> str:
     if kind is StudyKind.SINGLE:
         return "one co-design per task of the session (no values)"
+    if kind is StudyKind.FAMILIES:
+        return "one co-design per family group: " + ", ".join(FAMILY_GROUPS)
     return "defaults: " + ", ".join(f"{value:.3g}" for value in DEFAULT_VALUES[kind])
 
 
@@ -87,7 +91,7 @@ class StudiesPanel(VerticalScroll):
             "cancel_study",
             "Cancel study",
             id="studies.cancel",
-            tooltip="Stop the study after the point being solved",
+            tooltip="Stop the study now (the point in progress is dropped)",
         ),
         Binding(
             "e",
@@ -115,6 +119,9 @@ class StudiesPanel(VerticalScroll):
         self.points: list[StudyPoint] = []
         self.result: StudyResult | None = None
         self.export_folder = Path.cwd()
+        self._typed: dict[StudyKind, str] = {}
+        """The values typed for each kind (a kind's values mean nothing for another)."""
+        self._shown_kind = StudyKind.W_T
 
     def compose(self) -> ComposeResult:
         with Horizontal(id="studies-controls"):
@@ -139,7 +146,7 @@ class StudiesPanel(VerticalScroll):
         )
         yield table
         yield Label(
-            "Design: m = motor mass, kg (left axis), n = gear ratio (right)",
+            "Design against the varied value: motor mass and gear ratio, one line per joint",
             classes="section-title",
         )
         with Horizontal(id="studies-plots"):
@@ -156,8 +163,17 @@ class StudiesPanel(VerticalScroll):
         event.stop()
         kind = StudyKind(str(event.value))
         field = self.query_one("#studies-values", Input)
+        self._typed[self._shown_kind] = field.value
+        self._shown_kind = kind
+        field.value = self._typed.get(kind, "")
         field.placeholder = _defaults_text(kind)
-        field.disabled = kind is StudyKind.SINGLE
+        field.disabled = kind in (StudyKind.SINGLE, StudyKind.FAMILIES)
+
+    @on(Input.Submitted, "#studies-values")
+    def _values_submitted(self, event: Input.Submitted) -> None:
+        """Enter in the values field runs the study (or says what is wrong with them)."""
+        event.stop()
+        self.action_start_study()
 
     @property
     def chosen_kind(self) -> StudyKind:
@@ -190,7 +206,7 @@ class StudiesPanel(VerticalScroll):
         """A study of `kind` started: clear the previous one."""
         self.kind, self.joint_names, self.points, self.result = kind, joint_names, [], None
         self.query_one("#studies-table", DataTable).clear()
-        count = f"{total} points" if total is not None else "points"
+        count = counted(total, "point") if total is not None else "points"
         self._progress(f"Study {kind.value}: started, {count} to go...")
         self._draw()
         self.set_running(True)
@@ -200,7 +216,8 @@ class StudiesPanel(VerticalScroll):
         self.points.append(point)
         self._add_row(point)
         self._progress(
-            f"Study {self.kind.value}: {done}/{total} points; last {self._value_text(point)} "
+            f"Study {self.kind.value}: {done}/{counted(total, 'point')}; last "
+            f"{self._value_text(point)} "
             f"{point.status} in {point.wall_time:.1f} s, cost {number(point.mean_cost)}"
         )
         self._draw()
@@ -221,7 +238,8 @@ class StudiesPanel(VerticalScroll):
         reused = sum(point.reused for point in result.points)
         where = f"run {result.run_id}" if result.run_id is not None else "not stored"
         self._progress(
-            f"Study {result.kind.value}: {len(result.points)} points ({reused} reused from the "
+            f"Study {result.kind.value}: {counted(len(result.points), 'point')} ({reused} reused "
+            "from the "
             f"store), {where}.  e: export CSV"
         )
         self._draw()
@@ -237,6 +255,8 @@ class StudiesPanel(VerticalScroll):
     def _value_text(self, point: StudyPoint) -> str:
         if self.kind is StudyKind.SINGLE:
             return f"task {int(point.value) + 1}"
+        if point.label:
+            return point.label
         return f"{VALUE_NAMES[self.kind]}={point.value:.4g}"
 
     def _add_row(self, point: StudyPoint) -> None:

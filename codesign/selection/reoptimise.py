@@ -114,17 +114,25 @@ class FixedDesignSolves:
         *,
         on_design_done: Callable[[int, SolveResult], None] | None = None,
         on_iteration: IterationCallback | None = None,
+        on_progress: Callable[[int, int], None] | None = None,
         cancel: Callable[[], bool] | None = None,
     ) -> list[SolveResult | None]:
-        """One result per design, as `optimise_fixed_designs` returns them."""
+        """One result per design, as `optimise_fixed_designs` returns them; `on_progress` is
+        called with (units done, units in all), first with (0, units in all)."""
         per_design = len(self.groups)
         parts: list[list[SolveResult | None]] = [[None] * per_design for _ in range(self.designs)]
         relay = _IterationRelay(on_iteration)
+        total, done = len(self.units), [0]
+        if on_progress is not None:
+            on_progress(0, total)
 
         def finished(index: int, result: SolveResult) -> None:
             design, group = divmod(index, per_design)
             parts[design][group] = result
             relay.replay(result)
+            done[0] += 1
+            if on_progress is not None:
+                on_progress(done[0], total)
             if on_design_done is not None and all(p is not None for p in parts[design]):
                 on_design_done(design, _combined(parts[design], self.tasks, self.started))
 

@@ -7,6 +7,13 @@ The plant is Pinocchio's articulated-body algorithm on the robot with the design
 
 integrated with semi-implicit Euler (``v += dt a``, then ``q += dt v``) at ``dt ~ 1 / rate``.
 
+With a load-dependent gear loss (the `efficiency` friction model) the drive equation is the
+optimiser's, ``N tau_m - N tau_f(N qd) = N^2 I qdd + G(D(q) qdd + C qd + tau_g)``
+(`codesign.model.actuation.gear_output_drive`), implicit in qdd because the loss depends on the
+torque the gear transmits. Each step solves it by Newton's method from the lossless
+acceleration (ABA) with Jacobian ``N^2 I + diag(G') D(q)`` (`_gear_loss_acceleration`), to a
+residual below `GEAR_LOSS_TOLERANCE`.
+
 The references follow the transcription's zero-order hold: on interval k, ``[t_k, t_k+1)``, the
 feed-forward motor torque is ``tau_m,k`` and the reference acceleration ``a_k``. ``v_ref`` and
 ``q_ref`` are integrated exactly from that piecewise-constant acceleration (``v_ref`` is then
@@ -41,6 +48,8 @@ from codesign.model.actuation import (
     PEAK_TORQUE_FACTOR,
     ActuatorParameters,
     friction_torque,
+    gear_output_drive,
+    gear_output_drive_slope,
     reflected_inertia,
 )
 from codesign.model.robot import RobotModel
@@ -57,8 +66,14 @@ __all__ = [
     "integrate",
     "integrate_tasks",
     "plant_model",
+    "reference_inverse_dynamics",
     "step_references",
 ]
+
+GEAR_LOSS_TOLERANCE = 1e-9
+"""Joint torque residual, N m, at which the implicit gear-loss step stops iterating."""
+GEAR_LOSS_ITERATIONS = 8
+"""Most Newton iterations per step (two are typical at 10 kHz)."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -73,6 +88,8 @@ class Plant:
     weights: CostWeights
     settings: SimulationSettings
     friction_smoothing: float
+    gear_loss: bool = False
+    """The drives have a load-dependent gear loss (the implicit step)."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -130,7 +147,8 @@ def build_plant(
         }
     )
     model = plant_model(robot, actuators, payload_mass)
-    return Plant(robot, model, drive, weights, settings, float(friction_smoothing))
+    gear_loss = bool(np.any(drive.gear_efficiency != 1.0))
+    return Plant(robot, model, drive, weights, settings, float(friction_smoothing), gear_loss)
 
 
 def step_references(plant: Plant, trajectory: TaskTrajectory, steps: int) -> Reference:
@@ -222,7 +240,12 @@ def integrate_tasks(
         applied[i - 1, :n] = t
         np.subtract(t, friction_torque(drive, wn, smoothing), out=sn)
         sn *= ratio
-        acceleration = np.array([aba(model, data, q[j], v[j], sn[j]) for j in range(n)])
+        if plant.gear_loss:  # the implicit step, task by task, exactly as a lone task gets it
+            acceleration = np.array(
+                [_gear_loss_acceleration(plant, data, q[j], v[j], wn[j], sn[j]) for j in range(n)]
+            )
+        else:
+            acceleration = np.array([aba(model, data, q[j], v[j], sn[j]) for j in range(n)])
         np.multiply(acceleration, h, out=sn)
         vn += sn
         np.multiply(vn, h, out=sn)
@@ -236,3 +259,66 @@ def integrate_tasks(
             for trace, extra in ((q_hist, 1), (v_hist, 1), (demand, 0), (applied, 0))
         )
     return outputs
+
+
+def reference_inverse_dynamics(
+    plant: Plant, trajectory: TaskTrajectory, reference: Reference
+) -> FloatArray:
+    """The motor torque that makes the plant follow `reference` exactly, at every step.
+
+    ``(RNEA(q_ref, v_ref, a) + N^2 I a) / N + tau_f(N v_ref)`` (with a load-dependent gear
+    loss, the rigid-body part passes through `gear_output_drive`) with the zero-order-hold
+    acceleration of `trajectory` (Pinocchio's RNEA includes ``model.armature``). Fed forward in
+    place of the optimiser's torques it leaves the controller nothing to correct, so the gap
+    between the two is the optimiser's own discretisation error. Shape (S, nv), N·m.
+    """
+    steps = reference.tau_ff.shape[0]
+    intervals = trajectory.a.shape[0]
+    k = np.minimum(np.arange(steps) * intervals // steps, intervals - 1)
+    acceleration = trajectory.a[k]
+    data, ratio = plant.model.createData(), plant.drive.gear_ratio
+    torque = np.empty_like(reference.tau_ff)
+    for i in range(steps):
+        joint = pin.rnea(plant.model, data, reference.q[i], reference.v[i], acceleration[i])
+        speed = ratio * reference.v[i]
+        if plant.gear_loss:  # the gear carries the rigid-body part, with its load-dependent loss
+            reflected = plant.model.armature * acceleration[i]
+            joint = reflected + gear_output_drive(
+                plant.drive, joint - reflected, speed, plant.friction_smoothing
+            )
+        torque[i] = joint / ratio + friction_torque(plant.drive, speed, plant.friction_smoothing)
+    return torque
+
+
+def _gear_loss_acceleration(
+    plant: Plant,
+    data: pin.Data,
+    q: FloatArray,
+    v: FloatArray,
+    motor_speed: FloatArray,
+    drive_torque: FloatArray,
+) -> FloatArray:
+    """qdd solving ``N^2 I qdd + G(D qdd + h) = drive_torque`` (joint side, N m), by Newton.
+
+    `drive_torque` is N (tau_m - tau_f); h = C qd + tau_g; G and G' per joint from
+    `gear_output_drive`. Starts from the lossless ABA solution.
+    """
+    model, drive, smoothing = plant.model, plant.drive, plant.friction_smoothing
+    armature = model.armature
+    acceleration = pin.aba(model, data, q, v, drive_torque).copy()
+    inertia = pin.crba(model, data, q)
+    inertia = np.triu(inertia) + np.triu(inertia, 1).T - np.diag(armature)  # rigid body only
+    bias = pin.nle(model, data, q, v)
+    for _ in range(GEAR_LOSS_ITERATIONS):
+        output = inertia @ acceleration + bias
+        residual = (
+            armature * acceleration
+            + gear_output_drive(drive, output, motor_speed, smoothing)
+            - drive_torque
+        )
+        if float(np.max(np.abs(residual))) < GEAR_LOSS_TOLERANCE:
+            break
+        slope = gear_output_drive_slope(drive, output, motor_speed, smoothing)
+        jacobian = np.diag(armature) + slope[:, None] * inertia
+        acceleration -= np.linalg.solve(jacobian, residual)
+    return acceleration

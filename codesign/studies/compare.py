@@ -17,11 +17,16 @@ import numpy as np
 import numpy.typing as npt
 
 from codesign.model.design import Design
+from codesign.model.tasks import TaskSpec
+from codesign.ocp.assembly import UNUSABLE_MARK, unusable_line
+from codesign.ocp.energy_split import EnergySplit, energy_split, mean_split
 from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult, SolveStatus
 from codesign.parallel import Batch, WorkerPool, unit_cancel
 from codesign.selection.reoptimise import FixedDesign, FixedDesignSolves
 from codesign.solvers.solve import IterationCallback, evaluate_baseline, solve_problem
+from codesign.studies.flags import TaskMiss, task_misses
+from codesign.studies.validation import ValidationResult, validate_designs
 
 
 class Case(StrEnum):
@@ -60,6 +65,9 @@ class CaseResult:
     wall_time: float
     solves: tuple[SolveResult, ...] = ()
     """The underlying solves (trajectories for plots): one, or one per task for case 4."""
+    energy_splits: tuple[EnergySplit, ...] = ()
+    """Each task's energy by cause (`codesign.ocp.energy_split`), in task order; sums to
+    `energy` task by task."""
 
     @property
     def mean_energy(self) -> float:
@@ -77,9 +85,41 @@ class CaseResult:
         return float(np.mean(self.cost))
 
     @property
+    def mean_energy_split(self) -> EnergySplit | None:
+        """The mean over tasks of each cause, J (sums to `mean_energy`); None when not split."""
+        return mean_split(self.energy_splits) if self.energy_splits else None
+
+    @property
     def all_usable(self) -> bool:
         """Whether every solve of the case reached a usable point."""
         return all(status.usable for status in self.statuses)
+
+    @property
+    def misses(self) -> tuple[TaskMiss, ...]:
+        """The tasks whose payload ended away from the target (`flags.MISS_TOLERANCE`)."""
+        tasks = [task for solve in self.solves for task in solve.tasks]
+        return task_misses(tasks)
+
+    @property
+    def mean_cost_on_target(self) -> float:
+        """Mean cost over the tasks that reached their target (NaN when none did)."""
+        missed = {miss.index for miss in self.misses}
+        kept = [cost for index, cost in enumerate(self.cost) if index not in missed]
+        return float(np.mean(kept)) if kept else float("nan")
+
+    @property
+    def unusable_solves(self) -> tuple[str, ...]:
+        """Why the case is not `all_usable`: one line per solve (or per task of a solve made
+        task by task) that did not reach a usable point; empty when every solve did."""
+        lines: list[str] = []
+        for solve in self.solves:
+            if solve.status.usable:
+                continue
+            found = [w for w in solve.warnings if w.startswith(UNUSABLE_MARK)]
+            if not found and len(solve.tasks) == 1:
+                found = [unusable_line(solve.tasks[0].name, solve.status, solve.return_code)]
+            lines.extend(found or [f"solver stopped with {solve.status.value}"])
+        return tuple(lines)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -87,6 +127,8 @@ class CaseComparison:
     """Table I (the cases) and Table II (the multi-task design)."""
 
     cases: tuple[CaseResult, ...]
+    validation: ValidationResult | None = None
+    """The designs on held-out tasks (`codesign.studies.validation`), when asked for."""
 
     def case(self, case: Case) -> CaseResult | None:
         """The result of one case, if it was run."""
@@ -155,15 +197,18 @@ def compare_cases(
     pool: WorkerPool | None = None,
     started: StartedCases | None = None,
     on_iteration: IterationCallback | None = None,
-    on_progress: Callable[[Case, int, int], None] | None = None,
+    on_progress: Callable[[str, int, int], None] | None = None,
     cancel: Callable[[], bool] | None = None,
+    held_out: HeldOutTasks | None = None,
 ) -> CaseComparison:
     """Run the requested cases of Table I; reuses `codesign_result` for case 3 when given.
 
     Case 2's trajectory optimisations (one work unit per task) and case 4's co-designs run on
     `pool` (the run's worker pool) or, without one, on a pool of `workers` processes or the
     Dask `cluster`, opened for the call; `started` holds them when they were handed to the
-    pool earlier (its pool wins).
+    pool earlier (its pool wins). With `held_out`, the baseline, multi-task and first
+    single-task designs are then validated on those tasks (progress reported as the case
+    `validation`).
     """
     if started is not None:
         pool = started.pool
@@ -172,6 +217,7 @@ def compare_cases(
             return compare_cases(
                 problem, codesign_result=codesign_result, cases=cases, pool=own,
                 on_iteration=on_iteration, on_progress=on_progress, cancel=cancel,
+                held_out=held_out,
             )  # fmt: skip
     results: list[CaseResult] = []
     for case in cases:
@@ -186,7 +232,9 @@ def compare_cases(
             if single is not None:
                 results.append(single)
             continue
-        solved = _solve_case(case, problem, codesign_result, pool, started, on_iteration, cancel)
+        solved = _solve_case(
+            case, problem, codesign_result, pool, started, on_iteration, on_progress, cancel
+        )
         if solved is None or solved.status is SolveStatus.CANCELLED:
             break
         summary = case_from_result(case, solved, problem.initial_design)
@@ -195,7 +243,91 @@ def compare_cases(
         results.append(summary)
     if started is not None:
         started.cancel()  # a case left out by a cancel
-    return CaseComparison(tuple(results))
+    comparison = CaseComparison(tuple(with_energy_splits(problem, result) for result in results))
+    if held_out is None or (cancel is not None and cancel()):
+        return comparison
+    validation = _validation(
+        problem, comparison, codesign_result, held_out, pool, workers, on_progress, cancel
+    )
+    return dataclasses.replace(comparison, validation=validation)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class HeldOutTasks:
+    """Tasks drawn apart from the problem's, to validate its designs on."""
+
+    seed: int
+    tasks: tuple[TaskSpec, ...]
+
+
+VALIDATION_PROGRESS = "validation"
+"""The name `on_progress` reports the held-out validation under (in place of a Case)."""
+
+
+def _validation(
+    problem: CodesignProblem,
+    comparison: CaseComparison,
+    codesign_result: SolveResult | None,
+    held_out: HeldOutTasks,
+    pool: WorkerPool | None,
+    workers: int | None,
+    on_progress: Callable[[str, int, int], None] | None,
+    cancel: Callable[[], bool] | None,
+) -> ValidationResult | None:
+    """The held-out validation of the comparison's designs (solving those it lacks)."""
+    multi = comparison.codesign_design
+    if multi is None:
+        solved = codesign_result or solve_problem(problem, cancel=cancel)
+        multi = solved.design if solved.status.usable else None
+    single_case = comparison.case(Case.SINGLE_TASK)
+    if single_case is not None and single_case.designs:
+        single: Design | None = single_case.designs[0]
+    else:
+        first = single_task_codesign(problem, 0)
+        single = first.design if first.status.usable else None
+    designs = [("baseline", problem.initial_design)]
+    designs += [(label, d) for label, d in (("codesign", multi), ("single_task", single)) if d]
+
+    def progressed(done: int, total: int) -> None:
+        if on_progress is not None:
+            on_progress(VALIDATION_PROGRESS, done, total)
+
+    return validate_designs(
+        problem,
+        held_out.tasks,
+        designs,
+        seed=held_out.seed,
+        pool=pool,
+        workers=workers,
+        on_progress=progressed,
+        cancel=cancel,
+    )
+
+
+def with_energy_splits(problem: CodesignProblem, result: CaseResult) -> CaseResult:
+    """`result` with each task's energy split (from its solve's trajectories and actuators)."""
+    setup = problem.setup
+    splits = tuple(
+        energy_split(
+            problem.robot,
+            task,
+            solve.actuators,
+            payload_mass=setup.payload_mass,
+            friction_smoothing=setup.transcription.friction_smoothing,
+        )
+        for solve in result.solves
+        for task in solve.tasks
+    )
+    return dataclasses.replace(result, energy_splits=splits)
+
+
+def _case_progress(
+    on_progress: Callable[[str, int, int], None] | None, case: Case
+) -> Callable[[int, int], None] | None:
+    """`on_progress` for the units (tasks) of one case."""
+    if on_progress is None:
+        return None
+    return lambda done, total: on_progress(case, done, total)
 
 
 def _baseline_solves(problem: CodesignProblem) -> FixedDesignSolves:
@@ -216,6 +348,7 @@ def _solve_case(
     pool: WorkerPool,
     started: StartedCases | None,
     on_iteration: IterationCallback | None,
+    on_progress: Callable[[str, int, int], None] | None,
     cancel: Callable[[], bool] | None,
 ) -> SolveResult | None:
     """The solve behind case 1, 2 or 3 (None: cancelled before it began)."""
@@ -230,14 +363,19 @@ def _solve_case(
         if solves is None or batch is None:
             solves = _baseline_solves(problem)
             batch = solves.submit(pool)
-        return solves.collect(batch, on_iteration=on_iteration, cancel=cancel)[0]
+        return solves.collect(
+            batch,
+            on_iteration=on_iteration,
+            on_progress=_case_progress(on_progress, case),
+            cancel=cancel,
+        )[0]
     return codesign_result or solve_problem(problem, on_iteration=on_iteration, cancel=cancel)
 
 
 def _single_task_case(
     batch: Batch[SolveResult],
     count: int,
-    on_progress: Callable[[Case, int, int], None] | None,
+    on_progress: Callable[[str, int, int], None] | None,
     cancel: Callable[[], bool] | None,
 ) -> CaseResult | None:
     """Case 4 from its batch of `count` co-designs, or None when it was cancelled before every

@@ -5,7 +5,8 @@ The CLI and the TUI both go through `problem_inputs`, so a session means the sam
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import dataclasses
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -25,7 +26,7 @@ from codesign.model.tasks import TaskSpec, random_tasks, validate_tasks
 from codesign.ocp.evaluation import CostWeights
 from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult
-from codesign.ocp.size import ProblemSize, SizeCheck, check_size
+from codesign.ocp.size import POINTS_KNOB, TASKS_KNOB, ProblemSize, SizeCheck, check_size
 from codesign.ocp.transcription import Transcription
 from codesign.parallel import default_workers
 from codesign.selection.ranking import SelectionSettings
@@ -37,6 +38,8 @@ from codesign.solvers.solve import (
     SolverOptions,
     solve_problem,
 )
+from codesign.studies.compare import HeldOutTasks
+from codesign.studies.multistart import MultistartSettings
 from sessions.spec import SessionSpec
 
 
@@ -52,6 +55,10 @@ class ProblemInputs:
     friction: FrictionModel
     simulation: SimulationSettings
     warnings: tuple[str, ...]
+    held_out: HeldOutTasks | None = None
+    """Tasks drawn apart from the training set to validate the designs on (None: off)."""
+    multistart: MultistartSettings = field(default_factory=lambda: MultistartSettings(starts=1))
+    """The co-design's starts and their screening (`solver.multistart*`)."""
 
     @property
     def robot(self) -> RobotModel:
@@ -91,7 +98,11 @@ def load_session_robot(spec: SessionSpec) -> RobotModel:
 
 
 def check_session_size(
-    spec: SessionSpec, *, workers: int | None = None, available: float | None = None
+    spec: SessionSpec,
+    *,
+    workers: int | None = None,
+    available: float | None = None,
+    knobs: tuple[str, str] = (TASKS_KNOB, POINTS_KNOB),
 ) -> SizeCheck:
     """Refuse a session too large for this machine before anything is built (loads the robot).
 
@@ -99,13 +110,15 @@ def check_session_size(
         spec: The session, overrides applied.
         workers: Local worker processes the run may use (None: one per core).
         available: Free memory in bytes; None reads it from this machine.
+        knobs: What sets N_t and N_p, named in the advice (the CLI's options by default).
 
     Raises:
         TaskError: The problem is too large (`codesign.ocp.size.check_size`).
         RobotModelError: The session's robot cannot be loaded.
     """
     robot = load_session_robot(spec)
-    return check_size(session_size(spec, robot.nv, workers=workers), available=available)
+    size = session_size(spec, robot.nv, workers=workers)
+    return check_size(size, available=available, knobs=knobs)
 
 
 def session_tasks(spec: SessionSpec, robot: RobotModel) -> tuple[TaskSpec, ...]:
@@ -155,7 +168,15 @@ def session_catalogue(spec: SessionSpec) -> tuple[Catalogue, ParametricActuation
         voltages=spec.catalogue.voltages,
         gearhead_mass=spec.design.gearhead_mass,
         measured_friction=measured,
+        friction_model=spec.catalogue.friction_model,
+        gearhead_mass_model=spec.catalogue.gearhead_mass_model,
         field_prefix=f"{where}catalogue.",
+    )
+    catalogue.check_motor_choice(
+        spec.catalogue.selected_families or None,
+        spec.catalogue.voltages or None,
+        families_field=f"{where}catalogue.selection_families",
+        voltages_field=f"{where}catalogue.voltages",
     )
     return catalogue, actuation
 
@@ -172,6 +193,7 @@ def problem_setup(spec: SessionSpec) -> ProblemSetup:
             friction_smoothing=transcription_spec.friction_smoothing,
             duration_bounds=tuple(transcription_spec.duration_bounds),
             initial_duration=transcription_spec.initial_duration,
+            baseline_accel_fraction=transcription_spec.baseline_accel_fraction,
         ),
         solver=SolverOptions(
             max_iter=solver_spec.max_iter,
@@ -188,7 +210,7 @@ def selection_settings(spec: SessionSpec, *, workers: int | None = None) -> Sele
     """The session's component selection: its catalogue filters and neighbours per side."""
     return SelectionSettings(
         neighbours=spec.catalogue.neighbours_per_side,
-        motor_families=spec.catalogue.motor_families or None,
+        motor_families=spec.catalogue.selected_families or None,
         voltages=spec.catalogue.voltages or None,
         workers=workers,
         ambient_temperature=spec.selection.ambient_temperature,
@@ -241,6 +263,13 @@ def problem_inputs(spec: SessionSpec) -> ProblemInputs:
     _check_fits_cover(actuation.fits, bounds)
     warnings = (*robot.warnings, *actuation.warnings_for(initial))
     problem = CodesignProblem(robot, tasks, actuation, initial, bounds, setup)
+    held_out = session_held_out(spec, robot)
+    multistart = MultistartSettings(
+        starts=spec.solver.multistart,
+        screen_points=spec.solver.multistart_points,
+        seed=spec.solver.multistart_seed,
+    )
+    multistart.validate()
     return ProblemInputs(
         spec=spec,
         problem=problem,
@@ -249,7 +278,22 @@ def problem_inputs(spec: SessionSpec) -> ProblemInputs:
         friction=actuation.friction,
         simulation=_simulation_settings(spec),
         warnings=tuple(warnings),
+        held_out=held_out,
+        multistart=multistart,
     )
+
+
+def session_held_out(spec: SessionSpec, robot: RobotModel) -> HeldOutTasks | None:
+    """The held-out tasks of `tasks.validation_count` (None when it is 0), named `held-out i`,
+    drawn in the generator's space with `tasks.validation_seed`."""
+    count = spec.tasks.validation_count
+    if count <= 0:
+        return None
+    space = spec.tasks.generate.space if spec.tasks.generate is not None else "joint"
+    seed = spec.tasks.held_out_seed
+    drawn = random_tasks(robot, count, seed, space=space)
+    named = [dataclasses.replace(task, name=f"held-out {i + 1}") for i, task in enumerate(drawn)]
+    return HeldOutTasks(seed, validate_tasks(robot, named))
 
 
 def session_codesign(
@@ -277,10 +321,13 @@ def session_size(spec: SessionSpec, joints: int, *, workers: int | None = None) 
         spec: The session, overrides applied.
         joints: nv of the session's robot.
         workers: Local worker processes the run may use (None: one per core); with multistart
-            the extra starts run that many at a time beside the first one's process.
+            the extra starts run that many at a time beside the first one's process (when
+            they are screened on a coarser grid, the full co-design runs alone).
     """
     starts, count = spec.solver.multistart, workers or default_workers()
     parallel = min(count, starts - 1) if starts > 1 and count > 1 else 0
+    if 3 <= spec.solver.multistart_points < spec.transcription.points:
+        parallel = 0  # screening: coarse co-designs first, then the one full one alone
     return ProblemSize(
         tasks=spec.tasks.count,
         points=spec.transcription.points,

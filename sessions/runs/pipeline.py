@@ -8,6 +8,7 @@ worker processes start (and build their solvers) once.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable, Collection
 from contextlib import ExitStack
@@ -19,7 +20,9 @@ from codesign.selection.candidates import SelectionResult
 from codesign.simulation.closed_loop import SimulationReport
 from codesign.solvers.native import fallback_notices
 from codesign.studies.compare import Case, CaseComparison, StartedCases
+from codesign.studies.multistart import MultistartSpread
 from sessions.runs.inputs import ProblemInputs, problem_inputs
+from sessions.runs.reach_check import refuse_out_of_reach
 from sessions.runs.run_state import RunState
 from sessions.runs.stage_outcomes import (
     EventCallback,
@@ -28,6 +31,7 @@ from sessions.runs.stage_outcomes import (
     StageFinished,
     StageIteration,
     StageOutcome,
+    StagePhase,
     StageProgress,
     StageReport,
     StageStarted,
@@ -47,6 +51,7 @@ __all__ = [
     "Stage",
     "StageFinished",
     "StageIteration",
+    "StagePhase",
     "StageProgress",
     "StageReport",
     "StageStarted",
@@ -71,6 +76,8 @@ class PipelineOutcome:
     run_id: int | None
     inputs: ProblemInputs
     codesign: SolveResult | None = None
+    multistart: MultistartSpread | None = None
+    """The spread of the co-design's starts, when it had more than one."""
     comparison: CaseComparison | None = None
     simulation: SimulationReport | None = None
     selection: SelectionResult | None = None
@@ -100,6 +107,10 @@ def run_pipeline(
 ) -> PipelineOutcome:
     """Run every stage not in `skip`; bad input raises CodesignError before any solve.
 
+    A robot the catalogue cannot hold against gravity is bad input when the selection stage
+    runs (`sessions.runs.reach_check.OutOfReachError`, before the run is stored), a warning in
+    `ProblemInputs.warnings` when it is skipped.
+
     `skip` may also name comparison cases (e.g. `Case.SINGLE_TASK`, the slowest: one
     co-design per task), which the compare stage then leaves out. Stages share `pool` (left
     open) or a pool of `workers` processes opened for the run; independent co-designs go to the
@@ -108,6 +119,9 @@ def run_pipeline(
     this process solves the co-design, and the compare stage collects what is left.
     """
     inputs = problem_inputs(spec)
+    reach_warnings = refuse_out_of_reach(inputs, selecting=Stage.SELECT not in skip)
+    if reach_warnings:
+        inputs = dataclasses.replace(inputs, warnings=(*inputs.warnings, *reach_warnings))
     with ExitStack() as closing:
         if pool is None:
             pool = closing.enter_context(WorkerPool(workers, preload=PRELOAD))
@@ -130,6 +144,7 @@ def run_pipeline(
         run_id=run_id,
         inputs=inputs,
         codesign=run.codesign,
+        multistart=run.multistart,
         comparison=run.comparison,
         simulation=run.simulation,
         selection=run.selection,

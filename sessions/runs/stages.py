@@ -12,18 +12,24 @@ from collections.abc import Callable
 from codesign.errors import SelectionError
 from codesign.model.ratings import DriveRatings
 from codesign.ocp.results import SolveResult
-from codesign.parallel import run_units
+from codesign.ocp.size import estimate_size
 from codesign.selection.bom import bom_csv
 from codesign.selection.candidates import SelectionResult
 from codesign.selection.ranking import select_components
 from codesign.selection.reoptimise import FixedDesign, optimise_fixed_designs
 from codesign.simulation.closed_loop import simulate_result
 from codesign.solvers.fatrop.builder import StageCodesign
-from codesign.studies.compare import Case, compare_cases
-from codesign.studies.multistart import best_of, codesign_from, start_designs
-from sessions.runs.inputs import selection_settings, session_codesign
+from codesign.studies.compare import CASE_TITLES, Case, compare_cases
+from codesign.studies.multistart import multistart_codesign
+from sessions.runs.inputs import selection_settings, session_codesign, session_size
 from sessions.runs.run_state import RunState
-from sessions.runs.stage_outcomes import Stage, StageOutcome, StageProgress, StageStatus
+from sessions.runs.stage_outcomes import (
+    Stage,
+    StageOutcome,
+    StagePhase,
+    StageProgress,
+    StageStatus,
+)
 from sessions.runs.stage_records import (
     codesign_arrays,
     codesign_summary,
@@ -40,44 +46,81 @@ BOM_CANDIDATES = 3
 def codesign_stage(run: RunState) -> StageOutcome:
     """The multi-task co-design, from the session's initial design and any extra starts."""
     inputs = run.inputs
-    if inputs.setup.solver.codesign_solver == "fatrop":
+    _prepare_codesign(run)
+    sink = run.iteration_sink(Stage.CODESIGN)
+    settings = inputs.multistart
+    if settings.screens(inputs.setup.transcription.points):
+        message = (
+            f"screening {settings.starts} starts at N_p = {settings.screen_points}, "
+            "then refining the best"
+        )
+        run.emit(StageProgress(Stage.CODESIGN, 0, settings.starts + 1, message))
+    multi = multistart_codesign(
+        inputs.problem,
+        settings,
+        pool=run.spread,
+        first=lambda: session_codesign(inputs, on_iteration=sink, cancel=run.cancel),
+        on_iteration=sink,
+        on_screened=lambda done, total: run.emit(
+            StageProgress(Stage.CODESIGN, done, total + 1, "starts screened")
+        ),
+        cancel=run.cancel,
+    )
+    sink.flush()
+    best = multi.best
+    run.codesign = best
+    run.multistart = multi.spread() if len(multi.results) > 1 else None
+    summary = codesign_summary(inputs, best)
+    if len(multi.results) > 1:
+        summary["multistart"] = multistart_rows(inputs, multi)
+    iterations = sum(r.iterations for r in multi.results)
+    if multi.screen_points:
+        iterations += best.iterations
+    return StageOutcome(
+        StageStatus.of_solve(best.status),
+        iterations=iterations,
+        summary=summary,
+        arrays=codesign_arrays(best),
+    )
+
+
+def _prepare_codesign(run: RunState) -> None:
+    """Build the co-design's solver before solving, saying what takes the time.
+
+    Building the fatrop solver of a new problem size is one native call (CasADi's nlpsol: 1 s
+    at 5 tasks, 10-20 s at 50 on a loaded 2-core machine) that cannot look at the cancel, and
+    so is the start point until the first iteration: those phases say they are not
+    interruptible, so that the caller can end the process on a cancel instead of waiting.
+    """
+    inputs, stage = run.inputs, Stage.CODESIGN
+    solver = inputs.setup.solver.codesign_solver
+    estimate = estimate_size(session_size(inputs.spec, inputs.robot.nv)).wall_time
+    if solver == "fatrop":
         chain = StageCodesign(
             inputs.robot, tuple(inputs.tasks), inputs.setup, inputs.actuation, inputs.bounds
         )
         if chain.needs_compiling():
-            message = "compiling the stage functions to C (once per robot and machine)"
-            run.emit(StageProgress(Stage.CODESIGN, 0, 1, message))
-    sink = run.iteration_sink(Stage.CODESIGN)
-    result = session_codesign(inputs, on_iteration=sink, cancel=run.cancel)
-    sink.flush()
-    starts = start_designs(inputs.initial_design, inputs.bounds, inputs.spec.solver.multistart)
-    results = [result]
-    if len(starts) > 1 and not run.cancelled():
-        extra = run_units(
-            codesign_from,
-            [(inputs.problem, tuple(d.vector)) for d in starts[1:]],
-            cancel=run.cancel,
-            pool=run.spread,
-        )
-        results += [r for r in extra if r is not None]
-    best = best_of(results)
-    run.codesign = results[best]
-    summary = codesign_summary(inputs, results[best])
-    if len(results) > 1:
-        summary["multistart"] = multistart_rows(inputs, starts, results, best)
-    return StageOutcome(
-        StageStatus.of_solve(results[best].status),
-        iterations=sum(r.iterations for r in results),
-        summary=summary,
-        arrays=codesign_arrays(results[best]),
-    )
+            description = "compiling the stage functions to C (once per robot and machine)"
+            run.emit(StagePhase(stage, description, interruptible=False))
+            run.emit(StageProgress(stage, 0, 1, description))
+        if not chain.is_built():
+            tasks, points = len(inputs.tasks), inputs.setup.transcription.points
+            description = f"building the fatrop solver for {tasks} tasks x {points} points"
+            run.emit(StagePhase(stage, description, interruptible=False))
+            chain.compiled_solver()
+    run.emit(StagePhase(stage, f"solving with {solver}", False, estimate, solver))
 
 
 def compare_stage(run: RunState) -> StageOutcome:
     """Table I: the cases of the comparison that were not skipped."""
 
-    def progressed(case: Case, done: int, total: int) -> None:
-        run.emit(StageProgress(Stage.COMPARE, done, total, case.value))
+    def progressed(case: Case | str, done: int, total: int) -> None:
+        if isinstance(case, Case):
+            units = ", tasks" if case in (Case.BASELINE_TO, Case.SINGLE_TASK) and total > 1 else ""
+            message = f"{CASE_TITLES[case]}{units}"
+        else:  # the held-out validation reports under its own name
+            message = str(case)
+        run.emit(StageProgress(Stage.COMPARE, done, total, message))
 
     sink = run.iteration_sink(Stage.COMPARE)
     comparison = compare_cases(
@@ -89,6 +132,7 @@ def compare_stage(run: RunState) -> StageOutcome:
         on_iteration=sink,
         on_progress=progressed,
         cancel=run.cancel,
+        held_out=run.inputs.held_out,
     )
     sink.flush()
     run.comparison = comparison
@@ -96,7 +140,7 @@ def compare_stage(run: RunState) -> StageOutcome:
     return StageOutcome(
         StageStatus.FINISHED if complete else StageStatus.CANCELLED,
         iterations=sum(case.iterations for case in comparison.cases),
-        summary=comparison_summary(comparison),
+        summary=comparison_summary(comparison, run.inputs.robot.joint_names),
     )
 
 
@@ -167,7 +211,8 @@ def simulate_stage(run: RunState) -> StageOutcome:
             friction_smoothing=inputs.setup.transcription.friction_smoothing,
             pool=run.pool,
         )
-        checks.append({"simulated": label, **simulation_summary(report)})
+        points = result.tasks[0].timepts.size
+        checks.append({"simulated": label, **simulation_summary(report, points=points)})
         run.simulations.append((label, report))
     headline = 1 if len(sources) > 1 else 0
     run.simulation = run.simulations[headline][1]

@@ -1,5 +1,6 @@
-"""Hyperparameter studies (paper Sec. IV-B): sweeps over w_t, N_t and N_p, and the single-task
-co-designs of Table I row 4.
+"""Hyperparameter studies (paper Sec. IV-B): sweeps over w_t, N_t and N_p, the single-task
+co-designs of Table I row 4, and one co-design per motor family group
+(`sessions.runs.family_study`).
 
 Every point is an independent co-design of a modified session, so points run as work units on a
 local process pool (default) or a Dask cluster (`codesign.parallel`), the same code either way.
@@ -12,14 +13,16 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import re
 from collections.abc import Callable, Sequence
 from contextlib import ExitStack
 from dataclasses import dataclass
 from enum import StrEnum
+from pathlib import Path
 
 import numpy as np
 
-from codesign.errors import TaskError
+from codesign.errors import CodesignError, TaskError
 from codesign.ocp.results import SolveResult, SolveStatus
 from codesign.ocp.size import (
     POINTS_KNOB,
@@ -30,14 +33,16 @@ from codesign.ocp.size import (
 )
 from codesign.parallel import WorkerPool, default_workers, unit_cancel
 from codesign.studies.compare import single_task_codesign
+from sessions.runs.family_study import FAMILY_GROUPS, family_study_spec
 from sessions.runs.inputs import (
     load_session_robot,
     problem_inputs,
+    problem_setup,
     session_codesign,
     session_size,
 )
 from sessions.spec import SessionSpec, with_overrides
-from sessions.store import ResultStore, software_versions
+from sessions.store import ResultStore, open_store, software_versions
 from sessions.store_records import RunStatus
 from sessions.toml_io import dump_session
 
@@ -49,12 +54,14 @@ class StudyKind(StrEnum):
     N_T = "nt"
     N_P = "np"
     SINGLE = "single"
+    FAMILIES = "families"
 
 
 DEFAULT_VALUES: dict[StudyKind, tuple[float, ...]] = {
     StudyKind.W_T: tuple(float(v) for v in np.logspace(-1, 4, 11)),
     StudyKind.N_T: (1, 2, 5, 10, 20, 30, 50),
     StudyKind.N_P: (12, 20, 35, 50),
+    StudyKind.FAMILIES: tuple(float(i) for i in range(len(FAMILY_GROUPS))),
 }
 
 
@@ -76,6 +83,8 @@ class StudyPoint:
     mean_cost: float
     reused: bool = False
     """Found in the store from an earlier run of the same study."""
+    label: str = ""
+    """What the value stands for when it is an index (the family group and its mass bounds)."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -96,7 +105,31 @@ def study_spec(spec: SessionSpec, kind: StudyKind, value: float) -> SessionSpec:
         return with_overrides(spec, tasks=int(value))
     if kind is StudyKind.N_P:
         return with_overrides(spec, points=int(value))
+    if kind is StudyKind.FAMILIES:
+        return family_study_spec(spec, int(value))
     return spec
+
+
+def check_study_values(spec: SessionSpec, kind: StudyKind, values: Sequence[float]) -> None:
+    """Refuse, before anything starts, a value no point can be solved with (e.g. N_p = 2).
+
+    Raises:
+        CodesignError: The first bad value, named with the engine's reason.
+    """
+    if kind is StudyKind.SINGLE:
+        return
+    name = {StudyKind.W_T: "w_t", StudyKind.N_T: "N_t", StudyKind.N_P: "N_p"}[kind]
+    for value in values:
+        try:
+            setup = problem_setup(study_spec(spec, kind, value))
+            setup.weights.validate()
+            setup.transcription.validate()
+        except CodesignError as error:
+            # the overrides speak to the CLI ("--points: expected an integer >= 3, got 2")
+            cli = re.fullmatch(r"--[\w-]+: expected (.+), got .+", error.message)
+            reason = f"{name} must be {cli.group(1)}" if cli else error.message
+            hint = error.hint or "change or remove that value (empty: the defaults)"
+            raise type(error)(f"study {name} = {value:g}: {reason}", hint=hint) from None
 
 
 def check_study_size(
@@ -106,11 +139,13 @@ def check_study_size(
     *,
     workers: int | None = None,
     available: float | None = None,
+    knobs: tuple[str, str] = (TASKS_KNOB, POINTS_KNOB),
 ) -> SizeCheck:
     """Refuse a study whose largest point does not fit this machine, before any point runs.
 
     Points run `workers` at a time (None: one per core; 1: in this process), so that many of
-    the largest point must fit at once.
+    the largest point must fit at once. `knobs` name what sets N_t and N_p in the advice (the
+    CLI's options by default; a front end passes its own field names).
 
     Raises:
         TaskError: The largest point is too large (`codesign.ocp.size.check_size`).
@@ -121,18 +156,22 @@ def check_study_size(
         values = tuple(range(spec.tasks.count))
         point = dataclasses.replace(session_size(spec, joints, workers=1), tasks=1)
         sizes = {0.0: point}
+    elif kind is StudyKind.FAMILIES:  # every group solves the session's problem size
+        values = tuple(values if values is not None else DEFAULT_VALUES[kind])
+        sizes = {0.0: session_size(spec, joints, workers=1)}
     else:
         values = tuple(values if values is not None else DEFAULT_VALUES[kind])
         sizes = {v: session_size(study_spec(spec, kind, v), joints, workers=1) for v in values}
     value, largest = max(sizes.items(), key=lambda item: estimate_size(item[1]).memory)
     together = min(workers or default_workers(), max(len(values), 1))
     size = dataclasses.replace(largest, copies=largest.copies * together)
-    knobs = {
-        StudyKind.N_T: ("the study's N_t values", POINTS_KNOB),
-        StudyKind.N_P: (TASKS_KNOB, "the study's N_p values"),
-    }.get(kind, (TASKS_KNOB, POINTS_KNOB))
+    tasks_knob, points_knob = knobs
+    point_knobs = {
+        StudyKind.N_T: ("the study's N_t values", points_knob),
+        StudyKind.N_P: (tasks_knob, "the study's N_p values"),
+    }.get(kind, knobs)
     try:
-        return check_size(size, available=available, knobs=knobs)
+        return check_size(size, available=available, knobs=point_knobs)
     except TaskError as error:
         where = "each point" if kind is StudyKind.SINGLE else f"the point {value:g}"
         raise TaskError(f"study {kind.value}, {where}: {error.message}", hint=error.hint) from None
@@ -142,13 +181,34 @@ def study_point(spec: SessionSpec, kind: StudyKind, value: float) -> StudyPoint:
     """Solve one point (a picklable work unit)."""
     if kind is StudyKind.SINGLE:
         result = single_task_codesign(problem_inputs(spec).problem, int(value))
+    elif kind is StudyKind.FAMILIES:
+        return family_point(spec, int(value))
     else:
         inputs = problem_inputs(study_spec(spec, kind, value))
         result = session_codesign(inputs, cancel=unit_cancel())
     return _point(value, result)
 
 
-def _point(value: float, result: SolveResult) -> StudyPoint:
+def family_point(spec: SessionSpec, index: int) -> StudyPoint:
+    """One point of the family study; a group that cannot be fitted or bounded is a point with
+    the reason as its status, not a failed study."""
+    group = FAMILY_GROUPS[index] if 0 <= index < len(FAMILY_GROUPS) else str(index)
+    try:
+        point_spec = family_study_spec(spec, index)
+        inputs = problem_inputs(point_spec)
+    except CodesignError as error:
+        return dataclasses.replace(
+            _point(index, None), status=f"not run: {error.message}", label=group
+        )
+    low, high = point_spec.design.motor_mass_bounds
+    result = session_codesign(inputs, cancel=unit_cancel())
+    return dataclasses.replace(_point(index, result), label=f"{group} ({low:.3g}-{high:.3g} kg)")
+
+
+def _point(value: float, result: SolveResult | None) -> StudyPoint:
+    if result is None:
+        nan = float("nan")
+        return StudyPoint(float(value), "", 0, 0.0, (), (), nan, nan, nan)
     design = result.design
     return StudyPoint(
         value=float(value),
@@ -217,7 +277,7 @@ def _run_study(
         values = tuple(range(len(inputs.tasks)))
     values = tuple(values if values is not None else DEFAULT_VALUES[kind])
     for value in values:  # every point's session must be valid before the pool starts
-        if kind is not StudyKind.SINGLE:
+        if kind not in (StudyKind.SINGLE, StudyKind.FAMILIES):  # a group failing is a point
             study_spec(spec, kind, value)
     if len(values) > 1:
         pool.start()  # the workers start while the store is read
@@ -284,6 +344,30 @@ def _longest_first(spec: SessionSpec, kind: StudyKind, values: list[float]) -> l
     return sorted(values, key=wall_time, reverse=True)
 
 
+def stopped_study(
+    spec: SessionSpec,
+    kind: StudyKind,
+    values: Sequence[float] | None,
+    store_path: Path | None,
+    received: Sequence[StudyPoint],
+    run_id: int | None,
+) -> StudyResult:
+    """A study as far as it got when its process was ended on a cancel: the points received,
+    and those of the same study already in the store at `store_path` (reused ones included);
+    the point in progress is lost."""
+    robot = load_session_robot(spec)
+    if kind is StudyKind.SINGLE:
+        values = tuple(range(spec.tasks.count))
+    values = tuple(values if values is not None else DEFAULT_VALUES[kind])
+    points = {point.value: point for point in received}
+    if store_path is not None:
+        with open_store(store_path) as store:
+            for point in _stored_points(store, _fingerprint(spec, kind)).values():
+                points.setdefault(point.value, point)
+    ordered = tuple(points[float(v)] for v in values if float(v) in points)
+    return StudyResult(kind, robot.joint_names, ordered, run_id)
+
+
 def _stage_name(kind: StudyKind, value: float) -> str:
     return f"study:{kind.value}:{float(value):.6g}"
 
@@ -316,6 +400,7 @@ def _stored_points(store: ResultStore, fingerprint: str) -> dict[str, StudyPoint
                     mean_duration=float(summary["mean_duration_s"]),
                     mean_cost=float(summary["mean_cost"]),
                     reused=True,
+                    label=str(summary.get("label", "")),
                 )
     return found
 
@@ -331,18 +416,22 @@ def _as_dict(point: StudyPoint) -> dict[str, object]:
         "mean_energy_J": point.mean_energy,
         "mean_duration_s": point.mean_duration,
         "mean_cost": point.mean_cost,
+        "label": point.label,
     }
 
 
 def study_csv(result: StudyResult) -> str:
     """The study as CSV: value, status, design per joint, mean energy/duration/cost."""
-    header = ["value", "status", "iterations"]
+    labelled = result.kind is StudyKind.FAMILIES
+    header = ["value", *(["family_group"] if labelled else []), "status", "iterations"]
     header += [f"motor_mass_kg_{name}" for name in result.joint_names]
     header += [f"gear_ratio_{name}" for name in result.joint_names]
     header += ["mean_energy_J", "mean_duration_s", "mean_cost", "reused"]
     lines = [",".join(header)]
     for p in result.points:
-        cells = [f"{p.value:.6g}", p.status, str(p.iterations)]
+        label = [f'"{p.label}"'] if labelled else []
+        cells = [f"{p.value:.6g}", *label, f'"{p.status}"' if "," in p.status else p.status]
+        cells.append(str(p.iterations))
         cells += [f"{m:.6g}" for m in p.motor_mass] + [f"{n:.6g}" for n in p.gear_ratio]
         cells += [f"{p.mean_energy:.6g}", f"{p.mean_duration:.6g}", f"{p.mean_cost:.6g}"]
         cells.append("yes" if p.reused else "no")

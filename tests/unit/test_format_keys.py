@@ -46,6 +46,8 @@ ALTERNATIVES: dict[str, Any] = {
     "tasks.generate.count": 3,
     "tasks.generate.seed": 3,
     "tasks.generate.space": "cartesian",
+    "tasks.validation_count": 2,
+    "tasks.validation_seed": 11,
     "tasks.list[i].start": [0.1, 0.2, -0.3],
     "tasks.list[i].start_velocity": [0.1, 0.0, 0.0],
     "tasks.list[i].target": [0.25, 0.1, 0.4],
@@ -58,16 +60,20 @@ ALTERNATIVES: dict[str, Any] = {
     "transcription.power_smoothing": 2.0,
     "transcription.friction_smoothing": 2.0,
     "transcription.duration_bounds": [0.1, 4.0],
+    "transcription.baseline_accel_fraction": 0.5,
     "design.initial_motor_mass": 0.5,
     "design.initial_gear_ratio": 20.0,
     "design.motor_mass_bounds": [0.2, 1.0],
     "design.gear_ratio_bounds": [2.0, 80.0],
     "design.gearhead_mass": 0.1,
     "catalogue.motor_families": ["EC 45 flat"],
+    "catalogue.selection_families": ["EC-i"],
     "catalogue.voltages": [24.0, 36.0],
     "catalogue.extra_files": ["user_motors.csv"],
     "catalogue.friction_file": "measured_friction.csv",
     "catalogue.neighbours": 4,
+    "catalogue.friction_model": "efficiency",
+    "catalogue.gearhead_mass_model": "fitted",
     "selection.ambient_temperature": 40.0,
     "solver.max_iter": 100,
     "solver.tol": 1e-8,
@@ -75,6 +81,8 @@ ALTERNATIVES: dict[str, Any] = {
     "solver.linear_solver": "spral",
     "solver.print_level": 5,
     "solver.multistart": 3,
+    "solver.multistart_points": 0,
+    "solver.multistart_seed": 5,
     "solver.codesign_solver": "ipopt",
     "simulation.rate": 5000.0,
     "simulation.position_gain": 20.0,
@@ -98,7 +106,12 @@ def _z1_base() -> dict[str, Any]:
     return {"robot.urdf": str(urdf), "robot.payload_frame": "gripperStator"}
 
 
-BASES = {"robot.lock_grippers": _z1_base}
+BASES = {
+    "robot.lock_grippers": _z1_base,
+    # a [tasks] table needs its tasks: the held-out keys come with a generator
+    "tasks.validation_count": lambda: {"tasks.generate.count": 2},
+    "tasks.validation_seed": lambda: {"tasks.generate.count": 2, "tasks.validation_count": 1},
+}
 """Keys whose change shows only on another baseline than the bundled arm3."""
 
 

@@ -61,6 +61,8 @@ def test_quick_session_is_the_paper_session_cut_down() -> None:
         robot=dataclasses.replace(paper.robot, notes=quick.robot.notes),
         tasks=quick.tasks,
         transcription=dataclasses.replace(paper.transcription, points=12),
+        # one start: at 12 points there is no coarser grid to screen the starts on
+        solver=dataclasses.replace(paper.solver, multistart=1),
     )
     assert shrunk == quick
 
@@ -207,10 +209,21 @@ def test_unknown_or_misplaced_keys_at_any_level_name_the_dotted_key(extra: str, 
             "2 values",
         ),
         ("[transcription]\ninitial_duration = 9.0\n", "transcription.initial_duration", "within"),
+        (
+            "[transcription]\nbaseline_accel_fraction = 0.6\n",
+            "transcription.baseline_accel_fraction",
+            "(0, 0.5]",
+        ),
+        (
+            "[transcription]\nbaseline_accel_fraction = 0\n",
+            "transcription.baseline_accel_fraction",
+            "> 0",
+        ),
         ("[solver]\nlinear_solver = 'ma99'\n", "solver.linear_solver", "mumps"),
         ("[catalogue]\nvoltages = ['24V']\n", "catalogue.voltages", "numbers"),
         ("[catalogue]\nneighbours = 0\n", "catalogue.neighbours", ">= 2"),
         ("[catalogue]\nneighbours = 3\n", "catalogue.neighbours", "an even integer"),
+        ("[catalogue]\nfriction_model = 'measured'\n", "catalogue.friction_model", "efficiency"),
         ("[simulation]\nrate = -1\n", "simulation.rate", "> 0"),
     ],
 )

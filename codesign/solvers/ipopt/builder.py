@@ -18,7 +18,7 @@ import casadi as ca
 import numpy as np
 import numpy.typing as npt
 
-from codesign.model.actuation import ActuatorParameters
+from codesign.model.actuation import ActuatorParameters, has_gear_loss
 from codesign.model.design import DesignBounds, ParametricActuation
 from codesign.model.dynamics import payload_position_function
 from codesign.model.ratings import DriveRatings
@@ -110,6 +110,14 @@ class NlpBuilder(SolveTemplate[_Compiled]):
             fixed_actuators=fixed_actuators,
         )
 
+    @property
+    def gear_loss(self) -> bool:
+        """Whether the graph carries the load-dependent gear loss (the model's, or the fixed
+        actuators' when their efficiency is below 1)."""
+        if self.actuation is not None:
+            return self.actuation.has_gear_loss
+        return has_gear_loss(self.fixed_actuators)
+
     # -- compilation ----------------------------------------------------------------------------
 
     def compile(self) -> _Compiled:
@@ -129,8 +137,9 @@ class NlpBuilder(SolveTemplate[_Compiled]):
         return _Compiled(solver=solver, monitor=relay.monitor, lbg=lbg, ubg=ubg, relay=relay)
 
     def cache_key(self) -> tuple:
-        """The shape's key; rated solves have the RMS rows and one more parameter block."""
-        return (*super().cache_key(), self.ratings is not None)
+        """The shape's key; rated solves have the RMS rows and one more parameter block, and
+        the graph has the gear loss or not (fixed designs differ by their actuators)."""
+        return (*super().cache_key(), self.ratings is not None, self.gear_loss)
 
     def _parameter_sizes(self) -> list[int]:
         n, tasks = self.robot.nv, len(self.tasks)
@@ -182,7 +191,9 @@ class NlpBuilder(SolveTemplate[_Compiled]):
         p = ca.MX.sym("p", int(sum(self._parameter_sizes())))
         par = self._parameters(p)
         parts = layout.split(x_scaled * par.scale)
-        interval = interval_function(robot, self.setup.transcription).map(layout.intervals)
+        interval = interval_function(robot, self.setup.transcription, gear_loss=self.gear_loss).map(
+            layout.intervals
+        )
         defects, limits, running, _ = interval(
             parts.q_now,
             parts.v_now,
