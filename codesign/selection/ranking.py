@@ -7,8 +7,8 @@ optimal ratio: k = 1 gives the paper's up to 4 combinations per joint
 (`codesign.selection.options`). Pairs that the co-design trajectories already overload are dropped
 (`codesign.selection.feasibility`), the surviving per-joint options are combined into designs, and
 every task is re-optimised for each design with its real parameters (design fixed), warm-started
-from the co-design (`codesign.selection.reoptimise`, one work unit per design on the run's worker
-pool). Designs are ranked by total cost.
+from the co-design (`codesign.selection.reoptimise`, one work unit per design and task on the
+run's worker pool). Designs are ranked by total cost.
 
 The motors come from `SelectionSettings.motor_families` (families or groups such as
 ``brushless GP``), so the neighbours by mass and ratio are taken across lines. Motors with no

@@ -44,6 +44,7 @@ __all__ = [
     "SolverOptions",
     "evaluate_baseline",
     "optimise_trajectories",
+    "prepare_tasks",
     "solve_codesign",
     "solve_problem",
 ]
@@ -70,7 +71,7 @@ def solve_codesign(
     setup = setup or ProblemSetup()
     bounds = bounds or DesignBounds()
     bounds.validate(initial_design)
-    checked = _prepare(robot, tasks, setup)
+    checked = prepare_tasks(robot, tasks, setup)
     start = warm_start.design if warm_start and warm_start.design else initial_design
     guess_actuators = actuation.for_design(start)
     fatrop = None
@@ -112,7 +113,7 @@ def optimise_trajectories(
     own limits apply.
     """
     setup = setup or ProblemSetup()
-    checked = _prepare(robot, tasks, setup)
+    checked = prepare_tasks(robot, tasks, setup)
     progress = on_progress or (lambda done, total: None)
     if not setup.solver.decompose_tasks or len(checked) == 1:
         progress(0, 1)
@@ -166,7 +167,7 @@ def evaluate_baseline(
 ) -> SolveResult:
     """Evaluate the trapezoidal initial trajectories without optimising (Table I case 1)."""
     setup = setup or ProblemSetup()
-    checked = _prepare(robot, tasks, setup)
+    checked = prepare_tasks(robot, tasks, setup)
     started = time.perf_counter()
     duration = setup.transcription.initial_duration
     solution = [(*initial_trajectory(robot, task, actuators, setup), duration) for task in checked]
@@ -184,9 +185,11 @@ def evaluate_baseline(
     )
 
 
-def _prepare(
+def prepare_tasks(
     robot: RobotModel, tasks: Sequence[TaskSpec], setup: ProblemSetup
 ) -> tuple[TaskSpec, ...]:
+    """The tasks checked against the robot, with the setup's weights, transcription and
+    payload validated: what every solve checks before it starts (TaskError if not)."""
     setup.weights.validate()
     setup.transcription.validate()
     if not (np.isfinite(setup.payload_mass) and setup.payload_mass >= 0.0):

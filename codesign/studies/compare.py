@@ -22,13 +22,9 @@ from codesign.ocp.assembly import UNUSABLE_MARK, unusable_line
 from codesign.ocp.energy_split import EnergySplit, energy_split, mean_split
 from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult, SolveStatus
-from codesign.parallel import WorkerPool, run_units, unit_cancel
-from codesign.solvers.solve import (
-    IterationCallback,
-    evaluate_baseline,
-    optimise_trajectories,
-    solve_problem,
-)
+from codesign.parallel import Batch, WorkerPool, unit_cancel
+from codesign.selection.reoptimise import FixedDesign, FixedDesignSolves
+from codesign.solvers.solve import IterationCallback, evaluate_baseline, solve_problem
 from codesign.studies.flags import TaskMiss, task_misses
 from codesign.studies.validation import ValidationResult, validate_designs
 
@@ -166,6 +162,31 @@ def single_task_codesign(problem: CodesignProblem, task_index: int) -> SolveResu
     return solve_problem(problem, tasks=task, cancel=unit_cancel())
 
 
+class StartedCases:
+    """Cases 2 and 4 handed to a pool before the comparison runs (`WorkerPool.submit` ahead).
+
+    Neither needs the co-design, so a run's workers can solve them while the run's own process
+    solves the co-design; `compare_cases(started=...)` then collects them. End it with
+    `compare_cases` or `cancel`.
+    """
+
+    def __init__(self, problem: CodesignProblem, cases: tuple[Case, ...], pool: WorkerPool):
+        self.pool = pool
+        self.baseline: tuple[FixedDesignSolves, Batch[SolveResult]] | None = None
+        self.single: Batch[SolveResult] | None = None
+        if Case.BASELINE_TO in cases:
+            solves = _baseline_solves(problem)
+            self.baseline = (solves, solves.submit(pool, ahead=True))
+        if Case.SINGLE_TASK in cases:
+            self.single = pool.submit(single_task_codesign, _single_units(problem), ahead=True)
+
+    def cancel(self) -> None:
+        """Stop whatever of the two cases still runs (nothing to do once compared)."""
+        for batch in (self.baseline[1] if self.baseline else None, self.single):
+            if batch is not None:
+                batch.cancel()
+
+
 def compare_cases(
     problem: CodesignProblem,
     *,
@@ -174,6 +195,7 @@ def compare_cases(
     workers: int | None = None,
     cluster: str | None = None,
     pool: WorkerPool | None = None,
+    started: StartedCases | None = None,
     on_iteration: IterationCallback | None = None,
     on_progress: Callable[[str, int, int], None] | None = None,
     cancel: Callable[[], bool] | None = None,
@@ -181,52 +203,46 @@ def compare_cases(
 ) -> CaseComparison:
     """Run the requested cases of Table I; reuses `codesign_result` for case 3 when given.
 
-    Case 4's co-designs run on `pool` (the run's worker pool) or, without one, on a pool of
-    `workers` processes or the Dask `cluster`, opened for the case. With `held_out`, the
-    baseline, multi-task and first single-task designs are then validated on those tasks
-    (progress reported as the case `validation`).
+    Case 2's trajectory optimisations (one work unit per task) and case 4's co-designs run on
+    `pool` (the run's worker pool) or, without one, on a pool of `workers` processes or the
+    Dask `cluster`, opened for the call; `started` holds them when they were handed to the
+    pool earlier (its pool wins). With `held_out`, the baseline, multi-task and first
+    single-task designs are then validated on those tasks (progress reported as the case
+    `validation`).
     """
-    robot, tasks, setup = problem.robot, problem.tasks, problem.setup
-    initial = problem.initial_design
-    baseline_actuators = problem.actuation.for_design(initial)
+    if started is not None:
+        pool = started.pool
+    if pool is None:  # one pool for every case, opened for the call
+        with WorkerPool(workers, cluster=cluster) as own:
+            return compare_cases(
+                problem, codesign_result=codesign_result, cases=cases, pool=own,
+                on_iteration=on_iteration, on_progress=on_progress, cancel=cancel,
+                held_out=held_out,
+            )  # fmt: skip
     results: list[CaseResult] = []
     for case in cases:
         if cancel is not None and cancel():
             break
         if on_progress is not None:
-            on_progress(case, 0, len(tasks) if case is Case.SINGLE_TASK else 1)
-        if case is Case.BASELINE:
-            solved = evaluate_baseline(
-                robot, tasks, baseline_actuators, design=initial, setup=setup
-            )
-        elif case is Case.BASELINE_TO:
-            solved = optimise_trajectories(
-                robot,
-                tasks,
-                baseline_actuators,
-                design=initial,
-                setup=setup,
-                on_iteration=on_iteration,
-                cancel=cancel,
-                on_progress=_case_progress(on_progress, case),
-            )
-        elif case is Case.CODESIGN:
-            solved = codesign_result or solve_problem(
-                problem, on_iteration=on_iteration, cancel=cancel
-            )
-        else:
-            single = _single_task_case(
-                problem, on_progress, cancel, workers=workers, cluster=cluster, pool=pool
-            )
+            on_progress(case, 0, len(problem.tasks) if case is Case.SINGLE_TASK else 1)
+        if case is Case.SINGLE_TASK:
+            batch = started.single if started and started.single else None
+            batch = batch or pool.submit(single_task_codesign, _single_units(problem))
+            single = _single_task_case(batch, len(problem.tasks), on_progress, cancel)
             if single is not None:
                 results.append(single)
             continue
-        if solved.status is SolveStatus.CANCELLED:
+        solved = _solve_case(
+            case, problem, codesign_result, pool, started, on_iteration, on_progress, cancel
+        )
+        if solved is None or solved.status is SolveStatus.CANCELLED:
             break
-        summary = case_from_result(case, solved, initial)
+        summary = case_from_result(case, solved, problem.initial_design)
         if solved is codesign_result:  # reused: its iterations belong to the co-design stage
             summary = dataclasses.replace(summary, iterations=0)
         results.append(summary)
+    if started is not None:
+        started.cancel()  # a case left out by a cancel
     comparison = CaseComparison(tuple(with_energy_splits(problem, result) for result in results))
     if held_out is None or (cancel is not None and cancel()):
         return comparison
@@ -306,7 +322,7 @@ def with_energy_splits(problem: CodesignProblem, result: CaseResult) -> CaseResu
 
 
 def _case_progress(
-    on_progress: Callable[[Case, int, int], None] | None, case: Case
+    on_progress: Callable[[str, int, int], None] | None, case: Case
 ) -> Callable[[int, int], None] | None:
     """`on_progress` for the units (tasks) of one case."""
     if on_progress is None:
@@ -314,17 +330,56 @@ def _case_progress(
     return lambda done, total: on_progress(case, done, total)
 
 
-def _single_task_case(
+def _baseline_solves(problem: CodesignProblem) -> FixedDesignSolves:
+    """Case 2: every task at the initial design, one work unit each."""
+    initial = problem.initial_design
+    baseline = FixedDesign(problem.actuation.for_design(initial), design=initial)
+    return FixedDesignSolves(problem.robot, problem.tasks, [baseline], problem.setup)
+
+
+def _single_units(problem: CodesignProblem) -> list[tuple[CodesignProblem, int]]:
+    return [(problem, index) for index in range(len(problem.tasks))]
+
+
+def _solve_case(
+    case: Case,
     problem: CodesignProblem,
+    codesign_result: SolveResult | None,
+    pool: WorkerPool,
+    started: StartedCases | None,
+    on_iteration: IterationCallback | None,
     on_progress: Callable[[str, int, int], None] | None,
     cancel: Callable[[], bool] | None,
-    *,
-    workers: int | None,
-    cluster: str | None,
-    pool: WorkerPool | None,
+) -> SolveResult | None:
+    """The solve behind case 1, 2 or 3 (None: cancelled before it began)."""
+    if case is Case.BASELINE:
+        initial = problem.initial_design
+        actuators = problem.actuation.for_design(initial)
+        return evaluate_baseline(
+            problem.robot, problem.tasks, actuators, design=initial, setup=problem.setup
+        )
+    if case is Case.BASELINE_TO:
+        solves, batch = started.baseline if started and started.baseline else (None, None)
+        if solves is None or batch is None:
+            solves = _baseline_solves(problem)
+            batch = solves.submit(pool)
+        return solves.collect(
+            batch,
+            on_iteration=on_iteration,
+            on_progress=_case_progress(on_progress, case),
+            cancel=cancel,
+        )[0]
+    return codesign_result or solve_problem(problem, on_iteration=on_iteration, cancel=cancel)
+
+
+def _single_task_case(
+    batch: Batch[SolveResult],
+    count: int,
+    on_progress: Callable[[str, int, int], None] | None,
+    cancel: Callable[[], bool] | None,
 ) -> CaseResult | None:
-    """Case 4, or None when it was cancelled before every task finished."""
-    count = len(problem.tasks)
+    """Case 4 from its batch of `count` co-designs, or None when it was cancelled before every
+    task finished."""
     finished = [0]
 
     def progressed(_index: int, _result: SolveResult) -> None:
@@ -332,15 +387,7 @@ def _single_task_case(
         if on_progress is not None:
             on_progress(Case.SINGLE_TASK, finished[0], count)
 
-    solved = run_units(
-        single_task_codesign,
-        [(problem, index) for index in range(count)],
-        workers=workers,
-        cluster=cluster,
-        on_done=progressed,
-        cancel=cancel,
-        pool=pool,
-    )
+    solved = batch.collect(on_done=progressed, cancel=cancel)
     if any(result is None or result.status is SolveStatus.CANCELLED for result in solved):
         return None
     done = [result for result in solved if result is not None]

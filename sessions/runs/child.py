@@ -35,7 +35,14 @@ from sessions.runs.pipeline import (
     run_pipeline,
 )
 from sessions.runs.process_tree import kill_tree
-from sessions.runs.studies import StudyKind, StudyPoint, StudyResult, run_study, stopped_study
+from sessions.runs.studies import (
+    StudyKind,
+    StudyPoint,
+    StudyResult,
+    run_study,
+    stopped_study,
+    study_workers,
+)
 from sessions.spec import SessionSpec
 from sessions.store import open_store
 from sessions.store_records import RunStatus
@@ -93,8 +100,8 @@ class ChildProcessRunner:
         on_point: Callable[[int, int, StudyPoint], None],
         cancel: Callable[[], bool],
     ) -> StudyResult:
-        """`run_study` on `spec` in a child, point after point (the points stream into the
-        store when given; a rerun skips them); each finished point reaches `on_point`.
+        """`run_study` on `spec` in a child (the points stream into the store when given; a
+        rerun skips them); each finished point reaches `on_point`.
 
         Raises:
             CodesignError: Bad input (reported before any point), or the child died.
@@ -142,7 +149,8 @@ def study_work(
     send: Send,
     cancel: Callable[[], bool],
 ) -> StudyResult:
-    """The study (runs in the child), its points solved in the child one after another."""
+    """The study (runs in the child): one point per core at a time when they fit in memory
+    together, else one after another (the size check before the child allowed one)."""
 
     def point_done(done: int, total: int, point: StudyPoint) -> None:
         send((done, total, point))
@@ -153,7 +161,7 @@ def study_work(
             kind,
             values=values,
             store=store,
-            workers=1,  # the size check allowed one point at a time
+            workers=study_workers(spec, kind, values),
             on_point=point_done,
             cancel=cancel,
         )

@@ -16,9 +16,9 @@ from codesign.ocp.size import estimate_size
 from codesign.selection.bom import bom_csv
 from codesign.selection.candidates import SelectionResult
 from codesign.selection.ranking import select_components
+from codesign.selection.reoptimise import FixedDesign, optimise_fixed_designs
 from codesign.simulation.closed_loop import simulate_result
 from codesign.solvers.fatrop.builder import StageCodesign
-from codesign.solvers.solve import optimise_trajectories
 from codesign.studies.compare import CASE_TITLES, Case, compare_cases
 from codesign.studies.multistart import multistart_codesign
 from sessions.runs.inputs import selection_settings, session_codesign, session_size
@@ -128,6 +128,7 @@ def compare_stage(run: RunState) -> StageOutcome:
         codesign_result=run.codesign,
         cases=run.cases,
         pool=run.spread,
+        started=run.started_cases,
         on_iteration=sink,
         on_progress=progressed,
         cancel=run.cancel,
@@ -230,27 +231,23 @@ def _simulation_sources(run: RunState) -> list[tuple[str, SolveResult]]:
         sources.append((f"selected parts, N_p={points}", winner.result))
         ratings = tuple(DriveRatings.of_parts(p.motor, p.gearhead) for p in winner.parts)
         fine = _fine_reoptimisation(run, winner.result, 2 * (points - 1) + 1, ratings)
-        if fine.status.usable:
+        if fine is not None and fine.status.usable:
             sources.append((f"selected parts, fine N_p={2 * (points - 1) + 1}", fine))
     return sources
 
 
 def _fine_reoptimisation(
     run: RunState, result: SolveResult, points: int, ratings: tuple[DriveRatings, ...]
-) -> SolveResult:
-    """The selected parts re-optimised on a finer grid, with their ratings as constraints."""
+) -> SolveResult | None:
+    """The selected parts re-optimised on a finer grid, with their ratings as constraints, one
+    work unit per task."""
     inputs = run.inputs
     transcription = dataclasses.replace(inputs.setup.transcription, points=points)
     setup = dataclasses.replace(inputs.setup, transcription=transcription)
-    return optimise_trajectories(
-        inputs.robot,
-        inputs.tasks,
-        result.actuators,
-        setup=setup,
-        warm_start=result,
-        ratings=ratings,
-        cancel=run.cancel,
-    )
+    parts = FixedDesign(tuple(result.actuators), warm_start=result, ratings=ratings)
+    return optimise_fixed_designs(
+        inputs.robot, inputs.tasks, [parts], setup=setup, pool=run.pool, cancel=run.cancel
+    )[0]
 
 
 def bom_stage(run: RunState) -> StageOutcome:

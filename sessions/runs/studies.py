@@ -223,6 +223,22 @@ def _point(value: float, result: SolveResult | None) -> StudyPoint:
     )
 
 
+def study_workers(spec: SessionSpec, kind: StudyKind, values: Sequence[float] | None) -> int:
+    """Points to solve at once: one per core when that many of the largest point fit in
+    memory together (`check_study_size`), else one."""
+    try:
+        check_study_size(spec, kind, values, workers=None)
+    except TaskError:
+        return 1
+    return default_workers()
+
+
+def study_pool(workers: int | None = None, *, cluster: str | None = None) -> WorkerPool:
+    """The pool a study runs on: `workers` points at a time, this process solving one of them
+    (it has nothing else to do meanwhile, and so the study starts one process fewer)."""
+    return WorkerPool(workers, cluster=cluster, preload=(__name__,), participate=True)
+
+
 def run_study(
     spec: SessionSpec,
     kind: StudyKind,
@@ -237,13 +253,12 @@ def run_study(
 ) -> StudyResult:
     """Run every point of a study not already in the store; bad input raises before any solve.
 
-    Points run on `pool` (left open) or on a pool of `workers` processes (or the Dask
-    `cluster`) opened for the study.
+    Points run on `pool` (left open) or on a `study_pool` of `workers` (or the Dask `cluster`)
+    opened for the study.
     """
     with ExitStack() as closing:
         if pool is None:
-            own = WorkerPool(workers, cluster=cluster, preload=(__name__,))
-            pool = closing.enter_context(own)
+            pool = closing.enter_context(study_pool(workers, cluster=cluster))
         return _run_study(spec, kind, values, store, pool, on_point, cancel)
 
 
@@ -271,7 +286,9 @@ def _run_study(
     run_id = None
     if store is not None:
         run_id = store.start_run(dump_session(spec), spec.name, software_versions())
-    todo = [value for value in values if _stage_name(kind, value) not in done]
+    todo = _longest_first(
+        spec, kind, [value for value in values if _stage_name(kind, value) not in done]
+    )
     points: dict[float, StudyPoint] = {
         value: done[_stage_name(kind, value)] for value in values if value not in todo
     }
@@ -310,6 +327,21 @@ def _run_study(
             store.finish_run(run_id, status)
     ordered = tuple(points[value] for value in values if value in points)
     return StudyResult(kind, inputs.robot.joint_names, ordered, run_id)
+
+
+def _longest_first(spec: SessionSpec, kind: StudyKind, values: list[float]) -> list[float]:
+    """The points by their estimated solve time, longest first (`estimate_size`), so the
+    last points to finish are short ones and no worker waits long for another (an N_t or N_p
+    study; the points of the others are of one size and keep their order)."""
+    if kind not in (StudyKind.N_T, StudyKind.N_P):
+        return values
+    joints = load_session_robot(spec).nv
+
+    def wall_time(value: float) -> float:
+        size = session_size(study_spec(spec, kind, value), joints, workers=1)
+        return estimate_size(size).wall_time
+
+    return sorted(values, key=wall_time, reverse=True)
 
 
 def stopped_study(
