@@ -41,7 +41,6 @@ from sessions.runs.studies import (
     StudyResult,
     run_study,
     stopped_study,
-    study_workers,
 )
 from sessions.spec import SessionSpec
 from sessions.store import open_store
@@ -161,7 +160,10 @@ def study_work(
             kind,
             values=values,
             store=store,
-            workers=study_workers(spec, kind, values),
+            # One point at a time: with one point per core the app's study hung in a full
+            # fresh-clone test run (test_wt_study_streams_points_plots_and_exports_csv timed out
+            # after 120 s; alone it passes in 4 s). Batch studies keep the pool.
+            workers=1,
             on_point=point_done,
             cancel=cancel,
         )

@@ -223,16 +223,6 @@ def _point(value: float, result: SolveResult | None) -> StudyPoint:
     )
 
 
-def study_workers(spec: SessionSpec, kind: StudyKind, values: Sequence[float] | None) -> int:
-    """Points to solve at once: one per core when that many of the largest point fit in
-    memory together (`check_study_size`), else one."""
-    try:
-        check_study_size(spec, kind, values, workers=None)
-    except TaskError:
-        return 1
-    return default_workers()
-
-
 def study_pool(workers: int | None = None, *, cluster: str | None = None) -> WorkerPool:
     """The pool a study runs on: `workers` points at a time, this process solving one of them
     (it has nothing else to do meanwhile, and so the study starts one process fewer)."""
