@@ -276,9 +276,9 @@ def _run_study(
     run_id = None
     if store is not None:
         run_id = store.start_run(dump_session(spec), spec.name, software_versions())
-    todo = _longest_first(
-        spec, kind, [value for value in values if _stage_name(kind, value) not in done]
-    )
+    todo = [value for value in values if _stage_name(kind, value) not in done]
+    if pool.cluster is not None or pool.workers > 1:  # balancing only matters across workers
+        todo = _longest_first(spec, kind, todo)
     points: dict[float, StudyPoint] = {
         value: done[_stage_name(kind, value)] for value in values if value not in todo
     }
