@@ -7,6 +7,7 @@ import multiprocessing
 import os
 import signal
 import time
+from pathlib import Path
 
 import pytest
 
@@ -30,10 +31,16 @@ def interrupt_handler() -> object:
     return signal.getsignal(signal.SIGINT)
 
 
-def wait_for_stop(label: str) -> str:
-    """'quick' returns at once; 'wait' returns 'stopped' when the pool tells it to stop."""
+def wait_for_stop(label: str, started_marker: str = "") -> str:
+    """'quick' returns at once; 'wait' returns 'stopped' when the pool tells it to stop.
+
+    A waiting unit touches `started_marker` (when given) so that a test can cancel only once
+    a unit is really running; cancelling earlier would drop every waiting unit unstarted.
+    """
     if label == "quick":
         return "done"
+    if started_marker:
+        Path(started_marker).touch()
     cancel = unit_cancel()
     deadline = time.monotonic() + WAIT_LIMIT
     while time.monotonic() < deadline:
@@ -72,15 +79,18 @@ def test_workers_leave_ctrl_c_to_the_parent(pool: WorkerPool) -> None:
     assert set(pool.run(interrupt_handler, [(), ()])) == {signal.SIG_IGN}
 
 
-def test_cancel_stops_running_units_and_drops_pending_ones(pool: WorkerPool) -> None:
+def test_cancel_stops_running_units_and_drops_pending_ones(
+    pool: WorkerPool, tmp_path: Path
+) -> None:
     finished: list[int] = []
+    marker = tmp_path / "a unit is waiting"
     labels = ["quick", "wait", "wait", "wait", "wait", "wait"]
     started = time.monotonic()
     results = pool.run(
         wait_for_stop,
-        [(label,) for label in labels],
+        [(label, str(marker)) for label in labels],
         on_done=lambda index, result: finished.append(index),
-        cancel=lambda: bool(finished),
+        cancel=lambda: bool(finished) and marker.exists(),
     )
     assert time.monotonic() - started < WAIT_LIMIT / 2
     assert results[0] == "done" and "stopped" in results and None in results
