@@ -29,6 +29,9 @@ class EditingScreen(Screen[None]):
         """The session or its robot changed: refresh every view (the subclass's views)."""
         raise NotImplementedError
 
+    def session_opened(self) -> None:
+        """Another session file was opened (after `show_session`): the subclass's results."""
+
     def _show_error(self, title: str, error: BaseException) -> None:
         self.app.push_screen(ErrorDialog.from_error(title, error))
 
@@ -147,6 +150,7 @@ class EditingScreen(Screen[None]):
             return
         self.show_session()
         if opened is Opened.SESSION:
+            self.session_opened()
             self.notify(f"Opened {path}")
         elif self.controller.robot is not None:
             self.notify(f"Robot {path.name} loaded; listed tasks were dropped (new joints)")

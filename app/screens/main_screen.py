@@ -17,8 +17,8 @@ from app.export_actions import export_results, save_screenshot
 from app.formatting import counted
 from app.messages import RunFinished, StudyFinished
 from app.run_worker import EventRelay, PointRelay
-from app.screens.editing_screen import EditingScreen
 from app.screens.help_screen import HelpScreen
+from app.screens.shown_run_screen import ShownRunScreen
 from app.widgets.history_panel import HistoryPanel
 from app.widgets.key_footer import KeyFooter
 from app.widgets.results_panel import ResultsPanel
@@ -68,7 +68,7 @@ def _tab_binding(number: int, tab: str) -> Binding:
     )
 
 
-class MainScreen(EditingScreen):
+class MainScreen(ShownRunScreen):
     """Robot, tasks, settings, run, results, selection, history and studies of one session."""
 
     BINDINGS: ClassVar[list[BindingType]] = [
@@ -117,7 +117,6 @@ class MainScreen(EditingScreen):
     def __init__(self, controller: SessionController) -> None:
         super().__init__()
         self.controller = controller
-        self.outcome: PipelineOutcome | None = None
         self._catalogue_files = controller.catalogue_files
         self._catalogue_error: CodesignError | None = None
         self._catalogue = self._load_catalogue()
@@ -147,6 +146,7 @@ class MainScreen(EditingScreen):
         if self._catalogue_error is not None:
             self._show_error("The catalogue cannot be loaded", self._catalogue_error)
         self.show_session()
+        self.show_latest_run()
 
     def on_unmount(self) -> None:
         self.stop_work()
@@ -187,13 +187,15 @@ class MainScreen(EditingScreen):
     # -- navigation ----------------------------------------------------------------------
 
     def action_leave_field(self) -> None:
-        """Take the focus off a text field, so that digit keys switch views again."""
-        if isinstance(self.focused, Input):
-            self.set_focus(None)
-
-    def action_show_tab(self, tab: str) -> None:
-        """Switch to one of the views."""
-        self.query_one(TabbedContent).active = tab
+        """Take the focus off a text field onto the tab's main content (its table, list or
+        form), so that digit keys switch views and the tab's keys work at once."""
+        if not isinstance(self.focused, Input):
+            return
+        tab = self.query_one(TabbedContent).active
+        pane = self.query_one(f"#{tab}", TabPane)
+        candidates = chain(self.query(FOCUS_ON_TAB.get(tab, f"#{tab}")), pane.query("*"))
+        widget = next((w for w in candidates if w.focusable and not isinstance(w, Input)), None)
+        self.set_focus(widget)
 
     @on(TabbedContent.TabActivated)
     def _tab_opened(self, event: TabbedContent.TabActivated) -> None:

@@ -59,6 +59,12 @@ class HistoryPanel(Vertical):
     ]
 
     @dataclass
+    class RunReopened(Message):
+        """The user wants a stored run's results in the Results and Selection views."""
+
+        run_id: int
+
+    @dataclass
     class SettingsRecalled(Message):
         """The user wants the session text a past run was started with."""
 
@@ -76,13 +82,11 @@ class HistoryPanel(Vertical):
     def compose(self) -> ComposeResult:
         yield Static(NO_STORE, id="history-status", markup=False)
         table: DataTable[str] = DataTable(id="history-runs", cursor_type="row", zebra_stripes=True)
-        table.add_columns(
-            "Run", "Started (UTC)", "Status", "Robot", "N_t", "N_p", "w_t", "Session", "Note"
-        )
+        table.add_columns("Run", "Started (UTC)", "Status", "Robot", "N_t", "N_p", "w_t", "Note")
         yield table
         with VerticalScroll(id="history-detail"):
             yield Label(
-                "Select a run and press Enter to see its stored summaries.",
+                "Select a run and press Enter to show it in Results and Selection.",
                 id="history-detail-title",
                 classes="section-title",
             )
@@ -116,7 +120,7 @@ class HistoryPanel(Vertical):
             return
         status.update(
             f"{len(runs)} run{'' if len(runs) == 1 else 's'} in {store_path}  "
-            "(Enter: its results, m: mark, c: compare with the marked run)"
+            "(Enter: show it in Results, m: mark, c: compare with the marked run)"
         )
         for run in reversed(runs):
             settings = run_settings(texts.get(run.run_id, ""), store_path.parent)
@@ -129,7 +133,6 @@ class HistoryPanel(Vertical):
                 _cell(settings.tasks),
                 _cell(settings.points),
                 number(settings.w_t),
-                run.session_name,
                 run.note,
                 key=str(run.run_id),
             )
@@ -142,7 +145,9 @@ class HistoryPanel(Vertical):
     def _opened(self, event: DataTable.RowSelected) -> None:
         event.stop()
         if event.row_key.value is not None:
-            self.open_run(int(event.row_key.value))
+            run_id = int(event.row_key.value)
+            self.open_run(run_id)
+            self.post_message(self.RunReopened(run_id))
 
     def open_run(self, run_id: int) -> None:
         """Load one run (without its arrays) and show its stage summaries."""

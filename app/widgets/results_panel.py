@@ -12,6 +12,7 @@ from textual.containers import VerticalScroll
 from textual.widgets import DataTable, Label, Static
 
 from app.formatting import number, percent_change
+from app.widgets import stored_run_view as stored
 from app.widgets.energy_split_table import EnergySplitTable
 from app.widgets.held_out_rows import held_out_rows
 from app.widgets.margins_view import FittedThermalTable
@@ -29,6 +30,7 @@ from codesign.ocp.results import SolveResult
 from codesign.studies.compare import CASE_TITLES, Case
 from sessions.runs.pipeline import PipelineOutcome
 from sessions.runs.run_warnings import RunWarnings, run_warnings
+from sessions.runs.stored_view import StoredRunView
 
 
 @dataclass(frozen=True, slots=True)
@@ -73,6 +75,9 @@ def trajectory_sources(outcome: PipelineOutcome) -> dict[str, PlotSource]:
     return {label: source for label, source in found.items() if source is not None}
 
 
+NO_RESULTS = "No results yet: run the session (F5)."
+DESIGN_TITLE = "Design per joint (initial -> optimised; (!): see the warnings above)"
+
 FIRST_SOURCE = "co-design"
 """The plot opens on the co-design (the design the run is about), not the baseline."""
 
@@ -109,6 +114,13 @@ class ResultsPanel(VerticalScroll):
             id="results.zoom",
             tooltip="Torque-speed plot: the whole motor envelope or the data alone",
         ),
+        Binding(
+            "l",
+            "latest",
+            "Latest run",
+            id="results.latest",
+            tooltip="Show the latest run again (after reopening a stored run from History)",
+        ),
     ]
 
     def __init__(self, **kwargs: object) -> None:
@@ -118,20 +130,25 @@ class ResultsPanel(VerticalScroll):
         self.source_index = 0
         self.zoomed = False
         self.warnings = RunWarnings()
+        self.stored: StoredRunView | None = None
+        """The stored run shown (reopened from History), or None."""
 
     def compose(self) -> ComposeResult:
-        yield Static("No results yet: run the session (F5).", id="results-status", markup=False)
+        yield Static("", id="results-banner", classes="stored-banner", markup=False)
+        yield Static(NO_RESULTS, id="results-status", markup=False)
         yield RunWarningsView(id="results-warnings")
         yield MultistartView(id="results-multistart")
-        yield Label("Design per joint (initial -> optimised)", classes="section-title")
-        yield self._table(
+        yield Label(DESIGN_TITLE, id="results-design-title", classes="section-title")
+        design = self._table(
             "results-design",
             "Joint",
             "Motor mass, kg",
             "Gear ratio",
             "K_m, N·m/√W",
-            "Actuator mass, kg",
+            "Act. mass, kg",
         )
+        design.fixed_columns = 1  # the joint stays in view should the table still scroll
+        yield design
         yield Label("Tasks (co-design)", classes="section-title")
         yield self._table(
             "results-tasks",
@@ -176,14 +193,16 @@ class ResultsPanel(VerticalScroll):
 
     def show(self, outcome: PipelineOutcome | None) -> None:
         """Fill every table and the plot from `outcome`."""
-        self.outcome, self.joint = outcome, 0
+        self.outcome, self.joint, self.stored = outcome, 0, None
+        self.query_one("#results-banner", Static).display = False
         labels = tuple(trajectory_sources(outcome)) if outcome else ()
         self.source_index = labels.index(FIRST_SOURCE) if FIRST_SOURCE in labels else 0
         for table in self.query(DataTable):
             table.fixed_rows = 0
             table.clear()
+        self.query_one("#results-design-title", Label).update(DESIGN_TITLE)
         if outcome is None:
-            self.query_one("#results-status", Static).update("No results yet: run the session.")
+            self.query_one("#results-status", Static).update(NO_RESULTS)
             self.query_one(RunWarningsView).show(None)
             self.query_one(MultistartView).show(None)
             self._plot()
@@ -200,6 +219,28 @@ class ResultsPanel(VerticalScroll):
         self._fill_simulation(outcome)
         self.query_one(FittedThermalTable).show(outcome)
         self._plot()
+
+    def show_stored(self, view: StoredRunView) -> None:
+        """Fill the tables from a stored run's summaries, under a banner naming the run."""
+        self.show(None)
+        self.stored = view
+        banner = self.query_one("#results-banner", Static)
+        banner.update(stored.banner_text(view))
+        banner.display = True
+        self.query_one("#results-status", Static).update(stored.results_status(view))
+        self.query_one("#results-design-title", Label).update("Design per joint (optimised)")
+        stored.fill_design(self.query_one("#results-design", DataTable), view)
+        stored.fill_tasks(self.query_one("#results-tasks", DataTable), view)
+        stored.fill_cases(self.query_one("#results-cases", DataTable), view)
+        simulation = self.query_one("#results-simulation", DataTable)
+        stored.fill_simulation(simulation, view)
+        if view.simulation_medians is not None:
+            self._pin_summary(simulation)
+        self.query_one(TorqueSpeedView).show(None, 0, f"stored run {view.run_id}: not replotted")
+
+    def action_latest(self) -> None:
+        """Ask the screen for the latest run."""
+        self.post_message(stored.LatestRunRequested())
 
     @staticmethod
     def _status_text(outcome: PipelineOutcome) -> str:
@@ -223,17 +264,26 @@ class ResultsPanel(VerticalScroll):
         return "\n".join(lines)
 
     def _fill_design(self, outcome: PipelineOutcome, solve: SolveResult) -> None:
+        """One row per joint; an initial design shared by every joint goes into the title
+        instead of each cell (the table then fits 80 columns with six joints)."""
         table = self.query_one("#results-design", DataTable)
         initial = outcome.inputs.initial_design
+        masses, ratios = set(initial.motor_mass.tolist()), set(initial.gear_ratio.tolist())
+        shared = len(masses) == 1 and len(ratios) == 1
+        self.query_one("#results-design-title", Label).update(
+            f"Design per joint, optimised from motor {initial.motor_mass[0]:.3g} kg, ratio "
+            f"{initial.gear_ratio[0]:.3g} ((!): see the warnings above)"
+            if shared
+            else DESIGN_TITLE
+        )
+        design = solve.design
         for index, name in enumerate(outcome.inputs.robot.joint_names):
             actuator = solve.actuators[index] if index < len(solve.actuators) else None
-            design = solve.design
-            mass = f"{initial.motor_mass[index]:.3g} -> " + (
-                f"{design.motor_mass[index]:.3g}" if design is not None else "-"
-            )
-            ratio = f"{initial.gear_ratio[index]:.3g} -> " + (
-                f"{design.gear_ratio[index]:.3g}" if design is not None else "-"
-            )
+            mass = f"{design.motor_mass[index]:.3g}" if design is not None else "-"
+            ratio = f"{design.gear_ratio[index]:.3g}" if design is not None else "-"
+            if not shared:
+                mass = f"{initial.motor_mass[index]:.3g} -> {mass}"
+                ratio = f"{initial.gear_ratio[index]:.3g} -> {ratio}"
             table.add_row(
                 name,
                 mass + design_mark(self.warnings, name, "motor_mass"),

@@ -22,10 +22,20 @@ KIND_MARKS = {
 }
 
 
+SHORT_MARKS = {
+    "at_lower_bound": "lower",
+    "at_upper_bound": "upper",
+    "outside_fits": "fits",
+}
+"""The design table's cell marks (the warnings above the table say each in full): the table
+fits 80 columns with six joints."""
+
+
 def design_mark(warnings: RunWarnings, joint: str, quantity: str) -> str:
-    """` (!) at upper bound, outside fits` for a design cell with warnings, else ``."""
+    """` (!) upper, fits` for a design cell with warnings (at its upper bound, outside the
+    fitted data), else ``."""
     kinds = [
-        KIND_MARKS[flag.kind]
+        SHORT_MARKS[flag.kind]
         for flag in warnings.design
         if flag.joint == joint and flag.quantity == quantity
     ]

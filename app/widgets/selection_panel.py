@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import re
 from collections import Counter
 from pathlib import Path
 from typing import Any, ClassVar
@@ -19,17 +18,36 @@ from app.dialogs.rank_dialog import RankDialog
 from app.formatting import number, percent_change
 from app.widgets.candidate_detail import candidate_detail, rejections_detail
 from app.widgets.margins_view import MarginsView
+from app.widgets.stored_run_view import (
+    LatestRunRequested,
+    banner_text,
+    reason_kind,
+    selection_text,
+)
 from codesign.files import write_text_atomically
+from codesign.selection.feasibility import ACTIVE_TOLERANCE
 from sessions.runs.exports import bom_with_metadata
 from sessions.runs.pipeline import PipelineOutcome, Stage, StageStatus
+from sessions.runs.stored_view import StoredRunView
 
 NOT_RUN = "Selection has not run: tick 'Selection' on the Run tab and run the session."
 
 
+def active_limits_line(described: list[str]) -> str:
+    """Which limits the candidate's re-optimised trajectories ride on, saying what was checked
+    (`codesign.selection.feasibility.active_constraints`): none is a computed answer."""
+    checked = (
+        f"motor torque, power and voltage limits within {ACTIVE_TOLERANCE:.1%} on any node of "
+        "the re-optimised tasks"
+    )
+    if not described:
+        return f"Active limits: none ({checked})"
+    return f"Active limits ({checked}): {'; '.join(described)}"
+
+
 def _reason_kind(rejection: Any) -> str:
     """What kind of check rejected a pair ("peak joint torque", ...), without joint or numbers."""
-    text = str(getattr(rejection, "reason", rejection)).split(": ", 1)[-1]
-    return re.split(r"\s[\d(]", text, maxsplit=1)[0]
+    return reason_kind(str(getattr(rejection, "reason", rejection)))
 
 
 class SelectionPanel(VerticalScroll):
@@ -52,6 +70,13 @@ class SelectionPanel(VerticalScroll):
             id="selection.export",
             tooltip="Write the shown combination's bill of materials as CSV",
         ),
+        Binding(
+            "l",
+            "latest",
+            "Latest run",
+            id="selection.latest",
+            tooltip="Show the latest run again (after reopening a stored run from History)",
+        ),
     ]
 
     def __init__(self, **kwargs: object) -> None:
@@ -63,6 +88,7 @@ class SelectionPanel(VerticalScroll):
         self.export_folder = Path.cwd()
 
     def compose(self) -> ComposeResult:
+        yield Static("", id="selection-banner", classes="stored-banner", markup=False)
         yield Static(NOT_RUN, id="selection-status", markup=False)
         yield Label("Against the continuous optimum", classes="section-title candidate-only")
         compare = self._table("selection-compare", "", "Selected", "Continuous", "Change")
@@ -83,11 +109,26 @@ class SelectionPanel(VerticalScroll):
     def show(self, outcome: PipelineOutcome | None) -> None:
         """Take the ranking of `outcome` (absent: say selection has not run)."""
         self.outcome = outcome
+        self.query_one("#selection-banner", Static).display = False
         selection = getattr(outcome, "selection", None) if outcome else None
         self.candidates = tuple(getattr(selection, "candidates", ()) or ())
         self.rejections = tuple(getattr(selection, "rejections", ()) or ())
         self.index = 0
         self._draw()
+
+    def show_stored(self, view: StoredRunView) -> None:
+        """Show the ranking a stored run kept (reopened from History), under a banner."""
+        self.show(None)
+        banner = self.query_one("#selection-banner", Static)
+        banner.update(banner_text(view))
+        banner.display = True
+        self.query_one("#selection-status", Static).update(selection_text(view))
+        for widget in self.query(".selection-ran"):
+            widget.display = False
+
+    def action_latest(self) -> None:
+        """Ask the screen for the latest run."""
+        self.post_message(LatestRunRequested())
 
     @property
     def shown(self) -> Any | None:
@@ -140,7 +181,7 @@ class SelectionPanel(VerticalScroll):
         status.update(
             f"Rank {getattr(candidate, 'rank', self.index + 1)} of {len(self.candidates)}"
             f"   (n next, p previous, j jump, b export BOM)\n"
-            f"Active constraints: {'; '.join(described) or 'none'}"
+            + active_limits_line(described)
             + (f"\n! Exceeds: {'; '.join(violations)}" if violations else "")
         )
         self.query_one("#selection-parts", Static).update(

@@ -7,6 +7,11 @@ from textual.containers import Horizontal
 from textual.widgets import Label, ProgressBar
 
 
+def status_words(status: str) -> str:
+    """An engine status as words: "max_iter" -> "max iter"."""
+    return str(status).replace("_", " ")
+
+
 class StageRow(Horizontal):
     """Progress of one stage; the screen calls `start`, `advance` and `finish`."""
 
@@ -32,11 +37,13 @@ class StageRow(Horizontal):
         self._set(status, 1, 0)
         self.ended = True
 
-    def _set(self, status: str, total: float | None, progress: float) -> None:
+    def _set(
+        self, status: str, total: float | None, progress: float, *, layout: bool = False
+    ) -> None:
         self._status = status
         bar = self.query_one(ProgressBar)
         bar.update(total=total, progress=progress)
-        self.query_one(".stage-status", Label).update(status, layout=False)
+        self.query_one(".stage-status", Label).update(status, layout=layout)
 
     def reset(self, skipped: bool) -> None:
         """Before a run: waiting, or skipped by the user's choice."""
@@ -57,6 +64,7 @@ class StageRow(Horizontal):
         self._set(f"{done}/{total} {message}".strip(), max(total, 1), done)
 
     def finish(self, status: str, wall_time: float) -> None:
-        """The stage ended with the engine's status."""
-        self._set(f"{status} {wall_time:.1f}s", 1, 1)
+        """The stage ended with the engine's status, in words ("no_feasible_design" reads
+        "no feasible design"; the label wraps rather than cut it)."""
+        self._set(f"{status_words(status)} {wall_time:.1f}s", 1, 1, layout=True)
         self.ended = True

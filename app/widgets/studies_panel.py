@@ -19,7 +19,7 @@ from app.dialogs.error_dialog import ErrorDialog
 from app.dialogs.path_dialog import PathDialog
 from app.formatting import counted, number
 from app.messages import StudyPointFinished
-from app.widgets.study_plot import StudyPlot
+from app.widgets.study_plot import StudyChart
 from codesign.files import write_text_atomically
 from sessions.errors import SessionError
 from sessions.runs.family_study import FAMILY_GROUPS
@@ -150,8 +150,8 @@ class StudiesPanel(VerticalScroll):
             classes="section-title",
         )
         with Horizontal(id="studies-plots"):
-            yield StudyPlot(id="studies-plot-metrics")
-            yield StudyPlot(id="studies-plot-design")
+            yield StudyChart("studies-plot-metrics")
+            yield StudyChart("studies-plot-design")
 
     @property
     def values_text(self) -> str:
@@ -280,10 +280,9 @@ class StudiesPanel(VerticalScroll):
         )
 
     def _draw(self) -> None:
-        self.query_one("#studies-plot-metrics", StudyPlot).show_metrics(self.kind, self.points)
-        self.query_one("#studies-plot-design", StudyPlot).show_design(
-            self.kind, self.points, self.joint_names
-        )
+        charts = {chart.plot_id: chart for chart in self.query(StudyChart)}
+        charts["studies-plot-metrics"].show_metrics(self.kind, self.points)
+        charts["studies-plot-design"].show_design(self.kind, self.points, self.joint_names)
 
     # -- export --------------------------------------------------------------------------
 

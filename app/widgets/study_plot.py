@@ -1,9 +1,18 @@
-"""One chart of a hyperparameter study: mean metrics or the design against the varied value."""
+"""One chart of a hyperparameter study: mean metrics or the design against the varied value.
+
+Each drawing returns its legend as text to show under the chart (`StudyChart`): plotext draws
+its legend over the data.
+"""
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+
+from rich.text import Text
+from textual.app import ComposeResult
+from textual.containers import Vertical
+from textual.widgets import Static
 
 from app.widgets.cached_plot import CachedPlot
 from sessions.runs.studies import StudyKind, StudyPoint
@@ -24,6 +33,19 @@ def x_value(kind: StudyKind, point: StudyPoint) -> float:
     return float(point.value)
 
 
+LINE_COLOURS = (39, 208, 118, 201, 226, 45, 160, 250)
+"""xterm-256 colours of the lines, in order (blue, orange, green, magenta, yellow, cyan, ...)."""
+
+
+def legend_text(labels: Sequence[str]) -> Text:
+    """The key of lines drawn in `LINE_COLOURS` order."""
+    text = Text()
+    for index, label in enumerate(labels):
+        text.append("━━ ", style=f"color({LINE_COLOURS[index % len(LINE_COLOURS)]})")
+        text.append(f"{label}   ")
+    return text
+
+
 def _finite(*values: float) -> bool:
     return all(math.isfinite(value) for value in values)
 
@@ -41,8 +63,9 @@ class StudyPlot(CachedPlot):
         self.plt.title(title)
         self.changed()
 
-    def show_metrics(self, kind: StudyKind, points: Sequence[StudyPoint]) -> None:
-        """Mean energy (left axis) and mean duration, or cost per task for `single` (right)."""
+    def show_metrics(self, kind: StudyKind, points: Sequence[StudyPoint]) -> Text:
+        """Mean energy (left axis) and mean duration, or cost per task for `single` (right);
+        returns the legend."""
         plt = self.plt
         plt.clear_data()
         plt.clear_figure()
@@ -62,17 +85,22 @@ class StudyPlot(CachedPlot):
         if rows:
             rows.sort()
             x = [row[0] for row in rows]
-            plt.plot(x, [row[1] for row in rows], label="energy, J", marker="braille")
+            plt.plot(x, [row[1] for row in rows], color=LINE_COLOURS[0], marker="braille")
             plt.plot(
-                x, [row[2] for row in rows], label=second_label, yside="right", marker="braille"
+                x,
+                [row[2] for row in rows],
+                color=LINE_COLOURS[1],
+                yside="right",
+                marker="braille",
             )
         self.changed()
+        return legend_text(("energy, J (left axis)", f"{second_label} (right axis)"))
 
     def show_design(
         self, kind: StudyKind, points: Sequence[StudyPoint], joint_names: Sequence[str]
-    ) -> None:
+    ) -> Text:
         """Motor mass per joint (left panel) and gear ratio per joint (right panel), one line
-        per joint in the same colour in both, named in the left panel's legend.
+        per joint in the same colour in both; returns the legend naming the joints.
 
         Two panels, not two y axes on one: six lines over two scales in a terminal chart could
         not be told apart.
@@ -92,7 +120,7 @@ class StudyPlot(CachedPlot):
             plt.title("design: no finished points yet")
             plt.xlabel(X_LABELS[kind])
             self.changed()
-            return
+            return Text()
         rows_x = [row[0] for row in rows]
         joints = len(rows[0][1].motor_mass)
         names = [
@@ -105,11 +133,37 @@ class StudyPlot(CachedPlot):
             panel = plt.subplot(1, column)  # the figure's own calls would draw on both panels
             panel.title(title)
             panel.xlabel(X_LABELS[kind])
-            for joint, name in enumerate(names):
+            for joint in range(len(names)):
                 panel.plot(
                     rows_x,
                     [getattr(point, values)[joint] for _, point in rows],
-                    label=name if column == 1 else None,
+                    color=LINE_COLOURS[joint % len(LINE_COLOURS)],
                     marker="braille",
                 )
         self.changed()
+        return legend_text(names)
+
+
+class StudyChart(Vertical):
+    """A study chart with its legend under it, outside the data."""
+
+    def __init__(self, plot_id: str) -> None:
+        super().__init__(id=f"{plot_id}-chart", classes="study-chart")
+        self.plot_id = plot_id
+
+    def compose(self) -> ComposeResult:
+        yield StudyPlot(id=self.plot_id)
+        yield Static("", id=f"{self.plot_id}-legend", classes="study-legend")
+
+    def show_metrics(self, kind: StudyKind, points: Sequence[StudyPoint]) -> None:
+        """Draw the metrics chart and its legend."""
+        self._legend(self.query_one(StudyPlot).show_metrics(kind, points))
+
+    def show_design(
+        self, kind: StudyKind, points: Sequence[StudyPoint], joint_names: Sequence[str]
+    ) -> None:
+        """Draw the design chart and its legend."""
+        self._legend(self.query_one(StudyPlot).show_design(kind, points, joint_names))
+
+    def _legend(self, text: Text) -> None:
+        self.query_one(".study-legend", Static).update(text)

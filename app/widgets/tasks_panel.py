@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -19,6 +20,17 @@ from app.formatting import vector
 from codesign.model.robot import RobotModel
 from sessions import GeneratedTasks, ListedTask, TasksSpec
 from sessions.controller import expanded_tasks, generated_tasks, new_task
+
+PER_LINE = 3
+"""Joint values per line of a start cell: six joints stack on two lines, so the table fits 80
+columns (a one-line start of six joints was 45 columns wide)."""
+
+
+def stacked(values: Sequence[float]) -> str:
+    """`values` as `vector` text, `PER_LINE` to a line."""
+    return "\n".join(
+        vector(values[i : i + PER_LINE]) for i in range(0, max(len(values), 1), PER_LINE)
+    )
 
 
 class TasksPanel(Vertical):
@@ -91,11 +103,12 @@ class TasksPanel(Vertical):
             table.add_row(
                 str(index + 1),
                 task.name or f"task {index + 1}",
-                vector(task.start),
+                stacked(task.start),
                 vector(task.target),
                 f"{task.weight:g}",
                 "listed",
                 key=str(index),
+                height=None,  # as many lines as the start has
             )
         generated = generated_tasks(tasks, self.robot)
         offset = len(tasks.listed)
@@ -103,11 +116,12 @@ class TasksPanel(Vertical):
             table.add_row(
                 str(offset + index + 1),
                 task.name or "",
-                vector(task.start),
+                stacked(task.start),
                 vector(task.target),
                 "1",
                 "generated",
                 key=str(offset + index),
+                height=None,  # as many lines as the start has
             )
         if table.row_count:
             table.move_cursor(row=min(row, table.row_count - 1))
@@ -131,7 +145,7 @@ class TasksPanel(Vertical):
         if self._needs_robot():
             return
         assert self.robot is not None
-        task = new_task(self.robot, self.tasks.count + 1)
+        task = new_task(self.robot, self.tasks)
 
         def added(result: ListedTask | None) -> None:
             if result is not None:

@@ -54,34 +54,48 @@ def expanded_tasks(tasks: TasksSpec, robot: RobotModel | None) -> tuple[ListedTa
     return (*tasks.listed, *generated_tasks(tasks, robot))
 
 
-def new_task(robot: RobotModel, number: int) -> ListedTask:
-    """A task to start editing from: at rest at q = 0 (clipped into the limits), reaching where
-    the payload is at q + 0.5 rad on every joint."""
+def new_task(robot: RobotModel, tasks: TasksSpec) -> ListedTask:
+    """A task to add to `tasks`, to start editing from: at rest at q = 0 (clipped into the
+    limits), reaching where the payload is at q + 0.5 rad on every joint, named with the name
+    `add_task` keeps (`free_task_name`)."""
     start = np.clip(np.zeros(robot.nv), robot.q_min, robot.q_max)
     target = robot.payload_position(np.clip(start + 0.5, robot.q_min, robot.q_max))
     return ListedTask(
         tuple(start.tolist()),
         (0.0,) * robot.nv,
         tuple(target.tolist()),  # type: ignore[arg-type]
-        name=f"task {number}",
+        name=free_task_name(tasks),
     )
+
+
+def _names_after_add(tasks: TasksSpec) -> set[str]:
+    """The names the task set's rows have once one more task is listed.
+
+    Generated tasks are named after their place ("task <listed + i>"), so one more listed task
+    renames them.
+    """
+    generate = tasks.generate
+    count = generate.count if generate is not None else 0
+    offset = len(tasks.listed) + 1
+    listed = {t.name or f"task {i + 1}" for i, t in enumerate(tasks.listed)}  # as the table
+    return listed | {f"task {offset + i + 1}" for i in range(count)}
+
+
+def free_task_name(tasks: TasksSpec) -> str:
+    """The first "task <k>" no row has once one more task is listed (the name to propose)."""
+    taken = _names_after_add(tasks)
+    return next(f"task {k}" for k in range(1, len(taken) + 2) if f"task {k}" not in taken)
 
 
 def add_task(tasks: TasksSpec, task: ListedTask) -> TasksSpec:
     """`task` listed after the listed tasks (the generated ones stay generated).
 
-    Generated tasks are named after their place ("task <listed + i>"), so one more listed task
-    renames them; a new task whose name one of them (or a listed task) then has gets the first
-    free "task <k>" instead, so no two rows share a name.
+    A new task whose name a listed or (renamed) generated task then has gets the first free
+    "task <k>" instead (`free_task_name`), so no two rows share a name.
     """
-    generate = tasks.generate
-    count = generate.count if generate is not None else 0
-    offset = len(tasks.listed) + 1
-    taken = {t.name for t in tasks.listed} | {f"task {offset + i + 1}" for i in range(count)}
-    if task.name in taken:
-        free = next(k for k in range(1, len(taken) + 2) if f"task {k}" not in taken)
-        task = dataclasses.replace(task, name=f"task {free}")
-    return TasksSpec(listed=(*tasks.listed, task), generate=generate)
+    if task.name in _names_after_add(tasks):
+        task = dataclasses.replace(task, name=free_task_name(tasks))
+    return TasksSpec(listed=(*tasks.listed, task), generate=tasks.generate)
 
 
 def _editable(

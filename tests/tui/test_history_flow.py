@@ -52,7 +52,7 @@ async def test_history_shows_settings_results_and_a_comparison(two_runs: Path) -
         first_joint = design[0]
         assert f"{first_joint['joint']}: motor {first_joint['motor_mass_kg']:.3g} kg" in summary
         assert "Tasks of the co-design:" in summary
-        await pilot.press("m", "down", "c")
+        await pilot.press("7", "m", "down", "c")  # Enter showed the run in Results
         await pilot.pause()
         compared = screen.query_one("#history-compare", DataTable)
         rows = {row[0]: row for row in map(compared.get_row_at, range(compared.row_count))}

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from textual.widgets import Tab, TabbedContent
+from textual.widgets import Static, Tab, TabbedContent
 from textual.widgets._footer import FooterKey
 
 from app.main import CodesignApp
@@ -71,3 +71,24 @@ async def test_f5_from_the_robot_tab_shows_the_run(quick_session: Path) -> None:
         assert app.screen.query_one(TabbedContent).active == "run"
         await pilot.press("f6")
         await app.workers.wait_for_complete()
+
+
+async def test_studies_legends_sit_outside_the_data(quick_session: Path) -> None:
+    """plotext drew its legend over the lines; the keys are lines of their own under the
+    charts, naming the joints in the colours of their lines."""
+    app = CodesignApp(quick_session, runner=FakeRunner())
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("8")
+        panel = app.screen.query_one(StudiesPanel)
+        points = tuple(_point(value) for value in DEFAULT_VALUES[StudyKind.W_T])
+        names = ("base_yaw", "shoulder_pitch", "elbow_pitch")
+        panel.finished(StudyResult(StudyKind.W_T, names, points, None))
+        await pilot.pause()
+        design = app.screen.query_one("#studies-plot-design")
+        legend = app.screen.query_one("#studies-plot-design-legend", Static)
+        assert all(name in str(legend.render()) for name in names)
+        assert not any(name in str(design.render()) for name in names), "legend over the data"
+        assert legend.region.y >= design.region.bottom, "the legend is under the chart"
+        assert fully_visible(app.screen, legend)
+        metrics = str(app.screen.query_one("#studies-plot-metrics-legend", Static).render())
+        assert "energy, J" in metrics and "duration, s" in metrics

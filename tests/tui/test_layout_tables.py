@@ -72,3 +72,41 @@ async def test_results_tables_fit_80_columns(recorded_run: RecordedRun) -> None:
             assert table.max_scroll_x == 0, f"{table.id} is {table.virtual_size.width} wide"
         title = panel.query_one("#results-plot-title")
         assert "selected parts" in "".join(_visible_lines(title)), "the source list wraps"
+
+
+async def test_six_joint_tasks_fit_80_columns(tmp_path) -> None:
+    """arm6: a task's six start angles stack on two lines, so the tasks table does not scroll
+    sideways at 80x24 (it was 103 columns wide)."""
+    from sessions import save_session
+    from sessions.toml_io import DEFAULTS_DIR, session_from_text
+
+    text = (DEFAULTS_DIR / "quick.toml").read_text().replace('urdf = "arm3"', 'urdf = "arm6"')
+    session = tmp_path / "arm6.toml"
+    save_session(session_from_text(text, "arm6"), session)
+    app = CodesignApp(session, runner=FakeRunner())
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("2")
+        await pilot.pause()
+        tasks = app.screen.query_one("#tasks-table", DataTable)
+        assert tasks.row_count == 3
+        assert tasks.max_scroll_x == 0, f"tasks table is {tasks.virtual_size.width} wide"
+        start = str(tasks.get_row_at(0)[2])
+        assert start.count("\n") == 1 and len(start.replace("\n", ", ").split(", ")) == 6
+
+
+async def test_design_table_with_bound_marks_fits_80_columns(recorded_run: RecordedRun) -> None:
+    """A design at both bounds (the marks made the table 91 columns wide): short marks, the
+    initial design in the title; arm6's joint names are no longer than arm3's."""
+    from tests.tui.test_results_warnings import doctored
+
+    app = CodesignApp(recorded_run.session, runner=FakeRunner())
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("5")
+        panel = app.screen.query_one(ResultsPanel)
+        panel.show(doctored(recorded_run.outcome))
+        await pilot.pause()
+        table = panel.query_one("#results-design", DataTable)
+        assert "(!)" in str(table.get_row_at(0)[1])
+        assert table.max_scroll_x == 0, f"design table is {table.virtual_size.width} wide"
+        title = str(panel.query_one("#results-design-title").render())
+        assert "optimised from motor 0.8 kg, ratio 15" in title

@@ -100,3 +100,21 @@ async def test_a_study_can_be_cancelled(quick_session: Path) -> None:
         assert not screen.controller.studying
         assert screen.query_one("#studies-run").disabled is False
         assert runner.studies[0][1].value == "wt"
+
+
+async def test_a_long_stage_status_reads_whole_at_80x24(quick_session: Path) -> None:
+    """ "no_feasible_design 7.8s" was cut to "no_feasible_des": the status is in words and
+    wraps inside its row."""
+    from sessions.runs.pipeline import StageStatus
+
+    app = CodesignApp(quick_session, runner=FakeRunner())
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("4")
+        screen = main_screen(app)
+        row = screen.query_one("#stage-select")
+        row.finish(StageStatus.NO_FEASIBLE_DESIGN, 7.8)
+        await pilot.pause()
+        status = row.query_one(".stage-status")
+        shown = " ".join(status.render_line(y).text.strip() for y in range(status.region.height))
+        assert shown == "no feasible design 7.8s", shown
+        assert status.region.right <= 80 and status.region.bottom <= 23, status.region

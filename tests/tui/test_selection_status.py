@@ -153,3 +153,33 @@ async def test_a_candidate_shows_every_check_per_joint(quick_session: Path) -> N
     expected = margins[0].margin(Check.MOTOR_SPEED)
     assert expected is not None
     assert speed[1].startswith(f"{100 * expected.margin:+.0f} %")
+
+
+async def test_active_limits_say_what_was_checked(recorded_run) -> None:
+    """ "Active constraints: none" was a bare claim: the line names the limits checked and the
+    tolerance, and lists every joint whose motor torque rides on its peak limit (checked here
+    from the trajectories, 3 tau_nom per the paper's (14))."""
+    import numpy as np
+
+    outcome = recorded_run.outcome
+    assert outcome.selection is not None and outcome.selection.candidates
+    winner = outcome.selection.candidates[0]
+    names = outcome.inputs.robot.joint_names
+    on_torque_limit = [
+        name
+        for j, (name, actuator) in enumerate(zip(names, winner.actuators, strict=True))
+        if np.any(
+            np.concatenate([np.abs(t.tau_m[:, j]) for t in winner.result.tasks])
+            >= (1 - 1e-3) * 3.0 * float(actuator.nominal_torque)
+        )
+    ]
+    app = _Host()
+    async with app.run_test(size=(80, 24)) as pilot:
+        app.query_one(SelectionPanel).show(outcome)
+        await pilot.pause()
+        text = str(app.query_one("#selection-status", Static).render())
+    assert "motor torque, power and voltage limits within 0.1%" in text
+    for name in on_torque_limit:
+        assert f"{name}: torque limit active" in text
+    if not winner.active_constraints:
+        assert "Active limits: none (" in text

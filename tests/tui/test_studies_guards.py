@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 
 from textual.message import Message
-from textual.widgets import DataTable, Input, Select
+from textual.widgets import DataTable, Input, Select, Static
 
 from app.dialogs.error_dialog import ErrorDialog
 from app.main import CodesignApp
@@ -51,7 +51,9 @@ async def test_cancel_drops_the_point_in_progress_and_keeps_the_rest(tmp_path: P
         design = screen.query_one("#studies-plot-design", StudyPlot)
         drawn = str(design.render())
         assert "motor mass, kg" in drawn and "gear ratio" in drawn, "one panel each"
-        assert all(name in drawn for name in result.joint_names), "joints named in the legend"
+        legend = str(screen.query_one("#studies-plot-design-legend", Static).render())
+        assert all(name in legend for name in result.joint_names), "joints named in the legend"
+        assert not any(name in drawn for name in result.joint_names), "legend outside the data"
         with open_store(store_path_for(session)) as store:
             run = store.list_runs()[-1]
             assert run.status is RunStatus.CANCELLED

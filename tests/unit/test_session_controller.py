@@ -123,7 +123,7 @@ def test_swapping_the_robot_adapts_the_session(tmp_path: Path) -> None:
 def test_a_failed_robot_load_leaves_the_session_as_it_was(quick_file: Path, broken: str) -> None:
     controller = controller_for(quick_file)
     assert controller.robot is not None
-    controller.add_task(new_task(controller.robot, 3))
+    controller.add_task(new_task(controller.robot, controller.spec.tasks))
     before_spec, before_robot = controller.spec, controller.robot
     with pytest.raises(CodesignError):
         controller.open(DATA / "urdf" / broken)
@@ -252,6 +252,8 @@ def test_an_added_task_never_repeats_a_name(quick_file: Path) -> None:
     controller = controller_for(quick_file)
     assert controller.robot is not None
     for _ in range(3):
-        controller.add_task(new_task(controller.robot, controller.spec.tasks.count + 1))
+        proposed = new_task(controller.robot, controller.spec.tasks)
+        controller.add_task(proposed)
+        assert controller.spec.tasks.listed[-1].name == proposed.name, "the proposed name stays"
         names = [task.name for task in expanded_tasks(controller.spec.tasks, controller.robot)]
         assert len(names) == len(set(names)), names

@@ -23,7 +23,7 @@ def controller(tmp_path: Path) -> SessionController:
 def test_task_edits_undo_and_redo_in_order(controller: SessionController) -> None:
     opened = controller.spec
     assert controller.undo() is None and not controller.can_undo
-    controller.add_task(new_task(controller.robot, 3))
+    controller.add_task(new_task(controller.robot, controller.spec.tasks))
     added = controller.spec
     controller.delete_task(0)
     assert controller.spec.tasks.count == 2

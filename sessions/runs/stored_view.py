@@ -1,0 +1,207 @@
+"""A stored run's results laid out for the designer's Results and Selection views (reopening a
+past run): its settings, co-design, Table I, simulation check and ranking, read from the stage
+summaries the pipeline stored (`sessions.runs.stage_records` decides their layout).
+
+The store keeps summaries and the co-design's trajectories, not the solves themselves, so a
+reopened run has no torque-speed plot and no candidate margins; the views say so.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from datetime import datetime
+from pathlib import Path
+from typing import Any
+
+from sessions.runs.run_records import RunResults, run_results
+from sessions.store import open_store
+from sessions.store_records import StoredRun
+
+
+def _float(value: object) -> float:
+    return float(value) if isinstance(value, int | float) else math.nan
+
+
+@dataclass(frozen=True, slots=True)
+class StoredTask:
+    """One task of the stored co-design."""
+
+    name: str
+    energy: float
+    """J."""
+    duration: float
+    """s."""
+    cost: float
+    position_error: float
+    """m."""
+
+
+@dataclass(frozen=True, slots=True)
+class StoredSimulatedTask:
+    """One task of the stored simulation check."""
+
+    name: str
+    energy: float
+    """Simulated, J."""
+    predicted_energy: float
+    """J."""
+    cost: float
+    predicted_cost: float
+
+
+@dataclass(frozen=True, slots=True)
+class StoredCandidate:
+    """One ranked catalogue design of the stored selection."""
+
+    rank: int
+    total_cost: float
+    mean_energy: float
+    """J."""
+    mean_duration: float
+    """s."""
+    mass: float
+    """Actuator mass, kg."""
+    parts: tuple[str, ...]
+    """Per joint: "joint: motor <part> + gearhead <part>, ratio <n>"."""
+    active: tuple[str, ...]
+    """The limits its trajectories ride on, described."""
+    violations: tuple[str, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class StoredRejection:
+    """A catalogue motor or pair the stored selection left out, and why."""
+
+    joint: str
+    motor_part: str
+    gearhead_part: str
+    reason: str
+
+
+@dataclass(frozen=True, slots=True)
+class StoredRunView:
+    """What the Results and Selection views show of a stored run."""
+
+    run_id: int
+    started_at: datetime
+    """UTC."""
+    status: str
+    """The run's status (finished, cancelled, ...)."""
+    results: RunResults
+    """Settings, design, Table I and per-task results (`run_records.run_results`)."""
+    stages: tuple[tuple[str, str, float], ...]
+    """(stage, status, wall time in s) of every stored stage, in run order."""
+    codesign: Mapping[str, Any]
+    """The co-design's solve summary (status, iterations, wall_s, residuals; empty if none)."""
+    tasks: tuple[StoredTask, ...]
+    design_warnings: tuple[str, ...]
+    simulation: tuple[StoredSimulatedTask, ...]
+    simulation_medians: tuple[float, float] | None
+    """Median relative error of energy and of cost (None: the check did not run)."""
+    selection_status: str
+    """The selection stage's status ("" when it did not run)."""
+    selection_reason: str
+    candidates: tuple[StoredCandidate, ...]
+    rejections: tuple[StoredRejection, ...]
+
+
+def _candidate(row: Mapping[str, Any]) -> StoredCandidate:
+    parts = tuple(
+        f"{p['joint']}: motor {p['motor']} + gearhead {p['gearhead']}, ratio {p['ratio']:.4g}"
+        for p in row.get("parts", [])
+    )
+    return StoredCandidate(
+        int(row.get("rank") or 0),
+        _float(row.get("total_cost")),
+        _float(row.get("mean_energy_J")),
+        _float(row.get("mean_duration_s")),
+        _float(row.get("actuator_mass_kg")),
+        parts,
+        tuple(str(text) for text in row.get("active_constraints", [])),
+        tuple(str(text) for text in row.get("limit_violations", [])),
+    )
+
+
+def stored_view(run: StoredRun, base_dir: Path | None = None) -> StoredRunView:
+    """The views of `run` (loaded with or without its arrays)."""
+    stored = {stage.name: stage for stage in run.stages}
+
+    def summary(name: str) -> Mapping[str, Any]:
+        return stored[name].summary if name in stored else {}
+
+    codesign, simulation, select = summary("codesign"), summary("simulate"), summary("select")
+    tasks = tuple(
+        StoredTask(
+            str(t.get("name", "")),
+            _float(t.get("energy_J")),
+            _float(t.get("duration_s")),
+            _float(t.get("cost")),
+            _float(t.get("position_error_m")),
+        )
+        for t in codesign.get("tasks", [])
+    )
+    simulated = tuple(
+        StoredSimulatedTask(
+            str(t.get("name", "")),
+            _float(t.get("simulated_energy_J")),
+            _float(t.get("predicted_energy_J")),
+            _float(t.get("simulated_cost")),
+            _float(t.get("predicted_cost")),
+        )
+        for t in simulation.get("tasks", [])
+    )
+    medians = (
+        (
+            _float(simulation.get("energy_rel_error_median")),
+            _float(simulation.get("cost_rel_error_median")),
+        )
+        if "simulate" in stored and simulation.get("tasks")
+        else None
+    )
+    return StoredRunView(
+        run_id=run.info.run_id,
+        started_at=run.info.started_at,
+        status=run.info.status.value,
+        results=run_results(run, base_dir),
+        stages=tuple((stage.name, stage.status, stage.wall_s) for stage in run.stages),
+        codesign={k: v for k, v in codesign.items() if not isinstance(v, list | dict)},
+        tasks=tasks,
+        design_warnings=tuple(
+            str(w.get("message", "")) for w in codesign.get("design_warnings", [])
+        ),
+        simulation=simulated,
+        simulation_medians=medians,
+        selection_status=stored["select"].status if "select" in stored else "",
+        selection_reason=str(select.get("reason", "")),
+        candidates=tuple(_candidate(row) for row in select.get("ranked", [])),
+        rejections=tuple(
+            StoredRejection(
+                str(r.get("joint", "")),
+                str(r.get("motor", "")),
+                str(r.get("gearhead", "")),
+                str(r.get("reason", "")),
+            )
+            for r in select.get("rejections", [])
+        ),
+    )
+
+
+def load_stored_view(store_path: Path, run_id: int | None = None) -> StoredRunView | None:
+    """Run `run_id` of the store at `store_path` (None: its latest run) as views; None when the
+    store does not exist or holds no runs.
+
+    Raises:
+        CodesignError: The store cannot be read, or has no run `run_id`.
+    """
+    if not store_path.exists():
+        return None
+    with open_store(store_path) as store:
+        if run_id is None:
+            runs = store.list_runs()
+            if not runs:
+                return None
+            run_id = max(run.run_id for run in runs)
+        run = store.load_run(run_id, arrays=False)
+    return stored_view(run, store_path.parent)
