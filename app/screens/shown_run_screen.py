@@ -11,6 +11,7 @@ from app.widgets.history_panel import HistoryPanel
 from app.widgets.results_panel import ResultsPanel
 from app.widgets.selection_panel import SelectionPanel
 from app.widgets.stored_run_view import LatestRunRequested
+from app.widgets.studies_panel import StudiesPanel
 from codesign.errors import CodesignError
 from sessions.runs.pipeline import PipelineOutcome
 from sessions.runs.stored_view import load_stored_view
@@ -26,6 +27,8 @@ class ShownRunScreen(EditingScreen):
         """Another session was opened: its own latest stored run replaces the results."""
         self.outcome = None
         self.show_latest_run()
+        if not self.controller.studying:
+            self.query_one(StudiesPanel).clear()
 
     # -- the runs shown ------------------------------------------------------------------
 

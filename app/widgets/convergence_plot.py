@@ -6,7 +6,17 @@ import math
 from collections.abc import Sequence
 
 from app.widgets.cached_plot import CachedPlot
+from app.widgets.study_plot import LINE_COLOURS, legend_text
 from codesign.ocp.results import IterationReport
+
+SERIES = (
+    ("objective", "objective"),
+    ("primal_infeasibility", "inf_pr"),
+    ("dual_infeasibility", "inf_du"),
+)
+"""(IterationReport attribute, label) of the lines, in `LINE_COLOURS` order."""
+LEGEND = legend_text([label for _, label in SERIES])
+"""The key shown under the chart (plotext draws its own over the data)."""
 
 MAX_POINTS = 150
 """Points per series drawn at most (a terminal plot has no more columns than that)."""
@@ -50,12 +60,8 @@ class ConvergencePlot(CachedPlot):
         plt.title(self.shown)
         plt.xlabel("iteration")
         plt.ylabel("log10")
-        for attribute, label in (
-            ("objective", "objective"),
-            ("primal_infeasibility", "inf_pr"),
-            ("dual_infeasibility", "inf_du"),
-        ):
+        for index, (attribute, _) in enumerate(SERIES):
             iterations, values = _positive_series(log, attribute)
             if iterations:
-                plt.plot(iterations, values, label=label, marker="braille")
+                plt.plot(iterations, values, color=LINE_COLOURS[index], marker="braille")
         self.changed()

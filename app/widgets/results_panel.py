@@ -24,6 +24,7 @@ from app.widgets.run_warnings_view import (
     simulation_mark,
     task_miss_mark,
 )
+from app.widgets.stage_row import status_words
 from app.widgets.torque_speed_plot import TorqueSpeedView
 from codesign.model.actuation import ActuatorParameters
 from codesign.ocp.results import SolveResult
@@ -76,7 +77,7 @@ def trajectory_sources(outcome: PipelineOutcome) -> dict[str, PlotSource]:
 
 
 NO_RESULTS = "No results yet: run the session (F5)."
-DESIGN_TITLE = "Design per joint (initial -> optimised; (!): see the warnings above)"
+DESIGN_TITLE = "Design per joint (initial -> optimised; (!): see warnings)"
 
 FIRST_SOURCE = "co-design"
 """The plot opens on the co-design (the design the run is about), not the baseline."""
@@ -194,6 +195,7 @@ class ResultsPanel(VerticalScroll):
     def show(self, outcome: PipelineOutcome | None) -> None:
         """Fill every table and the plot from `outcome`."""
         self.outcome, self.joint, self.stored = outcome, 0, None
+        self.scroll_home(animate=False)  # a new run (or none) reads from its status down
         self.query_one("#results-banner", Static).display = False
         labels = tuple(trajectory_sources(outcome)) if outcome else ()
         self.source_index = labels.index(FIRST_SOURCE) if FIRST_SOURCE in labels else 0
@@ -205,6 +207,7 @@ class ResultsPanel(VerticalScroll):
             self.query_one("#results-status", Static).update(NO_RESULTS)
             self.query_one(RunWarningsView).show(None)
             self.query_one(MultistartView).show(None)
+            self.query_one(FittedThermalTable).show(None)  # no stale rows of an earlier run
             self._plot()
             return
         self.query_one("#results-status", Static).update(self._status_text(outcome))
@@ -247,7 +250,7 @@ class ResultsPanel(VerticalScroll):
         lines = [
             f"Run {outcome.run_id or '(not stored)'}: {outcome.status.value}   "
             + "  ".join(
-                f"{stage.value} {status} {wall:.1f}s"
+                f"{stage.value} {status_words(status)} {wall:.1f}s"
                 for stage, status, wall in outcome.stage_status
             )
         ]
@@ -271,8 +274,8 @@ class ResultsPanel(VerticalScroll):
         masses, ratios = set(initial.motor_mass.tolist()), set(initial.gear_ratio.tolist())
         shared = len(masses) == 1 and len(ratios) == 1
         self.query_one("#results-design-title", Label).update(
-            f"Design per joint, optimised from motor {initial.motor_mass[0]:.3g} kg, ratio "
-            f"{initial.gear_ratio[0]:.3g} ((!): see the warnings above)"
+            f"Design per joint (from motor {initial.motor_mass[0]:.3g} kg, ratio "
+            f"{initial.gear_ratio[0]:.3g}; (!): see warnings)"
             if shared
             else DESIGN_TITLE
         )

@@ -11,13 +11,14 @@ from textual import on
 from textual.app import ComposeResult
 from textual.containers import Horizontal, Vertical
 from textual.message import Message
-from textual.widgets import Button, Label, RichLog, SelectionList
+from textual.widgets import Button, Label, RichLog, SelectionList, Static
 
 from app.messages import RunIterated, RunPhaseChanged, RunStageChanged, RunStageProgressed
+from app.widgets.convergence_plot import LEGEND as CONVERGENCE_LEGEND
 from app.widgets.convergence_plot import ConvergencePlot
 from app.widgets.iteration_log import log_header, log_line, solver_title
 from app.widgets.phase_line import PhaseLine
-from app.widgets.stage_row import StageRow
+from app.widgets.stage_row import StageRow, status_words
 from codesign.ocp.results import IterationReport
 from sessions.runs.pipeline import Stage, StageFinished, StagePhase, StageProgress, StageStarted
 
@@ -74,6 +75,7 @@ class RunPanel(Horizontal):
             yield PhaseLine(id="run-phase")
             yield RichLog(id="run-log", max_lines=5000, wrap=False, markup=False)
             yield ConvergencePlot(id="run-plot")
+            yield Static(CONVERGENCE_LEGEND, id="run-plot-legend")
 
     def on_mount(self) -> None:
         self.set_interval(LOG_PERIOD, self._tick)
@@ -228,8 +230,9 @@ class RunPanel(Horizontal):
         """A stage ended: its row, the phase line, and one log line."""
         self.stage_row(event.stage).finish(event.status, event.wall_time)
         title = STAGE_TITLES[event.stage]
-        self.query_one(PhaseLine).start(title, f"{event.status} in {event.wall_time:.1f} s")
-        self.note(f"{title}: {event.status} in {event.wall_time:.1f} s")
+        status = status_words(event.status)
+        self.query_one(PhaseLine).start(title, f"{status} in {event.wall_time:.1f} s")
+        self.note(f"{title}: {status} in {event.wall_time:.1f} s")
 
     @on(Button.Pressed, "#run-start")
     def _run_pressed(self, event: Button.Pressed) -> None:

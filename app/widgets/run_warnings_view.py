@@ -23,8 +23,8 @@ KIND_MARKS = {
 
 
 SHORT_MARKS = {
-    "at_lower_bound": "lower",
-    "at_upper_bound": "upper",
+    "at_lower_bound": "min",
+    "at_upper_bound": "max",
     "outside_fits": "fits",
 }
 """The design table's cell marks (the warnings above the table say each in full): the table
@@ -32,7 +32,7 @@ fits 80 columns with six joints."""
 
 
 def design_mark(warnings: RunWarnings, joint: str, quantity: str) -> str:
-    """` (!) upper, fits` for a design cell with warnings (at its upper bound, outside the
+    """` (!) max, fits` for a design cell with warnings (at its upper bound, outside the
     fitted data), else ``."""
     kinds = [
         SHORT_MARKS[flag.kind]

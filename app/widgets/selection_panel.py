@@ -20,29 +20,17 @@ from app.widgets.candidate_detail import candidate_detail, rejections_detail
 from app.widgets.margins_view import MarginsView
 from app.widgets.stored_run_view import (
     LatestRunRequested,
+    active_limits_line,
     banner_text,
     reason_kind,
     selection_text,
 )
 from codesign.files import write_text_atomically
-from codesign.selection.feasibility import ACTIVE_TOLERANCE
 from sessions.runs.exports import bom_with_metadata
 from sessions.runs.pipeline import PipelineOutcome, Stage, StageStatus
 from sessions.runs.stored_view import StoredRunView
 
 NOT_RUN = "Selection has not run: tick 'Selection' on the Run tab and run the session."
-
-
-def active_limits_line(described: list[str]) -> str:
-    """Which limits the candidate's re-optimised trajectories ride on, saying what was checked
-    (`codesign.selection.feasibility.active_constraints`): none is a computed answer."""
-    checked = (
-        f"motor torque, power and voltage limits within {ACTIVE_TOLERANCE:.1%} on any node of "
-        "the re-optimised tasks"
-    )
-    if not described:
-        return f"Active limits: none ({checked})"
-    return f"Active limits ({checked}): {'; '.join(described)}"
 
 
 def _reason_kind(rejection: Any) -> str:

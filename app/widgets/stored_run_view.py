@@ -10,6 +10,7 @@ from textual.message import Message
 from textual.widgets import DataTable
 
 from app.formatting import number, percent_change
+from codesign.selection.feasibility import ACTIVE_TOLERANCE
 from sessions.runs.stored_view import StoredRunView
 
 
@@ -33,7 +34,9 @@ def _known(value: int | None) -> str:
 
 def results_status(view: StoredRunView) -> str:
     """The status lines of the Results view for a stored run."""
-    stages = "  ".join(f"{name} {status} {wall:.1f}s" for name, status, wall in view.stages)
+    stages = "  ".join(
+        f"{name} {status.replace('_', ' ')} {wall:.1f}s" for name, status, wall in view.stages
+    )
     lines = [f"Run {view.run_id}: {view.status}   {stages or 'no stage finished'}"]
     solve = view.codesign
     if solve:
@@ -102,6 +105,18 @@ def fill_simulation(table: DataTable[str], view: StoredRunView) -> None:
         )
 
 
+def active_limits_line(described: list[str]) -> str:
+    """Which limits the candidate's re-optimised trajectories ride on, saying what was checked
+    (`codesign.selection.feasibility.active_constraints`): none is a computed answer."""
+    checked = (
+        f"motor torque, power and voltage limits within {ACTIVE_TOLERANCE:.1%} on any node of "
+        "the re-optimised tasks"
+    )
+    if not described:
+        return f"Active limits: none ({checked})"
+    return f"Active limits ({checked}): {'; '.join(described)}"
+
+
 def reason_kind(reason: str) -> str:
     """What kind of check rejected a pair ("peak joint torque", ...), without joint or numbers."""
     text = reason.split(": ", 1)[-1]
@@ -129,7 +144,7 @@ def selection_text(view: StoredRunView) -> str:
             f"{number(candidate.mean_energy)} J, actuator mass {number(candidate.mass, 3)} kg"
         )
         lines.extend(f"  {part}" for part in candidate.parts)
-        lines.append(f"  Active limits: {'; '.join(candidate.active) or 'none'}")
+        lines.append(f"  {active_limits_line(list(candidate.active))}")
         lines.extend(f"  ! Exceeds: {violation}" for violation in candidate.violations)
     if view.rejections:
         lines.append(f"Rejected: {len(view.rejections)} combinations: {reasons}")

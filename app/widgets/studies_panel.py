@@ -74,6 +74,9 @@ def _defaults_text(kind: StudyKind) -> str:
     return "defaults: " + ", ".join(f"{value:.3g}" for value in DEFAULT_VALUES[kind])
 
 
+NO_STUDY = "No study yet: pick a kind, optionally type values (comma-separated), press Run (r)."
+
+
 class StudiesPanel(VerticalScroll):
     """Shows a study as it runs (the study worker posts its points here); posts
     `StudyRequested` and `CancelRequested` to the screen."""
@@ -136,7 +139,7 @@ class StudiesPanel(VerticalScroll):
             yield Button("Cancel", variant="error", id="studies-cancel", disabled=True)
             yield Button("Export", id="studies-export", disabled=True)
         yield Static(
-            "No study yet: pick a kind, optionally type values (comma-separated), press Run (r).",
+            NO_STUDY,
             id="studies-progress",
             markup=False,
         )
@@ -201,6 +204,14 @@ class StudiesPanel(VerticalScroll):
         self.query_one("#studies-run", Button).disabled = running
         self.query_one("#studies-cancel", Button).disabled = not running
         self.query_one("#studies-export", Button).disabled = running or self.result is None
+
+    def clear(self) -> None:
+        """Another session was opened: its studies are not this one's (drop the shown one)."""
+        self.points, self.result = [], None
+        self.query_one("#studies-table", DataTable).clear()
+        self._progress(NO_STUDY)
+        self._draw()
+        self.set_running(False)
 
     def begin(self, kind: StudyKind, joint_names: tuple[str, ...], total: int | None) -> None:
         """A study of `kind` started: clear the previous one."""

@@ -41,8 +41,9 @@ def legend_text(labels: Sequence[str]) -> Text:
     """The key of lines drawn in `LINE_COLOURS` order."""
     text = Text()
     for index, label in enumerate(labels):
-        text.append("━━ ", style=f"color({LINE_COLOURS[index % len(LINE_COLOURS)]})")
-        text.append(f"{label}   ")
+        colour = LINE_COLOURS[index % len(LINE_COLOURS)]
+        text.append("━━\u00a0", style=f"color({colour})")
+        text.append(label.replace(" ", "\u00a0") + "   ")  # a key wraps whole, never split
     return text
 
 

@@ -33,6 +33,23 @@ def stacked(values: Sequence[float]) -> str:
     )
 
 
+def _rows(first: int, count: int) -> str:
+    return f"row {first}" if count == 1 else f"rows {first}-{first + count - 1}"
+
+
+def task_summary(tasks: TasksSpec) -> str:
+    """How many tasks, which rows are listed and which generated (the table has no column
+    for it: a Source column made it wider than 80 columns)."""
+    listed, gen = len(tasks.listed), tasks.generate
+    parts = [f"{listed} listed ({_rows(1, listed)})" if listed else "0 listed"]
+    if gen is not None and gen.count:
+        parts.append(
+            f"{gen.count} generated ({_rows(listed + 1, gen.count)}; seed {gen.seed}, "
+            f"{gen.space} space)"
+        )
+    return f"{tasks.count} tasks: " + ", ".join(parts)
+
+
 class TasksPanel(Vertical):
     """Shows the tasks; each edit posts what the user did (the screen's controller does it)."""
 
@@ -85,7 +102,8 @@ class TasksPanel(Vertical):
     def compose(self) -> ComposeResult:
         yield Static("", id="tasks-summary")
         table: DataTable[str] = DataTable(id="tasks-table", cursor_type="row", zebra_stripes=True)
-        table.add_columns("#", "Name", "Start q0, rad", "Target x y z, m", "Weight", "Source")
+        table.add_columns("#", "Name", "Start q0, rad", "Target x y z, m", "Weight")
+        table.fixed_columns = 2  # number and name stay in view should the table scroll
         yield table
         yield Static(
             "a add  e edit  d delete  c duplicate  g generate  (editing a generated task "
@@ -106,7 +124,6 @@ class TasksPanel(Vertical):
                 stacked(task.start),
                 vector(task.target),
                 f"{task.weight:g}",
-                "listed",
                 key=str(index),
                 height=None,  # as many lines as the start has
             )
@@ -119,17 +136,12 @@ class TasksPanel(Vertical):
                 stacked(task.start),
                 vector(task.target),
                 "1",
-                "generated",
                 key=str(offset + index),
                 height=None,  # as many lines as the start has
             )
         if table.row_count:
             table.move_cursor(row=min(row, table.row_count - 1))
-        gen = tasks.generate
-        self.query_one("#tasks-summary", Static).update(
-            f"{tasks.count} tasks: {len(tasks.listed)} listed"
-            + (f", {gen.count} generated (seed {gen.seed}, {gen.space} space)" if gen else "")
-        )
+        self.query_one("#tasks-summary", Static).update(task_summary(tasks))
 
     def _cursor(self) -> int | None:
         table = self.query_one("#tasks-table", DataTable)

@@ -86,9 +86,10 @@ async def test_studies_legends_sit_outside_the_data(quick_session: Path) -> None
         await pilot.pause()
         design = app.screen.query_one("#studies-plot-design")
         legend = app.screen.query_one("#studies-plot-design-legend", Static)
-        assert all(name in str(legend.render()) for name in names)
+        assert all(name in str(legend.render()).replace("\u00a0", " ") for name in names)
         assert not any(name in str(design.render()) for name in names), "legend over the data"
         assert legend.region.y >= design.region.bottom, "the legend is under the chart"
         assert fully_visible(app.screen, legend)
         metrics = str(app.screen.query_one("#studies-plot-metrics-legend", Static).render())
+        metrics = metrics.replace("\u00a0", " ")  # a key's words are held together
         assert "energy, J" in metrics and "duration, s" in metrics

@@ -103,10 +103,34 @@ async def test_design_table_with_bound_marks_fits_80_columns(recorded_run: Recor
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.press("5")
         panel = app.screen.query_one(ResultsPanel)
-        panel.show(doctored(recorded_run.outcome))
+        outcome = doctored(recorded_run.outcome)
+        assert outcome.codesign is not None and outcome.codesign.design is not None
+        ratio = outcome.codesign.design.gear_ratio.copy()
+        ratio[2] = outcome.inputs.bounds.gear_ratio[1]  # a ratio at its bound too
+        design = replace(outcome.codesign.design, gear_ratio=ratio)
+        panel.show(replace(outcome, codesign=replace(outcome.codesign, design=design)))
         await pilot.pause()
         table = panel.query_one("#results-design", DataTable)
-        assert "(!)" in str(table.get_row_at(0)[1])
+        assert "(!)" in str(table.get_row_at(0)[1]) and "(!)" in str(table.get_row_at(2)[2])
         assert table.max_scroll_x == 0, f"design table is {table.virtual_size.width} wide"
         title = str(panel.query_one("#results-design-title").render())
-        assert "optimised from motor 0.8 kg, ratio 15" in title
+        assert "(from motor 0.8 kg, ratio 15;" in title
+
+
+async def test_fifty_tasks_fit_80_columns(tmp_path) -> None:
+    """The bundled 50-task session: "#" and names are wider; without the Source column (the
+    summary says which rows are generated) nothing is cut at 80 columns."""
+    from app.widgets.tasks_panel import TasksPanel
+    from sessions import default_session, save_session
+
+    session = tmp_path / "fifty.toml"
+    save_session(default_session(), session)
+    app = CodesignApp(session, runner=FakeRunner())
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("2")
+        await pilot.pause()
+        tasks = app.screen.query_one("#tasks-table", DataTable)
+        assert tasks.row_count == 50
+        assert tasks.max_scroll_x == 0, f"tasks table is {tasks.virtual_size.width} wide"
+        summary = str(app.screen.query_one(TasksPanel).query_one("#tasks-summary").render())
+        assert summary.startswith("50 tasks: 0 listed, 50 generated (rows 1-50; seed 7")

@@ -16,6 +16,7 @@ from textual.widgets import DataTable, Static, TabbedContent
 
 from app.main import CodesignApp
 from app.screens.main_screen import MainScreen
+from app.widgets.studies_panel import NO_STUDY, StudiesPanel
 from sessions import open_store, save_session, store_path_for
 from sessions.runs.stage_records import (
     codesign_summary,
@@ -23,6 +24,7 @@ from sessions.runs.stage_records import (
     selection_summary,
     simulation_summary,
 )
+from sessions.runs.studies import StudyKind, StudyPoint, StudyResult
 from sessions.toml_io import dump_session
 from tests.tui.fake_runner import FakeRunner, RecordedRun
 
@@ -163,6 +165,9 @@ async def test_opening_another_session_shows_its_own_latest_run(
         await app.workers.wait_for_complete()
         await pilot.pause()
         assert _text(screen, "#results-status").startswith("Run (not stored): finished")
+        names = recorded_run.outcome.inputs.robot.joint_names
+        point = StudyPoint(1.0, "converged", 40, 1.5, (0.3,) * 3, (20.0,) * 3, 5.0, 0.6, 11.0)
+        screen.query_one(StudiesPanel).finished(StudyResult(StudyKind.W_T, names, (point,), 3))
         screen.open_path(other)
         await pilot.pause()
         assert _text(screen, "#results-banner").startswith("Stored run 1 of ")
@@ -170,6 +175,8 @@ async def test_opening_another_session_shows_its_own_latest_run(
         selection = _text(screen, "#selection-status")
         assert selection.startswith("Selection ran and found no feasible design: all 3 ")
         assert "peak joint torque (2)" in selection and "RMS joint torque (1)" in selection
+        assert _text(screen, "#studies-progress") == NO_STUDY, "the other session's study"
+        assert screen.query_one("#studies-table", DataTable).row_count == 0
         screen.open_path(empty)
         await pilot.pause()
         assert not screen.query_one("#results-banner", Static).display

@@ -93,8 +93,8 @@ async def test_results_explain_the_bang_bounds_and_simulation_gaps(
         assert f"simulated {task.energy:.3g} J against {task.predicted_energy:.3g} J" in text
         assert "use more points" in text, "the gap's cause is explained"
         design = screen.query_one("#results-design", DataTable)
-        assert str(design.get_row_at(0)[1]).endswith("(!) lower")
-        assert "(!) upper" in str(design.get_row_at(1)[1])
+        assert str(design.get_row_at(0)[1]).endswith("(!) min")
+        assert "(!) max" in str(design.get_row_at(1)[1])
         assert "(!)" not in str(design.get_row_at(2)[1])
         cases = screen.query_one("#results-cases", DataTable)
         titles = [str(cases.get_row_at(i)[0]) for i in range(cases.row_count)]

@@ -118,3 +118,25 @@ async def test_a_long_stage_status_reads_whole_at_80x24(quick_session: Path) -> 
         shown = " ".join(status.render_line(y).text.strip() for y in range(status.region.height))
         assert shown == "no feasible design 7.8s", shown
         assert status.region.right <= 80 and status.region.bottom <= 23, status.region
+
+
+async def test_the_convergence_legend_sits_under_the_chart(quick_session: Path) -> None:
+    """plotext wrote "objective", "inf_pr", "inf_du" over the first iterations' lines."""
+    from app.widgets.convergence_plot import ConvergencePlot
+    from codesign.ocp.results import IterationReport
+
+    log = [
+        IterationReport(k, 10.0 / (k + 1), 10.0**-k, 10.0**-k, 0.1, 1.0, 0.1 * k) for k in range(30)
+    ]
+    app = CodesignApp(quick_session, runner=FakeRunner())
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("4")
+        screen = main_screen(app)
+        plot = screen.query_one("#run-plot", ConvergencePlot)
+        plot.show_log("Co-design (fatrop)", log)
+        await pilot.pause()
+        drawn = str(plot.render())
+        assert not any(label in drawn for label in ("objective", "inf_pr", "inf_du"))
+        legend = screen.query_one("#run-plot-legend")
+        assert str(legend.render()).split() == ["━━", "objective", "━━", "inf_pr", "━━", "inf_du"]
+        assert legend.region.y >= plot.region.bottom and legend.region.bottom <= 23
