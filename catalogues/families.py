@@ -30,6 +30,7 @@ it belongs to ``all`` only.
 
 from __future__ import annotations
 
+import functools
 import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -82,8 +83,12 @@ STUDY_GROUPS: tuple[str, ...] = ("EC flat", "EC", "EC-4pole", "EC-i", "EC-max", 
 """The groups `--study families` co-designs: the lines whose motors can be selected."""
 
 
+@functools.cache
 def line_of(family: str) -> ProductLine | None:
-    """The product line a family belongs to; ``None`` for a family of no known line."""
+    """The product line a family belongs to; ``None`` for a family of no known line.
+
+    Cached: a catalogue holds a few dozen family names but filters ask about every motor row.
+    """
     return next((line for line in LINES if line.matches(family)), None)
 
 
@@ -117,7 +122,10 @@ def in_group(family: str, group: str) -> bool:
 
 
 def is_group(name: str) -> bool:
-    return name.casefold() in {group.casefold() for group in group_names()}
+    return name.casefold() in _GROUP_KEYS
+
+
+_GROUP_KEYS = frozenset(group.casefold() for group in group_names())
 
 
 def expand_families(names: Iterable[str], families: Sequence[str]) -> tuple[str, ...]:

@@ -401,6 +401,58 @@ def load_catalogue(
         CatalogueError: a file is missing or malformed, or a part number appears twice (the
             message names both files and rows).
     """
+    key = _load_key(motor_files, gearhead_files, extra_files, include_bundled)
+    if key is not None and key in _LOADED:
+        return _LOADED[key]
+    catalogue = _load_catalogue(motor_files, gearhead_files, extra_files, include_bundled)
+    if key is not None:
+        if len(_LOADED) >= _LOADED_LIMIT:
+            _LOADED.pop(next(iter(_LOADED)))
+        _LOADED[key] = catalogue
+    return catalogue
+
+
+_LoadKey = tuple[object, ...]
+_LOADED: dict[_LoadKey, Catalogue] = {}
+"""Catalogues already read in this process, by their files' names, sizes and mtimes.
+
+A run or a study reads the same files for every stage and point (0.16 s each with the full
+maxon range); a `Catalogue` is frozen, so handing the same one out again is safe, and a file
+edited since is read again because its size or mtime changed."""
+_LOADED_LIMIT = 4
+
+
+def _load_key(
+    motor_files: Sequence[Path | str],
+    gearhead_files: Sequence[Path | str],
+    extra_files: Sequence[Path | str],
+    include_bundled: bool,
+) -> _LoadKey | None:
+    """The cache key of a load, or None when a file cannot be stat'ed (the load then reports
+    it)."""
+    bundled = (
+        (BUNDLED_MOTORS, BUNDLED_RANGE_MOTORS, BUNDLED_GEARHEADS, BUNDLED_COMPATIBILITY)
+        if include_bundled
+        else ()
+    )
+    stamps: list[object] = [include_bundled]
+    for group in (motor_files, gearhead_files, extra_files, bundled):
+        for path in map(Path, group):
+            try:
+                stat = path.stat()
+            except OSError:
+                return None
+            stamps.append((str(path.resolve()), stat.st_size, stat.st_mtime_ns))
+        stamps.append("|")  # a file moved from one argument to another is another load
+    return tuple(stamps)
+
+
+def _load_catalogue(
+    motor_files: Sequence[Path | str],
+    gearhead_files: Sequence[Path | str],
+    extra_files: Sequence[Path | str],
+    include_bundled: bool,
+) -> Catalogue:
     motors = [(path, declared(FileKind.MOTOR)) for path in map(Path, motor_files)]
     gearheads = [(path, declared(FileKind.GEARHEAD)) for path in map(Path, gearhead_files)]
     for path in map(Path, extra_files):

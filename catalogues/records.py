@@ -236,10 +236,12 @@ class Catalogue:
         families, voltages = _frozen(families), _frozen(voltages)
         if families is None:
             families = self.default_families
+        # Decided once per family, not per row: 660 rows share a few dozen family names.
+        kept = {f for f in {m.family for m in self.motors} if _family_matches(f, families)}
         return tuple(
             motor
             for motor in self.motors
-            if _family_matches(motor.family, families)
+            if motor.family in kept
             and _voltage_matches(motor.voltage, voltages)
             and not (bare_only and motor.integrated_electronics)
             and not (selectable_only and not motor.selectable)
@@ -324,8 +326,8 @@ class Catalogue:
 
     def gearheads_in_families(self, families: Iterable[str]) -> tuple[GearheadRecord, ...]:
         """All gearheads of the given families (case-insensitive), e.g. ``["GP 52 C"]``."""
-        wanted = _frozen(families)
-        return tuple(g for g in self.gearheads if _matches(g.family, wanted))
+        wanted = {family.casefold() for family in families}
+        return tuple(g for g in self.gearheads if g.family.casefold() in wanted)
 
 
 def _frozen(items: Iterable[_T] | None) -> tuple[_T, ...] | None:

@@ -135,7 +135,7 @@ from sessions.runs.margin_rows import (
 from sessions.runs.output_folder import OUT_HINT, ensure_folder
 from sessions.runs.pipeline import PipelineOutcome
 from sessions.runs.run_warnings import run_warnings
-from sessions.runs.stage_records import miss_rows
+from sessions.runs.stage_records import miss_rows, validation_means
 from sessions.store import software_versions
 from sessions.store_records import StoredRun
 
@@ -259,16 +259,7 @@ def validation_rows(validation: ValidationResult) -> dict[str, Any]:
     return {
         "seed": validation.seed,
         "tasks": len(validation.tasks),
-        "designs": {
-            row.label: {
-                "energy_J": row.mean_energy,
-                "duration_s": row.mean_duration,
-                "cost": row.mean_cost,
-                "missed": len(row.misses),
-                "status": row.result.status.value,
-            }
-            for row in validation.rows
-        },
+        "designs": {row.label: validation_means(row) for row in validation.rows},
     }
 
 

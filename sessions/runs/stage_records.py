@@ -17,7 +17,7 @@ from codesign.simulation.closed_loop import SimulationReport
 from codesign.studies.compare import CaseComparison
 from codesign.studies.flags import MISS_TOLERANCE, design_flags, task_misses
 from codesign.studies.multistart import MultistartResult
-from codesign.studies.validation import ValidationResult
+from codesign.studies.validation import DesignValidation, ValidationResult
 from sessions.runs.inputs import ProblemInputs
 
 
@@ -143,6 +143,17 @@ def comparison_summary(
     return summary
 
 
+def validation_means(row: DesignValidation) -> dict[str, Any]:
+    """One design on the held-out tasks: its mean energy, duration and cost, misses, status."""
+    return {
+        "energy_J": row.mean_energy,
+        "duration_s": row.mean_duration,
+        "cost": row.mean_cost,
+        "missed": len(row.misses),
+        "status": row.result.status.value,
+    }
+
+
 def validation_summary(validation: ValidationResult, joint_names: tuple[str, ...]) -> dict:
     """The designs on the held-out tasks: means, misses, the design and per-task values."""
     return {
@@ -150,11 +161,7 @@ def validation_summary(validation: ValidationResult, joint_names: tuple[str, ...
         "tasks": len(validation.tasks),
         "designs": {
             row.label: {
-                "energy_J": row.mean_energy,
-                "duration_s": row.mean_duration,
-                "cost": row.mean_cost,
-                "status": row.result.status.value,
-                "missed": len(row.misses),
+                **validation_means(row),
                 "missed_tasks": miss_rows(row.misses),
                 "design": [
                     {"joint": name, "motor_mass_kg": float(m), "gear_ratio": float(n)}
