@@ -192,21 +192,25 @@ class MainScreen(EditingScreen):
             self.set_focus(None)
 
     def action_show_tab(self, tab: str) -> None:
-        """Switch to one of the views."""
-        self.query_one(TabbedContent).active = tab
+        """Switch to one of the views and focus it at once, so that a key typed right after
+        the digit (2 then a) reaches the new view, not the one being left."""
+        tabbed = self.query_one(TabbedContent)
+        tabbed.active = tab
+        self._focus_view(tabbed.get_pane(tab))
 
     @on(TabbedContent.TabActivated)
     def _tab_opened(self, event: TabbedContent.TabActivated) -> None:
-        tab = event.pane.id or ""
+        self._focus_view(event.pane)
+
+    def _focus_view(self, pane: TabPane) -> None:
+        tab = pane.id or ""
         if tab not in FOCUS_ON_TAB:
             return
-        candidates = chain(self.query(FOCUS_ON_TAB[tab]), event.pane.query("*"))
+        candidates = chain(self.query(FOCUS_ON_TAB[tab]), pane.query("*"))
         widget = next((w for w in candidates if w.focusable), None)  # lazily: the first
-        if widget is not None:
-            widget.focus()
-        else:
-            # The focus must leave the pane being hidden: TabbedContent would switch back to it.
-            self.set_focus(None)
+        # The focus must leave the pane being hidden (None): TabbedContent would switch back.
+        if widget is not self.focused:
+            self.set_focus(widget)
 
     def _work_folder(self) -> Path:
         """Where exports go first: the session's folder, else the working directory."""
