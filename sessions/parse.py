@@ -7,7 +7,6 @@ call (`_given`), so the defaults live in one place: the fields of `sessions.spec
 
 from __future__ import annotations
 
-import difflib
 import math
 import os
 from collections.abc import Mapping
@@ -18,6 +17,7 @@ from catalogues.friction import FRICTION_MODELS
 from catalogues.gearhead_mass import GEARHEAD_MASS_MODELS
 from codesign.model.bundled import bundled_robot_names, resolve_robot_source
 from sessions.errors import SessionError
+from sessions.parse_table import ABSENT, REQUIRED, Table
 from sessions.spec import (
     CatalogueSpec,
     DesignSpec,
@@ -37,159 +37,11 @@ from sessions.spec import (
 CODESIGN_SOLVERS = ("fatrop", "ipopt")
 LINEAR_SOLVERS = ("mumps", "spral", "ma27", "ma57", "ma77", "ma86", "ma97", "pardiso", "pardisomkl")
 TASK_SPACES = ("joint", "cartesian")
-_REQUIRED: Any = object()
-_ABSENT: Any = object()
-"""Returned by a getter for a key the file leaves out; `_given` drops it."""
-
-
-def _describe(value: Any) -> str:
-    """Name a TOML value's type for an error message."""
-    kinds = {bool: "a boolean", int: "an integer", float: "a number", str: "a string"}
-    for kind, label in kinds.items():
-        if type(value) is kind:
-            return f"{label} ({value!r})"
-    if isinstance(value, list):
-        return "a list"
-    return "a table" if isinstance(value, Mapping) else type(value).__name__
-
-
-class _Table:
-    """One TOML table being read: typed getters that record which keys are known."""
-
-    def __init__(self, data: Mapping[str, Any], key: str, source: str) -> None:
-        self.data, self.key, self.source = data, key, source
-        self.known: list[str] = []
-
-    def dotted(self, name: str) -> str:
-        return f"{self.key}.{name}" if self.key else name
-
-    def fail(self, name: str, message: str, hint: str = "") -> SessionError:
-        return SessionError(f"{self.source}: {self.dotted(name)}: {message}", hint=hint)
-
-    def expect(self, name: str, expected: str, value: Any) -> SessionError:
-        return self.fail(name, f"expected {expected}, got {_describe(value)}")
-
-    def raw(self, name: str, default: Any) -> Any:
-        self.known.append(name)
-        if name in self.data:
-            return self.data[name]
-        if default is _REQUIRED:
-            raise self.fail(name, "missing", hint=f"add '{name} = ...' to the session")
-        return default
-
-    def text(self, name: str, default: Any = _ABSENT, *, choices: tuple[str, ...] = ()) -> Any:
-        value = self.raw(name, default)
-        if name not in self.data:
-            return value
-        if not isinstance(value, str):
-            raise self.expect(name, "a string", value)
-        if choices and value not in choices:
-            raise self.fail(name, f"expected one of {', '.join(choices)}, got {value!r}")
-        return value
-
-    def integer(
-        self, name: str, default: Any = _ABSENT, *, low: int = 0, high: int | None = None
-    ) -> Any:
-        value = self.raw(name, default)
-        if name not in self.data:
-            return value
-        if type(value) is not int or value < low or (high is not None and value > high):
-            span = f">= {low}" if high is None else f"from {low} to {high}"
-            raise self.expect(name, f"an integer {span}", value)
-        return value
-
-    def _float(self, name: str, value: Any, positive: bool, label: str = "") -> float:
-        ok = type(value) in (int, float) and math.isfinite(value)
-        if not ok or (positive and value <= 0) or (not positive and value < 0):
-            sign = "> 0" if positive else ">= 0"
-            raise self.expect(name, f"{label or 'a finite number'} {sign}", value)
-        return float(value)
-
-    def flag(self, name: str, default: Any = _ABSENT) -> Any:
-        value = self.raw(name, default)
-        if name in self.data and type(value) is not bool:
-            raise self.expect(name, "true or false", value)
-        return value
-
-    def number(self, name: str, default: Any = _ABSENT, *, positive: bool = True) -> Any:
-        value = self.raw(name, default)
-        return self._float(name, value, positive) if name in self.data else value
-
-    def numbers(
-        self, name: str, default: Any, *, positive: bool, length: int = 0, empty: bool = False
-    ) -> Any:
-        value = self.raw(name, default)
-        if name not in self.data:
-            return value
-        listed = isinstance(value, list)
-        if not listed or (length and len(value) != length) or (not value and not empty):
-            size = f"a list of {length} numbers" if length else "a list of numbers"
-            raise self.expect(name, size if empty or length else f"a non-empty {size}", value)
-        return tuple(
-            self._float(name, v, positive, "a list of finite numbers, each") for v in value
-        )
-
-    def signed_numbers(self, name: str, default: Any, *, length: int = 0) -> Any:
-        value = self.raw(name, default)
-        if name not in self.data:
-            return value
-        good = isinstance(value, list) and bool(value) and (not length or len(value) == length)
-        if not good or not all(type(v) in (int, float) and math.isfinite(v) for v in value):
-            size = f"a list of {length} finite numbers" if length else "a list of finite numbers"
-            raise self.expect(name, size, value)
-        return tuple(float(v) for v in value)
-
-    def texts(self, name: str, default: Any = _ABSENT) -> Any:
-        value = self.raw(name, default)
-        if name not in self.data:
-            return value
-        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-            raise self.expect(name, "a list of strings", value)
-        return tuple(value)
-
-    def bounds(self, name: str, default: Any = _ABSENT) -> Any:
-        value = self.raw(name, default)
-        if name not in self.data:
-            return value
-        low, high = self.numbers(name, _REQUIRED, positive=True, length=2)
-        if low >= high:
-            raise self.fail(name, f"expected [min, max] with min < max, got {value!r}")
-        return low, high
-
-    def per_joint(self, name: str, default: Any = _ABSENT) -> Any:
-        value = self.raw(name, default)
-        if isinstance(value, list):
-            return self.numbers(name, _REQUIRED, positive=True)  # type: ignore[no-any-return]
-        return self.number(name, default)  # type: ignore[no-any-return]
-
-    def table(self, name: str) -> _Table | None:
-        value = self.raw(name, None)
-        if value is None:
-            return None
-        if not isinstance(value, Mapping):
-            raise self.expect(name, "a table", value)
-        return _Table(value, self.dotted(name), self.source)
-
-    def tables(self, name: str) -> list[_Table]:
-        value = self.raw(name, [])
-        if not isinstance(value, list) or not all(isinstance(v, Mapping) for v in value):
-            raise self.expect(name, f"an array of tables ([[{self.dotted(name)}]])", value)
-        return [_Table(v, f"{self.dotted(name)}[{i}]", self.source) for i, v in enumerate(value)]
-
-    def close(self) -> None:
-        """Raise on the first key no getter asked for."""
-        for name in self.data:
-            if name not in self.known:
-                close = difflib.get_close_matches(name, self.known, n=1)
-                hint = f"did you mean '{close[0]}'?" if close else ""
-                where = f"[{self.key}]" if self.key else "the top level"
-                hint = hint or f"keys allowed in {where}: {', '.join(dict.fromkeys(self.known))}"
-                raise self.fail(name, "unknown key", hint=hint)
 
 
 def _given(**values: Any) -> dict[str, Any]:
     """The values the file gives; absent ones are dropped so the spec's field defaults apply."""
-    return {key: value for key, value in values.items() if value is not _ABSENT}
+    return {key: value for key, value in values.items() if value is not ABSENT}
 
 
 def spec_from_dict(data: Mapping[str, Any], source: str, base_dir: Path) -> SessionSpec:
@@ -200,12 +52,12 @@ def spec_from_dict(data: Mapping[str, Any], source: str, base_dir: Path) -> Sess
         source: File name used in error messages.
         base_dir: Directory that relative paths are resolved against.
     """
-    top = _Table(data, "", source)
-    top.integer("schema_version", _REQUIRED)
-    name = top.text("name", _REQUIRED)
+    top = Table(data, "", source)
+    top.integer("schema_version", REQUIRED)
+    name = top.text("name", REQUIRED)
     sections = {key: top.table(key) for key in _SECTIONS}
     top.close()
-    robot_table = sections["robot"] or _Table({}, "robot", source)
+    robot_table = sections["robot"] or Table({}, "robot", source)
     values: dict[str, Any] = {"robot": _robot(robot_table, base_dir)}
     for key, reader in _SECTIONS.items():
         table = sections[key]
@@ -214,7 +66,7 @@ def spec_from_dict(data: Mapping[str, Any], source: str, base_dir: Path) -> Sess
     return SessionSpec(name=name, **values)
 
 
-def _file(table: _Table, name: str, written: Any, base_dir: Path) -> FileRef:
+def _file(table: Table, name: str, written: Any, base_dir: Path) -> FileRef:
     if not isinstance(written, str) or not written:
         raise table.expect(name, "a file path", written)
     path = Path(os.path.normpath(base_dir / Path(written).expanduser()))
@@ -225,8 +77,8 @@ def _file(table: _Table, name: str, written: Any, base_dir: Path) -> FileRef:
     return FileRef(written=written, path=path)
 
 
-def _robot(table: _Table, base_dir: Path) -> RobotSpec:
-    urdf = table.text("urdf", _REQUIRED)
+def _robot(table: Table, base_dir: Path) -> RobotSpec:
+    urdf = table.text("urdf", REQUIRED)
     bundled = bundled_robot_names()
     if urdf in bundled:
         urdf_path = resolve_robot_source(urdf)
@@ -239,14 +91,14 @@ def _robot(table: _Table, base_dir: Path) -> RobotSpec:
     frames = table.table("actuator_frames")
     pairs: tuple[tuple[str, str], ...] = ()
     if frames is not None:
-        pairs = tuple((joint, frames.text(joint, _REQUIRED)) for joint in frames.data)
+        pairs = tuple((joint, frames.text(joint, REQUIRED)) for joint in frames.data)
     spec = RobotSpec(
         urdf=urdf,
         urdf_path=urdf_path,
         **_given(
             payload_frame=table.text("payload_frame"),
             payload_mass=table.number("payload_mass", positive=False),
-            actuator_frames=pairs if frames is not None else _ABSENT,
+            actuator_frames=pairs if frames is not None else ABSENT,
             locked_joints=table.texts("locked_joints"),
             lock_grippers=table.flag("lock_grippers"),
             notes=table.text("notes"),
@@ -256,7 +108,7 @@ def _robot(table: _Table, base_dir: Path) -> RobotSpec:
     return spec
 
 
-def _tasks(table: _Table, base_dir: Path) -> TasksSpec:
+def _tasks(table: Table, base_dir: Path) -> TasksSpec:
     generator = table.table("generate")
     listed = tuple(_listed_task(entry) for entry in table.tables("list"))
     validation_count = table.integer("validation_count", 0, low=0)
@@ -295,28 +147,28 @@ def _tasks(table: _Table, base_dir: Path) -> TasksSpec:
     )
 
 
-def _listed_task(table: _Table) -> ListedTask:
-    start = table.signed_numbers("start", _REQUIRED)
+def _listed_task(table: Table) -> ListedTask:
+    start = table.signed_numbers("start", REQUIRED)
     velocity = table.signed_numbers("start_velocity", (0.0,) * len(start))
     if len(velocity) != len(start):
         raise table.fail("start_velocity", f"expected {len(start)} values, like 'start'")
     task = ListedTask(
         start=start,
         start_velocity=velocity,
-        target=table.signed_numbers("target", _REQUIRED, length=3),
+        target=table.signed_numbers("target", REQUIRED, length=3),
         **_given(weight=table.number("weight"), name=table.text("name")),
     )
     table.close()
     return task
 
 
-def _weights(table: _Table, base_dir: Path) -> WeightsSpec:
+def _weights(table: Table, base_dir: Path) -> WeightsSpec:
     spec = WeightsSpec(**_given(w_t=table.number("w_t"), w_pos=table.number("w_pos")))
     table.close()
     return spec
 
 
-def _transcription(table: _Table, base_dir: Path) -> TranscriptionSpec:
+def _transcription(table: Table, base_dir: Path) -> TranscriptionSpec:
     spec = TranscriptionSpec(
         **_given(
             points=table.integer("points", low=3),
@@ -340,7 +192,7 @@ def _transcription(table: _Table, base_dir: Path) -> TranscriptionSpec:
     return spec
 
 
-def _design(table: _Table, base_dir: Path) -> DesignSpec:
+def _design(table: Table, base_dir: Path) -> DesignSpec:
     spec = DesignSpec(
         **_given(
             initial_motor_mass=table.per_joint("initial_motor_mass"),
@@ -366,7 +218,7 @@ def _design(table: _Table, base_dir: Path) -> DesignSpec:
     return spec
 
 
-def _catalogue(table: _Table, base_dir: Path) -> CatalogueSpec:
+def _catalogue(table: Table, base_dir: Path) -> CatalogueSpec:
     extra = table.texts("extra_files", ())
     friction = table.raw("friction_file", None)
     spec = CatalogueSpec(
@@ -377,7 +229,7 @@ def _catalogue(table: _Table, base_dir: Path) -> CatalogueSpec:
         **_given(
             motor_families=table.texts("motor_families"),
             selection_families=table.texts("selection_families"),
-            voltages=table.numbers("voltages", _ABSENT, positive=True, empty=True),
+            voltages=table.numbers("voltages", ABSENT, positive=True, empty=True),
             neighbours=table.integer("neighbours", low=2),
             friction_model=table.text("friction_model", choices=FRICTION_MODELS),
             gearhead_mass_model=table.text("gearhead_mass_model", choices=GEARHEAD_MASS_MODELS),
@@ -397,9 +249,9 @@ AMBIENT_RANGE = (-50.0, 100.0)
 """degC: ambient temperatures the thermal check accepts (maxon's motors are rated to 100-155)."""
 
 
-def _selection(table: _Table, base_dir: Path) -> SelectionSpec:
-    ambient = table.raw("ambient_temperature", _ABSENT)
-    if ambient is not _ABSENT:
+def _selection(table: Table, base_dir: Path) -> SelectionSpec:
+    ambient = table.raw("ambient_temperature", ABSENT)
+    if ambient is not ABSENT:
         low, high = AMBIENT_RANGE
         ok = type(ambient) in (int, float) and math.isfinite(ambient) and low <= ambient < high
         if not ok:
@@ -408,13 +260,13 @@ def _selection(table: _Table, base_dir: Path) -> SelectionSpec:
                 f"a temperature in degC from {low:g} to below {high:g}",
                 ambient,
             )
-    value = ambient if ambient is _ABSENT else float(ambient)
+    value = ambient if ambient is ABSENT else float(ambient)
     spec = SelectionSpec(**_given(ambient_temperature=value))
     table.close()
     return spec
 
 
-def _solver(table: _Table, base_dir: Path) -> SolverSpec:
+def _solver(table: Table, base_dir: Path) -> SolverSpec:
     spec = SolverSpec(
         **_given(
             max_iter=table.integer("max_iter", low=1),
@@ -432,7 +284,7 @@ def _solver(table: _Table, base_dir: Path) -> SolverSpec:
     return spec
 
 
-def _simulation(table: _Table, base_dir: Path) -> SimulationSpec:
+def _simulation(table: Table, base_dir: Path) -> SimulationSpec:
     spec = SimulationSpec(
         **_given(
             rate=table.number("rate"),

@@ -11,13 +11,23 @@ point whose solve failed is recorded with its status and does not stop the study
 
 from __future__ import annotations
 
+__all__ = [
+    "DEFAULT_VALUES",
+    "StudyKind",
+    "StudyPoint",
+    "StudyResult",
+    "check_study_size",
+    "run_study",
+    "stopped_study",
+    "study_csv",
+    "study_pool",
+]
+
 import dataclasses
 import hashlib
 import re
 from collections.abc import Callable, Sequence
 from contextlib import ExitStack
-from dataclasses import dataclass
-from enum import StrEnum
 from pathlib import Path
 
 import numpy as np
@@ -41,21 +51,18 @@ from sessions.runs.inputs import (
     session_codesign,
     session_size,
 )
+from sessions.runs.study_points import (
+    StudyKind,
+    StudyPoint,
+    StudyResult,
+    point_from_summary,
+    point_summary,
+    study_csv,
+)
 from sessions.spec import SessionSpec, with_overrides
 from sessions.store import ResultStore, open_store, software_versions
 from sessions.store_records import RunStatus
 from sessions.toml_io import dump_session
-
-
-class StudyKind(StrEnum):
-    """What a study varies."""
-
-    W_T = "wt"
-    N_T = "nt"
-    N_P = "np"
-    SINGLE = "single"
-    FAMILIES = "families"
-
 
 DEFAULT_VALUES: dict[StudyKind, tuple[float, ...]] = {
     StudyKind.W_T: tuple(float(v) for v in np.logspace(-1, 4, 11)),
@@ -63,38 +70,6 @@ DEFAULT_VALUES: dict[StudyKind, tuple[float, ...]] = {
     StudyKind.N_P: (12, 20, 35, 50),
     StudyKind.FAMILIES: tuple(float(i) for i in range(len(FAMILY_GROUPS))),
 }
-
-
-@dataclass(frozen=True, slots=True, eq=False)
-class StudyPoint:
-    """One point of a study: the value varied and what the co-design found there."""
-
-    value: float
-    status: str
-    iterations: int
-    wall_time: float
-    motor_mass: tuple[float, ...]
-    """kg per joint."""
-    gear_ratio: tuple[float, ...]
-    mean_energy: float
-    """J."""
-    mean_duration: float
-    """s."""
-    mean_cost: float
-    reused: bool = False
-    """Found in the store from an earlier run of the same study."""
-    label: str = ""
-    """What the value stands for when it is an index (the family group and its mass bounds)."""
-
-
-@dataclass(frozen=True, slots=True, eq=False)
-class StudyResult:
-    """All points of a study, in the order of their values."""
-
-    kind: StudyKind
-    joint_names: tuple[str, ...]
-    points: tuple[StudyPoint, ...]
-    run_id: int | None
 
 
 def study_spec(spec: SessionSpec, kind: StudyKind, value: float) -> SessionSpec:
@@ -286,7 +261,7 @@ def _run_study(
     def finished(index: int, point: StudyPoint) -> None:
         points[todo[index]] = point
         if store is not None and run_id is not None:
-            summary = {"fingerprint": fingerprint, "kind": kind.value, **_as_dict(point)}
+            summary = {"fingerprint": fingerprint, "kind": kind.value, **point_summary(point)}
             store.finish_stage(
                 run_id,
                 _stage_name(kind, todo[index]),
@@ -379,51 +354,5 @@ def _stored_points(store: ResultStore, fingerprint: str) -> dict[str, StudyPoint
                 and summary.get("fingerprint") == fingerprint
                 and reusable
             ):
-                found[stage.name] = StudyPoint(
-                    value=float(summary["value"]),
-                    status=str(summary["status"]),
-                    iterations=int(summary["iterations"]),
-                    wall_time=float(summary["wall_s"]),
-                    motor_mass=tuple(summary["motor_mass_kg"]),
-                    gear_ratio=tuple(summary["gear_ratio"]),
-                    mean_energy=float(summary["mean_energy_J"]),
-                    mean_duration=float(summary["mean_duration_s"]),
-                    mean_cost=float(summary["mean_cost"]),
-                    reused=True,
-                    label=str(summary.get("label", "")),
-                )
+                found[stage.name] = point_from_summary(summary)
     return found
-
-
-def _as_dict(point: StudyPoint) -> dict[str, object]:
-    return {
-        "value": point.value,
-        "status": point.status,
-        "iterations": point.iterations,
-        "wall_s": point.wall_time,
-        "motor_mass_kg": list(point.motor_mass),
-        "gear_ratio": list(point.gear_ratio),
-        "mean_energy_J": point.mean_energy,
-        "mean_duration_s": point.mean_duration,
-        "mean_cost": point.mean_cost,
-        "label": point.label,
-    }
-
-
-def study_csv(result: StudyResult) -> str:
-    """The study as CSV: value, status, design per joint, mean energy/duration/cost."""
-    labelled = result.kind is StudyKind.FAMILIES
-    header = ["value", *(["family_group"] if labelled else []), "status", "iterations"]
-    header += [f"motor_mass_kg_{name}" for name in result.joint_names]
-    header += [f"gear_ratio_{name}" for name in result.joint_names]
-    header += ["mean_energy_J", "mean_duration_s", "mean_cost", "reused"]
-    lines = [",".join(header)]
-    for p in result.points:
-        label = [f'"{p.label}"'] if labelled else []
-        cells = [f"{p.value:.6g}", *label, f'"{p.status}"' if "," in p.status else p.status]
-        cells.append(str(p.iterations))
-        cells += [f"{m:.6g}" for m in p.motor_mass] + [f"{n:.6g}" for n in p.gear_ratio]
-        cells += [f"{p.mean_energy:.6g}", f"{p.mean_duration:.6g}", f"{p.mean_cost:.6g}"]
-        cells.append("yes" if p.reused else "no")
-        lines.append(",".join(cells))
-    return "\n".join(lines) + "\n"
