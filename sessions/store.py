@@ -20,7 +20,7 @@ import socket
 import sqlite3
 import threading
 from collections.abc import Iterable, Iterator, Mapping
-from contextlib import contextmanager
+from contextlib import AbstractContextManager, contextmanager
 from datetime import UTC, datetime
 from importlib import metadata
 from pathlib import Path
@@ -31,6 +31,7 @@ import numpy.typing as npt
 from codesign.liveness import process_alive, start_marker
 from codesign.ocp.results import IterationReport
 from sessions.errors import StoreError
+from sessions.store_errors import check_header, sqlite_errors
 from sessions.store_records import (
     IterationBuffer,
     RunInfo,
@@ -43,7 +44,7 @@ from sessions.store_records import (
     iteration_values,
     json_default,
 )
-from sessions.store_schema import APPLICATION_ID, SCHEMA_SQL, STORE_VERSION, TABLES
+from sessions.store_schema import APPLICATION_ID, SCHEMA_SQL, STORE_VERSION
 
 BUSY_TIMEOUT_S = 5.0
 """How long a write waits for another process's transaction before giving up, s."""
@@ -121,31 +122,8 @@ class ResultStore:
         with self._lock:
             self._db.close()
 
-    @contextmanager
-    def _errors(self) -> Iterator[None]:
-        """Turn sqlite3 errors into one-line `StoreError`s naming the file."""
-        try:
-            yield
-        except sqlite3.OperationalError as error:
-            text = str(error)
-            if "locked" in text or "busy" in text:
-                raise StoreError(
-                    f"{self.path}: store is locked by another process; wait or close it"
-                ) from None
-            raise StoreError(f"{self.path}: result store error: {text}") from None
-        except sqlite3.IntegrityError as error:
-            raise StoreError(f"{self.path}: rejected by the store: {error}") from None
-        except sqlite3.DatabaseError as error:
-            text = str(error)
-            if "not a database" in text:
-                raise StoreError(
-                    f"{self.path}: file is not a database",
-                    hint="it is not a codesign-tui result store; move it away",
-                ) from None
-            raise StoreError(
-                f"{self.path}: result store is damaged: {text}",
-                hint="move the file away; codesign-tui will start a new store",
-            ) from None
+    def _errors(self) -> AbstractContextManager[None]:
+        return sqlite_errors(self.path)
 
     @contextmanager
     def _transaction(self) -> Iterator[sqlite3.Connection]:
@@ -177,26 +155,7 @@ class ResultStore:
                     db.execute(f"PRAGMA application_id = {APPLICATION_ID}")
                     db.execute(f"PRAGMA user_version = {STORE_VERSION}")
                     return
-        self._validate_header(application_id, version, tables)
-
-    def _validate_header(self, application_id: int, version: int, tables: set[str]) -> None:
-        if application_id != APPLICATION_ID:
-            raise StoreError(
-                f"{self.path}: not a codesign-tui result store (another program's database)",
-                hint="move it away or choose another file",
-            )
-        if version > STORE_VERSION:
-            raise StoreError(
-                f"{self.path}: store version {version} was written by a newer codesign-tui "
-                f"(this one reads up to {STORE_VERSION}); upgrade",
-                hint="upgrade codesign-tui to read this store",
-            )
-        missing = sorted(set(TABLES) - tables)
-        if missing:
-            raise StoreError(
-                f"{self.path}: result store is corrupt: missing tables {', '.join(missing)}",
-                hint="move the file away; codesign-tui will not rewrite it",
-            )
+        check_header(self.path, application_id, version, tables)
 
     def _mark_interrupted(self) -> None:
         """Mark `interrupted` the runs whose process on this host has died (see module doc)."""
