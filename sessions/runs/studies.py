@@ -237,15 +237,15 @@ def _run_study(
     cancel: Callable[[], bool] | None,
 ) -> StudyResult:
     check_study_size(spec, kind, values, workers=1 if pool.cluster is not None else pool.workers)
-    inputs = problem_inputs(spec)
     if kind is StudyKind.SINGLE:
-        values = tuple(range(len(inputs.tasks)))
+        values = tuple(range(spec.tasks.count))
     values = tuple(values if values is not None else DEFAULT_VALUES[kind])
     for value in values:  # every point's session must be valid before the pool starts
         if kind not in (StudyKind.SINGLE, StudyKind.FAMILIES):  # a group failing is a point
             study_spec(spec, kind, value)
     if len(values) > 1:
-        pool.start()  # the workers start while the store is read
+        pool.start()  # the workers start (import, load) while this process reads its inputs
+    inputs = problem_inputs(spec)
     fingerprint = _fingerprint(spec, kind)
     done = _stored_points(store, fingerprint) if store is not None else {}
     run_id = None
