@@ -10,11 +10,15 @@ are: same numbers, slower. A compile that fails is said once per process, as a w
 
 Each compile works in its own scratch folder in the cache directory and renames the finished
 library into place, so a reader never loads half a library. A compile that was killed leaves
-its scratch folder behind; the next compile removes it (`sweep_stale_scratch`).
+its scratch folder behind; the next compile removes it (`sweep_stale_scratch`). The folder is
+bounded: a library used is touched, and after each compile the least recently used libraries
+beyond `MAX_LIBRARIES` are removed (`prune_libraries`); one removed while another process was
+about to load it costs that process the interpreted fallback for one run, never a wrong result.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import logging
 import os
@@ -40,6 +44,8 @@ SCRATCH_PREFIX = ".build-"
 """Scratch folders are ``.build-<host>-<pid>-<random>`` in the cache directory."""
 STALE_AFTER_S = 2 * COMPILE_TIMEOUT_S
 """A scratch folder this old belongs to no running compile, whatever host made it."""
+MAX_LIBRARIES = 64
+"""Compiled libraries kept in the cache directory (1-3 MB each for arm3, more for 6-joint arms)."""
 FALLBACK = "fell back to interpreted CasADi functions (same results, slower)"
 
 _log = logging.getLogger(__name__)
@@ -95,7 +101,7 @@ def built_library(source: str, label: str, fallback: str = FALLBACK) -> Path | N
     if compiler is None or os.environ.get("CODESIGN_NATIVE", "1") == "0":
         return None
     library = _source_library(source, label)
-    if not library.exists():
+    if not _reuse(library):
         problem = _build(compiler, source, library)
         if problem is not None:
             _log.warning("compiling %s to C failed (%s); %s", label, problem, fallback)
@@ -125,7 +131,7 @@ def compiled_library(
     if compiler is None or os.environ.get("CODESIGN_NATIVE", "1") == "0":
         return list(functions), None
     library, source = _library(functions, label)
-    if not library.exists():
+    if not _reuse(library):
         problem = _build(compiler, source, library)
         if problem is not None:
             _log.warning("compiling %s to C failed (%s); %s", label, problem, FALLBACK)
@@ -177,11 +183,39 @@ def _build(compiler: str, source: str, library: Path) -> str | None:
             if done.returncode != 0:
                 return f"{compiler} exited with {done.returncode}{_first_line(done.stderr)}"
             os.replace(output, library)
+        prune_libraries(library.parent)
     except subprocess.TimeoutExpired:
         return f"{compiler} took longer than {COMPILE_TIMEOUT_S} s"
     except (OSError, subprocess.SubprocessError) as error:
         return f"{compiler}: {getattr(error, 'strerror', None) or error}"
     return None
+
+
+def _reuse(library: Path) -> bool:
+    """Whether `library` is cached; touches it, so that pruning sees it as recently used (a
+    read-only cache is used as it is)."""
+    if not library.exists():
+        return False
+    with contextlib.suppress(OSError):
+        os.utime(library)
+    return True
+
+
+def prune_libraries(cache: Path, keep: int | None = None) -> list[Path]:
+    """Remove the least recently used compiled libraries beyond `keep` (None: `MAX_LIBRARIES`);
+    return those removed."""
+    keep = MAX_LIBRARIES if keep is None else keep
+    found = []
+    for path in cache.glob("*.so"):
+        try:
+            found.append((path.stat().st_mtime, path))
+        except OSError:
+            continue
+    found.sort(reverse=True)  # newest first
+    removed = [path for _, path in found[keep:]]
+    for path in removed:
+        path.unlink(missing_ok=True)
+    return removed
 
 
 def _first_line(stderr: bytes) -> str:
