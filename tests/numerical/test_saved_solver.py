@@ -133,3 +133,13 @@ def test_the_folder_keeps_the_most_recently_used_within_its_bounds(tmp_path: Pat
     kept = sorted(p.name for p in tmp_path.glob(f"*{saved.SUFFIX}"))
     assert kept == [f"fatrop_0{saved.SUFFIX}", f"fatrop_1{saved.SUFFIX}"]
     assert len(removed) == 2
+
+
+def test_scratch_files_left_by_a_killed_process_are_removed(tmp_path: Path) -> None:
+    now = time.time()
+    stale, fresh = tmp_path / ".scratch-killed", tmp_path / ".scratch-in-use"
+    for path in (stale, fresh):
+        path.write_bytes(b"x" * 10)
+    os.utime(stale, (now - 2 * saved.SCRATCH_STALE_S, now - 2 * saved.SCRATCH_STALE_S))
+    saved.prune(tmp_path)
+    assert not stale.exists() and fresh.exists()

@@ -16,10 +16,12 @@ them builds afresh. A file that cannot be read or loaded is removed and the solv
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import logging
 import os
 import tempfile
+import time
 import zlib
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
@@ -31,8 +33,12 @@ from codesign.solvers.native import cache_directory
 
 FOLDER = "solvers"
 """Sub-folder of the cache directory."""
-MAX_FILES = 8
+MAX_FILES = 32
+"""Saved shapes kept: an N_t study alone makes 7, and the default run's 50-task solver (6 MB)
+should survive a few studies; `MAX_BYTES` is the bound that matters for large shapes."""
 MAX_BYTES = 400_000_000
+SCRATCH_STALE_S = 3600.0
+"""A scratch file this old belongs to a process killed while saving or loading; removed."""
 SUFFIX = ".casadi.z"
 COMPRESSION = 1
 """zlib level: 1 compresses the 95 MB of a 50-task solver to 6 MB in about 0.4 s; 6 to 5.4 MB
@@ -107,6 +113,11 @@ def save(key: str, solver: ca.Function) -> None:
 
 def prune(folder: Path, max_files: int = MAX_FILES, max_bytes: int = MAX_BYTES) -> list[Path]:
     """Remove the least recently used saved solvers beyond the bounds; return those removed."""
+    now = time.time()
+    for scratch in folder.glob(".scratch-*"):
+        with contextlib.suppress(OSError):
+            if now - scratch.stat().st_mtime > SCRATCH_STALE_S:
+                scratch.unlink()
     entries = []
     for path in folder.glob(f"*{SUFFIX}"):
         try:
