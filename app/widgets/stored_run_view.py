@@ -120,7 +120,7 @@ def active_limits_line(described: list[str]) -> str:
 def reason_kind(reason: str) -> str:
     """What kind of check rejected a pair ("peak joint torque", ...), without joint or numbers."""
     text = reason.split(": ", 1)[-1]
-    return re.split(r"\s[\d(]", text, maxsplit=1)[0]
+    return re.split(r"\s[\d(|]", text, maxsplit=1)[0]
 
 
 def selection_text(view: StoredRunView) -> str:

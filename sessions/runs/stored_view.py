@@ -188,9 +188,19 @@ def stored_view(run: StoredRun, base_dir: Path | None = None) -> StoredRunView:
     )
 
 
+STUDY_STAGE_PREFIX = "study:"
+"""Stages of a study's points are named "study:<kind>:<value>" (`sessions.runs.studies`)."""
+
+
+def is_pipeline_run(run: StoredRun) -> bool:
+    """Whether `run` stored pipeline stages (a study stores only its points)."""
+    return any(not stage.name.startswith(STUDY_STAGE_PREFIX) for stage in run.stages)
+
+
 def load_stored_view(store_path: Path, run_id: int | None = None) -> StoredRunView | None:
-    """Run `run_id` of the store at `store_path` (None: its latest run) as views; None when the
-    store does not exist or holds no runs.
+    """Run `run_id` of the store at `store_path` as views; None: its latest run with pipeline
+    stages (studies and runs stopped before their first stage are passed over). None when
+    the store does not exist or holds no such run.
 
     Raises:
         CodesignError: The store cannot be read, or has no run `run_id`.
@@ -198,10 +208,10 @@ def load_stored_view(store_path: Path, run_id: int | None = None) -> StoredRunVi
     if not store_path.exists():
         return None
     with open_store(store_path) as store:
-        if run_id is None:
-            runs = store.list_runs()
-            if not runs:
-                return None
-            run_id = max(run.run_id for run in runs)
-        run = store.load_run(run_id, arrays=False)
-    return stored_view(run, store_path.parent)
+        if run_id is not None:
+            return stored_view(store.load_run(run_id, arrays=False), store_path.parent)
+        for info in sorted(store.list_runs(), key=lambda info: -info.run_id):
+            run = store.load_run(info.run_id, arrays=False)
+            if is_pipeline_run(run):
+                return stored_view(run, store_path.parent)
+    return None

@@ -154,6 +154,10 @@ async def test_opening_another_session_shows_its_own_latest_run(
     other.parent.mkdir()
     save_session(recorded_run.outcome.inputs.spec, other)
     _store_no_feasible(store_path_for(other), recorded_run)
+    with open_store(store_path_for(other)) as store:  # a study after it: not a pipeline run
+        study = store.start_run(dump_session(recorded_run.outcome.inputs.spec), "other")
+        store.finish_stage(study, "study:wt:1", "converged", 0.4, 40, {"mean_cost": 5.0})
+        store.finish_run(study, "finished")
     empty = tmp_path / "empty" / "empty.toml"
     empty.parent.mkdir()
     save_session(recorded_run.outcome.inputs.spec, empty)
