@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -19,6 +20,34 @@ from app.formatting import vector
 from codesign.model.robot import RobotModel
 from sessions import GeneratedTasks, ListedTask, TasksSpec
 from sessions.controller import expanded_tasks, generated_tasks, new_task
+
+PER_LINE = 3
+"""Joint values per line of a start cell: six joints stack on two lines, so the table fits 80
+columns (a one-line start of six joints was 45 columns wide)."""
+
+
+def stacked(values: Sequence[float]) -> str:
+    """`values` as `vector` text, `PER_LINE` to a line."""
+    return "\n".join(
+        vector(values[i : i + PER_LINE]) for i in range(0, max(len(values), 1), PER_LINE)
+    )
+
+
+def _rows(first: int, count: int) -> str:
+    return f"row {first}" if count == 1 else f"rows {first}-{first + count - 1}"
+
+
+def task_summary(tasks: TasksSpec) -> str:
+    """How many tasks, which rows are listed and which generated (the table has no column
+    for it: a Source column made it wider than 80 columns)."""
+    listed, gen = len(tasks.listed), tasks.generate
+    parts = [f"{listed} listed ({_rows(1, listed)})" if listed else "0 listed"]
+    if gen is not None and gen.count:
+        parts.append(
+            f"{gen.count} generated ({_rows(listed + 1, gen.count)}; seed {gen.seed}, "
+            f"{gen.space} space)"
+        )
+    return f"{tasks.count} tasks: " + ", ".join(parts)
 
 
 class TasksPanel(Vertical):
@@ -73,7 +102,8 @@ class TasksPanel(Vertical):
     def compose(self) -> ComposeResult:
         yield Static("", id="tasks-summary")
         table: DataTable[str] = DataTable(id="tasks-table", cursor_type="row", zebra_stripes=True)
-        table.add_columns("#", "Name", "Start q0, rad", "Target x y z, m", "Weight", "Source")
+        table.add_columns("#", "Name", "Start q0, rad", "Target x y z, m", "Weight")
+        table.fixed_columns = 2  # number and name stay in view should the table scroll
         yield table
         yield Static(
             "a add  e edit  d delete  c duplicate  g generate  (editing a generated task "
@@ -91,11 +121,11 @@ class TasksPanel(Vertical):
             table.add_row(
                 str(index + 1),
                 task.name or f"task {index + 1}",
-                vector(task.start),
+                stacked(task.start),
                 vector(task.target),
                 f"{task.weight:g}",
-                "listed",
                 key=str(index),
+                height=None,  # as many lines as the start has
             )
         generated = generated_tasks(tasks, self.robot)
         offset = len(tasks.listed)
@@ -103,19 +133,15 @@ class TasksPanel(Vertical):
             table.add_row(
                 str(offset + index + 1),
                 task.name or "",
-                vector(task.start),
+                stacked(task.start),
                 vector(task.target),
                 "1",
-                "generated",
                 key=str(offset + index),
+                height=None,  # as many lines as the start has
             )
         if table.row_count:
             table.move_cursor(row=min(row, table.row_count - 1))
-        gen = tasks.generate
-        self.query_one("#tasks-summary", Static).update(
-            f"{tasks.count} tasks: {len(tasks.listed)} listed"
-            + (f", {gen.count} generated (seed {gen.seed}, {gen.space} space)" if gen else "")
-        )
+        self.query_one("#tasks-summary", Static).update(task_summary(tasks))
 
     def _cursor(self) -> int | None:
         table = self.query_one("#tasks-table", DataTable)
@@ -131,7 +157,7 @@ class TasksPanel(Vertical):
         if self._needs_robot():
             return
         assert self.robot is not None
-        task = new_task(self.robot, self.tasks.count + 1)
+        task = new_task(self.robot, self.tasks)
 
         def added(result: ListedTask | None) -> None:
             if result is not None:
