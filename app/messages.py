@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from textual.message import Message
 
 from codesign.ocp.results import IterationReport
+from sessions.controller import RunJob, StudyJob
 from sessions.runs.pipeline import (
     PipelineOutcome,
     Stage,
@@ -61,6 +62,8 @@ class RunFinished(Message):
     """The pipeline returned (finished, cancelled or failed)."""
 
     outcome: PipelineOutcome
+    job: RunJob
+    """The job that ran it (whose session it was: `SessionController.owns`)."""
 
 
 @dataclass
@@ -77,3 +80,5 @@ class StudyFinished(Message):
     """The study returned (finished or cancelled)."""
 
     result: StudyResult
+    job: StudyJob
+    """The job that ran it (whose session it was: `SessionController.owns`)."""

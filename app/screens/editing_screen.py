@@ -19,6 +19,8 @@ from app.widgets.tasks_panel import TasksPanel
 from codesign.errors import CodesignError
 from sessions.controller import Opened, SessionController
 
+UNSAVED = "drop its unsaved changes"
+
 
 class EditingScreen(Screen[None]):
     """The session's edits, undo and redo, open and save, over a `SessionController`."""
@@ -132,15 +134,28 @@ class EditingScreen(Screen[None]):
     def open_path(self, path: Path) -> None:
         """Open a session file (asking first when this one has unsaved changes), or put a URDF
         into the current session (an edit: nothing is dropped)."""
-        if path.suffix != ".urdf" and self.controller.dirty:
+        lost = self._lost_on_open() if path.suffix != ".urdf" else []
+        if lost:
             question = ConfirmDialog(
-                "Unsaved changes",
-                f"Open {path.name} and drop the unsaved changes of this session?",
+                "Unsaved changes" if lost == [UNSAVED] else "Work going on",
+                f"Open {path.name}, leave this session and {' and '.join(lost)}?",
                 "Open",
             )
             self.app.push_screen(question, lambda drop: self._open(path) if drop else None)
             return
         self._open(path)
+
+    def _lost_on_open(self) -> list[str]:
+        """What opening another session would end: its run and study (a run's outcome belongs
+        to the session that started it, so they are cancelled) and its unsaved changes."""
+        controller, lost = self.controller, []
+        if controller.running:
+            lost.append("cancel its run going on")
+        if controller.studying:
+            lost.append("cancel its study going on")
+        if controller.dirty:
+            lost.append(UNSAVED)
+        return lost
 
     def _open(self, path: Path) -> None:
         try:

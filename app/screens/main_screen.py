@@ -273,7 +273,7 @@ class MainScreen(ShownRunScreen):
     def run_worker_thread(self, job: RunJob, relay: EventRelay) -> PipelineOutcome:
         """Run the job in a thread; its events go to the Run tab, its outcome to the screen."""
         outcome = job.execute(relay)
-        self.post_message(RunFinished(outcome))
+        self.post_message(RunFinished(outcome, job))
         return outcome
 
     def action_cancel(self) -> None:
@@ -289,9 +289,13 @@ class MainScreen(ShownRunScreen):
 
     @on(RunFinished)
     def _finished(self, message: RunFinished) -> None:
-        outcome = self.outcome = message.outcome
+        outcome = message.outcome
         self.query_one(RunPanel).set_running(False)
         self.query_one(RunPanel).finished(outcome.status.value)
+        if not self.controller.owns(message.job):
+            self._left_job_ended("run", message.job.spec.name, outcome.status.value, outcome.run_id)
+            return
+        self.outcome = outcome
         self.query_one(ResultsPanel).show(outcome)
         self.query_one(SelectionPanel).show(outcome)
         self.query_one(HistoryPanel).show(self.controller.store_path)
@@ -333,7 +337,7 @@ class MainScreen(ShownRunScreen):
     def study_worker_thread(self, job: StudyJob, relay: PointRelay) -> StudyResult:
         """Run the study in a thread; its points go to the Studies tab, its result here."""
         result = job.execute(relay)
-        self.post_message(StudyFinished(result))
+        self.post_message(StudyFinished(result, job))
         return result
 
     @on(StudiesPanel.CancelRequested)
@@ -348,9 +352,25 @@ class MainScreen(ShownRunScreen):
     @on(StudyFinished)
     def _study_finished(self, message: StudyFinished) -> None:
         result = message.result
+        if not self.controller.owns(message.job):
+            self.query_one(StudiesPanel).clear()
+            status = "cancelled" if message.job.cancel.is_set() else "finished"
+            status += f" with {counted(len(result.points), 'point')}"
+            self._left_job_ended("study", message.job.spec.name, status, result.run_id)
+            return
         self.query_one(StudiesPanel).finished(result)
         self.query_one(HistoryPanel).show(self.controller.store_path)
         self.notify(f"Study {result.kind.value}: {counted(len(result.points), 'point')}")
+
+    def _left_job_ended(self, what: str, session: str, status: str, run_id: int | None) -> None:
+        """A run or study of a session left since (opening another cancelled it) returned:
+        say so, and keep its outcome out of this session's views."""
+        where = f"stored as run {run_id} of '{session}'" if run_id is not None else "not stored"
+        self.notify(
+            f"The {what} of session '{session}' ended {status} ({where}); not shown here",
+            severity="warning",
+            timeout=10,
+        )
 
     @on(Worker.StateChanged)
     def _worker_changed(self, event: Worker.StateChanged) -> None:

@@ -70,6 +70,8 @@ class RunJob:
     warning: str
     """The size check's warning ("" when the run is comfortably small)."""
     runner: Runner
+    session: int = 0
+    """The `SessionController.opened` count it was accepted under (whose session it is)."""
     cancel: threading.Event = field(default_factory=threading.Event)
     done: threading.Event = field(default_factory=threading.Event)
 
@@ -101,6 +103,8 @@ class StudyJob:
     joint_names: tuple[str, ...]
     warning: str
     runner: Runner
+    session: int = 0
+    """The `SessionController.opened` count it was accepted under (whose session it is)."""
     cancel: threading.Event = field(default_factory=threading.Event)
     done: threading.Event = field(default_factory=threading.Event)
 

@@ -73,6 +73,10 @@ class SessionController:
         self._parts: tuple[tuple[Path, ...], Catalogue] | None = None
         self._run: RunJob | None = None
         self._study: StudyJob | None = None
+        self.opened = 0
+        """How many other session files were opened: a job keeps the number it started under,
+        so that its outcome, arriving after another session was opened, is not taken for the
+        new session's (`owns`)."""
         self.history = EditHistory()
         self._saved = spec
         """The session as its file holds it (undoing back to it clears `dirty`)."""
@@ -233,15 +237,21 @@ class SessionController:
     def open(self, path: Path) -> Opened:
         """Open a session file, or put a URDF (`.urdf`) into the current session.
 
+        Opening a session file cancels the run and the study going on (they were the session
+        left's; their outcomes still arrive, and `owns` tells them apart).
+
         Raises:
             CodesignError: The session file cannot be read, or the URDF cannot be loaded (the
-                session is then unchanged). A session whose own robot cannot be loaded opens,
-                with the error in `robot_error`.
+                session is then unchanged, its run and study go on). A session whose own robot
+                cannot be loaded opens, with the error in `robot_error`.
         """
         if path.suffix == ".urdf":
             self.robot_note = self.swap_robot(path)
             return Opened.ROBOT
-        self.adopt(load_session(path), path.expanduser().absolute())
+        spec = load_session(path)
+        self.stop()  # the run and study of the session left end there (stored as cancelled)
+        self.opened += 1
+        self.adopt(spec, path.expanduser().absolute())
         self.history.clear()
         return Opened.SESSION
 
@@ -297,7 +307,14 @@ class SessionController:
         if self.running:
             raise SessionError("A run is already going on", hint="cancel it first (F6)")
         size = check_session_size(self.spec, knobs=APP_KNOBS)
-        self._run = RunJob(self.spec, self.store_path, frozenset(skip), size.warning, self.runner)
+        self._run = RunJob(
+            self.spec,
+            self.store_path,
+            frozenset(skip),
+            size.warning,
+            self.runner,
+            session=self.opened,
+        )
         return self._run
 
     def cancel_run(self) -> bool:
@@ -333,6 +350,7 @@ class SessionController:
             names,
             size.warning,
             self.runner,
+            session=self.opened,
         )
         return self._study
 
@@ -342,6 +360,10 @@ class SessionController:
             return False
         self._study.cancel.set()
         return True
+
+    def owns(self, job: RunJob | StudyJob) -> bool:
+        """Whether `job` ran on the session open now (not on one left since)."""
+        return job.session == self.opened
 
     def stop(self) -> None:
         """Stop the run and the study at their next iteration (the front end is closing)."""
