@@ -293,7 +293,7 @@ class ProgressPrinter:
             detail = f"{event.message} " if event.message else ""
             self._line(f"{event.stage.value}: {detail}({event.done}/{event.total} done)")
         elif isinstance(event, StageFinished):
-            self._line(f"{event.stage.value}: {event.status} in {event.wall_time:.2f} s")
+            self._line(_finished_line(event))
         elif isinstance(event, StagePhase):
             rough = f" (rough estimate {event.estimate:.0f} s)" if event.estimate else ""
             self._line(f"{event.stage.value}: {event.description}{rough}")
@@ -322,6 +322,14 @@ class ProgressPrinter:
     def _line(self, text: str) -> None:
         if not self._quiet:
             self._console.print(text, markup=False)
+
+
+def _finished_line(event: StageFinished) -> str:
+    """'select: finished in 1.20 s', or with its reason 'select: not run (0.03 s): 1024 ...'."""
+    stage, wall = event.stage.value, f"{event.wall_time:.2f} s"
+    if event.reason:
+        return f"{stage}: {event.status.replace('_', ' ')} ({wall}): {event.reason}"
+    return f"{stage}: {event.status} in {wall}"
 
 
 ITERATION_HEADER = (

@@ -16,6 +16,7 @@ __all__ = [
     "RobotModelError",
     "SelectionError",
     "TaskError",
+    "TooManyDesignsError",
 ]
 
 
@@ -29,6 +30,28 @@ class TaskError(CodesignError, ValueError):
 
 class SelectionError(CodesignError, ValueError):
     """Component selection cannot proceed (e.g. no catalogue part near the optimum)."""
+
+
+class TooManyDesignsError(SelectionError):
+    """Component selection refused to start: the catalogue parts around the optimum combine
+    into more designs than it may re-optimise (`SelectionSettings.max_designs`). Nothing was
+    solved, so this says nothing about whether a feasible design exists."""
+
+    def __init__(
+        self, message: str, *, hint: str = "", count: int = 0, limit: int = 0, per_joint: str = ""
+    ) -> None:
+        super().__init__(message, hint=hint)
+        self.count, self.limit = count, limit
+        self.per_joint = per_joint
+        """Options per joint, as text ("base_yaw: 4, shoulder_pitch: 2")."""
+
+    def __reduce__(self) -> tuple[object, ...]:  # keyword fields survive pickling
+        fields = {"hint": self.hint, "count": self.count, "limit": self.limit}
+        return (_too_many_designs, (self.message, fields | {"per_joint": self.per_joint}))
+
+
+def _too_many_designs(message: str, fields: dict[str, object]) -> TooManyDesignsError:
+    return TooManyDesignsError(message, **fields)  # type: ignore[arg-type]
 
 
 class OutOfReachError(CatalogueError):

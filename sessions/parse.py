@@ -261,7 +261,8 @@ def _selection(table: Table, base_dir: Path) -> SelectionSpec:
                 ambient,
             )
     value = ambient if ambient is ABSENT else float(ambient)
-    spec = SelectionSpec(**_given(ambient_temperature=value))
+    limit = table.integer("max_designs", low=1)
+    spec = SelectionSpec(**_given(ambient_temperature=value, max_designs=limit))
     table.close()
     return spec
 

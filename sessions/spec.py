@@ -206,6 +206,8 @@ class SelectionSpec:
 
     ambient_temperature: float = 25.0
     """Ambient temperature of the thermal check, degC (maxon rates its motors at 25 degC)."""
+    max_designs: int = 256
+    """Most catalogue designs selection re-optimises; with more it does not run (`not_run`)."""
 
 
 @dataclass(frozen=True, slots=True)

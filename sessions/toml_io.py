@@ -258,6 +258,7 @@ def _lines(spec: SessionSpec, base_dir: Path | None) -> Iterator[str]:
     yield from _catalogue_lines(spec, base_dir)
     yield from ("", "[selection]")
     yield _line("ambient_temperature", spec.selection.ambient_temperature, "degC")
+    yield _line("max_designs", spec.selection.max_designs)
     s, sim = spec.solver, spec.simulation
     yield from ("", "[solver]", _line("max_iter", s.max_iter), _line("tol", s.tol))
     yield _line("acceptable_tol", s.acceptable_tol)

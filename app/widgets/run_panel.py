@@ -228,11 +228,12 @@ class RunPanel(Horizontal):
 
     def stage_finished(self, event: StageFinished) -> None:
         """A stage ended: its row, the phase line, and one log line."""
-        self.stage_row(event.stage).finish(event.status, event.wall_time)
+        self.stage_row(event.stage).finish(event.status, event.wall_time, event.reason)
         title = STAGE_TITLES[event.stage]
         status = status_words(event.status)
         self.query_one(PhaseLine).start(title, f"{status} in {event.wall_time:.1f} s")
-        self.note(f"{title}: {status} in {event.wall_time:.1f} s")
+        why = f": {event.reason}" if event.reason else ""
+        self.note(f"{title}: {status} in {event.wall_time:.1f} s{why}")
 
     @on(Button.Pressed, "#run-start")
     def _run_pressed(self, event: Button.Pressed) -> None:

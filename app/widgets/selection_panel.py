@@ -139,6 +139,8 @@ class SelectionPanel(VerticalScroll):
                 f"Selection ran and found no feasible design: all {len(self.rejections)} "
                 f"combinations were rejected: {reasons} (rows below)"
             )
+        if report.status is StageStatus.NOT_RUN:
+            return f"Selection not run: {report.reason}"
         if report.status is StageStatus.SKIPPED:
             return f"Selection was skipped: {report.reason or 'nothing to select for'}"
         return f"Selection {report.status.value}: no candidate to show"

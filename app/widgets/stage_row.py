@@ -6,6 +6,8 @@ from textual.app import ComposeResult
 from textual.containers import Horizontal
 from textual.widgets import Label, ProgressBar
 
+from sessions.runs.pipeline import StageStatus
+
 
 def status_words(status: str) -> str:
     """An engine status as words: "max_iter" -> "max iter"."""
@@ -63,8 +65,13 @@ class StageRow(Horizontal):
         """The stage finished `done` of `total` units."""
         self._set(f"{done}/{total} {message}".strip(), max(total, 1), done)
 
-    def finish(self, status: str, wall_time: float) -> None:
+    def finish(self, status: str, wall_time: float, reason: str = "") -> None:
         """The stage ended with the engine's status, in words ("no_feasible_design" reads
-        "no feasible design"; the label wraps rather than cut it)."""
-        self._set(f"{status_words(status)} {wall_time:.1f}s", 1, 1, layout=True)
+        "no feasible design"; the label wraps rather than cut it). A stage that did not run
+        says why in its reason's first words ("not run: too many designs"; the rest is in
+        the log and the stage's tab)."""
+        words = status_words(status)
+        if status == StageStatus.NOT_RUN and reason:
+            words += f": {reason.split(':')[0]}"
+        self._set(f"{words} {wall_time:.1f}s", 1, 1, layout=True)
         self.ended = True

@@ -32,7 +32,7 @@ from collections.abc import Callable, Sequence
 
 from catalogues.friction import FrictionModel
 from catalogues.records import Catalogue, MotorRecord
-from codesign.errors import SelectionError
+from codesign.errors import SelectionError, TooManyDesignsError
 from codesign.model.actuation import ActuatorParameters
 from codesign.model.design import Design
 from codesign.model.ratings import DriveRatings
@@ -225,13 +225,15 @@ def _designs(
     count = math.prod(len(found) for found in options)
     if count > settings.max_designs:
         per_joint = ", ".join(f"{n}: {len(o)}" for n, o in zip(joint_names, options, strict=True))
-        raise SelectionError(
+        raise TooManyDesignsError(
             f"{count} catalogue designs ({per_joint} options per joint) exceed the limit of "
             f"{settings.max_designs} re-optimisations",
-            hint=f"lower catalogue.neighbours (now {2 * settings.neighbours}: "
-            f"{settings.neighbours} on each side of the optimum), restrict "
-            "catalogue.motor_families or catalogue.voltages, or (from Python) raise "
-            "SelectionSettings.max_designs",
+            count=count,
+            limit=settings.max_designs,
+            per_joint=per_joint,
+            hint=f"restrict SelectionSettings.motor_families or voltages, lower its "
+            f"neighbours (now {settings.neighbours} on each side of the optimum) or raise its "
+            "max_designs",
         )
     return list(itertools.product(*options))
 

@@ -51,7 +51,8 @@ marked *(stage)* is absent when that stage did not run (skipped, or the run stop
   },
   "stages": {                         # every stage that ran, in run order
     "codesign" | "compare" | "select" | "simulate" | "bom": {
-      "status": str, "iterations": int, "wall_s": float
+      "status": str, "iterations": int, "wall_s": float,
+      "reason": str                   # (when it has one) why skipped, not run or none found
     }
   },
   "selection": [                      # (select) ranked catalogue combinations, best first
@@ -95,7 +96,8 @@ thermal figures of the catalogue motor nearest in mass (`reference_motor`).
 
 A stage's `status` is a `sessions.runs.stage_outcomes.StageStatus` word: the co-design's solver
 status (`converged`, `acceptable`, `max_iter`, `infeasible`, `restoration_failed`, `cancelled`,
-`failed`), or `finished` / `skipped` / `no_feasible_design` / `cancelled` for the other stages.
+`failed`), or `finished` / `skipped` / `not_run` / `no_feasible_design` / `cancelled` for the
+other stages; a stage that was skipped, not run or found nothing has a `reason` in words.
 
 ranking.csv has one row per ranked combination: `rank, total_cost, mean_energy_J,
 mean_duration_s, actuator_mass_kg`, then for each joint `<joint>_motor`, `<joint>_gearhead`
@@ -327,21 +329,29 @@ def _design(outcome: PipelineOutcome) -> Design | None:
 
 
 def _stage_rows(outcome: PipelineOutcome, stored: StoredRun | None) -> dict[str, dict[str, Any]]:
-    """{stage: {status, iterations, wall_s}} from the store's records, else from the outcome."""
+    """{stage: {status, iterations, wall_s[, reason]}} from the store's records, else from the
+    outcome."""
     if stored is not None:
-        return {
+        rows = {
             record.name: {
                 "status": record.status,
                 "iterations": record.iterations,
                 "wall_s": record.wall_s,
+                "reason": str(record.summary.get("reason", "")),
             }
             for record in stored.stages
         }
-    return {
-        report.stage.value: {
-            "status": report.status.value,
-            "iterations": report.iterations,
-            "wall_s": report.wall_time,
+    else:
+        rows = {
+            report.stage.value: {
+                "status": report.status.value,
+                "iterations": report.iterations,
+                "wall_s": report.wall_time,
+                "reason": report.reason,
+            }
+            for report in outcome.stages
         }
-        for report in outcome.stages
-    }
+    for row in rows.values():
+        if not row["reason"]:
+            del row["reason"]
+    return rows

@@ -14,7 +14,7 @@ from catalogues.fits import MotorFits
 from catalogues.friction import FrictionModel, load_measured_friction
 from catalogues.loading import load_catalogue
 from catalogues.records import Catalogue
-from codesign.errors import TaskError
+from codesign.errors import TaskError, TooManyDesignsError
 from codesign.model.design import (
     Design,
     DesignBounds,
@@ -214,6 +214,22 @@ def selection_settings(spec: SessionSpec, *, workers: int | None = None) -> Sele
         voltages=spec.catalogue.voltages or None,
         workers=workers,
         ambient_temperature=spec.selection.ambient_temperature,
+        max_designs=spec.selection.max_designs,
+    )
+
+
+def too_many_designs_reason(error: TooManyDesignsError, spec: SessionSpec) -> str:
+    """Why selection did not run, naming the session keys that narrow its search."""
+    fewer = (
+        f"; or lower catalogue.neighbours (now {spec.catalogue.neighbours})"
+        if spec.catalogue.neighbours > 2
+        else ""
+    )
+    return (
+        f"too many designs: {error.count} catalogue designs, above the limit of {error.limit}; "
+        "none was "
+        f"re-optimised ({error.per_joint} options per joint): raise selection.max_designs to "
+        f"{error.count} (each design is re-optimised on every task){fewer}"
     )
 
 

@@ -200,6 +200,6 @@ def _run_stage(run: RunState, stage: Stage, action: Callable[[RunState], StageOu
         )
     reason = str(outcome.summary.get("reason", ""))
     run.reports.append(StageReport(stage, outcome.status, outcome.iterations, wall, reason))
-    run.emit(StageFinished(stage, outcome.status, wall))
+    run.emit(StageFinished(stage, outcome.status, wall, reason))
     # "skipped" (nothing to do, e.g. no co-design to simulate) lets later stages run.
     return not outcome.status.stops_run and not run.cancelled()

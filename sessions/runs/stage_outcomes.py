@@ -1,7 +1,7 @@
 """What a pipeline stage reports: its status word, its outcome, and the events of a run.
 
 One vocabulary for every stage's status (`StageStatus`): a solve's own status words for the
-stages whose result is one solve (the co-design), and `finished`, `skipped`,
+stages whose result is one solve (the co-design), and `finished`, `skipped`, `not_run`,
 `no_feasible_design`, `cancelled`, `failed` for the others. These are the strings the result
 store and `summary.json` carry.
 """
@@ -42,8 +42,11 @@ class StageStatus(StrEnum):
     """Every unit of the stage ran (whatever each unit's own status)."""
     SKIPPED = "skipped"
     """Nothing to do (e.g. no co-design to simulate); later stages still run."""
+    NOT_RUN = "not_run"
+    """The stage refused to start its solves, its `reason` says why (selection: more catalogue
+    designs than it may re-optimise); nothing is known of what they would have found."""
     NO_FEASIBLE_DESIGN = "no_feasible_design"
-    """Component selection found no usable catalogue design."""
+    """Component selection solved its designs and found none usable (or had no candidates)."""
     CANCELLED = "cancelled"
     FAILED = "failed"
 
@@ -121,6 +124,8 @@ class StageFinished:
     stage: Stage
     status: StageStatus
     wall_time: float
+    reason: str = ""
+    """Why it was skipped, not run or found nothing (`StageReport.reason`)."""
 
 
 @dataclass(frozen=True, slots=True)

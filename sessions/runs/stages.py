@@ -9,7 +9,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable
 
-from codesign.errors import SelectionError
+from codesign.errors import SelectionError, TooManyDesignsError
 from codesign.model.ratings import DriveRatings
 from codesign.ocp.results import SolveResult
 from codesign.ocp.size import estimate_size
@@ -21,7 +21,12 @@ from codesign.simulation.closed_loop import simulate_result
 from codesign.solvers.fatrop.builder import StageCodesign
 from codesign.studies.compare import CASE_TITLES, Case, compare_cases
 from codesign.studies.multistart import multistart_codesign
-from sessions.runs.inputs import selection_settings, session_codesign, session_size
+from sessions.runs.inputs import (
+    selection_settings,
+    session_codesign,
+    session_size,
+    too_many_designs_reason,
+)
 from sessions.runs.run_state import RunState
 from sessions.runs.stage_outcomes import (
     Stage,
@@ -150,6 +155,9 @@ def select_stage(run: RunState) -> StageOutcome:
         return StageOutcome.skipped("no converged co-design to select parts for")
     try:
         selection = _select(run, run.codesign)
+    except TooManyDesignsError as error:  # refused before any solve: says nothing of feasibility
+        reason = too_many_designs_reason(error, run.inputs.spec)
+        return StageOutcome(StageStatus.NOT_RUN, summary={"reason": reason})
     except SelectionError as error:  # no candidates is an outcome of this stage, not a crash
         reason = f"{error.message} ({error.hint})" if error.hint else error.message
         return StageOutcome(StageStatus.NO_FEASIBLE_DESIGN, summary={"reason": reason})

@@ -72,9 +72,7 @@ def test_continuous_robot_codesigns_on_fatrop_and_ipopt_to_one_optimum(inputs) -
     tasks = random_tasks(inputs.robot, 2, seed=11)
     start = Design.uniform(3, 0.8, 15.0)
     common = {"initial_design": start, "bounds": inputs.bounds}
-    fatrop = solve_codesign(
-        inputs.robot, tasks, inputs.actuation, setup=_setup("fatrop"), **common
-    )
+    fatrop = solve_codesign(inputs.robot, tasks, inputs.actuation, setup=_setup("fatrop"), **common)
     ipopt = solve_codesign(inputs.robot, tasks, inputs.actuation, setup=_setup("ipopt"), **common)
     assert fatrop.status is SolveStatus.CONVERGED and not fatrop.warnings  # no IPOPT fallback
     assert fatrop.return_code == "fatrop: Solve_Succeeded"

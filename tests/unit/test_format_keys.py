@@ -75,6 +75,7 @@ ALTERNATIVES: dict[str, Any] = {
     "catalogue.friction_model": "efficiency",
     "catalogue.gearhead_mass_model": "fitted",
     "selection.ambient_temperature": 40.0,
+    "selection.max_designs": 1024,
     "solver.max_iter": 100,
     "solver.tol": 1e-8,
     "solver.acceptable_tol": 1e-5,

@@ -12,7 +12,7 @@ from catalogues.fits import fit_motors, nominal_gearhead_mass
 from catalogues.friction import PAPER_PAIRINGS, FrictionModel, fit_friction
 from catalogues.loading import load_catalogue
 from catalogues.records import Catalogue, GearheadRecord, MotorRecord
-from codesign.errors import SelectionError
+from codesign.errors import SelectionError, TooManyDesignsError
 from codesign.model.design import Design, ParametricActuation
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec, random_tasks
@@ -262,11 +262,13 @@ def test_combination_cap_suggests_fewer_neighbours(
 ) -> None:
     tasks, codesign = tiny
     settings = SelectionSettings(neighbours=2, max_designs=3, workers=1)
-    with pytest.raises(SelectionError, match="exceed the limit of 3") as raised:
+    with pytest.raises(TooManyDesignsError, match="exceed the limit of 3") as raised:
         select_components(
             arm3, tasks, codesign, catalogue, friction, setup=SETUP, settings=settings
         )
-    assert "lower catalogue.neighbours (now 4: 2 on each side" in raised.value.hint
+    assert "lower its neighbours (now 2 on each side" in raised.value.hint
+    assert raised.value.limit == 3 and raised.value.count > 3
+    assert isinstance(raised.value, SelectionError)  # callers catching the base still see it
 
 
 def test_selection_needs_a_continuous_design(

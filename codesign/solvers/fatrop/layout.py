@@ -96,9 +96,7 @@ class StageLayout:
     @cached_property
     def path_counts(self) -> IntArray:
         """Path rows per stage."""
-        return np.array(
-            [self.path_rows(s) if s else 0 for s in self.step_counts], dtype=np.int64
-        )
+        return np.array([self.path_rows(s) if s else 0 for s in self.step_counts], dtype=np.int64)
 
     @cached_property
     def offsets(self) -> IntArray:
