@@ -26,6 +26,13 @@ class KeyFooter(Footer):
     (five on the Tasks tab) pushed Run (F5) out of sight. This one lists F5, F6, ^s and F1 first
     and uses the compact style."""
 
+    DEFAULT_CSS = """
+    KeyFooter.-compact FooterKey.-command-palette {
+        margin-right: 0;  /* the compact footer's margin left the last column unpainted: the */
+        padding-right: 1;  /* key scrolled under the palette showed a letter there (^p paletteo) */
+    }
+    """
+
     def __init__(self, **kwargs: object) -> None:
         super().__init__(compact=True, **kwargs)  # type: ignore[arg-type]
 

@@ -93,3 +93,16 @@ async def test_studies_legends_sit_outside_the_data(quick_session: Path) -> None
         metrics = str(app.screen.query_one("#studies-plot-metrics-legend", Static).render())
         metrics = metrics.replace("\u00a0", " ")  # a key's words are held together
         assert "energy, J" in metrics and "duration, s" in metrics
+
+
+async def test_footer_ends_with_the_palette_hint_at_80_columns(quick_session: Path) -> None:
+    """The compact footer's margin left the last column unpainted: a letter of a key scrolled
+    under the palette hint showed after it ("^p paletteo" on Tasks, Results and Studies)."""
+    app = CodesignApp(quick_session, runner=FakeRunner())
+    async with app.run_test(size=(80, 24)) as pilot:
+        for tab in "12345678":
+            await pilot.press(tab)
+            await pilot.pause()
+            bottom = app.screen._compositor.render_strips()[-1]  # the footer's screen line
+            text = "".join(segment.text for segment in bottom).rstrip()
+            assert text.endswith("▏^p palette"), f"tab {tab}: {text[-16:]!r}"
