@@ -7,6 +7,8 @@ total (the reported energy; the split sums to it exactly, `codesign.ocp.energy_s
 
 from __future__ import annotations
 
+import textwrap
+
 from textual.widgets import DataTable
 
 from app.formatting import number
@@ -14,13 +16,20 @@ from codesign.ocp.energy_split import SPLIT_FIELDS, EnergySplit, mean_split
 from codesign.studies.compare import CASE_TITLES, CaseComparison
 
 SPLIT_COLUMNS = {
-    "copper": "Copper, J",
-    "gear_coulomb": "Gear + Coulomb, J",
-    "viscous": "Viscous, J",
-    "mechanical": "Mechanical, J",
-    "negative_discarded": "Braking lost, J",
+    "copper": "Copper",
+    "gear_coulomb": "Gear",
+    "viscous": "Visc.",
+    "mechanical": "Mech.",
+    "negative_discarded": "Brake",
 }
-"""Column title of each `EnergySplit` field."""
+"""Column title of each `EnergySplit` field, short so that the table fits 80 columns
+(`LEGEND` spells them out)."""
+LEGEND = (
+    "In J. Gear: gear and Coulomb loss, Visc.: viscous work, Mech.: net mechanical work, "
+    "Brake: braking power not credited; Total is the energy reported above."
+)
+LABEL_WIDTH = 20
+"""The case or task column wraps its text at this many characters (it was 37 wide)."""
 
 
 class EnergySplitTable(DataTable[str]):
@@ -28,11 +37,18 @@ class EnergySplitTable(DataTable[str]):
 
     def __init__(self, **kwargs: object) -> None:
         super().__init__(cursor_type="row", zebra_stripes=True, **kwargs)  # type: ignore[arg-type]
-        self.add_columns("Case / task", *(SPLIT_COLUMNS[name] for name in SPLIT_FIELDS), "Total, J")
+        self.add_columns("Case / task", *(SPLIT_COLUMNS[name] for name in SPLIT_FIELDS), "Total")
 
     def _row(self, label: str, split: EnergySplit) -> None:
+        indent = " " * (len(label) - len(label.lstrip()))
+        lines = textwrap.wrap(
+            label.strip(), LABEL_WIDTH, initial_indent=indent, subsequent_indent=indent
+        )
         self.add_row(
-            label, *(number(getattr(split, name)) for name in SPLIT_FIELDS), number(split.total)
+            "\n".join(lines),
+            *(number(getattr(split, name)) for name in SPLIT_FIELDS),
+            number(split.total),
+            height=None,  # a long case title or task name takes two lines
         )
 
     def show(self, comparison: CaseComparison | None) -> None:
@@ -40,7 +56,7 @@ class EnergySplitTable(DataTable[str]):
         self.clear()
         cases = [case for case in comparison.cases if case.energy_splits] if comparison else []
         if not cases:
-            self.add_row("Table I comparison was not run", *([""] * (len(SPLIT_FIELDS) + 1)))
+            self.add_row("Table I was not run", *([""] * (len(SPLIT_FIELDS) + 1)))
             return
         for case in cases:
             self._row(f"{CASE_TITLES[case.case]} (mean)", mean_split(case.energy_splits))

@@ -13,6 +13,7 @@ from textual.widgets import DataTable, Label, Static
 
 from app.formatting import number, percent_change
 from app.widgets import stored_run_view as stored
+from app.widgets.energy_split_table import LEGEND as ENERGY_LEGEND
 from app.widgets.energy_split_table import EnergySplitTable
 from app.widgets.held_out_rows import held_out_rows
 from app.widgets.margins_view import FittedThermalTable
@@ -163,6 +164,7 @@ class ResultsPanel(VerticalScroll):
         yield self._table("results-cases", "Case", "Energy, J", "Duration, s", "Cost", "Energy Δ")
         yield Label("Energy split per case and task (sums to the energy)", classes="section-title")
         yield EnergySplitTable(id="results-energy-split")
+        yield Static(ENERGY_LEGEND, id="results-energy-legend")
         yield Label("10 kHz simulation check (simulated vs optimiser)", classes="section-title")
         yield self._table(
             "results-simulation",

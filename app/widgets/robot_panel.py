@@ -22,7 +22,16 @@ from sessions import SessionSpec
 
 
 def _limit(value: float) -> str:
-    return "none" if not math.isfinite(value) else f"{value:.3f} ({math.degrees(value):.0f}°)"
+    return "none" if not math.isfinite(value) else f"{value:.3f}"
+
+
+def _degrees(value: float) -> str:
+    return "none" if not math.isfinite(value) else f"{math.degrees(value):.0f}°"
+
+
+def _range(low: float, high: float) -> str:
+    """The joint range on two lines, rad over degrees (one line each was 97 columns in all)."""
+    return f"{_limit(low)} to {_limit(high)}\n({_degrees(low)} to {_degrees(high)})"
 
 
 class RobotPanel(VerticalScroll):
@@ -50,9 +59,7 @@ class RobotPanel(VerticalScroll):
         yield Static("", id="robot-summary", markup=False)
         yield Button("Payload frame... (p)", id="robot-payload-frame")
         table: DataTable[str] = DataTable(id="robot-joints", cursor_type="row", zebra_stripes=True)
-        table.add_columns(
-            "Joint", "q min, rad", "q max, rad", "v max, rad/s", "actuator frame", "at, m"
-        )
+        table.add_columns("Joint", "q range, rad", "v max, rad/s", "Actuator frame, at m")
         yield table
         yield Static("", id="robot-warnings", classes="warnings", markup=False)
 
@@ -82,12 +89,11 @@ class RobotPanel(VerticalScroll):
             anchor = robot.actuator_anchors[index]
             table.add_row(
                 name,
-                _limit(float(robot.q_min[index])),
-                _limit(float(robot.q_max[index])),
+                _range(float(robot.q_min[index]), float(robot.q_max[index])),
                 number(float(robot.v_max[index])),
-                anchor.name,
-                vector(anchor.translation),
+                f"{anchor.name}\n{vector(anchor.translation)}",
                 key=name,
+                height=None,  # the range and the frame stack on two lines
             )
         notes = [f"! {warning}" for warning in robot.warnings]
         if spec.robot.notes:
