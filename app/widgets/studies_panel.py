@@ -145,7 +145,7 @@ class StudiesPanel(VerticalScroll):
         )
         table: DataTable[str] = DataTable(id="studies-table", cursor_type="row", zebra_stripes=True)
         table.add_columns(
-            "Value", "Status", "Iter.", "Wall, s", "Energy, J", "Duration, s", "Cost", "Design"
+            "Value", "Status", "Iter.", "Wall, s", "Energy, J", "Time, s", "Cost", "kg/ratio"
         )
         yield table
         yield Label(
@@ -271,7 +271,7 @@ class StudiesPanel(VerticalScroll):
         return f"{VALUE_NAMES[self.kind]}={point.value:.4g}"
 
     def _add_row(self, point: StudyPoint) -> None:
-        design = "  ".join(
+        design = "\n".join(  # one joint a line: side by side, 3 joints were cut at 80 columns
             f"{m:.3g}/{n:.3g}" for m, n in zip(point.motor_mass, point.gear_ratio, strict=False)
         )
         value = (
@@ -280,14 +280,15 @@ class StudiesPanel(VerticalScroll):
             else f"{point.value:.4g}"
         )
         self.query_one("#studies-table", DataTable).add_row(
-            value + (" (reused)" if point.reused else ""),
-            point.status,
+            value,
+            point.status + ("\nreused" if point.reused else ""),  # the design takes lines anyway
             str(point.iterations),
             f"{point.wall_time:.1f}",
             number(point.mean_energy),
             number(point.mean_duration),
             number(point.mean_cost),
             design or "-",
+            height=None,
         )
 
     def _draw(self) -> None:
