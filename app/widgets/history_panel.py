@@ -4,6 +4,7 @@ results, and two runs side by side (`sessions.runs.run_records` reads them)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import ClassVar
 
@@ -17,7 +18,13 @@ from textual.widgets import DataTable, Label, Static
 from app.formatting import number
 from codesign.errors import CodesignError
 from sessions import StoredRun, open_store
-from sessions.runs.run_records import ComparedRow, compare_runs, run_results, run_settings
+from sessions.runs.run_records import (
+    ComparedRow,
+    compare_runs,
+    run_results,
+    run_settings,
+    study_mark,
+)
 
 
 def _cell(value: int | None) -> str:
@@ -115,6 +122,9 @@ class HistoryPanel(Vertical):
         try:
             with open_store(store_path) as store:
                 runs, texts = store.list_runs(), store.session_texts()
+                studies = {
+                    run.run_id: study_mark(store.load_run(run.run_id, arrays=False)) for run in runs
+                }
         except CodesignError as error:
             status.update(f"Cannot read {store_path}: {error.message}")
             return
@@ -122,18 +132,24 @@ class HistoryPanel(Vertical):
             f"{len(runs)} run{'' if len(runs) == 1 else 's'} in {store_path}  "
             "(Enter: show it in Results, m: mark, c: compare with the marked run)"
         )
+        # The year only for runs of another year: the table then fits 80 columns with a note.
+        this_year = {datetime.now(UTC).year}
+        other_years = {run.started_at.year for run in runs} - this_year
+        stamp = "%Y-%m-%d %H:%M:%S" if other_years else "%m-%d %H:%M:%S"
         for run in reversed(runs):
             settings = run_settings(texts.get(run.run_id, ""), store_path.parent)
             marked = " (marked)" if run.run_id == self.marked else ""
+            study = studies.get(run.run_id)
+            varied = study.varies if study is not None else ""
             table.add_row(
                 f"{run.run_id}{marked}",
-                run.started_at.strftime("%Y-%m-%d %H:%M:%S"),
+                run.started_at.strftime(stamp),
                 run.status.value,
                 settings.robot,
-                _cell(settings.tasks),
-                _cell(settings.points),
-                number(settings.w_t),
-                run.note,
+                "varied" if varied == "N_t" else _cell(settings.tasks),
+                "varied" if varied == "N_p" else _cell(settings.points),
+                "varied" if varied == "w_t" else number(settings.w_t),
+                "; ".join(part for part in (str(study or ""), run.note) if part),
                 key=str(run.run_id),
             )
 

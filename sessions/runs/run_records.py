@@ -20,6 +20,37 @@ from codesign.studies.compare import CASE_TITLES, Case
 from sessions.store_records import StoredRun
 from sessions.toml_io import session_from_text
 
+STUDY_STAGE_PREFIX = "study:"
+"""Stages of a study's points are named "study:<kind>:<value>" (`sessions.runs.studies`)."""
+STUDY_VARIES = {"wt": "w_t", "nt": "N_t", "np": "N_p", "single": "single task"}
+"""What each study kind varies, as History names it (a kind not listed: its own name)."""
+
+
+@dataclass(frozen=True, slots=True)
+class StudyMark:
+    """A stored run that holds a study's points rather than pipeline stages."""
+
+    kind: str
+    """The study kind's value ("wt", "nt", "np", "single", "families")."""
+    points: int
+    """Points this run solved and stored (points reused from earlier runs are not in it)."""
+
+    @property
+    def varies(self) -> str:
+        """What it varies: "w_t", "N_t", "N_p", "single task", "families"."""
+        return STUDY_VARIES.get(self.kind, self.kind)
+
+    def __str__(self) -> str:
+        return f"study {self.varies}, {self.points} point{'' if self.points == 1 else 's'}"
+
+
+def study_mark(run: StoredRun) -> StudyMark | None:
+    """The study `run` holds (None: a pipeline run, or one stopped before its first stage)."""
+    names = [stage.name for stage in run.stages]
+    if not names or not all(name.startswith(STUDY_STAGE_PREFIX) for name in names):
+        return None
+    return StudyMark(names[0].split(":")[1], len(names))
+
 
 @dataclass(frozen=True, slots=True)
 class RunSettings:

@@ -15,7 +15,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-from sessions.runs.run_records import RunResults, run_results
+from sessions.runs.run_records import STUDY_STAGE_PREFIX, RunResults, run_results
 from sessions.store import open_store
 from sessions.store_records import StoredRun
 
@@ -186,10 +186,6 @@ def stored_view(run: StoredRun, base_dir: Path | None = None) -> StoredRunView:
             for r in select.get("rejections", [])
         ),
     )
-
-
-STUDY_STAGE_PREFIX = "study:"
-"""Stages of a study's points are named "study:<kind>:<value>" (`sessions.runs.studies`)."""
 
 
 def is_pipeline_run(run: StoredRun) -> bool:

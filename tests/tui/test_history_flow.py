@@ -12,6 +12,7 @@ from app.main import CodesignApp
 from sessions import load_session, open_store, store_path_for, with_overrides
 from sessions.runs.pipeline import Stage, run_pipeline
 from sessions.runs.run_records import run_settings
+from sessions.runs.studies import StudyKind, run_study
 from tests.tui.fake_runner import FakeRunner
 
 ONLY_CODESIGN = (Stage.COMPARE, Stage.SELECT, Stage.SIMULATE, Stage.BOM)
@@ -59,6 +60,28 @@ async def test_history_shows_settings_results_and_a_comparison(two_runs: Path) -
         assert rows["w_t, J/s"][1:] == ["100", "10", "-90.0 %"]
         assert rows["N_t"][1:] == ["2", "2", ""]
         assert f"{first_joint['joint']}: gear ratio" in rows
+
+
+async def test_history_marks_a_study_run(quick_session: Path) -> None:
+    """A w_t study's run was listed like a pipeline run (with the session's w_t): its Note
+    says "study w_t, 2 points" and its w_t reads "varied"; the table fits 80 columns."""
+    spec = with_overrides(load_session(quick_session), tasks=1)
+    with open_store(store_path_for(quick_session)) as store:
+        run_pipeline(spec, store=store, skip=ONLY_CODESIGN, workers=1)
+        result = run_study(spec, StudyKind.W_T, values=(1.0, 100.0), store=store, workers=1)
+    assert len(result.points) == 2 and result.run_id == 2
+    app = CodesignApp(quick_session, runner=FakeRunner())
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("7")
+        await pilot.pause()
+        runs = app.screen.query_one("#history-runs", DataTable)
+        assert runs.row_count == 2
+        study, pipeline = (runs.get_row_at(k) for k in range(2))  # newest first
+        headers = [column.label.plain for column in runs.columns.values()]
+        assert study[headers.index("Note")] == "study w_t, 2 points"
+        assert study[headers.index("w_t")] == "varied"
+        assert pipeline[headers.index("Note")] == "" and pipeline[headers.index("w_t")] == "10"
+        assert runs.max_scroll_x == 0, f"history table is {runs.virtual_size.width} wide"
 
 
 def test_settings_of_a_stored_text_the_parser_refuses() -> None:
