@@ -48,6 +48,8 @@ from sessions.store_records import RunStatus
 
 POLL_PERIOD = 0.1
 """How often the parent checks for cancellation and a dead child, s."""
+EXIT_DRAIN_S = 1.0
+"""How long to wait, once the child is gone, for what it sent last (its result or error), s."""
 CANCEL_GRACE = 1.5
 """How long a cancelled co-design may take to stop and store its best point, s; then its
 process is ended (`SolveWatch.end_now`)."""
@@ -246,14 +248,8 @@ def run_in_child(
                 cancelled_at = cancelled_at or time.monotonic()
                 if end_on_cancel(time.monotonic() - cancelled_at):
                     return Ended(_end(child, marker, store_path))
-            try:
-                item = channel.get(timeout=POLL_PERIOD)
-            except queue_module.Empty:
-                if not child.is_alive():
-                    raise errors.EnvironmentProblem(
-                        f"the solver process stopped unexpectedly (exit code {child.exitcode})",
-                        hint="out of memory or killed; run with fewer tasks or points",
-                    ) from None
+            item = _next_item(channel, child)
+            if item is None:
                 continue
             if item[0] == "progress":
                 relay(item[1])
@@ -267,6 +263,28 @@ def run_in_child(
         if child.is_alive():  # a solve deaf to the stop event must not keep the caller open
             child.terminate()
             child.join(timeout=STOP_GRACE)
+
+
+def _next_item(channel: Any, child: Any) -> Any:
+    """The child's next message, None when there is none yet.
+
+    Raises:
+        EnvironmentProblem: The child is gone without a last word.
+    """
+    try:
+        return channel.get(timeout=POLL_PERIOD)
+    except queue_module.Empty:
+        if child.is_alive():
+            return None
+    # Gone: what it sent just before exiting may still be on its way through the pipe (a
+    # loaded machine showed "stopped unexpectedly" instead of the child's own error).
+    try:
+        return channel.get(timeout=EXIT_DRAIN_S)
+    except queue_module.Empty:
+        raise errors.EnvironmentProblem(
+            f"the solver process stopped unexpectedly (exit code {child.exitcode})",
+            hint="out of memory or killed; run with fewer tasks or points",
+        ) from None
 
 
 def _end(child: Any, marker: str | None, store_path: Path | None) -> tuple[int, ...]:

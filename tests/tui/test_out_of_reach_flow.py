@@ -29,7 +29,7 @@ async def test_the_ur5_run_is_refused_with_the_out_of_reach_joints(tmp_path: Pat
         elapsed = time.perf_counter() - started
         dialog = app.screen
         assert isinstance(dialog, ErrorDialog)
-        assert dialog.title_text == "The run was not started"
+        assert dialog.title_text == "The run was not started", dialog.message
         assert dialog.message.startswith("ur5: 1 joint out of reach of the catalogue")
         assert "shoulder_lift_joint needs" in dialog.message
         assert "catalogue.extra_files" in dialog.hint
