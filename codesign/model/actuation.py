@@ -194,11 +194,13 @@ def joint_friction_torque(
 GEAR_TORQUE_SMOOTHING = 0.1
 """Joint-side torque in N m over which |tau_out| is smoothed in the gear loss (sqrt(x^2 + e^2)).
 
-Measured fatrop iterations on the paper session (N_p 35): at 20 tasks 0.01 N m 650, 0.1 N m
-295, 0.5 N m 943 (sqrt(x^2 + e^2) - e with e = 0.1: 337); at 50 tasks 0.01 N m 842, 0.1 N m
-1204 (conservative 219 / 333, paper 321 / 442). The count is erratic in e, so it is not the
-smoothness that costs the iterations; 0.1 N m was kept (the mean energy moves 0.3 % from 0.01).
-The smoothing adds at most c2 e (about 20 mN m at the joint) where the torque crosses zero."""
+The smoothing adds at most c2 e (about 20 mN m at the joint) where the torque crosses zero; the
+mean energy moves 0.3 % between 0.01 and 0.1 N m. The co-design's iteration count once looked
+erratic in e (paper session, N_p 35, 20 tasks: 0.01 N m 650, 0.1 N m 295, 0.5 N m 943). The
+cause was not this term: with the loss term removed (motor torque c1 tau_out / n) fatrop still
+took 554 iterations on 5 tasks, and IPOPT solved the unchanged problem in about as many
+iterations as `conservative`. fatrop's second-order corrections were taking it on detours; they
+are off now (`codesign.ocp.setup.SolverOptions.fatrop_options`): 50 tasks 1204 -> 337."""
 
 
 def has_gear_loss(actuators: Sequence[ActuatorParameters]) -> bool:

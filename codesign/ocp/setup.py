@@ -79,6 +79,15 @@ class SolverOptions:
             # inertia correction. Growing a failed regularisation 2x instead of 8x keeps it near
             # the smallest that works; measured on arm3, 50 tasks: 446 -> 334 iterations.
             "kappa_wplus": 2.0,
+            # No second-order corrections. fatrop's accepted corrections (flags F, H in its
+            # log) moved to iterates with a higher objective and about twice the dual
+            # infeasibility; the next steps undid them. With the load-dependent gear loss
+            # (friction model `efficiency`: no Coulomb term, so the motors regenerate and the
+            # smoothed positive part of power is crossed far more often) 246 of 656 iterations
+            # were such steps on 5 tasks. Measured on arm3, paper session (N_p 35), iterations
+            # with -> without: efficiency 5 tasks 654 -> 77, 20 tasks 295 -> 179, 50 tasks
+            # 1204 -> 337; conservative 203 -> 83, 219 -> 191, 333 -> 257; same optima.
+            "max_soc": 0,
         }
 
 

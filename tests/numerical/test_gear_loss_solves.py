@@ -20,7 +20,12 @@ from codesign.model.actuation import discrete_actuator
 from codesign.model.design import Design, ParametricActuation
 from codesign.model.tasks import random_tasks
 from codesign.ocp.transcription import Transcription
-from codesign.solvers.solve import ProblemSetup, optimise_trajectories, solve_codesign
+from codesign.solvers.solve import (
+    ProblemSetup,
+    optimise_trajectories,
+    solve_codesign,
+    solve_problem,
+)
 
 RESIDUAL_TOLERANCE = 1e-5  # N·m, as in test_problem
 
@@ -77,3 +82,19 @@ def test_fixed_catalogue_parts_carry_the_gear_loss(arm3, friction, small) -> Non
     # Pinocchio's torques with the loss agree with the solution: the graph had the loss.
     assert lossy_result.max_dynamics_residual < RESIDUAL_TOLERANCE
     assert lossy_result.tasks[0].energy != pytest.approx(plain_result.tasks[0].energy, rel=1e-3)
+
+
+def test_codesign_with_gear_loss_converges_without_wandering() -> None:
+    """fatrop's second-order corrections made the `efficiency` co-design wander: on the paper
+    session's first 5 tasks at N_p 20 it took 601 iterations with them, 60 without
+    (`codesign.ocp.setup.SolverOptions.fatrop_options`, max_soc)."""
+    from sessions import default_session, with_overrides
+    from sessions.runs.inputs import problem_inputs
+
+    spec = with_overrides(default_session(), tasks=5, points=20)
+    catalogue = dataclasses.replace(spec.catalogue, friction_model="efficiency")
+    inputs = problem_inputs(dataclasses.replace(spec, catalogue=catalogue))
+    result = solve_problem(inputs.problem)
+    assert result.converged
+    assert result.return_code.startswith("fatrop"), result.warnings  # no IPOPT retry
+    assert result.iterations < 200

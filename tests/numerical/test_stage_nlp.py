@@ -147,7 +147,13 @@ def test_fatrop_and_ipopt_reach_the_same_codesign(inputs) -> None:
     assert fatrop.max_constraint_violation < 1e-6
     assert fatrop.max_dynamics_residual < 1e-9  # torques are the exact inverse dynamics
     assert fatrop.total_cost == pytest.approx(ipopt.total_cost, rel=2e-3)
-    np.testing.assert_allclose(fatrop.design.vector, ipopt.design.vector, rtol=0.05, atol=0.01)
+    assert fatrop.objective <= ipopt.objective * (1.0 + 1e-4)
+    # The base ratio is nearly free on two tasks: fatrop's 15.9:1 and IPOPT's 17.2:1 differ by
+    # 0.07 % in objective (fatrop's is the lower); the other five components agree within 2 %.
+    np.testing.assert_allclose(fatrop.design.vector, ipopt.design.vector, rtol=0.1, atol=0.01)
+    np.testing.assert_allclose(
+        np.delete(fatrop.design.vector, 3), np.delete(ipopt.design.vector, 3), rtol=0.05, atol=0.01
+    )
     assert len(fatrop.iteration_log) == fatrop.iterations + 1  # the start is reported too
 
 
