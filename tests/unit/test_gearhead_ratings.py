@@ -1,6 +1,6 @@
 """Selection's re-optimisation imposes the gearhead ratings, so a ranked candidate keeps them.
 
-A real co-design (arm3, 2 tasks, N_p 12) is selected against a catalogue whose GP 42 C 203122
+A real co-design (arm3, 2 tasks, N_p 12) is selected against a catalogue whose GP 42 C 203123
 (the shoulder's gearhead) is rated below what the co-design asks of it. Before the ratings were
 NLP constraints such a pair ranked with a `limit_violations` entry; now its re-optimised motion
 keeps every rating, and a motion that breaks one cannot rank.
@@ -31,7 +31,7 @@ from codesign.solvers.solve import ProblemSetup, optimise_trajectories, solve_co
 
 SETUP = ProblemSetup(transcription=Transcription(points=12))
 SHOULDER = 1
-GEARHEAD = "203122"
+GEARHEAD = "203123"
 
 
 @pytest.fixture(scope="module")
