@@ -19,7 +19,7 @@ from app.dialogs.error_dialog import ErrorDialog
 from app.dialogs.path_dialog import PathDialog
 from app.formatting import counted, number
 from app.messages import StudyPointFinished
-from app.widgets.study_plot import StudyPlot
+from app.widgets.study_plot import StudyChart
 from codesign.files import write_text_atomically
 from sessions.errors import SessionError
 from sessions.runs.family_study import FAMILY_GROUPS
@@ -72,6 +72,9 @@ def _defaults_text(kind: StudyKind) -> str:
     if kind is StudyKind.FAMILIES:
         return "one co-design per family group: " + ", ".join(FAMILY_GROUPS)
     return "defaults: " + ", ".join(f"{value:.3g}" for value in DEFAULT_VALUES[kind])
+
+
+NO_STUDY = "No study yet: pick a kind, optionally type values (comma-separated), press Run (r)."
 
 
 class StudiesPanel(VerticalScroll):
@@ -136,7 +139,7 @@ class StudiesPanel(VerticalScroll):
             yield Button("Cancel", variant="error", id="studies-cancel", disabled=True)
             yield Button("Export", id="studies-export", disabled=True)
         yield Static(
-            "No study yet: pick a kind, optionally type values (comma-separated), press Run (r).",
+            NO_STUDY,
             id="studies-progress",
             markup=False,
         )
@@ -150,8 +153,8 @@ class StudiesPanel(VerticalScroll):
             classes="section-title",
         )
         with Horizontal(id="studies-plots"):
-            yield StudyPlot(id="studies-plot-metrics")
-            yield StudyPlot(id="studies-plot-design")
+            yield StudyChart("studies-plot-metrics")
+            yield StudyChart("studies-plot-design")
 
     @property
     def values_text(self) -> str:
@@ -201,6 +204,14 @@ class StudiesPanel(VerticalScroll):
         self.query_one("#studies-run", Button).disabled = running
         self.query_one("#studies-cancel", Button).disabled = not running
         self.query_one("#studies-export", Button).disabled = running or self.result is None
+
+    def clear(self) -> None:
+        """Another session was opened: its studies are not this one's (drop the shown one)."""
+        self.points, self.result = [], None
+        self.query_one("#studies-table", DataTable).clear()
+        self._progress(NO_STUDY)
+        self._draw()
+        self.set_running(False)
 
     def begin(self, kind: StudyKind, joint_names: tuple[str, ...], total: int | None) -> None:
         """A study of `kind` started: clear the previous one."""
@@ -280,10 +291,9 @@ class StudiesPanel(VerticalScroll):
         )
 
     def _draw(self) -> None:
-        self.query_one("#studies-plot-metrics", StudyPlot).show_metrics(self.kind, self.points)
-        self.query_one("#studies-plot-design", StudyPlot).show_design(
-            self.kind, self.points, self.joint_names
-        )
+        charts = {chart.plot_id: chart for chart in self.query(StudyChart)}
+        charts["studies-plot-metrics"].show_metrics(self.kind, self.points)
+        charts["studies-plot-design"].show_design(self.kind, self.points, self.joint_names)
 
     # -- export --------------------------------------------------------------------------
 
