@@ -295,9 +295,17 @@ def _run_study(
 
 
 def _longest_first(spec: SessionSpec, kind: StudyKind, values: list[float]) -> list[float]:
-    """The points by their estimated solve time, longest first (`estimate_size`), so the
-    last points to finish are short ones and no worker waits long for another (an N_t or N_p
-    study; the points of the others are of one size and keep their order)."""
+    """The points by their expected solve time, longest first, so the last points to finish
+    are short ones and no worker waits long for another.
+
+    An N_t or N_p point's time follows its size (`estimate_size`). The points of a w_t sweep
+    are of one size, but its ends are the hard ones: a small w_t makes slow, long motions and a
+    large one time-optimal motions on the actuator limits (paper session, 5 tasks, 10 points:
+    518 and 391 iterations at the ends, 78-179 between), so the sweep is handed out from both
+    ends inwards. Other studies keep their order."""
+    if kind is StudyKind.W_T:
+        ordered = sorted(values)
+        return [ordered[i // 2] if i % 2 == 0 else ordered[-1 - i // 2] for i in range(len(values))]
     if kind not in (StudyKind.N_T, StudyKind.N_P):
         return values
     joints = load_session_robot(spec).nv
