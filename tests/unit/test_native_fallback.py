@@ -1,4 +1,5 @@
-"""Compiling stage functions to C: a failing compiler is reported, and no scratch folder stays.
+"""Compiling stage functions to C: a failing compiler is reported, no scratch folder stays, and
+the library cache stays bounded (least recently used libraries go first).
 
 Real compilers run here (`cc`, `/bin/false`, a shell script that errors or hangs); the cache
 directory is the test's own (`CODESIGN_CACHE_DIR`).
@@ -132,3 +133,26 @@ def test_a_running_compile_s_scratch_folder_is_kept(cache: Path) -> None:
     recent_elsewhere.mkdir()
     assert native.sweep_stale_scratch(cache) == (old_elsewhere,)
     assert sorted(cache.iterdir()) == sorted([alive, recent_elsewhere])
+
+
+def scaled(factor: float) -> ca.Function:
+    x = ca.SX.sym("x")
+    return ca.Function("bound_scale", [x], [factor * x])
+
+
+def test_a_used_library_survives_and_the_oldest_goes(
+    cache: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(native, "MAX_LIBRARIES", 2)
+    libraries = []
+    for step, factor in enumerate((2.0, 3.0)):
+        functions, library = native.compiled_library([scaled(factor)], "bound")
+        assert library is not None and float(functions[0](1.0)) == factor
+        os.utime(library, (1_000_000 + step, 1_000_000 + step))  # an order the clock can't blur
+        libraries.append(library)
+    native.compiled_library([scaled(2.0)], "bound")  # the older one is used again
+    assert os.stat(libraries[0]).st_mtime > os.stat(libraries[1]).st_mtime
+    assert libraries[0].exists() and libraries[1].exists()
+    functions, third = native.compiled_library([scaled(5.0)], "bound")  # a compile prunes
+    assert third is not None and float(functions[0](1.0)) == 5.0
+    assert sorted(p.name for p in cache.glob("*.so")) == sorted([libraries[0].name, third.name])
