@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass
+__all__ = ["PlotSource", "ResultsPanel", "trajectory_sources"]
+
 from typing import ClassVar
 
 from textual.app import ComposeResult
@@ -18,6 +18,7 @@ from app.widgets.energy_split_table import EnergySplitTable
 from app.widgets.held_out_rows import held_out_rows
 from app.widgets.margins_view import FittedThermalTable
 from app.widgets.multistart_view import MultistartView
+from app.widgets.plot_sources import PlotSource, trajectory_sources
 from app.widgets.run_warnings_view import (
     RunWarningsView,
     design_mark,
@@ -27,55 +28,11 @@ from app.widgets.run_warnings_view import (
 )
 from app.widgets.stage_row import status_words
 from app.widgets.torque_speed_plot import TorqueSpeedView
-from codesign.model.actuation import ActuatorParameters
 from codesign.ocp.results import SolveResult
 from codesign.studies.compare import CASE_TITLES, Case
 from sessions.runs.pipeline import PipelineOutcome
 from sessions.runs.run_warnings import RunWarnings, run_warnings
 from sessions.runs.stored_view import StoredRunView
-
-
-@dataclass(frozen=True, slots=True)
-class PlotSource:
-    """One solve to plot, with the actuators whose envelope and isolines go under it."""
-
-    result: SolveResult
-    actuators: tuple[ActuatorParameters, ...]
-
-    @property
-    def motor_constants(self) -> tuple[float, ...]:
-        """K_m per joint, N·m/sqrt(W)."""
-        return tuple(float(actuator.motor_constant) for actuator in self.actuators)
-
-
-def _source(
-    result: SolveResult | None, actuators: Sequence[ActuatorParameters] = ()
-) -> PlotSource | None:
-    """A source for `result` (None: nothing to plot); isolines from `actuators` if given."""
-    if not isinstance(result, SolveResult) or not result.tasks:
-        return None
-    return PlotSource(result, tuple(actuators or result.actuators))
-
-
-def trajectory_sources(outcome: PipelineOutcome) -> dict[str, PlotSource]:
-    """The solves with trajectories, by label in display order: baseline, baseline + TO,
-    co-design, and the selected parts (the winner of the ranking)."""
-    found: dict[str, PlotSource | None] = {}
-    comparison = outcome.comparison
-    for label, case in (("baseline", Case.BASELINE), ("baseline + TO", Case.BASELINE_TO)):
-        result = comparison.case(case) if comparison is not None else None
-        found[label] = _source(result.solves[0]) if result is not None and result.solves else None
-    codesign = outcome.codesign
-    if codesign is None and comparison is not None:
-        case_result = comparison.case(Case.CODESIGN)
-        codesign = case_result.solves[0] if case_result and case_result.solves else None
-    found["co-design"] = _source(codesign)
-    candidates = outcome.selection.candidates if outcome.selection is not None else ()
-    winner = next((c for c in candidates if c.rank == 1), candidates[0] if candidates else None)
-    if winner is not None:
-        found["selected parts"] = _source(winner.result, winner.actuators)
-    return {label: source for label, source in found.items() if source is not None}
-
 
 NO_RESULTS = "No results yet: run the session (F5)."
 DESIGN_TITLE = "Design per joint (initial -> optimised; (!): see warnings)"
