@@ -17,7 +17,6 @@ import numpy as np
 import numpy.typing as npt
 
 from codesign.model.design import Design
-from codesign.model.tasks import TaskSpec
 from codesign.ocp.assembly import UNUSABLE_MARK, unusable_line
 from codesign.ocp.energy_split import EnergySplit, energy_split, mean_split
 from codesign.ocp.problem import CodesignProblem
@@ -26,7 +25,12 @@ from codesign.parallel import Batch, WorkerPool, unit_cancel
 from codesign.selection.reoptimise import FixedDesign, FixedDesignSolves
 from codesign.solvers.solve import IterationCallback, evaluate_baseline, solve_problem
 from codesign.studies.flags import TaskMiss, task_misses
-from codesign.studies.validation import ValidationResult, validate_designs
+from codesign.studies.validation import (
+    VALIDATION_PROGRESS,
+    HeldOutTasks,
+    ValidationResult,
+    validate_designs,
+)
 
 
 class Case(StrEnum):
@@ -250,18 +254,6 @@ def compare_cases(
         problem, comparison, codesign_result, held_out, pool, workers, on_progress, cancel
     )
     return dataclasses.replace(comparison, validation=validation)
-
-
-@dataclass(frozen=True, slots=True, eq=False)
-class HeldOutTasks:
-    """Tasks drawn apart from the problem's, to validate its designs on."""
-
-    seed: int
-    tasks: tuple[TaskSpec, ...]
-
-
-VALIDATION_PROGRESS = "validation"
-"""The name `on_progress` reports the held-out validation under (in place of a Case)."""
 
 
 def _validation(

@@ -34,6 +34,18 @@ VALIDATION_TITLES = {
 
 
 @dataclass(frozen=True, slots=True, eq=False)
+class HeldOutTasks:
+    """Tasks drawn apart from the problem's, to validate its designs on."""
+
+    seed: int
+    tasks: tuple[TaskSpec, ...]
+
+
+VALIDATION_PROGRESS = "validation"
+"""The name `on_progress` reports the held-out validation under (in place of a Case)."""
+
+
+@dataclass(frozen=True, slots=True, eq=False)
 class DesignValidation:
     """One design's trajectories optimised on the held-out tasks."""
 

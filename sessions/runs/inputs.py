@@ -38,8 +38,8 @@ from codesign.solvers.solve import (
     SolverOptions,
     solve_problem,
 )
-from codesign.studies.compare import HeldOutTasks
 from codesign.studies.multistart import MultistartSettings
+from codesign.studies.validation import HeldOutTasks
 from sessions.spec import SessionSpec
 
 
