@@ -14,7 +14,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from codesign.errors import TaskError
+from codesign.errors import EnvironmentProblem, TaskError
 from codesign.model.actuation import ActuatorParameters
 from codesign.model.design import Design, DesignBounds, ParametricActuation
 from codesign.model.ratings import DriveRatings
@@ -67,6 +67,7 @@ def solve_codesign(
     With `codesign_solver = "fatrop"` (the default) a fatrop failure (not a cancel, not the
     iteration limit) is retried once with IPOPT on the sparse NLP, and the result says so in its
     warnings: fatrop lacks IPOPT's restoration heuristics, IPOPT is slower but more forgiving.
+    An option the installed fatrop does not know is not retried: it raises EnvironmentProblem.
     """
     setup = setup or ProblemSetup()
     bounds = bounds or DesignBounds()
@@ -80,12 +81,27 @@ def solve_codesign(
         fatrop = chain.solve(guess_actuators, start, warm_start, on_iteration, cancel)
         if fatrop.status is not SolveStatus.FAILED:
             return fatrop
+        _refuse_unsupported_option(fatrop)
     nlp = NlpBuilder(robot, checked, setup, actuation=actuation, bounds=bounds)
     result = nlp.solve(guess_actuators, start, warm_start, on_iteration, cancel)
     if fatrop is None:
         return result
     note = f"fatrop stopped with {fatrop.return_code}; solved again with IPOPT"
     return dataclasses.replace(result, warnings=(*result.warnings, note))
+
+
+UNSUPPORTED_OPTION = "option not supported"
+"""What casadi's fatrop interface says of an option its fatrop does not know."""
+
+
+def _refuse_unsupported_option(fatrop: SolveResult) -> None:
+    """An option fatrop does not know is a mismatched install, not a hard problem: retrying on
+    IPOPT would hide it behind a slower solve (seen once only in a log), so it is an error."""
+    if UNSUPPORTED_OPTION in fatrop.return_code.lower():
+        raise EnvironmentProblem(
+            f"the installed fatrop refused an option of the co-design: {fatrop.return_code}",
+            hint="install the casadi version pyproject.toml pins (pip install -e .)",
+        )
 
 
 def optimise_trajectories(
