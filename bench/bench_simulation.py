@@ -21,7 +21,7 @@ import time
 from machine_info import cpu_model
 
 from catalogues.fits import fit_motors, nominal_gearhead_mass
-from catalogues.friction import fit_friction
+from catalogues.friction import DEFAULT_FRICTION_MODEL, FRICTION_MODELS, fit_friction
 from catalogues.loading import load_catalogue
 from codesign.model.design import Design, ParametricActuation
 from codesign.model.robot import RobotModel, load_robot
@@ -37,13 +37,17 @@ PAYLOAD = 0.25
 
 
 def trajectories(
-    robot: RobotModel, tasks: tuple[TaskSpec, ...], source: str, points: int
+    robot: RobotModel,
+    tasks: tuple[TaskSpec, ...],
+    source: str,
+    points: int,
+    friction_model: str = DEFAULT_FRICTION_MODEL,
 ) -> tuple[SolveResult, ProblemSetup, float]:
     """The result to simulate, its setup and the seconds it took to get."""
     catalogue = load_catalogue()
-    actuation = ParametricActuation(
-        fit_motors(catalogue), fit_friction(catalogue), nominal_gearhead_mass(catalogue)
-    )
+    friction = fit_friction(catalogue, kind=friction_model)
+    gearhead_mass = nominal_gearhead_mass(catalogue)
+    actuation = ParametricActuation(fit_motors(catalogue), friction, gearhead_mass)
     design = Design.uniform(robot.nv, 0.8, 15.0)
     setup = ProblemSetup(payload_mass=PAYLOAD, transcription=Transcription(points=points))
     started = time.perf_counter()
@@ -99,14 +103,23 @@ def main() -> None:
         default="baseline",
         help="optimised: optimise_trajectories first (about 7 min at 50 tasks)",
     )
+    parser.add_argument(
+        "--friction-model",
+        choices=FRICTION_MODELS,
+        default=DEFAULT_FRICTION_MODEL,
+        help="catalogue friction model of the drives (efficiency: the implicit gear-loss step)",
+    )
     args = parser.parse_args()
 
     print(f"machine: nproc {default_workers()} (os.cpu_count {os.cpu_count()}), {cpu_model()}")
     robot = load_robot("arm3")
     tasks = random_tasks(robot, args.tasks, seed=SEED)
-    result, setup, elapsed = trajectories(robot, tasks, args.trajectories, args.points)
+    result, setup, elapsed = trajectories(
+        robot, tasks, args.trajectories, args.points, args.friction_model
+    )
     print(
-        f"{args.trajectories} trajectories, {args.tasks} tasks at N_p = {args.points}: "
+        f"{args.friction_model} friction, {args.trajectories} trajectories, "
+        f"{args.tasks} tasks at N_p = {args.points}: "
         f"{elapsed:.1f} s ({result.status.value}, {result.iterations} iterations), "
         f"mean duration {result.mean_duration:.3f} s"
     )

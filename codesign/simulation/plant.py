@@ -11,7 +11,7 @@ With a load-dependent gear loss (the `efficiency` friction model) the drive equa
 optimiser's, ``N tau_m - N tau_f(N qd) = N^2 I qdd + G(D(q) qdd + C qd + tau_g)``
 (`codesign.model.actuation.gear_output_drive`), implicit in qdd because the loss depends on the
 torque the gear transmits. Each step solves it by Newton's method from the lossless
-acceleration (ABA) with Jacobian ``N^2 I + diag(G') D(q)`` (`_gear_loss_acceleration`), to a
+acceleration (ABA) with Jacobian ``N^2 I + diag(G') D(q)`` (`_gear_loss_accelerations`), to a
 residual below `GEAR_LOSS_TOLERANCE`.
 
 The references follow the transcription's zero-order hold: on interval k, ``[t_k, t_k+1)``, the
@@ -240,10 +240,8 @@ def integrate_tasks(
         applied[i - 1, :n] = t
         np.subtract(t, friction_torque(drive, wn, smoothing), out=sn)
         sn *= ratio
-        if plant.gear_loss:  # the implicit step, task by task, exactly as a lone task gets it
-            acceleration = np.array(
-                [_gear_loss_acceleration(plant, data, q[j], v[j], wn[j], sn[j]) for j in range(n)]
-            )
+        if plant.gear_loss:  # the implicit step: each task gets the Newton steps it gets alone
+            acceleration = _gear_loss_accelerations(plant, data, qn, vn, wn, sn)
         else:
             acceleration = np.array([aba(model, data, q[j], v[j], sn[j]) for j in range(n)])
         np.multiply(acceleration, h, out=sn)
@@ -290,7 +288,7 @@ def reference_inverse_dynamics(
     return torque
 
 
-def _gear_loss_acceleration(
+def _gear_loss_accelerations(
     plant: Plant,
     data: pin.Data,
     q: FloatArray,
@@ -298,27 +296,40 @@ def _gear_loss_acceleration(
     motor_speed: FloatArray,
     drive_torque: FloatArray,
 ) -> FloatArray:
-    """qdd solving ``N^2 I qdd + G(D qdd + h) = drive_torque`` (joint side, N m), by Newton.
+    """qdd of every task (rows), solving ``N^2 I qdd + G(D qdd + h) = drive_torque`` by Newton.
 
-    `drive_torque` is N (tau_m - tau_f); h = C qd + tau_g; G and G' per joint from
-    `gear_output_drive`. Starts from the lossless ABA solution.
+    `drive_torque` is N (tau_m - tau_f), joint side, N m; h = C qd + tau_g; G and G' per joint
+    from `gear_output_drive`. Starts from the lossless ABA solution. Pinocchio runs task by
+    task; the Newton iterations run on all tasks at once, each task leaving as soon as its own
+    residual is below `GEAR_LOSS_TOLERANCE`, so it gets the same steps as when stepped alone.
+    Task by task in Python this step cost about 100 times the lossless one (215 us against
+    2.3 us per task and step, arm3), most of it numpy's per-call overhead on 3-vectors.
     """
     model, drive, smoothing = plant.model, plant.drive, plant.friction_smoothing
-    armature = model.armature
-    acceleration = pin.aba(model, data, q, v, drive_torque).copy()
-    inertia = pin.crba(model, data, q)
-    inertia = np.triu(inertia) + np.triu(inertia, 1).T - np.diag(armature)  # rigid body only
-    bias = pin.nle(model, data, q, v)
+    armature, count = model.armature, q.shape[0]
+    acceleration = np.array(
+        [pin.aba(model, data, q[j], v[j], drive_torque[j]).copy() for j in range(count)]
+    )
+    inertia = np.array([pin.crba(model, data, q[j]).copy() for j in range(count)])
+    # crba fills the upper triangle and adds the armature: the rigid body's D, symmetric.
+    inertia = np.triu(inertia) + np.swapaxes(np.triu(inertia, 1), 1, 2) - np.diag(armature)
+    bias = np.array([pin.nle(model, data, q[j], v[j]).copy() for j in range(count)])
+    active = np.arange(count)
     for _ in range(GEAR_LOSS_ITERATIONS):
-        output = inertia @ acceleration + bias
+        output = (inertia[active] * acceleration[active, None, :]).sum(axis=2) + bias[active]
+        speed = motor_speed[active]
         residual = (
-            armature * acceleration
-            + gear_output_drive(drive, output, motor_speed, smoothing)
-            - drive_torque
+            armature * acceleration[active]
+            + gear_output_drive(drive, output, speed, smoothing)
+            - drive_torque[active]
         )
-        if float(np.max(np.abs(residual))) < GEAR_LOSS_TOLERANCE:
+        going = np.max(np.abs(residual), axis=1) >= GEAR_LOSS_TOLERANCE
+        if not going.any():
             break
-        slope = gear_output_drive_slope(drive, output, motor_speed, smoothing)
-        jacobian = np.diag(armature) + slope[:, None] * inertia
-        acceleration -= np.linalg.solve(jacobian, residual)
+        active, output, speed, residual = (
+            active[going], output[going], speed[going], residual[going]
+        )
+        slope = gear_output_drive_slope(drive, output, speed, smoothing)
+        jacobian = np.diag(armature) + slope[:, :, None] * inertia[active]
+        acceleration[active] -= np.linalg.solve(jacobian, residual[:, :, None])[:, :, 0]
     return acceleration
