@@ -25,7 +25,9 @@ from catalogues.fits import FIT_TABLE_HEADER, MotorFits, fit_motors, fit_table_r
 from catalogues.friction import PAPER_PAIRINGS
 from catalogues.friction_table import FRICTION_TABLE_HEADER, friction_table_rows
 from catalogues.gearhead_mass import fit_gearhead_mass
+from catalogues.gearhead_torque import fit_gearhead_torque
 from catalogues.loading import load_catalogue
+from catalogues.power_law import PowerLaw
 from catalogues.records import Catalogue
 
 catalogue_app = typer.Typer(name="catalogue", add_completion=False, rich_markup_mode=None)
@@ -146,21 +148,28 @@ def fit(
 def _print_drivetrain_fits(
     console: Any, catalogue: Catalogue, families: list[str] | None, voltages: list[float] | None
 ) -> None:
-    """The friction fits of every friction model and the gearhead mass fit, as tables."""
+    """The friction fits of every friction model and the gearhead mass and strength fits."""
     try:
         friction_rows = friction_table_rows(catalogue, families, voltages)
         gearhead = fit_gearhead_mass(catalogue, families, voltages, extra_pairings=PAPER_PAIRINGS)
+        strength = fit_gearhead_torque(catalogue, families, voltages, extra_pairings=PAPER_PAIRINGS)
     except CatalogueError as error:
-        console.print(f"friction and gearhead mass fits: {error.message}")
+        console.print(f"friction and gearhead fits: {error.message}")
         return
     title = "Friction fits per friction model (m: motor mass kg, n: ratio; R^2 in log space)"
     print_table(console, FRICTION_TABLE_HEADER, friction_rows, title=title)
-    law = (
-        f"{gearhead.coefficient:.4g} m^{gearhead.mass_exponent:.3g} n^{gearhead.ratio_exponent:.3g}"
+    title = (
+        "Gearhead fits (catalogue.gearhead_mass_model = 'fitted', "
+        "catalogue.gearhead_torque_model = 'fitted'; R^2 in log space)"
     )
-    row = ("gearhead_mass", law, f"{gearhead.r_squared:.3f}", str(gearhead.count), "kg")
-    title = "Gearhead mass fit (catalogue.gearhead_mass_model = 'fitted'; R^2 in log space)"
-    print_table(console, ("quantity", "law", "R^2", "count", "unit"), (row,), title=title)
+    rows = [_law_row(law) for law in (gearhead, strength)]
+    print_table(console, ("quantity", "law", "R^2", "count", "unit"), rows, title=title)
+
+
+def _law_row(law: PowerLaw) -> tuple[str, str, str, str, str]:
+    """One power law as a row of the gearhead fit table."""
+    text = f"{law.coefficient:.4g} m^{law.mass_exponent:.3g} n^{law.ratio_exponent:.3g}"
+    return (law.name, text, f"{law.r_squared:.3f}", str(law.count), law.unit)
 
 
 def _family_fit(

@@ -13,13 +13,13 @@ lighter low-ratio gearhead against a heavier high-ratio one. The session key
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 
 from catalogues.errors import CatalogueError
 from catalogues.fits import fittable_motors
 from catalogues.friction import _pairs
 from catalogues.power_law import PowerLaw, fit_power_law
-from catalogues.records import Catalogue
+from catalogues.records import Catalogue, GearheadRecord
 
 FIT_MIN_MOTOR_MASS = 0.09
 """kg: pairs of lighter motors are left out of the fit. The designs start at 0.1 kg (the
@@ -43,15 +43,32 @@ def fit_gearhead_mass(
     Raises:
         CatalogueError: no pair with a gearhead mass.
     """
-    motors = [m for m in fittable_motors(catalogue, families, voltages) if m.part_number]
-    samples = [
-        (motor.mass, gearhead.ratio, gearhead.mass)
-        for motor, gearhead in _pairs(catalogue, motors, extra_pairings)
-        if math.isfinite(gearhead.mass) and gearhead.mass > 0.0 and motor.mass >= FIT_MIN_MOTOR_MASS
-    ]
+    samples = pair_samples(
+        catalogue, families, voltages, lambda gearhead: gearhead.mass, extra_pairings=extra_pairings
+    )
     if not samples:
         raise CatalogueError(
             "no motor + gearhead pair with a gearhead mass to fit the gearhead mass on",
             hint="use catalogue.gearhead_mass_model = 'nominal', or widen the motor families",
         )
     return fit_power_law("gearhead_mass", "kg", samples)
+
+
+def pair_samples(
+    catalogue: Catalogue,
+    families: Iterable[str] | None,
+    voltages: Iterable[float] | None,
+    value: Callable[[GearheadRecord], float],
+    *,
+    extra_pairings: Mapping[str, Sequence[str]] | None = None,
+) -> list[tuple[float, float, float]]:
+    """(motor mass, ratio, `value` of the gearhead) over the (motor, gearhead) pairs of the
+    fitted motors (as for the friction fits) of at least `FIT_MIN_MOTOR_MASS`, where the
+    gearhead gives a positive value."""
+    motors = [m for m in fittable_motors(catalogue, families, voltages) if m.part_number]
+    samples = []
+    for motor, gearhead in _pairs(catalogue, motors, extra_pairings):
+        number = value(gearhead)
+        if math.isfinite(number) and number > 0.0 and motor.mass >= FIT_MIN_MOTOR_MASS:
+            samples.append((motor.mass, gearhead.ratio, number))
+    return samples

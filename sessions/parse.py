@@ -15,6 +15,7 @@ from typing import Any
 
 from catalogues.friction import FRICTION_MODELS
 from catalogues.gearhead_mass import GEARHEAD_MASS_MODELS
+from catalogues.gearhead_torque import GEARHEAD_TORQUE_MODELS
 from codesign.model.bundled import bundled_robot_names, resolve_robot_source
 from sessions.errors import SessionError
 from sessions.parse_table import ABSENT, REQUIRED, Table
@@ -233,6 +234,9 @@ def _catalogue(table: Table, base_dir: Path) -> CatalogueSpec:
             neighbours=table.integer("neighbours", low=2),
             friction_model=table.text("friction_model", choices=FRICTION_MODELS),
             gearhead_mass_model=table.text("gearhead_mass_model", choices=GEARHEAD_MASS_MODELS),
+            gearhead_torque_model=table.text(
+                "gearhead_torque_model", choices=GEARHEAD_TORQUE_MODELS
+            ),
         ),
     )
     table.close()

@@ -180,11 +180,15 @@ class CatalogueSpec:
     friction_file: FileRef | None = None
     """Measured friction values replacing the catalogue-derived model."""
     friction_model: str = "conservative"
+    """Catalogue-derived drivetrain friction: "conservative", "paper" or "efficiency"
+    (`catalogues.friction`); a `friction_file` replaces any of them."""
     gearhead_mass_model: str = "nominal"
     """"nominal": one gearhead mass (design.gearhead_mass, or the catalogue median); "fitted":
     m_g(m, n) regressed on the catalogue (`catalogues.gearhead_mass`)."""
-    """Catalogue-derived drivetrain friction: "conservative", "paper" or "efficiency"
-    (`catalogues.friction`); a `friction_file` replaces any of them."""
+    gearhead_torque_model: str = "fitted"
+    """"fitted": the co-design keeps |n tau_m| within the gearhead strength T_int(m, n)
+    regressed on the catalogue (`catalogues.gearhead_torque`); "none": no gearhead limit until
+    component selection."""
     neighbours: int = 2
     """Catalogue candidates per joint and part kind around the optimum, an even number: half at
     or below it, half above (2: the nearest below and the nearest above)."""

@@ -326,4 +326,5 @@ def _catalogue_lines(spec: SessionSpec, base_dir: Path | None) -> Iterator[str]:
     yield _optional("friction_file", text, "", "friction derived from the catalogue")
     yield _line("friction_model", cat.friction_model)
     yield _line("gearhead_mass_model", cat.gearhead_mass_model)
+    yield _line("gearhead_torque_model", cat.gearhead_torque_model)
     yield _line("neighbours", cat.neighbours)

@@ -68,6 +68,12 @@ class ActuatorParameters:
     """kg."""
     gear_efficiency: Expression = 1.0
     """Gear efficiency eta of the load-dependent loss (`gear_output_drive`); 1.0: none."""
+    gearhead_peak_torque: Expression = math.inf
+    """Max |joint torque| n tau_m the gearhead takes, N m (`gearhead_torque_residuals`): the
+    catalogue law T_int(m, n) of a parametric actuator (`catalogues.gearhead_torque`); inf: no
+    limit. A discrete actuator keeps inf: a real gearhead's ratings enter fixed-design solves
+    as `codesign.model.ratings.DriveRatings` (its intermittent torque at every node, with its
+    continuous torque and input speed), so the NLP row stays inactive there."""
 
     @property
     def actuator_mass(self) -> Expression:
@@ -80,7 +86,8 @@ def parametric_actuator(
     gear_ratio: Expression,
     fits: MotorFits,
     friction: FrictionModel,
-    gearhead_mass: float,
+    gearhead_mass: Expression,
+    gearhead_peak_torque: Expression = math.inf,
 ) -> ActuatorParameters:
     """Actuator whose parameters are the catalogue fits evaluated at (motor mass, gear ratio).
 
@@ -89,7 +96,10 @@ def parametric_actuator(
         gear_ratio: Reduction n (float or casadi symbol).
         fits: Linear fits of the motor parameters on mass.
         friction: Friction model d_v(m, n), d_c(m, n).
-        gearhead_mass: Fixed nominal gearhead mass in kg (`catalogues.fits.nominal_gearhead_mass`).
+        gearhead_mass: Gearhead mass in kg: the nominal one
+            (`catalogues.fits.nominal_gearhead_mass`) or the fitted law at (m, n).
+        gearhead_peak_torque: Max |n tau_m| in N m, the fitted law T_int(m, n)
+            (`catalogues.gearhead_torque`); inf: no gearhead limit.
     """
     return ActuatorParameters(
         gear_ratio=gear_ratio,
@@ -103,6 +113,7 @@ def parametric_actuator(
         motor_mass=motor_mass,
         gearhead_mass=gearhead_mass,
         gear_efficiency=friction.gear_efficiency(motor_mass, gear_ratio),
+        gearhead_peak_torque=gearhead_peak_torque,
     )
 
 
@@ -323,3 +334,19 @@ def speed_limit_residuals(
     """
     torque = back_emf_torque(params, motor_speed, motor_torque)
     return torque - params.stall_torque, -torque - params.stall_torque
+
+
+def gearhead_torque_residuals(
+    params: ActuatorParameters, motor_torque: Expression
+) -> tuple[Expression, Expression]:
+    """``|n tau_m| <= T_int`` as two residuals ``<= 0`` in N m: (upper, lower).
+
+    The joint torque n tau_m is what component selection checks against a gearhead's max
+    intermittent torque (`codesign.selection.loads.JointLoads.peak_torque`); -inf when the
+    actuator has no gearhead limit.
+    """
+    joint_torque = params.gear_ratio * motor_torque
+    return (
+        joint_torque - params.gearhead_peak_torque,
+        -joint_torque - params.gearhead_peak_torque,
+    )

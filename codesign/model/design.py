@@ -8,6 +8,7 @@ one call, the way a session does.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -23,6 +24,11 @@ from catalogues.friction import (
     fit_friction,
 )
 from catalogues.gearhead_mass import GEARHEAD_MASS_MODELS, fit_gearhead_mass
+from catalogues.gearhead_torque import (
+    DEFAULT_GEARHEAD_TORQUE_MODEL,
+    GEARHEAD_TORQUE_MODELS,
+    fit_gearhead_torque,
+)
 from catalogues.power_law import PowerLaw
 from catalogues.records import Catalogue
 from codesign.errors import CatalogueError, TaskError
@@ -107,6 +113,10 @@ class ParametricActuation:
     gearhead_mass_law: PowerLaw | None = None
     """m_g(m, n) in kg regressed on the catalogue (`catalogues.gearhead_mass`); when given it
     replaces `gearhead_mass`."""
+    gearhead_torque_law: PowerLaw | None = None
+    """T_int(m, n), the max |joint torque| in N m regressed on the catalogue
+    (`catalogues.gearhead_torque`); None: no gearhead limit in the NLP. A field, so it is in
+    repr(self) and with it in the compiled-solver cache keys (`codesign.solvers.cache`)."""
 
     @property
     def has_gear_loss(self) -> bool:
@@ -116,7 +126,14 @@ class ParametricActuation:
     def actuators(self, motor_mass: object, gear_ratio: object) -> list[ActuatorParameters]:
         """One `ActuatorParameters` per joint; entries may be floats or CasADi symbols."""
         return [
-            parametric_actuator(m, n, self.fits, self.friction, self._gearhead_mass(m, n))
+            parametric_actuator(
+                m,
+                n,
+                self.fits,
+                self.friction,
+                self._gearhead_mass(m, n),
+                self._gearhead_peak_torque(m, n),
+            )
             for m, n in zip(motor_mass, gear_ratio, strict=True)  # type: ignore[call-overload]
         ]
 
@@ -125,6 +142,12 @@ class ParametricActuation:
         if self.gearhead_mass_law is None:
             return self.gearhead_mass
         return self.gearhead_mass_law(motor_mass, gear_ratio)
+
+    def _gearhead_peak_torque(self, motor_mass: object, gear_ratio: object) -> object:
+        """N m: the fitted law at (m, n), or inf (no limit)."""
+        if self.gearhead_torque_law is None:
+            return math.inf
+        return self.gearhead_torque_law(motor_mass, gear_ratio)
 
     def for_design(self, design: Design) -> list[ActuatorParameters]:
         """Numeric actuator parameters of a continuous design."""
@@ -148,6 +171,7 @@ def actuation_from_catalogue(
     measured_friction: MeasuredFriction | None = None,
     friction_model: str = DEFAULT_FRICTION_MODEL,
     gearhead_mass_model: str = "nominal",
+    gearhead_torque_model: str = DEFAULT_GEARHEAD_TORQUE_MODEL,
     extra_pairings: Mapping[str, Sequence[str]] = PAPER_PAIRINGS,
     field_prefix: str = "",
 ) -> ParametricActuation:
@@ -164,13 +188,16 @@ def actuation_from_catalogue(
             ``FRICTION_MODELS``: "conservative", "paper" or "efficiency").
         gearhead_mass_model: "nominal" (one mass, `gearhead_mass` or the catalogue median) or
             "fitted" (m_g(m, n) regressed on the catalogue, `catalogues.gearhead_mass`).
+        gearhead_torque_model: "fitted" (|n tau_m| <= T_int(m, n) regressed on the catalogue,
+            `catalogues.gearhead_torque`) or "none" (no gearhead limit in the NLP).
         extra_pairings: Motor family -> gearhead families paired beyond maxon's lists; the
             default is the paper's (EC 90 flat with GP 52 C).
         field_prefix: Put before the field names an unknown family or voltage error names
             (a session passes "<file>: catalogue.").
 
     Raises:
-        CatalogueError: An unknown family or voltage, or too few motors to fit on.
+        CatalogueError: An unknown family or voltage, an unknown model, or too few motors
+            (or gearheads with the fitted rating) to fit on.
     """
     families = tuple(motor_families or ()) or None  # empty means all, as in a session
     chosen_voltages = tuple(voltages or ()) or None
@@ -206,4 +233,15 @@ def actuation_from_catalogue(
         law = fit_gearhead_mass(catalogue, families, chosen_voltages, extra_pairings=extra_pairings)
     if gearhead_mass is None:
         gearhead_mass = nominal_gearhead_mass(catalogue, families, chosen_voltages)
-    return ParametricActuation(fits, friction, float(gearhead_mass), law)
+    if gearhead_torque_model not in GEARHEAD_TORQUE_MODELS:
+        raise CatalogueError(
+            f"unknown gearhead torque model {gearhead_torque_model!r}; expected one of "
+            f"{', '.join(GEARHEAD_TORQUE_MODELS)}",
+            hint=f"set {field_prefix}gearhead_torque_model to one of them",
+        )
+    strength = None
+    if gearhead_torque_model == "fitted":
+        strength = fit_gearhead_torque(
+            catalogue, families, chosen_voltages, extra_pairings=extra_pairings
+        )
+    return ParametricActuation(fits, friction, float(gearhead_mass), law, strength)

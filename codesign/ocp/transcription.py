@@ -16,6 +16,7 @@ interval of every task.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -30,6 +31,7 @@ from codesign.model.actuation import (
     Expression,
     electrical_power,
     gear_output_drive,
+    gearhead_torque_residuals,
     joint_friction_torque,
     power_limit_residual,
     reflected_inertia,
@@ -52,13 +54,19 @@ ACTUATOR_FIELDS = (
     "motor_mass",
     "gearhead_mass",
     "gear_efficiency",
+    "gearhead_peak_torque",
 )
-LIMITS_PER_JOINT = 5
-# The NLP states the same limits as three normalised rows per joint: |tau_m| / (3 tau_nom) and
-# |tau_m + K_m^2 w_m| / tau_stall as two-sided rows in [-1, 1], and P / P_nom - 1 <= 0. One
-# two-sided row needs one slack where two one-sided rows need two, and the rows are unit-free.
-LIMIT_ROWS_LOWER = (-1.0, -np.inf, -1.0)
-LIMIT_ROWS_UPPER = (1.0, 0.0, 1.0)
+LIMITS_PER_JOINT = 7
+"""Residuals per joint in `limit_residuals`: two each for torque, voltage and gearhead, one for
+power."""
+# The NLP states the same limits as four normalised rows per joint: |tau_m| / (3 tau_nom),
+# |tau_m + K_m^2 w_m| / tau_stall and |n tau_m| / T_int as two-sided rows in [-1, 1], and
+# P / P_nom - 1 <= 0. One two-sided row needs one slack where two one-sided rows need two, and
+# the rows are unit-free. Without a gearhead limit (T_int = inf) the last row is 0.
+LIMIT_ROWS_LOWER = (-1.0, -np.inf, -1.0, -1.0)
+LIMIT_ROWS_UPPER = (1.0, 0.0, 1.0, 1.0)
+LIMIT_ROWS_PER_JOINT = len(LIMIT_ROWS_LOWER)
+"""Limit rows per joint and interval (`limit_rows`)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -133,18 +141,21 @@ def unpack_actuators(packed: ca.SX, nv: int) -> list[ActuatorParameters]:
 def limit_residuals(
     actuator: ActuatorParameters, motor_speed: Expression, motor_torque: Expression
 ) -> list[Expression]:
-    """The LIMITS_PER_JOINT actuator limits (14), (15), (21) of one joint, each <= 0."""
+    """The LIMITS_PER_JOINT actuator limits (14), (15), (21) and the gearhead's of one joint,
+    each <= 0."""
     return [
         *torque_limit_residuals(actuator, motor_torque),
         power_limit_residual(actuator, motor_speed, motor_torque),
         *speed_limit_residuals(actuator, motor_speed, motor_torque),
+        *gearhead_torque_residuals(actuator, motor_torque),
     ]
 
 
 def limit_rows(
     actuator: ActuatorParameters, motor_speed: Expression, motor_torque: Expression
 ) -> list[Expression]:
-    """The limits (14), (15), (21) of one joint as the NLP's rows (see LIMIT_ROWS_LOWER)."""
+    """The limits (14), (15), (21) and the gearhead's of one joint as the NLP's rows
+    (LIMIT_ROWS_PER_JOINT of them, see LIMIT_ROWS_LOWER)."""
     peak = PEAK_TORQUE_FACTOR * actuator.nominal_torque
     back_emf = motor_torque + actuator.motor_constant**2 * motor_speed
     power = electrical_power(actuator, motor_speed, motor_torque)
@@ -152,7 +163,21 @@ def limit_rows(
         motor_torque / peak,
         power / actuator.nominal_power - 1.0,
         back_emf / actuator.stall_torque,
+        gearhead_torque_row(actuator, motor_torque),
     ]
+
+
+def gearhead_torque_row(actuator: ActuatorParameters, motor_torque: Expression) -> Expression:
+    """n tau_m / T_int, within [-1, 1] when the gearhead takes the joint torque.
+
+    An actuator without a gearhead limit holds the float inf: its row is a structural 0, so no
+    inf enters a co-design graph (a discrete actuator's packed inf gives 0 and zero derivatives
+    with respect to the variables).
+    """
+    limit = actuator.gearhead_peak_torque
+    if isinstance(limit, int | float) and math.isinf(limit):
+        return 0.0 * motor_torque
+    return actuator.gear_ratio * motor_torque / limit
 
 
 def position_bounds(
@@ -258,8 +283,9 @@ def interval_terms(
     """The physics of one interval: (torque defects, limit rows, running cost, power).
 
     Torque defects N tau_m - (RNEA + N^2 I a + N tau_f) are zero when feasible (nv rows, N·m);
-    the limit rows lie within LIMIT_ROWS_LOWER/UPPER (3 nv rows); the running cost is the
-    smoothed positive electrical energy over the interval (J); power is per joint (W).
+    the limit rows lie within LIMIT_ROWS_LOWER/UPPER (LIMIT_ROWS_PER_JOINT nv rows); the running
+    cost is the smoothed positive electrical energy over the interval (J); power is per joint
+    (W).
     """
     required = drive_torques(
         robot, transcription, q, v, a, actuators, payload_mass, gear_loss=gear_loss
@@ -277,9 +303,9 @@ def interval_function(
     Inputs: q, v, a, tau_m, q_next, v_next (each shape (nv,)), duration T (s), the packed
     actuator parameters (ACTUATOR_FIELDS per joint) and the payload mass (kg).
     Outputs: `defects` (3 nv, zero when feasible: speed, position, joint torque),
-    `limits` (3 nv rows, within LIMIT_ROWS_LOWER/UPPER when feasible), `running_cost` (J over
-    the interval, smoothed positive power), `power` (electrical power per joint, W); see
-    `interval_terms`. `gear_loss` as in `drive_torques`.
+    `limits` (LIMIT_ROWS_PER_JOINT nv rows, within LIMIT_ROWS_LOWER/UPPER when feasible),
+    `running_cost` (J over the interval, smoothed positive power), `power` (electrical power per
+    joint, W); see `interval_terms`. `gear_loss` as in `drive_torques`.
     """
     n = robot.nv
     q, v, a, tau = (ca.SX.sym(name, n) for name in ("q", "v", "a", "tau_m"))

@@ -170,6 +170,7 @@ def session_catalogue(spec: SessionSpec) -> tuple[Catalogue, ParametricActuation
         measured_friction=measured,
         friction_model=spec.catalogue.friction_model,
         gearhead_mass_model=spec.catalogue.gearhead_mass_model,
+        gearhead_torque_model=spec.catalogue.gearhead_torque_model,
         field_prefix=f"{where}catalogue.",
     )
     catalogue.check_motor_choice(

@@ -134,7 +134,7 @@ def test_rows_are_described_in_the_words_of_the_stage_chain() -> None:
     first_path = layout.nx
     assert describe_row(layout, 0) == "task 0, stage 0: dynamics gap"
     assert describe_row(layout, first_path) == "task 0, stage 0: actuator limit row"
-    position = first_path + 3 * 3 * 2
+    position = first_path + layout.limit_rows(2)  # 3 joints, 2 intervals
     assert describe_row(layout, position) == "task 0, stage 0: inner-node position bound"
     assert describe_row(layout, position + 2) == "task 0, stage 0: inner-node speed bound"
     assert describe_row(layout, int(layout.row_offsets[5])).startswith("task 1, stage 0")

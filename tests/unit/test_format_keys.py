@@ -74,6 +74,7 @@ ALTERNATIVES: dict[str, Any] = {
     "catalogue.neighbours": 4,
     "catalogue.friction_model": "efficiency",
     "catalogue.gearhead_mass_model": "fitted",
+    "catalogue.gearhead_torque_model": "none",
     "selection.ambient_temperature": 40.0,
     "selection.max_designs": 1024,
     "solver.max_iter": 100,

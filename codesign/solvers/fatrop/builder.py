@@ -28,7 +28,11 @@ from codesign.model.tasks import TaskSpec
 from codesign.ocp.assembly import TaskArrays
 from codesign.ocp.evaluation import motor_torques_for
 from codesign.ocp.setup import ProblemSetup
-from codesign.ocp.transcription import LIMIT_ROWS_LOWER, LIMIT_ROWS_UPPER
+from codesign.ocp.transcription import (
+    LIMIT_ROWS_LOWER,
+    LIMIT_ROWS_PER_JOINT,
+    LIMIT_ROWS_UPPER,
+)
 from codesign.solvers.cache import SolverCache
 from codesign.solvers.description import ProblemDescription
 from codesign.solvers.fatrop import saved
@@ -177,7 +181,7 @@ class StageCodesign(SolveTemplate[_Compiled]):
         for steps in set(lay.segments):
             stages = lay.interval_stages(steps)
             path = lay.row_indices(stages, lay.nx + lay.path_rows(steps))[lay.nx :]
-            limit_rows = 3 * n * steps
+            limit_rows = LIMIT_ROWS_PER_JOINT * n * steps
             lower[path[:limit_rows]] = np.tile(LIMIT_ROWS_LOWER, n * steps)[:, None]
             upper[path[:limit_rows]] = np.tile(LIMIT_ROWS_UPPER, n * steps)[:, None]
             lower[path[limit_rows:]], upper[path[limit_rows:]] = -1.0, 1.0

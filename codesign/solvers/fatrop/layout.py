@@ -26,6 +26,8 @@ from functools import cached_property
 import numpy as np
 import numpy.typing as npt
 
+from codesign.ocp.transcription import LIMIT_ROWS_PER_JOINT
+
 IntArray = npt.NDArray[np.int64]
 
 
@@ -80,9 +82,13 @@ class StageLayout:
         return self.nv if self.limited is None else self.limited
 
     def path_rows(self, steps: int) -> int:
-        """Path rows of an interval stage: 3 nv limit rows per interval; per inner node, one
-        position bound per limited joint and nv speed bounds."""
-        return 3 * self.nv * steps + (self.limited_joints + self.nv) * (steps - 1)
+        """Path rows of an interval stage: `limit_rows`, then per inner node one position bound
+        per limited joint and nv speed bounds."""
+        return self.limit_rows(steps) + (self.limited_joints + self.nv) * (steps - 1)
+
+    def limit_rows(self, steps: int) -> int:
+        """Actuator limit rows of an interval stage: LIMIT_ROWS_PER_JOINT nv per interval."""
+        return LIMIT_ROWS_PER_JOINT * self.nv * steps
 
     @cached_property
     def controls(self) -> IntArray:

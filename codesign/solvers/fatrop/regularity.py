@@ -71,9 +71,9 @@ def describe_row(layout: StageLayout, row: int) -> str:
     steps = int(layout.step_counts[stage])
     if local < gap:
         kind = "dynamics gap"
-    elif local - gap < 3 * layout.nv * steps:
+    elif local - gap < layout.limit_rows(steps):
         kind = "actuator limit row"
-    elif (local - gap - 3 * layout.nv * steps) % (layout.limited_joints + layout.nv) < (
+    elif (local - gap - layout.limit_rows(steps)) % (layout.limited_joints + layout.nv) < (
         layout.limited_joints
     ):
         kind = "inner-node position bound"
