@@ -80,7 +80,11 @@ def load(key: str) -> ca.Function | None:
         _log.debug("dropping saved solver %s that does not load: %s", path, error)
         path.unlink(missing_ok=True)
         return None
-    os.utime(path)  # recently used
+    # Recently used; another process bounding the shared folder may have removed the file
+    # since it was read (seen in the test suite run beside other sessions), and the solver
+    # loaded is good anyway.
+    with contextlib.suppress(FileNotFoundError):
+        os.utime(path)
     return solver
 
 
