@@ -1,8 +1,9 @@
 """The output-side ratings of a catalogue drive that a fixed-design solve holds as constraints.
 
 The actuation model's own limits (peak torque 3 tau_nom, power, voltage) are NLP rows for every
-design; a continuous design adds the fitted gearhead strength (`catalogues.gearhead_torque`),
-which a real part does not need. A real gearhead adds three more (maxon's ratings, `catalogues.records.GearheadRecord`):
+design; a continuous co-design adds the fitted gearhead strength (`catalogues.gearhead_torque`),
+which a real part does not need. A real gearhead adds three more (maxon's ratings,
+`catalogues.records.GearheadRecord`):
 its max intermittent output torque at every node, its max continuous output torque as the RMS
 joint torque of each task, and its max intermittent input speed, which joins the motor's own max
 speed. `codesign.solvers.ipopt.builder` imposes them when a solve is given `DriveRatings`, so

@@ -9,6 +9,7 @@ parametric design or real catalogue parts). Every result is re-checked numerical
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from collections.abc import Callable, Sequence
 
@@ -114,6 +115,7 @@ def optimise_trajectories(
     """
     setup = setup or ProblemSetup()
     checked = prepare_tasks(robot, tasks, setup)
+    actuators = without_gearhead_law(actuators)
     progress = on_progress or (lambda done, total: None)
     if not setup.solver.decompose_tasks or len(checked) == 1:
         progress(0, 1)
@@ -134,6 +136,23 @@ def optimise_trajectories(
         relay.advance(parts[-1].iterations)
         progress(len(parts), len(checked))
     return combine_task_results(parts, checked, time.perf_counter() - started)
+
+
+def without_gearhead_law(
+    actuators: Sequence[ActuatorParameters],
+) -> list[ActuatorParameters]:
+    """The actuators without the fitted gearhead strength (`catalogues.gearhead_torque`).
+
+    The law steers the continuous co-design towards ratios real gearheads carry; a trajectory
+    optimisation with the design fixed (Table I case 2, held-out validation) keeps the
+    actuation model's own limits, as before the law, and real parts their `DriveRatings`.
+    Measured on the default run's baseline design with the law kept there: on task 16 the row
+    stayed inactive (0.70 of T_int) yet IPOPT cycled to max_iter (objective 12.98-13.09, dual
+    infeasibility 0.5-1.1 for 2950 iterations), where it converges in 55 without the row; with
+    T_int scaled by 0.98, 1.02 or 1.1 every one of the 50 tasks converged. An inactive row
+    that moves IPOPT's path that much is not worth a Table I case that fails.
+    """
+    return [dataclasses.replace(act, gearhead_peak_torque=math.inf) for act in actuators]
 
 
 class _RenumberedIterations:

@@ -19,7 +19,7 @@ from catalogues.friction import PAPER_PAIRINGS
 from catalogues.gearhead_torque import fit_gearhead_torque
 from catalogues.loading import load_catalogue
 from codesign.ocp.results import SolveResult
-from codesign.solvers.solve import solve_problem
+from codesign.solvers.solve import optimise_trajectories, solve_problem
 from sessions import default_session, with_overrides
 from sessions.runs.inputs import problem_inputs
 
@@ -69,3 +69,18 @@ def test_fitted_limit_holds_and_binds(unlimited, solver) -> None:
     assert limited.total_cost > unlimited.total_cost
     fitted = [float(act.gearhead_peak_torque) for act in limited.actuators]
     assert np.all(np.isfinite(fitted))
+
+
+def test_fixed_design_solves_leave_the_law_out(unlimited) -> None:
+    """Trajectory optimisation with a fixed continuous design (Table I case 2, validation)
+    keeps the actuation model's own limits only (`codesign.solvers.solve.without_gearhead_law`)."""
+    spec = with_overrides(default_session(), tasks=1, points=20)
+    inputs = problem_inputs(spec)
+    problem = inputs.problem
+    actuators = problem.actuation.for_design(problem.initial_design)
+    assert all(np.isfinite(float(act.gearhead_peak_torque)) for act in actuators)
+    result = optimise_trajectories(
+        problem.robot, problem.tasks, actuators, design=problem.initial_design, setup=problem.setup
+    )
+    assert result.converged
+    assert all(np.isinf(act.gearhead_peak_torque) for act in result.actuators)
