@@ -30,6 +30,11 @@ Three models (`FRICTION_MODELS`, chosen by the session key ``catalogue.friction_
   motor's no-load drag ``d_v(m)``; no constant Coulomb term (the catalogue gives no no-load drag
   for the gearheads).
 
+``efficiency`` is the default (`DEFAULT_FRICTION_MODEL`): it models how gearheads lose energy,
+and since the co-design holds the fitted gearhead strength (`catalogues.gearhead_torque`) its
+optimum is one the catalogue can build (before, the shoulder's joint torque outgrew every
+GP 52 C and selection found no design).
+
 A measured-friction file replaces whichever model is chosen (constant coefficients, no
 load-dependent term).
 
@@ -62,7 +67,8 @@ RATIO_MATCH = 0.005
 MEASURED_COLUMNS = ("viscous_Nms_per_rad", "coulomb_Nm")
 FRICTION_MODELS = ("conservative", "paper", "efficiency")
 """The drivetrain friction models (module docstring); the session key catalogue.friction_model."""
-DEFAULT_FRICTION_MODEL = "conservative"
+DEFAULT_FRICTION_MODEL = "efficiency"
+"""What `fit_friction` and a session use when no model is named (module docstring)."""
 
 
 @dataclass(frozen=True, slots=True)

@@ -179,7 +179,7 @@ class CatalogueSpec:
     """Additional catalogue CSV files."""
     friction_file: FileRef | None = None
     """Measured friction values replacing the catalogue-derived model."""
-    friction_model: str = "conservative"
+    friction_model: str = "efficiency"
     """Catalogue-derived drivetrain friction: "conservative", "paper" or "efficiency"
     (`catalogues.friction`); a `friction_file` replaces any of them."""
     gearhead_mass_model: str = "nominal"

@@ -72,7 +72,7 @@ ALTERNATIVES: dict[str, Any] = {
     "catalogue.extra_files": ["user_motors.csv"],
     "catalogue.friction_file": "measured_friction.csv",
     "catalogue.neighbours": 4,
-    "catalogue.friction_model": "efficiency",
+    "catalogue.friction_model": "conservative",
     "catalogue.gearhead_mass_model": "fitted",
     "catalogue.gearhead_torque_model": "none",
     "selection.ambient_temperature": 40.0,

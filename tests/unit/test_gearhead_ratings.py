@@ -41,7 +41,8 @@ def catalogue() -> Catalogue:
 
 @pytest.fixture(scope="module")
 def friction(catalogue: Catalogue) -> FrictionModel:
-    return fit_friction(catalogue)
+    # conservative: its co-design puts the shoulder on GP 42 C 203123, the gearhead weakened here
+    return fit_friction(catalogue, kind="conservative")
 
 
 @pytest.fixture(scope="module")

@@ -152,6 +152,8 @@ def test_friction_and_gearhead_mass_use_the_compatibility_file(catalogue: Catalo
     from catalogues.fits import nominal_gearhead_mass
     from catalogues.friction import fit_friction
 
-    friction = fit_friction(catalogue, ["EC-i"])
+    friction = fit_friction(catalogue, ["EC-i"], kind="conservative")
     assert friction.coulomb.count > 0 and math.isfinite(friction.coulomb.coefficient)
+    efficiency = fit_friction(catalogue, ["EC-i"]).efficiency  # the default model
+    assert efficiency is not None and efficiency.count > 0
     assert nominal_gearhead_mass(catalogue, ["EC-i"]) > 0.0
