@@ -2,7 +2,8 @@
 
 The two transcriptions once computed their bounds separately and disagreed (continuous joints);
 now both map one `ProblemDescription`. Here every quantity they share, read back from each
-layout, must be the same: q and v at the stage nodes, a at every interval, T and gamma.
+layout, must be the same: q and v at the stage nodes, a at every interval, T and gamma; except
+the scales of v and a, which the chain takes alike for every task (`motion_scales`).
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from codesign.model.design import Design
 from codesign.model.tasks import random_tasks, validate_tasks
 from codesign.ocp.transcription import Transcription
 from codesign.solvers.description import describe
-from codesign.solvers.fatrop.builder import StageCodesign
+from codesign.solvers.fatrop.builder import StageCodesign, motion_scales
 from codesign.solvers.ipopt.builder import NlpBuilder
 from codesign.solvers.solve import ProblemSetup, SolverOptions
 from sessions import default_session
@@ -59,16 +60,25 @@ def test_both_layouts_read_back_one_description(inputs, lifted: bool) -> None:
     }
     ip, st, n = nlp.layout, chain.layout, robot.nv
     nodes = st.task_start_nodes()
+    chain_scale = pairs["start"][1][1]
+    v_scale, a_scale = motion_scales(description)
     for what, (ipopt_vectors, fatrop_vectors) in pairs.items():
-        for ipopt, fatrop in zip(ipopt_vectors, fatrop_vectors, strict=True):
+        for index, (ipopt, fatrop) in enumerate(zip(ipopt_vectors, fatrop_vectors, strict=True)):
+            # The chain scales speeds and accelerations alike across tasks (`motion_scales`).
+            motion = not (what == "start" and index == 1)
             for i in range(len(tasks)):
                 # Later tasks' starts are fixed by the chain's jump, not by bounds.
                 first = 1 if what == "bounds" and i > 0 else 0
-                for block, slots in ((ip.q(i), st.q(i)), (ip.v(i), st.v(i))):
+                blocks = ((ip.q(i), st.q(i)), (ip.v(i), st.v(i)))
+                for block, slots in blocks if motion else blocks[:1]:
                     at_nodes = ipopt[block].reshape(points, n)[nodes]
                     np.testing.assert_array_equal(at_nodes[first:], fatrop[slots][first:])
-                a = ipopt[ip.a(i)].reshape(points - 1, n)
-                np.testing.assert_array_equal(a, fatrop[st.a(i)])
+                if motion:
+                    a = ipopt[ip.a(i)].reshape(points - 1, n)
+                    np.testing.assert_array_equal(a, fatrop[st.a(i)])
+                else:
+                    np.testing.assert_array_equal(chain_scale[st.v(i)], np.tile(v_scale, (5, 1)))
+                    np.testing.assert_array_equal(chain_scale[st.a(i)], np.tile(a_scale, (8, 1)))
                 duration = st.duration(0)[0] if i == 0 else st.next_duration(i - 1)
                 assert ipopt[ip.duration(i)] == fatrop[duration]
             np.testing.assert_array_equal(ipopt[ip.design()], fatrop[st.design(0)[0]])

@@ -53,6 +53,9 @@ STAGE_LIBRARY = "codesign_stages"
 """Name stem of the compiled stage-function libraries in the cache directory."""
 MAX_START_GRADIENT = 100.0
 """IPOPT's nlp_scaling_max_gradient: the largest objective gradient entry allowed at the start."""
+MOTION_SCALE_FACTOR = 2.0
+"""Speeds and accelerations are scaled per joint by this times the median over the tasks of the
+guesses' peaks, the same for every task (`motion_scales`)."""
 
 ASSEMBLY_SOURCES = tuple(
     Path(__file__).with_name(name)
@@ -70,6 +73,27 @@ class _Compiled(CompiledSolver):
     """nlpsol's ready-made functions (nlp_f, nlp_g, ...), for the start-point check."""
     nlp: StageNlp
     probe: IterationProbe
+
+
+def motion_scales(description: ProblemDescription) -> tuple[Vector, Vector]:
+    """Per-joint scales of speeds and accelerations, rad/s and rad/s^2, shape (nv,) each.
+
+    Not each task's own peaks (as IPOPT's layout takes them): a joint that hardly moves in a
+    task's trapezoid got a scale 60 times below the median (0.34 against 20.6 rad/s^2), and
+    its optimal accelerations came out near 100 in scaled units, so the one inertia
+    correction shared by all stages held that task back for hundreds of iterations (steps of
+    50-100 in those accelerations late in the solve). The optimal motions also peak above
+    the trapezoid (median over tasks 4x its acceleration, 1.5x its speed). Measured on arm3,
+    paper session (N_p 35), 50 tasks, iterations conservative / efficiency: own peaks
+    316 / 337, 1x median 230 / 243, 2x 194 / 234, 3x 215 / 281, own peaks floored at 1x median
+    236 / 264; at 2x, task seeds 1, 2, 3: conservative 355, 339, 345 -> 216, 230, 216,
+    efficiency 337, 342, 366 -> 248, 254, 306; 20 tasks 190 / 179 -> 125 / 188, 5 tasks
+    72 / 77 -> 70 / 71. Objectives within -0.14 .. +0.10 %, gear ratios within 1 % (other
+    local optima of the same depth). AMD EPYC; counts differ slightly between machines.
+    """
+    v = np.median([task.v_scale for task in description.tasks], axis=0)
+    a = np.median([task.a_scale for task in description.tasks], axis=0)
+    return MOTION_SCALE_FACTOR * v, MOTION_SCALE_FACTOR * a
 
 
 class StageCodesign(SolveTemplate[_Compiled]):
@@ -213,11 +237,12 @@ class StageCodesign(SolveTemplate[_Compiled]):
         lay = self.layout
         x0, scale = np.zeros(lay.size), np.ones(lay.size)
         nodes = lay.task_start_nodes()
+        v_scale, a_scale = motion_scales(description)
         for i, task in enumerate(description.tasks):
             q, v, a, _, duration = task.guess
             x0[lay.q(i)], x0[lay.v(i)], x0[lay.a(i)] = q[nodes], v[nodes], a
             x0[lay.duration(i)], x0[lay.design(i)] = duration, description.design_guess
-            scale[lay.v(i)], scale[lay.a(i)] = task.v_scale, task.a_scale
+            scale[lay.v(i)], scale[lay.a(i)] = v_scale, a_scale
             scale[lay.duration(i)] = description.duration_scale
             scale[lay.design(i)] = description.design_scale
             if i > 0:
