@@ -5,7 +5,8 @@
 
 Prints, per task count, the median over repeats of wall time (process start to result, NLP
 construction included), solver iterations, time inside the solver itself and time in function
-evaluations, plus the machine it ran on. `--solver fatrop` (default) is the stage chain
+evaluations, plus the machine it ran on, and the last repeat's status, objective (the solver's,
+unscaled) and design. `--solver fatrop` (default) is the stage chain
 (`codesign.solvers.fatrop.builder`), `--solver ipopt` the sparse NLP
 (`codesign.solvers.ipopt.builder`).
 
@@ -64,6 +65,7 @@ def run_one(
         "tasks": tasks,
         "status": result.status.value,
         "iterations": result.iterations,
+        "objective": result.objective,
         "wall_s": time.perf_counter() - started,
         "cpu_s": time.process_time() - started_cpu,
         "ipopt_s": result.solver_time,
@@ -119,7 +121,7 @@ def main() -> None:
     )
     print(
         f"{'N_t':>4} {'wall s':>8} {'cpu s':>7} {'iters':>6} {'solver s':>8} {'eval s':>7}  "
-        "status, design"
+        "status, objective, design"
     )
     for tasks in args.tasks:
         runs = [_child(tasks, args) for _ in range(args.repeats)]
@@ -132,7 +134,7 @@ def main() -> None:
             f"{tasks:>4} {median['wall_s']:>8.1f} {median['cpu_s']:>7.1f} "
             f"{median['iterations']:>6.0f} "
             f"{median['ipopt_s']:>8.1f} {median['evaluation_s']:>7.1f}  {last['status']}, "
-            f"m={last['motor_mass_kg']} n={last['gear_ratio']}",
+            f"f={last['objective']:.3f} m={last['motor_mass_kg']} n={last['gear_ratio']}",
             flush=True,
         )
 

@@ -79,6 +79,19 @@ class SolverOptions:
             # inertia correction. Growing a failed regularisation 2x instead of 8x keeps it near
             # the smallest that works; measured on arm3, 50 tasks: 446 -> 334 iterations.
             "kappa_wplus": 2.0,
+            # Measured and not adopted (arm3, paper session, with `motion_scales`; iterations at
+            # 50 tasks conservative / efficiency, now 194 / 234): kappa_wmin 0.1 (each step
+            # first tries the last regularisation shrunk 10x, not 3x) 187 / 225 and seeds 1-3
+            # 216, 230, 216 / 248, 254, 306 -> 184, 221, 181 / 213, 234, 251, but 20 tasks
+            # 125 / 188 -> 150 / 195 and 5 tasks 70 / 71 -> 75 / 86, with ~1.5 more
+            # factorizations per iteration (0.2: 220 / 221, 0.05: 208 / 239); mu_init 0.1
+            # 221 / 230, 1e-3 201 / 265; barrier_tol_factor 30: 202 / 237; kappa_wplus 4:
+            # 280 / 250; bound_push = bound_frac = 0.1: 198 / 236; lam_max 0: 219 / 228;
+            # watchdog_shortened_iter_trigger 0 or 5: 194 / 234, 194 / 242; the objective
+            # scaled 0.3x or 3x: 234 / 265, 217 / 253; T's scale 0.5x 200 / 234; gamma's 0.5x
+            # or 2x 213 / 277, 221 / 236. tol 1e-5 would save 3 / 0: the last ~36 iterations
+            # (the objective is within 1e-4 of the final one after 157 / 198) go to the last
+            # barrier values, not to the stop rule.
             # No second-order corrections. fatrop's accepted corrections (flags F, H in its
             # log) moved to iterates with a higher objective and about twice the dual
             # infeasibility; the next steps undid them. With the load-dependent gear loss
