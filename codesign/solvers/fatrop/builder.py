@@ -80,16 +80,18 @@ def motion_scales(description: ProblemDescription) -> tuple[Vector, Vector]:
 
     Not each task's own peaks (as IPOPT's layout takes them): a joint that hardly moves in a
     task's trapezoid got a scale 60 times below the median (0.34 against 20.6 rad/s^2), and
-    its optimal accelerations came out near 100 in scaled units, so the one inertia
-    correction shared by all stages held that task back for hundreds of iterations (steps of
-    50-100 in those accelerations late in the solve). The optimal motions also peak above
+    its optimal accelerations came out near 100 in scaled units. fatrop adds one
+    regularisation to every variable, and against it such a variable moves in small steps
+    only: the last hundred iterations still moved those accelerations by 50-100 (scaled) per
+    step while the objective crept. The optimal motions also peak above
     the trapezoid (median over tasks 4x its acceleration, 1.5x its speed). Measured on arm3,
     paper session (N_p 35), 50 tasks, iterations conservative / efficiency: own peaks
     316 / 337, 1x median 230 / 243, 2x 194 / 234, 3x 215 / 281, own peaks floored at 1x median
     236 / 264; at 2x, task seeds 1, 2, 3: conservative 355, 339, 345 -> 216, 230, 216,
     efficiency 337, 342, 366 -> 248, 254, 306; 20 tasks 190 / 179 -> 125 / 188, 5 tasks
     72 / 77 -> 70 / 71. Objectives within -0.14 .. +0.10 %, gear ratios within 1 % (other
-    local optima of the same depth). AMD EPYC; counts differ slightly between machines.
+    local optima of the same depth). On an AMD EPYC VM; counts differ between machines
+    (own peaks, 50 tasks, conservative: 316 here, 257 on the README's Intel VM).
     """
     v = np.median([task.v_scale for task in description.tasks], axis=0)
     a = np.median([task.a_scale for task in description.tasks], axis=0)
