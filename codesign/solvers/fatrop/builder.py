@@ -87,11 +87,13 @@ def motion_scales(description: ProblemDescription) -> tuple[Vector, Vector]:
     the trapezoid (median over tasks 4x its acceleration, 1.5x its speed). Measured on arm3,
     paper session (N_p 35), 50 tasks, iterations conservative / efficiency: own peaks
     316 / 337, 1x median 230 / 243, 2x 194 / 234, 3x 215 / 281, own peaks floored at 1x median
-    236 / 264; at 2x, task seeds 1, 2, 3: conservative 355, 339, 345 -> 216, 230, 216,
+    236 / 264, speeds 1x and accelerations 2x 214 / 251, 1.5x and 3x 238 / 273, 1.5x and 4x
+    225 / 232; at 2x, task seeds 1, 2, 3: conservative 355, 339, 345 -> 216, 230, 216,
     efficiency 337, 342, 366 -> 248, 254, 306; 20 tasks 190 / 179 -> 125 / 188, 5 tasks
-    72 / 77 -> 70 / 71. Objectives within -0.14 .. +0.10 %, gear ratios within 1 % (other
-    local optima of the same depth). On an AMD EPYC VM; counts differ between machines
-    (own peaks, 50 tasks, conservative: 316 here, 257 on the README's Intel VM).
+    72 / 77 -> 70 / 71, 100 tasks 497 / 572 -> 304 / 409. Objectives within -0.14 .. +0.10 %,
+    gear ratios within 1 % (other local optima of the same depth). On an AMD EPYC VM; counts
+    differ between machines (own peaks, 50 tasks, conservative: 316 here, 257 on the README's
+    Intel VM).
     """
     v = np.median([task.v_scale for task in description.tasks], axis=0)
     a = np.median([task.a_scale for task in description.tasks], axis=0)
