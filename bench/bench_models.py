@@ -134,6 +134,12 @@ def report(label: str, run: dict) -> None:
         print(f"  winner {parts}, total cost {winner['cost']:.4g}")
     else:
         print("  no feasible catalogue design:", (summary.get("selection_checks") or "")[:300])
+    spread = summary.get("multistart")
+    if spread:
+        print(
+            f"  multistart: {spread['starts']} starts, best {spread['best_cost']:.6g}, worst "
+            f"{spread['worst_cost']:.6g} ({100 * (spread['worst_over_best'] - 1):.3f} % apart)"
+        )
     held = findings(cases, design)
     print("  findings: " + ", ".join(f"{k} {'holds' if v else 'fails'}" for k, v in held.items()))
 
