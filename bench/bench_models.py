@@ -133,7 +133,8 @@ def report(label: str, run: dict) -> None:
         parts = ", ".join(f"{p['motor']}+{p['gearhead']}" for p in winner["parts"])
         print(f"  winner {parts}, total cost {winner['cost']:.4g}")
     else:
-        print("  no feasible catalogue design:", (summary.get("selection_checks") or "")[:300])
+        checks = json.dumps(summary.get("selection_checks") or {})
+        print("  no feasible catalogue design:", checks[:300])
     spread = summary.get("multistart")
     if spread:
         print(
