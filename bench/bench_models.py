@@ -93,7 +93,7 @@ def findings(cases: dict, design: list) -> dict[str, bool]:
     return held
 
 
-def report(label: str, run: dict) -> None:
+def report(label: str, run: dict, skip: str = "") -> None:
     """Print one variant's figures."""
     summary = run["summary"]
     print(f"\n## {label}: exit {run['exit']}, {run['wall_s']:.1f} s wall")
@@ -128,7 +128,9 @@ def report(label: str, run: dict) -> None:
     print(f"  co-design: {codesign.get('status')}, {codesign.get('iterations')} iterations, "
           f"{codesign.get('wall_s', float('nan')):.1f} s")  # fmt: skip
     selection = summary.get("selection") or []
-    if selection:
+    if "select" in skip.split(","):
+        print("  selection skipped")
+    elif selection:
         winner = selection[0]
         parts = ", ".join(f"{p['motor']}+{p['gearhead']}" for p in winner["parts"])
         print(f"  winner {parts}, total cost {winner['cost']:.4g}")
@@ -154,7 +156,8 @@ def main() -> None:
     print(f"{cpu_model()}; session {args.session}", flush=True)
     for variant in args.variants:
         label, _, assignments = variant.partition(":")
-        report(label, run_variant(label, variant_session(args.session, assignments), args.skip))
+        run = run_variant(label, variant_session(args.session, assignments), args.skip)
+        report(label, run, args.skip)
         sys.stdout.flush()
 
 
