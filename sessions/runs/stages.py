@@ -108,9 +108,10 @@ def _prepare_codesign(run: RunState) -> None:
             description = "compiling the stage functions to C (once per robot and machine)"
             run.emit(StagePhase(stage, description, interruptible=False))
             run.emit(StageProgress(stage, 0, 1, description))
-        if not chain.is_built():
+        if not chain.is_built():  # a shape solved before is loaded from disk (1 s at 50 tasks)
             tasks, points = len(inputs.tasks), inputs.setup.transcription.points
-            description = f"building the fatrop solver for {tasks} tasks x {points} points"
+            what = "building or loading the fatrop solver"
+            description = f"{what} for {tasks} tasks x {points} points"
             run.emit(StagePhase(stage, description, interruptible=False))
             chain.compiled_solver()
     run.emit(StagePhase(stage, f"solving with {solver}", False, estimate, solver))

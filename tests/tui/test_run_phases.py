@@ -42,12 +42,12 @@ async def test_cancel_while_the_solver_is_built_is_immediate(big_session: Path) 
         assert line.active, "F5 shows a phase at once"
         await wait_for(
             pilot,
-            lambda: any("building the fatrop solver" in p for p in _phases(messages)),
+            lambda: any("building or loading the fatrop solver" in p for p in _phases(messages)),
             timeout=60,
             what="the build phase",
         )
         await pilot.pause(0.3)  # well inside the build
-        assert "building the fatrop solver for 20 tasks x 35 points" in line.text
+        assert "building or loading the fatrop solver for 20 tasks x 35 points" in line.text
         assert not of_type(messages, RunIterated)
         pressed = time.monotonic()
         await pilot.press("f6")
