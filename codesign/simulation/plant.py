@@ -299,7 +299,7 @@ def _gear_loss_accelerations(
     """qdd of every task (rows), solving ``N^2 I qdd + G(D qdd + h) = drive_torque`` by Newton.
 
     `drive_torque` is N (tau_m - tau_f), joint side, N m; h = C qd + tau_g; G and G' per joint
-    from `gear_output_drive`. Starts from the lossless ABA solution. Pinocchio runs task by
+    from `gear_output_drive`. Starts from the lossless solution. Pinocchio runs task by
     task; the Newton iterations run on all tasks at once, each task leaving as soon as its own
     residual is below `GEAR_LOSS_TOLERANCE`, so it gets the same steps as when stepped alone.
     Task by task in Python this step cost about 100 times the lossless one (215 us against
@@ -307,13 +307,15 @@ def _gear_loss_accelerations(
     """
     model, drive, smoothing = plant.model, plant.drive, plant.friction_smoothing
     armature, count = model.armature, q.shape[0]
-    acceleration = np.array(
-        [pin.aba(model, data, q[j], v[j], drive_torque[j]).copy() for j in range(count)]
-    )
     inertia = np.array([pin.crba(model, data, q[j]).copy() for j in range(count)])
-    # crba fills the upper triangle and adds the armature: the rigid body's D, symmetric.
-    inertia = np.triu(inertia) + np.swapaxes(np.triu(inertia, 1), 1, 2) - np.diag(armature)
+    # crba fills the upper triangle and adds the armature (N^2 I): symmetrised, that is the
+    # lossless drive's mass matrix; less the armature, the rigid body's D.
+    inertia = np.triu(inertia) + np.swapaxes(np.triu(inertia, 1), 1, 2)
     bias = np.array([pin.nle(model, data, q[j], v[j]).copy() for j in range(count)])
+    # The lossless solution, as ABA would give it, from the two terms already at hand (one
+    # Pinocchio call per task and step fewer: 4.16 -> 3.72 s of CPU for 50 tasks at 10 kHz).
+    acceleration = np.linalg.solve(inertia, (drive_torque - bias)[:, :, None])[:, :, 0]
+    inertia -= np.diag(armature)
     active = np.arange(count)
     for _ in range(GEAR_LOSS_ITERATIONS):
         output = (inertia[active] * acceleration[active, None, :]).sum(axis=2) + bias[active]
@@ -327,7 +329,10 @@ def _gear_loss_accelerations(
         if not going.any():
             break
         active, output, speed, residual = (
-            active[going], output[going], speed[going], residual[going]
+            active[going],
+            output[going],
+            speed[going],
+            residual[going],
         )
         slope = gear_output_drive_slope(drive, output, speed, smoothing)
         jacobian = np.diag(armature) + slope[:, :, None] * inertia[active]
