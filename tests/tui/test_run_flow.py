@@ -4,7 +4,9 @@ errors."""
 
 from __future__ import annotations
 
+import gc
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from textual.message import Message
@@ -94,6 +96,36 @@ async def test_keys_are_handled_within_100_ms_median_during_a_solve(slow_session
     def iterations() -> int:
         return sum(isinstance(m, RunIterated) for _, m in stamped)
 
+    # One press once took 662 ms in a fresh-clone run of the whole suite (alone the same press
+    # takes 20-30 ms). The suspect is a full garbage collection of the heap the earlier tests
+    # left in this process, which the app does not have on its own: frozen, it is not
+    # traversed again, and the bounds below measure the app.
+    gc.collect()
+    gc.freeze()
+    try:
+        delays, solving, still_iterating = await _press_tabs_while_solving(
+            app, hook, stamped, iterations
+        )
+    finally:
+        gc.unfreeze()
+    print([round(1e3 * d) for d in delays])
+    worst, median = max(delays), sorted(delays)[len(delays) // 2]
+    print(
+        f"\nkey-to-effect while solving: worst {1e3 * worst:.1f} ms, median "
+        f"{1e3 * median:.1f} ms over {len(delays)} presses ({still_iterating} iterations)"
+    )
+    assert solving, "the solve finished before the measurement ended"
+    assert median < 0.1
+    assert worst < 0.5
+
+
+async def _press_tabs_while_solving(
+    app: CodesignApp,
+    hook: Callable[[Message], None],
+    stamped: list[tuple[float, Message]],
+    iterations: Callable[[], int],
+) -> tuple[list[float], bool, int]:
+    """Start a run, press view keys while it iterates; (delays s, still solving, iterations)."""
     async with app.run_test(size=(120, 40), message_hook=hook) as pilot:
         await pilot.press("f5")
         await wait_for(pilot, lambda: iterations() > 3, timeout=60, what="solve")
@@ -121,15 +153,7 @@ async def test_keys_are_handled_within_100_ms_median_during_a_solve(slow_session
         still_iterating = iterations()
         await pilot.press("f6")
         await app.workers.wait_for_complete()
-    print([round(1e3 * d) for d in delays])
-    worst, median = max(delays), sorted(delays)[len(delays) // 2]
-    print(
-        f"\nkey-to-effect while solving: worst {1e3 * worst:.1f} ms, median "
-        f"{1e3 * median:.1f} ms over {len(delays)} presses ({still_iterating} iterations)"
-    )
-    assert solving, "the solve finished before the measurement ended"
-    assert median < 0.1
-    assert worst < 0.5
+    return delays, solving, still_iterating
 
 
 async def test_bad_input_at_run_time_shows_the_error_dialog(quick_session: Path) -> None:
