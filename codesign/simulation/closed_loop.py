@@ -10,7 +10,7 @@ each unit steps its tasks together (`codesign.simulation.plant.integrate_tasks`)
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -116,6 +116,10 @@ class _Job:
     """Plant start [q, v], shape (2 nv,)."""
 
 
+Member = tuple[int, int, _Job]
+"""(which result, which task, its work) of one task in a multi-result run."""
+
+
 def simulate_result(
     robot: RobotModel,
     result: SolveResult,
@@ -145,30 +149,85 @@ def simulate_result(
     Raises:
         TaskError: the tasks do not match the result, or a setting is invalid.
     """
+    reports = simulate_results(
+        robot, [result], tasks, payload_mass=payload_mass, weights=weights, settings=settings,
+        friction_smoothing=friction_smoothing, workers=workers, pool=pool,
+    )  # fmt: skip
+    assert reports[0] is not None  # no cancel check, so nothing is dropped
+    return reports[0]
+
+
+def simulate_results(
+    robot: RobotModel,
+    results: Sequence[SolveResult],
+    tasks: Sequence[TaskSpec],
+    *,
+    payload_mass: float,
+    weights: CostWeights,
+    settings: SimulationSettings | None = None,
+    friction_smoothing: float = 1.0,
+    workers: int | None = None,
+    pool: WorkerPool | None = None,
+    cancel: Callable[[], bool] | None = None,
+) -> list[SimulationReport | None]:
+    """`simulate_result` for several results of the same tasks, in one run on the workers.
+
+    A work unit's cost is mostly per step, not per task (numpy's per-call overhead on small
+    arrays, `integrate_tasks`): two workers on one result's 50 tasks took 3.61 s against 3.70 s
+    for one (10 kHz, gear-loss model, `bench/bench_simulation.py`). So the results whose
+    actuators are the same share one plant and their tasks are stepped together, and the plants
+    are spread over the workers before any plant's tasks are split (`_units`). Every task gets
+    the same operations as when simulated alone.
+
+    Returns one report per result, in order; None for a result whose units were dropped by
+    `cancel` (polled between units). Each report's wall time is that of the whole run.
+    """
     started = time.perf_counter()
     settings = settings or SimulationSettings()
-    if len(tasks) != len(result.tasks) or not tasks:
-        raise TaskError(
-            f"{len(tasks)} tasks given for a result with {len(result.tasks)} trajectories",
-            hint="pass the task list the result was solved for",
-        )
-    plant = build_plant(
-        robot, result.actuators, payload_mass, weights, settings, friction_smoothing
-    )
-    jobs = [
-        _Job(plant, trajectory, np.asarray(task.target, dtype=float), _start(trajectory))
-        for trajectory, task in zip(result.tasks, tasks, strict=True)
-    ]
-    chunks = _chunks(len(jobs), [job.trajectory.duration for job in jobs], pool, workers)
+    for result in results:
+        if len(tasks) != len(result.tasks) or not tasks:
+            raise TaskError(
+                f"{len(tasks)} tasks given for a result with {len(result.tasks)} trajectories",
+                hint="pass the task list the result was solved for",
+            )
+    plants: dict[tuple[ActuatorParameters, ...], Plant] = {}
+    groups: dict[tuple[ActuatorParameters, ...], list[Member]] = {}
+    for which, result in enumerate(results):
+        key = tuple(result.actuators)
+        if key not in plants:
+            plants[key] = build_plant(
+                robot, result.actuators, payload_mass, weights, settings, friction_smoothing
+            )
+        for index, (trajectory, task) in enumerate(zip(result.tasks, tasks, strict=True)):
+            target = np.asarray(task.target, dtype=float)
+            job = _Job(plants[key], trajectory, target, _start(trajectory))
+            groups.setdefault(key, []).append((which, index, job))
+    workers_at_hand = pool.workers if pool is not None else (workers or default_workers())
+    unit_jobs = _units(list(groups.values()), workers_at_hand)
     outcomes = run_units(
-        _run_jobs, [(tuple(jobs[i] for i in chunk),) for chunk in chunks], workers=workers,
-        pool=pool,
+        _run_jobs, [(tuple(job for _, _, job in unit),) for unit in unit_jobs],
+        workers=workers, pool=pool, cancel=cancel,
     )  # fmt: skip
-    by_task: list[TaskSimulation | None] = [None] * len(jobs)
-    for chunk, simulated in zip(chunks, outcomes, strict=True):
-        for index, simulation in zip(chunk, simulated or (), strict=False):
-            by_task[index] = simulation
-    simulations = tuple(sim for sim in by_task if sim is not None)
+    by_result: list[list[TaskSimulation | None]] = [[None] * len(tasks) for _ in results]
+    dropped = set()
+    for unit, simulated in zip(unit_jobs, outcomes, strict=True):
+        if simulated is None:
+            dropped.update(which for which, _, _ in unit)
+            continue
+        for (which, index, _), simulation in zip(unit, simulated, strict=True):
+            by_result[which][index] = simulation
+    wall = time.perf_counter() - started
+    return [
+        None if which in dropped else _report(by_result[which], settings, wall)
+        for which in range(len(results))
+    ]
+
+
+def _report(
+    simulated: Sequence[TaskSimulation | None], settings: SimulationSettings, wall: float
+) -> SimulationReport:
+    """One result's report from its tasks' simulations."""
+    simulations = tuple(sim for sim in simulated if sim is not None)
     energy = [sim.energy_rel_error for sim in simulations]
     cost = [sim.cost_rel_error for sim in simulations]
     return SimulationReport(
@@ -177,7 +236,7 @@ def simulate_result(
         energy_rel_error_max=float(np.max(energy)),
         cost_rel_error_median=float(np.median(cost)),
         cost_rel_error_max=float(np.max(cost)),
-        wall_time=time.perf_counter() - started,
+        wall_time=wall,
         settings=settings,
     )
 
@@ -246,15 +305,29 @@ def _run_jobs(jobs: tuple[_Job, ...]) -> list[TaskSimulation]:
     ]
 
 
-def _chunks(
-    count: int, durations: Sequence[float], pool: WorkerPool | None, workers: int | None
-) -> list[list[int]]:
-    """Task indices split into one work unit per worker, of about equal simulated time
+def _units(groups: list[list[Member]], workers: int) -> list[list[Member]]:
+    """Work units of one plant each, longest first (the pool hands them out in order).
+
+    A unit costs about 0.44 ms per step whatever its tasks, and 6 us per task and step more
+    (arm3, gear-loss model: 25 tasks at 10 kHz 2.96 s, 50 tasks 3.70 s, in one process), so
+    a plant is split between workers only when there are workers to spare: for the simulate
+    stage's three results on two plants, 2 units took 6.4 s and 6 units 9.0 s, against 11.7 s
+    for the results one after the other (50 tasks each, 2 workers).
+    """
+    per_plant = max(1, workers // len(groups))
+    units = []
+    for members in groups:
+        durations = [job.trajectory.duration for _, _, job in members]
+        units.extend([members[i] for i in chunk] for chunk in _chunks(durations, per_plant))
+    return sorted(units, key=lambda unit: -sum(job.trajectory.duration for _, _, job in unit))
+
+
+def _chunks(durations: Sequence[float], units: int) -> list[list[int]]:
+    """Indices into `durations` split into at most `units` chunks of about equal simulated time
     (longest first, dealt out back and forth)."""
-    units = pool.workers if pool is not None else (workers or default_workers())
-    units = max(1, min(units, count))
+    units = max(1, min(units, len(durations)))
     chunks: list[list[int]] = [[] for _ in range(units)]
-    longest_first = sorted(range(count), key=lambda i: -durations[i])
+    longest_first = sorted(range(len(durations)), key=lambda i: -durations[i])
     for rank, index in enumerate(longest_first):
         lap, seat = divmod(rank, units)
         chunks[seat if lap % 2 == 0 else units - 1 - seat].append(index)
@@ -319,5 +392,6 @@ __all__ = [
     "TaskSimulation",
     "plant_model",
     "simulate_result",
+    "simulate_results",
     "simulate_trajectory",
 ]

@@ -17,7 +17,7 @@ from codesign.selection.bom import bom_csv
 from codesign.selection.candidates import SelectionResult
 from codesign.selection.ranking import select_components
 from codesign.selection.reoptimise import FixedDesign, optimise_fixed_designs
-from codesign.simulation.closed_loop import simulate_result
+from codesign.simulation.closed_loop import simulate_results
 from codesign.solvers.fatrop.builder import StageCodesign
 from codesign.studies.compare import CASE_TITLES, Case, compare_cases
 from codesign.studies.multistart import multistart_codesign
@@ -205,21 +205,26 @@ def simulate_stage(run: RunState) -> StageOutcome:
     sources = _simulation_sources(run)
     if not sources:
         return StageOutcome.skipped("no usable trajectories to simulate")
-    inputs, checks, iterations = run.inputs, [], 0
-    for label, result in sources:
-        if run.cancelled():
+    inputs = run.inputs
+    fine = "selected parts, fine"
+    iterations = sum(result.iterations for label, result in sources if label.startswith(fine))
+    if run.cancelled():
+        return StageOutcome(StageStatus.CANCELLED, iterations, {"checks": []})
+    reports = simulate_results(
+        inputs.robot,
+        [result for _, result in sources],
+        inputs.tasks,
+        payload_mass=inputs.setup.payload_mass,
+        weights=inputs.setup.weights,
+        settings=inputs.simulation,
+        friction_smoothing=inputs.setup.transcription.friction_smoothing,
+        pool=run.pool,
+        cancel=run.cancelled,
+    )
+    checks = []
+    for (label, result), report in zip(sources, reports, strict=True):
+        if report is None:
             return StageOutcome(StageStatus.CANCELLED, iterations, {"checks": checks})
-        iterations += result.iterations if label.startswith("selected parts, fine") else 0
-        report = simulate_result(
-            inputs.robot,
-            result,
-            inputs.tasks,
-            payload_mass=inputs.setup.payload_mass,
-            weights=inputs.setup.weights,
-            settings=inputs.simulation,
-            friction_smoothing=inputs.setup.transcription.friction_smoothing,
-            pool=run.pool,
-        )
         points = result.tasks[0].timepts.size
         checks.append({"simulated": label, **simulation_summary(report, points=points)})
         run.simulations.append((label, report))

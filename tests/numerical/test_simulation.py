@@ -24,6 +24,7 @@ from codesign.simulation.closed_loop import (
     SimulationSettings,
     plant_model,
     simulate_result,
+    simulate_results,
     simulate_trajectory,
 )
 from codesign.simulation.plant import build_plant, integrate_tasks, step_references
@@ -265,6 +266,45 @@ def test_workers_give_identical_numbers(
         assert one.max_tracking_error == two.max_tracking_error
         np.testing.assert_array_equal(one.q, two.q)
         np.testing.assert_array_equal(one.tau_m, two.tau_m)
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_results_simulated_together_match_each_simulated_alone(
+    arm3: RobotModel,
+    tasks: tuple[TaskSpec, ...],
+    solved: SolveResult,
+    lossy_actuators: list[ActuatorParameters],
+    workers: int,
+) -> None:
+    """Several results in one `simulate_results` run (two sharing a plant, one on its own plant)
+    give each result's lone `simulate_result` numbers, bit for bit, in their order."""
+    lossy = dataclasses.replace(solved, actuators=tuple(lossy_actuators))
+    results = [solved, lossy, solved]
+    together = simulate_results(
+        arm3, results, tasks, payload_mass=PAYLOAD, weights=WEIGHTS, workers=workers
+    )
+    for result, report in zip(results, together, strict=True):
+        alone = simulate_result(
+            arm3, result, tasks, payload_mass=PAYLOAD, weights=WEIGHTS, workers=1
+        )
+        assert report is not None and len(report.tasks) == len(tasks)
+        assert report.energy_rel_error_max == alone.energy_rel_error_max
+        for mine, theirs in zip(report.tasks, alone.tasks, strict=True):
+            assert mine.name == theirs.name and mine.energy == theirs.energy
+            np.testing.assert_array_equal(mine.q, theirs.q)
+            np.testing.assert_array_equal(mine.tau_m, theirs.tau_m)
+    assert together[0].tasks[0].energy != together[1].tasks[0].energy  # two plants really
+
+
+def test_cancelled_results_are_none(
+    arm3: RobotModel, tasks: tuple[TaskSpec, ...], solved: SolveResult
+) -> None:
+    """A cancel drops the results whose units did not run: None, never a partial report."""
+    reports = simulate_results(
+        arm3, [solved, solved], tasks, payload_mass=PAYLOAD, weights=WEIGHTS, workers=1,
+        cancel=lambda: True,
+    )  # fmt: skip
+    assert reports == [None, None]
 
 
 def test_bad_input_is_an_error(
