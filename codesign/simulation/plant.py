@@ -10,9 +10,9 @@ integrated with semi-implicit Euler (``v += dt a``, then ``q += dt v``) at ``dt 
 With a load-dependent gear loss (the `efficiency` friction model) the drive equation is the
 optimiser's, ``N tau_m - N tau_f(N qd) = N^2 I qdd + G(D(q) qdd + C qd + tau_g)``
 (`codesign.model.actuation.gear_output_drive`), implicit in qdd because the loss depends on the
-torque the gear transmits. Each step solves it by Newton's method from the lossless
-acceleration (ABA) with Jacobian ``N^2 I + diag(G') D(q)`` (`_gear_loss_accelerations`), to a
-residual below `GEAR_LOSS_TOLERANCE`.
+torque the gear transmits. Each step solves it by Newton's method, from the step before's
+acceleration (the first step from the lossless one), with Jacobian ``N^2 I + diag(G') D(q)``
+(`_gear_loss_accelerations`), to a residual below `GEAR_LOSS_TOLERANCE`.
 
 The references follow the transcription's zero-order hold: on interval k, ``[t_k, t_k+1)``, the
 feed-forward motor torque is ``tau_m,k`` and the reference acceleration ``a_k``. ``v_ref`` and
@@ -36,6 +36,7 @@ at high speed the back-EMF leaves no headroom for the current limit).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass, fields
 
@@ -73,7 +74,7 @@ __all__ = [
 GEAR_LOSS_TOLERANCE = 1e-9
 """Joint torque residual, N m, at which the implicit gear-loss step stops iterating."""
 GEAR_LOSS_ITERATIONS = 8
-"""Most Newton iterations per step (two are typical at 10 kHz)."""
+"""Most Newton iterations per step (one is typical at 10 kHz from the step before)."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -220,6 +221,7 @@ def integrate_tasks(
     low_peak, low_stall = -peak, -stall
     data, aba, smoothing = model.createData(), pin.aba, plant.friction_smoothing
     tau, w, bound, scratch = (np.empty((count, nv)) for _ in range(4))
+    previous = np.empty((count, nv))  # each task's last acceleration: the next Newton start
     running = np.searchsorted(-steps, -np.arange(1, steps[0] + 1), side="right")
     for i, n in enumerate(running, start=1):
         qn, vn, t, wn, b, sn, h = q[:n], v[:n], tau[:n], w[:n], bound[:n], scratch[:n], dt[:n]
@@ -241,7 +243,9 @@ def integrate_tasks(
         np.subtract(t, friction_torque(drive, wn, smoothing), out=sn)
         sn *= ratio
         if plant.gear_loss:  # the implicit step: each task gets the Newton steps it gets alone
-            acceleration = _gear_loss_accelerations(plant, data, qn, vn, wn, sn)
+            start = previous[:n] if i > 1 else None
+            acceleration = _gear_loss_accelerations(plant, data, qn, vn, wn, sn, start)
+            previous[:n] = acceleration
         else:
             acceleration = np.array([aba(model, data, q[j], v[j], sn[j]) for j in range(n)])
         np.multiply(acceleration, h, out=sn)
@@ -288,6 +292,13 @@ def reference_inverse_dynamics(
     return torque
 
 
+@functools.cache
+def _lower_triangle(size: int) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
+    """Row and column indices below the diagonal of a size x size matrix (once per size: the
+    call costs as much as the step's symmetrisation)."""
+    return np.tril_indices(size, -1)
+
+
 def _gear_loss_accelerations(
     plant: Plant,
     data: pin.Data,
@@ -295,27 +306,37 @@ def _gear_loss_accelerations(
     v: FloatArray,
     motor_speed: FloatArray,
     drive_torque: FloatArray,
+    start: FloatArray | None = None,
 ) -> FloatArray:
     """qdd of every task (rows), solving ``N^2 I qdd + G(D qdd + h) = drive_torque`` by Newton.
 
     `drive_torque` is N (tau_m - tau_f), joint side, N m; h = C qd + tau_g; G and G' per joint
-    from `gear_output_drive`. Starts from the lossless solution. Pinocchio runs task by
-    task; the Newton iterations run on all tasks at once, each task leaving as soon as its own
-    residual is below `GEAR_LOSS_TOLERANCE`, so it gets the same steps as when stepped alone.
-    Task by task in Python this step cost about 100 times the lossless one (215 us against
-    2.3 us per task and step, arm3), most of it numpy's per-call overhead on 3-vectors.
+    from `gear_output_drive`. Starts from `start` (each task's acceleration of the step before:
+    at 10 kHz it is close, so most steps need one iteration) or, without it, from the lossless
+    solution. Pinocchio runs task by task; the Newton iterations run on all tasks at once, each
+    task leaving as soon as its own residual is below `GEAR_LOSS_TOLERANCE`, so it gets the
+    same steps as when stepped alone. Task by task in Python this step cost about 100 times the
+    lossless one (215 us against 2.3 us per task and step, arm3), most of it numpy's per-call
+    overhead on 3-vectors. Started from the step before instead of the lossless solution, a
+    step takes 2.0 linear solves instead of 3.8 (50 tasks at 10 kHz: 4.0 -> 3.0 s of CPU,
+    `bench/bench_simulation.py --friction-model efficiency`, load 1.4), the energies moving by
+    at most 5e-11 relative.
     """
     model, drive, smoothing = plant.model, plant.drive, plant.friction_smoothing
     armature, count = model.armature, q.shape[0]
     inertia = np.array([pin.crba(model, data, q[j]).copy() for j in range(count)])
     # crba fills the upper triangle and adds the armature (N^2 I): symmetrised, that is the
     # lossless drive's mass matrix; less the armature, the rigid body's D.
-    inertia = np.triu(inertia) + np.swapaxes(np.triu(inertia, 1), 1, 2)
+    rows, cols = _lower_triangle(model.nv)
+    inertia[:, rows, cols] = inertia[:, cols, rows]
     bias = np.array([pin.nle(model, data, q[j], v[j]).copy() for j in range(count)])
-    # The lossless solution, as ABA would give it, from the two terms already at hand (one
-    # Pinocchio call per task and step fewer: 4.16 -> 3.72 s of CPU for 50 tasks at 10 kHz).
-    acceleration = np.linalg.solve(inertia, (drive_torque - bias)[:, :, None])[:, :, 0]
-    inertia -= np.diag(armature)
+    if start is None:
+        # The lossless solution, as ABA would give it, from the two terms already at hand.
+        acceleration = np.linalg.solve(inertia, (drive_torque - bias)[:, :, None])[:, :, 0]
+    else:
+        acceleration = start.copy()
+    reflected = np.diag(armature)
+    inertia -= reflected
     active = np.arange(count)
     for _ in range(GEAR_LOSS_ITERATIONS):
         output = (inertia[active] * acceleration[active, None, :]).sum(axis=2) + bias[active]
@@ -335,6 +356,6 @@ def _gear_loss_accelerations(
             residual[going],
         )
         slope = gear_output_drive_slope(drive, output, speed, smoothing)
-        jacobian = np.diag(armature) + slope[:, :, None] * inertia[active]
+        jacobian = reflected + slope[:, :, None] * inertia[active]
         acceleration[active] -= np.linalg.solve(jacobian, residual[:, :, None])[:, :, 0]
     return acceleration
