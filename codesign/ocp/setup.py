@@ -40,8 +40,11 @@ class SolverOptions:
     (`bench/bench_codesign.py --tasks 50 --threads 1|2`, 2-core machine, load ~2)."""
     codesign_solver: str = "fatrop"
     """Solver of the co-design NLP: "fatrop" (the stage chain, `codesign.solvers.fatrop.builder`)
-    or "ipopt" (one sparse NLP, `codesign.solvers.ipopt.builder`). Fixed-design solves always use
-    IPOPT."""
+    or "ipopt" (one sparse NLP, `codesign.solvers.ipopt.builder`)."""
+    fixed_design_solver: str = "fatrop"
+    """Solver of the trajectory optimisations with the actuators fixed (Table I case 2,
+    selection, the finer-grid check): "fatrop" (the stage chain without the design,
+    `codesign.solvers.fatrop.fixed`) or "ipopt" (`NlpBuilder` with `fixed_actuators`)."""
     extra: tuple[tuple[str, object], ...] = field(default_factory=tuple)
 
     def ipopt_options(self) -> dict[str, object]:

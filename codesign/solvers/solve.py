@@ -36,6 +36,7 @@ from codesign.ocp.setup import (
     SolverOptions,
 )
 from codesign.solvers.fatrop.builder import StageCodesign
+from codesign.solvers.fatrop.fixed import StageTrajectories
 from codesign.solvers.ipopt.builder import NlpBuilder
 
 __all__ = [
@@ -82,9 +83,17 @@ def solve_codesign(
         fatrop = chain.solve(guess_actuators, start, warm_start, on_iteration, cancel)
         if fatrop.status is not SolveStatus.FAILED:
             return fatrop
-        _refuse_unsupported_option(fatrop)
     nlp = NlpBuilder(robot, checked, setup, actuation=actuation, bounds=bounds)
-    result = nlp.solve(guess_actuators, start, warm_start, on_iteration, cancel)
+    return _on_ipopt(
+        fatrop, lambda: nlp.solve(guess_actuators, start, warm_start, on_iteration, cancel)
+    )
+
+
+def _on_ipopt(fatrop: SolveResult | None, solve: Callable[[], SolveResult]) -> SolveResult:
+    """IPOPT's `solve()`, noting in its warnings the fatrop failure it stands in for (if any)."""
+    if fatrop is not None:
+        _refuse_unsupported_option(fatrop)
+    result = solve()
     if fatrop is None:
         return result
     note = f"fatrop stopped with {fatrop.return_code}; solved again with IPOPT"
@@ -135,8 +144,9 @@ def optimise_trajectories(
     progress = on_progress or (lambda done, total: None)
     if not setup.solver.decompose_tasks or len(checked) == 1:
         progress(0, 1)
-        nlp = NlpBuilder(robot, checked, setup, fixed_actuators=actuators, ratings=ratings)
-        result = nlp.solve(list(actuators), design, warm_start, on_iteration, cancel)
+        result = _fixed_design(
+            robot, checked, setup, actuators, ratings, design, warm_start, on_iteration, cancel
+        )
         progress(1, 1)
         return result
     started = time.perf_counter()
@@ -147,11 +157,39 @@ def optimise_trajectories(
         if cancel is not None and cancel() and parts:
             break
         part_start = _task_slice(warm_start, index, len(checked))
-        nlp = NlpBuilder(robot, (task,), setup, fixed_actuators=actuators, ratings=ratings)
-        parts.append(nlp.solve(list(actuators), design, part_start, relay, cancel))
+        parts.append(
+            _fixed_design(
+                robot, (task,), setup, actuators, ratings, design, part_start, relay, cancel
+            )
+        )
         relay.advance(parts[-1].iterations)
         progress(len(parts), len(checked))
     return combine_task_results(parts, checked, time.perf_counter() - started)
+
+
+def _fixed_design(
+    robot: RobotModel,
+    tasks: tuple[TaskSpec, ...],
+    setup: ProblemSetup,
+    actuators: Sequence[ActuatorParameters],
+    ratings: Sequence[DriveRatings] | None,
+    design: Design | None,
+    warm_start: SolveResult | None,
+    on_iteration: IterationCallback | None,
+    cancel: CancelCheck | None,
+) -> SolveResult:
+    """One fixed-design NLP on `setup.solver.fixed_design_solver`; a fatrop failure (not a
+    cancel, not the iteration limit) is solved again on IPOPT, as in `solve_codesign`."""
+    fatrop = None
+    if setup.solver.fixed_design_solver == "fatrop":
+        chain = StageTrajectories(robot, tasks, setup, actuators, ratings)
+        fatrop = chain.solve(list(actuators), design, warm_start, on_iteration, cancel)
+        if fatrop.status is not SolveStatus.FAILED:
+            return fatrop
+    nlp = NlpBuilder(robot, tasks, setup, fixed_actuators=actuators, ratings=ratings)
+    return _on_ipopt(
+        fatrop, lambda: nlp.solve(list(actuators), design, warm_start, on_iteration, cancel)
+    )
 
 
 def without_gearhead_law(

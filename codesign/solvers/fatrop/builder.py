@@ -11,11 +11,12 @@ description onto the stage chain and reads fatrop's statistics.
 
 from __future__ import annotations
 
+from abc import abstractmethod
 from collections.abc import Sequence
 from contextlib import AbstractContextManager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import casadi as ca
 import numpy as np
@@ -104,44 +105,42 @@ def motion_scales(description: ProblemDescription) -> tuple[Vector, Vector]:
     return MOTION_SCALE_FACTOR * v, MOTION_SCALE_FACTOR * a
 
 
-class StageCodesign(SolveTemplate[_Compiled]):
-    """The co-design NLP of one set of tasks as a stage chain."""
+class StageChain(SolveTemplate[_Compiled]):
+    """A stage chain solved by fatrop: what the co-design and the fixed-design chains share.
 
-    cache = SolverCache[_Compiled](CACHE_SIZE)
+    Subclasses give the stage functions, the parameter vector and what the state carries
+    after T (`StageLayout.carried`): its start, scale and bounds.
+    """
+
     layout: StageLayout
-    actuation: ParametricActuation
+    sources: ClassVar[tuple[Path, ...]] = ASSEMBLY_SOURCES
+    """The modules whose code shapes a built solver (its saved file is keyed on them)."""
 
-    def __init__(
-        self,
-        robot: RobotModel,
-        tasks: tuple[TaskSpec, ...],
-        setup: ProblemSetup,
-        actuation: ParametricActuation,
-        bounds: DesignBounds,
-    ) -> None:
-        layout = StageLayout(
-            robot.nv,
-            len(tasks),
-            setup.transcription.points,
-            setup.solver.stage_intervals,
-            limited=int(robot.limited_joints.size),
-        )
-        super().__init__(robot, tasks, setup, layout, actuation=actuation, bounds=bounds)
+    # -- what a chain defines -------------------------------------------------------------------
 
-    # -- compilation ----------------------------------------------------------------------------
-
+    @abstractmethod
     def stage_kinds(self) -> StageKinds:
         """The stage functions this layout needs, before compilation."""
-        transcription = self.setup.transcription
-        lengths = sorted(set(self.layout.segments), reverse=True)
-        return StageKinds(
-            tuple(
-                (steps, interval_stage(self.robot, self.actuation, transcription, steps))
-                for steps in lengths
-            ),
-            boundary_stage(self.robot),
-            final_stage(self.robot),
-        )
+
+    @abstractmethod
+    def parameters(
+        self,
+        nlp: StageNlp,
+        description: ProblemDescription,
+        scale: Vector,
+        objective_scale: float = 1.0,
+    ) -> Vector:
+        """The parameter vector p of one solve."""
+
+    @abstractmethod
+    def start_carried(
+        self, x0: Vector, scale: Vector, description: ProblemDescription, task: int
+    ) -> None:
+        """Fill one task's carried entries of x0 and their scales."""
+
+    @abstractmethod
+    def bound_carried(self, lower: Vector, upper: Vector, description: ProblemDescription) -> None:
+        """Bound the carried entries (and tighten anything else the chain needs)."""
 
     def needs_compiling(self) -> bool:
         """Whether the next solve will compile C code (seconds; once per robot and machine)."""
@@ -192,7 +191,7 @@ class StageCodesign(SolveTemplate[_Compiled]):
         key = None
         if probe.hooks is not None and library is not None:
             parts = [library, probe.hooks.library, self.layout, self.setup.solver, options]
-            key = saved.solver_key(parts, ASSEMBLY_SOURCES)
+            key = saved.solver_key(parts, self.sources)
             solver = saved.load(key)
             if solver is not None:
                 return solver
@@ -222,7 +221,7 @@ class StageCodesign(SolveTemplate[_Compiled]):
     ) -> NumericProblem:
         x0, scale = self.start_point(description)
         lbx, ubx = self.variable_bounds(description)
-        parameters = stage_parameters(compiled.nlp, description, scale)
+        parameters = self.parameters(compiled.nlp, description, scale)
         # IPOPT scales the objective so its largest gradient entry at the start is at most 100
         # (nlp_scaling_max_gradient); fatrop does not, and at w_t = 1e4 its unscaled dual
         # infeasibility stalled at 2e-4 against tol 1e-6 for 2700 iterations. Same rule here,
@@ -230,7 +229,7 @@ class StageCodesign(SolveTemplate[_Compiled]):
         gradient = np.asarray(compiled.gradient(x0 / scale, parameters)).ravel()
         objective_scale = min(1.0, MAX_START_GRADIENT / max(np.abs(gradient).max(), 1e-300))
         if objective_scale < 1.0:
-            parameters = stage_parameters(compiled.nlp, description, scale, objective_scale)
+            parameters = self.parameters(compiled.nlp, description, scale, objective_scale)
         return NumericProblem(
             x0=x0 / scale,
             lbx=lbx / scale,
@@ -249,17 +248,18 @@ class StageCodesign(SolveTemplate[_Compiled]):
         for i, task in enumerate(description.tasks):
             q, v, a, _, duration = task.guess
             x0[lay.q(i)], x0[lay.v(i)], x0[lay.a(i)] = q[nodes], v[nodes], a
-            x0[lay.duration(i)], x0[lay.design(i)] = duration, description.design_guess
+            x0[lay.duration(i)] = duration
             scale[lay.v(i)], scale[lay.a(i)] = v_scale, a_scale
             scale[lay.duration(i)] = description.duration_scale
-            scale[lay.design(i)] = description.design_scale
+            self.start_carried(x0, scale, description, i)
             if i > 0:
                 x0[lay.next_duration(i - 1)] = duration
                 scale[lay.next_duration(i - 1)] = description.duration_scale
         return x0, scale
 
     def variable_bounds(self, description: ProblemDescription) -> tuple[Vector, Vector]:
-        """Joint limits at stage nodes; T and gamma bounded once (their copies are chained)."""
+        """Joint limits at stage nodes; T bounded once (its copies are chained), the carried
+        block as the chain says."""
         lay = self.layout
         lower, upper = np.full(lay.size, -np.inf), np.full(lay.size, np.inf)
         low_t, high_t = description.duration_bounds
@@ -269,14 +269,13 @@ class StageCodesign(SolveTemplate[_Compiled]):
             lower[lay.v(i)], upper[lay.v(i)] = task.v_lower[nodes], task.v_upper[nodes]
             if i == 0:
                 lower[lay.duration(0)[0]], upper[lay.duration(0)[0]] = low_t, high_t
-                lower[lay.design(0)[0]] = description.design_lower
-                upper[lay.design(0)[0]] = description.design_upper
             else:
                 # The jump from the previous task fixes the start; a bound too would repeat it.
                 for first in (lay.q(i)[0], lay.v(i)[0]):
                     lower[first], upper[first] = -np.inf, np.inf
                 nxt = lay.next_duration(i - 1)
                 lower[nxt], upper[nxt] = low_t, high_t
+        self.bound_carried(lower, upper, description)
         return lower, upper
 
     # -- the solver call ------------------------------------------------------------------------
@@ -294,7 +293,7 @@ class StageCodesign(SolveTemplate[_Compiled]):
         self, error: RuntimeError, compiled: _Compiled, numeric: NumericProblem
     ) -> tuple[dict[str, Any], dict[str, Any]]:
         """A cancel unwinds through the gate (the last iterate returns); else a failed result,
-        which `solve_codesign` hands to IPOPT."""
+        which the caller hands to IPOPT."""
         if isinstance(error, StartFailure):
             return {"x": numeric.x0}, {"error": str(error), "iter_count": 0}
         if compiled.monitor.stopping and compiled.probe.last_x is not None:
@@ -314,9 +313,6 @@ class StageCodesign(SolveTemplate[_Compiled]):
         )
 
     # -- reading the solution -------------------------------------------------------------------
-
-    def design_vector(self, x: Vector) -> Vector:
-        return x[self.layout.design(0)[0]]
 
     def task_arrays(
         self, x: Vector, task: int, actuators: Sequence[ActuatorParameters]
@@ -350,3 +346,63 @@ class StageCodesign(SolveTemplate[_Compiled]):
             self.setup.transcription.friction_smoothing,
         )
         return q, v, a.copy(), tau, duration
+
+
+class StageCodesign(StageChain):
+    """The co-design NLP of one set of tasks as a stage chain (the state carries gamma)."""
+
+    cache = SolverCache[_Compiled](CACHE_SIZE)
+    actuation: ParametricActuation
+
+    def __init__(
+        self,
+        robot: RobotModel,
+        tasks: tuple[TaskSpec, ...],
+        setup: ProblemSetup,
+        actuation: ParametricActuation,
+        bounds: DesignBounds,
+    ) -> None:
+        layout = StageLayout(
+            robot.nv,
+            len(tasks),
+            setup.transcription.points,
+            setup.solver.stage_intervals,
+            limited=int(robot.limited_joints.size),
+        )
+        super().__init__(robot, tasks, setup, layout, actuation=actuation, bounds=bounds)
+
+    def stage_kinds(self) -> StageKinds:
+        transcription = self.setup.transcription
+        lengths = sorted(set(self.layout.segments), reverse=True)
+        return StageKinds(
+            tuple(
+                (steps, interval_stage(self.robot, self.actuation, transcription, steps))
+                for steps in lengths
+            ),
+            boundary_stage(self.robot),
+            final_stage(self.robot),
+        )
+
+    def parameters(
+        self,
+        nlp: StageNlp,
+        description: ProblemDescription,
+        scale: Vector,
+        objective_scale: float = 1.0,
+    ) -> Vector:
+        return stage_parameters(nlp, description, scale, objective_scale)
+
+    def start_carried(
+        self, x0: Vector, scale: Vector, description: ProblemDescription, task: int
+    ) -> None:
+        """Every stage's design copy starts at the design guess."""
+        x0[self.layout.design(task)] = description.design_guess
+        scale[self.layout.design(task)] = description.design_scale
+
+    def bound_carried(self, lower: Vector, upper: Vector, description: ProblemDescription) -> None:
+        """gamma bounded once, at the first stage (its copies are chained)."""
+        lower[self.layout.design(0)[0]] = description.design_lower
+        upper[self.layout.design(0)[0]] = description.design_upper
+
+    def design_vector(self, x: Vector) -> Vector:
+        return x[self.layout.design(0)[0]]

@@ -1,7 +1,9 @@
 """The multi-task co-design as one chain of OCP stages, in the order fatrop needs.
 
-The state of every stage is x = (q, v, T, gamma): T the task's final time and gamma the design,
-both carried along unchanged. A task's N_p - 1 collocation intervals are grouped into *interval*
+The state of every stage is x = (q, v, T, c): T the task's final time, carried along unchanged,
+and c what else the chain carries: in co-design the design gamma (2 nv, unchanged from stage to
+stage), with the actuators fixed the running sums of a rated solve's RMS rows (nv, or none;
+`codesign.solvers.fatrop.fixed`). A task's N_p - 1 collocation intervals are grouped into *interval*
 stages of `steps` intervals each (the last may be shorter); their controls are the accelerations
 of those intervals, and their dynamics are that many semi-implicit Euler steps. The motor
 torques are not variables: inverse dynamics gives them from (q, v, a), which is what the
@@ -42,11 +44,18 @@ class StageLayout:
     """Collocation intervals per interval stage."""
     limited: int | None = None
     """Joints with position limits (bound rows at inner nodes); None = all nv."""
+    carried: int | None = None
+    """Size of the state's block after T; None = the design gamma's 2 nv."""
+
+    @property
+    def carried_size(self) -> int:
+        """Entries of the state after T."""
+        return 2 * self.nv if self.carried is None else self.carried
 
     @property
     def nx(self) -> int:
-        """State size: q, v (nv each), T, gamma (2 nv)."""
-        return 4 * self.nv + 1
+        """State size: q, v (nv each), T, then the carried block (gamma: 2 nv)."""
+        return 2 * self.nv + 1 + self.carried_size
 
     @cached_property
     def segments(self) -> tuple[int, ...]:
@@ -194,8 +203,9 @@ class StageLayout:
         return self._state_slots(task, 2 * self.nv, 1)[:, 0]
 
     def design(self, task: int = 0) -> IntArray:
-        """Indices of the design copies of one task's stages, shape (stages, 2 nv)."""
-        return self._state_slots(task, 2 * self.nv + 1, 2 * self.nv)
+        """Indices of the carried block (the design copies) of one task's stages, shape
+        (stages, carried_size)."""
+        return self._state_slots(task, 2 * self.nv + 1, self.carried_size)
 
     def a(self, task: int) -> IntArray:
         """Indices of one task's accelerations, interval after interval, shape (N_p - 1, nv)."""

@@ -23,12 +23,19 @@ Vector = npt.NDArray[np.float64]
 
 
 def stage_parameters(
-    nlp: StageNlp, description: ProblemDescription, scale: Vector, objective_scale: float = 1.0
+    nlp: StageNlp,
+    description: ProblemDescription,
+    scale: Vector,
+    objective_scale: float = 1.0,
+    interval_tail: Vector | None = None,
 ) -> Vector:
     """p for `nlp`, given the per-variable scales (in the order of `nlp.groups`).
 
-    `objective_scale` multiplies every task weight, i.e. the whole objective.
+    `objective_scale` multiplies every task weight, i.e. the whole objective; `interval_tail`
+    ends every interval stage's parameters (the fixed-design chain's actuators and ratings,
+    `codesign.solvers.fatrop.fixed_stages`).
     """
+    tail = np.zeros(0) if interval_tail is None else np.asarray(interval_tail, dtype=float)
     lay = nlp.layout
     task_weight = objective_scale * description.weights
     tails = np.array(
@@ -60,6 +67,7 @@ def stage_parameters(
                 task_weight[task_of][None, :],
                 np.full((1, count), description.payload_mass),
                 np.full((1, count), 1.0 / (lay.points - 1)),
+                np.tile(tail[:, None], (1, count)),
             ]
             matrices.append(np.vstack(rows))
     return nlp.pack_parameters(matrices)

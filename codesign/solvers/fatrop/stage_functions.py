@@ -18,10 +18,12 @@ Parameter vectors, per stage:
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import casadi as ca
 
+from codesign.model.actuation import ActuatorParameters
 from codesign.model.design import ParametricActuation
 from codesign.model.dynamics import payload_position_expression
 from codesign.model.robot import RobotModel
@@ -48,22 +50,27 @@ class StageFunctions:
     parameters: int
 
 
-def interval_parameters(nv: int, steps: int) -> int:
-    """Length of the parameter vector of an interval stage of `steps` intervals."""
-    return 2 * (4 * nv + 1) + steps * nv + 3
+def interval_parameters(nv: int, steps: int, nx: int | None = None) -> int:
+    """Length of the parameter vector of an interval stage of `steps` intervals (state size
+    `nx`, None: the co-design's 4 nv + 1)."""
+    return 2 * _state_size(nv, nx) + steps * nv + 3
 
 
-def boundary_parameters(nv: int) -> int:
+def boundary_parameters(nv: int, nx: int | None = None) -> int:
     """Length of a boundary stage's parameter vector."""
-    return 2 * (4 * nv + 1) + 2 * nv + 6
+    return 2 * _state_size(nv, nx) + 2 * nv + 6
 
 
-def final_parameters(nv: int) -> int:
+def final_parameters(nv: int, nx: int | None = None) -> int:
     """Length of the final stage's parameter vector."""
-    return 4 * nv + 1 + 6
+    return _state_size(nv, nx) + 6
 
 
-def _stage(name: str, x: ca.SX, u: ca.SX, par: ca.SX, rows: ca.SX, cost: ca.SX) -> StageFunctions:
+def _state_size(nv: int, nx: int | None) -> int:
+    return 4 * nv + 1 if nx is None else nx
+
+
+def stage_of(name: str, x: ca.SX, u: ca.SX, par: ca.SX, rows: ca.SX, cost: ca.SX) -> StageFunctions:
     xu = ca.vertcat(x, u)
     sigma, lam = ca.SX.sym("sigma"), ca.SX.sym("lam", rows.numel())
     lagrangian = sigma * cost + ca.dot(lam, rows)
@@ -89,18 +96,69 @@ def _terminal_cost(robot: RobotModel, q: ca.SX, duration: ca.SX, par_tail: ca.SX
     return weight * (w_t * duration + w_pos * ca.sumsqr(error))
 
 
+@dataclass(frozen=True, slots=True)
+class EulerSteps:
+    """What `euler_steps` gives: the end node, the rows and the cost of the intervals."""
+
+    q: ca.SX
+    v: ca.SX
+    limits: list[ca.SX]
+    """LIMIT_ROWS_PER_JOINT nv limit rows per interval."""
+    node_bounds: list[ca.SX]
+    """Per inner node: the limited joints' normalised positions, then the speed rows."""
+    energy: ca.SX
+    torques: list[ca.SX]
+    """Motor torques per interval, shape (nv,) each."""
+
+
+def euler_steps(
+    robot: RobotModel,
+    transcription: Transcription,
+    actuators: Sequence[ActuatorParameters],
+    start: tuple[ca.SX, ca.SX],
+    accelerations: ca.SX,
+    dt: ca.SX,
+    payload: ca.SX,
+    *,
+    gear_loss: bool,
+    speed_rows: Callable[[ca.SX], ca.SX] | None = None,
+) -> EulerSteps:
+    """len(accelerations) / nv semi-implicit Euler intervals from the node (q, v) = `start`.
+
+    Per interval: the motor torques by inverse dynamics, the limit rows at v_{k+1} and the
+    smoothed electrical energy; per inner node (not a variable, so its bounds are rows): q of
+    the joints with limits and `speed_rows(v)` (default v / v_max), normalised to [-1, 1].
+    """
+    n = robot.nv
+    steps = accelerations.numel() // n
+    speed_rows = speed_rows or (lambda speed: speed / ca.DM(robot.v_max))
+    q, v = start
+    ratios = ca.vertcat(*[act.gear_ratio for act in actuators])
+    limits, node_bounds, torques, energy = [], [], [], 0.0
+    for step in range(steps):
+        a = accelerations[step * n : (step + 1) * n]
+        v_next = v + dt * a
+        q_next = q + dt * v_next
+        tau = drive_torques(robot, transcription, q, v, a, actuators, payload, gear_loss=gear_loss)
+        tau = tau / ratios
+        rows, running, _ = power_terms(transcription, actuators, v_next, tau, dt)
+        limits.append(rows)
+        torques.append(tau)
+        energy += running
+        if step < steps - 1:
+            node_bounds.extend([position_bound_rows(robot, q_next), speed_rows(v_next)])
+        q, v = q_next, v_next
+    return EulerSteps(q, v, limits, node_bounds, energy, torques)
+
+
 def interval_stage(
     robot: RobotModel,
     actuation: ParametricActuation,
     transcription: Transcription,
     steps: int,
 ) -> StageFunctions:
-    """`steps` semi-implicit Euler intervals from one stage's node to the next one's.
-
-    Per interval: the motor torques by inverse dynamics, the limit rows at v_{k+1} and the
-    smoothed electrical energy; per inner node (not a variable, so its bounds are rows): q of
-    the joints with limits and v, normalised to [-1, 1] by the limits.
-    """
+    """`steps` semi-implicit Euler intervals (`euler_steps`) from one stage's node to the next
+    one's, the actuators those of the design gamma in the state."""
     n = robot.nv
     nx, nu = 4 * n + 1, steps * n
     x, u = ca.SX.sym("x", nx), ca.SX.sym("u", nu)
@@ -109,53 +167,49 @@ def interval_stage(
     weight, payload, step_fraction = par[2 * nx + nu], par[2 * nx + nu + 1], par[2 * nx + nu + 2]
     state, accelerations = x * s_x, u * s_u
     q, v, duration, gamma = state[:n], state[n : 2 * n], state[2 * n], state[2 * n + 1 :]
-    dt = duration * step_fraction
     actuators = actuation.actuators(ca.vertsplit(gamma[:n]), ca.vertsplit(gamma[n:]))
-    ratios = ca.vertcat(*[act.gear_ratio for act in actuators])
-    limits, node_bounds, energy = [], [], 0.0
-    for step in range(steps):
-        a = accelerations[step * n : (step + 1) * n]
-        v_next = v + dt * a
-        q_next = q + dt * v_next
-        tau = drive_torques(
-            robot, transcription, q, v, a, actuators, payload, gear_loss=actuation.has_gear_loss
-        )
-        tau = tau / ratios
-        rows, running, _ = power_terms(transcription, actuators, v_next, tau, dt)
-        limits.append(rows)
-        energy += running
-        if step < steps - 1:
-            node_bounds.extend([position_bound_rows(robot, q_next), v_next / ca.DM(robot.v_max)])
-        q, v = q_next, v_next
-    next_state = ca.vertcat(q, v, duration, gamma) / s_next
-    rows = ca.vertcat(-next_state, *limits, *node_bounds)
-    return _stage(f"interval{steps}", x, u, par, rows, weight * energy)
+    steps_taken = euler_steps(
+        robot,
+        transcription,
+        actuators,
+        (q, v),
+        accelerations,
+        duration * step_fraction,
+        payload,
+        gear_loss=actuation.has_gear_loss,
+    )
+    next_state = ca.vertcat(steps_taken.q, steps_taken.v, duration, gamma) / s_next
+    rows = ca.vertcat(-next_state, *steps_taken.limits, *steps_taken.node_bounds)
+    return stage_of(f"interval{steps}", x, u, par, rows, weight * steps_taken.energy)
 
 
-def boundary_stage(robot: RobotModel) -> StageFunctions:
+def boundary_stage(
+    robot: RobotModel, carried: int | None = None, prefix: str = ""
+) -> StageFunctions:
     """A task's last node: terminal cost, then the jump to the next task's start.
 
-    The control is the next task's final time, scaled like the next state's T.
+    The control is the next task's final time, scaled like the next state's T. The carried
+    block: None = the design gamma, kept; else that many running sums, reset to 0.
     """
     n = robot.nv
-    nx = 4 * n + 1
+    nx = 2 * n + 1 + (2 * n if carried is None else carried)
     x, u = ca.SX.sym("x", nx), ca.SX.sym("u", 1)
-    par = ca.SX.sym("par", boundary_parameters(n))
+    par = ca.SX.sym("par", boundary_parameters(n, nx))
     s_x, s_next = par[:nx], par[nx : 2 * nx]
     start, tail = par[2 * nx : 2 * nx + 2 * n], par[2 * nx + 2 * n :]
     state = x * s_x
-    gamma = state[2 * n + 1 :]
-    next_state = ca.vertcat(start / s_next[: 2 * n], u, gamma / s_next[2 * n + 1 :])
+    kept = state[2 * n + 1 :] / s_next[2 * n + 1 :] if carried is None else ca.SX(carried, 1)
+    next_state = ca.vertcat(start / s_next[: 2 * n], u, kept)
     cost = _terminal_cost(robot, state[:n], state[2 * n], tail)
-    return _stage("boundary", x, u, par, -next_state, cost)
+    return stage_of(f"{prefix}boundary", x, u, par, -next_state, cost)
 
 
-def final_stage(robot: RobotModel) -> StageFunctions:
-    """The last task's last node: its terminal cost only."""
+def final_stage(robot: RobotModel, carried: int | None = None, prefix: str = "") -> StageFunctions:
+    """The last task's last node: its terminal cost only (`carried` as for `boundary_stage`)."""
     n = robot.nv
-    nx = 4 * n + 1
+    nx = 2 * n + 1 + (2 * n if carried is None else carried)
     x, u = ca.SX.sym("x", nx), ca.SX.sym("u", 0)
-    par = ca.SX.sym("par", final_parameters(n))
+    par = ca.SX.sym("par", final_parameters(n, nx))
     state = x * par[:nx]
     cost = _terminal_cost(robot, state[:n], state[2 * n], par[nx:])
-    return _stage("final", x, u, par, ca.SX(0, 1), cost)
+    return stage_of(f"{prefix}final", x, u, par, ca.SX(0, 1), cost)

@@ -1,0 +1,118 @@
+"""The stages of a fixed-design chain: the co-design's stages with the actuators as parameters.
+
+With the actuators fixed (Table I case 2, component selection, the finer-grid check) the state
+has no design: x = (q, v, T, r), where r are a rated solve's RMS running sums (nv, none when
+unrated). The packed actuators (`codesign.ocp.transcription.pack_actuators`) and the drive
+ratings enter every interval stage through its parameter vector, so one compiled solver per
+shape serves every catalogue design. An interval stage's parameters are the co-design's
+(`codesign.solvers.fatrop.stage_functions`) followed by `ACTUATOR_TAIL`:
+
+- the packed actuators (ACTUATOR_FIELDS per joint);
+- the torque-row factor c per joint: the first limit row is c tau_m within [-1, 1], with
+  c = max(1 / (3 tau_nom), n / peak output torque), so |tau_m| <= 3 tau_nom and, rated,
+  |n tau_m| <= the gearhead's peak;
+- the speed-row factor per joint: an inner node's speed row is that times v within [-1, 1], with
+  max(1 / v_max, n / max motor speed);
+- the RMS weight (n / tau_cont)^2 per joint: r grows by it times tau_m^2 / (N_p - 1) per interval,
+  so r at a task's last node is `NlpBuilder._rms_rows`' mean, bounded by 1 there (unused when
+  unrated).
+
+The boundary stage resets r to 0 for the next task.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+from codesign.model.robot import RobotModel
+from codesign.ocp.transcription import (
+    ACTUATOR_FIELDS,
+    LIMIT_ROWS_PER_JOINT,
+    Transcription,
+    unpack_actuators,
+)
+from codesign.solvers.fatrop.stage_functions import (
+    StageFunctions,
+    boundary_stage,
+    euler_steps,
+    final_stage,
+    interval_parameters,
+    stage_of,
+)
+from codesign.solvers.fatrop.stage_nlp import StageKinds
+
+PREFIX = "fixed_"
+"""Name prefix of the fixed-design stage functions."""
+
+
+def actuator_tail(nv: int) -> int:
+    """Length of the interval stage's parameters after the co-design's (see the docstring)."""
+    return nv * (len(ACTUATOR_FIELDS) + 3)
+
+
+def fixed_interval_stage(
+    robot: RobotModel, transcription: Transcription, steps: int, *, rated: bool, gear_loss: bool
+) -> StageFunctions:
+    """`steps` semi-implicit Euler intervals with the actuators and ratings from parameters."""
+    n = robot.nv
+    sums = n if rated else 0
+    nx, nu = 2 * n + 1 + sums, steps * n
+    x, u = ca.SX.sym("x", nx), ca.SX.sym("u", nu)
+    base = interval_parameters(n, steps, nx)
+    par = ca.SX.sym("par", base + actuator_tail(n))
+    s_x, s_u, s_next = par[:nx], par[nx : nx + nu], par[nx + nu : 2 * nx + nu]
+    weight, payload, step_fraction = par[2 * nx + nu], par[2 * nx + nu + 1], par[2 * nx + nu + 2]
+    packed_size = n * len(ACTUATOR_FIELDS)
+    packed = par[base : base + packed_size]
+    torque_factor = par[base + packed_size : base + packed_size + n]
+    speed_factor = par[base + packed_size + n : base + packed_size + 2 * n]
+    rms_weight = par[base + packed_size + 2 * n : base + packed_size + 3 * n]
+    state, accelerations = x * s_x, u * s_u
+    q, v, duration = state[:n], state[n : 2 * n], state[2 * n]
+    steps_taken = euler_steps(
+        robot,
+        transcription,
+        unpack_actuators(packed, n),
+        (q, v),
+        accelerations,
+        duration * step_fraction,
+        payload,
+        gear_loss=gear_loss,
+        speed_rows=lambda speed: speed * speed_factor,
+    )
+    limits = []
+    for rows, tau in zip(steps_taken.limits, steps_taken.torques, strict=True):
+        rows = ca.SX(rows)
+        for j in range(n):
+            rows[LIMIT_ROWS_PER_JOINT * j] = torque_factor[j] * tau[j]
+        limits.append(rows)
+    carried = []
+    if rated:
+        squares = sum(tau * tau for tau in steps_taken.torques)
+        carried = [state[2 * n + 1 :] + step_fraction * rms_weight * squares]
+    next_state = ca.vertcat(steps_taken.q, steps_taken.v, duration, *carried) / s_next
+    rows = ca.vertcat(-next_state, *limits, *steps_taken.node_bounds)
+    return stage_of(f"{PREFIX}interval{steps}", x, u, par, rows, weight * steps_taken.energy)
+
+
+def fixed_stage_kinds(
+    robot: RobotModel,
+    transcription: Transcription,
+    lengths: list[int],
+    *,
+    rated: bool,
+    gear_loss: bool,
+) -> StageKinds:
+    """The stage functions of a fixed-design chain with interval stages of these lengths."""
+    sums = robot.nv if rated else 0
+    return StageKinds(
+        tuple(
+            (
+                steps,
+                fixed_interval_stage(robot, transcription, steps, rated=rated, gear_loss=gear_loss),
+            )
+            for steps in lengths
+        ),
+        boundary_stage(robot, sums, PREFIX),
+        final_stage(robot, sums, PREFIX),
+    )
