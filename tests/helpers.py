@@ -1,11 +1,16 @@
-"""Test helpers: bundled robots and the real robots of example-robot-data."""
+"""Test helpers: bundled robots, the real robots of example-robot-data, stage-NLP checks."""
 
 from __future__ import annotations
 
 import sys
 from pathlib import Path
 
+import casadi as ca
+import numpy as np
+import numpy.typing as npt
+
 from codesign.model.robot import RobotModel, load_robot
+from codesign.solvers.fatrop.stage_nlp import StageNlp
 
 DATA_DIR = Path(__file__).parent / "data"
 
@@ -40,3 +45,31 @@ def load_test_robot(name: str) -> RobotModel:
     assert root is not None, "example-robot-data (a test dependency) is not installed"
     relative, payload, locked = REAL_ROBOTS[name]
     return load_robot(root / relative, payload_frame=payload, locked_joints=locked)
+
+
+def assert_stage_derivatives_exact(
+    nlp: StageNlp, x_start: npt.NDArray[np.float64], p: npt.NDArray[np.float64]
+) -> None:
+    """The stage NLP's assembled derivatives (gradient, Jacobian, Lagrangian gradient and
+    Hessian) equal CasADi's differentiation of the whole assembled problem, near x_start."""
+    problem, functions = nlp.functions()
+    rng = np.random.default_rng(3)
+    x = x_start * (1.0 + 0.05 * rng.normal(size=x_start.size))
+    lam, sigma = rng.normal(size=nlp.layout.rows), 0.7
+    symbol = ca.SX.sym("x", x.size)
+    oracle = ca.Function("oracle", [problem["x"], problem["p"]], [problem["f"], problem["g"]])
+    f, g = oracle.expand()(symbol, p)
+    lagrangian = sigma * f + ca.dot(lam, g)
+    reference = ca.Function(
+        "reference",
+        [symbol],
+        [ca.gradient(f, symbol), ca.jacobian(g, symbol), *reversed(ca.hessian(lagrangian, symbol))],
+    )
+    grad_f, jac_g, grad_l, hess_l = (np.asarray(ca.densify(v)) for v in reference(x))
+    assert np.abs(np.asarray(functions["nlp_grad_f"](x, p)).ravel() - grad_f.ravel()).max() < 1e-9
+    _, jacobian = functions["nlp_jac_g"](x, p)
+    assert np.abs(np.asarray(ca.densify(jacobian)) - jac_g).max() < 1e-9
+    gradient, hessian = functions["nlp_hess_l"](x, p, sigma, lam)
+    scale = max(1.0, np.abs(hess_l).max())
+    assert np.abs(np.asarray(gradient).ravel() - grad_l.ravel()).max() < 1e-9 * scale
+    assert np.abs(np.asarray(ca.densify(hessian)) - hess_l).max() < 1e-12 * scale

@@ -28,6 +28,7 @@ from codesign.solvers.native import compiled, native_enabled
 from codesign.solvers.solve import ProblemSetup, solve_codesign
 from sessions import default_session
 from sessions.runs.inputs import problem_inputs
+from tests.helpers import assert_stage_derivatives_exact
 
 
 @pytest.fixture(scope="module")
@@ -60,28 +61,8 @@ def chain(inputs):
 
 
 def test_assembled_derivatives_are_exact(chain) -> None:
-    builder, nlp, x_start, p = chain
-    problem, functions = nlp.functions()
-    rng = np.random.default_rng(3)
-    x = x_start * (1.0 + 0.05 * rng.normal(size=x_start.size))
-    lam, sigma = rng.normal(size=builder.layout.rows), 0.7
-    symbol = ca.SX.sym("x", x.size)
-    oracle = ca.Function("oracle", [problem["x"], problem["p"]], [problem["f"], problem["g"]])
-    f, g = oracle.expand()(symbol, p)
-    lagrangian = sigma * f + ca.dot(lam, g)
-    reference = ca.Function(
-        "reference",
-        [symbol],
-        [ca.gradient(f, symbol), ca.jacobian(g, symbol), *reversed(ca.hessian(lagrangian, symbol))],
-    )
-    grad_f, jac_g, grad_l, hess_l = (np.asarray(ca.densify(v)) for v in reference(x))
-    assert np.abs(np.asarray(functions["nlp_grad_f"](x, p)).ravel() - grad_f.ravel()).max() < 1e-9
-    _, jacobian = functions["nlp_jac_g"](x, p)
-    assert np.abs(np.asarray(ca.densify(jacobian)) - jac_g).max() < 1e-9
-    gradient, hessian = functions["nlp_hess_l"](x, p, sigma, lam)
-    scale = max(1.0, np.abs(hess_l).max())
-    assert np.abs(np.asarray(gradient).ravel() - grad_l.ravel()).max() < 1e-9 * scale
-    assert np.abs(np.asarray(ca.densify(hessian)) - hess_l).max() < 1e-12 * scale
+    _builder, nlp, x_start, p = chain
+    assert_stage_derivatives_exact(nlp, x_start, p)
 
 
 def test_threaded_evaluation_gives_the_serial_numbers(chain, monkeypatch) -> None:
