@@ -6,7 +6,9 @@ sparse factorisation. On the chain of N_t N_p stages its step costs time linear 
 stage functions are compiled to C (`codesign.solvers.native`). Everything that varies between
 solves of one shape is in the parameter vector, so the solver is compiled once per shape and
 process. The solve loop is `codesign.solvers.template`; this module maps the problem's
-description onto the stage chain and reads fatrop's statistics.
+description onto the stage chain and reads fatrop's statistics (`StageChain`, shared with the
+fixed-design chain of `codesign.solvers.fatrop.fixed`), and defines the co-design's chain
+(`StageCodesign`: the state carries the design gamma).
 """
 
 from __future__ import annotations
@@ -72,7 +74,9 @@ Vector = npt.NDArray[np.float64]
 
 
 @dataclass(slots=True, kw_only=True)
-class _Compiled(CompiledSolver):
+class CompiledChain(CompiledSolver):
+    """One compiled chain shape: the solver and what its solves need besides."""
+
     gradient: ca.Function
     functions: dict[str, ca.Function]
     """nlpsol's ready-made functions (nlp_f, nlp_g, ...), for the start-point check."""
@@ -105,7 +109,7 @@ def motion_scales(description: ProblemDescription) -> tuple[Vector, Vector]:
     return MOTION_SCALE_FACTOR * v, MOTION_SCALE_FACTOR * a
 
 
-class StageChain(SolveTemplate[_Compiled]):
+class StageChain(SolveTemplate[CompiledChain]):
     """A stage chain solved by fatrop: what the co-design and the fixed-design chains share.
 
     Subclasses give the stage functions, the parameter vector and what the state carries
@@ -152,7 +156,7 @@ class StageChain(SolveTemplate[_Compiled]):
         """Whether this process holds the solver of this problem size already."""
         return self.cache_key() in self.cache
 
-    def compile(self) -> _Compiled:
+    def compile(self) -> CompiledChain:
         kinds = self.stage_kinds()
         native, library = compiled_library(kinds.functions(), STAGE_LIBRARY)
         kinds = kinds.with_functions(native)
@@ -164,7 +168,7 @@ class StageChain(SolveTemplate[_Compiled]):
         x, p = ca.MX.sym("x", self.layout.size), ca.MX.sym("p", nlp.parameter_count)
         probe.attach(x, p, *nlp.objective_and_constraints(x, p))
         lbg, ubg = self._row_bounds()
-        return _Compiled(
+        return CompiledChain(
             solver=solver,
             monitor=probe.monitor,
             lbg=lbg,
@@ -217,7 +221,7 @@ class StageChain(SolveTemplate[_Compiled]):
     # -- the description on the stage chain -----------------------------------------------------
 
     def numeric_problem(
-        self, compiled: _Compiled, description: ProblemDescription
+        self, compiled: CompiledChain, description: ProblemDescription
     ) -> NumericProblem:
         x0, scale = self.start_point(description)
         lbx, ubx = self.variable_bounds(description)
@@ -280,17 +284,17 @@ class StageChain(SolveTemplate[_Compiled]):
 
     # -- the solver call ------------------------------------------------------------------------
 
-    def check_start(self, compiled: _Compiled, numeric: NumericProblem) -> str | None:
+    def check_start(self, compiled: CompiledChain, numeric: NumericProblem) -> str | None:
         # fatrop steps through a NaN for ever, without calling back (see `regularity`).
         return first_non_finite(compiled.functions, self.layout, numeric.x0, numeric.parameters)
 
-    def armed(self, compiled: _Compiled, numeric: NumericProblem) -> AbstractContextManager:
+    def armed(self, compiled: CompiledChain, numeric: NumericProblem) -> AbstractContextManager:
         bounds = (numeric.lbx, numeric.ubx, compiled.lbg, compiled.ubg)
         compiled.probe.arm(numeric.parameters, numeric.objective_scale, bounds)
         return compiled.probe.listening()
 
     def recover(
-        self, error: RuntimeError, compiled: _Compiled, numeric: NumericProblem
+        self, error: RuntimeError, compiled: CompiledChain, numeric: NumericProblem
     ) -> tuple[dict[str, Any], dict[str, Any]]:
         """A cancel unwinds through the gate (the last iterate returns); else a failed result,
         which the caller hands to IPOPT."""
@@ -351,7 +355,7 @@ class StageChain(SolveTemplate[_Compiled]):
 class StageCodesign(StageChain):
     """The co-design NLP of one set of tasks as a stage chain (the state carries gamma)."""
 
-    cache = SolverCache[_Compiled](CACHE_SIZE)
+    cache = SolverCache[CompiledChain](CACHE_SIZE)
     actuation: ParametricActuation
 
     def __init__(

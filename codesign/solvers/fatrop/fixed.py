@@ -26,7 +26,7 @@ from codesign.model.tasks import TaskSpec
 from codesign.ocp.setup import ProblemSetup
 from codesign.solvers.cache import SolverCache
 from codesign.solvers.description import ProblemDescription
-from codesign.solvers.fatrop.builder import ASSEMBLY_SOURCES, CACHE_SIZE, StageChain, _Compiled
+from codesign.solvers.fatrop.builder import ASSEMBLY_SOURCES, CACHE_SIZE, CompiledChain, StageChain
 from codesign.solvers.fatrop.fixed_stages import fixed_stage_kinds
 from codesign.solvers.fatrop.layout import StageLayout
 from codesign.solvers.fatrop.parameters import stage_parameters
@@ -38,7 +38,7 @@ Vector = npt.NDArray[np.float64]
 class StageTrajectories(StageChain):
     """The trajectory optimisation of one set of tasks for fixed actuators, as a stage chain."""
 
-    cache = SolverCache[_Compiled](CACHE_SIZE)
+    cache = SolverCache[CompiledChain](CACHE_SIZE)
     sources: ClassVar[tuple[Path, ...]] = (*ASSEMBLY_SOURCES, Path(__file__))
 
     def __init__(

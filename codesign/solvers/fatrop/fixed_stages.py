@@ -36,7 +36,7 @@ from codesign.solvers.fatrop.stage_functions import (
     boundary_stage,
     euler_steps,
     final_stage,
-    interval_parameters,
+    interval_symbols,
     stage_of,
 )
 from codesign.solvers.fatrop.stage_nlp import StageKinds
@@ -56,27 +56,22 @@ def fixed_interval_stage(
     """`steps` semi-implicit Euler intervals with the actuators and ratings from parameters."""
     n = robot.nv
     sums = n if rated else 0
-    nx, nu = 2 * n + 1 + sums, steps * n
-    x, u = ca.SX.sym("x", nx), ca.SX.sym("u", nu)
-    base = interval_parameters(n, steps, nx)
-    par = ca.SX.sym("par", base + actuator_tail(n))
-    s_x, s_u, s_next = par[:nx], par[nx : nx + nu], par[nx + nu : 2 * nx + nu]
-    weight, payload, step_fraction = par[2 * nx + nu], par[2 * nx + nu + 1], par[2 * nx + nu + 2]
+    sym = interval_symbols(n, 2 * n + 1 + sums, steps, actuator_tail(n))
     packed_size = n * len(ACTUATOR_FIELDS)
-    packed = par[base : base + packed_size]
-    torque_factor = par[base + packed_size : base + packed_size + n]
-    speed_factor = par[base + packed_size + n : base + packed_size + 2 * n]
-    rms_weight = par[base + packed_size + 2 * n : base + packed_size + 3 * n]
-    state, accelerations = x * s_x, u * s_u
+    packed = sym.tail[:packed_size]
+    torque_factor = sym.tail[packed_size : packed_size + n]
+    speed_factor = sym.tail[packed_size + n : packed_size + 2 * n]
+    rms_weight = sym.tail[packed_size + 2 * n : packed_size + 3 * n]
+    state = sym.state
     q, v, duration = state[:n], state[n : 2 * n], state[2 * n]
     steps_taken = euler_steps(
         robot,
         transcription,
         unpack_actuators(packed, n),
         (q, v),
-        accelerations,
-        duration * step_fraction,
-        payload,
+        sym.accelerations,
+        duration * sym.step_fraction,
+        sym.payload,
         gear_loss=gear_loss,
         speed_rows=lambda speed: speed * speed_factor,
     )
@@ -89,10 +84,11 @@ def fixed_interval_stage(
     carried = []
     if rated:
         squares = sum(tau * tau for tau in steps_taken.torques)
-        carried = [state[2 * n + 1 :] + step_fraction * rms_weight * squares]
-    next_state = ca.vertcat(steps_taken.q, steps_taken.v, duration, *carried) / s_next
+        carried = [state[2 * n + 1 :] + sym.step_fraction * rms_weight * squares]
+    next_state = ca.vertcat(steps_taken.q, steps_taken.v, duration, *carried) / sym.s_next
     rows = ca.vertcat(-next_state, *limits, *steps_taken.node_bounds)
-    return stage_of(f"{PREFIX}interval{steps}", x, u, par, rows, weight * steps_taken.energy)
+    energy = sym.weight * steps_taken.energy
+    return stage_of(f"{PREFIX}interval{steps}", sym.x, sym.u, sym.par, rows, energy)
 
 
 def fixed_stage_kinds(

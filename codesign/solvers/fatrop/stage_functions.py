@@ -151,6 +151,46 @@ def euler_steps(
     return EulerSteps(q, v, limits, node_bounds, energy, torques)
 
 
+@dataclass(frozen=True, slots=True)
+class IntervalSymbols:
+    """The symbols of an interval stage and the views of its parameters every such stage has."""
+
+    x: ca.SX
+    u: ca.SX
+    par: ca.SX
+    state: ca.SX
+    """x unscaled."""
+    accelerations: ca.SX
+    """u unscaled."""
+    s_next: ca.SX
+    weight: ca.SX
+    payload: ca.SX
+    step_fraction: ca.SX
+    tail: ca.SX
+    """The parameters after the shared ones (a fixed-design stage's actuators)."""
+
+
+def interval_symbols(nv: int, nx: int, steps: int, tail: int = 0) -> IntervalSymbols:
+    """x (nx), u (steps nv) and par: [s_x, s_u, s_next, weight, payload, 1/(N_p - 1), tail]."""
+    nu = steps * nv
+    x, u = ca.SX.sym("x", nx), ca.SX.sym("u", nu)
+    base = interval_parameters(nv, steps, nx)
+    par = ca.SX.sym("par", base + tail)
+    s_x, s_u, s_next = par[:nx], par[nx : nx + nu], par[nx + nu : 2 * nx + nu]
+    return IntervalSymbols(
+        x,
+        u,
+        par,
+        x * s_x,
+        u * s_u,
+        s_next,
+        par[2 * nx + nu],
+        par[2 * nx + nu + 1],
+        par[2 * nx + nu + 2],
+        par[base:],
+    )
+
+
 def interval_stage(
     robot: RobotModel,
     actuation: ParametricActuation,
@@ -160,12 +200,8 @@ def interval_stage(
     """`steps` semi-implicit Euler intervals (`euler_steps`) from one stage's node to the next
     one's, the actuators those of the design gamma in the state."""
     n = robot.nv
-    nx, nu = 4 * n + 1, steps * n
-    x, u = ca.SX.sym("x", nx), ca.SX.sym("u", nu)
-    par = ca.SX.sym("par", interval_parameters(n, steps))
-    s_x, s_u, s_next = par[:nx], par[nx : nx + nu], par[nx + nu : 2 * nx + nu]
-    weight, payload, step_fraction = par[2 * nx + nu], par[2 * nx + nu + 1], par[2 * nx + nu + 2]
-    state, accelerations = x * s_x, u * s_u
+    sym = interval_symbols(n, 4 * n + 1, steps)
+    state = sym.state
     q, v, duration, gamma = state[:n], state[n : 2 * n], state[2 * n], state[2 * n + 1 :]
     actuators = actuation.actuators(ca.vertsplit(gamma[:n]), ca.vertsplit(gamma[n:]))
     steps_taken = euler_steps(
@@ -173,14 +209,16 @@ def interval_stage(
         transcription,
         actuators,
         (q, v),
-        accelerations,
-        duration * step_fraction,
-        payload,
+        sym.accelerations,
+        duration * sym.step_fraction,
+        sym.payload,
         gear_loss=actuation.has_gear_loss,
     )
-    next_state = ca.vertcat(steps_taken.q, steps_taken.v, duration, gamma) / s_next
+    next_state = ca.vertcat(steps_taken.q, steps_taken.v, duration, gamma) / sym.s_next
     rows = ca.vertcat(-next_state, *steps_taken.limits, *steps_taken.node_bounds)
-    return stage_of(f"interval{steps}", x, u, par, rows, weight * steps_taken.energy)
+    return stage_of(
+        f"interval{steps}", sym.x, sym.u, sym.par, rows, sym.weight * steps_taken.energy
+    )
 
 
 def boundary_stage(
