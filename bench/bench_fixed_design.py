@@ -5,7 +5,9 @@ this process for two cases and both `SolverOptions.fixed_design_solver` values:
 
 - Table I case 2: the paper's initial design, from the trapezoids, unrated;
 - a selection unit: a catalogue design with its drive ratings, warm-started from the co-design
-  with the motion moved to its gear ratios (`rescaled_warm_start`), as selection solves it.
+  with the motion moved to its gear ratios (`rescaled_warm_start`), as selection solves it;
+- the simulate stage's finer-grid check: the same parts and ratings on 2 (N_p - 1) + 1 points,
+  warm-started from the selection unit's solution (fatrop's, for both solvers).
 
 Each timed run follows one untimed solve (the solver is built or loaded, the C compiled)::
 
@@ -74,16 +76,22 @@ def main() -> None:
     warm = rescaled_warm_start(codesign, [float(a.gear_ratio) for a in parts])
     warm = dataclasses.replace(warm, tasks=warm.tasks[: args.tasks])
     baseline = inputs.actuation.for_design(inputs.problem.initial_design)
+    points = inputs.setup.transcription.points
+    fine = 2 * (points - 1) + 1
     cases = {
-        "Table I case 2 (initial design, trapezoid start)": (baseline, None, None),
-        "selection unit (winner's parts, rated, warm start)": (parts, ratings, warm),
+        "Table I case 2 (initial design, trapezoid start)": (baseline, None, None, points),
+        "selection unit (winner's parts, rated, warm start)": (parts, ratings, warm, points),
+        f"finer-grid check (same, N_p {fine}, warm start)": (parts, ratings, None, fine),
     }
-    print(f"{len(tasks)} tasks, N_p {inputs.setup.transcription.points}, one NLP per task")
-    for label, (actuators, rated, start) in cases.items():
+    print(f"{len(tasks)} tasks, N_p {points}, one NLP per task")
+    unit_result = None
+    for label, (actuators, rated, start, grid) in cases.items():
         print(label)
+        start = start if grid == points else unit_result
         for solver in args.solvers.split(","):
             options = dataclasses.replace(inputs.setup.solver, fixed_design_solver=solver)
-            setup = dataclasses.replace(inputs.setup, solver=options)
+            transcription = dataclasses.replace(inputs.setup.transcription, points=grid)
+            setup = dataclasses.replace(inputs.setup, solver=options, transcription=transcription)
 
             def run(count: int, setup=setup, actuators=actuators, rated=rated, start=start):
                 part = (
@@ -102,6 +110,8 @@ def main() -> None:
                 walls.append(time.perf_counter() - wall)
                 cpus.append(time.process_time() - cpu)
             cpu = statistics.median(cpus)
+            if solver == "fatrop" and start is warm:
+                unit_result = result
             failed = sum(1 for w in result.warnings if "solved again with IPOPT" in w)
             print(
                 f"  {solver:6s}: wall {statistics.median(walls):6.2f} s, CPU {cpu:6.2f} s, "
