@@ -1,9 +1,10 @@
-"""One NLP over all tasks, sharing the design; solved by CasADi's IPOPT with MUMPS.
+"""The solve entry points: co-design (one NLP over all tasks, sharing the design) and
+trajectory optimisation with the actuators fixed (a parametric design or real catalogue parts).
 
-Two modes share one builder (`codesign.solvers.ipopt.builder`): co-design (gamma free, actuator
-parameters from the catalogue fits) and trajectory optimisation with the actuators fixed (a
-parametric design or real catalogue parts). Every result is re-checked numerically
-(`codesign.ocp.evaluation`) before it is returned.
+Each runs on fatrop's stage chain by default (`codesign.solvers.fatrop.builder`,
+`codesign.solvers.fatrop.fixed`), a failure solved again with IPOPT on the sparse NLP
+(`codesign.solvers.ipopt.builder`, which has both modes). Every result is re-checked
+numerically (`codesign.ocp.evaluation`) before it is returned.
 """
 
 from __future__ import annotations
@@ -131,8 +132,10 @@ def optimise_trajectories(
 
     With the design fixed the tasks do not interact, so by default each is solved as its own
     small NLP (`SolverOptions.decompose_tasks`): one barrier and line search per task instead
-    of one for all, and one compiled solver reused for every task. `on_progress(done, total)`
-    is called as the NLPs finish (one NLP in all when the tasks are not decomposed).
+    of one for all, and one compiled solver reused for every task. The NLPs run on
+    `SolverOptions.fixed_design_solver` (fatrop's stage chain by default, a failure solved again
+    on IPOPT). `on_progress(done, total)` is called as the NLPs finish (one NLP in all when the
+    tasks are not decomposed).
 
     `ratings` (one per joint) adds a catalogue drive's gearhead torque ratings and max input
     speed as constraints (`codesign.model.ratings`); without them only the actuation model's
