@@ -36,8 +36,9 @@ def quick_session(tmp_path: Path) -> Path:
 
 @pytest.fixture
 def slow_session(tmp_path: Path) -> Path:
-    """Twelve tasks, 35 points: runs long enough to cancel or to press keys during it."""
-    return write_session(tmp_path, "slow", tasks=12, points=35)
+    """Thirty tasks, 35 points: runs long enough to cancel or to press keys during it (with
+    the fixed-design solves on fatrop, a twelve-task run ended before twelve presses did)."""
+    return write_session(tmp_path, "slow", tasks=30, points=35)
 
 
 @pytest.fixture(scope="session")
