@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from types import ModuleType
 from typing import Any, Protocol
 
@@ -222,6 +222,17 @@ def has_gear_loss(actuators: Sequence[ActuatorParameters]) -> bool:
     return any(
         not (isinstance(act.gear_efficiency, int | float) and act.gear_efficiency == 1.0)
         for act in actuators
+    )
+
+
+def stacked_actuators(actuators: Sequence[ActuatorParameters]) -> ActuatorParameters:
+    """Numeric actuators stacked into one, each field an array of shape (nv,): the functions
+    here then compute every joint at once (numpy broadcasts over nodes and tasks)."""
+    return ActuatorParameters(
+        **{
+            item.name: np.array([float(getattr(act, item.name)) for act in actuators])
+            for item in fields(ActuatorParameters)
+        }
     )
 
 

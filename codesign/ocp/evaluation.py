@@ -21,6 +21,7 @@ from codesign.model.actuation import (
     friction_torque,
     gear_output_drive,
     has_gear_loss,
+    stacked_actuators,
 )
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec
@@ -75,27 +76,17 @@ def joint_drive_torques(
     masses = [float(act.motor_mass + act.gearhead_mass) for act in actuators]
     model = robot.model_with_masses(masses, payload_mass)
     data = model.createData()
-    ratio = np.array([float(act.gear_ratio) for act in actuators])
-    inertia = np.array([float(act.rotor_inertia) for act in actuators])
-    gear_loss = has_gear_loss(actuators)
-    torques = np.empty_like(a)
-    for k in range(a.shape[0]):
-        rigid = pin.rnea(model, data, q[k], v[k], a[k])
-        if gear_loss:
-            rigid = np.array(
-                [
-                    float(gear_output_drive(act, rigid[j], ratio[j] * v[k, j], friction_smoothing))
-                    for j, act in enumerate(actuators)
-                ]
-            )
-        friction = np.array(
-            [
-                float(friction_torque(act, ratio[j] * v[k, j], friction_smoothing))
-                for j, act in enumerate(actuators)
-            ]
-        )
-        torques[k] = rigid + ratio**2 * inertia * a[k] + ratio * friction
-    return torques
+    # RNEA node by node, the drive terms on every node and joint at once: the per-joint loop
+    # cost 2.2 ms per 34-node task, a quarter of a fixed-design fatrop solve's time outside it.
+    rigid = np.array(
+        [pin.rnea(model, data, q[k], v[k], a[k]).copy() for k in range(a.shape[0])]
+    ).reshape(a.shape)
+    drive = stacked_actuators(actuators)
+    speed = drive.gear_ratio * v[: a.shape[0]]
+    if has_gear_loss(actuators):
+        rigid = gear_output_drive(drive, rigid, speed, friction_smoothing)
+    friction = friction_torque(drive, speed, friction_smoothing)
+    return rigid + drive.gear_ratio**2 * drive.rotor_inertia * a + drive.gear_ratio * friction
 
 
 def motor_torques_for(

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
@@ -52,6 +52,7 @@ from codesign.model.actuation import (
     gear_output_drive,
     gear_output_drive_slope,
     reflected_inertia,
+    stacked_actuators,
 )
 from codesign.model.robot import RobotModel
 from codesign.ocp.evaluation import CostWeights
@@ -141,12 +142,7 @@ def build_plant(
             f"friction_smoothing must be > 0 rad/s, got {friction_smoothing}",
             hint="use the solve's transcription.friction_smoothing",
         )
-    drive = ActuatorParameters(
-        **{
-            item.name: np.array([float(getattr(act, item.name)) for act in actuators])
-            for item in fields(ActuatorParameters)
-        }
-    )
+    drive = stacked_actuators(actuators)
     model = plant_model(robot, actuators, payload_mass)
     gear_loss = bool(np.any(drive.gear_efficiency != 1.0))
     return Plant(robot, model, drive, weights, settings, float(friction_smoothing), gear_loss)

@@ -38,6 +38,8 @@ def first_non_finite(
         arguments = [x, parameters] + ([1.0, multipliers] if name == "nlp_hess_l" else [])
         for index, output in enumerate(function.call(arguments)):
             values = ca.DM(output)
+            if values.is_regular():  # in C++; the nonzeros as a Python list cost 50x more
+                continue
             bad = np.flatnonzero(~np.isfinite(np.asarray(values.nonzeros(), dtype=float)))
             if bad.size:
                 row, column = _position(values.sparsity(), int(bad[0]))
