@@ -85,7 +85,7 @@ def run_one(tasks: int, points: int, seed: int | None, threads: int | None) -> d
     import casadi as ca
 
     from codesign.solvers import template
-    from codesign.solvers.fatrop import builder, stage_nlp
+    from codesign.solvers.fatrop import builder, chain, stage_nlp
     from codesign.solvers.solve import solve_problem
     from sessions import default_session, with_overrides
     from sessions.runs.inputs import problem_inputs
@@ -103,11 +103,11 @@ def run_one(tasks: int, points: int, seed: int | None, threads: int | None) -> d
 
     timers.wrap(template, "describe", "describe")
     timers.wrap(builder.StageCodesign, "stage_kinds", "stage functions")
-    timers.wrap(builder, "compiled_library", "C code")
-    timers.wrap(builder.saved, "load", "saved solver: load")
-    timers.wrap(builder.saved, "save", "saved solver: save")
+    timers.wrap(chain, "compiled_library", "C code")
+    timers.wrap(chain.saved, "load", "saved solver: load")
+    timers.wrap(chain.saved, "save", "saved solver: save")
     timers.wrap(stage_nlp.StageNlp, "functions", "stage NLP")
-    timers.wrap(builder.ca, "nlpsol", "solver set-up")
+    timers.wrap(chain.ca, "nlpsol", "solver set-up")
     timers.wrap(builder.StageCodesign, "numeric_problem", "start")
     timers.wrap(builder.StageCodesign, "check_start", "start")
     timers.wrap(template, "optimised_result", "result")

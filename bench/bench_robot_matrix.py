@@ -114,7 +114,8 @@ def run_one(name: str, solver: str, args: argparse.Namespace) -> dict[str, objec
 
 def compile_stage_functions(name: str, args: argparse.Namespace) -> dict[str, object]:
     """Fill the C cache for arm `name`'s fatrop stage functions (what the first solve would do)."""
-    from codesign.solvers.fatrop.builder import STAGE_LIBRARY, StageCodesign
+    from codesign.solvers.fatrop.builder import StageCodesign
+    from codesign.solvers.fatrop.chain import STAGE_LIBRARY
     from codesign.solvers.native import compiled
     from sessions import load_session
     from sessions.runs.inputs import problem_inputs

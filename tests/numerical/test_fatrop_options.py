@@ -9,7 +9,8 @@ from codesign.model.tasks import random_tasks, validate_tasks
 from codesign.ocp.setup import SolverOptions
 from codesign.ocp.transcription import Transcription
 from codesign.solvers.cache import SolverCache
-from codesign.solvers.fatrop.builder import CACHE_SIZE, StageCodesign
+from codesign.solvers.fatrop.builder import StageCodesign
+from codesign.solvers.fatrop.chain import CACHE_SIZE
 from codesign.solvers.solve import ProblemSetup, solve_codesign
 from sessions import default_session
 from sessions.runs.inputs import problem_inputs

@@ -17,7 +17,8 @@ from codesign.model.design import Design
 from codesign.model.tasks import random_tasks, validate_tasks
 from codesign.ocp.transcription import Transcription
 from codesign.solvers.description import describe
-from codesign.solvers.fatrop.builder import StageCodesign, motion_scales
+from codesign.solvers.fatrop.builder import StageCodesign
+from codesign.solvers.fatrop.chain import motion_scales
 from codesign.solvers.ipopt.builder import NlpBuilder
 from codesign.solvers.solve import ProblemSetup, SolverOptions
 from sessions import default_session

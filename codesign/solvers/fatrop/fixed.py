@@ -3,7 +3,7 @@
 The same NLP as `codesign.solvers.ipopt.builder.NlpBuilder` with `fixed_actuators=` (and
 `ratings=`): semi-implicit Euler, the torques eliminated by inverse dynamics, the limit rows,
 the node bounds, free final times and the terminal cost, on the co-design's stage chain
-(`codesign.solvers.fatrop.builder.StageChain`) without the design in the state. The actuators
+(`codesign.solvers.fatrop.chain.StageChain`) without the design in the state. The actuators
 and the ratings are parameters (`codesign.solvers.fatrop.fixed_stages`), so a compiled solver
 serves every design of its shape: component selection compiles one per process, not one per
 catalogue design. A rated solve's RMS rows couple a task's intervals; they are running sums
@@ -26,7 +26,7 @@ from codesign.model.tasks import TaskSpec
 from codesign.ocp.setup import ProblemSetup
 from codesign.solvers.cache import SolverCache
 from codesign.solvers.description import ProblemDescription
-from codesign.solvers.fatrop.builder import ASSEMBLY_SOURCES, CACHE_SIZE, CompiledChain, StageChain
+from codesign.solvers.fatrop.chain import ASSEMBLY_SOURCES, CACHE_SIZE, CompiledChain, StageChain
 from codesign.solvers.fatrop.fixed_stages import fixed_stage_kinds
 from codesign.solvers.fatrop.layout import StageLayout
 from codesign.solvers.fatrop.parameters import stage_parameters
