@@ -283,6 +283,7 @@ def _solver(table: Table, base_dir: Path) -> SolverSpec:
             multistart_points=table.integer("multistart_points", low=0),
             multistart_seed=table.integer("multistart_seed", low=0),
             codesign_solver=table.text("codesign_solver", choices=CODESIGN_SOLVERS),
+            fixed_design_solver=table.text("fixed_design_solver", choices=CODESIGN_SOLVERS),
         )
     )
     table.close()

@@ -232,6 +232,9 @@ class SolverSpec:
     """Seed of the random starting designs."""
     codesign_solver: str = "fatrop"
     """"fatrop" (the co-design as a stage chain) or "ipopt" (one sparse NLP with MUMPS)."""
+    fixed_design_solver: str = "fatrop"
+    """Solver of the trajectory optimisations with the actuators fixed (Table I case 2,
+    selection, the finer-grid check): "fatrop" (a stage chain per task) or "ipopt"."""
 
 
 @dataclass(frozen=True, slots=True)

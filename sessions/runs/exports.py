@@ -54,6 +54,7 @@ def run_metadata(outcome: PipelineOutcome) -> tuple[tuple[str, str], ...]:
         ("N_p", str(spec.transcription.points)),
         ("w_t, J/s", f"{spec.weights.w_t:g}"),
         ("co-design solver", spec.solver.codesign_solver),
+        ("fixed-design solver", spec.solver.fixed_design_solver),
         ("co-design status", solve.status.value if solve is not None else "not run"),
         ("codesign-tui", versions.get("codesign-tui", "?")),
         ("exported (UTC)", datetime.now(UTC).strftime("%Y-%m-%d %H:%M:%S")),

@@ -203,6 +203,7 @@ def problem_setup(spec: SessionSpec) -> ProblemSetup:
             linear_solver=solver_spec.linear_solver,
             print_level=solver_spec.print_level,
             codesign_solver=solver_spec.codesign_solver,
+            fixed_design_solver=solver_spec.fixed_design_solver,
         ),
     )
 
