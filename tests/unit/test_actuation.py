@@ -42,11 +42,6 @@ ROTOR, GEAR_INERTIA, N, ETA, TAU_C = 5060e-7, 16.8e-7, 91 / 6, 0.83, 15.0
 
 
 @pytest.fixture(scope="module")
-def catalogue() -> Catalogue:
-    return load_catalogue()
-
-
-@pytest.fixture(scope="module")
 def fits(catalogue: Catalogue) -> MotorFits:
     return fit_motors(catalogue)
 

@@ -12,7 +12,6 @@ from syrupy.assertion import SnapshotAssertion
 from syrupy.extensions.single_file import SingleFileSnapshotExtension, WriteMode
 from syrupy.location import PyTestLocation
 
-from catalogues.loading import load_catalogue
 from catalogues.records import Catalogue
 from codesign.errors import CodesignError
 from codesign.model.actuation import discrete_actuator
@@ -38,11 +37,6 @@ class CsvSnapshotExtension(SingleFileSnapshotExtension):
 @pytest.fixture
 def csv_snapshot(snapshot: SnapshotAssertion) -> SnapshotAssertion:
     return snapshot.use_extension(CsvSnapshotExtension)
-
-
-@pytest.fixture(scope="module")
-def catalogue() -> Catalogue:
-    return load_catalogue()
 
 
 def _candidate(catalogue: Catalogue, rank: int | None, pairs: list[tuple[str, str]]) -> Candidate:

@@ -21,11 +21,6 @@ NO_RATIO = DATA / "user_gearheads_no_ratio.csv"
 QUICK = DEFAULTS_DIR / "quick.toml"
 
 
-@pytest.fixture(scope="module")
-def catalogue() -> Catalogue:
-    return load_catalogue()
-
-
 def test_a_gearhead_file_without_the_optional_ratio_column_is_a_gearhead_file() -> None:
     decision = file_kind(NO_RATIO)
     assert decision.kind is FileKind.GEARHEAD

@@ -16,11 +16,6 @@ DATA = Path(__file__).resolve().parents[1] / "data" / "catalogues"
 RPM = 2.0 * math.pi / 60.0
 
 
-@pytest.fixture(scope="module")
-def catalogue() -> Catalogue:
-    return load_catalogue()
-
-
 def test_bundled_files_load_every_row(catalogue: Catalogue) -> None:
     # 46 EC flat rows, and the full range's 640 less the 26 EC flat rows it repeats
     assert len(catalogue.motors) == 46 + 640 - 26

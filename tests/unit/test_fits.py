@@ -17,16 +17,10 @@ from catalogues.fits import (
     fittable_motors,
     nominal_gearhead_mass,
 )
-from catalogues.loading import load_catalogue
 from catalogues.records import Catalogue
 from codesign.errors import CatalogueError
 
 FIELDS = ("rotor_inertia", "motor_constant", "nominal_power", "nominal_torque", "stall_torque")
-
-
-@pytest.fixture(scope="module")
-def catalogue() -> Catalogue:
-    return load_catalogue()
 
 
 @pytest.fixture(scope="module")

@@ -23,7 +23,6 @@ from catalogues.friction import (
 )
 from catalogues.friction_table import friction_table_rows
 from catalogues.gear_efficiency import MASS_R2_GAIN, fit_gear_efficiency
-from catalogues.loading import load_catalogue
 from catalogues.records import Catalogue
 from codesign.errors import CatalogueError
 from codesign.model.actuation import (
@@ -36,11 +35,6 @@ from codesign.model.design import Design, ParametricActuation
 from codesign.model.robot import RobotModel
 from codesign.ocp.evaluation import joint_drive_torques
 from codesign.ocp.transcription import Transcription, drive_torques
-
-
-@pytest.fixture(scope="module")
-def catalogue() -> Catalogue:
-    return load_catalogue()
 
 
 @pytest.fixture(scope="module")

@@ -15,7 +15,6 @@ import pytest
 
 from catalogues.fits import fit_motors, nominal_gearhead_mass
 from catalogues.friction import FrictionModel, fit_friction
-from catalogues.loading import load_catalogue
 from catalogues.records import Catalogue
 from codesign.model.actuation import discrete_actuator
 from codesign.model.design import Design, ParametricActuation
@@ -32,11 +31,6 @@ from codesign.solvers.solve import ProblemSetup, optimise_trajectories, solve_co
 SETUP = ProblemSetup(transcription=Transcription(points=12))
 SHOULDER = 1
 GEARHEAD = "203123"
-
-
-@pytest.fixture(scope="module")
-def catalogue() -> Catalogue:
-    return load_catalogue()
 
 
 @pytest.fixture(scope="module")

@@ -13,7 +13,6 @@ from catalogues.fits import fittable_motors
 from catalogues.friction import PAPER_PAIRINGS, _pairs
 from catalogues.gearhead_mass import FIT_MIN_MOTOR_MASS
 from catalogues.gearhead_torque import fit_gearhead_torque
-from catalogues.loading import load_catalogue
 from catalogues.records import Catalogue
 from codesign.errors import CatalogueError
 from codesign.model.actuation import discrete_actuator, gearhead_torque_residuals
@@ -25,11 +24,6 @@ from codesign.ocp.transcription import (
     limit_residuals,
     limit_rows,
 )
-
-
-@pytest.fixture(scope="module")
-def catalogue() -> Catalogue:
-    return load_catalogue()
 
 
 def _rated_pairs(catalogue: Catalogue) -> list[tuple[float, float, float]]:

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from catalogues.friction import PAPER_PAIRINGS
-from catalogues.loading import load_catalogue
 from catalogues.records import Catalogue
 from codesign.selection.feasibility import pair_rejections
 from codesign.selection.loads import JointLoads
@@ -20,11 +19,6 @@ MOTOR, GEARHEAD = "339287", "203119"  # EC 45 flat 50 W with GP 42 C 26:1
 HOLD = 3.0
 """Joint torque, N m: 0.115 N m at the motor (3 x tau_nom = 0.27), 3 of the gearhead's 7.5
 continuous and 11.3 intermittent; at rest the electrical power is the copper loss, 9.7 W of 50."""
-
-
-@pytest.fixture(scope="module")
-def catalogue() -> Catalogue:
-    return load_catalogue()
 
 
 def _hold(on: float, off: float) -> JointLoads:

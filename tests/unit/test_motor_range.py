@@ -17,11 +17,6 @@ from catalogues.records import Catalogue
 from codesign.errors import CatalogueError
 
 
-@pytest.fixture(scope="module")
-def catalogue() -> Catalogue:
-    return load_catalogue()
-
-
 def _range_rows() -> list[dict[str, str]]:
     with loading.BUNDLED_RANGE_MOTORS.open(encoding="utf-8", newline="") as handle:
         return list(csv.DictReader(handle))

@@ -10,7 +10,6 @@ import pinocchio as pin
 import pytest
 
 from catalogues.friction import PAPER_PAIRINGS
-from catalogues.loading import load_catalogue
 from catalogues.records import Catalogue
 from codesign.errors import OutOfReachError
 from codesign.selection.reach import pair_static_torque, strongest_pair
@@ -37,11 +36,6 @@ generate = {{ count = {tasks}, seed = 7 }}
         encoding="utf-8",
     )
     return path
-
-
-@pytest.fixture(scope="module")
-def catalogue() -> Catalogue:
-    return load_catalogue()
 
 
 def test_the_strongest_pair_is_a_catalogue_row(catalogue: Catalogue) -> None:

@@ -10,7 +10,6 @@ import pytest
 
 from catalogues.fits import fit_motors, nominal_gearhead_mass
 from catalogues.friction import PAPER_PAIRINGS, FrictionModel, fit_friction
-from catalogues.loading import load_catalogue
 from catalogues.records import Catalogue, GearheadRecord, MotorRecord
 from codesign.errors import SelectionError, TooManyDesignsError
 from codesign.model.design import Design, ParametricActuation
@@ -37,11 +36,6 @@ from codesign.selection.ranking import (
 from codesign.solvers.solve import ProblemSetup, solve_codesign
 
 SETUP = ProblemSetup(transcription=Transcription(points=12))
-
-
-@pytest.fixture(scope="module")
-def catalogue() -> Catalogue:
-    return load_catalogue()
 
 
 @pytest.fixture(scope="module")

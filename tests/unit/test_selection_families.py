@@ -8,7 +8,6 @@ import pytest
 from catalogues.families import is_configurable, line_of
 from catalogues.fits import fit_motors, nominal_gearhead_mass
 from catalogues.friction import PAPER_PAIRINGS, FrictionModel, fit_friction
-from catalogues.loading import load_catalogue
 from catalogues.records import Catalogue
 from codesign.errors import SelectionError
 from codesign.model.design import Design, ParametricActuation
@@ -22,11 +21,6 @@ from codesign.selection.ranking import SelectionSettings, select_components
 from codesign.solvers.solve import ProblemSetup, solve_codesign
 
 SETUP = ProblemSetup(transcription=Transcription(points=12))
-
-
-@pytest.fixture(scope="module")
-def catalogue() -> Catalogue:
-    return load_catalogue()
 
 
 @pytest.fixture(scope="module")
