@@ -65,6 +65,26 @@ def test_assembled_derivatives_are_exact(chain) -> None:
     assert_stage_derivatives_exact(nlp, x_start, p)
 
 
+def test_assembled_matrices_hold_no_structural_zeros(chain) -> None:
+    """The Jacobian and Hessian carry the stage blocks' structural nonzeros only (what every
+    evaluation copies), not dense blocks: their patterns are those of differentiating the whole
+    assembled problem, plus the gap identities on x_{k+1}."""
+    builder, nlp, _x, _p = chain
+    problem, functions = nlp.functions()
+    symbol = ca.SX.sym("x", builder.layout.size)
+    oracle = ca.Function("oracle", [problem["x"], problem["p"]], [problem["f"], problem["g"]])
+    f, g = oracle.expand()(symbol, ca.SX.sym("p", nlp.parameter_count))
+    lam = ca.SX.sym("lam", builder.layout.rows)
+    whole_jacobian = ca.jacobian(g, symbol).sparsity()
+    whole_hessian = ca.hessian(f + ca.dot(lam, g), symbol)[0].sparsity()
+    jacobian = functions["nlp_jac_g"].sparsity_out(1)
+    hessian = functions["nlp_hess_l"].sparsity_out(1)
+    assert jacobian == whole_jacobian
+    assert hessian == whole_hessian
+    dense_blocks = sum(group.kind.jacobian.numel_out(0) * group.count for group in nlp.groups)
+    assert jacobian.nnz() < 0.6 * dense_blocks  # about 41 % of an interval block is nonzero
+
+
 def test_threaded_evaluation_gives_the_serial_numbers(chain, monkeypatch) -> None:
     builder, nlp, x, p = chain
     monkeypatch.setattr(stage_nlp, "MIN_STAGES_PER_THREAD", 1)  # thread even these few stages

@@ -41,11 +41,12 @@ class StageFunctions:
 
     value: ca.Function
     jacobian: ca.Function
-    """(x, u, par) -> d rows / d [x; u], dense."""
+    """(x, u, par) -> d rows / d [x; u], its structural nonzeros only."""
     gradient: ca.Function
-    """(x, u, par) -> d cost / d [x; u]."""
+    """(x, u, par) -> d cost / d [x; u], dense."""
     hessian: ca.Function
-    """(x, u, par, sigma, lam) -> (gradient, Hessian) of sigma cost + lam' rows in [x; u]."""
+    """(x, u, par, sigma, lam) -> (gradient, Hessian) of sigma cost + lam' rows in [x; u]; the
+    gradient dense, the Hessian (both triangles) its structural nonzeros only."""
     rows: int
     parameters: int
 
@@ -75,14 +76,16 @@ def stage_of(name: str, x: ca.SX, u: ca.SX, par: ca.SX, rows: ca.SX, cost: ca.SX
     sigma, lam = ca.SX.sym("sigma"), ca.SX.sym("lam", rows.numel())
     lagrangian = sigma * cost + ca.dot(lam, rows)
     hessian, gradient = ca.hessian(lagrangian, xu)
+    # The blocks keep their structural zeros out: 41 % of an arm3 interval stage's Jacobian
+    # block and 80 % of its Hessian block are nonzeros (7 of 182 and 9 of 196 at a boundary).
+    # fatrop's interface projects them into its dense blocks, filling the zeros in, so fatrop
+    # sees the same numbers; what shrinks is what the NLP functions copy on every evaluation.
     return StageFunctions(
         value=ca.Function(f"{name}_value", [x, u, par], [rows, cost]),
-        jacobian=ca.Function(f"{name}_jac", [x, u, par], [ca.densify(ca.jacobian(rows, xu))]),
+        jacobian=ca.Function(f"{name}_jac", [x, u, par], [ca.jacobian(rows, xu)]),
         gradient=ca.Function(f"{name}_grad", [x, u, par], [ca.densify(ca.gradient(cost, xu))]),
         hessian=ca.Function(
-            f"{name}_hess",
-            [x, u, par, sigma, lam],
-            [ca.densify(gradient), ca.densify(hessian)],
+            f"{name}_hess", [x, u, par, sigma, lam], [ca.densify(gradient), hessian]
         ),
         rows=rows.numel(),
         parameters=par.numel(),

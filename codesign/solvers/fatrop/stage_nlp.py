@@ -4,7 +4,7 @@ Each NLP function (objective, constraints, their derivatives, the Lagrangian Hes
 handful of MX nodes: gather the stage variables by index, call the mapped stage function, and
 scatter the stage blocks into the global vector or sparse matrix through an index permutation
 worked out once in numpy. Building it therefore does not grow with the number of tasks, and the
-Hessian is block diagonal by construction (one dense block per stage), as fatrop requires.
+Hessian is block diagonal by construction (one block per stage, its structural nonzeros only), as fatrop requires.
 
 Parameter vector p: [vec(P_interval) (columns = interval stages), vec(P_boundary), p_final].
 """
@@ -116,15 +116,17 @@ class _SparseAssembly:
         self.values: list[ca.MX] = []
         self._offset = 0
 
-    def add_blocks(self, blocks: ca.MX, rows: IntArray, cols: IntArray) -> None:
-        """Dense blocks side by side (rows.shape[0] x cols.shape[0] each, one per column)."""
-        nr, nc, count = rows.shape[0], cols.shape[0], rows.shape[1]
-        i, j, m = np.meshgrid(np.arange(nr), np.arange(nc), np.arange(count), indexing="ij")
-        self.rows.append(rows[i, m].ravel())
-        self.cols.append(cols[j, m].ravel())
-        self.sources.append((self._offset + m * nr * nc + j * nr + i).ravel())
-        self.values.append(ca.vec(blocks))
-        self._offset += nr * nc * count
+    def add_blocks(self, blocks: ca.MX, block: ca.Sparsity, rows: IntArray, cols: IntArray) -> None:
+        """Blocks of one sparsity `block` side by side (one per column of rows and cols), as a
+        mapped function returns them: stage m's nonzeros follow stage m - 1's."""
+        nnz, count = block.nnz(), rows.shape[1]
+        local_rows, local_cols = (np.asarray(v, dtype=np.int64) for v in block.get_triplet())
+        m, k = np.meshgrid(np.arange(count), np.arange(nnz), indexing="ij")
+        self.rows.append(rows[local_rows[k], m].ravel())
+        self.cols.append(cols[local_cols[k], m].ravel())
+        self.sources.append((self._offset + m * nnz + k).ravel())
+        self.values.append(blocks.nz[:])  # the nonzeros as a dense column
+        self._offset += nnz * count
 
     def add_constant(self, value: ca.MX, rows: IntArray, cols: IntArray) -> None:
         """The same scalar at every (rows[k], cols[k])."""
@@ -230,7 +232,8 @@ class StageNlp:
             if group.kind.rows == 0:
                 continue
             blocks = self._mapped(group.kind.jacobian, group.count)(*self._inputs(group, x, p))
-            assembly.add_blocks(blocks, group.rows, group.columns)
+            block = group.kind.jacobian.sparsity_out(0)
+            assembly.add_blocks(blocks, block, group.rows, group.columns)
             assert group.next_states is not None
             assembly.add_constant(one, group.rows[: self.layout.nx], group.next_states)
         return assembly.matrix()
@@ -238,7 +241,7 @@ class StageNlp:
     def lagrangian_derivatives(
         self, x: ca.MX, p: ca.MX, sigma: ca.MX, lam: ca.MX
     ) -> tuple[ca.MX, ca.MX]:
-        """Gradient and Hessian of sigma f + lam' g; the Hessian one dense block per stage.
+        """Gradient and Hessian of sigma f + lam' g; the Hessian one block per stage.
 
         Each stage gives the gradient of its own terms; the gap rows add lam on x_{k+1}.
         """
@@ -250,7 +253,8 @@ class StageNlp:
                 *self._inputs(group, x, p), sigma, multipliers
             )
             gradients.append((gradient, group.columns))
-            assembly.add_blocks(blocks, group.columns, group.columns)
+            block = group.kind.hessian.sparsity_out(1)
+            assembly.add_blocks(blocks, block, group.columns, group.columns)
             if group.next_states is not None:
                 links.append((multipliers[: self.layout.nx, :], group.next_states))
         own = _scatter(self.layout.size, gradients)
