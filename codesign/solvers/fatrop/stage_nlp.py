@@ -4,7 +4,8 @@ Each NLP function (objective, constraints, their derivatives, the Lagrangian Hes
 handful of MX nodes: gather the stage variables by index, call the mapped stage function, and
 scatter the stage blocks into the global vector or sparse matrix through an index permutation
 worked out once in numpy. Building it therefore does not grow with the number of tasks, and the
-Hessian is block diagonal by construction (one block per stage, its structural nonzeros only), as fatrop requires.
+Hessian is block diagonal by construction (one block per stage, as fatrop requires). The blocks
+hold their structural nonzeros only, so an evaluation copies no zeros.
 
 Parameter vector p: [vec(P_interval) (columns = interval stages), vec(P_boundary), p_final].
 """
