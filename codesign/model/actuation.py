@@ -188,9 +188,15 @@ def friction_torque(
         smoothing: Speed in rad/s over which tanh replaces sign(w_m); > 0.
     """
     backend = _math_module(motor_speed, params.coulomb_friction, smoothing)
-    return params.viscous_friction * motor_speed + params.coulomb_friction * backend.tanh(
-        motor_speed / smoothing
-    )
+    return friction_torque_signed(params, motor_speed, backend.tanh(motor_speed / smoothing))
+
+
+def friction_torque_signed(
+    params: ActuatorParameters, motor_speed: Expression, speed_sign: Expression
+) -> Expression:
+    """`friction_torque` given its smoothed sign tanh(w_m / smoothing), N m (the simulation
+    computes that once per step for the friction and the gear loss alike)."""
+    return params.viscous_friction * motor_speed + params.coulomb_friction * speed_sign
 
 
 def joint_friction_torque(
@@ -266,8 +272,21 @@ def gear_output_drive(
     """
     backend = _math_module(output_torque, motor_speed, params.gear_efficiency)
     c1, c2 = gear_loss_factors(params.gear_efficiency)
-    size = backend.sqrt(output_torque**2 + GEAR_TORQUE_SMOOTHING**2)
-    return c1 * output_torque + c2 * size * backend.tanh(motor_speed / smoothing)
+    sign = backend.tanh(motor_speed / smoothing)
+    return gear_output_drive_signed(c1, c2, output_torque, sign, backend.sqrt)
+
+
+def gear_output_drive_signed(
+    c1: Expression,
+    c2: Expression,
+    output_torque: Expression,
+    speed_sign: Expression,
+    sqrt: Any = np.sqrt,
+) -> Expression:
+    """`gear_output_drive` from its factors (`gear_loss_factors`) and the smoothed sign
+    tanh(w_m / smoothing) of the motor speed, N m."""
+    size = sqrt(output_torque**2 + GEAR_TORQUE_SMOOTHING**2)
+    return c1 * output_torque + c2 * size * speed_sign
 
 
 def gear_output_drive_slope(
@@ -278,8 +297,15 @@ def gear_output_drive_slope(
 ) -> Expression:
     """d `gear_output_drive` / d output_torque (numpy), for the simulation's implicit step."""
     c1, c2 = gear_loss_factors(params.gear_efficiency)
+    return gear_output_drive_slope_signed(c1, c2, output_torque, np.tanh(motor_speed / smoothing))
+
+
+def gear_output_drive_slope_signed(
+    c1: Expression, c2: Expression, output_torque: Expression, speed_sign: Expression
+) -> Expression:
+    """`gear_output_drive_slope` from its factors and the smoothed sign (numpy)."""
     size = np.sqrt(output_torque**2 + GEAR_TORQUE_SMOOTHING**2)
-    return c1 + c2 * output_torque / size * np.tanh(motor_speed / smoothing)
+    return c1 + c2 * output_torque / size * speed_sign
 
 
 class MotorRatings(Protocol):

@@ -36,7 +36,6 @@ at high speed the back-EMF leaves no headroom for the current limit).
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -49,8 +48,11 @@ from codesign.model.actuation import (
     PEAK_TORQUE_FACTOR,
     ActuatorParameters,
     friction_torque,
+    friction_torque_signed,
+    gear_loss_factors,
     gear_output_drive,
-    gear_output_drive_slope,
+    gear_output_drive_signed,
+    gear_output_drive_slope_signed,
     reflected_inertia,
     stacked_actuators,
 )
@@ -218,6 +220,7 @@ def integrate_tasks(
     data, aba, smoothing = model.createData(), pin.aba, plant.friction_smoothing
     tau, w, bound, scratch = (np.empty((count, nv)) for _ in range(4))
     previous = np.empty((count, nv))  # each task's last acceleration: the next Newton start
+    implicit = _ImplicitStep(plant, count) if plant.gear_loss else None
     running = np.searchsorted(-steps, -np.arange(1, steps[0] + 1), side="right")
     for i, n in enumerate(running, start=1):
         qn, vn, t, wn, b, sn, h = q[:n], v[:n], tau[:n], w[:n], bound[:n], scratch[:n], dt[:n]
@@ -236,11 +239,12 @@ def integrate_tasks(
         np.subtract(low_stall, sn, out=b)
         np.maximum(t, b, out=t)
         applied[i - 1, :n] = t
-        np.subtract(t, friction_torque(drive, wn, smoothing), out=sn)
+        sign = np.tanh(wn / smoothing)  # once per step: the friction's and the gear loss's
+        np.subtract(t, friction_torque_signed(drive, wn, sign), out=sn)
         sn *= ratio
-        if plant.gear_loss:  # the implicit step: each task gets the Newton steps it gets alone
+        if implicit is not None:  # each task gets the Newton steps it gets alone
             start = previous[:n] if i > 1 else None
-            acceleration = _gear_loss_accelerations(plant, data, qn, vn, wn, sn, start)
+            acceleration = implicit.accelerations(data, qn, vn, sign, sn, start)
             previous[:n] = acceleration
         else:
             acceleration = np.array([aba(model, data, q[j], v[j], sn[j]) for j in range(n)])
@@ -288,22 +292,7 @@ def reference_inverse_dynamics(
     return torque
 
 
-@functools.cache
-def _lower_triangle(size: int) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
-    """Row and column indices below the diagonal of a size x size matrix (once per size: the
-    call costs as much as the step's symmetrisation)."""
-    return np.tril_indices(size, -1)
-
-
-def _gear_loss_accelerations(
-    plant: Plant,
-    data: pin.Data,
-    q: FloatArray,
-    v: FloatArray,
-    motor_speed: FloatArray,
-    drive_torque: FloatArray,
-    start: FloatArray | None = None,
-) -> FloatArray:
+class _ImplicitStep:
     """qdd of every task (rows), solving ``N^2 I qdd + G(D qdd + h) = drive_torque`` by Newton.
 
     `drive_torque` is N (tau_m - tau_f), joint side, N m; h = C qd + tau_g; G and G' per joint
@@ -317,41 +306,67 @@ def _gear_loss_accelerations(
     step takes 2.0 linear solves instead of 3.8 (50 tasks at 10 kHz: 4.0 -> 3.0 s of CPU,
     `bench/bench_simulation.py --friction-model efficiency`, load 1.4), the energies moving by
     at most 5e-11 relative.
+
+    What does not change between steps is worked out once (the loss factors, the armature's
+    diagonal matrix, the buffers Pinocchio's results are copied into), and the smoothed sign
+    of the motor speed comes from the caller, which needs it for the friction too: the same
+    operations on the same numbers, about a third less CPU.
     """
-    model, drive, smoothing = plant.model, plant.drive, plant.friction_smoothing
-    armature, count = model.armature, q.shape[0]
-    inertia = np.array([pin.crba(model, data, q[j]).copy() for j in range(count)])
-    # crba fills the upper triangle and adds the armature (N^2 I): symmetrised, that is the
-    # lossless drive's mass matrix; less the armature, the rigid body's D.
-    rows, cols = _lower_triangle(model.nv)
-    inertia[:, rows, cols] = inertia[:, cols, rows]
-    bias = np.array([pin.nle(model, data, q[j], v[j]).copy() for j in range(count)])
-    if start is None:
-        # The lossless solution, as ABA would give it, from the two terms already at hand.
-        acceleration = np.linalg.solve(inertia, (drive_torque - bias)[:, :, None])[:, :, 0]
-    else:
-        acceleration = start.copy()
-    reflected = np.diag(armature)
-    inertia -= reflected
-    active = np.arange(count)
-    for _ in range(GEAR_LOSS_ITERATIONS):
-        output = (inertia[active] * acceleration[active, None, :]).sum(axis=2) + bias[active]
-        speed = motor_speed[active]
-        residual = (
-            armature * acceleration[active]
-            + gear_output_drive(drive, output, speed, smoothing)
-            - drive_torque[active]
-        )
-        going = np.max(np.abs(residual), axis=1) >= GEAR_LOSS_TOLERANCE
-        if not going.any():
-            break
-        active, output, speed, residual = (
-            active[going],
-            output[going],
-            speed[going],
-            residual[going],
-        )
-        slope = gear_output_drive_slope(drive, output, speed, smoothing)
-        jacobian = reflected + slope[:, :, None] * inertia[active]
-        acceleration[active] -= np.linalg.solve(jacobian, residual[:, :, None])[:, :, 0]
-    return acceleration
+
+    def __init__(self, plant: Plant, count: int) -> None:
+        self.model, nv = plant.model, plant.model.nv
+        self.c1, self.c2 = gear_loss_factors(plant.drive.gear_efficiency)
+        self.armature = self.model.armature
+        self.reflected = np.diag(self.armature)
+        self.lower = np.tril_indices(nv, -1)
+        self.inertia, self.bias = np.empty((count, nv, nv)), np.empty((count, nv))
+
+    def accelerations(
+        self,
+        data: pin.Data,
+        q: FloatArray,
+        v: FloatArray,
+        speed_sign: FloatArray,
+        drive_torque: FloatArray,
+        start: FloatArray | None = None,
+    ) -> FloatArray:
+        """qdd, shape (tasks, nv), of the first len(q) tasks; `speed_sign` = tanh(w_m / s)."""
+        model, armature, count = self.model, self.armature, q.shape[0]
+        inertia, bias = self.inertia[:count], self.bias[:count]
+        for j in range(count):
+            inertia[j] = pin.crba(model, data, q[j])
+        # crba fills the upper triangle and adds the armature (N^2 I): symmetrised, that is the
+        # lossless drive's mass matrix; less the armature, the rigid body's D.
+        rows, cols = self.lower
+        inertia[:, rows, cols] = inertia[:, cols, rows]
+        for j in range(count):
+            bias[j] = pin.nle(model, data, q[j], v[j])
+        if start is None:
+            # The lossless solution, as ABA would give it, from the two terms already at hand.
+            acceleration = np.linalg.solve(inertia, (drive_torque - bias)[:, :, None])[:, :, 0]
+        else:
+            acceleration = start.copy()
+        inertia -= self.reflected
+        c1, c2 = self.c1, self.c2
+        active = np.arange(count)
+        for _ in range(GEAR_LOSS_ITERATIONS):
+            output = (inertia[active] * acceleration[active, None, :]).sum(axis=2) + bias[active]
+            sign = speed_sign[active]
+            residual = (
+                armature * acceleration[active]
+                + gear_output_drive_signed(c1, c2, output, sign)
+                - drive_torque[active]
+            )
+            going = np.max(np.abs(residual), axis=1) >= GEAR_LOSS_TOLERANCE
+            if not going.any():
+                break
+            active, output, sign, residual = (
+                active[going],
+                output[going],
+                sign[going],
+                residual[going],
+            )
+            slope = gear_output_drive_slope_signed(c1, c2, output, sign)
+            jacobian = self.reflected + slope[:, :, None] * inertia[active]
+            acceleration[active] -= np.linalg.solve(jacobian, residual[:, :, None])[:, :, 0]
+        return acceleration

@@ -67,7 +67,10 @@ async def test_cancel_stores_the_run_as_cancelled(slow_session: Path) -> None:
     app = CodesignApp(slow_session)
     async with app.run_test(size=(120, 40), message_hook=messages.append) as pilot:
         await pilot.press("f5")
-        await wait_for(pilot, lambda: bool(of_type(messages, RunIterated)), what="iterations")
+        # The first run of the 30-task shape builds its solver (as the latency test's, 60 s).
+        await wait_for(
+            pilot, lambda: bool(of_type(messages, RunIterated)), timeout=60, what="iterations"
+        )
         await pilot.press("f6")
         await app.workers.wait_for_complete()
         await wait_for(pilot, lambda: bool(of_type(messages, RunFinished)), what="RunFinished")
