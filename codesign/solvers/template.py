@@ -48,6 +48,11 @@ class CompiledSolver:
     ubg: Vector
     lock: threading.Lock = field(default_factory=threading.Lock)
     """One solve at a time per compiled solver (its monitor is per solve)."""
+    row_bounds: tuple[ca.DM, ca.DM] = field(init=False)
+    """lbg and ubg as DM, converted once (see `_dense`)."""
+
+    def __post_init__(self) -> None:
+        self.row_bounds = (_dense(self.lbg), _dense(self.ubg))
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -167,13 +172,14 @@ class SolveTemplate(ABC, Generic[Compiled]):
                 if failure is not None:
                     raise StartFailure(failure)
                 with self.armed(compiled, numeric):
+                    lbg, ubg = compiled.row_bounds
                     output = compiled.solver(
-                        x0=numeric.x0,
-                        lbx=numeric.lbx,
-                        ubx=numeric.ubx,
-                        lbg=compiled.lbg,
-                        ubg=compiled.ubg,
-                        p=numeric.parameters,
+                        x0=_dense(numeric.x0),
+                        lbx=_dense(numeric.lbx),
+                        ubx=_dense(numeric.ubx),
+                        lbg=lbg,
+                        ubg=ubg,
+                        p=_dense(numeric.parameters),
                     )
                 stats = compiled.solver.stats()
             except RuntimeError as error:
@@ -231,6 +237,12 @@ class SolveTemplate(ABC, Generic[Compiled]):
     ) -> tuple[dict[str, Any], dict[str, Any]]:
         """(outputs, stats) standing in for a solver call that raised; by default re-raise."""
         raise error
+
+
+def _dense(values: Vector) -> ca.DM:
+    """A solver input as DM: a numpy argument costs the call about 0.3 ms to convert, twice
+    what converting it here does (the same numbers either way)."""
+    return ca.DM(values)
 
 
 def _record(outcome: SolverOutcome, run: SolverRun, wall_time: float, x: Vector) -> SolveRecord:

@@ -32,11 +32,12 @@ from codesign.ocp.transcription import (
     LIMIT_ROWS_PER_JOINT,
     LIMIT_ROWS_UPPER,
 )
+from codesign.solvers.buffered import BufferedFunction
 from codesign.solvers.description import ProblemDescription
 from codesign.solvers.fatrop import saved
 from codesign.solvers.fatrop.layout import StageLayout
 from codesign.solvers.fatrop.probe import IterationProbe
-from codesign.solvers.fatrop.regularity import CHECKED_FUNCTIONS, first_non_finite
+from codesign.solvers.fatrop.regularity import CHECKED_FUNCTIONS, StartCheck
 from codesign.solvers.fatrop.stage_nlp import StageKinds, StageNlp
 from codesign.solvers.native import compiled_library, needs_compiling
 from codesign.solvers.status import SolverOutcome, fatrop_outcome
@@ -77,9 +78,10 @@ Vector = npt.NDArray[np.float64]
 class CompiledChain(CompiledSolver):
     """One compiled chain shape: the solver and what its solves need besides."""
 
-    gradient: ca.Function
-    functions: dict[str, ca.Function]
-    """nlpsol's ready-made functions (nlp_f, nlp_g, ...), for the start-point check."""
+    gradient: BufferedFunction
+    """nlpsol's objective gradient, for the objective scale."""
+    start_check: StartCheck
+    """nlpsol's ready-made functions (nlp_f, nlp_g, ...) at the start point."""
     nlp: StageNlp
     probe: IterationProbe
 
@@ -173,8 +175,8 @@ class StageChain(SolveTemplate[CompiledChain]):
             monitor=probe.monitor,
             lbg=lbg,
             ubg=ubg,
-            gradient=functions["nlp_grad_f"],
-            functions=functions,
+            gradient=BufferedFunction(functions["nlp_grad_f"]),
+            start_check=StartCheck(functions, self.layout),
             nlp=nlp,
             probe=probe,
         )
@@ -230,8 +232,9 @@ class StageChain(SolveTemplate[CompiledChain]):
         # (nlp_scaling_max_gradient); fatrop does not, and at w_t = 1e4 its unscaled dual
         # infeasibility stalled at 2e-4 against tol 1e-6 for 2700 iterations. Same rule here,
         # through the task weights; objectives are reported unscaled.
-        gradient = np.asarray(compiled.gradient(x0 / scale, parameters)).ravel()
-        objective_scale = min(1.0, MAX_START_GRADIENT / max(np.abs(gradient).max(), 1e-300))
+        gradient = compiled.gradient(x0 / scale, parameters)[0]  # its nonzeros
+        largest = np.abs(gradient).max(initial=0.0)
+        objective_scale = min(1.0, MAX_START_GRADIENT / max(largest, 1e-300))
         if objective_scale < 1.0:
             parameters = self.parameters(compiled.nlp, description, scale, objective_scale)
         return NumericProblem(
@@ -286,7 +289,7 @@ class StageChain(SolveTemplate[CompiledChain]):
 
     def check_start(self, compiled: CompiledChain, numeric: NumericProblem) -> str | None:
         # fatrop steps through a NaN for ever, without calling back (see `regularity`).
-        return first_non_finite(compiled.functions, self.layout, numeric.x0, numeric.parameters)
+        return compiled.start_check(numeric.x0, numeric.parameters)
 
     def armed(self, compiled: CompiledChain, numeric: NumericProblem) -> AbstractContextManager:
         bounds = (numeric.lbx, numeric.ubx, compiled.lbg, compiled.ubg)

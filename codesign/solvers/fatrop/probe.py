@@ -31,6 +31,7 @@ import numpy as np
 import numpy.typing as npt
 
 from codesign.ocp.results import IterationReport
+from codesign.solvers.buffered import BufferedFunction
 from codesign.solvers.fatrop.probe_hooks import NativeHooks, active, native_hooks
 from codesign.solvers.monitor import IterationMonitor
 
@@ -71,8 +72,8 @@ class IterationProbe:
     """x -> 0, once per fatrop iteration: records, reports and checks for cancel."""
 
     def __init__(self, size_x: int, *, native: bool = True) -> None:
-        self._progress: ca.Function | None = None
-        self._arguments: list[ca.DM] = []
+        self._progress: BufferedFunction | None = None
+        self._arguments: list[npt.NDArray[np.float64]] = []
         self._objective_scale = 1.0
         self.monitor = IterationMonitor()
         self.last_x: npt.NDArray[np.float64] | None = None
@@ -108,8 +109,10 @@ class IterationProbe:
         lbg, ubg = ca.MX.sym("lbg", rows), ca.MX.sym("ubg", rows)
         g = constraints
         worst = ca.mmax(ca.vertcat(lbx - x, x - ubx, lbg - g, g - ubg, 0))
-        # One call returning two scalars: no large vectors cross into Python per iteration.
-        self._progress = ca.Function("progress", [x, p, lbx, ubx, lbg, ubg], [objective, worst])
+        # One call returning two scalars: no large vectors cross into Python per iteration, and
+        # on held buffers: converting x and the five fixed inputs to DM cost 4x the evaluation.
+        progress = ca.Function("progress", [x, p, lbx, ubx, lbg, ubg], [objective, worst])
+        self._progress = BufferedFunction(progress)
 
     def arm(
         self,
@@ -122,7 +125,7 @@ class IterationProbe:
         `objective_scale` is the factor the solver's objective carries; reports divide it out.
         """
         self._objective_scale = objective_scale
-        self._arguments = [ca.DM(parameters)] + [ca.DM(b) for b in bounds]
+        self._arguments = [np.array(b, dtype=float).ravel() for b in (parameters, *bounds)]
         self.last_x = None
 
     @contextmanager
@@ -153,7 +156,7 @@ class IterationProbe:
         objective, violation = float("nan"), float("nan")
         if self._progress is not None and self._arguments:
             f, worst = self._progress(x, *self._arguments)
-            objective, violation = float(f) / self._objective_scale, float(worst)
+            objective, violation = float(f[0]) / self._objective_scale, float(worst[0])
         return IterationReport(
             iteration=len(self.monitor.reports),
             objective=objective,

@@ -5,6 +5,10 @@ fatrop does not stop on a non-finite evaluation: with a NaN bound row (a continu
 neither Ctrl-C nor the cancel gate could stop it. Every NLP function is therefore evaluated once
 at the start point; the first non-finite entry becomes a failed result whose message names the
 function, the row and where it sits in the stage chain, and the co-design falls back to IPOPT.
+
+The check runs before every solve, so `StartCheck` evaluates the functions on held buffers
+(`codesign.solvers.buffered`) and only a start that fails it is evaluated again the slow way, to
+name the entry (`first_non_finite`).
 """
 
 from __future__ import annotations
@@ -15,10 +19,31 @@ import casadi as ca
 import numpy as np
 import numpy.typing as npt
 
+from codesign.solvers.buffered import BufferedFunction
 from codesign.solvers.fatrop.layout import StageLayout
 
 CHECKED_FUNCTIONS = ("nlp_f", "nlp_g", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")
 """nlpsol's names of the functions fatrop evaluates, in the order they are checked."""
+
+
+class StartCheck:
+    """`first_non_finite` for one compiled solver's functions, on held buffers."""
+
+    def __init__(self, functions: Mapping[str, ca.Function], layout: StageLayout) -> None:
+        self._functions, self._layout = functions, layout
+        self._buffered = [BufferedFunction(functions[name]) for name in CHECKED_FUNCTIONS]
+        self._multipliers = np.ones(layout.rows)
+
+    def __call__(
+        self, x: npt.NDArray[np.float64], parameters: npt.NDArray[np.float64]
+    ) -> str | None:
+        """As `first_non_finite(functions, layout, x, parameters)`, at a fraction of its cost
+        when every output is finite (the usual case)."""
+        for name, function in zip(CHECKED_FUNCTIONS, self._buffered, strict=True):
+            extra = (1.0, self._multipliers) if name == "nlp_hess_l" else ()
+            if not all(np.isfinite(out).all() for out in function(x, parameters, *extra)):
+                return first_non_finite(self._functions, self._layout, x, parameters)
+        return None
 
 
 def first_non_finite(
