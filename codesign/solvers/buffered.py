@@ -6,8 +6,9 @@ a one-task fixed-design chain (x of 282, p of 1274 entries), ten times the evalu
 objective. The solve loop evaluates small functions many times per solve (the start-point check,
 the start gradient, the iteration probe's report every iteration), so they go through CasADi's
 `Function.buffer()` instead: inputs and outputs are bound once to arrays held here, and a call
-copies the inputs in, evaluates and copies the nonzeros out. The numbers are the same function's
-on the same inputs, bit for bit.
+copies the inputs in, evaluates and copies the nonzeros out; inputs that stay the same over many
+calls (the probe's bounds during a solve) are copied in once (`bind`). The numbers are the same
+function's on the same inputs, bit for bit.
 """
 
 from __future__ import annotations
@@ -39,20 +40,35 @@ class BufferedFunction:
             self._buffer.set_res(index, memoryview(values))
         self._lock = threading.Lock()  # one evaluation at a time on the shared buffers
 
+    def bind(self, index: int, values: npt.ArrayLike) -> None:
+        """Input `index` is `values` until bound again or given to a call."""
+        with self._lock:
+            self._copy_in(index, values)
+
     def __call__(self, *inputs: npt.ArrayLike) -> list[Vector]:
-        """The outputs' nonzeros (column-major, fresh arrays) at these inputs.
+        """The outputs' nonzeros (column-major, fresh arrays) at these leading inputs; the
+        inputs after them keep their values (`bind`, or an earlier call).
 
         Raises:
             RuntimeError: the evaluation failed (as a `Function` call would raise).
         """
-        if len(inputs) != len(self._inputs):
+        if len(inputs) > len(self._inputs):
             raise ValueError(
                 f"{self.function.name()} takes {len(self._inputs)} inputs, got {len(inputs)}"
             )
         with self._lock:
-            for held, values in zip(self._inputs, inputs, strict=True):
-                np.copyto(held, np.asarray(values, dtype=float).reshape(-1))
+            for index, values in enumerate(inputs):
+                self._copy_in(index, values)
             self._evaluate()
             if self._buffer.ret() != 0:
                 raise RuntimeError(f"evaluating {self.function.name()} failed")
             return [values.copy() for values in self._outputs]
+
+    def _copy_in(self, index: int, values: npt.ArrayLike) -> None:
+        held = self._inputs[index]
+        values = np.asarray(values, dtype=float).reshape(-1)
+        if values.size != held.size:  # copyto would broadcast a lone number
+            raise ValueError(
+                f"{self.function.name()} input {index} has {held.size} entries, got {values.size}"
+            )
+        np.copyto(held, values)

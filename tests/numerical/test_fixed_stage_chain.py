@@ -11,6 +11,7 @@ rating row changes the optimum.
 from __future__ import annotations
 
 import dataclasses
+import time
 
 import numpy as np
 import pytest
@@ -22,6 +23,7 @@ from codesign.ocp.results import SolveStatus
 from codesign.ocp.transcription import Transcription
 from codesign.solvers.description import describe
 from codesign.solvers.fatrop.fixed import StageTrajectories
+from codesign.solvers.fatrop.regularity import CHECKED_FUNCTIONS, first_non_finite
 from codesign.solvers.fatrop.stage_nlp import StageNlp
 from codesign.solvers.solve import ProblemSetup, optimise_trajectories, without_gearhead_law
 from sessions import default_session
@@ -163,3 +165,89 @@ def test_a_fatrop_failure_is_solved_again_with_ipopt(inputs, problem, monkeypatc
     assert result.return_code == "Solve_Succeeded"  # IPOPT's own status string
     notes = [w for w in result.warnings if "fatrop stopped with fatrop: x" in w]
     assert len(notes) >= 1
+
+
+def _one_task_solve(inputs, problem):
+    """A rated one-task chain, its compiled solver and its numeric problem from the trapezoid."""
+    tasks, actuators = problem
+    chain = StageTrajectories(inputs.robot, tasks[:1], SETUP, actuators, RATINGS)
+    compiled = chain.compiled_solver()
+    description = describe(inputs.robot, tasks[:1], SETUP, actuators, fixed_actuators=actuators)
+    return chain, compiled, chain.numeric_problem(compiled, description)
+
+
+def test_the_start_check_names_what_the_slow_check_names(inputs, problem) -> None:
+    """The check on held buffers (`StartCheck`) against `first_non_finite` on the same
+    functions: both pass a finite start, both name the same entry of a broken one."""
+    chain, compiled, numeric = _one_task_solve(inputs, problem)
+    functions = {name: compiled.solver.get_function(name) for name in CHECKED_FUNCTIONS}
+
+    def slow(x, p):
+        return first_non_finite(functions, chain.layout, x, p)
+
+    assert compiled.start_check(numeric.x0, numeric.parameters) is None
+    assert slow(numeric.x0, numeric.parameters) is None
+    x = numeric.x0.copy()
+    x[chain.slots.tasks[0].a[3, 1]] = np.inf
+    p = numeric.parameters.copy()
+    p[5] = np.nan
+    for broken_x, broken_p in ((x, numeric.parameters), (numeric.x0, p)):
+        message = compiled.start_check(broken_x, broken_p)
+        assert message is not None and message == slow(broken_x, broken_p)
+    assert compiled.start_check(numeric.x0, numeric.parameters) is None  # nothing left over
+
+
+def test_the_probe_reports_the_objective_and_worst_violation(inputs, problem) -> None:
+    """A report at x: the objective without the objective scale, and the worst bound or row
+    violation, as the NLP's own functions give them."""
+    _, compiled, numeric = _one_task_solve(inputs, problem)
+    probe, monitor = compiled.probe, compiled.monitor
+    monitor.reset(None, None, time.perf_counter())
+    probe.arm(numeric.parameters, 0.5, (numeric.lbx, numeric.ubx, compiled.lbg, compiled.ubg))
+    rng = np.random.default_rng(2)
+    points = [numeric.x0 + 0.05 * rng.normal(size=numeric.x0.size) for _ in range(3)]
+    for x in points:
+        probe.observe(x)
+    f = compiled.solver.get_function("nlp_f")
+    g = compiled.solver.get_function("nlp_g")
+    for x, report in zip(points, monitor.reports, strict=True):
+        rows = np.asarray(g(x, numeric.parameters)).ravel()
+        worst = max(
+            np.max(numeric.lbx - x),
+            np.max(x - numeric.ubx),
+            np.max(compiled.lbg - rows),
+            np.max(rows - compiled.ubg),
+            0.0,
+        )
+        assert worst > 0.0  # the perturbed points leave some bound
+        assert report.objective == pytest.approx(float(f(x, numeric.parameters)) / 0.5, rel=1e-12)
+        assert report.primal_infeasibility == pytest.approx(worst, rel=1e-12)
+    assert [r.iteration for r in monitor.reports] == [0, 1, 2]
+    assert probe.last_x is points[-1]
+
+
+def test_the_trajectory_is_rebuilt_by_the_euler_steps_node_by_node(inputs, problem) -> None:
+    """`task_arrays` fills every stage's inner nodes at once; the node-by-node recursion of
+    semi-implicit Euler gives the same numbers bit for bit (3 tasks, stages of 2, 2, 2, 1)."""
+    tasks, actuators = problem
+    setup = ProblemSetup(transcription=Transcription(points=8))
+    chain = StageTrajectories(inputs.robot, tasks, setup, actuators, RATINGS)
+    lay = chain.layout
+    x = np.random.default_rng(4).normal(size=lay.size)
+    for task in range(lay.tasks):
+        q, v, a, tau, duration = chain.task_arrays(x, task, actuators)
+        q_stage, v_stage = x[lay.q(task)], x[lay.v(task)]
+        expected_a = x[lay.a(task)]
+        dt = float(x[lay.duration(task)[0]]) / (lay.points - 1)
+        expected_q, expected_v = np.zeros_like(q), np.zeros_like(v)
+        node = 0
+        for index, steps in enumerate(lay.segments):
+            expected_q[node], expected_v[node] = q_stage[index], v_stage[index]
+            for _ in range(steps):
+                expected_v[node + 1] = expected_v[node] + dt * expected_a[node]
+                expected_q[node + 1] = expected_q[node] + dt * expected_v[node + 1]
+                node += 1
+        expected_q[-1], expected_v[-1] = q_stage[-1], v_stage[-1]
+        assert np.array_equal(q, expected_q) and np.array_equal(v, expected_v)
+        assert np.array_equal(a, expected_a) and duration == float(x[lay.duration(task)[0]])
+        assert tau.shape == a.shape

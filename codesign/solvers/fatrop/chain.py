@@ -38,6 +38,7 @@ from codesign.solvers.fatrop import saved
 from codesign.solvers.fatrop.layout import StageLayout
 from codesign.solvers.fatrop.probe import IterationProbe
 from codesign.solvers.fatrop.regularity import CHECKED_FUNCTIONS, StartCheck
+from codesign.solvers.fatrop.slots import ChainSlots, chain_slots
 from codesign.solvers.fatrop.stage_nlp import StageKinds, StageNlp
 from codesign.solvers.native import compiled_library, needs_compiling
 from codesign.solvers.status import SolverOutcome, fatrop_outcome
@@ -148,6 +149,11 @@ class StageChain(SolveTemplate[CompiledChain]):
     def bound_carried(self, lower: Vector, upper: Vector, description: ProblemDescription) -> None:
         """Bound the carried entries (and tighten anything else the chain needs)."""
 
+    @property
+    def slots(self) -> ChainSlots:
+        """The layout's index sets per task (worked out once per layout)."""
+        return chain_slots(self.layout)
+
     def needs_compiling(self) -> bool:
         """Whether the next solve will compile C code (seconds; once per robot and machine)."""
         if self.is_built():
@@ -248,39 +254,42 @@ class StageChain(SolveTemplate[CompiledChain]):
 
     def start_point(self, description: ProblemDescription) -> tuple[Vector, Vector]:
         """x0 and the per-variable scales (scaled variables of order one), unscaled."""
-        lay = self.layout
+        lay, slots = self.layout, self.slots
         x0, scale = np.zeros(lay.size), np.ones(lay.size)
-        nodes = lay.task_start_nodes()
+        nodes = slots.stage_nodes
         v_scale, a_scale = motion_scales(description)
         for i, task in enumerate(description.tasks):
             q, v, a, _, duration = task.guess
-            x0[lay.q(i)], x0[lay.v(i)], x0[lay.a(i)] = q[nodes], v[nodes], a
-            x0[lay.duration(i)] = duration
-            scale[lay.v(i)], scale[lay.a(i)] = v_scale, a_scale
-            scale[lay.duration(i)] = description.duration_scale
+            at = slots.tasks[i]
+            x0[at.q], x0[at.v], x0[at.a] = q[nodes], v[nodes], a
+            x0[at.duration] = duration
+            scale[at.v], scale[at.a] = v_scale, a_scale
+            scale[at.duration] = description.duration_scale
             self.start_carried(x0, scale, description, i)
             if i > 0:
-                x0[lay.next_duration(i - 1)] = duration
-                scale[lay.next_duration(i - 1)] = description.duration_scale
+                previous = slots.tasks[i - 1].next_duration
+                x0[previous] = duration
+                scale[previous] = description.duration_scale
         return x0, scale
 
     def variable_bounds(self, description: ProblemDescription) -> tuple[Vector, Vector]:
         """Joint limits at stage nodes; T bounded once (its copies are chained), the carried
         block as the chain says."""
-        lay = self.layout
+        lay, slots = self.layout, self.slots
         lower, upper = np.full(lay.size, -np.inf), np.full(lay.size, np.inf)
         low_t, high_t = description.duration_bounds
-        nodes = lay.task_start_nodes()
+        nodes = slots.stage_nodes
         for i, task in enumerate(description.tasks):
-            lower[lay.q(i)], upper[lay.q(i)] = task.q_lower[nodes], task.q_upper[nodes]
-            lower[lay.v(i)], upper[lay.v(i)] = task.v_lower[nodes], task.v_upper[nodes]
+            at = slots.tasks[i]
+            lower[at.q], upper[at.q] = task.q_lower[nodes], task.q_upper[nodes]
+            lower[at.v], upper[at.v] = task.v_lower[nodes], task.v_upper[nodes]
             if i == 0:
-                lower[lay.duration(0)[0]], upper[lay.duration(0)[0]] = low_t, high_t
+                lower[at.duration[0]], upper[at.duration[0]] = low_t, high_t
             else:
                 # The jump from the previous task fixes the start; a bound too would repeat it.
-                for first in (lay.q(i)[0], lay.v(i)[0]):
+                for first in (at.q[0], at.v[0]):
                     lower[first], upper[first] = -np.inf, np.inf
-                nxt = lay.next_duration(i - 1)
+                nxt = slots.tasks[i - 1].next_duration
                 lower[nxt], upper[nxt] = low_t, high_t
         self.bound_carried(lower, upper, description)
         return lower, upper
@@ -329,20 +338,18 @@ class StageChain(SolveTemplate[CompiledChain]):
         The motor torques are the inverse dynamics of the motion (Pinocchio), as the NLP's
         eliminated torques are.
         """
-        lay = self.layout
-        q_stage, v_stage, a = x[lay.q(task)], x[lay.v(task)], x[lay.a(task)]
-        duration = float(x[lay.duration(task)[0]])
+        lay, slots = self.layout, self.slots
+        at = slots.tasks[task]
+        a = x[at.a]
+        duration = float(x[at.duration[0]])
         dt = duration / (lay.points - 1)
         q = np.zeros((lay.points, self.robot.nv))
         v = np.zeros_like(q)
-        node = 0
-        for index, steps in enumerate(lay.segments):
-            q[node], v[node] = q_stage[index], v_stage[index]
-            for _ in range(steps):
-                v[node + 1] = v[node] + dt * a[node]
-                q[node + 1] = q[node] + dt * v[node + 1]
-                node += 1
-        q[-1], v[-1] = q_stage[-1], v_stage[-1]
+        q[slots.stage_nodes], v[slots.stage_nodes] = x[at.q], x[at.v]
+        # Every stage's k-th inner node at once, k = 1, 2, ...: each from the node before it.
+        for inner in slots.inner_nodes:
+            v[inner] = v[inner - 1] + dt * a[inner - 1]
+            q[inner] = q[inner - 1] + dt * v[inner]
         tau = motor_torques_for(
             self.robot,
             actuators,

@@ -131,20 +131,19 @@ class StageTrajectories(StageChain):
         rms = self.actuator_tail(description)[-self.robot.nv :]
         sums = np.cumsum(tau**2 * rms / (lay.points - 1), axis=0)
         running = np.vstack([np.zeros((1, self.robot.nv)), sums])
-        x0[lay.design(task)] = running[lay.task_start_nodes()]
+        x0[self.slots.tasks[task].carried] = running[self.slots.stage_nodes]
 
     def bound_carried(self, lower: Vector, upper: Vector, description: ProblemDescription) -> None:
         """Rated: the sums start at 0 and end at most 1 (the RMS rows); the moving stage
         nodes' speeds within the rated motor speed (the inner nodes' are rows)."""
         if not self.rated:
             return
-        lay = self.layout
         speed = self._max_motor_speed() / self._ratios()
-        first = lay.design(0)[0]
+        first = self.slots.tasks[0].carried[0]
         lower[first], upper[first] = 0.0, 0.0
-        for task in range(lay.tasks):
-            upper[lay.design(task)[-1]] = 1.0
-            moving = lay.v(task)[1:]
+        for at in self.slots.tasks:
+            upper[at.carried[-1]] = 1.0
+            moving = at.v[1:]
             lower[moving] = np.maximum(lower[moving], -speed)
             upper[moving] = np.minimum(upper[moving], speed)
 

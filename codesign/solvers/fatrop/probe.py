@@ -73,7 +73,7 @@ class IterationProbe:
 
     def __init__(self, size_x: int, *, native: bool = True) -> None:
         self._progress: BufferedFunction | None = None
-        self._arguments: list[npt.NDArray[np.float64]] = []
+        self._armed = False
         self._objective_scale = 1.0
         self.monitor = IterationMonitor()
         self.last_x: npt.NDArray[np.float64] | None = None
@@ -125,7 +125,10 @@ class IterationProbe:
         `objective_scale` is the factor the solver's objective carries; reports divide it out.
         """
         self._objective_scale = objective_scale
-        self._arguments = [np.array(b, dtype=float).ravel() for b in (parameters, *bounds)]
+        if self._progress is not None:
+            for index, values in enumerate((parameters, *bounds), start=1):
+                self._progress.bind(index, values)  # x, the first input, comes per report
+            self._armed = True
         self.last_x = None
 
     @contextmanager
@@ -154,8 +157,8 @@ class IterationProbe:
 
     def _report(self, x: npt.NDArray[np.float64]) -> IterationReport:
         objective, violation = float("nan"), float("nan")
-        if self._progress is not None and self._arguments:
-            f, worst = self._progress(x, *self._arguments)
+        if self._progress is not None and self._armed:
+            f, worst = self._progress(x)
             objective, violation = float(f[0]) / self._objective_scale, float(worst[0])
         return IterationReport(
             iteration=len(self.monitor.reports),

@@ -20,6 +20,7 @@ import threading
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 from typing import Protocol
 
@@ -109,9 +110,20 @@ def _on_probe(x: ctypes._Pointer, size: int) -> None:
     if listener is None:
         return
     try:
-        listener.observe(np.ctypeslib.as_array(x, shape=(size,)).copy())
+        listener.observe(_copied(x, size))
     except BaseException as error:  # ctypes would print and drop it (even a Ctrl-C)
         listener.interrupted(error)
+
+
+def _copied(x: ctypes._Pointer, size: int) -> npt.NDArray[np.float64]:
+    """The `size` doubles at x, copied (a third of `np.ctypeslib.as_array`'s cost)."""
+    doubles = _doubles(size).from_address(ctypes.addressof(x.contents))
+    return np.frombuffer(doubles, dtype=np.float64).copy()
+
+
+@lru_cache(maxsize=16)
+def _doubles(size: int) -> type[ctypes.Array]:
+    return ctypes.c_double * size
 
 
 def _on_gate() -> float:

@@ -32,16 +32,17 @@ class StartCheck:
     def __init__(self, functions: Mapping[str, ca.Function], layout: StageLayout) -> None:
         self._functions, self._layout = functions, layout
         self._buffered = [BufferedFunction(functions[name]) for name in CHECKED_FUNCTIONS]
-        self._multipliers = np.ones(layout.rows)
+        hessian = self._buffered[CHECKED_FUNCTIONS.index("nlp_hess_l")]
+        hessian.bind(2, 1.0)  # unit multipliers, as `first_non_finite` takes them
+        hessian.bind(3, np.ones(layout.rows))
 
     def __call__(
         self, x: npt.NDArray[np.float64], parameters: npt.NDArray[np.float64]
     ) -> str | None:
         """As `first_non_finite(functions, layout, x, parameters)`, at a fraction of its cost
         when every output is finite (the usual case)."""
-        for name, function in zip(CHECKED_FUNCTIONS, self._buffered, strict=True):
-            extra = (1.0, self._multipliers) if name == "nlp_hess_l" else ()
-            if not all(np.isfinite(out).all() for out in function(x, parameters, *extra)):
+        for function in self._buffered:
+            if not all(np.isfinite(out).all() for out in function(x, parameters)):
                 return first_non_finite(self._functions, self._layout, x, parameters)
         return None
 
