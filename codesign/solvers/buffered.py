@@ -49,8 +49,8 @@ class BufferedFunction:
         """The outputs' nonzeros (column-major, fresh arrays) at these leading inputs; the
         inputs after them keep their values (`bind`, or an earlier call).
 
-        Raises:
-            RuntimeError: the evaluation failed (as a `Function` call would raise).
+        An evaluation that reports failure is repeated as a `Function` call, which raises (or
+        returns) as it would have without the buffers.
         """
         if len(inputs) > len(self._inputs):
             raise ValueError(
@@ -61,7 +61,8 @@ class BufferedFunction:
                 self._copy_in(index, values)
             self._evaluate()
             if self._buffer.ret() != 0:
-                raise RuntimeError(f"evaluating {self.function.name()} failed")
+                outputs = self.function.call([ca.DM(held) for held in self._inputs])
+                return [np.array(out.nonzeros(), dtype=float) for out in outputs]
             return [values.copy() for values in self._outputs]
 
     def _copy_in(self, index: int, values: npt.ArrayLike) -> None:
