@@ -32,11 +32,13 @@ from codesign.ocp.transcription import (
     LIMIT_ROWS_PER_JOINT,
     LIMIT_ROWS_UPPER,
 )
+from codesign.solvers.buffered import BufferedFunction
 from codesign.solvers.description import ProblemDescription
 from codesign.solvers.fatrop import saved
 from codesign.solvers.fatrop.layout import StageLayout
 from codesign.solvers.fatrop.probe import IterationProbe
-from codesign.solvers.fatrop.regularity import CHECKED_FUNCTIONS, first_non_finite
+from codesign.solvers.fatrop.regularity import CHECKED_FUNCTIONS, StartCheck
+from codesign.solvers.fatrop.slots import ChainSlots, chain_slots
 from codesign.solvers.fatrop.stage_nlp import StageKinds, StageNlp
 from codesign.solvers.native import compiled_library, needs_compiling
 from codesign.solvers.status import SolverOutcome, fatrop_outcome
@@ -77,9 +79,10 @@ Vector = npt.NDArray[np.float64]
 class CompiledChain(CompiledSolver):
     """One compiled chain shape: the solver and what its solves need besides."""
 
-    gradient: ca.Function
-    functions: dict[str, ca.Function]
-    """nlpsol's ready-made functions (nlp_f, nlp_g, ...), for the start-point check."""
+    gradient: BufferedFunction
+    """nlpsol's objective gradient, for the objective scale."""
+    start_check: StartCheck
+    """nlpsol's ready-made functions (nlp_f, nlp_g, ...) at the start point."""
     nlp: StageNlp
     probe: IterationProbe
 
@@ -146,6 +149,11 @@ class StageChain(SolveTemplate[CompiledChain]):
     def bound_carried(self, lower: Vector, upper: Vector, description: ProblemDescription) -> None:
         """Bound the carried entries (and tighten anything else the chain needs)."""
 
+    @property
+    def slots(self) -> ChainSlots:
+        """The layout's index sets per task (worked out once per layout)."""
+        return chain_slots(self.layout)
+
     def needs_compiling(self) -> bool:
         """Whether the next solve will compile C code (seconds; once per robot and machine)."""
         if self.is_built():
@@ -173,8 +181,8 @@ class StageChain(SolveTemplate[CompiledChain]):
             monitor=probe.monitor,
             lbg=lbg,
             ubg=ubg,
-            gradient=functions["nlp_grad_f"],
-            functions=functions,
+            gradient=BufferedFunction(functions["nlp_grad_f"]),
+            start_check=StartCheck(functions, self.layout),
             nlp=nlp,
             probe=probe,
         )
@@ -230,8 +238,9 @@ class StageChain(SolveTemplate[CompiledChain]):
         # (nlp_scaling_max_gradient); fatrop does not, and at w_t = 1e4 its unscaled dual
         # infeasibility stalled at 2e-4 against tol 1e-6 for 2700 iterations. Same rule here,
         # through the task weights; objectives are reported unscaled.
-        gradient = np.asarray(compiled.gradient(x0 / scale, parameters)).ravel()
-        objective_scale = min(1.0, MAX_START_GRADIENT / max(np.abs(gradient).max(), 1e-300))
+        gradient = compiled.gradient(x0 / scale, parameters)[0]  # its nonzeros
+        largest = np.abs(gradient).max(initial=0.0)
+        objective_scale = min(1.0, MAX_START_GRADIENT / max(largest, 1e-300))
         if objective_scale < 1.0:
             parameters = self.parameters(compiled.nlp, description, scale, objective_scale)
         return NumericProblem(
@@ -245,39 +254,42 @@ class StageChain(SolveTemplate[CompiledChain]):
 
     def start_point(self, description: ProblemDescription) -> tuple[Vector, Vector]:
         """x0 and the per-variable scales (scaled variables of order one), unscaled."""
-        lay = self.layout
+        lay, slots = self.layout, self.slots
         x0, scale = np.zeros(lay.size), np.ones(lay.size)
-        nodes = lay.task_start_nodes()
+        nodes = slots.stage_nodes
         v_scale, a_scale = motion_scales(description)
         for i, task in enumerate(description.tasks):
             q, v, a, _, duration = task.guess
-            x0[lay.q(i)], x0[lay.v(i)], x0[lay.a(i)] = q[nodes], v[nodes], a
-            x0[lay.duration(i)] = duration
-            scale[lay.v(i)], scale[lay.a(i)] = v_scale, a_scale
-            scale[lay.duration(i)] = description.duration_scale
+            at = slots.tasks[i]
+            x0[at.q], x0[at.v], x0[at.a] = q[nodes], v[nodes], a
+            x0[at.duration] = duration
+            scale[at.v], scale[at.a] = v_scale, a_scale
+            scale[at.duration] = description.duration_scale
             self.start_carried(x0, scale, description, i)
             if i > 0:
-                x0[lay.next_duration(i - 1)] = duration
-                scale[lay.next_duration(i - 1)] = description.duration_scale
+                previous = slots.tasks[i - 1].next_duration
+                x0[previous] = duration
+                scale[previous] = description.duration_scale
         return x0, scale
 
     def variable_bounds(self, description: ProblemDescription) -> tuple[Vector, Vector]:
         """Joint limits at stage nodes; T bounded once (its copies are chained), the carried
         block as the chain says."""
-        lay = self.layout
+        lay, slots = self.layout, self.slots
         lower, upper = np.full(lay.size, -np.inf), np.full(lay.size, np.inf)
         low_t, high_t = description.duration_bounds
-        nodes = lay.task_start_nodes()
+        nodes = slots.stage_nodes
         for i, task in enumerate(description.tasks):
-            lower[lay.q(i)], upper[lay.q(i)] = task.q_lower[nodes], task.q_upper[nodes]
-            lower[lay.v(i)], upper[lay.v(i)] = task.v_lower[nodes], task.v_upper[nodes]
+            at = slots.tasks[i]
+            lower[at.q], upper[at.q] = task.q_lower[nodes], task.q_upper[nodes]
+            lower[at.v], upper[at.v] = task.v_lower[nodes], task.v_upper[nodes]
             if i == 0:
-                lower[lay.duration(0)[0]], upper[lay.duration(0)[0]] = low_t, high_t
+                lower[at.duration[0]], upper[at.duration[0]] = low_t, high_t
             else:
                 # The jump from the previous task fixes the start; a bound too would repeat it.
-                for first in (lay.q(i)[0], lay.v(i)[0]):
+                for first in (at.q[0], at.v[0]):
                     lower[first], upper[first] = -np.inf, np.inf
-                nxt = lay.next_duration(i - 1)
+                nxt = slots.tasks[i - 1].next_duration
                 lower[nxt], upper[nxt] = low_t, high_t
         self.bound_carried(lower, upper, description)
         return lower, upper
@@ -286,7 +298,7 @@ class StageChain(SolveTemplate[CompiledChain]):
 
     def check_start(self, compiled: CompiledChain, numeric: NumericProblem) -> str | None:
         # fatrop steps through a NaN for ever, without calling back (see `regularity`).
-        return first_non_finite(compiled.functions, self.layout, numeric.x0, numeric.parameters)
+        return compiled.start_check(numeric.x0, numeric.parameters)
 
     def armed(self, compiled: CompiledChain, numeric: NumericProblem) -> AbstractContextManager:
         bounds = (numeric.lbx, numeric.ubx, compiled.lbg, compiled.ubg)
@@ -326,20 +338,18 @@ class StageChain(SolveTemplate[CompiledChain]):
         The motor torques are the inverse dynamics of the motion (Pinocchio), as the NLP's
         eliminated torques are.
         """
-        lay = self.layout
-        q_stage, v_stage, a = x[lay.q(task)], x[lay.v(task)], x[lay.a(task)]
-        duration = float(x[lay.duration(task)[0]])
+        lay, slots = self.layout, self.slots
+        at = slots.tasks[task]
+        a = x[at.a]
+        duration = float(x[at.duration[0]])
         dt = duration / (lay.points - 1)
         q = np.zeros((lay.points, self.robot.nv))
         v = np.zeros_like(q)
-        node = 0
-        for index, steps in enumerate(lay.segments):
-            q[node], v[node] = q_stage[index], v_stage[index]
-            for _ in range(steps):
-                v[node + 1] = v[node] + dt * a[node]
-                q[node + 1] = q[node] + dt * v[node + 1]
-                node += 1
-        q[-1], v[-1] = q_stage[-1], v_stage[-1]
+        q[slots.stage_nodes], v[slots.stage_nodes] = x[at.q], x[at.v]
+        # Every stage's k-th inner node at once, k = 1, 2, ...: each from the node before it.
+        for inner in slots.inner_nodes:
+            v[inner] = v[inner - 1] + dt * a[inner - 1]
+            q[inner] = q[inner - 1] + dt * v[inner]
         tau = motor_torques_for(
             self.robot,
             actuators,
