@@ -3,7 +3,7 @@
 CasADi's fatrop interface sets itself up in time quadratic in the number of stages (it writes
 each stage block into a sparse pattern one slice at a time: 7 s of CPU at 50 tasks, 26 s at
 100). A solver saved with `Function.serialize` loads without repeating it. The file holds the
-whole MX graph with its index vectors (1.9 MB per task at N_p 35), so it is compressed (zlib,
+whole MX graph with its index vectors (1.4 MB per task at N_p 35), so it is compressed (zlib,
 about 16x) and the folder is bounded: at most `MAX_FILES` files and `MAX_BYTES` in all, the
 least recently used removed first.
 
@@ -41,8 +41,8 @@ SCRATCH_STALE_S = 3600.0
 """A scratch file this old belongs to a process killed while saving or loading; removed."""
 SUFFIX = ".casadi.z"
 COMPRESSION = 1
-"""zlib level: 1 compresses the 95 MB of a 50-task solver to 6 MB in about 0.4 s; 6 to 5.4 MB
-in three times that."""
+"""zlib level: 1 compressed the 95 MB of a 50-task solver (dense stage blocks then; 71 MB now)
+to 6 MB in about 0.4 s; 6 to 5.4 MB in three times that."""
 
 _log = logging.getLogger(__name__)
 
