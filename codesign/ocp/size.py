@@ -42,6 +42,26 @@ RSS from `os.wait4`, stage functions already compiled, on a 2-core Xeon VM that 
 | arm6 | fatrop | 20 | 35 | 50 (capped) | 472 | 10.9 | 474 | - |
 | arm6 | fatrop | 20 | 35 | 1229 | 691 (cold cache) | 394.9 | 474 | 394 |
 
+fatrop's time was fitted again on 2026-12-18 (the same command, arm3 fatrop rows; a 2-core AMD
+EPYC VM, idle; second run of each size, so the saved solver is loaded, not built), after the
+stage blocks lost their structural zeros and the probe its conversions. The previous fit
+estimated 28 s for the 50 x 35 co-design that now takes 15 s (100 x 35: 42.9 s measured, 44.6
+estimated; 200 x 35: 110.9 s against 156.4, the quadratic term overshooting there):
+
+| N_t | N_p | iterations | peak MB | wall s (first run of the size) | estimate s |
+|---|---|---|---|---|---|
+| 5 | 12 | 61 | 141 | 1.0 (1.0) | 0.9 |
+| 5 | 35 | 75 | 162 | 1.3 (1.3) | 1.3 |
+| 5 | 70 | 138 | 194 | 2.3 (2.6) | 2.1 |
+| 20 | 12 | 84 | 172 | 1.5 (1.7) | 1.6 |
+| 20 | 35 | 169 | 256 | 4.6 (5.6) | 4.1 |
+| 20 | 70 | 269 | 383 | 12.3 (17.8) | 10.2 |
+| 50 | 12 | 92 | 238 | 3.0 (3.9) | 3.5 |
+| 50 | 35 | 250 | 443 | 15.5 (22.4) | 14.2 |
+| 50 | 70 | 365 | 764 | 40.0 (78.9) | 44.6 |
+
+The memory model below still holds within 6 % (50 x 70: 764 MB against 720 estimated).
+
 Memory is linear in N_t * N_p (arm3 fatrop: 153 MB + 162 kB per task point; IPOPT: 155 MB + 506
 kB) and does not grow with the iterations (arm3, 50 x 35: 436 MB after 50, 200 and 333). A
 task point of arm6 costs 2.8 times one of arm3, hence (nv / 3) ** 1.5. Wall time is a relative
@@ -67,9 +87,11 @@ MEMORY_PER_TASK_POINT = {"fatrop": 162e3, "ipopt": 506e3}
 """Bytes per task point (N_t * N_p) at nv = 3; other joint counts scale by (nv / 3) ** 1.5."""
 MEMORY_NV_EXPONENT = 1.5
 """How a task point's memory grows with nv (arm6 against arm3)."""
-WALL_TIME_FIT = {"fatrop": (0.649, 1.46e-3, 8.07e-6), "ipopt": (1.0, 5.63e-5, 9.59e-5)}
-"""(s, s per task point, s per task point^2) at nv = 3: iterations and CasADi's set-up of the
-problem both grow with it. Other joint counts scale the task points by (nv / 3) ** 3.3."""
+WALL_TIME_FIT = {"fatrop": (0.758, 2.84e-3, 2.77e-6), "ipopt": (1.0, 5.63e-5, 9.59e-5)}
+"""(s, s per task point, s per task point^2) at nv = 3: the iterations grow with it. Other joint
+counts scale the task points by (nv / 3) ** 3.3. fatrop's is the fit of the 2026-12-18 runs
+(module docstring): a solve with its saved solver loaded, which is what the estimate is shown
+beside (the phase "solving", after the solver is built or loaded)."""
 TIME_NV_EXPONENT = 3.3
 """How the time of a task point grows with nv: more iterations, cubic Riccati steps (arm6)."""
 REFERENCE_JOINTS = 3

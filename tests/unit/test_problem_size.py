@@ -36,6 +36,18 @@ def test_estimate_matches_the_calibration_it_was_fitted_to() -> None:
     assert estimate_size(ipopt).memory == pytest.approx(509e6, rel=0.05)
 
 
+def test_fatrop_time_matches_its_calibration() -> None:
+    # measured on 2026-12-18 with the saved solver loaded: 20 x 35 4.6 s, 50 x 35 15.5 s,
+    # 50 x 70 40.0 s (the module docstring's table)
+    assert estimate_size(dataclasses.replace(PAPER, tasks=20)).wall_time == pytest.approx(
+        4.6, rel=0.15
+    )
+    assert estimate_size(PAPER).wall_time == pytest.approx(15.5, rel=0.15)
+    assert estimate_size(dataclasses.replace(PAPER, points=70)).wall_time == pytest.approx(
+        40.0, rel=0.15
+    )
+
+
 def test_more_joints_solver_ipopt_and_parallel_copies_cost_more() -> None:
     base = estimate_size(PAPER)
     assert estimate_size(dataclasses.replace(PAPER, joints=6)).memory > base.memory
