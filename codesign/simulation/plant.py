@@ -310,7 +310,7 @@ class _ImplicitStep:
     What does not change between steps is worked out once (the loss factors, the armature's
     diagonal matrix, the buffers Pinocchio's results are copied into), and the smoothed sign
     of the motor speed comes from the caller, which needs it for the friction too: the same
-    operations on the same numbers, about a third less CPU.
+    operations on the same numbers, 50 tasks at 10 kHz 2.77 -> 2.36 s of CPU (one worker).
     """
 
     def __init__(self, plant: Plant, count: int) -> None:
