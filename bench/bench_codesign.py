@@ -2,6 +2,7 @@
 
     python bench/bench_codesign.py --tasks 5 20 50 --points 35 --repeats 3 [--solver ipopt]
         [--friction-model conservative|paper|efficiency]
+        [--method monolithic|decomposed|auto] [--workers N] [--robot arm6]
 
 Prints, per task count, the median over repeats of wall time (process start to result, NLP
 construction included), solver iterations, time inside the solver itself and time in function
@@ -13,6 +14,9 @@ unscaled) and design. `--solver fatrop` (default) is the stage chain
 fatrop's stage functions are compiled to C once per machine and cached (`codesign.solvers.native`);
 `--cold-cache` gives every run an empty cache, so each pays that compilation too.
 `--friction-model` sets the session's `catalogue.friction_model` (default: the session's).
+`--method` sets `solver.codesign_method` (default: monolithic); the decomposed method runs its
+task solves on a pool of `--workers` processes (default: one per core; 1 = this process).
+`--robot arm6` puts the session on the bundled 6-DoF arm (payload frame `payload`).
 `--one N` runs a single solve and prints JSON (that is what each child process does).
 """
 
@@ -39,27 +43,38 @@ def run_one(
     seed: int | None,
     threads: int | None = None,
     friction_model: str | None = None,
+    method: str = "monolithic",
+    workers: int | None = None,
+    robot: str | None = None,
 ) -> dict[str, object]:
     """One co-design in this process; returns its timings and outcome."""
     started, started_cpu = time.perf_counter(), time.process_time()
     import dataclasses
 
+    from codesign.parallel import WorkerPool
     from codesign.solvers.solve import solve_problem
     from sessions import default_session, with_overrides
     from sessions.runs.inputs import problem_inputs
 
-    spec = with_overrides(default_session(), tasks=tasks, points=points, seed=seed)
+    spec = default_session()
+    if robot is not None:
+        from codesign.model.bundled import resolve_robot_source
+
+        urdf = dataclasses.replace(spec.robot, urdf=robot, urdf_path=resolve_robot_source(robot))
+        spec = dataclasses.replace(spec, robot=urdf)
+    spec = with_overrides(spec, tasks=tasks, points=points, seed=seed)
     if friction_model is not None:
         catalogue = dataclasses.replace(spec.catalogue, friction_model=friction_model)
         spec = dataclasses.replace(spec, catalogue=catalogue)
     inputs = problem_inputs(spec)
     solver = dataclasses.replace(
-        inputs.setup.solver, lift_shared=lifted, codesign_solver=solver_name
+        inputs.setup.solver, lift_shared=lifted, codesign_solver=solver_name, codesign_method=method
     )
     if threads is not None:
         solver = dataclasses.replace(solver, evaluation_threads=threads)
     setup = dataclasses.replace(inputs.setup, solver=solver)
-    result = solve_problem(dataclasses.replace(inputs.problem, setup=setup))
+    with WorkerPool(workers) as pool:
+        result = solve_problem(dataclasses.replace(inputs.problem, setup=setup), pool=pool)
     assert result.design is not None
     return {
         "tasks": tasks,
@@ -75,6 +90,7 @@ def run_one(
         "motor_mass_kg": result.design.motor_mass.round(3).tolist(),
         "gear_ratio": result.design.gear_ratio.round(2).tolist(),
         "max_dynamics_residual": result.max_dynamics_residual,
+        "return_code": result.return_code,
     }
 
 
@@ -98,6 +114,11 @@ def main() -> None:
         choices=("conservative", "paper", "efficiency"),
         help="catalogue.friction_model (default: the session's)",
     )
+    parser.add_argument(
+        "--method", choices=("monolithic", "decomposed", "auto"), default="monolithic"
+    )
+    parser.add_argument("--workers", type=int, help="decomposed: pool size (default: cores)")
+    parser.add_argument("--robot", help="a bundled robot instead of the session's (arm6)")
     parser.add_argument("--one", type=int, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.one is not None:
@@ -109,6 +130,9 @@ def main() -> None:
             args.seed,
             args.threads,
             args.friction_model,
+            args.method,
+            args.workers,
+            args.robot,
         )
         print(json.dumps(result))
         return
@@ -117,7 +141,8 @@ def main() -> None:
     print(
         f"machine: {machine()}; N_p = {args.points}; solver: {args.solver} ({layout}); "
         f"C cache: {cache}; task seed: {args.seed if args.seed is not None else 'session'}; "
-        f"friction model: {args.friction_model or 'session'}"
+        f"friction model: {args.friction_model or 'session'}; method: {args.method}; "
+        f"workers: {args.workers or 'cores'}; robot: {args.robot or 'session'}"
     )
     print(
         f"{'N_t':>4} {'wall s':>8} {'cpu s':>7} {'iters':>6} {'solver s':>8} {'eval s':>7}  "
@@ -145,6 +170,8 @@ def _child(tasks: int, args: argparse.Namespace) -> dict:
     command += ["--seed", str(args.seed)] if args.seed is not None else []
     command += ["--threads", str(args.threads)] if args.threads is not None else []
     command += ["--friction-model", args.friction_model] if args.friction_model else []
+    command += ["--method", args.method] + (["--robot", args.robot] if args.robot else [])
+    command += ["--workers", str(args.workers)] if args.workers else []
     with tempfile.TemporaryDirectory() as scratch:
         env = dict(os.environ)
         if args.cold_cache:

@@ -41,6 +41,10 @@ class SolverOptions:
     codesign_solver: str = "fatrop"
     """Solver of the co-design NLP: "fatrop" (the stage chain, `codesign.solvers.fatrop.builder`)
     or "ipopt" (one sparse NLP, `codesign.solvers.ipopt.builder`)."""
+    codesign_method: str = "monolithic"
+    """How the co-design is solved (`codesign.solvers.methods`): "monolithic" (one NLP over all
+    tasks on `codesign_solver`), "decomposed" (a trust-region step on the design over per-task
+    solves, in parallel) or "auto" (`codesign.solvers.methods.AUTO_RULE`)."""
     fixed_design_solver: str = "fatrop"
     """Solver of the trajectory optimisations with the actuators fixed (Table I case 2,
     selection, the finer-grid check): "fatrop" (the stage chain without the design,

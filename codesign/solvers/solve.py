@@ -36,6 +36,7 @@ from codesign.ocp.setup import (
     ProblemSetup,
     SolverOptions,
 )
+from codesign.parallel import WorkerPool
 from codesign.solvers.fatrop.builder import StageCodesign
 from codesign.solvers.fatrop.fixed import StageTrajectories
 from codesign.solvers.ipopt.builder import NlpBuilder
@@ -281,16 +282,21 @@ def solve_problem(
     on_iteration: IterationCallback | None = None,
     cancel: CancelCheck | None = None,
     warm_start: SolveResult | None = None,
+    pool: WorkerPool | None = None,
 ) -> SolveResult:
-    """The problem's co-design: all its tasks from its initial design unless given."""
-    return solve_codesign(
-        problem.robot,
-        problem.tasks if tasks is None else tasks,
-        problem.actuation,
-        initial_design=problem.initial_design if initial_design is None else initial_design,
-        bounds=problem.bounds,
-        setup=problem.setup,
+    """The problem's co-design: all its tasks from its initial design unless given, by the
+    method its setup names (`codesign.solvers.methods`); `pool` is where a decomposed
+    co-design spreads its task solves (None: this process)."""
+    from codesign.solvers.methods import codesign_method
+
+    if tasks is not None:
+        problem = problem.with_tasks(tuple(tasks))
+    method = codesign_method(problem)
+    return method.solve(
+        problem,
+        problem.initial_design if initial_design is None else initial_design,
         on_iteration=on_iteration,
         cancel=cancel,
         warm_start=warm_start,
+        pool=pool,
     )

@@ -1,0 +1,142 @@
+"""The inner problems of the decomposed co-design: each task's trajectory optimisation at a
+given design gamma, solved on the fixed-design fatrop chain, with V_i and its derivatives.
+
+A `TaskShare` is a fixed set of the problem's tasks; it solves them at a trial gamma, each
+warm-started from its last accepted solution, and returns per task the result and the
+`TaskValue` (V_i, gradient, Hessian). It is what a worker holds (the pool's units carry one,
+a Dask actor keeps one): only gamma goes in, and the small per-task values come back.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from codesign.model.design import Design
+from codesign.ocp.problem import CodesignProblem
+from codesign.ocp.results import SolveResult, SolveStatus
+from codesign.solvers.decomposed.sensitivity import TaskSensitivity, TaskValue
+from codesign.solvers.fatrop.fixed import StageTrajectories
+from codesign.solvers.ipopt.builder import NlpBuilder
+
+Vector = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class TaskOutcome:
+    """One task solved at one gamma."""
+
+    index: int
+    """The task's position in the problem."""
+    status: SolveStatus
+    iterations: int
+    """Inner solver iterations."""
+    violation: float
+    """The solution's recomputed worst constraint violation."""
+    value: TaskValue | None
+    """V_i and its derivatives; None when the inner solve is not usable."""
+    result: SolveResult | None = None
+    """The one-task trajectory optimisation (no iteration log, no primal); None in the light
+    outcomes a Dask actor returns per outer iteration (it keeps the results itself)."""
+
+    @property
+    def usable(self) -> bool:
+        return self.value is not None
+
+    def light(self) -> TaskOutcome:
+        """The outcome without its trajectories."""
+        return dataclasses.replace(self, result=None)
+
+
+class TaskShare:
+    """A fixed set of one problem's tasks and their warm starts, solved at trial designs.
+
+    Also a Dask actor's class (`codesign.solvers.decomposed.shares.ActorShares`): its public
+    methods are what the actor serves.
+    """
+
+    def __init__(self, problem: CodesignProblem, indices: Sequence[int]) -> None:
+        self.problem = problem
+        self.indices = tuple(int(i) for i in indices)
+        self.warm: dict[int, SolveResult] = {}
+        self.last: list[TaskOutcome] = []
+        self._sensitivities: dict[int, TaskSensitivity] = {}
+
+    def evaluate(
+        self, gamma: Sequence[float], *, cancel: Callable[[], bool] | None = None
+    ) -> list[TaskOutcome]:
+        """Every task of the share at `gamma`, each from its warm start (fewer if cancelled).
+
+        The outcomes are kept as `last` until `commit` makes them the warm starts (a trial
+        the outer step rejects leaves the warm starts as they were).
+        """
+        design = Design.from_vector(np.asarray(gamma, dtype=float))
+        outcomes = []
+        for index in self.indices:
+            if cancel is not None and cancel():
+                break
+            outcomes.append(self._solve(index, design, cancel))
+        self.last = outcomes
+        return outcomes
+
+    def evaluate_light(self, gamma: Sequence[float]) -> list[TaskOutcome]:
+        """`evaluate` returning the outcomes without their trajectories."""
+        return [outcome.light() for outcome in self.evaluate(gamma)]
+
+    def commit(self) -> None:
+        """Keep the last evaluation's solutions as the tasks' warm starts."""
+        for outcome in self.last:
+            if outcome.result is not None:
+                self.warm[outcome.index] = outcome.result
+
+    def accepted_results(self) -> list[tuple[int, SolveResult]]:
+        """(task index, result) of every committed solution."""
+        return [(i, self.warm[i]) for i in self.indices if i in self.warm]
+
+    def _solve(self, index: int, design: Design, cancel: Callable[[], bool] | None) -> TaskOutcome:
+        problem = self.problem
+        task = problem.tasks[index]
+        actuators = problem.actuation.for_design(design)
+        chain = StageTrajectories(problem.robot, (task,), problem.setup, actuators)
+        warm = self.warm.get(index)
+        result = chain.solve(actuators, design, warm, None, cancel)
+        if result.status is SolveStatus.FAILED:  # as every fatrop solve here: IPOPT once more
+            nlp = NlpBuilder(problem.robot, (task,), problem.setup, fixed_actuators=actuators)
+            result = nlp.solve(actuators, design, warm, None, cancel)
+        result = dataclasses.replace(result, iteration_log=(), primal=None)
+        value = None
+        if result.status.usable and result.status is not SolveStatus.EVALUATED:
+            sensitivity = self._sensitivity(index, design)
+            value = sensitivity.evaluate(sensitivity.point(result.tasks[0], design.vector))
+        return TaskOutcome(
+            index=index,
+            status=result.status,
+            iterations=result.iterations,
+            violation=result.max_constraint_violation,
+            value=value,
+            result=result,
+        )
+
+    def _sensitivity(self, index: int, design: Design) -> TaskSensitivity:
+        if index not in self._sensitivities:
+            problem = self.problem
+            self._sensitivities[index] = TaskSensitivity(
+                problem.robot,
+                problem.tasks[index],
+                problem.setup,
+                problem.actuation,
+                problem.bounds,
+                design,
+            )
+        return self._sensitivities[index]
+
+
+def split_tasks(count: int, shares: int) -> list[list[int]]:
+    """Task indices dealt round-robin into `shares` non-empty shares (tasks differ in cost by
+    where they go, not by their index, so dealing balances better than blocks)."""
+    shares = max(1, min(shares, count))
+    return [list(range(start, count, shares)) for start in range(shares)]

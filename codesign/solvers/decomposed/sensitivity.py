@@ -1,0 +1,259 @@
+"""One task's optimal cost V_i(gamma), its gradient and its exact Hessian in the design gamma.
+
+The task's trajectory optimisation with gamma as a parameter is the one-task co-design NLP of
+`codesign.solvers.ipopt.builder.NlpBuilder` (unscaled, no per-interval copies), with gamma's
+entries split off: min_z f(z, gamma) s.t. g(z, gamma) in [lbg, ubg], z in [lbx, ubx]. At an inner
+optimum z* (found by any solver: only the primal point is used):
+
+- the active set A is the equality rows, the inequality rows and variable bounds within
+  `ACTIVE_TOLERANCE` of a bound; variables whose bounds coincide (the start state, the final
+  speed) are not variables;
+- the multipliers solve grad_z f + C_z^T lambda = 0 in the least-squares sense (C: the active
+  rows' Jacobian in z, unit rows for active bounds); a multiplier of the wrong sign drops its
+  row and the solve is repeated;
+- dV/dgamma = grad_gamma f + C_gamma^T lambda (the envelope theorem);
+- d2V/dgamma2 = L_gg - R^T K^-1 R, K = [[L_zz, C_z^T], [C_z, 0]], R = [L_zg; C_g] (parametric
+  sensitivity of the inner KKT system; Fiacco 1976, as in Zavala, Laird and Biegler 2008).
+
+The functions are built once per problem shape and process (`SENSITIVITY_CACHE`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import warnings
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+import numpy.typing as npt
+from scipy import sparse
+from scipy.sparse import linalg as sparse_linalg
+
+from codesign.model.design import Design, DesignBounds, ParametricActuation
+from codesign.model.robot import RobotModel
+from codesign.model.tasks import TaskSpec
+from codesign.ocp.results import TaskTrajectory
+from codesign.ocp.setup import ProblemSetup
+from codesign.solvers.cache import SolverCache, shape_key
+from codesign.solvers.description import describe
+from codesign.solvers.ipopt.builder import NlpBuilder
+
+Vector = npt.NDArray[np.float64]
+Matrix = npt.NDArray[np.float64]
+
+ACTIVE_TOLERANCE = 1e-5
+"""A row or bound this close to its limit counts as active (the rows are normalised to [-1, 1];
+fatrop stops at a complementarity of 1e-6 or below)."""
+SIGN_TOLERANCE = 1e-8
+"""A multiplier of the wrong sign beyond this drops its row from the active set."""
+SIGN_PASSES = 3
+"""Active-set corrections at most (one is almost always enough)."""
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class TaskValue:
+    """V_i and its derivatives in gamma at task i's inner optimum."""
+
+    value: float
+    """V_i: the task's weighted optimal cost (the co-design objective's share)."""
+    gradient: Vector
+    """dV_i/dgamma, shape (2 nv,)."""
+    hessian: Matrix
+    """d2V_i/dgamma2, shape (2 nv, 2 nv), symmetric."""
+    stationarity: float
+    """|grad_z L| at the multipliers found: small when the active set is right."""
+    active_rows: int
+    """Active inequality rows and bounds (equalities not counted)."""
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class _Compiled:
+    values: ca.Function
+    """(x, p) -> f, g, grad_x f, jac_x g."""
+    hessian: ca.Function
+    """(x, p, lambda_g) -> hess_xx (f + lambda_g^T g)."""
+    lbg: Vector
+    ubg: Vector
+
+
+SENSITIVITY_CACHE = SolverCache[_Compiled](4)
+
+
+class TaskSensitivity:
+    """The one-task NLP in gamma of one task, and its sensitivities at a given inner optimum."""
+
+    def __init__(
+        self,
+        robot: RobotModel,
+        task: TaskSpec,
+        setup: ProblemSetup,
+        actuation: ParametricActuation,
+        bounds: DesignBounds,
+        design: Design,
+    ) -> None:
+        plain = dataclasses.replace(setup.solver, lift_shared=False)
+        self.setup = dataclasses.replace(setup, solver=plain)
+        self.builder = NlpBuilder(robot, (task,), self.setup, actuation=actuation, bounds=bounds)
+        self.layout = self.builder.layout
+        guess = actuation.for_design(design)
+        description = describe(
+            robot, (task,), self.setup, guess, design_guess=design, bounds=bounds
+        )
+        self.parameters = self.builder.parameter_values(description, np.ones(self.layout.size))
+        self.lbx, self.ubx = self.builder.variable_bounds(description)
+        key = shape_key(robot, self.layout, self.setup, actuation)
+        self.compiled = SENSITIVITY_CACHE.get(key, self._compile)
+        indices = np.arange(self.layout.size)
+        self.design_index = indices[self.layout.design()]
+        free = np.ones(self.layout.size, dtype=bool)
+        free[self.design_index] = False
+        self.z_index = indices[free & (self.lbx < self.ubx)]
+
+    def _compile(self) -> _Compiled:
+        problem, lbg, ubg = self.builder._build()
+        nlp = ca.Function("task_nlp", [problem["x"], problem["p"]], [problem["f"], problem["g"]])
+        nlp = nlp.expand()
+        x = ca.SX.sym("x", nlp.size1_in(0))
+        p = ca.SX.sym("p", nlp.size1_in(1))
+        multipliers = ca.SX.sym("lambda_g", lbg.size)
+        f, g = nlp(x, p)
+        values = ca.Function("task_values", [x, p], [f, g, ca.gradient(f, x), ca.jacobian(g, x)])
+        lagrangian = f + ca.dot(multipliers, g)
+        hessian = ca.Function("task_hessian", [x, p, multipliers], [ca.hessian(lagrangian, x)[0]])
+        return _Compiled(values=values, hessian=hessian, lbg=lbg, ubg=ubg)
+
+    def point(self, trajectory: TaskTrajectory, gamma: Vector) -> Vector:
+        """The NLP's x of an inner solution (q, v, a, tau_m, T) at design gamma."""
+        layout, x = self.layout, np.zeros(self.layout.size)
+        x[layout.q(0)], x[layout.v(0)] = trajectory.q.ravel(), trajectory.v.ravel()
+        x[layout.a(0)], x[layout.tau(0)] = trajectory.a.ravel(), trajectory.tau_m.ravel()
+        x[layout.duration(0)] = trajectory.duration
+        x[layout.design()] = gamma
+        return x
+
+    def objective_and_violation(self, x: Vector) -> tuple[float, float]:
+        """f(x) and the worst violation of the rows and bounds at x (a check of the point)."""
+        f, g, _, _ = self.compiled.values(x, self.parameters)
+        g = np.asarray(g, dtype=float).ravel()
+        rows = np.maximum(self.compiled.lbg - g, g - self.compiled.ubg)
+        box = np.maximum(self.lbx - x, x - self.ubx)[self.z_index]
+        return float(f), float(max(rows.max(initial=0.0), box.max(initial=0.0), 0.0))
+
+    def evaluate(self, x: Vector) -> TaskValue:
+        """V_i, its gradient and Hessian in gamma at the inner optimum x (see the module)."""
+        compiled = self.compiled
+        f, g, grad_f, jac = compiled.values(x, self.parameters)
+        g, grad_f = np.asarray(g, dtype=float).ravel(), np.asarray(grad_f, dtype=float).ravel()
+        jac = jac.tocsc()
+        rows, bounds = self._active(x, g)
+        for attempt in range(SIGN_PASSES + 1):
+            constraint = self._active_matrix(jac, rows, bounds)
+            multipliers, residual = _least_squares_multipliers(constraint, grad_f[self.z_index])
+            wrong = self._wrong_signs(x, g, rows, bounds, multipliers)
+            if not wrong.any() or attempt == SIGN_PASSES:
+                break
+            keep = ~wrong
+            rows, bounds = rows[keep[: rows.size]], bounds[keep[rows.size :]]
+        row_multipliers = np.zeros(g.size)
+        row_multipliers[rows] = multipliers[: rows.size]
+        d = self.design_index
+        gradient = grad_f[d] + jac[:, d].T @ row_multipliers
+        hess = compiled.hessian(x, self.parameters, row_multipliers).tocsc()
+        hessian = self._reduced_hessian(hess, jac, constraint, rows, bounds)
+        inequalities = int(np.count_nonzero(compiled.lbg[rows] < compiled.ubg[rows]))
+        return TaskValue(
+            value=float(f),
+            gradient=np.asarray(gradient, dtype=float).ravel(),
+            hessian=0.5 * (hessian + hessian.T),
+            stationarity=residual,
+            active_rows=inequalities + int(bounds.size),
+        )
+
+    def _active(self, x: Vector, g: Vector) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+        """Indices of the active rows (equalities first-class) and of the active z bounds."""
+        lbg, ubg = self.compiled.lbg, self.compiled.ubg
+        near = (g - lbg < ACTIVE_TOLERANCE) | (ubg - g < ACTIVE_TOLERANCE)
+        rows = np.flatnonzero((lbg == ubg) | near)
+        z = self.z_index
+        at_bound = (x[z] - self.lbx[z] < ACTIVE_TOLERANCE) | (self.ubx[z] - x[z] < ACTIVE_TOLERANCE)
+        return rows, np.flatnonzero(at_bound)
+
+    def _active_matrix(
+        self, jac: sparse.csc_matrix, rows: npt.NDArray[np.int64], bounds: npt.NDArray[np.int64]
+    ) -> sparse.csr_matrix:
+        """C_z: the active rows' Jacobian in z, then a unit row per active bound (z positions)."""
+        unit = sparse.csr_matrix(
+            (np.ones(bounds.size), (np.arange(bounds.size), bounds)),
+            shape=(bounds.size, self.z_index.size),
+        )
+        return sparse.vstack([jac[rows][:, self.z_index], unit], format="csr")
+
+    def _wrong_signs(
+        self,
+        x: Vector,
+        g: Vector,
+        rows: npt.NDArray[np.int64],
+        bounds: npt.NDArray[np.int64],
+        multipliers: Vector,
+    ) -> npt.NDArray[np.bool_]:
+        """Active inequalities whose multiplier pulls the wrong way (>= 0 at an upper limit)."""
+        lbg, ubg = self.compiled.lbg, self.compiled.ubg
+        upper_rows = ubg[rows] - g[rows] < ACTIVE_TOLERANCE
+        equal = lbg[rows] == ubg[rows]
+        row_sign = np.where(upper_rows, 1.0, -1.0)
+        z = self.z_index[bounds]
+        upper_bounds = self.ubx[z] - x[z] < ACTIVE_TOLERANCE
+        bound_sign = np.where(upper_bounds, 1.0, -1.0)
+        signs = np.concatenate([row_sign, bound_sign])
+        wrong = signs * multipliers < -SIGN_TOLERANCE
+        wrong[: rows.size] &= ~equal
+        return wrong
+
+    def _reduced_hessian(
+        self,
+        hess: sparse.csc_matrix,
+        jac: sparse.csc_matrix,
+        constraint: sparse.csr_matrix,
+        rows: npt.NDArray[np.int64],
+        bounds: npt.NDArray[np.int64],
+    ) -> Matrix:
+        """L_gg - R^T K^-1 R on the active set (see the module)."""
+        z, d = self.z_index, self.design_index
+        hess_z = hess[:, z]
+        kkt = sparse.bmat([[hess_z[z], constraint.T], [constraint, None]], format="csc")
+        coupling = np.vstack(
+            [
+                hess[z][:, d].toarray(),
+                jac[rows][:, d].toarray(),
+                np.zeros((bounds.size, d.size)),
+            ]
+        )
+        response = _solve(kkt, coupling)
+        return hess[d][:, d].toarray() - coupling.T @ response
+
+
+def _solve(matrix: sparse.csc_matrix, right: Matrix) -> Matrix:
+    """matrix^-1 right by sparse LU; least squares when the matrix is singular (a degenerate
+    active set: dependent rows)."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", sparse_linalg.MatrixRankWarning)
+            return np.asarray(sparse_linalg.splu(matrix).solve(right))
+    except (RuntimeError, sparse_linalg.MatrixRankWarning):
+        return np.linalg.lstsq(matrix.toarray(), right, rcond=None)[0]
+
+
+def _least_squares_multipliers(
+    constraint: sparse.csr_matrix, gradient: Vector
+) -> tuple[Vector, float]:
+    """lambda minimising |gradient + C^T lambda|, by the augmented system
+    [[I, C^T], [C, 0]] [r; lambda] = [-gradient; 0], and the residual's largest entry."""
+    size, active = constraint.shape[1], constraint.shape[0]
+    system = sparse.bmat(
+        [[sparse.identity(size, format="csc"), constraint.T], [constraint, None]], format="csc"
+    )
+    solution = _solve(system, np.concatenate([-gradient, np.zeros(active)])[:, None])[:, 0]
+    multipliers = solution[size:]
+    residual = gradient + constraint.T @ multipliers
+    return multipliers, float(np.abs(residual).max(initial=0.0))

@@ -1,0 +1,187 @@
+"""Where the decomposed co-design's task shares run: this process, the run's pool, or Dask.
+
+Every backend answers `evaluate(gamma)` with one `TaskOutcome` per task (task order; fewer
+when cancelled) and `commit()` keeps the last evaluation's solutions as the warm starts.
+
+- `InlineShares`: one share of all tasks in this process.
+- `PoolShares`: one share per pool worker, as `WorkerPool.run` units (the local process pool
+  or Dask without actors); this process keeps the warm starts and sends each share its own with
+  gamma (a few kB per task), since a process pool cannot pin a unit to a worker.
+- `ActorShares`: one `TaskShare` per Dask worker as a Dask actor (pinned to its worker, warm
+  starts kept there): per outer iteration only gamma goes out and the values come back.
+"""
+
+from __future__ import annotations
+
+import uuid
+from collections.abc import Callable, Sequence
+from typing import Any, Protocol
+
+import numpy as np
+
+from codesign.errors import EnvironmentProblem
+from codesign.ocp.problem import CodesignProblem
+from codesign.ocp.results import SolveResult
+from codesign.parallel import WorkerPool, unit_cancel
+from codesign.solvers.decomposed.inner import TaskOutcome, TaskShare, split_tasks
+
+CancelCheck = Callable[[], bool]
+
+
+class Shares(Protocol):
+    """The backend of the outer step (see the module)."""
+
+    def evaluate(self, gamma: np.ndarray, cancel: CancelCheck | None) -> list[TaskOutcome]: ...
+
+    def commit(self) -> None: ...
+
+    def results(self) -> list[SolveResult]: ...
+
+    def close(self) -> None: ...
+
+
+class InlineShares:
+    """All tasks in this process."""
+
+    def __init__(self, problem: CodesignProblem) -> None:
+        self.share = TaskShare(problem, range(len(problem.tasks)))
+
+    def evaluate(self, gamma: np.ndarray, cancel: CancelCheck | None) -> list[TaskOutcome]:
+        return self.share.evaluate(gamma, cancel=cancel)
+
+    def commit(self) -> None:
+        self.share.commit()
+
+    def results(self) -> list[SolveResult]:
+        return [self.share.warm[i] for i in self.share.indices if i in self.share.warm]
+
+    def close(self) -> None:
+        return None
+
+
+_WORKER_SHARES: dict[tuple[str, int], TaskShare] = {}
+"""A pool worker's shares by (co-design token, share number): their compiled sensitivity
+functions and per-task set-up survive from one outer iteration to the next."""
+
+
+def evaluate_share(
+    token: str,
+    number: int,
+    problem: CodesignProblem,
+    indices: Sequence[int],
+    warm: dict[int, SolveResult],
+    gamma: np.ndarray,
+) -> list[TaskOutcome]:
+    """A pool unit: one share at gamma from the warm starts it is sent."""
+    key = (token, number)
+    share = _WORKER_SHARES.get(key)
+    if share is None:
+        _WORKER_SHARES.clear()  # one co-design at a time per worker: drop older ones
+        share = _WORKER_SHARES[key] = TaskShare(problem, indices)
+    share.warm = dict(warm)
+    return share.evaluate(gamma, cancel=unit_cancel())
+
+
+class PoolShares:
+    """One share per worker of a `WorkerPool` (local processes, or Dask units)."""
+
+    def __init__(self, problem: CodesignProblem, pool: WorkerPool) -> None:
+        self.problem, self.pool = problem, pool
+        self.token = uuid.uuid4().hex
+        self.shares = split_tasks(len(problem.tasks), pool.workers)
+        self.warm: dict[int, SolveResult] = {}
+        self._last: list[TaskOutcome] = []
+
+    def evaluate(self, gamma: np.ndarray, cancel: CancelCheck | None) -> list[TaskOutcome]:
+        arguments = [
+            (
+                self.token,
+                number,
+                self.problem,
+                indices,
+                {i: self.warm[i] for i in indices if i in self.warm},
+                gamma,
+            )
+            for number, indices in enumerate(self.shares)
+        ]
+        replies = self.pool.run(evaluate_share, arguments, cancel=cancel)
+        outcomes = [o for reply in replies if reply is not None for o in reply]
+        self._last = sorted(outcomes, key=lambda outcome: outcome.index)
+        return self._last
+
+    def commit(self) -> None:
+        for outcome in self._last:
+            if outcome.result is not None:
+                self.warm[outcome.index] = outcome.result
+
+    def results(self) -> list[SolveResult]:
+        return [self.warm[i] for i in range(len(self.problem.tasks)) if i in self.warm]
+
+    def close(self) -> None:
+        return None
+
+
+class ActorShares:
+    """One `TaskShare` actor per Dask worker of the cluster at `address`."""
+
+    def __init__(self, problem: CodesignProblem, address: str) -> None:
+        self.client = _dask_client(address)
+        workers = sorted(self.client.scheduler_info()["workers"])
+        if not workers:
+            self.client.close()
+            raise EnvironmentProblem(
+                f"the Dask cluster at {address} has no workers",
+                hint="start workers (dask worker ADDRESS) and run again",
+            )
+        shares = split_tasks(len(problem.tasks), len(workers))
+        scattered = self.client.scatter(problem, broadcast=True)
+        self.actors: list[Any] = [
+            self.client.submit(
+                TaskShare, scattered, indices, actor=True, workers=[worker], pure=False
+            ).result()
+            for worker, indices in zip(workers, shares, strict=False)
+        ]
+        self.count = len(problem.tasks)
+
+    def evaluate(self, gamma: np.ndarray, cancel: CancelCheck | None) -> list[TaskOutcome]:
+        pending = [actor.evaluate_light(gamma) for actor in self.actors]
+        outcomes = [o for future in pending for o in future.result()]
+        return sorted(outcomes, key=lambda outcome: outcome.index)
+
+    def commit(self) -> None:
+        for future in [actor.commit() for actor in self.actors]:
+            future.result()
+
+    def results(self) -> list[SolveResult]:
+        replies = [actor.accepted_results() for actor in self.actors]
+        by_index = {i: r for future in replies for i, r in future.result()}
+        return [by_index[i] for i in range(self.count) if i in by_index]
+
+    def close(self) -> None:
+        self.client.close()
+
+
+def _dask_client(address: str) -> Any:
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        raise EnvironmentProblem(
+            "--cluster needs dask.distributed, which is not installed",
+            hint="pip install 'codesign-tui[cluster]'",
+        ) from None
+    try:
+        return Client(address, timeout=10)
+    except (OSError, TimeoutError) as error:
+        raise EnvironmentProblem(
+            f"cannot reach the Dask scheduler at {address} ({error})",
+            hint="check the address and that the scheduler is running",
+        ) from None
+
+
+def shares_for(problem: CodesignProblem, pool: WorkerPool | None) -> Shares:
+    """Actors on a pool's Dask cluster, units on its local workers, or this process."""
+    if pool is not None and pool.cluster is not None:
+        return ActorShares(problem, pool.cluster)
+    if pool is not None and pool.workers > 1 and len(problem.tasks) > 1:
+        return PoolShares(problem, pool)
+    return InlineShares(problem)
