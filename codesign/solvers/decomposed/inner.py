@@ -111,7 +111,7 @@ class TaskShare:
         value = None
         if result.status.usable and result.status is not SolveStatus.EVALUATED:
             sensitivity = self._sensitivity(index, design)
-            value = sensitivity.evaluate(sensitivity.point(result.tasks[0], design.vector))
+            value = sensitivity.evaluate(sensitivity.point(result.tasks, design.vector))
         return TaskOutcome(
             index=index,
             status=result.status,
@@ -126,7 +126,7 @@ class TaskShare:
             problem = self.problem
             self._sensitivities[index] = TaskSensitivity(
                 problem.robot,
-                problem.tasks[index],
+                (problem.tasks[index],),
                 problem.setup,
                 problem.actuation,
                 problem.bounds,

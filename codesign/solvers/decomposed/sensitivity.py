@@ -5,9 +5,11 @@ The task's trajectory optimisation with gamma as a parameter is the one-task co-
 entries split off: min_z f(z, gamma) s.t. g(z, gamma) in [lbg, ubg], z in [lbx, ubx]. At an inner
 optimum z* (found by any solver: only the primal point is used):
 
-- the active set A is the equality rows, the inequality rows and variable bounds within
-  `ACTIVE_TOLERANCE` of a bound; variables whose bounds coincide (the start state, the final
-  speed) are not variables;
+- the active set A is the equality rows and the inequality rows and variable bounds that bind:
+  within `ACTIVE_TOLERANCE` of their limit, or within `CANDIDATE_TOLERANCE` with a multiplier
+  of the right sign above `MULTIPLIER_FLOOR` (an interior-point solution leaves a weakly active
+  limit a little off it, s lambda = mu); variables whose bounds coincide (the start state, the
+  final speed) are not variables;
 - the multipliers solve grad_z f + C_z^T lambda = 0 in the least-squares sense (C: the active
   rows' Jacobian in z, unit rows for active bounds); a multiplier of the wrong sign drops its
   row and the solve is repeated;
@@ -22,6 +24,7 @@ from __future__ import annotations
 
 import dataclasses
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import casadi as ca
@@ -42,9 +45,13 @@ from codesign.solvers.ipopt.builder import NlpBuilder
 Vector = npt.NDArray[np.float64]
 Matrix = npt.NDArray[np.float64]
 
-ACTIVE_TOLERANCE = 1e-5
-"""A row or bound this close to its limit counts as active (the rows are normalised to [-1, 1];
+ACTIVE_TOLERANCE = 1e-6
+"""A row or bound this close to its limit is active (the rows are normalised to [-1, 1];
 fatrop stops at a complementarity of 1e-6 or below)."""
+CANDIDATE_TOLERANCE = 1e-3
+"""A row or bound this close to its limit is active when its multiplier says it binds."""
+MULTIPLIER_FLOOR = 1e-6
+"""A candidate binds when its multiplier exceeds this share of 1 + |grad_z f|."""
 SIGN_TOLERANCE = 1e-8
 """A multiplier of the wrong sign beyond this drops its row from the active set."""
 SIGN_PASSES = 3
@@ -77,16 +84,27 @@ class _Compiled:
     ubg: Vector
 
 
+@dataclass(frozen=True, slots=True, eq=False)
+class _ActiveSet:
+    rows: npt.NDArray[np.int64]
+    """Active rows of g (equalities included)."""
+    bounds: npt.NDArray[np.int64]
+    """Active bounds, as positions in z."""
+    matrix: sparse.csr_matrix
+    """C_z: the rows' Jacobian in z, then a unit row per bound."""
+
+
 SENSITIVITY_CACHE = SolverCache[_Compiled](4)
 
 
 class TaskSensitivity:
-    """The one-task NLP in gamma of one task, and its sensitivities at a given inner optimum."""
+    """The NLP in gamma of some tasks (one, for an inner problem; all, to check a co-design's
+    KKT conditions), and its sensitivities at a given optimum of it."""
 
     def __init__(
         self,
         robot: RobotModel,
-        task: TaskSpec,
+        tasks: Sequence[TaskSpec],
         setup: ProblemSetup,
         actuation: ParametricActuation,
         bounds: DesignBounds,
@@ -94,11 +112,12 @@ class TaskSensitivity:
     ) -> None:
         plain = dataclasses.replace(setup.solver, lift_shared=False)
         self.setup = dataclasses.replace(setup, solver=plain)
-        self.builder = NlpBuilder(robot, (task,), self.setup, actuation=actuation, bounds=bounds)
+        tasks = tuple(tasks)
+        self.builder = NlpBuilder(robot, tasks, self.setup, actuation=actuation, bounds=bounds)
         self.layout = self.builder.layout
         guess = actuation.for_design(design)
         description = describe(
-            robot, (task,), self.setup, guess, design_guess=design, bounds=bounds
+            robot, tasks, self.setup, guess, design_guess=design, bounds=bounds
         )
         self.parameters = self.builder.parameter_values(description, np.ones(self.layout.size))
         self.lbx, self.ubx = self.builder.variable_bounds(description)
@@ -123,12 +142,13 @@ class TaskSensitivity:
         hessian = ca.Function("task_hessian", [x, p, multipliers], [ca.hessian(lagrangian, x)[0]])
         return _Compiled(values=values, hessian=hessian, lbg=lbg, ubg=ubg)
 
-    def point(self, trajectory: TaskTrajectory, gamma: Vector) -> Vector:
-        """The NLP's x of an inner solution (q, v, a, tau_m, T) at design gamma."""
+    def point(self, trajectories: Sequence[TaskTrajectory], gamma: Vector) -> Vector:
+        """The NLP's x of the tasks' solutions (q, v, a, tau_m, T) at design gamma."""
         layout, x = self.layout, np.zeros(self.layout.size)
-        x[layout.q(0)], x[layout.v(0)] = trajectory.q.ravel(), trajectory.v.ravel()
-        x[layout.a(0)], x[layout.tau(0)] = trajectory.a.ravel(), trajectory.tau_m.ravel()
-        x[layout.duration(0)] = trajectory.duration
+        for i, trajectory in enumerate(trajectories):
+            x[layout.q(i)], x[layout.v(i)] = trajectory.q.ravel(), trajectory.v.ravel()
+            x[layout.a(i)], x[layout.tau(i)] = trajectory.a.ravel(), trajectory.tau_m.ravel()
+            x[layout.duration(i)] = trajectory.duration
         x[layout.design()] = gamma
         return x
 
@@ -146,15 +166,17 @@ class TaskSensitivity:
         f, g, grad_f, jac = compiled.values(x, self.parameters)
         g, grad_f = np.asarray(g, dtype=float).ravel(), np.asarray(grad_f, dtype=float).ravel()
         jac = jac.tocsc()
-        rows, bounds = self._active(x, g)
-        for attempt in range(SIGN_PASSES + 1):
-            constraint = self._active_matrix(jac, rows, bounds)
-            multipliers, residual = _least_squares_multipliers(constraint, grad_f[self.z_index])
-            wrong = self._wrong_signs(x, g, rows, bounds, multipliers)
-            if not wrong.any() or attempt == SIGN_PASSES:
-                break
-            keep = ~wrong
-            rows, bounds = rows[keep[: rows.size]], bounds[keep[rows.size :]]
+        rows, bounds = self._active(x, g, CANDIDATE_TOLERANCE)
+        candidates, multipliers, _ = self._multipliers(x, g, jac, grad_f, rows, bounds)
+        rows, bounds = candidates.rows, candidates.bounds
+        floor = MULTIPLIER_FLOOR * (1.0 + float(np.abs(grad_f[self.z_index]).max(initial=0.0)))
+        row_slack, bound_slack = self._slacks(x, g, rows, bounds)
+        binds = np.abs(multipliers) > floor
+        keep_rows = (row_slack < ACTIVE_TOLERANCE) | binds[: rows.size]
+        keep_bounds = (bound_slack < ACTIVE_TOLERANCE) | binds[rows.size :]
+        rows, bounds = rows[keep_rows], bounds[keep_bounds]
+        active, multipliers, residual = self._multipliers(x, g, jac, grad_f, rows, bounds)
+        rows, bounds, constraint = active.rows, active.bounds, active.matrix
         row_multipliers = np.zeros(g.size)
         row_multipliers[rows] = multipliers[: rows.size]
         d = self.design_index
@@ -170,14 +192,51 @@ class TaskSensitivity:
             active_rows=inequalities + int(bounds.size),
         )
 
-    def _active(self, x: Vector, g: Vector) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
-        """Indices of the active rows (equalities first-class) and of the active z bounds."""
+    def _multipliers(
+        self,
+        x: Vector,
+        g: Vector,
+        jac: sparse.csc_matrix,
+        grad_f: Vector,
+        rows: npt.NDArray[np.int64],
+        bounds: npt.NDArray[np.int64],
+    ) -> tuple[_ActiveSet, Vector, float]:
+        """The active set (rows, bounds) less the limits whose multiplier has the wrong sign,
+        its least-squares multipliers and the stationarity residual."""
+        for attempt in range(SIGN_PASSES + 1):
+            constraint = self._active_matrix(jac, rows, bounds)
+            multipliers, residual = _least_squares_multipliers(constraint, grad_f[self.z_index])
+            wrong = self._wrong_signs(x, g, rows, bounds, multipliers)
+            if not wrong.any() or attempt == SIGN_PASSES:
+                break
+            keep = ~wrong
+            rows, bounds = rows[keep[: rows.size]], bounds[keep[rows.size :]]
+        return _ActiveSet(rows, bounds, constraint), multipliers, residual
+
+    def _active(
+        self, x: Vector, g: Vector, tolerance: float
+    ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+        """Indices of the rows within `tolerance` of a limit (equalities always) and of the
+        z bounds within it."""
         lbg, ubg = self.compiled.lbg, self.compiled.ubg
-        near = (g - lbg < ACTIVE_TOLERANCE) | (ubg - g < ACTIVE_TOLERANCE)
+        near = (g - lbg < tolerance) | (ubg - g < tolerance)
         rows = np.flatnonzero((lbg == ubg) | near)
         z = self.z_index
-        at_bound = (x[z] - self.lbx[z] < ACTIVE_TOLERANCE) | (self.ubx[z] - x[z] < ACTIVE_TOLERANCE)
+        at_bound = (x[z] - self.lbx[z] < tolerance) | (self.ubx[z] - x[z] < tolerance)
         return rows, np.flatnonzero(at_bound)
+
+    def _slacks(
+        self,
+        x: Vector,
+        g: Vector,
+        rows: npt.NDArray[np.int64],
+        bounds: npt.NDArray[np.int64],
+    ) -> tuple[Vector, Vector]:
+        """Distance to the nearer limit of each given row (0 for equalities) and bound."""
+        lbg, ubg = self.compiled.lbg[rows], self.compiled.ubg[rows]
+        row_slack = np.where(lbg == ubg, 0.0, np.minimum(g[rows] - lbg, ubg - g[rows]))
+        z = self.z_index[bounds]
+        return row_slack, np.minimum(x[z] - self.lbx[z], self.ubx[z] - x[z])
 
     def _active_matrix(
         self, jac: sparse.csc_matrix, rows: npt.NDArray[np.int64], bounds: npt.NDArray[np.int64]
@@ -199,11 +258,11 @@ class TaskSensitivity:
     ) -> npt.NDArray[np.bool_]:
         """Active inequalities whose multiplier pulls the wrong way (>= 0 at an upper limit)."""
         lbg, ubg = self.compiled.lbg, self.compiled.ubg
-        upper_rows = ubg[rows] - g[rows] < ACTIVE_TOLERANCE
+        upper_rows = ubg[rows] - g[rows] < g[rows] - lbg[rows]
         equal = lbg[rows] == ubg[rows]
         row_sign = np.where(upper_rows, 1.0, -1.0)
         z = self.z_index[bounds]
-        upper_bounds = self.ubx[z] - x[z] < ACTIVE_TOLERANCE
+        upper_bounds = self.ubx[z] - x[z] < x[z] - self.lbx[z]
         bound_sign = np.where(upper_bounds, 1.0, -1.0)
         signs = np.concatenate([row_sign, bound_sign])
         wrong = signs * multipliers < -SIGN_TOLERANCE

@@ -1,0 +1,162 @@
+"""The decomposed co-design against its own derivatives and against the monolithic chain.
+
+- V_i's gradient and Hessian in gamma (envelope theorem, inner KKT sensitivity) against central
+  differences of re-solved inner problems, at an interior design and at one where torque and
+  speed limits bind;
+- the decomposed optimum of the paper session (3 tasks, N_p 12) against the monolithic one
+  (objective within 0.1 % or lower, ratios within 3 %, masses within 0.05 kg);
+- the full problem's KKT conditions at the decomposed solution, evaluated on the all-task NLP
+  (not the per-task sums the method uses): constraint violation, stationarity in the
+  trajectories and the projected gradient in gamma;
+- the pool and a Dask cluster return what this process does; a cancel keeps the last accepted
+  design.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from codesign.model.design import Design
+from codesign.ocp.results import SolveStatus
+from codesign.parallel import WorkerPool
+from codesign.solvers.decomposed.inner import TaskShare
+from codesign.solvers.decomposed.sensitivity import TaskSensitivity
+from codesign.solvers.methods import Decomposed, Monolithic
+from codesign.solvers.solve import prepare_tasks
+from sessions import default_session, with_overrides
+from sessions.runs.inputs import problem_inputs
+
+INTERIOR = np.array([0.8, 0.8, 0.8, 15.0, 15.0, 15.0])
+BINDING = np.array([0.3, 0.3, 0.2, 5.0, 5.0, 30.0])
+"""Light motors at low ratios: every task has torque or speed limits active."""
+
+
+def _problem(tasks: int, points: int = 12):
+    spec = with_overrides(default_session(), tasks=tasks, points=points)
+    problem = problem_inputs(spec).problem
+    return problem.with_tasks(prepare_tasks(problem.robot, problem.tasks, problem.setup))
+
+
+@pytest.fixture(scope="module")
+def paper3():
+    return _problem(3)
+
+
+@pytest.fixture(scope="module")
+def solved(paper3):
+    start = Design.uniform(3, 0.8, 15.0)
+    decomposed = Decomposed().solve(paper3, start)
+    monolithic = Monolithic().solve(paper3, start)
+    return decomposed, monolithic
+
+
+def _task_value(share: TaskShare, gamma: np.ndarray):
+    (outcome,) = share.evaluate(gamma)
+    assert outcome.value is not None, outcome.status
+    return outcome.value
+
+
+@pytest.mark.parametrize("gamma", [INTERIOR, BINDING], ids=["interior", "limits-binding"])
+def test_task_derivatives_match_re_solved_differences(paper3, gamma) -> None:
+    share = TaskShare(paper3, [1])
+    at = _task_value(share, gamma)
+    share.commit()
+    if gamma is BINDING:
+        assert at.active_rows > 0, "the binding design must have active limits"
+    rng = np.random.default_rng(3)
+    direction = rng.normal(size=gamma.size) * gamma
+    direction /= np.abs(direction / gamma).max()
+    step = 1e-4
+    plus = _task_value(share, gamma + step * direction)
+    minus = _task_value(share, gamma - step * direction)
+    slope = (plus.value - minus.value) / (2 * step)
+    curvature = (plus.gradient - minus.gradient) / (2 * step)
+    assert at.gradient @ direction == pytest.approx(slope, rel=1e-5, abs=1e-7)
+    expected = at.hessian @ direction
+    assert np.abs(expected - curvature).max() <= 1e-3 * np.abs(curvature).max() + 1e-6
+    assert at.stationarity < 1e-5
+
+
+def test_decomposed_matches_the_monolithic_optimum(solved) -> None:
+    decomposed, monolithic = solved
+    assert decomposed.status is SolveStatus.CONVERGED, decomposed.return_code
+    assert monolithic.converged
+    assert decomposed.objective <= monolithic.objective * (1 + 1e-3)
+    mine, theirs = decomposed.design, monolithic.design
+    assert mine is not None and theirs is not None
+    np.testing.assert_allclose(mine.gear_ratio, theirs.gear_ratio, rtol=0.03)
+    np.testing.assert_allclose(mine.motor_mass, theirs.motor_mass, atol=0.05)
+    assert 2 <= decomposed.iterations <= 25
+    outer = decomposed.iteration_log
+    assert [report.iteration for report in outer] == list(range(len(outer)))
+    assert outer[-1].objective == pytest.approx(decomposed.objective)
+
+
+def test_full_problem_kkt_holds_at_the_decomposed_solution(paper3, solved) -> None:
+    decomposed, _ = solved
+    gamma = decomposed.design.vector
+    full = TaskSensitivity(
+        paper3.robot,
+        paper3.tasks,
+        paper3.setup,
+        paper3.actuation,
+        paper3.bounds,
+        decomposed.design,
+    )
+    x = full.point(decomposed.tasks, gamma)
+    objective, violation = full.objective_and_violation(x)
+    assert objective == pytest.approx(decomposed.objective, rel=1e-6)
+    assert violation < 1e-6
+    check = full.evaluate(x)
+    assert check.stationarity < 1e-4
+    lower, upper = paper3.bounds.lower(3), paper3.bounds.upper(3)
+    scale = np.abs(gamma)
+    projected = np.clip(gamma / scale - check.gradient * scale, lower / scale, upper / scale)
+    assert np.abs(projected - gamma / scale).max() < 1e-4 * (1 + abs(objective))
+
+
+def test_pool_and_inline_agree(paper3) -> None:
+    method = Decomposed(dataclasses.replace(Decomposed().settings, max_iterations=3))
+    start = Design.uniform(3, 0.8, 15.0)
+    inline = method.solve(paper3, start)
+    with WorkerPool(2) as pool:
+        pooled = method.solve(paper3, start, pool=pool)
+    assert pooled.iterations == inline.iterations == 3
+    assert pooled.objective == pytest.approx(inline.objective, rel=1e-12)
+    np.testing.assert_allclose(pooled.design.vector, inline.design.vector, rtol=1e-12)
+
+
+def test_dask_actors_agree_with_inline(paper3) -> None:
+    distributed = pytest.importorskip("dask.distributed")
+    method = Decomposed(dataclasses.replace(Decomposed().settings, max_iterations=2))
+    start = Design.uniform(3, 0.8, 15.0)
+    inline = method.solve(paper3, start)
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None
+    ) as cluster:
+        pool = WorkerPool(1, cluster=cluster.scheduler_address)
+        try:
+            clustered = method.solve(paper3, start, pool=pool)
+        finally:
+            pool.close()
+    assert clustered.objective == pytest.approx(inline.objective, rel=1e-10)
+    np.testing.assert_allclose(clustered.design.vector, inline.design.vector, rtol=1e-10)
+
+
+def test_cancel_keeps_the_last_accepted_design(paper3) -> None:
+    reports = []
+
+    def cancel() -> bool:
+        return len(reports) >= 2
+
+    result = Decomposed().solve(
+        paper3, Design.uniform(3, 0.8, 15.0), on_iteration=reports.append, cancel=cancel
+    )
+    assert result.status is SolveStatus.CANCELLED
+    accepted = reports[-1]
+    assert result.objective == pytest.approx(accepted.objective)
+    assert result.design is not None and len(result.tasks) == 3
+    assert sum(task.energy for task in result.tasks) > 0
