@@ -36,6 +36,7 @@ from sessions.spec import (
 )
 
 CODESIGN_SOLVERS = ("fatrop", "ipopt")
+CODESIGN_METHODS = ("auto", "monolithic", "decomposed")
 LINEAR_SOLVERS = ("mumps", "spral", "ma27", "ma57", "ma77", "ma86", "ma97", "pardiso", "pardisomkl")
 TASK_SPACES = ("joint", "cartesian")
 
@@ -283,6 +284,7 @@ def _solver(table: Table, base_dir: Path) -> SolverSpec:
             multistart_points=table.integer("multistart_points", low=0),
             multistart_seed=table.integer("multistart_seed", low=0),
             codesign_solver=table.text("codesign_solver", choices=CODESIGN_SOLVERS),
+            codesign_method=table.text("codesign_method", choices=CODESIGN_METHODS),
             fixed_design_solver=table.text("fixed_design_solver", choices=CODESIGN_SOLVERS),
         )
     )

@@ -232,6 +232,10 @@ class SolverSpec:
     """Seed of the random starting designs."""
     codesign_solver: str = "fatrop"
     """"fatrop" (the co-design as a stage chain) or "ipopt" (one sparse NLP with MUMPS)."""
+    codesign_method: str = "monolithic"
+    """"monolithic" (all tasks in one NLP on `codesign_solver`), "decomposed" (a trust-region
+    step on the design over per-task fatrop solves, spread over the run's workers) or "auto"
+    (the engine's rule, `codesign.solvers.methods.AUTO_RULE`)."""
     fixed_design_solver: str = "fatrop"
     """Solver of the trajectory optimisations with the actuators fixed (Table I case 2,
     selection, the finer-grid check): "fatrop" (a stage chain per task) or "ipopt"."""

@@ -268,6 +268,7 @@ def _lines(spec: SessionSpec, base_dir: Path | None) -> Iterator[str]:
     yield _line("multistart_points", s.multistart_points)
     yield _line("multistart_seed", s.multistart_seed)
     yield _line("codesign_solver", s.codesign_solver)
+    yield _line("codesign_method", s.codesign_method)
     yield _line("fixed_design_solver", s.fixed_design_solver)
     yield from ("", "[simulation]", _line("rate", sim.rate, "Hz"))
     yield _line("position_gain", sim.position_gain, "1/s")

@@ -15,8 +15,26 @@ SERIES = (
     ("dual_infeasibility", "inf_du"),
 )
 """(IterationReport attribute, label) of the lines, in `LINE_COLOURS` order."""
+OUTER_SERIES = (
+    ("objective", "objective"),
+    ("primal_infeasibility", "violation"),
+    ("dual_infeasibility", "proj_grad"),
+    ("step_size", "radius"),
+)
+"""The decomposed co-design's outer iterations (`app.widgets.iteration_log`)."""
 LEGEND = legend_text([label for _, label in SERIES])
 """The key shown under the chart (plotext draws its own over the data)."""
+OUTER_LEGEND = legend_text([label for _, label in OUTER_SERIES])
+
+
+def series_of(solver: str) -> tuple[tuple[str, str], ...]:
+    """The lines drawn for `solver`'s iterations."""
+    return OUTER_SERIES if solver == "decomposed" else SERIES
+
+
+def legend_of(solver: str) -> str:
+    return OUTER_LEGEND if solver == "decomposed" else LEGEND
+
 
 MAX_POINTS = 150
 """Points per series drawn at most (a terminal plot has no more columns than that)."""
@@ -51,8 +69,9 @@ class ConvergencePlot(CachedPlot):
     def on_mount(self) -> None:
         self.show_log("", ())
 
-    def show_log(self, stage: str, log: Sequence[IterationReport]) -> None:
-        """Draw the log of `stage` (empty: an empty chart with its labels)."""
+    def show_log(self, stage: str, log: Sequence[IterationReport], solver: str = "") -> None:
+        """Draw the log of `stage` (empty: an empty chart with its labels) in the lines of
+        `solver`'s iterations."""
         plt = self.plt
         plt.clear_data()
         plt.clear_figure()
@@ -60,7 +79,7 @@ class ConvergencePlot(CachedPlot):
         plt.title(self.shown)
         plt.xlabel("iteration")
         plt.ylabel("log10")
-        for index, (attribute, _) in enumerate(SERIES):
+        for index, (attribute, _) in enumerate(series_of(solver)):
             iterations, values = _positive_series(log, attribute)
             if iterations:
                 plt.plot(iterations, values, color=LINE_COLOURS[index], marker="braille")

@@ -15,7 +15,7 @@ from textual.widgets import Button, Label, RichLog, SelectionList, Static
 
 from app.messages import RunIterated, RunPhaseChanged, RunStageChanged, RunStageProgressed
 from app.widgets.convergence_plot import LEGEND as CONVERGENCE_LEGEND
-from app.widgets.convergence_plot import ConvergencePlot
+from app.widgets.convergence_plot import ConvergencePlot, legend_of
 from app.widgets.iteration_log import log_header, log_line, solver_title
 from app.widgets.phase_line import PhaseLine
 from app.widgets.stage_row import StageRow, status_words
@@ -128,6 +128,7 @@ class RunPanel(Horizontal):
         )
         if event.solver:
             self._solver = event.solver
+            self.query_one("#run-plot-legend", Static).update(legend_of(event.solver))
         self.note(f"{event.description}")
 
     def iterated(self, stage: Stage, log: Sequence[IterationReport]) -> None:
@@ -174,7 +175,7 @@ class RunPanel(Horizontal):
         title = STAGE_TITLES[stage]
         if self._solver:
             title += f" ({solver_title(self._solver)})"
-        self.query_one(ConvergencePlot).show_log(title, log)
+        self.query_one(ConvergencePlot).show_log(title, log, self._solver)
 
     def finished(self, status: str) -> None:
         """The run ended: say so, and mark the stage it stopped in and those never started."""

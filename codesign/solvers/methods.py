@@ -44,6 +44,16 @@ class Monolithic:
     def label(self) -> str:
         return "fatrop stage chain" if self.solver == "fatrop" else "IPOPT sparse NLP"
 
+    @property
+    def solver_name(self) -> str:
+        """Whose iterations the progress reports ("fatrop"; "ipopt", also after a fallback)."""
+        return self.solver
+
+    @property
+    def starts_interruptibly(self) -> bool:
+        """False: the solve looks at the cancel only from its first iteration on."""
+        return False
+
     def prepare(self, problem: CodesignProblem, phase: PhaseSink) -> None:
         """Compile and build the solver of this shape, saying what takes the time."""
         if self.solver != "fatrop":
@@ -97,6 +107,16 @@ class Decomposed:
     @property
     def label(self) -> str:
         return "decomposed: trust region on the design over per-task fatrop solves"
+
+    @property
+    def solver_name(self) -> str:
+        """The progress reports outer iterations (`codesign.solvers.decomposed.outer`)."""
+        return "decomposed"
+
+    @property
+    def starts_interruptibly(self) -> bool:
+        """True: the cancel is looked at between the tasks' solves from the start."""
+        return True
 
     def prepare(self, problem: CodesignProblem, phase: PhaseSink) -> None:
         """Nothing to build ahead: each worker builds its one-task solver on first use."""

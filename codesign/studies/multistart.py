@@ -206,6 +206,7 @@ def multistart_codesign(
             initial_design=chosen or problem.initial_design,
             on_iteration=on_iteration,
             cancel=cancel,
+            pool=pool,
         )
         return MultistartResult(best, tuple(starts), tuple(results), index, settings.screen_points)
     own = first or (lambda: solve_problem(problem, on_iteration=on_iteration, cancel=cancel))

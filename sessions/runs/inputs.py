@@ -28,7 +28,7 @@ from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult
 from codesign.ocp.size import POINTS_KNOB, TASKS_KNOB, ProblemSize, SizeCheck, check_size
 from codesign.ocp.transcription import Transcription
-from codesign.parallel import default_workers
+from codesign.parallel import WorkerPool, default_workers
 from codesign.selection.ranking import SelectionSettings
 from codesign.simulation.closed_loop import SimulationSettings
 from codesign.solvers.solve import (
@@ -203,6 +203,7 @@ def problem_setup(spec: SessionSpec) -> ProblemSetup:
             linear_solver=solver_spec.linear_solver,
             print_level=solver_spec.print_level,
             codesign_solver=solver_spec.codesign_solver,
+            codesign_method=solver_spec.codesign_method,
             fixed_design_solver=solver_spec.fixed_design_solver,
         ),
     )
@@ -321,14 +322,17 @@ def session_codesign(
     initial_design: Design | None = None,
     on_iteration: IterationCallback | None = None,
     cancel: CancelCheck | None = None,
+    pool: WorkerPool | None = None,
 ) -> SolveResult:
-    """The session's co-design: all tasks and its initial design unless given."""
+    """The session's co-design: all tasks and its initial design unless given; a decomposed
+    co-design spreads its task solves over `pool` (None: this process)."""
     return solve_problem(
         inputs.problem,
         tasks=tasks,
         initial_design=initial_design,
         on_iteration=on_iteration,
         cancel=cancel,
+        pool=pool,
     )
 
 

@@ -18,7 +18,7 @@ from codesign.selection.candidates import SelectionResult
 from codesign.selection.ranking import select_components
 from codesign.selection.reoptimise import FixedDesign, optimise_fixed_designs
 from codesign.simulation.closed_loop import simulate_results
-from codesign.solvers.fatrop.builder import StageCodesign
+from codesign.solvers.methods import codesign_method
 from codesign.studies.compare import CASE_TITLES, Case, compare_cases
 from codesign.studies.multistart import multistart_codesign
 from sessions.runs.inputs import (
@@ -64,7 +64,9 @@ def codesign_stage(run: RunState) -> StageOutcome:
         inputs.problem,
         settings,
         pool=run.spread,
-        first=lambda: session_codesign(inputs, on_iteration=sink, cancel=run.cancel),
+        first=lambda: session_codesign(
+            inputs, on_iteration=sink, cancel=run.cancel, pool=run.spread
+        ),
         on_iteration=sink,
         on_screened=lambda done, total: run.emit(
             StageProgress(Stage.CODESIGN, done, total + 1, "starts screened")
@@ -92,29 +94,21 @@ def codesign_stage(run: RunState) -> StageOutcome:
 def _prepare_codesign(run: RunState) -> None:
     """Build the co-design's solver before solving, saying what takes the time.
 
-    Building the fatrop solver of a new problem size is one native call (CasADi's nlpsol: 1 s
-    at 5 tasks, 10-20 s at 50 on a loaded 2-core machine) that cannot look at the cancel, and
-    so is the start point until the first iteration: those phases say they are not
-    interruptible, so that the caller can end the process on a cancel instead of waiting.
+    Building a fatrop solver of a new problem size is one native call that cannot look at the
+    cancel: the method says so (`interruptible=False`), so that the caller can end the process
+    on a cancel instead of waiting.
     """
     inputs, stage = run.inputs, Stage.CODESIGN
-    solver = inputs.setup.solver.codesign_solver
+    method = codesign_method(inputs.problem)
     estimate = estimate_size(session_size(inputs.spec, inputs.robot.nv)).wall_time
-    if solver == "fatrop":
-        chain = StageCodesign(
-            inputs.robot, tuple(inputs.tasks), inputs.setup, inputs.actuation, inputs.bounds
-        )
-        if chain.needs_compiling():
-            description = "compiling the stage functions to C (once per robot and machine)"
-            run.emit(StagePhase(stage, description, interruptible=False))
-            run.emit(StageProgress(stage, 0, 1, description))
-        if not chain.is_built():  # a shape solved before is loaded from disk (1 s at 50 tasks)
-            tasks, points = len(inputs.tasks), inputs.setup.transcription.points
-            what = "building or loading the fatrop solver"
-            description = f"{what} for {tasks} tasks x {points} points"
-            run.emit(StagePhase(stage, description, interruptible=False))
-            chain.compiled_solver()
-    run.emit(StagePhase(stage, f"solving with {solver}", False, estimate, solver))
+
+    def phase(description: str, interruptible: bool) -> None:
+        run.emit(StagePhase(stage, description, interruptible=interruptible))
+        run.emit(StageProgress(stage, 0, 1, description))
+
+    method.prepare(inputs.problem, phase)
+    solving = f"solving: {method.label}"
+    run.emit(StagePhase(stage, solving, method.starts_interruptibly, estimate, method.solver_name))
 
 
 def compare_stage(run: RunState) -> StageOutcome:

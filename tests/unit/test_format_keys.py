@@ -86,6 +86,7 @@ ALTERNATIVES: dict[str, Any] = {
     "solver.multistart_points": 0,
     "solver.multistart_seed": 5,
     "solver.codesign_solver": "ipopt",
+    "solver.codesign_method": "decomposed",
     "solver.fixed_design_solver": "ipopt",
     "simulation.rate": 5000.0,
     "simulation.position_gain": 20.0,

@@ -77,11 +77,42 @@ class TaskValue:
 @dataclass(frozen=True, slots=True, eq=False)
 class _Compiled:
     values: ca.Function
-    """(x, p) -> f, g, grad_x f, jac_x g."""
+    """(x, p) -> f, g, grad_x f, the nonzeros of jac_x g (in `jacobian`'s order)."""
     hessian: ca.Function
-    """(x, p, lambda_g) -> hess_xx (f + lambda_g^T g)."""
+    """(x, p, lambda_g) -> the nonzeros of the lower triangle of hess_xx (f + lambda_g^T g)."""
     lbg: Vector
     ubg: Vector
+    jacobian: tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]
+    """(row, column) of each nonzero `values` returns."""
+    lower: tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]
+    """(row, column) of each nonzero `hessian` returns (row >= column)."""
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class _Entries:
+    """A sparse matrix as (row, column, value) arrays."""
+
+    rows: npt.NDArray[np.int64]
+    columns: npt.NDArray[np.int64]
+    values: Vector
+
+    def pick(self, keep: npt.NDArray[np.bool_], rows: npt.NDArray, columns: npt.NDArray):
+        """The kept entries, renumbered by `rows` and `columns` (maps from old to new)."""
+        return _Entries(rows[self.rows[keep]], columns[self.columns[keep]], self.values[keep])
+
+    def transposed(self) -> _Entries:
+        return _Entries(self.columns, self.rows, self.values)
+
+    def shifted(self, rows: int, columns: int) -> _Entries:
+        return _Entries(self.rows + rows, self.columns + columns, self.values)
+
+
+def _matrix(parts: Sequence[_Entries], size: int) -> sparse.csc_matrix:
+    """The square matrix of the summed entries."""
+    rows = np.concatenate([part.rows for part in parts])
+    columns = np.concatenate([part.columns for part in parts])
+    values = np.concatenate([part.values for part in parts])
+    return sparse.csc_matrix((values, (rows, columns)), shape=(size, size))
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -90,8 +121,13 @@ class _ActiveSet:
     """Active rows of g (equalities included)."""
     bounds: npt.NDArray[np.int64]
     """Active bounds, as positions in z."""
-    matrix: sparse.csr_matrix
+    matrix: _Entries
     """C_z: the rows' Jacobian in z, then a unit row per bound."""
+
+    @property
+    def count(self) -> int:
+        """C_z's rows."""
+        return int(self.rows.size + self.bounds.size)
 
 
 SENSITIVITY_CACHE = SolverCache[_Compiled](4)
@@ -116,9 +152,7 @@ class TaskSensitivity:
         self.builder = NlpBuilder(robot, tasks, self.setup, actuation=actuation, bounds=bounds)
         self.layout = self.builder.layout
         guess = actuation.for_design(design)
-        description = describe(
-            robot, tasks, self.setup, guess, design_guess=design, bounds=bounds
-        )
+        description = describe(robot, tasks, self.setup, guess, design_guess=design, bounds=bounds)
         self.parameters = self.builder.parameter_values(description, np.ones(self.layout.size))
         self.lbx, self.ubx = self.builder.variable_bounds(description)
         key = shape_key(robot, self.layout, self.setup, actuation)
@@ -128,6 +162,8 @@ class TaskSensitivity:
         free = np.ones(self.layout.size, dtype=bool)
         free[self.design_index] = False
         self.z_index = indices[free & (self.lbx < self.ubx)]
+        self.z_position = _positions(self.z_index, self.layout.size)
+        self.d_position = _positions(self.design_index, self.layout.size)
 
     def _compile(self) -> _Compiled:
         problem, lbg, ubg = self.builder._build()
@@ -137,10 +173,18 @@ class TaskSensitivity:
         p = ca.SX.sym("p", nlp.size1_in(1))
         multipliers = ca.SX.sym("lambda_g", lbg.size)
         f, g = nlp(x, p)
-        values = ca.Function("task_values", [x, p], [f, g, ca.gradient(f, x), ca.jacobian(g, x)])
-        lagrangian = f + ca.dot(multipliers, g)
-        hessian = ca.Function("task_hessian", [x, p, multipliers], [ca.hessian(lagrangian, x)[0]])
-        return _Compiled(values=values, hessian=hessian, lbg=lbg, ubg=ubg)
+        jacobian = ca.jacobian(g, x)
+        values = ca.Function("task_values", [x, p], [f, g, ca.gradient(f, x), jacobian.nz[:]])
+        lower = ca.tril(ca.hessian(f + ca.dot(multipliers, g), x)[0])
+        hessian = ca.Function("task_hessian", [x, p, multipliers], [lower.nz[:]])
+        return _Compiled(
+            values=values,
+            hessian=hessian,
+            lbg=lbg,
+            ubg=ubg,
+            jacobian=_triplet(jacobian.sparsity()),
+            lower=_triplet(lower.sparsity()),
+        )
 
     def point(self, trajectories: Sequence[TaskTrajectory], gamma: Vector) -> Vector:
         """The NLP's x of the tasks' solutions (q, v, a, tau_m, T) at design gamma."""
@@ -155,7 +199,7 @@ class TaskSensitivity:
     def objective_and_violation(self, x: Vector) -> tuple[float, float]:
         """f(x) and the worst violation of the rows and bounds at x (a check of the point)."""
         f, g, _, _ = self.compiled.values(x, self.parameters)
-        g = np.asarray(g, dtype=float).ravel()
+        g = _vector(g)
         rows = np.maximum(self.compiled.lbg - g, g - self.compiled.ubg)
         box = np.maximum(self.lbx - x, x - self.ubx)[self.z_index]
         return float(f), float(max(rows.max(initial=0.0), box.max(initial=0.0), 0.0))
@@ -163,9 +207,9 @@ class TaskSensitivity:
     def evaluate(self, x: Vector) -> TaskValue:
         """V_i, its gradient and Hessian in gamma at the inner optimum x (see the module)."""
         compiled = self.compiled
-        f, g, grad_f, jac = compiled.values(x, self.parameters)
-        g, grad_f = np.asarray(g, dtype=float).ravel(), np.asarray(grad_f, dtype=float).ravel()
-        jac = jac.tocsc()
+        f, g, grad_f, jac_values = compiled.values(x, self.parameters)
+        g, grad_f = _vector(g), _vector(grad_f)
+        jac = _Entries(*compiled.jacobian, _vector(jac_values))
         rows, bounds = self._active(x, g, CANDIDATE_TOLERANCE)
         candidates, multipliers, _ = self._multipliers(x, g, jac, grad_f, rows, bounds)
         rows, bounds = candidates.rows, candidates.bounds
@@ -174,19 +218,26 @@ class TaskSensitivity:
         binds = np.abs(multipliers) > floor
         keep_rows = (row_slack < ACTIVE_TOLERANCE) | binds[: rows.size]
         keep_bounds = (bound_slack < ACTIVE_TOLERANCE) | binds[rows.size :]
-        rows, bounds = rows[keep_rows], bounds[keep_bounds]
-        active, multipliers, residual = self._multipliers(x, g, jac, grad_f, rows, bounds)
-        rows, bounds, constraint = active.rows, active.bounds, active.matrix
+        if not (keep_rows.all() and keep_bounds.all()):
+            rows, bounds = rows[keep_rows], bounds[keep_bounds]
+            candidates, multipliers, _ = self._multipliers(x, g, jac, grad_f, rows, bounds)
+        active = candidates
+        residual = _stationarity(active.matrix, multipliers, grad_f[self.z_index])
+        rows, bounds = active.rows, active.bounds
         row_multipliers = np.zeros(g.size)
         row_multipliers[rows] = multipliers[: rows.size]
-        d = self.design_index
-        gradient = grad_f[d] + jac[:, d].T @ row_multipliers
-        hess = compiled.hessian(x, self.parameters, row_multipliers).tocsc()
-        hessian = self._reduced_hessian(hess, jac, constraint, rows, bounds)
+        design_entries = self.d_position[jac.columns] >= 0
+        gradient = grad_f[self.design_index] + np.bincount(
+            self.d_position[jac.columns[design_entries]],
+            weights=jac.values[design_entries] * row_multipliers[jac.rows[design_entries]],
+            minlength=self.design_index.size,
+        )
+        lower = _vector(compiled.hessian(x, self.parameters, row_multipliers))
+        hessian = self._reduced_hessian(_Entries(*compiled.lower, lower), jac, active)
         inequalities = int(np.count_nonzero(compiled.lbg[rows] < compiled.ubg[rows]))
         return TaskValue(
             value=float(f),
-            gradient=np.asarray(gradient, dtype=float).ravel(),
+            gradient=gradient,
             hessian=0.5 * (hessian + hessian.T),
             stationarity=residual,
             active_rows=inequalities + int(bounds.size),
@@ -196,21 +247,23 @@ class TaskSensitivity:
         self,
         x: Vector,
         g: Vector,
-        jac: sparse.csc_matrix,
+        jac: _Entries,
         grad_f: Vector,
         rows: npt.NDArray[np.int64],
         bounds: npt.NDArray[np.int64],
     ) -> tuple[_ActiveSet, Vector, float]:
         """The active set (rows, bounds) less the limits whose multiplier has the wrong sign,
         its least-squares multipliers and the stationarity residual."""
+        gradient = grad_f[self.z_index]
         for attempt in range(SIGN_PASSES + 1):
             constraint = self._active_matrix(jac, rows, bounds)
-            multipliers, residual = _least_squares_multipliers(constraint, grad_f[self.z_index])
+            multipliers = _least_squares_multipliers(constraint, rows.size + bounds.size, gradient)
             wrong = self._wrong_signs(x, g, rows, bounds, multipliers)
             if not wrong.any() or attempt == SIGN_PASSES:
                 break
             keep = ~wrong
             rows, bounds = rows[keep[: rows.size]], bounds[keep[rows.size :]]
+        residual = _stationarity(constraint, multipliers, gradient)
         return _ActiveSet(rows, bounds, constraint), multipliers, residual
 
     def _active(
@@ -239,14 +292,17 @@ class TaskSensitivity:
         return row_slack, np.minimum(x[z] - self.lbx[z], self.ubx[z] - x[z])
 
     def _active_matrix(
-        self, jac: sparse.csc_matrix, rows: npt.NDArray[np.int64], bounds: npt.NDArray[np.int64]
-    ) -> sparse.csr_matrix:
+        self, jac: _Entries, rows: npt.NDArray[np.int64], bounds: npt.NDArray[np.int64]
+    ) -> _Entries:
         """C_z: the active rows' Jacobian in z, then a unit row per active bound (z positions)."""
-        unit = sparse.csr_matrix(
-            (np.ones(bounds.size), (np.arange(bounds.size), bounds)),
-            shape=(bounds.size, self.z_index.size),
+        row_position = _positions(rows, self.compiled.lbg.size)
+        keep = (row_position[jac.rows] >= 0) & (self.z_position[jac.columns] >= 0)
+        of_rows = jac.pick(keep, row_position, self.z_position)
+        return _Entries(
+            np.concatenate([of_rows.rows, rows.size + np.arange(bounds.size)]),
+            np.concatenate([of_rows.columns, bounds]),
+            np.concatenate([of_rows.values, np.ones(bounds.size)]),
         )
-        return sparse.vstack([jac[rows][:, self.z_index], unit], format="csr")
 
     def _wrong_signs(
         self,
@@ -269,27 +325,48 @@ class TaskSensitivity:
         wrong[: rows.size] &= ~equal
         return wrong
 
-    def _reduced_hessian(
-        self,
-        hess: sparse.csc_matrix,
-        jac: sparse.csc_matrix,
-        constraint: sparse.csr_matrix,
-        rows: npt.NDArray[np.int64],
-        bounds: npt.NDArray[np.int64],
-    ) -> Matrix:
-        """L_gg - R^T K^-1 R on the active set (see the module)."""
-        z, d = self.z_index, self.design_index
-        hess_z = hess[:, z]
-        kkt = sparse.bmat([[hess_z[z], constraint.T], [constraint, None]], format="csc")
-        coupling = np.vstack(
-            [
-                hess[z][:, d].toarray(),
-                jac[rows][:, d].toarray(),
-                np.zeros((bounds.size, d.size)),
-            ]
+    def _reduced_hessian(self, lower: _Entries, jac: _Entries, active: _ActiveSet) -> Matrix:
+        """L_gg - R^T K^-1 R on the active set (see the module); `lower` is the lower triangle
+        of L's Hessian in x."""
+        off = lower.rows != lower.columns
+        mirrored = _Entries(lower.columns[off], lower.rows[off], lower.values[off])
+        full = _Entries(
+            np.concatenate([lower.rows, mirrored.rows]),
+            np.concatenate([lower.columns, mirrored.columns]),
+            np.concatenate([lower.values, mirrored.values]),
         )
-        response = _solve(kkt, coupling)
-        return hess[d][:, d].toarray() - coupling.T @ response
+        z, d = self.z_position, self.d_position
+        size, count, designs = self.z_index.size, active.count, self.design_index.size
+        top = full.pick((z[full.rows] >= 0) & (z[full.columns] >= 0), z, z)
+        constraint = active.matrix.shifted(size, 0)
+        kkt = _matrix([top, constraint, constraint.transposed()], size + count)
+        coupling = np.zeros((size + count, designs))
+        zd = full.pick((z[full.rows] >= 0) & (d[full.columns] >= 0), z, d)
+        np.add.at(coupling, (zd.rows, zd.columns), zd.values)
+        row_position = _positions(active.rows, self.compiled.lbg.size)
+        gd = jac.pick((row_position[jac.rows] >= 0) & (d[jac.columns] >= 0), row_position, d)
+        np.add.at(coupling, (size + gd.rows, gd.columns), gd.values)
+        dd = full.pick((d[full.rows] >= 0) & (d[full.columns] >= 0), d, d)
+        hessian = np.zeros((designs, designs))
+        np.add.at(hessian, (dd.rows, dd.columns), dd.values)
+        return hessian - coupling.T @ _solve(kkt, coupling)
+
+
+def _positions(indices: npt.NDArray[np.int64], size: int) -> npt.NDArray[np.int64]:
+    """Each of `size` positions' place in `indices`, -1 where absent."""
+    positions = np.full(size, -1, dtype=np.int64)
+    positions[indices] = np.arange(indices.size)
+    return positions
+
+
+def _triplet(pattern: ca.Sparsity) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """(row, column) of each nonzero, in CasADi's nonzero order."""
+    rows, columns = pattern.get_triplet()
+    return np.asarray(rows, dtype=np.int64), np.asarray(columns, dtype=np.int64)
+
+
+def _vector(value: ca.DM) -> Vector:
+    return np.asarray(value, dtype=float).ravel()
 
 
 def _solve(matrix: sparse.csc_matrix, right: Matrix) -> Matrix:
@@ -303,16 +380,23 @@ def _solve(matrix: sparse.csc_matrix, right: Matrix) -> Matrix:
         return np.linalg.lstsq(matrix.toarray(), right, rcond=None)[0]
 
 
-def _least_squares_multipliers(
-    constraint: sparse.csr_matrix, gradient: Vector
-) -> tuple[Vector, float]:
-    """lambda minimising |gradient + C^T lambda|, by the augmented system
-    [[I, C^T], [C, 0]] [r; lambda] = [-gradient; 0], and the residual's largest entry."""
-    size, active = constraint.shape[1], constraint.shape[0]
-    system = sparse.bmat(
-        [[sparse.identity(size, format="csc"), constraint.T], [constraint, None]], format="csc"
+def _least_squares_multipliers(constraint: _Entries, count: int, gradient: Vector) -> Vector:
+    """lambda minimising |gradient + C^T lambda| (C: `count` rows), by the augmented system
+    [[I, C^T], [C, 0]] [r; lambda] = [-gradient; 0]."""
+    size = gradient.size
+    diagonal = np.arange(size)
+    identity = _Entries(diagonal, diagonal, np.ones(size))
+    below = constraint.shifted(size, 0)
+    system = _matrix([identity, below, below.transposed()], size + count)
+    right = np.concatenate([-gradient, np.zeros(count)])[:, None]
+    return _solve(system, right)[size:, 0]
+
+
+def _stationarity(constraint: _Entries, multipliers: Vector, gradient: Vector) -> float:
+    """The largest entry of gradient + C^T lambda."""
+    residual = gradient + np.bincount(
+        constraint.columns,
+        weights=constraint.values * multipliers[constraint.rows],
+        minlength=gradient.size,
     )
-    solution = _solve(system, np.concatenate([-gradient, np.zeros(active)])[:, None])[:, 0]
-    multipliers = solution[size:]
-    residual = gradient + constraint.T @ multipliers
-    return multipliers, float(np.abs(residual).max(initial=0.0))
+    return float(np.abs(residual).max(initial=0.0))
