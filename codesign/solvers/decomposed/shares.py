@@ -76,7 +76,10 @@ def evaluate_share(
     key = (token, number)
     share = _WORKER_SHARES.get(key)
     if share is None:
-        _WORKER_SHARES.clear()  # one co-design at a time per worker: drop older ones
+        # A worker may be handed any share of the co-design it serves: keep each one it built
+        # (their sensitivities are the set-up), drop those of earlier co-designs.
+        for older in [k for k in _WORKER_SHARES if k[0] != token]:
+            del _WORKER_SHARES[older]
         share = _WORKER_SHARES[key] = TaskShare(problem, indices)
     share.warm = dict(warm)
     return share.evaluate(gamma, cancel=unit_cancel())
@@ -135,12 +138,14 @@ class ActorShares:
             )
         shares = split_tasks(len(problem.tasks), len(workers))
         scattered = self.client.scatter(problem, broadcast=True)
-        self.actors: list[Any] = [
+        # The futures are kept: an actor lives on its worker only while its future is held.
+        self._futures = [
             self.client.submit(
                 TaskShare, scattered, indices, actor=True, workers=[worker], pure=False
-            ).result()
+            )
             for worker, indices in zip(workers, shares, strict=False)
         ]
+        self.actors: list[Any] = [future.result() for future in self._futures]
         self.count = len(problem.tasks)
 
     def evaluate(self, gamma: np.ndarray, cancel: CancelCheck | None) -> list[TaskOutcome]:
