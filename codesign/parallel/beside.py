@@ -42,7 +42,7 @@ def run_beside(
 
     def feed() -> None:  # keeps every worker process busy (a thread)
         running: set[Future] = set()
-        while True:
+        while not halt.is_set():  # halted: leaves at once, not when its units end
             running = {future for future in running if not future.done()}
             if len(running) >= pool.processes:
                 wait(running, timeout=POLL_INTERVAL, return_when=FIRST_COMPLETED)

@@ -41,6 +41,7 @@ from sessions.runs.studies import (
     StudyResult,
     run_study,
     stopped_study,
+    study_workers,
 )
 from sessions.spec import SessionSpec
 from sessions.store import open_store
@@ -150,8 +151,9 @@ def study_work(
     send: Send,
     cancel: Callable[[], bool],
 ) -> StudyResult:
-    """The study (runs in the child): one point per core at a time when they fit in memory
-    together, else one after another (the size check before the child allowed one)."""
+    """The study (runs in the child): one point per core at a time on the child's worker
+    processes when they fit in memory together, else one after another here (the size check
+    before the child allowed one)."""
 
     def point_done(done: int, total: int, point: StudyPoint) -> None:
         send((done, total, point))
@@ -162,10 +164,8 @@ def study_work(
             kind,
             values=values,
             store=store,
-            # One point at a time: with one point per core the app's study hung in a full
-            # fresh-clone test run (test_wt_study_streams_points_plots_and_exports_csv timed out
-            # after 120 s; alone it passes in 4 s). Batch studies keep the pool.
-            workers=1,
+            workers=study_workers(spec, kind, values),
+            solve_here=False,  # each point is sent on as it finishes, none held back
             on_point=point_done,
             cancel=cancel,
         )

@@ -21,6 +21,7 @@ __all__ = [
     "stopped_study",
     "study_csv",
     "study_pool",
+    "study_workers",
 ]
 
 import dataclasses
@@ -198,10 +199,31 @@ def _point(value: float, result: SolveResult | None) -> StudyPoint:
     )
 
 
-def study_pool(workers: int | None = None, *, cluster: str | None = None) -> WorkerPool:
-    """The pool a study runs on: `workers` points at a time, this process solving one of them
-    (it has nothing else to do meanwhile, and so the study starts one process fewer)."""
-    return WorkerPool(workers, cluster=cluster, preload=(__name__,), participate=True)
+def study_workers(spec: SessionSpec, kind: StudyKind, values: Sequence[float] | None) -> int:
+    """Points to solve at once: one per core (at most one per point) when that many of the
+    largest point fit in memory together (`check_study_size`), else one."""
+    if kind is StudyKind.SINGLE:
+        points = spec.tasks.count
+    else:
+        points = len(values if values is not None else DEFAULT_VALUES[kind])
+    workers = max(min(default_workers(), points), 1)
+    try:
+        check_study_size(spec, kind, values, workers=workers)
+    except TaskError:
+        return 1
+    return workers
+
+
+def study_pool(
+    workers: int | None = None, *, cluster: str | None = None, solve_here: bool = True
+) -> WorkerPool:
+    """The pool a study runs on: `workers` points at a time.
+
+    With `solve_here` this process solves one of them (it has nothing else to do meanwhile,
+    and so the study starts one process fewer); without it every point goes to a worker
+    process and this process only passes each finished point on, at once.
+    """
+    return WorkerPool(workers, cluster=cluster, preload=(__name__,), participate=solve_here)
 
 
 def run_study(
@@ -213,17 +235,23 @@ def run_study(
     workers: int | None = None,
     cluster: str | None = None,
     pool: WorkerPool | None = None,
+    solve_here: bool = True,
     on_point: Callable[[int, int, StudyPoint], None] | None = None,
     cancel: Callable[[], bool] | None = None,
 ) -> StudyResult:
     """Run every point of a study not already in the store; bad input raises before any solve.
 
     Points run on `pool` (left open) or on a `study_pool` of `workers` (or the Dask `cluster`)
-    opened for the study.
+    opened for the study; `solve_here=False` keeps this process out of the solving, so that
+    each point reaches `on_point` the moment its worker finishes it (a front end's study
+    process: ending it on a cancel then loses no finished point). The points' results do not
+    depend on where they ran.
     """
     with ExitStack() as closing:
         if pool is None:
-            pool = closing.enter_context(study_pool(workers, cluster=cluster))
+            pool = closing.enter_context(
+                study_pool(workers, cluster=cluster, solve_here=solve_here)
+            )
         return _run_study(spec, kind, values, store, pool, on_point, cancel)
 
 
@@ -243,15 +271,15 @@ def _run_study(
     for value in values:  # every point's session must be valid before the pool starts
         if kind not in (StudyKind.SINGLE, StudyKind.FAMILIES):  # a group failing is a point
             study_spec(spec, kind, value)
-    if len(values) > 1:
-        pool.start()  # the workers start (import, load) while this process reads its inputs
-    inputs = problem_inputs(spec)
     fingerprint = _fingerprint(spec, kind)
     done = _stored_points(store, fingerprint) if store is not None else {}
+    todo = [value for value in values if _stage_name(kind, value) not in done]
+    if len(todo) > 1:
+        pool.start()  # the workers start (import, load) while this process reads its inputs
+    inputs = problem_inputs(spec)
     run_id = None
     if store is not None:
         run_id = store.start_run(dump_session(spec), spec.name, software_versions())
-    todo = [value for value in values if _stage_name(kind, value) not in done]
     if pool.cluster is not None or pool.workers > 1:  # balancing only matters across workers
         todo = _longest_first(spec, kind, todo)
     points: dict[float, StudyPoint] = {
