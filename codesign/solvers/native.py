@@ -9,7 +9,9 @@ are: same numbers, slower. A compile that fails is said once per process, as a w
 ``codesign.solvers.native`` logger (`fallback_notices` turns it into a progress line).
 
 Each compile works in its own scratch folder in the cache directory and renames the finished
-library into place, so a reader never loads half a library. A compile that was killed leaves
+library into place, so a reader never loads half a library. Processes that want the same
+library at once (a pool's workers) take turns on ``<library>.lock``: one compiles, the others
+wait and load what it built. A compile that was killed leaves
 its scratch folder behind; the next compile removes it (`sweep_stale_scratch`). The folder is
 bounded: a library used is touched, and after each compile the least recently used libraries
 beyond `MAX_LIBRARIES` are removed (`prune_libraries`); one removed while another process was
@@ -35,6 +37,11 @@ import casadi as ca
 
 from codesign.liveness import process_alive
 
+try:
+    import fcntl
+except ImportError:  # Windows: no flock, so concurrent compiles of one library each run
+    fcntl = None  # type: ignore[assignment]
+
 # -O1: the generated code is long straight-line arithmetic, which -O2 does not run faster
 # (arm3 stage Hessian 5.6 ms per 875 stages either way) but compiles 1.5x (arm3, 0.9 MB of C:
 # 4.4 s vs 6.4 s) to 4x (arm6, 4.7 MB: 16 s vs 68 s) slower.
@@ -44,6 +51,10 @@ SCRATCH_PREFIX = ".build-"
 """Scratch folders are ``.build-<host>-<pid>-<random>`` in the cache directory."""
 STALE_AFTER_S = 2 * COMPILE_TIMEOUT_S
 """A scratch folder this old belongs to no running compile, whatever host made it."""
+LOCK_SUFFIX = ".lock"
+"""``<library>.lock`` is held (flock) by the process compiling that library."""
+LOCK_POLL_S = 0.1
+"""How often a process waiting for another's compile looks again, s."""
 MAX_LIBRARIES = 64
 """Compiled libraries kept in the cache directory (1-3 MB each for arm3, more for 6-joint arms)."""
 FALLBACK = "fell back to interpreted CasADi functions (same results, slower)"
@@ -101,11 +112,10 @@ def built_library(source: str, label: str, fallback: str = FALLBACK) -> Path | N
     if compiler is None or os.environ.get("CODESIGN_NATIVE", "1") == "0":
         return None
     library = _source_library(source, label)
-    if not _reuse(library):
-        problem = _build(compiler, source, library)
-        if problem is not None:
-            _log.warning("compiling %s to C failed (%s); %s", label, problem, fallback)
-            return None
+    problem = _ensure_built(compiler, source, library)
+    if problem is not None:
+        _log.warning("compiling %s to C failed (%s); %s", label, problem, fallback)
+        return None
     return library
 
 
@@ -131,11 +141,10 @@ def compiled_library(
     if compiler is None or os.environ.get("CODESIGN_NATIVE", "1") == "0":
         return list(functions), None
     library, source = _library(functions, label)
-    if not _reuse(library):
-        problem = _build(compiler, source, library)
-        if problem is not None:
-            _log.warning("compiling %s to C failed (%s); %s", label, problem, FALLBACK)
-            return list(functions), None
+    problem = _ensure_built(compiler, source, library)
+    if problem is not None:
+        _log.warning("compiling %s to C failed (%s); %s", label, problem, FALLBACK)
+        return list(functions), None
     try:
         return [ca.external(function.name(), str(library)) for function in functions], library
     except RuntimeError as error:
@@ -158,6 +167,55 @@ def fallback_notices(report: Callable[[str], None]) -> Iterator[None]:
         yield
     finally:
         _log.removeHandler(handler)
+
+
+def _ensure_built(compiler: str, source: str, library: Path) -> str | None:
+    """Reuse `library`, or compile it once for every process that wants it: the processes of
+    a pool start together and want the same library; each compiling it beside the others made
+    their compiles take N times as long on shared cores (a study's two workers on a fresh
+    cache under load: no point within 120 s).
+
+    Returns:
+        None when the library is there, else what went wrong (`_build`).
+    """
+    if _reuse(library):
+        return None
+    with _compile_lock(library):
+        if _reuse(library):  # built by the process that held the lock
+            return None
+        return _build(compiler, source, library)
+
+
+@contextmanager
+def _compile_lock(library: Path) -> Iterator[None]:
+    """Hold the exclusive lock on ``<library>.lock`` (flock: released if its holder dies).
+
+    The holder removes the file as it leaves (who waited on it then finds the library, or
+    compiles it after a failure). A holder that outlasts `COMPILE_TIMEOUT_S` is not waited for
+    any longer; where there is no flock, or no lock file can be made, nobody waits.
+    """
+    lock_path = Path(f"{library}{LOCK_SUFFIX}")
+    descriptor, held = None, False
+    if fcntl is not None:
+        with contextlib.suppress(OSError):
+            library.parent.mkdir(parents=True, exist_ok=True)
+            descriptor = os.open(lock_path, os.O_CREAT | os.O_RDWR, 0o644)
+    try:
+        deadline = time.monotonic() + COMPILE_TIMEOUT_S
+        while descriptor is not None and not held and time.monotonic() < deadline:
+            try:
+                fcntl.flock(descriptor, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                held = True
+            except BlockingIOError:
+                time.sleep(LOCK_POLL_S)
+            except OSError:  # e.g. a file system without locks
+                break
+        yield
+    finally:
+        if held:
+            lock_path.unlink(missing_ok=True)
+        if descriptor is not None:
+            os.close(descriptor)  # releases the lock
 
 
 def _build(compiler: str, source: str, library: Path) -> str | None:

@@ -156,3 +156,47 @@ def test_a_used_library_survives_and_the_oldest_goes(
     functions, third = native.compiled_library([scaled(5.0)], "bound")  # a compile prunes
     assert third is not None and float(functions[0](1.0)) == 5.0
     assert sorted(p.name for p in cache.glob("*.so")) == sorted([libraries[0].name, third.name])
+
+
+COMPILE_TOGETHER = """
+import sys, time
+from pathlib import Path
+import casadi as ca
+from codesign.solvers import native
+ready, go = Path(sys.argv[1]), Path(sys.argv[2])
+ready.touch()
+while not go.exists():
+    time.sleep(0.01)
+x = ca.SX.sym('x')
+(function,) = native.compiled([ca.Function('edges_double', [x], [2 * x])], 'edges_test')
+print(float(function(3.0)))
+"""
+
+
+def test_processes_wanting_one_library_at_once_compile_it_once(cache: Path, tmp_path: Path) -> None:
+    """Two processes ask for the same library at the same moment (a pool's workers on a fresh
+    cache); a compiler that logs each run and takes a second shows it ran once."""
+    compiler = shutil.which("cc") or shutil.which("gcc")
+    if compiler is None:
+        pytest.skip("no C compiler on this machine")
+    runs = tmp_path / "runs.log"
+    slow = script(tmp_path, "slow-cc", f'echo run >> "{runs}"; sleep 1; exec {compiler} "$@"')
+    go = tmp_path / "go"
+    children, ready = [], []
+    for number in range(2):
+        ready.append(tmp_path / f"ready{number}")
+        command = [sys.executable, "-c", COMPILE_TOGETHER, str(ready[-1]), str(go)]
+        children.append(
+            subprocess.Popen(
+                command, env={**os.environ, "CC": str(slow)}, stdout=subprocess.PIPE, text=True
+            )
+        )
+    deadline = time.monotonic() + TIMEOUT_S
+    while not all(path.exists() for path in ready):
+        assert time.monotonic() < deadline, "the processes never started"
+        time.sleep(0.05)
+    go.touch()
+    outputs = [child.communicate(timeout=TIMEOUT_S)[0].strip() for child in children]
+    assert outputs == ["6.0", "6.0"], "both use the compiled function"
+    assert runs.read_text().splitlines() == ["run"], "compiled once"
+    assert [path.suffix for path in cache.iterdir()] == [".so"], "no lock file stays"
