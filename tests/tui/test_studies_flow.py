@@ -1,8 +1,9 @@
 """Pilot tests with real solves: a tiny w_t study in the Studies tab (solved in a child process,
-like runs), its store and its CSV."""
+like runs, its points on that process's workers), its store and its CSV."""
 
 from __future__ import annotations
 
+import multiprocessing
 from pathlib import Path
 
 import pytest
@@ -15,6 +16,7 @@ from app.messages import StudyFinished, StudyPointFinished
 from app.screens.main_screen import MainScreen
 from app.widgets.studies_panel import StudiesPanel, parse_values
 from sessions.errors import SessionError
+from sessions.runs.process_tree import descendants
 from sessions.runs.studies import StudyKind
 from tests.tui.conftest import of_type, wait_for, write_session
 
@@ -70,6 +72,46 @@ async def test_wt_study_streams_points_plots_and_exports_csv(tmp_path: Path) -> 
         assert [p.reused for p in rerun.points] == [True, True]
         assert not of_type(messages[mark:], StudyPointFinished)
         assert screen.query_one("#studies-table", DataTable).row_count == 2
+
+
+def study_workers() -> set[int]:
+    """The pool workers below this process's children (the study's process): spawned
+    multiprocessing children, not the C compiler it may run."""
+    found = set()
+    for child in multiprocessing.active_children():
+        for pid in descendants(child.pid) if child.pid is not None else ():
+            try:
+                command = Path(f"/proc/{pid}/cmdline").read_bytes()
+            except OSError:
+                continue  # ended meanwhile
+            if b"multiprocessing" in command:
+                found.add(pid)
+    return found
+
+
+async def test_the_study_solves_its_points_on_two_workers(tmp_path: Path) -> None:
+    session = write_session(tmp_path, "study", tasks=2)
+    messages: list[Message] = []
+    app = CodesignApp(session)
+    seen: set[int] = set()
+
+    def finished() -> bool:
+        seen.update(study_workers())
+        return bool(of_type(messages, StudyFinished))
+
+    async with app.run_test(size=(120, 40), message_hook=messages.append) as pilot:
+        await pilot.press("8")
+        screen = main_screen(app)
+        screen.query_one("#studies-values", Input).value = "1, 10, 100"
+        await pilot.click("#studies-run")
+        await wait_for(pilot, finished, what="study", timeout=120.0)
+        await app.workers.wait_for_complete()
+        await pilot.pause()
+        result = of_type(messages, StudyFinished)[-1].result
+        assert len(seen) == 2, f"worker processes seen: {sorted(seen)}"
+        assert [p.value for p in result.points] == [1.0, 10.0, 100.0], "in point order"
+        assert all(p.status == "converged" for p in result.points)
+        assert screen.query_one("#studies-table", DataTable).row_count == 3
 
 
 async def test_bad_study_values_show_the_error_dialog(tmp_path: Path) -> None:
