@@ -1,4 +1,4 @@
-"""catalogues: component data (maxon EC flat motors, GP gearheads), loading, validation, fits."""
+"""catalogues: component data (maxon motors, GP gearheads), loading, validation, fits."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""How a solve is set up: payload, cost weights, transcription and IPOPT options."""
+"""How a solve is set up: payload, cost weights, transcription and solver options."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ CancelCheck = Callable[[], bool]
 
 @dataclass(frozen=True, slots=True)
 class SolverOptions:
-    """IPOPT settings, written out in one place."""
+    """Solver settings (IPOPT and fatrop), written out in one place."""
 
     max_iter: int = 3000
     tol: float = 1e-6
@@ -36,8 +36,7 @@ class SolverOptions:
     """Threads that evaluate fatrop's stage functions (each NLP function maps its stage function
     over the stages in this many chunks, `codesign.solvers.fatrop.stage_nlp`); 1 = serial.
     Serial by default: with the second core busy (a run's pool solves Table I's cases beside the
-    co-design) two threads were slower, 30.4 s against 25.5 s at 50 tasks
-    (`bench/bench_codesign.py --tasks 50 --threads 1|2`, 2-core machine, load ~2)."""
+    co-design) two threads were slower (docs/decisions.md, "fatrop evaluations serial")."""
     codesign_solver: str = "fatrop"
     """Solver of the co-design NLP: "fatrop" (the stage chain, `codesign.solvers.fatrop.builder`)
     or "ipopt" (one sparse NLP, `codesign.solvers.ipopt.builder`)."""
@@ -56,13 +55,12 @@ class SolverOptions:
             "linear_solver": self.linear_solver,
             "print_level": self.print_level,
             "sb": "yes",
-            # Measured on arm3 (bench/bench_codesign.py): the monotone barrier from a small
-            # mu_init needs fewer iterations than "adaptive" here, and skips the adaptive
-            # strategy's extra quality-function solves (a third of IPOPT's time at 10 tasks).
+            # Fewer iterations than "adaptive" from a nearly feasible start, without its extra
+            # quality-function solves (docs/decisions.md, "IPOPT: monotone barrier").
             "mu_strategy": "monotone",
             "mu_init": self.mu_init,
-            # MUMPS' default over-allocation (1000 %) made every factorization page-fault its
-            # work space in again: 3 s of system time in 20 s at 20 tasks; 50 % removes it.
+            # MUMPS' default 1000 % over-allocation page-faults its work space in at every
+            # factorisation (docs/decisions.md, "MUMPS work space at 50 %").
             "mumps_mem_percent": 50,
         }
         options.update(dict(self.extra))
@@ -78,31 +76,13 @@ class SolverOptions:
             "acceptable_iter": 15,
             "mu_init": self.mu_init,
             "print_level": self.print_level,
-            # The co-design's Hessian is indefinite at most iterates, so every step needs an
-            # inertia correction. Growing a failed regularisation 2x instead of 8x keeps it near
-            # the smallest that works; measured on arm3, 50 tasks: 446 -> 334 iterations.
+            # The Hessian is indefinite at most iterates: growing a failed regularisation 2x,
+            # not 8x, keeps it near the smallest that works (docs/decisions.md, "kappa_wplus").
             "kappa_wplus": 2.0,
-            # Measured and not adopted (arm3, paper session, with `motion_scales`; iterations at
-            # 50 tasks conservative / efficiency, now 194 / 234): kappa_wmin 0.1 (each step
-            # first tries the last regularisation shrunk 10x, not 3x) 187 / 225 and seeds 1-3
-            # 216, 230, 216 / 248, 254, 306 -> 184, 221, 181 / 213, 234, 251, but 20 tasks
-            # 125 / 188 -> 150 / 195 and 5 tasks 70 / 71 -> 75 / 86, with ~1.5 more
-            # factorizations per iteration (0.2: 220 / 221, 0.05: 208 / 239); mu_init 0.1
-            # 221 / 230, 1e-3 201 / 265; barrier_tol_factor 30: 202 / 237; kappa_wplus 4:
-            # 280 / 250; bound_push = bound_frac = 0.1: 198 / 236; lam_max 0: 219 / 228;
-            # watchdog_shortened_iter_trigger 0 or 5: 194 / 234, 194 / 242; the objective
-            # scaled 0.3x or 3x: 234 / 265, 217 / 253; T's scale 0.5x 200 / 234; gamma's 0.5x
-            # or 2x 213 / 277, 221 / 236. tol 1e-5 would save 3 / 0: the last ~36 iterations
-            # (the objective is within 1e-4 of the final one after 157 / 198) go to the last
-            # barrier values, not to the stop rule.
-            # No second-order corrections. fatrop's accepted corrections (flags F, H in its
-            # log) moved to iterates with a higher objective and about twice the dual
-            # infeasibility; the next steps undid them. With the load-dependent gear loss
-            # (friction model `efficiency`: no Coulomb term, so the motors regenerate and the
-            # smoothed positive part of power is crossed far more often) 246 of 656 iterations
-            # were such steps on 5 tasks. Measured on arm3, paper session (N_p 35), iterations
-            # with -> without: efficiency 5 tasks 654 -> 77, 20 tasks 295 -> 179, 50 tasks
-            # 1204 -> 337; conservative 203 -> 83, 219 -> 191, 333 -> 257; same optima.
+            # Other options measured and not adopted: docs/decisions.md, "fatrop options
+            # measured and not adopted".
+            # No second-order corrections: fatrop's accepted corrections took it on detours that
+            # the next steps undid (docs/decisions.md, "no second-order corrections").
             "max_soc": 0,
         }
 
