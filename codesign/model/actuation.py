@@ -211,13 +211,8 @@ def joint_friction_torque(
 GEAR_TORQUE_SMOOTHING = 0.1
 """Joint-side torque in N m over which |tau_out| is smoothed in the gear loss (sqrt(x^2 + e^2)).
 
-The smoothing adds at most c2 e (about 20 mN m at the joint) where the torque crosses zero; the
-mean energy moves 0.3 % between 0.01 and 0.1 N m. The co-design's iteration count once looked
-erratic in e (paper session, N_p 35, 20 tasks: 0.01 N m 650, 0.1 N m 295, 0.5 N m 943). The
-cause was not this term: with the loss term removed (motor torque c1 tau_out / n) fatrop still
-took 554 iterations on 5 tasks, and IPOPT solved the unchanged problem in about as many
-iterations as `conservative`. fatrop's second-order corrections were taking it on detours; they
-are off now (`codesign.ocp.setup.SolverOptions.fatrop_options`): 50 tasks 1204 -> 337."""
+The smoothing adds at most c2 e (about 20 mN m at the joint) where the torque crosses zero
+(docs/decisions.md, "Gear-loss torque smoothing 0.1 N m")."""
 
 
 def has_gear_loss(actuators: Sequence[ActuatorParameters]) -> bool:
@@ -261,8 +256,8 @@ def gear_output_drive(
     (`gear_loss_factors`): a Coulomb friction whose size is proportional to the transmitted
     torque. Smooth: ``|tau_out|`` by sqrt(tau^2 + e^2) with e = `GEAR_TORQUE_SMOOTHING`, and
     sign(w_m) by tanh(w_m / smoothing), the same as the Coulomb term of `friction_torque`, so
-    the two smoothings act on quantities of their own kind (measured: a tanh blend on the
-    transmitted power over 1 W took 860 iterations on the paper session).
+    the two smoothings act on quantities of their own kind (docs/decisions.md, "Smoothing
+    |tau_out| and sign(w_m) separately").
 
     Args:
         params: The actuator (its `gear_efficiency`).

@@ -15,60 +15,11 @@ Policy (the estimate is a fit, off by tens of per cent, and other programs share
 - otherwise say nothing. "Available" is /proc/meminfo's MemAvailable (free memory plus caches
   the kernel can drop), else free physical pages from `os.sysconf`; unknown skips the memory rule.
 
-Calibration (`python bench/bench_problem_size.py --tasks 5 20 50 --points 12 35 70`, `--solver
-ipopt --tasks 5 20`, `--robot arm6 --tasks 5 20 --points 35 [--max-iter 50]`): each size a fresh
-process solving the bundled arm3_paper session's co-design (robot, N_t and N_p replaced), peak
-RSS from `os.wait4`, stage functions already compiled, on a 2-core Xeon VM that other jobs shared
-(load 4-5, so the times are up to twice those of an idle machine):
-
-| robot | solver | N_t | N_p | iterations | peak MB | wall s | estimate MB | estimate s |
-|---|---|---|---|---|---|---|---|---|
-| arm3 | fatrop | 5 | 12 | 113 | 163 | 0.7 | 163 | 1 |
-| arm3 | fatrop | 5 | 35 | 203 | 181 | 1.5 | 181 | 1 |
-| arm3 | fatrop | 5 | 70 | 142 | 210 | 1.9 | 210 | 2 |
-| arm3 | fatrop | 20 | 12 | 166 | 192 | 1.6 | 192 | 1 |
-| arm3 | fatrop | 20 | 35 | 219 | 266 | 5.0 | 266 | 6 |
-| arm3 | fatrop | 20 | 70 | 362 | 380 | 19.8 | 380 | 19 |
-| arm3 | fatrop | 50 | 12 | 218 | 250 | 4.7 | 250 | 4 |
-| arm3 | fatrop | 50 | 35 | 333 | 435 | 26.0 | 436 | 28 |
-| arm3 | fatrop | 50 | 70 | 532 | 721 | 117.1 | 720 | 105 |
-| arm3 | ipopt | 5 | 12 | 97 | 187 | 1.3 | 183 | 1 |
-| arm3 | ipopt | 5 | 35 | 104 | 246 | 3.7 | 242 | 4 |
-| arm3 | ipopt | 5 | 70 | 163 | 336 | 12.3 | 330 | 13 |
-| arm3 | ipopt | 20 | 12 | 181 | 272 | 8.7 | 274 | 7 |
-| arm3 | ipopt | 20 | 35 | 239 | 509 | 38.9 | 507 | 48 |
-| arm3 | ipopt | 20 | 70 | 393 | 865 | 275.5 | 861 | 189 |
-| arm6 | fatrop | 5 | 35 | 50 (capped) | 234 | 2.1 | 233 | - |
-| arm6 | fatrop | 20 | 35 | 50 (capped) | 472 | 10.9 | 474 | - |
-| arm6 | fatrop | 20 | 35 | 1229 | 691 (cold cache) | 394.9 | 474 | 394 |
-
-fatrop's time was fitted again on 2026-12-18 (the same command, arm3 fatrop rows; a 2-core AMD
-EPYC VM, idle; second run of each size, so the saved solver is loaded, not built), after the
-stage blocks lost their structural zeros and the probe its conversions. The previous fit
-estimated 28 s for the 50 x 35 co-design that now takes 15 s (100 x 35: 42.9 s measured, 44.6
-estimated; 200 x 35: 110.9 s against 156.4, the quadratic term overshooting there):
-
-| N_t | N_p | iterations | peak MB | wall s (first run of the size) | estimate s |
-|---|---|---|---|---|---|
-| 5 | 12 | 61 | 141 | 1.0 (1.0) | 0.9 |
-| 5 | 35 | 75 | 162 | 1.3 (1.3) | 1.3 |
-| 5 | 70 | 138 | 194 | 2.3 (2.6) | 2.1 |
-| 20 | 12 | 84 | 172 | 1.5 (1.7) | 1.6 |
-| 20 | 35 | 169 | 256 | 4.6 (5.6) | 4.1 |
-| 20 | 70 | 269 | 383 | 12.3 (17.8) | 10.2 |
-| 50 | 12 | 92 | 238 | 3.0 (3.9) | 3.5 |
-| 50 | 35 | 250 | 443 | 15.5 (22.4) | 14.2 |
-| 50 | 70 | 365 | 764 | 40.0 (78.9) | 44.6 |
-
-The memory model below still holds within 6 % (50 x 70: 764 MB against 720 estimated).
-
-Memory is linear in N_t * N_p (arm3 fatrop: 153 MB + 162 kB per task point; IPOPT: 155 MB + 506
-kB) and does not grow with the iterations (arm3, 50 x 35: 436 MB after 50, 200 and 333). A
-task point of arm6 costs 2.8 times one of arm3, hence (nv / 3) ** 1.5. Wall time is a relative
-least-squares quadratic in N_t * N_p; arm6's one full run (1229 iterations against arm3's 219)
-sets its nv exponent, so times for other robots are rough. The first co-design of a robot on a
-machine also runs the C compiler on its stage functions, whatever N_t and N_p: arm6 runs with an
-empty cache peaked at 691 MB at 5 and at 20 tasks (the compiler's process), not counted here.
+Calibration: `python bench/bench_problem_size.py` (each size a fresh process, peak RSS from
+`os.wait4`); memory is linear in N_t * N_p and scales by (nv / 3) ** 1.5, wall time is a relative
+least-squares quadratic in N_t * N_p. The measured tables, their dates and machines are in
+docs/decisions.md ("The problem-size estimate"); `tests/unit/test_problem_size.py` checks that the
+constants below reproduce them.
 """
 
 from __future__ import annotations
@@ -89,9 +40,9 @@ MEMORY_NV_EXPONENT = 1.5
 """How a task point's memory grows with nv (arm6 against arm3)."""
 WALL_TIME_FIT = {"fatrop": (0.758, 2.84e-3, 2.77e-6), "ipopt": (1.0, 5.63e-5, 9.59e-5)}
 """(s, s per task point, s per task point^2) at nv = 3: the iterations grow with it. Other joint
-counts scale the task points by (nv / 3) ** 3.3. fatrop's is the fit of the 2026-12-18 runs
-(module docstring): a solve with its saved solver loaded, which is what the estimate is shown
-beside (the phase "solving", after the solver is built or loaded)."""
+counts scale the task points by (nv / 3) ** 3.3. fatrop's is fitted to solves with their saved
+solver loaded, which is what the estimate is shown beside (the phase "solving", after the solver
+is built or loaded; docs/decisions.md, "Calibration")."""
 TIME_NV_EXPONENT = 3.3
 """How the time of a task point grows with nv: more iterations, cubic Riccati steps (arm6)."""
 REFERENCE_JOINTS = 3

@@ -300,17 +300,11 @@ class _ImplicitStep:
     at 10 kHz it is close, so most steps need one iteration) or, without it, from the lossless
     solution. Pinocchio runs task by task; the Newton iterations run on all tasks at once, each
     task leaving as soon as its own residual is below `GEAR_LOSS_TOLERANCE`, so it gets the
-    same steps as when stepped alone. Task by task in Python this step cost about 100 times the
-    lossless one (215 us against 2.3 us per task and step, arm3), most of it numpy's per-call
-    overhead on 3-vectors. Started from the step before instead of the lossless solution, a
-    step takes 2.0 linear solves instead of 3.8 (50 tasks at 10 kHz: 4.0 -> 3.0 s of CPU,
-    `bench/bench_simulation.py --friction-model efficiency`, load 1.4), the energies moving by
-    at most 5e-11 relative.
-
-    What does not change between steps is worked out once (the loss factors, the armature's
-    diagonal matrix, the buffers Pinocchio's results are copied into), and the smoothed sign
-    of the motor speed comes from the caller, which needs it for the friction too: the same
-    operations on the same numbers, 50 tasks at 10 kHz 2.77 -> 2.36 s of CPU (one worker).
+    same steps as when stepped alone. What does not change between steps is worked out once
+    (the loss factors, the armature's diagonal matrix, the buffers Pinocchio's results are
+    copied into), and the smoothed sign of the motor speed comes from the caller, which needs
+    it for the friction too. Why it is shaped so, with the timings of each step:
+    docs/decisions.md, "The implicit gear-loss step".
     """
 
     def __init__(self, plant: Plant, count: int) -> None:

@@ -203,11 +203,8 @@ def without_gearhead_law(
     The law steers the continuous co-design towards ratios real gearheads carry; a trajectory
     optimisation with the design fixed (Table I case 2, held-out validation) keeps the
     actuation model's own limits, as before the law, and real parts their `DriveRatings`.
-    Measured on the default run's baseline design with the law kept there: on task 16 the row
-    stayed inactive (0.70 of T_int) yet IPOPT cycled to max_iter (objective 12.98-13.09, dual
-    infeasibility 0.5-1.1 for 2950 iterations), where it converges in 55 without the row; with
-    T_int scaled by 0.98, 1.02 or 1.1 every one of the 50 tasks converged. An inactive row
-    that moves IPOPT's path that much is not worth a Table I case that fails.
+    Kept there, the inactive row made IPOPT cycle to max_iter on one of the default run's tasks
+    (docs/decisions.md, "Fixed-design trajectory optimisations leave the gearhead law out").
     """
     return [dataclasses.replace(act, gearhead_peak_torque=math.inf) for act in actuators]
 

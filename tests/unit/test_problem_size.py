@@ -38,7 +38,7 @@ def test_estimate_matches_the_calibration_it_was_fitted_to() -> None:
 
 def test_fatrop_time_matches_its_calibration() -> None:
     # measured on 2026-12-18 with the saved solver loaded: 20 x 35 4.6 s, 50 x 35 15.5 s,
-    # 50 x 70 40.0 s (the module docstring's table)
+    # 50 x 70 40.0 s (docs/decisions.md, "Calibration")
     assert estimate_size(dataclasses.replace(PAPER, tasks=20)).wall_time == pytest.approx(
         4.6, rel=0.15
     )

@@ -90,22 +90,10 @@ class CompiledChain(CompiledSolver):
 def motion_scales(description: ProblemDescription) -> tuple[Vector, Vector]:
     """Per-joint scales of speeds and accelerations, rad/s and rad/s^2, shape (nv,) each.
 
-    Not each task's own peaks (as IPOPT's layout takes them): a joint that hardly moves in a
-    task's trapezoid got a scale 60 times below the median (0.34 against 20.6 rad/s^2), and
-    its optimal accelerations came out near 100 in scaled units. fatrop adds one
-    regularisation to every variable, and against it such a variable moves in small steps
-    only: the last hundred iterations still moved those accelerations by 50-100 (scaled) per
-    step while the objective crept. The optimal motions also peak above
-    the trapezoid (median over tasks 4x its acceleration, 1.5x its speed). Measured on arm3,
-    paper session (N_p 35), 50 tasks, iterations conservative / efficiency: own peaks
-    316 / 337, 1x median 230 / 243, 2x 194 / 234, 3x 215 / 281, own peaks floored at 1x median
-    236 / 264, speeds 1x and accelerations 2x 214 / 251, 1.5x and 3x 238 / 273, 1.5x and 4x
-    225 / 232; at 2x, task seeds 1, 2, 3: conservative 355, 339, 345 -> 216, 230, 216,
-    efficiency 337, 342, 366 -> 248, 254, 306; 20 tasks 190 / 179 -> 125 / 188, 5 tasks
-    72 / 77 -> 70 / 71, 100 tasks 497 / 572 -> 304 / 409. Objectives within -0.14 .. +0.10 %,
-    gear ratios within 1 % (other local optima of the same depth). On an AMD EPYC VM; counts
-    differ between machines (own peaks, 50 tasks, conservative: 316 here, 257 on the README's
-    Intel VM).
+    Alike for every task, not each task's own peaks (as IPOPT's layout takes them): a joint that
+    hardly moves in one task's trapezoid got a tiny scale, and fatrop's one regularisation for
+    every variable then moved it in small steps only (docs/decisions.md, "Motion scales shared
+    by all tasks", with the iteration counts of each choice).
     """
     v = np.median([task.v_scale for task in description.tasks], axis=0)
     a = np.median([task.a_scale for task in description.tasks], axis=0)
@@ -234,10 +222,9 @@ class StageChain(SolveTemplate[CompiledChain]):
         x0, scale = self.start_point(description)
         lbx, ubx = self.variable_bounds(description)
         parameters = self.parameters(compiled.nlp, description, scale)
-        # IPOPT scales the objective so its largest gradient entry at the start is at most 100
-        # (nlp_scaling_max_gradient); fatrop does not, and at w_t = 1e4 its unscaled dual
-        # infeasibility stalled at 2e-4 against tol 1e-6 for 2700 iterations. Same rule here,
-        # through the task weights; objectives are reported unscaled.
+        # IPOPT's rule (largest start gradient entry at most 100), which fatrop lacks, applied
+        # through the task weights; objectives are reported unscaled (docs/decisions.md,
+        # "fatrop gets IPOPT's objective scaling").
         gradient = compiled.gradient(x0 / scale, parameters)[0]  # its nonzeros
         largest = np.abs(gradient).max(initial=0.0)
         objective_scale = min(1.0, MAX_START_GRADIENT / max(largest, 1e-300))
