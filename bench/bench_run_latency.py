@@ -12,6 +12,10 @@ Two runs, each in a fresh solver process (so each builds its fatrop solver):
 2. F5, and F6 one second after the co-design stage started, before its first iteration (while
    its NLP is being built): the time until the run has ended (cancel at NLP construction).
 
+Targets: key to tab switch under 100 ms median and 500 ms worst while solving (until 2026-12-24
+a test of the default suite, on a 30-task run; a wall-clock measurement does not belong among
+tests run two at a time on a shared machine).
+
 The machine is shared and the numbers move with its load; run it under the cpu lock.
 """
 
@@ -34,6 +38,9 @@ from textual.widgets import TabbedContent
 from app.main import CodesignApp
 from app.messages import RunFinished, RunIterated, RunStageChanged
 from sessions import default_session, save_session, with_overrides
+
+KEY_MEDIAN_TARGET_MS = 100.0
+KEY_WORST_TARGET_MS = 500.0
 
 SOLVER_EVENTS = tuple(
     cls
@@ -151,6 +158,14 @@ def main() -> None:
         f"key -> tab switch while solving: median {keys['key_median_ms']:.0f} ms, worst "
         f"{keys['key_worst_ms']:.0f} ms over {len(keys['keys'])} presses {keys['keys']}"
         f"{'' if keys['still_solving'] else ' (the solve ended during the presses!)'}"
+    )
+    met = (
+        keys["key_median_ms"] < KEY_MEDIAN_TARGET_MS  # type: ignore[operator]
+        and keys["key_worst_ms"] < KEY_WORST_TARGET_MS  # type: ignore[operator]
+    )
+    print(
+        f"  target median < {KEY_MEDIAN_TARGET_MS:.0f} ms, worst < {KEY_WORST_TARGET_MS:.0f} ms: "
+        f"{'met' if met else 'NOT met'}"
     )
     print(f"cancel while iterating -> run ended:  {keys['cancel_iterating_s']:.2f} s")
     print(

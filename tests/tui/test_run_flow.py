@@ -1,16 +1,13 @@
-"""Pilot tests of a run: real solves for the run itself (iterations, cancel, store, history,
-responsiveness), a replayed real run for the views of its results, the fake runner for input
-errors."""
+"""Pilot tests of a run: real solves for the run itself (iterations, cancel, store, history),
+a replayed real run for the views of its results, the fake runner for input errors. How fast the
+app answers keys during a solve is a benchmark, `bench/bench_run_latency.py`."""
 
 from __future__ import annotations
 
-import gc
-import time
-from collections.abc import Callable
 from pathlib import Path
 
 from textual.message import Message
-from textual.widgets import DataTable, Input, Label, TabbedContent
+from textual.widgets import DataTable, Input, Label
 
 from app.dialogs.error_dialog import ErrorDialog
 from app.main import CodesignApp
@@ -67,7 +64,7 @@ async def test_cancel_stores_the_run_as_cancelled(slow_session: Path) -> None:
     app = CodesignApp(slow_session)
     async with app.run_test(size=(120, 40), message_hook=messages.append) as pilot:
         await pilot.press("f5")
-        # The first run of the 30-task shape builds its solver (as the latency test's, 60 s).
+        # The first run of the 30-task shape builds its solver (up to 60 s).
         await wait_for(
             pilot, lambda: bool(of_type(messages, RunIterated)), timeout=60, what="iterations"
         )
@@ -81,82 +78,6 @@ async def test_cancel_stores_the_run_as_cancelled(slow_session: Path) -> None:
         assert main_screen(app).query_one("#run-start").disabled is False, "app keeps working"
         await pilot.press("2")
         assert main_screen(app).query_one("#tabs").active == "tasks"
-
-
-async def test_keys_are_handled_within_100_ms_median_during_a_solve(slow_session: Path) -> None:
-    """Time from a key press to the dispatch of the tab switch it causes, while solving.
-
-    The median of 12 presses must stay under 100 ms; a single press may take longer when other
-    processes load the (shared, 2-core) machine, so the worst is only held under 500 ms. The
-    numbers are printed; `bench/bench_run_latency.py` measures them on a 50-task run.
-    """
-    stamped: list[tuple[float, Message]] = []
-    app = CodesignApp(slow_session)
-
-    def hook(message: Message) -> None:
-        stamped.append((time.perf_counter(), message))
-
-    def iterations() -> int:
-        return sum(isinstance(m, RunIterated) for _, m in stamped)
-
-    # One press once took 662 ms in a fresh-clone run of the whole suite (alone the same press
-    # takes 20-30 ms). The suspect is a full garbage collection of the heap the earlier tests
-    # left in this process, which the app does not have on its own: frozen, it is not
-    # traversed again, and the bounds below measure the app.
-    gc.collect()
-    gc.freeze()
-    try:
-        delays, solving, still_iterating = await _press_tabs_while_solving(
-            app, hook, stamped, iterations
-        )
-    finally:
-        gc.unfreeze()
-    print([round(1e3 * d) for d in delays])
-    worst, median = max(delays), sorted(delays)[len(delays) // 2]
-    print(
-        f"\nkey-to-effect while solving: worst {1e3 * worst:.1f} ms, median "
-        f"{1e3 * median:.1f} ms over {len(delays)} presses ({still_iterating} iterations)"
-    )
-    assert solving, "the solve finished before the measurement ended"
-    assert median < 0.1
-    assert worst < 0.5
-
-
-async def _press_tabs_while_solving(
-    app: CodesignApp,
-    hook: Callable[[Message], None],
-    stamped: list[tuple[float, Message]],
-    iterations: Callable[[], int],
-) -> tuple[list[float], bool, int]:
-    """Start a run, press view keys while it iterates; (delays s, still solving, iterations)."""
-    async with app.run_test(size=(120, 40), message_hook=hook) as pilot:
-        await pilot.press("f5")
-        await wait_for(pilot, lambda: iterations() > 3, timeout=60, what="solve")
-        delays = []
-        for key, tab in [("2", "tasks"), ("4", "run"), ("5", "results"), ("4", "run")] * 3:
-            mark = len(stamped)
-            started = time.perf_counter()
-            await pilot.press(key)
-            await wait_for(
-                pilot,
-                lambda mark=mark, tab=tab: any(
-                    isinstance(m, TabbedContent.TabActivated) and m.pane.id == tab
-                    for _, m in stamped[mark:]
-                ),
-                timeout=10.0,
-            )
-            handled = next(
-                t
-                for t, m in stamped[mark:]
-                if isinstance(m, TabbedContent.TabActivated) and m.pane.id == tab
-            )
-            delays.append(handled - started)
-            await pilot.pause(0.1)
-        solving = not any(isinstance(m, RunFinished) for _, m in stamped)
-        still_iterating = iterations()
-        await pilot.press("f6")
-        await app.workers.wait_for_complete()
-    return delays, solving, still_iterating
 
 
 async def test_bad_input_at_run_time_shows_the_error_dialog(quick_session: Path) -> None:
