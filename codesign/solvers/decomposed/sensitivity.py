@@ -54,6 +54,8 @@ MULTIPLIER_FLOOR = 1e-6
 """A candidate binds when its multiplier exceeds this share of 1 + |grad_z f|."""
 SIGN_TOLERANCE = 1e-8
 """A multiplier of the wrong sign beyond this drops its row from the active set."""
+REGULARISATION = 1e-10
+"""The quasi-definite shift of a singular KKT matrix, relative to its largest entry."""
 SIGN_PASSES = 3
 """Active-set corrections at most (one is almost always enough)."""
 
@@ -349,7 +351,7 @@ class TaskSensitivity:
         dd = full.pick((d[full.rows] >= 0) & (d[full.columns] >= 0), d, d)
         hessian = np.zeros((designs, designs))
         np.add.at(hessian, (dd.rows, dd.columns), dd.values)
-        return hessian - coupling.T @ _solve(kkt, coupling)
+        return hessian - coupling.T @ _solve(kkt, coupling, size)
 
 
 def _positions(indices: npt.NDArray[np.int64], size: int) -> npt.NDArray[np.int64]:
@@ -369,15 +371,31 @@ def _vector(value: ca.DM) -> Vector:
     return np.asarray(value, dtype=float).ravel()
 
 
-def _solve(matrix: sparse.csc_matrix, right: Matrix) -> Matrix:
-    """matrix^-1 right by sparse LU; least squares when the matrix is singular (a degenerate
-    active set: dependent rows)."""
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("error", sparse_linalg.MatrixRankWarning)
-            return np.asarray(sparse_linalg.splu(matrix).solve(right))
-    except (RuntimeError, sparse_linalg.MatrixRankWarning):
-        return np.linalg.lstsq(matrix.toarray(), right, rcond=None)[0]
+def _solve(matrix: sparse.csc_matrix, right: Matrix, primal: int) -> Matrix:
+    """matrix^-1 right by sparse LU, for a KKT-shaped matrix whose first `primal` rows are the
+    primal block. A singular one (a degenerate active set: dependent rows, as on arm6) is solved
+    quasi-definite, [[H + d I, C^T], [C, -d I]] with d `REGULARISATION` of its largest entry,
+    which keeps the sparse LU (a dense least-squares solve took 0.4 s per task there); dense
+    least squares only if that fails too."""
+    for shift in (0.0, REGULARISATION * float(abs(matrix).max())):
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("error", sparse_linalg.MatrixRankWarning)
+                shifted = (
+                    matrix if shift == 0.0 else matrix + _quasi_definite(matrix, primal, shift)
+                )
+                solution = np.asarray(sparse_linalg.splu(shifted.tocsc()).solve(right))
+            if np.isfinite(solution).all():
+                return solution
+        except (RuntimeError, sparse_linalg.MatrixRankWarning):
+            continue
+    return np.linalg.lstsq(matrix.toarray(), right, rcond=None)[0]
+
+
+def _quasi_definite(matrix: sparse.csc_matrix, primal: int, shift: float) -> sparse.dia_matrix:
+    signs = np.ones(matrix.shape[0])
+    signs[primal:] = -1.0
+    return sparse.diags(shift * signs)
 
 
 def _least_squares_multipliers(constraint: _Entries, count: int, gradient: Vector) -> Vector:
@@ -389,7 +407,7 @@ def _least_squares_multipliers(constraint: _Entries, count: int, gradient: Vecto
     below = constraint.shifted(size, 0)
     system = _matrix([identity, below, below.transposed()], size + count)
     right = np.concatenate([-gradient, np.zeros(count)])[:, None]
-    return _solve(system, right)[size:, 0]
+    return _solve(system, right, size)[size:, 0]
 
 
 def _stationarity(constraint: _Entries, multipliers: Vector, gradient: Vector) -> float:
