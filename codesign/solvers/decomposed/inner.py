@@ -18,7 +18,7 @@ import numpy.typing as npt
 
 from codesign.model.design import Design
 from codesign.ocp.problem import CodesignProblem
-from codesign.ocp.results import SolveResult, SolveStatus
+from codesign.ocp.results import IterationReport, SolveResult, SolveStatus
 from codesign.solvers.decomposed.sensitivity import TaskSensitivity, TaskValue
 from codesign.solvers.fatrop.fixed import StageTrajectories
 from codesign.solvers.ipopt.builder import NlpBuilder
@@ -103,10 +103,14 @@ class TaskShare:
         actuators = problem.actuation.for_design(design)
         chain = StageTrajectories(problem.robot, (task,), problem.setup, actuators)
         warm = self.warm.get(index)
-        result = chain.solve(actuators, design, warm, None, cancel)
+        budget = _IterationBudget(WARM_ITERATION_BUDGET if warm is not None else None, cancel)
+        result = chain.solve(actuators, design, warm, budget.count, budget.stop)
         if result.status is SolveStatus.FAILED:  # as every fatrop solve here: IPOPT once more
             nlp = NlpBuilder(problem.robot, (task,), problem.setup, fixed_actuators=actuators)
-            result = nlp.solve(actuators, design, warm, None, cancel)
+            budget = _IterationBudget(budget.limit, cancel)
+            result = nlp.solve(actuators, design, warm, budget.count, budget.stop)
+        if budget.spent and result.status is SolveStatus.CANCELLED:
+            result = dataclasses.replace(result, status=SolveStatus.MAX_ITER)
         result = dataclasses.replace(result, iteration_log=(), primal=None)
         value = None
         if result.status.usable and result.status is not SolveStatus.EVALUATED:
@@ -133,6 +137,29 @@ class TaskShare:
                 design,
             )
         return self._sensitivities[index]
+
+
+WARM_ITERATION_BUDGET = 250
+"""Inner iterations a warm-started solve may take; one that needs more leaves its trial
+unusable, so the outer step shrinks (warm solves take 10-50 iterations; on arm6 at 50 tasks
+one went on towards the 3,000-iteration limit, tens of seconds, stalling the whole iteration)."""
+
+
+class _IterationBudget:
+    """Stops a solve after `limit` iterations, through the solver's cancel check."""
+
+    def __init__(self, limit: int | None, cancel: Callable[[], bool] | None) -> None:
+        self.limit, self.cancel = limit, cancel
+        self.iterations, self.spent = 0, False
+
+    def count(self, _report: IterationReport) -> None:
+        self.iterations += 1
+
+    def stop(self) -> bool:
+        if self.cancel is not None and self.cancel():
+            return True
+        self.spent = self.limit is not None and self.iterations >= self.limit
+        return self.spent
 
 
 def split_tasks(count: int, shares: int) -> list[list[int]]:
