@@ -34,7 +34,6 @@ from sessions import (
 from sessions.errors import SessionError
 from sessions.runs.batch_outputs import build_summary, ensure_folder, write_batch_outputs
 from sessions.runs.inputs import check_session_size
-from sessions.runs.margin_rows import thermal_warnings
 from sessions.runs.output_folder import claimed_output_folder
 from sessions.runs.pipeline import (
     PipelineEvent,
@@ -48,6 +47,7 @@ from sessions.runs.pipeline import (
     StageStarted,
     run_pipeline,
 )
+from sessions.runs.thermal import thermal_warnings
 from sessions.toml_io import DEFAULTS_DIR
 
 DEFAULT_SESSION = "arm3_paper"

@@ -1,7 +1,7 @@
 """Thermal figures and check margins: the co-design's fitted motors and a selected candidate.
 
 The numbers come from the engine (`codesign.selection.margins`, `codesign.model.thermal`) through
-`sessions.runs.margin_rows`; these widgets only lay them out.
+`sessions.runs.report` and `sessions.runs.thermal`; these widgets only lay them out.
 """
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ from textual.containers import Vertical
 from textual.widgets import DataTable, Label, Static
 
 from codesign.selection.margins import Check
-from sessions.runs.margin_rows import ambient_temperature, fitted_temperatures
 from sessions.runs.pipeline import PipelineOutcome
+from sessions.runs.thermal import ambient_temperature, fitted_temperatures
 
 
 def _percent(share: float | None) -> str:

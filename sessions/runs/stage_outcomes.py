@@ -69,7 +69,7 @@ class StageOutcome:
     iterations: int = 0
     """Solver iterations the stage took (every solve it ran)."""
     summary: Mapping[str, Any] = field(default_factory=dict)
-    """JSON-ready record of the stage (`sessions.runs.stage_records`)."""
+    """JSON-ready record of the stage (`sessions.runs.report`)."""
     arrays: Mapping[str, npt.NDArray[np.generic]] = field(default_factory=dict)
     """Arrays stored with the stage, by key."""
 

@@ -27,6 +27,13 @@ from sessions.runs.inputs import (
     session_size,
     too_many_designs_reason,
 )
+from sessions.runs.report import (
+    codesign_arrays,
+    codesign_row,
+    comparison_row,
+    selection_row,
+    simulation_row,
+)
 from sessions.runs.run_state import RunState
 from sessions.runs.stage_outcomes import (
     Stage,
@@ -34,14 +41,6 @@ from sessions.runs.stage_outcomes import (
     StagePhase,
     StageProgress,
     StageStatus,
-)
-from sessions.runs.stage_records import (
-    codesign_arrays,
-    codesign_summary,
-    comparison_summary,
-    multistart_rows,
-    selection_summary,
-    simulation_summary,
 )
 
 BOM_CANDIDATES = 3
@@ -75,9 +74,7 @@ def codesign_stage(run: RunState) -> StageOutcome:
     best = multi.best
     run.codesign = best
     run.multistart = multi.spread() if len(multi.results) > 1 else None
-    summary = codesign_summary(inputs, best)
-    if len(multi.results) > 1:
-        summary["multistart"] = multistart_rows(inputs, multi)
+    summary = codesign_row(inputs, best, run.multistart)
     iterations = sum(r.iterations for r in multi.results)
     if multi.screen_points:
         iterations += best.iterations
@@ -146,7 +143,7 @@ def compare_stage(run: RunState) -> StageOutcome:
     return StageOutcome(
         StageStatus.FINISHED if complete else StageStatus.CANCELLED,
         iterations=sum(case.iterations for case in comparison.cases),
-        summary=comparison_summary(comparison, run.inputs.robot.joint_names),
+        summary=comparison_row(comparison, run.inputs.robot.joint_names),
     )
 
 
@@ -172,7 +169,7 @@ def select_stage(run: RunState) -> StageOutcome:
     return StageOutcome(
         status,
         iterations=sum(c.result.iterations for c in selection.candidates if c.result is not None),
-        summary=selection_summary(selection, run.inputs.robot.joint_names),
+        summary=selection_row(selection, run.inputs.robot.joint_names),
     )
 
 
@@ -226,7 +223,7 @@ def simulate_stage(run: RunState) -> StageOutcome:
         if report is None:
             return StageOutcome(StageStatus.CANCELLED, iterations, {"checks": checks})
         points = result.tasks[0].timepts.size
-        checks.append({"simulated": label, **simulation_summary(report, points=points)})
+        checks.append({"simulated": label, **simulation_row(report, points=points)})
         run.simulations.append((label, report))
     headline = 1 if len(sources) > 1 else 0
     run.simulation = run.simulations[headline][1]

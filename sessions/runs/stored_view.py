@@ -1,6 +1,8 @@
 """A stored run's results laid out for the designer's Results and Selection views (reopening a
 past run): its settings, co-design, Table I, simulation check and ranking, read from the stage
-summaries the pipeline stored (`sessions.runs.stage_records` decides their layout).
+summaries the pipeline stored (`sessions.runs.report` decides their layout). Runs stored before
+the report had one layout keep theirs: their ranked designs (`total_cost`, `mean_energy_J`,
+`mean_duration_s`) and multistart spread (`starts` as a list) are read as today's rows.
 
 The store keeps summaries and the co-design's trajectories, not the solves themselves, so a
 reopened run has no torque-speed plot and no candidate margins; the views say so.
@@ -15,6 +17,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
+from codesign.ocp.results import SolveStatus
 from sessions.runs.run_records import STUDY_STAGE_PREFIX, RunResults, run_results
 from sessions.store import open_store
 from sessions.store_records import StoredRun
@@ -105,6 +108,14 @@ class StoredRunView:
     selection_reason: str
     candidates: tuple[StoredCandidate, ...]
     rejections: tuple[StoredRejection, ...]
+    multistart: Mapping[str, Any]
+    """The co-design's multistart spread as `sessions.runs.report.multistart_rows` lays it out
+    (empty with one start)."""
+
+
+def _first(row: Mapping[str, Any], *keys: str) -> object:
+    """The value of the first of `keys` that `row` has (today's name first, then older ones)."""
+    return next((row[key] for key in keys if key in row), None)
 
 
 def _candidate(row: Mapping[str, Any]) -> StoredCandidate:
@@ -114,14 +125,53 @@ def _candidate(row: Mapping[str, Any]) -> StoredCandidate:
     )
     return StoredCandidate(
         int(row.get("rank") or 0),
-        _float(row.get("total_cost")),
-        _float(row.get("mean_energy_J")),
-        _float(row.get("mean_duration_s")),
+        _float(_first(row, "cost", "total_cost")),
+        _float(_first(row, "energy_J", "mean_energy_J")),
+        _float(_first(row, "duration_s", "mean_duration_s")),
         _float(row.get("actuator_mass_kg")),
         parts,
         tuple(str(text) for text in row.get("active_constraints", [])),
         tuple(str(text) for text in row.get("limit_violations", [])),
     )
+
+
+USABLE_STATUSES = frozenset(status.value for status in SolveStatus if status.usable)
+
+
+def stored_multistart(codesign: Mapping[str, Any]) -> Mapping[str, Any]:
+    """The stored co-design's multistart rows (empty without), a run stored before the run
+    report converted: it kept `best`, `relative_spread` and `starts` as a list of
+    {start, initial_motor_mass_kg, initial_gear_ratio, status, iterations, total_cost, design}."""
+    multistart = codesign.get("multistart", {})
+    if not isinstance(multistart.get("starts"), list):
+        return multistart
+    names = [row["joint"] for row in codesign.get("design", [])]
+    designs = [
+        {
+            "start": start["start"],
+            "usable": start["status"] in USABLE_STATUSES,
+            "cost": start["total_cost"],
+            "initial": [
+                {"joint": name, "motor_mass_kg": mass, "gear_ratio": ratio}
+                for name, mass, ratio in zip(
+                    names, start["initial_motor_mass_kg"], start["initial_gear_ratio"], strict=True
+                )
+            ],
+            "final": start["design"],
+        }
+        for start in multistart["starts"]
+    ]
+    return {
+        "starts": len(designs),
+        "screen_points": multistart.get("screen_points"),
+        "seed": multistart.get("seed"),
+        "best_start": multistart.get("best"),
+        "best_cost": multistart.get("best_cost"),
+        "worst_cost": multistart.get("worst_cost"),
+        "worst_over_best": multistart.get("worst_over_best"),
+        "refined_cost": multistart.get("refined_cost"),
+        "designs": designs,
+    }
 
 
 def stored_view(run: StoredRun, base_dir: Path | None = None) -> StoredRunView:
@@ -185,6 +235,7 @@ def stored_view(run: StoredRun, base_dir: Path | None = None) -> StoredRunView:
             )
             for r in select.get("rejections", [])
         ),
+        multistart=stored_multistart(codesign),
     )
 
 

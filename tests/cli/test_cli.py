@@ -33,9 +33,10 @@ from codesign.errors import (
 from codesign.selection.ranking import Candidate, JointParts, SelectionResult
 from sessions import RunStatus, open_store
 from sessions.errors import SessionError, StoreError
-from sessions.runs.batch_outputs import json_ready, ranking_csv, selection_rows
+from sessions.runs.batch_outputs import json_ready, ranking_csv
 from sessions.runs.inputs import problem_inputs
 from sessions.runs.pipeline import PipelineOutcome, Stage
+from sessions.runs.report import candidate_rows
 from sessions.toml_io import DEFAULTS_DIR
 from tests.helpers import DATA_DIR
 
@@ -381,12 +382,13 @@ def test_ranking_csv_and_summary_rows_of_a_selection() -> None:
     row = lines[1].split(",")
     assert row[0] == "1" and row[5:7] == ["597974", gearhead.part_number]
     assert float(row[4]) == pytest.approx(2 * (motor.mass + gearhead.mass))
-    (entry,) = json_ready(selection_rows(selection, ("hip", "knee")))
+    (entry,) = json_ready(candidate_rows(selection.candidates, ("hip", "knee")))
     assert entry["cost"] is None  # no re-optimisation result: NaN becomes null
     assert entry["parts"][1] == {
         "joint": "knee",
         "motor": "597974",
         "gearhead": gearhead.part_number,
+        "ratio": gearhead.ratio,
     }
 
 

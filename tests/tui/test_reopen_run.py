@@ -18,12 +18,7 @@ from app.main import CodesignApp
 from app.screens.main_screen import MainScreen
 from app.widgets.studies_panel import NO_STUDY, StudiesPanel
 from sessions import open_store, save_session, store_path_for
-from sessions.runs.stage_records import (
-    codesign_summary,
-    comparison_summary,
-    selection_summary,
-    simulation_summary,
-)
+from sessions.runs.report import codesign_row, comparison_row, selection_row, simulation_row
 from sessions.runs.studies import StudyKind, StudyPoint, StudyResult
 from sessions.toml_io import dump_session
 from tests.tui.fake_runner import FakeRunner, RecordedRun
@@ -50,10 +45,10 @@ def _store_recorded(store_path: Path, recorded: RecordedRun, *, robot: str = "ar
     with open_store(store_path) as store:
         run_id = store.start_run(dump_session(spec), spec.name)
         for stage, status, summary in (
-            ("codesign", outcome.codesign.status.value, codesign_summary(inputs, outcome.codesign)),
-            ("compare", "finished", comparison_summary(outcome.comparison, names)),
-            ("select", "finished", selection_summary(outcome.selection, names)),
-            ("simulate", "finished", simulation_summary(outcome.simulation, points=points)),
+            ("codesign", outcome.codesign.status.value, codesign_row(inputs, outcome.codesign)),
+            ("compare", "finished", comparison_row(outcome.comparison, names)),
+            ("select", "finished", selection_row(outcome.selection, names)),
+            ("simulate", "finished", simulation_row(outcome.simulation, points=points)),
         ):
             store.finish_stage(run_id, stage, status, 1.0, 1, summary)
         store.finish_run(run_id, "finished")
@@ -66,7 +61,7 @@ def _store_no_feasible(store_path: Path, recorded: RecordedRun) -> int:
     assert outcome.codesign is not None
     with open_store(store_path) as store:
         run_id = store.start_run(dump_session(outcome.inputs.spec), outcome.inputs.spec.name)
-        summary = codesign_summary(outcome.inputs, outcome.codesign)
+        summary = codesign_row(outcome.inputs, outcome.codesign)
         store.finish_stage(run_id, "codesign", "converged", 1.0, 1, summary)
         rejections = [
             {"joint": text.split(":")[0], "motor": "597974", "gearhead": "22308", "reason": text}
