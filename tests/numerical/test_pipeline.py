@@ -77,10 +77,11 @@ def test_multistart_keeps_the_cheapest_start_and_reports_the_spread(spec, tmp_pa
     with open_store(tmp_path / "run.sqlite") as store:
         outcome = run_pipeline(multi, store=store, skip=skip, workers=1)
         summary = store.load_run(outcome.run_id).stage("codesign").summary["multistart"]
-    costs = [start["total_cost"] for start in summary["starts"]]
-    assert len(costs) == 3
+    assert summary["starts"] == 3
+    assert summary == build_summary(outcome)["multistart"], "the same rows in both"
+    costs = [start["cost"] for start in summary["designs"] if start["usable"]]
     assert outcome.codesign.total_cost == pytest.approx(min(costs))
-    assert summary["relative_spread"] == pytest.approx((max(costs) - min(costs)) / min(costs))
+    assert summary["worst_over_best"] == pytest.approx(max(costs) / min(costs))
 
 
 def test_the_first_codesign_of_a_robot_says_it_compiles(spec, tmp_path, monkeypatch) -> None:
