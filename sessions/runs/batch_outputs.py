@@ -30,6 +30,7 @@ __all__ = [
 import csv
 import io
 import json
+import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -47,7 +48,6 @@ from sessions.runs.report import (
     case_rows,
     design_warning_rows,
     fitted_design_rows,
-    json_ready,
     multistart_rows,
     selection_checks,
     simulation_row,
@@ -236,3 +236,14 @@ def _stage_rows(outcome: PipelineOutcome, stored: StoredRun | None) -> dict[str,
         if not row["reason"]:
             del row["reason"]
     return rows
+
+
+def json_ready(value: Any) -> Any:
+    """`value` with every non-finite float replaced by None (strict JSON has no NaN)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, Mapping):
+        return {str(key): json_ready(item) for key, item in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_ready(item) for item in value]
+    return value

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 import numpy as np
@@ -392,17 +392,6 @@ def temperature_row(temperature: WindingTemperature | None) -> dict[str, Any] | 
         "margin_pct": 100.0 * temperature.margin,
         "runaway": not math.isfinite(temperature.peak),
     }
-
-
-def json_ready(value: Any) -> Any:
-    """`value` with every non-finite float replaced by None (strict JSON has no NaN)."""
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, Mapping):
-        return {str(key): json_ready(item) for key, item in value.items()}
-    if isinstance(value, list | tuple):
-        return [json_ready(item) for item in value]
-    return value
 
 
 def _part_margins(candidate: Candidate, joint: int) -> dict[str, Any]:

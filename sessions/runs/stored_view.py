@@ -135,13 +135,16 @@ def _candidate(row: Mapping[str, Any]) -> StoredCandidate:
     )
 
 
-USABLE_STATUSES = frozenset(status.value for status in SolveStatus if status.usable)
+_USABLE = frozenset(status.value for status in SolveStatus if status.usable)
 
 
 def stored_multistart(codesign: Mapping[str, Any]) -> Mapping[str, Any]:
-    """The stored co-design's multistart rows (empty without), a run stored before the run
-    report converted: it kept `best`, `relative_spread` and `starts` as a list of
-    {start, initial_motor_mass_kg, initial_gear_ratio, status, iterations, total_cost, design}."""
+    """The stored co-design's multistart rows (empty with one start).
+
+    A run stored before the run report kept `best`, `relative_spread` and `starts` as a list of
+    {start, initial_motor_mass_kg, initial_gear_ratio, status, iterations, total_cost, design};
+    it is converted to today's rows.
+    """
     multistart = codesign.get("multistart", {})
     if not isinstance(multistart.get("starts"), list):
         return multistart
@@ -149,7 +152,7 @@ def stored_multistart(codesign: Mapping[str, Any]) -> Mapping[str, Any]:
     designs = [
         {
             "start": start["start"],
-            "usable": start["status"] in USABLE_STATUSES,
+            "usable": start["status"] in _USABLE,
             "cost": start["total_cost"],
             "initial": [
                 {"joint": name, "motor_mass_kg": mass, "gear_ratio": ratio}
