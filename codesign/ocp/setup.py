@@ -49,7 +49,6 @@ class SolverOptions:
     """Solver of the trajectory optimisations with the actuators fixed (Table I case 2,
     selection, the finer-grid check): "fatrop" (the stage chain without the design,
     `codesign.solvers.fatrop.fixed`) or "ipopt" (`NlpBuilder` with `fixed_actuators`)."""
-    extra: tuple[tuple[str, object], ...] = field(default_factory=tuple)
 
     def ipopt_options(self) -> dict[str, object]:
         """The `ipopt.*` dictionary handed to `casadi.nlpsol`."""
@@ -69,7 +68,6 @@ class SolverOptions:
             # work space in again: 3 s of system time in 20 s at 20 tasks; 50 % removes it.
             "mumps_mem_percent": 50,
         }
-        options.update(dict(self.extra))
         return options
 
     def fatrop_options(self) -> dict[str, object]:
