@@ -40,7 +40,6 @@ from codesign.files import write_text_atomically
 from codesign.model.design import Design
 from codesign.selection.bom import spreadsheet_safe
 from codesign.selection.candidates import SelectionResult
-from codesign.simulation.closed_loop import SimulationReport
 from sessions.runs.output_folder import OUT_HINT, ensure_folder
 from sessions.runs.pipeline import PipelineOutcome
 from sessions.runs.report import (
@@ -48,9 +47,9 @@ from sessions.runs.report import (
     case_rows,
     design_warning_rows,
     fitted_design_rows,
+    headline_simulation_row,
     multistart_rows,
     selection_checks,
-    simulation_row,
     validation_rows,
 )
 from sessions.runs.run_warnings import run_warnings
@@ -115,7 +114,8 @@ def build_summary(
             outcome.selection, names, ambient_temperature(outcome)
         )
     if outcome.simulation is not None:
-        summary["simulation"] = _simulation(outcome, outcome.simulation)
+        points = inputs.setup.transcription.points
+        summary["simulation"] = headline_simulation_row(outcome.simulation, points=points)
     summary["software"] = dict(stored.info.versions) if stored else software_versions()
     summary["run_id"] = outcome.run_id
     summary["store"] = str(store_path) if store_path is not None else None
@@ -200,13 +200,6 @@ def _design(outcome: PipelineOutcome) -> Design | None:
     if outcome.codesign is not None and outcome.codesign.design is not None:
         return outcome.codesign.design
     return outcome.comparison.codesign_design if outcome.comparison is not None else None
-
-
-def _simulation(outcome: PipelineOutcome, headline: SimulationReport) -> dict[str, Any]:
-    """The headline simulation check of the run, as the simulate stage stores it."""
-    label = next((name for name, report in outcome.simulations if report is headline), "")
-    points = outcome.inputs.setup.transcription.points
-    return {"simulated": label, **simulation_row(headline, points=points)}
 
 
 def _stage_rows(outcome: PipelineOutcome, stored: StoredRun | None) -> dict[str, dict[str, Any]]:

@@ -279,6 +279,22 @@ def simulation_row(report: SimulationReport, *, points: int) -> dict[str, Any]:
     }
 
 
+HEADLINE_SIMULATION_KEYS = (
+    "energy_rel_error_median",
+    "energy_rel_error_max",
+    "energy_tolerance",
+    "disagreements",
+)
+"""The figures of `simulation_row` that summary.json gives for the run's headline check."""
+
+
+def headline_simulation_row(report: SimulationReport, *, points: int) -> dict[str, Any]:
+    """The headline simulation check as summary.json carries it: the `HEADLINE_SIMULATION_KEYS`
+    of its `simulation_row` (the store keeps the whole row of every check)."""
+    row = simulation_row(report, points=points)
+    return {key: row[key] for key in HEADLINE_SIMULATION_KEYS}
+
+
 def candidate_rows(
     candidates: Iterable[Candidate], joint_names: Sequence[str]
 ) -> list[dict[str, Any]]:
