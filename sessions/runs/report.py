@@ -4,7 +4,7 @@ The result store keeps each stage's section (`stages.py` passes them to the stor
 `summary.json` writes the same sections (`batch_outputs.build_summary`), so one datum has one
 JSON shape wherever it is written. `sessions/SUMMARY_FORMAT.md` documents every key. Values are
 plain JSON-ready numbers, strings and lists in SI units (margins in % of the limit, temperatures
-in degC); arrays are numpy arrays, stored raw.
+in degC).
 """
 
 from __future__ import annotations
@@ -13,8 +13,6 @@ import math
 from collections import Counter
 from collections.abc import Iterable, Sequence
 from typing import Any
-
-import numpy as np
 
 from codesign.model.design import Design
 from codesign.model.thermal import WindingTemperature
@@ -153,18 +151,6 @@ def multistart_rows(
                 zip(spread.starts, spread.designs, spread.costs, spread.usable, strict=True)
             )
         ],
-    }
-
-
-def codesign_arrays(result: SolveResult) -> dict[str, np.ndarray]:
-    """Trajectories of every task, stacked: keys q, v, a, tau_m, power, duration."""
-    return {
-        "q": np.stack([t.q for t in result.tasks]),
-        "v": np.stack([t.v for t in result.tasks]),
-        "a": np.stack([t.a for t in result.tasks]),
-        "tau_m": np.stack([t.tau_m for t in result.tasks]),
-        "power": np.stack([t.power for t in result.tasks]),
-        "duration": np.array([t.duration for t in result.tasks]),
     }
 
 
@@ -310,7 +296,7 @@ def candidate_rows(
             "actuator_mass_kg": float(candidate.total_mass),
             "parts": [
                 {
-                    "joint": _joint_name(part.joint, joint_names),
+                    "joint": joint_names[part.joint],
                     "motor": part.motor.part_number,
                     "gearhead": part.gearhead.part_number,
                     "ratio": part.gearhead.ratio,
@@ -413,8 +399,3 @@ def temperature_row(temperature: WindingTemperature | None) -> dict[str, Any] | 
 def _part_margins(candidate: Candidate, joint: int) -> dict[str, Any]:
     """`margin_rows` of one joint of a candidate ({} when its margins were not computed)."""
     return margin_rows(candidate.margins[joint]) if joint < len(candidate.margins) else {}
-
-
-def _joint_name(joint: int | str, joint_names: Sequence[str]) -> str:
-    """A joint given by index or by name, as its name."""
-    return joint if isinstance(joint, str) else joint_names[int(joint)]

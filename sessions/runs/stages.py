@@ -9,6 +9,8 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable
 
+import numpy as np
+
 from codesign.errors import SelectionError, TooManyDesignsError
 from codesign.model.ratings import DriveRatings
 from codesign.ocp.results import SolveResult
@@ -28,7 +30,6 @@ from sessions.runs.inputs import (
     too_many_designs_reason,
 )
 from sessions.runs.report import (
-    codesign_arrays,
     codesign_row,
     comparison_row,
     selection_row,
@@ -84,6 +85,18 @@ def codesign_stage(run: RunState) -> StageOutcome:
         summary=summary,
         arrays=codesign_arrays(best),
     )
+
+
+def codesign_arrays(result: SolveResult) -> dict[str, np.ndarray]:
+    """Trajectories of every task, stacked: keys q, v, a, tau_m, power, duration."""
+    return {
+        "q": np.stack([t.q for t in result.tasks]),
+        "v": np.stack([t.v for t in result.tasks]),
+        "a": np.stack([t.a for t in result.tasks]),
+        "tau_m": np.stack([t.tau_m for t in result.tasks]),
+        "power": np.stack([t.power for t in result.tasks]),
+        "duration": np.array([t.duration for t in result.tasks]),
+    }
 
 
 def _prepare_codesign(run: RunState) -> None:
