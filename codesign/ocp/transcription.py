@@ -11,7 +11,8 @@ which when the graph is built, so a model without that loss keeps the graph it h
 
 with dt = T / (N_p - 1). `interval_function` builds that interval once, as an expanded SX
 function of the node values and the packed actuator parameters; the problem maps it over every
-interval of every task.
+interval of every task. `terminal_cost` is a task's cost at its last node; both transcriptions
+(IPOPT's sparse NLP and fatrop's stage chain) build their objectives from these two.
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ from codesign.model.actuation import (
     speed_limit_residuals,
     torque_limit_residuals,
 )
-from codesign.model.dynamics import rigid_body_torque
+from codesign.model.dynamics import payload_position_expression, rigid_body_torque
 from codesign.model.robot import RobotModel
 
 # Order in which one joint's actuator parameters are packed into a vector.
@@ -326,3 +327,19 @@ def interval_function(
         ["q", "v", "a", "tau_m", "q_next", "v_next", "duration", "actuators", "payload_mass"],
         ["defects", "limits", "running_cost", "power"],
     )
+
+
+def terminal_cost(
+    robot: RobotModel, q: ca.SX, duration: ca.SX, target: ca.SX, w_t: ca.SX, w_pos: ca.SX
+) -> ca.SX:
+    """A task's terminal cost (10), w_t T + w_pos |p* - FK(q)|^2, at its last node's q."""
+    error = target - payload_position_expression(robot, q)
+    return w_t * duration + w_pos * ca.sumsqr(error)
+
+
+def terminal_function(robot: RobotModel) -> ca.Function:
+    """`terminal_cost` as a `casadi.Function` of (q, T, target, w_t, w_pos)."""
+    q, duration = ca.SX.sym("q", robot.nv), ca.SX.sym("duration")
+    target, w_t, w_pos = ca.SX.sym("target", 3), ca.SX.sym("w_t"), ca.SX.sym("w_pos")
+    cost = terminal_cost(robot, q, duration, target, w_t, w_pos)
+    return ca.Function("terminal_cost", [q, duration, target, w_t, w_pos], [cost])

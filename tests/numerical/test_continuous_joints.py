@@ -56,7 +56,7 @@ def test_unbounded_joints_get_no_position_bound(inputs) -> None:
     assert kind.rows == layout.nx + layout.path_rows(2)  # 2 position rows, not 3, per inner node
     rng = np.random.default_rng(1)
     x, u = rng.uniform(0.5, 1.5, 13), rng.uniform(-1.0, 1.0, 6)
-    par = rng.uniform(0.5, 1.5, kind.parameters)
+    par = rng.uniform(0.5, 1.5, kind.parameters.size)
     rows, cost = kind.value(x, u, par)
     assert np.isfinite(np.asarray(rows)).all() and np.isfinite(float(cost))
 

@@ -117,7 +117,7 @@ def test_compiled_stage_functions_match_the_sx_originals(inputs, tmp_path, monke
     assert all(b.name() == o.name() and b is not o for b, o in zip(built, originals, strict=True))
     rng = np.random.default_rng(0)
     x, u = rng.uniform(0.5, 1.5, 13), rng.uniform(-1.0, 1.0, 6)
-    par = rng.uniform(0.5, 1.5, kind.parameters)
+    par = rng.uniform(0.5, 1.5, kind.parameters.size)
     par[-1] = 1.0 / 11.0
     lam = rng.normal(size=kind.rows)
     for original, fast in zip(originals, built, strict=True):

@@ -93,8 +93,8 @@ class StageTrajectories(StageChain):
             return np.full(self.robot.nv, np.inf)
         return np.array([r.max_motor_speed for r in self.ratings], dtype=float)
 
-    def actuator_tail(self, description: ProblemDescription) -> Vector:
-        """The interval stages' last parameters (`codesign.solvers.fatrop.fixed_stages`)."""
+    def actuator_blocks(self, description: ProblemDescription) -> dict[str, Vector]:
+        """The interval stages' extra blocks by name (`codesign.solvers.fatrop.fixed_stages`)."""
         ratios = self._ratios()
         nominal = np.array([float(act.nominal_torque) for act in self.fixed_actuators])
         torque = 1.0 / (PEAK_TORQUE_FACTOR * nominal)
@@ -106,7 +106,12 @@ class StageTrajectories(StageChain):
             torque = np.maximum(torque, ratios / peak)
             speed = np.maximum(speed, ratios / self._max_motor_speed())
             rms = (ratios / continuous) ** 2
-        return np.concatenate([description.fixed_actuators, torque, speed, rms])
+        return {
+            "actuators": description.fixed_actuators,
+            "torque_factor": torque,
+            "speed_factor": speed,
+            "rms_weight": rms,
+        }
 
     def parameters(
         self,
@@ -115,8 +120,8 @@ class StageTrajectories(StageChain):
         scale: Vector,
         objective_scale: float = 1.0,
     ) -> Vector:
-        tail = self.actuator_tail(description)
-        return stage_parameters(nlp, description, scale, objective_scale, tail)
+        blocks = self.actuator_blocks(description)
+        return stage_parameters(nlp, description, scale, objective_scale, blocks)
 
     # -- the carried RMS sums -------------------------------------------------------------------
 
@@ -128,7 +133,7 @@ class StageTrajectories(StageChain):
             return
         lay = self.layout
         tau = description.tasks[task].guess[3]
-        rms = self.actuator_tail(description)[-self.robot.nv :]
+        rms = self.actuator_blocks(description)["rms_weight"]
         sums = np.cumsum(tau**2 * rms / (lay.points - 1), axis=0)
         running = np.vstack([np.zeros((1, self.robot.nv)), sums])
         x0[self.slots.tasks[task].carried] = running[self.slots.stage_nodes]

@@ -5,15 +5,15 @@ has no design: x = (q, v, T, r), where r are a rated solve's RMS running sums (n
 unrated). The packed actuators (`codesign.ocp.transcription.pack_actuators`) and the drive
 ratings enter every interval stage through its parameter vector, so one compiled solver per
 shape serves every catalogue design. An interval stage's parameters are the co-design's
-(`codesign.solvers.fatrop.stage_functions`) followed by `ACTUATOR_TAIL`:
+followed by `codesign.solvers.fatrop.parameter_layout.actuator_blocks`:
 
-- the packed actuators (ACTUATOR_FIELDS per joint);
-- the torque-row factor c per joint: the first limit row is c tau_m within [-1, 1], with
+- actuators: the packed actuators (ACTUATOR_FIELDS per joint);
+- torque_factor c per joint: the first limit row is c tau_m within [-1, 1], with
   c = max(1 / (3 tau_nom), n / peak output torque), so |tau_m| <= 3 tau_nom and, rated,
   |n tau_m| <= the gearhead's peak;
-- the speed-row factor per joint: an inner node's speed row is that times v within [-1, 1], with
+- speed_factor per joint: an inner node's speed row is that times v within [-1, 1], with
   max(1 / v_max, n / max motor speed);
-- the RMS weight (n / tau_cont)^2 per joint: r grows by it times tau_m^2 / (N_p - 1) per interval,
+- rms_weight (n / tau_cont)^2 per joint: r grows by it times tau_m^2 / (N_p - 1) per interval,
   so r at a task's last node is `NlpBuilder._rms_rows`' mean, bounded by 1 there (unused when
   unrated).
 
@@ -25,12 +25,8 @@ from __future__ import annotations
 import casadi as ca
 
 from codesign.model.robot import RobotModel
-from codesign.ocp.transcription import (
-    ACTUATOR_FIELDS,
-    LIMIT_ROWS_PER_JOINT,
-    Transcription,
-    unpack_actuators,
-)
+from codesign.ocp.transcription import LIMIT_ROWS_PER_JOINT, Transcription, unpack_actuators
+from codesign.solvers.fatrop.parameter_layout import actuator_blocks
 from codesign.solvers.fatrop.stage_functions import (
     StageFunctions,
     boundary_stage,
@@ -45,33 +41,24 @@ PREFIX = "fixed_"
 """Name prefix of the fixed-design stage functions."""
 
 
-def actuator_tail(nv: int) -> int:
-    """Length of the interval stage's parameters after the co-design's (see the docstring)."""
-    return nv * (len(ACTUATOR_FIELDS) + 3)
-
-
 def fixed_interval_stage(
     robot: RobotModel, transcription: Transcription, steps: int, *, rated: bool, gear_loss: bool
 ) -> StageFunctions:
     """`steps` semi-implicit Euler intervals with the actuators and ratings from parameters."""
     n = robot.nv
     sums = n if rated else 0
-    sym = interval_symbols(n, 2 * n + 1 + sums, steps, actuator_tail(n))
-    packed_size = n * len(ACTUATOR_FIELDS)
-    packed = sym.tail[:packed_size]
-    torque_factor = sym.tail[packed_size : packed_size + n]
-    speed_factor = sym.tail[packed_size + n : packed_size + 2 * n]
-    rms_weight = sym.tail[packed_size + 2 * n : packed_size + 3 * n]
-    state = sym.state
+    sym = interval_symbols(n, 2 * n + 1 + sums, steps, actuator_blocks(n))
+    par, state = sym.blocks, sym.state
+    torque_factor, speed_factor = par["torque_factor"], par["speed_factor"]
     q, v, duration = state[:n], state[n : 2 * n], state[2 * n]
     steps_taken = euler_steps(
         robot,
         transcription,
-        unpack_actuators(packed, n),
+        unpack_actuators(par["actuators"], n),
         (q, v),
         sym.accelerations,
-        duration * sym.step_fraction,
-        sym.payload,
+        duration * par["step_fraction"],
+        par["payload"],
         gear_loss=gear_loss,
         speed_rows=lambda speed: speed * speed_factor,
     )
@@ -84,11 +71,11 @@ def fixed_interval_stage(
     carried = []
     if rated:
         squares = sum(tau * tau for tau in steps_taken.torques)
-        carried = [state[2 * n + 1 :] + sym.step_fraction * rms_weight * squares]
-    next_state = ca.vertcat(steps_taken.q, steps_taken.v, duration, *carried) / sym.s_next
+        carried = [state[2 * n + 1 :] + par["step_fraction"] * par["rms_weight"] * squares]
+    next_state = ca.vertcat(steps_taken.q, steps_taken.v, duration, *carried) / par["s_next"]
     rows = ca.vertcat(-next_state, *limits, *steps_taken.node_bounds)
-    energy = sym.weight * steps_taken.energy
-    return stage_of(f"{PREFIX}interval{steps}", sym.x, sym.u, sym.par, rows, energy)
+    energy = par["weight"] * steps_taken.energy
+    return stage_of(f"{PREFIX}interval{steps}", sym.x, sym.u, sym.par, rows, energy, sym.layout)
 
 
 def fixed_stage_kinds(

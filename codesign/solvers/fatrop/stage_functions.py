@@ -9,11 +9,9 @@ the functions are small enough to compile to C (`codesign.solvers.native`).
 Rows of a stage are r = [-F(x, u) / s_next; path]: the gap row x_{k+1} - F adds the identity on
 x_{k+1}, which is constant and assembled outside.
 
-Parameter vectors, per stage:
-- interval (s intervals): s_x (nx), s_u (s nv), s_next (nx), task weight, payload mass,
-  1/(N_p - 1);
-- boundary: s_x (nx), s_next (nx), next task's q_0 and v_0 (2 nv), target (3), weight, w_t, w_pos;
-- final: s_x (nx), target (3), weight, w_t, w_pos.
+Each kind reads its parameter vector by name through its `ParameterLayout`
+(`codesign.solvers.fatrop.parameter_layout`, where the blocks are listed), which
+`StageFunctions.parameters` carries to the code that packs the numbers.
 """
 
 from __future__ import annotations
@@ -25,13 +23,20 @@ import casadi as ca
 
 from codesign.model.actuation import ActuatorParameters
 from codesign.model.design import ParametricActuation
-from codesign.model.dynamics import payload_position_expression
 from codesign.model.robot import RobotModel
 from codesign.ocp.transcription import (
     Transcription,
     drive_torques,
     position_bound_rows,
     power_terms,
+    terminal_cost,
+)
+from codesign.solvers.fatrop.parameter_layout import (
+    Blocks,
+    ParameterLayout,
+    boundary_layout,
+    final_layout,
+    interval_layout,
 )
 
 
@@ -48,30 +53,24 @@ class StageFunctions:
     """(x, u, par, sigma, lam) -> (gradient, Hessian) of sigma cost + lam' rows in [x; u]; the
     gradient dense, the Hessian (both triangles) its structural nonzeros only."""
     rows: int
-    parameters: int
+    parameters: ParameterLayout
+    """The blocks of `par`, by name."""
 
 
-def interval_parameters(nv: int, steps: int, nx: int | None = None) -> int:
-    """Length of the parameter vector of an interval stage of `steps` intervals (state size
-    `nx`, None: the co-design's 4 nv + 1)."""
-    return 2 * _state_size(nv, nx) + steps * nv + 3
+def _co_design_state(nv: int) -> int:
+    """The co-design's state size: q, v, T and the design gamma."""
+    return 4 * nv + 1
 
 
-def boundary_parameters(nv: int, nx: int | None = None) -> int:
-    """Length of a boundary stage's parameter vector."""
-    return 2 * _state_size(nv, nx) + 2 * nv + 6
-
-
-def final_parameters(nv: int, nx: int | None = None) -> int:
-    """Length of the final stage's parameter vector."""
-    return _state_size(nv, nx) + 6
-
-
-def _state_size(nv: int, nx: int | None) -> int:
-    return 4 * nv + 1 if nx is None else nx
-
-
-def stage_of(name: str, x: ca.SX, u: ca.SX, par: ca.SX, rows: ca.SX, cost: ca.SX) -> StageFunctions:
+def stage_of(
+    name: str,
+    x: ca.SX,
+    u: ca.SX,
+    par: ca.SX,
+    rows: ca.SX,
+    cost: ca.SX,
+    parameters: ParameterLayout,
+) -> StageFunctions:
     xu = ca.vertcat(x, u)
     sigma, lam = ca.SX.sym("sigma"), ca.SX.sym("lam", rows.numel())
     lagrangian = sigma * cost + ca.dot(lam, rows)
@@ -88,15 +87,14 @@ def stage_of(name: str, x: ca.SX, u: ca.SX, par: ca.SX, rows: ca.SX, cost: ca.SX
             f"{name}_hess", [x, u, par, sigma, lam], [ca.densify(gradient), hessian]
         ),
         rows=rows.numel(),
-        parameters=par.numel(),
+        parameters=parameters,
     )
 
 
-def _terminal_cost(robot: RobotModel, q: ca.SX, duration: ca.SX, par_tail: ca.SX) -> ca.SX:
-    """weight (w_t T + w_pos |p* - FK(q)|^2) from the tail [target (3), weight, w_t, w_pos]."""
-    target, weight, w_t, w_pos = par_tail[:3], par_tail[3], par_tail[4], par_tail[5]
-    error = target - payload_position_expression(robot, q)
-    return weight * (w_t * duration + w_pos * ca.sumsqr(error))
+def _stage_terminal_cost(robot: RobotModel, q: ca.SX, duration: ca.SX, par: dict) -> ca.SX:
+    """The task's weight times its terminal cost, from the stage's `TERMINAL_BLOCKS`."""
+    cost = terminal_cost(robot, q, duration, par["target"], par["w_t"], par["w_pos"])
+    return par["weight"] * cost
 
 
 @dataclass(frozen=True, slots=True)
@@ -161,37 +159,22 @@ class IntervalSymbols:
     x: ca.SX
     u: ca.SX
     par: ca.SX
+    layout: ParameterLayout
+    blocks: dict[str, ca.SX]
+    """`par` by block name (`interval_layout`), the extra blocks included."""
     state: ca.SX
     """x unscaled."""
     accelerations: ca.SX
     """u unscaled."""
-    s_next: ca.SX
-    weight: ca.SX
-    payload: ca.SX
-    step_fraction: ca.SX
-    tail: ca.SX
-    """The parameters after the shared ones (a fixed-design stage's actuators)."""
 
 
-def interval_symbols(nv: int, nx: int, steps: int, tail: int = 0) -> IntervalSymbols:
-    """x (nx), u (steps nv) and par: [s_x, s_u, s_next, weight, payload, 1/(N_p - 1), tail]."""
-    nu = steps * nv
-    x, u = ca.SX.sym("x", nx), ca.SX.sym("u", nu)
-    base = interval_parameters(nv, steps, nx)
-    par = ca.SX.sym("par", base + tail)
-    s_x, s_u, s_next = par[:nx], par[nx : nx + nu], par[nx + nu : 2 * nx + nu]
-    return IntervalSymbols(
-        x,
-        u,
-        par,
-        x * s_x,
-        u * s_u,
-        s_next,
-        par[2 * nx + nu],
-        par[2 * nx + nu + 1],
-        par[2 * nx + nu + 2],
-        par[base:],
-    )
+def interval_symbols(nv: int, nx: int, steps: int, extra: Blocks = ()) -> IntervalSymbols:
+    """x (nx), u (steps nv) and par laid out by `interval_layout` with the `extra` blocks."""
+    layout = interval_layout(nv, nx, steps, extra)
+    x, u = ca.SX.sym("x", nx), ca.SX.sym("u", steps * nv)
+    par = ca.SX.sym("par", layout.size)
+    blocks = layout.views(par)
+    return IntervalSymbols(x, u, par, layout, blocks, x * blocks["s_x"], u * blocks["s_u"])
 
 
 def interval_stage(
@@ -203,8 +186,8 @@ def interval_stage(
     """`steps` semi-implicit Euler intervals (`euler_steps`) from one stage's node to the next
     one's, the actuators those of the design gamma in the state."""
     n = robot.nv
-    sym = interval_symbols(n, 4 * n + 1, steps)
-    state = sym.state
+    sym = interval_symbols(n, _co_design_state(n), steps)
+    par, state = sym.blocks, sym.state
     q, v, duration, gamma = state[:n], state[n : 2 * n], state[2 * n], state[2 * n + 1 :]
     actuators = actuation.actuators(ca.vertsplit(gamma[:n]), ca.vertsplit(gamma[n:]))
     steps_taken = euler_steps(
@@ -213,15 +196,14 @@ def interval_stage(
         actuators,
         (q, v),
         sym.accelerations,
-        duration * sym.step_fraction,
-        sym.payload,
+        duration * par["step_fraction"],
+        par["payload"],
         gear_loss=actuation.has_gear_loss,
     )
-    next_state = ca.vertcat(steps_taken.q, steps_taken.v, duration, gamma) / sym.s_next
+    next_state = ca.vertcat(steps_taken.q, steps_taken.v, duration, gamma) / par["s_next"]
     rows = ca.vertcat(-next_state, *steps_taken.limits, *steps_taken.node_bounds)
-    return stage_of(
-        f"interval{steps}", sym.x, sym.u, sym.par, rows, sym.weight * steps_taken.energy
-    )
+    energy = par["weight"] * steps_taken.energy
+    return stage_of(f"interval{steps}", sym.x, sym.u, sym.par, rows, energy, sym.layout)
 
 
 def boundary_stage(
@@ -235,14 +217,15 @@ def boundary_stage(
     n = robot.nv
     nx = 2 * n + 1 + (2 * n if carried is None else carried)
     x, u = ca.SX.sym("x", nx), ca.SX.sym("u", 1)
-    par = ca.SX.sym("par", boundary_parameters(n, nx))
-    s_x, s_next = par[:nx], par[nx : 2 * nx]
-    start, tail = par[2 * nx : 2 * nx + 2 * n], par[2 * nx + 2 * n :]
-    state = x * s_x
+    layout = boundary_layout(n, nx)
+    par = ca.SX.sym("par", layout.size)
+    blocks = layout.views(par)
+    s_next = blocks["s_next"]
+    state = x * blocks["s_x"]
     kept = state[2 * n + 1 :] / s_next[2 * n + 1 :] if carried is None else ca.SX(carried, 1)
-    next_state = ca.vertcat(start / s_next[: 2 * n], u, kept)
-    cost = _terminal_cost(robot, state[:n], state[2 * n], tail)
-    return stage_of(f"{prefix}boundary", x, u, par, -next_state, cost)
+    next_state = ca.vertcat(blocks["start"] / s_next[: 2 * n], u, kept)
+    cost = _stage_terminal_cost(robot, state[:n], state[2 * n], blocks)
+    return stage_of(f"{prefix}boundary", x, u, par, -next_state, cost, layout)
 
 
 def final_stage(robot: RobotModel, carried: int | None = None, prefix: str = "") -> StageFunctions:
@@ -250,7 +233,9 @@ def final_stage(robot: RobotModel, carried: int | None = None, prefix: str = "")
     n = robot.nv
     nx = 2 * n + 1 + (2 * n if carried is None else carried)
     x, u = ca.SX.sym("x", nx), ca.SX.sym("u", 0)
-    par = ca.SX.sym("par", final_parameters(n, nx))
-    state = x * par[:nx]
-    cost = _terminal_cost(robot, state[:n], state[2 * n], par[nx:])
-    return stage_of(f"{prefix}final", x, u, par, ca.SX(0, 1), cost)
+    layout = final_layout(nx)
+    par = ca.SX.sym("par", layout.size)
+    blocks = layout.views(par)
+    state = x * blocks["s_x"]
+    cost = _stage_terminal_cost(robot, state[:n], state[2 * n], blocks)
+    return stage_of(f"{prefix}final", x, u, par, ca.SX(0, 1), cost, layout)

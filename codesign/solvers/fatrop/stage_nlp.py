@@ -167,7 +167,7 @@ class StageNlp:
         for kind, stages, controls, has_next in plan:
             if stages.size == 0:
                 continue
-            size = kind.parameters * int(stages.size)
+            size = kind.parameters.size * int(stages.size)
             self.groups.append(
                 _Group(
                     kind,
@@ -191,7 +191,7 @@ class StageNlp:
     def _inputs(self, group: _Group, x: ca.MX, p: ca.MX) -> list[ca.MX]:
         states = _take(x, group.states)
         controls = _take(x, group.controls) if group.controls.shape[0] else ca.MX(0, group.count)
-        parameters = ca.reshape(p[group.parameters], group.kind.parameters, group.count)
+        parameters = ca.reshape(p[group.parameters], group.kind.parameters.size, group.count)
         return [states, controls, parameters]
 
     def _mapped(self, function: ca.Function, count: int) -> ca.Function:

@@ -20,7 +20,6 @@ import numpy.typing as npt
 
 from codesign.model.actuation import ActuatorParameters, has_gear_loss
 from codesign.model.design import DesignBounds, ParametricActuation
-from codesign.model.dynamics import payload_position_function
 from codesign.model.ratings import DriveRatings
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec
@@ -32,6 +31,7 @@ from codesign.ocp.transcription import (
     LIMIT_ROWS_UPPER,
     interval_function,
     pack_actuators,
+    terminal_function,
 )
 from codesign.solvers.cache import SolverCache
 from codesign.solvers.description import ProblemDescription
@@ -207,9 +207,9 @@ class NlpBuilder(SolveTemplate[_Compiled]):
         )
         scaled_torque = defects[2 * n :, :] / ca.repmat(par.torque_scale, 1, layout.intervals)
         defects = ca.vertcat(defects[: 2 * n, :], scaled_torque)
-        endpoint = payload_position_function(robot).map(len(self.tasks))(parts.q_final)
-        position_error = ca.sum1((par.targets - endpoint) ** 2)
-        terminal = par.w_t * parts.durations + par.w_pos * position_error
+        terminal = terminal_function(robot).map(len(self.tasks))(
+            parts.q_final, parts.durations, par.targets, par.w_t, par.w_pos
+        )
         interval_weights = ca.kron(par.weights.T, ca.DM.ones(1, layout.points - 1))
         objective = ca.sum2(running * interval_weights) + ca.mtimes(terminal, par.weights)
         links = parts.copy_links if parts.copy_links is not None else ca.MX(0, 1)
