@@ -38,10 +38,9 @@ if TYPE_CHECKING:
     )
     from codesign.model.robot import RobotModel, load_robot
     from codesign.model.tasks import TaskSpec, random_tasks, validate_tasks
-    from codesign.ocp.evaluation import CostWeights
     from codesign.ocp.problem import CodesignProblem
     from codesign.ocp.results import IterationReport, SolveResult, SolveStatus, TaskTrajectory
-    from codesign.ocp.setup import ProblemSetup, SolverOptions
+    from codesign.ocp.setup import CostWeights, ProblemSetup, SolverOptions
     from codesign.ocp.transcription import Transcription
     from codesign.selection.bom import bom_csv, write_bom
     from codesign.selection.ranking import (
@@ -75,10 +74,9 @@ _HOMES = {
     "codesign.model.design": "Design DesignBounds ParametricActuation actuation_from_catalogue",
     "codesign.model.robot": "RobotModel load_robot",
     "codesign.model.tasks": "TaskSpec random_tasks validate_tasks",
-    "codesign.ocp.evaluation": "CostWeights",
     "codesign.ocp.problem": "CodesignProblem",
     "codesign.ocp.results": "IterationReport SolveResult SolveStatus TaskTrajectory",
-    "codesign.ocp.setup": "ProblemSetup SolverOptions",
+    "codesign.ocp.setup": "CostWeights ProblemSetup SolverOptions",
     "codesign.ocp.transcription": "Transcription",
     "codesign.selection.bom": "bom_csv write_bom",
     "codesign.selection.ranking": "Candidate SelectionResult SelectionSettings select_components",

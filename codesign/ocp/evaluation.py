@@ -14,7 +14,6 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from codesign.errors import TaskError
 from codesign.model.actuation import (
     ActuatorParameters,
     electrical_power,
@@ -26,27 +25,8 @@ from codesign.model.actuation import (
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec
 from codesign.ocp.results import TaskTrajectory
+from codesign.ocp.setup import CostWeights
 from codesign.ocp.transcription import limit_residuals
-
-
-@dataclass(frozen=True, slots=True)
-class CostWeights:
-    """Weights of the terminal cost (10): w_t T + w_pos |p* - p(T)|^2."""
-
-    w_t: float = 10.0
-    """Per second of task duration."""
-    w_pos: float = 1.0e6
-    """Per square metre of final payload position error."""
-
-    def validate(self) -> None:
-        """Raise TaskError for a NaN, infinite or non-positive weight."""
-        for name in ("w_t", "w_pos"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0.0):
-                raise TaskError(
-                    f"weights.{name} must be finite and > 0, got {value}",
-                    hint="set a positive number",
-                )
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,16 +1,38 @@
-"""How a solve is set up: payload, cost weights, transcription and IPOPT options."""
+"""How a solve is set up: payload, cost weights, transcription and solver options."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from codesign.ocp.evaluation import CostWeights
+import numpy as np
+
+from codesign.errors import TaskError
 from codesign.ocp.results import IterationReport
 from codesign.ocp.transcription import Transcription
 
 IterationCallback = Callable[[IterationReport], None]
 CancelCheck = Callable[[], bool]
+
+
+@dataclass(frozen=True, slots=True)
+class CostWeights:
+    """Weights of the terminal cost (10): w_t T + w_pos |p* - p(T)|^2."""
+
+    w_t: float = 10.0
+    """Per second of task duration."""
+    w_pos: float = 1.0e6
+    """Per square metre of final payload position error."""
+
+    def validate(self) -> None:
+        """Raise TaskError for a NaN, infinite or non-positive weight."""
+        for name in ("w_t", "w_pos"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0.0):
+                raise TaskError(
+                    f"weights.{name} must be finite and > 0, got {value}",
+                    hint="set a positive number",
+                )
 
 
 @dataclass(frozen=True, slots=True)

@@ -20,8 +20,8 @@ from codesign.errors import TaskError
 from codesign.model.actuation import ActuatorParameters, electrical_power
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec
-from codesign.ocp.evaluation import CostWeights
 from codesign.ocp.results import SolveResult, TaskTrajectory
+from codesign.ocp.setup import CostWeights
 from codesign.parallel import WorkerPool, default_workers, run_units
 from codesign.simulation.plant import (
     Plant,

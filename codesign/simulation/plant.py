@@ -57,8 +57,8 @@ from codesign.model.actuation import (
     stacked_actuators,
 )
 from codesign.model.robot import RobotModel
-from codesign.ocp.evaluation import CostWeights
 from codesign.ocp.results import TaskTrajectory
+from codesign.ocp.setup import CostWeights
 from codesign.simulation.settings import SimulationSettings
 
 FloatArray = npt.NDArray[np.float64]

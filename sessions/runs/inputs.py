@@ -23,9 +23,9 @@ from codesign.model.design import (
 )
 from codesign.model.robot import RobotModel, load_robot
 from codesign.model.tasks import TaskSpec, random_tasks, validate_tasks
-from codesign.ocp.evaluation import CostWeights
 from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult
+from codesign.ocp.setup import CostWeights
 from codesign.ocp.size import POINTS_KNOB, TASKS_KNOB, ProblemSize, SizeCheck, check_size
 from codesign.ocp.transcription import Transcription
 from codesign.parallel import WorkerPool, default_workers

@@ -16,8 +16,8 @@ from catalogues.loading import load_catalogue
 from codesign.errors import TaskError
 from codesign.model.design import Design, DesignBounds, ParametricActuation
 from codesign.model.tasks import random_tasks
-from codesign.ocp.evaluation import CostWeights
 from codesign.ocp.results import SolveStatus
+from codesign.ocp.setup import CostWeights
 from codesign.ocp.transcription import Transcription
 from codesign.solvers.solve import (
     ProblemSetup,

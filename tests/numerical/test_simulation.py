@@ -17,8 +17,8 @@ from codesign.model.actuation import PEAK_TORQUE_FACTOR, ActuatorParameters, ele
 from codesign.model.design import Design, ParametricActuation
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec, random_tasks
-from codesign.ocp.evaluation import CostWeights
 from codesign.ocp.results import SolveResult, TaskTrajectory
+from codesign.ocp.setup import CostWeights
 from codesign.ocp.transcription import Transcription
 from codesign.simulation.closed_loop import (
     SimulationSettings,

@@ -21,7 +21,7 @@ from codesign.model.actuation import electrical_power
 from codesign.model.design import Design, ParametricActuation
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import random_tasks
-from codesign.ocp.evaluation import CostWeights
+from codesign.ocp.setup import CostWeights
 from codesign.ocp.transcription import Transcription
 from codesign.simulation.agreement import ENERGY_FLOOR, ENERGY_TOLERANCE, disagreements
 from codesign.simulation.closed_loop import SimulationSettings, simulate_result
