@@ -6,7 +6,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-import numpy.typing as npt
 
 from codesign.model.actuation import ActuatorParameters
 from codesign.model.design import Design
@@ -89,8 +88,6 @@ class SolveRecord:
     """Time in NLP function/derivative evaluations, s."""
     objective: float
     log: tuple[IterationReport, ...] = ()
-    primal: npt.NDArray[np.float64] | None = None
-    """The raw NLP solution (warm starts of the same layout); None for evaluations."""
 
 
 def optimised_result(
@@ -160,7 +157,6 @@ def finish_result(
         max_constraint_violation=max(r.constraints for r in residuals),
         power_smoothing=setup.transcription.power_smoothing,
         iteration_log=record.log,
-        primal=record.primal,
     )
 
 

@@ -106,8 +106,6 @@ class SolveResult:
     """tanh width of the positive-part smoothing used, W."""
     iteration_log: tuple[IterationReport, ...] = ()
     warnings: tuple[str, ...] = ()
-    primal: npt.NDArray[np.float64] | None = None
-    """The raw NLP solution, for warm starts of the same problem layout."""
 
     @property
     def converged(self) -> bool:

@@ -192,7 +192,7 @@ def _slice(design: FixedDesign, group: tuple[int, ...]) -> FixedDesign:
         return design
     tasks = tuple(warm.tasks[i] for i in group)
     return dataclasses.replace(
-        design, warm_start=dataclasses.replace(warm, tasks=tasks, iteration_log=(), primal=None)
+        design, warm_start=dataclasses.replace(warm, tasks=tasks, iteration_log=())
     )
 
 
@@ -254,7 +254,7 @@ def rescaled_warm_start(result: SolveResult, ratios: Sequence[float]) -> SolveRe
         dataclasses.replace(t, tau_m=t.tau_m * scale, motor_speed=t.motor_speed / scale)
         for t in result.tasks
     )
-    return dataclasses.replace(result, tasks=tasks, iteration_log=(), primal=None)
+    return dataclasses.replace(result, tasks=tasks, iteration_log=())
 
 
 def reoptimise_all(

@@ -231,7 +231,7 @@ def _task_slice(warm_start: SolveResult | None, index: int, count: int) -> Solve
     """The warm start of one task, as a one-task result."""
     if warm_start is None or len(warm_start.tasks) != count:
         return None
-    return dataclasses.replace(warm_start, tasks=(warm_start.tasks[index],), primal=None)
+    return dataclasses.replace(warm_start, tasks=(warm_start.tasks[index],))
 
 
 def evaluate_baseline(

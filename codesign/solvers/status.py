@@ -36,7 +36,7 @@ CANCELLED_CODE = "User_Requested_Stop"
 
 @dataclass(frozen=True, slots=True)
 class SolverOutcome:
-    """How the solver call itself ended (the solve template adds wall time, log and primal)."""
+    """How the solver call itself ended (the solve template adds wall time and log)."""
 
     status: SolveStatus
     return_code: str

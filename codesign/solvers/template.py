@@ -135,7 +135,7 @@ class SolveTemplate(ABC, Generic[Compiled]):
         x_opt = np.asarray(run.output["x"], dtype=float).ravel() * numeric.scale
         design, actuators = self._design(self.design_vector(x_opt))
         solution = [self.task_arrays(x_opt, i, actuators) for i in range(len(self.tasks))]
-        record = _record(self.outcome(run, numeric), run, time.perf_counter() - started, x_opt)
+        record = _record(self.outcome(run, numeric), run, time.perf_counter() - started)
         return optimised_result(
             self.robot,
             self.tasks,
@@ -245,7 +245,7 @@ def _dense(values: Vector) -> ca.DM:
     return ca.DM(values)
 
 
-def _record(outcome: SolverOutcome, run: SolverRun, wall_time: float, x: Vector) -> SolveRecord:
+def _record(outcome: SolverOutcome, run: SolverRun, wall_time: float) -> SolveRecord:
     return SolveRecord(
         status=outcome.status,
         return_code=outcome.return_code,
@@ -255,7 +255,6 @@ def _record(outcome: SolverOutcome, run: SolverRun, wall_time: float, x: Vector)
         evaluation_time=outcome.evaluation_time,
         objective=outcome.objective,
         log=run.log,
-        primal=x,
     )
 
 

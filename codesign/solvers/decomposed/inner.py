@@ -40,7 +40,7 @@ class TaskOutcome:
     value: TaskValue | None
     """V_i and its derivatives; None when the inner solve is not usable."""
     result: SolveResult | None = None
-    """The one-task trajectory optimisation (no iteration log, no primal); None in the light
+    """The one-task trajectory optimisation (no iteration log); None in the light
     outcomes a Dask actor returns per outer iteration (it keeps the results itself)."""
 
     @property
@@ -107,7 +107,7 @@ class TaskShare:
         if result.status is SolveStatus.FAILED:  # as every fatrop solve here: IPOPT once more
             nlp = NlpBuilder(problem.robot, (task,), problem.setup, fixed_actuators=actuators)
             result = nlp.solve(actuators, design, warm, None, cancel)
-        result = dataclasses.replace(result, iteration_log=(), primal=None)
+        result = dataclasses.replace(result, iteration_log=())
         value = None
         if result.status.usable and result.status is not SolveStatus.EVALUATED:
             sensitivity = self._sensitivity(index, design)
