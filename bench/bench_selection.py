@@ -22,9 +22,10 @@ from catalogues.loading import load_catalogue
 from codesign.model.design import Design, ParametricActuation
 from codesign.model.robot import load_robot
 from codesign.model.tasks import random_tasks
+from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.transcription import Transcription
 from codesign.selection.ranking import SelectionResult, SelectionSettings, select_components
-from codesign.solvers.solve import ProblemSetup, solve_codesign
+from codesign.solvers.solve import ProblemSetup, solve_problem
 
 SEED = 1
 
@@ -83,8 +84,10 @@ def main() -> None:
     tasks = random_tasks(robot, args.tasks, seed=SEED)
     setup = ProblemSetup(transcription=Transcription(points=args.points))
     started = time.perf_counter()
-    codesign = solve_codesign(
-        robot, tasks, actuation, initial_design=Design.uniform(robot.nv, 0.8, 15), setup=setup
+    codesign = solve_problem(
+        CodesignProblem(
+            robot, tuple(tasks), actuation, Design.uniform(robot.nv, 0.8, 15), setup=setup
+        )
     )
     print(
         f"co-design: {args.tasks} tasks, N_p {args.points}: {time.perf_counter() - started:.2f} s, "

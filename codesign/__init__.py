@@ -59,7 +59,6 @@ if TYPE_CHECKING:
     from codesign.solvers.solve import (
         evaluate_baseline,
         optimise_trajectories,
-        solve_codesign,
         solve_problem,
     )
     from codesign.studies.compare import Case, CaseComparison, CaseResult, compare_cases
@@ -83,7 +82,7 @@ _HOMES = {
     "codesign.simulation.closed_loop": "SimulationReport TaskSimulation simulate_result"
     " simulate_trajectory",
     "codesign.simulation.settings": "SimulationSettings",
-    "codesign.solvers.solve": "solve_problem solve_codesign optimise_trajectories"
+    "codesign.solvers.solve": "solve_problem optimise_trajectories"
     " evaluate_baseline",
     "codesign.studies.compare": "Case CaseComparison CaseResult compare_cases",
 }
@@ -134,7 +133,6 @@ __all__ = [
     "select_components",
     "simulate_result",
     "simulate_trajectory",
-    "solve_codesign",
     "solve_problem",
     "validate_tasks",
     "write_bom",

@@ -144,7 +144,7 @@ class RunPanel(Horizontal):
         written = self._written.get(stage, 0)
         for report in log[written:]:
             if report.iteration <= self._last_iteration and self._solver == "fatrop":
-                # solve_codesign retries a failed fatrop solve with IPOPT, numbering afresh
+                # the monolithic method retries a failed fatrop solve with IPOPT, numbering afresh
                 self._solver = "ipopt"
                 self._pending_lines.append("fatrop failed; solving again with IPOPT")
             if report.iteration <= self._last_iteration or written == 0:

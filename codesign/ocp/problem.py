@@ -8,7 +8,7 @@ units in worker processes receive the problem itself rather than a recipe to reb
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from codesign.model.design import Design, DesignBounds, ParametricActuation
 from codesign.model.robot import RobotModel
@@ -25,8 +25,8 @@ class CodesignProblem:
     actuation: ParametricActuation
     """Actuator parameters as functions of (motor mass, gear ratio), from catalogue fits."""
     initial_design: Design
-    bounds: DesignBounds
-    setup: ProblemSetup
+    bounds: DesignBounds = field(default_factory=DesignBounds)
+    setup: ProblemSetup = field(default_factory=ProblemSetup)
 
     def with_tasks(self, tasks: tuple[TaskSpec, ...]) -> CodesignProblem:
         """The same problem over other tasks (e.g. one task alone)."""

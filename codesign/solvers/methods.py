@@ -82,18 +82,10 @@ class Monolithic:
         warm_start: SolveResult | None = None,
         pool: WorkerPool | None = None,
     ) -> SolveResult:
-        from codesign.solvers.solve import solve_codesign
+        from codesign.solvers.solve import solve_monolithic
 
-        return solve_codesign(
-            problem.robot,
-            problem.tasks,
-            problem.actuation,
-            initial_design=initial_design,
-            bounds=problem.bounds,
-            setup=problem.setup,
-            on_iteration=on_iteration,
-            cancel=cancel,
-            warm_start=warm_start,
+        return solve_monolithic(
+            problem, initial_design, on_iteration=on_iteration, cancel=cancel, warm_start=warm_start
         )
 
 

@@ -18,7 +18,7 @@ import numpy as np
 
 from codesign.errors import EnvironmentProblem, TaskError
 from codesign.model.actuation import ActuatorParameters
-from codesign.model.design import Design, DesignBounds, ParametricActuation
+from codesign.model.design import Design
 from codesign.model.ratings import DriveRatings
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec, validate_tasks
@@ -49,34 +49,35 @@ __all__ = [
     "evaluate_baseline",
     "optimise_trajectories",
     "prepare_tasks",
-    "solve_codesign",
+    "solve_monolithic",
     "solve_problem",
 ]
 
 
-def solve_codesign(
-    robot: RobotModel,
-    tasks: Sequence[TaskSpec],
-    actuation: ParametricActuation,
-    *,
+def solve_monolithic(
+    problem: CodesignProblem,
     initial_design: Design,
-    bounds: DesignBounds | None = None,
-    setup: ProblemSetup | None = None,
+    *,
     on_iteration: IterationCallback | None = None,
     cancel: CancelCheck | None = None,
     warm_start: SolveResult | None = None,
 ) -> SolveResult:
-    """Optimise one shared design and every task's trajectory together (paper eq. (6)).
+    """The monolithic method (`codesign.solvers.methods.Monolithic`): one shared design and
+    every task's trajectory in one NLP (paper eq. (6)); callers use `solve_problem`.
 
     With `codesign_solver = "fatrop"` (the default) a fatrop failure (not a cancel, not the
     iteration limit) is retried once with IPOPT on the sparse NLP, and the result says so in its
     warnings: fatrop lacks IPOPT's restoration heuristics, IPOPT is slower but more forgiving.
     An option the installed fatrop does not know is not retried: it raises EnvironmentProblem.
     """
-    setup = setup or ProblemSetup()
-    bounds = bounds or DesignBounds()
+    robot, setup, bounds, actuation = (
+        problem.robot,
+        problem.setup,
+        problem.bounds,
+        problem.actuation,
+    )
     bounds.validate(initial_design)
-    checked = prepare_tasks(robot, tasks, setup)
+    checked = prepare_tasks(robot, problem.tasks, setup)
     start = warm_start.design if warm_start and warm_start.design else initial_design
     guess_actuators = actuation.for_design(start)
     fatrop = None
@@ -183,7 +184,7 @@ def _fixed_design(
     cancel: CancelCheck | None,
 ) -> SolveResult:
     """One fixed-design NLP on `setup.solver.fixed_design_solver`; a fatrop failure (not a
-    cancel, not the iteration limit) is solved again on IPOPT, as in `solve_codesign`."""
+    cancel, not the iteration limit) is solved again on IPOPT, as in `solve_monolithic`."""
     fatrop = None
     if setup.solver.fixed_design_solver == "fatrop":
         chain = StageTrajectories(robot, tasks, setup, actuators, ratings)

@@ -18,12 +18,13 @@ import pytest
 import codesign.solvers.fatrop.stage_functions as stage_functions
 from codesign.model.design import Design
 from codesign.model.tasks import random_tasks
+from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveStatus
 from codesign.ocp.transcription import Transcription, position_bounds
 from codesign.solvers.fatrop.builder import StageCodesign
 from codesign.solvers.fatrop.layout import StageLayout
 from codesign.solvers.fatrop.regularity import describe_row
-from codesign.solvers.solve import ProblemSetup, SolverOptions, solve_codesign
+from codesign.solvers.solve import ProblemSetup, SolverOptions, solve_problem
 from sessions import default_session
 from sessions.runs.inputs import problem_inputs
 from tests.helpers import DATA_DIR
@@ -71,21 +72,28 @@ def test_continuous_robot_codesigns_on_fatrop_and_ipopt_to_one_optimum(inputs) -
     """
     tasks = random_tasks(inputs.robot, 2, seed=11)
     start = Design.uniform(3, 0.8, 15.0)
-    common = {"initial_design": start, "bounds": inputs.bounds}
-    fatrop = solve_codesign(inputs.robot, tasks, inputs.actuation, setup=_setup("fatrop"), **common)
-    ipopt = solve_codesign(inputs.robot, tasks, inputs.actuation, setup=_setup("ipopt"), **common)
+    fatrop, ipopt = (
+        solve_problem(
+            CodesignProblem(
+                inputs.robot, tuple(tasks), inputs.actuation, start, inputs.bounds, _setup(solver)
+            )
+        )
+        for solver in ("fatrop", "ipopt")
+    )
     assert fatrop.status is SolveStatus.CONVERGED and not fatrop.warnings  # no IPOPT fallback
     assert fatrop.return_code == "fatrop: Solve_Succeeded"
     assert ipopt.status is SolveStatus.CONVERGED
     assert fatrop.max_constraint_violation < 1e-6
     assert fatrop.total_cost == pytest.approx(ipopt.total_cost, rel=5e-3)
-    confirmed = solve_codesign(
-        inputs.robot,
-        tasks,
-        inputs.actuation,
-        setup=_setup("ipopt"),
-        initial_design=fatrop.design,
-        bounds=inputs.bounds,
+    confirmed = solve_problem(
+        CodesignProblem(
+            inputs.robot,
+            tuple(tasks),
+            inputs.actuation,
+            fatrop.design,
+            bounds=inputs.bounds,
+            setup=_setup("ipopt"),
+        ),
         warm_start=fatrop,
     )
     assert confirmed.status is SolveStatus.CONVERGED
@@ -117,13 +125,15 @@ def test_a_nan_in_a_stage_function_fails_fast_and_names_the_row(inputs, monkeypa
     assert failed.status is SolveStatus.FAILED
     assert "nlp_g output g is NaN at row" in failed.return_code
     assert "inner-node position bound" in failed.return_code
-    result = solve_codesign(
-        inputs.robot,
-        tasks,
-        inputs.actuation,
-        initial_design=Design.uniform(3, 0.8, 15.0),
-        bounds=inputs.bounds,
-        setup=setup,
+    result = solve_problem(
+        CodesignProblem(
+            inputs.robot,
+            tuple(tasks),
+            inputs.actuation,
+            Design.uniform(3, 0.8, 15.0),
+            bounds=inputs.bounds,
+            setup=setup,
+        )
     )
     assert result.status is SolveStatus.CONVERGED  # IPOPT's transcription has no such row
     assert any("is NaN at row" in w and "solved again with IPOPT" in w for w in result.warnings)

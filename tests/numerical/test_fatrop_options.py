@@ -6,12 +6,13 @@ import pytest
 
 from codesign.errors import EnvironmentProblem
 from codesign.model.tasks import random_tasks, validate_tasks
+from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.setup import SolverOptions
 from codesign.ocp.transcription import Transcription
 from codesign.solvers.cache import SolverCache
 from codesign.solvers.fatrop.builder import StageCodesign
 from codesign.solvers.fatrop.chain import CACHE_SIZE
-from codesign.solvers.solve import ProblemSetup, solve_codesign
+from codesign.solvers.solve import ProblemSetup, solve_problem
 from sessions import default_session
 from sessions.runs.inputs import problem_inputs
 
@@ -30,7 +31,8 @@ def test_an_unknown_fatrop_option_is_an_environment_error(monkeypatch):
     setup = ProblemSetup(transcription=Transcription(points=8))
     tasks = validate_tasks(inputs.robot, random_tasks(inputs.robot, 1, seed=3))
     with pytest.raises(EnvironmentProblem, match="no_such_fatrop_option"):
-        solve_codesign(
-            inputs.robot, tasks, inputs.actuation, initial_design=inputs.initial_design,
-            bounds=inputs.bounds, setup=setup,
-        )  # fmt: skip
+        solve_problem(
+            CodesignProblem(
+                inputs.robot, tasks, inputs.actuation, inputs.initial_design, inputs.bounds, setup
+            )
+        )

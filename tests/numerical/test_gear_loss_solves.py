@@ -19,13 +19,9 @@ from catalogues.loading import load_catalogue
 from codesign.model.actuation import discrete_actuator
 from codesign.model.design import Design, ParametricActuation
 from codesign.model.tasks import random_tasks
+from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.transcription import Transcription
-from codesign.solvers.solve import (
-    ProblemSetup,
-    optimise_trajectories,
-    solve_codesign,
-    solve_problem,
-)
+from codesign.solvers.solve import ProblemSetup, optimise_trajectories, solve_problem
 
 RESIDUAL_TOLERANCE = 1e-5  # N·m, as in test_problem
 
@@ -51,12 +47,14 @@ def test_both_transcriptions_find_the_same_design(arm3, actuation, small) -> Non
     results = {}
     for solver in ("fatrop", "ipopt"):
         options = dataclasses.replace(setup.solver, codesign_solver=solver)
-        results[solver] = solve_codesign(
-            arm3,
-            tasks,
-            actuation,
-            initial_design=Design.uniform(3, 0.8, 15.0),
-            setup=dataclasses.replace(setup, solver=options),
+        results[solver] = solve_problem(
+            CodesignProblem(
+                arm3,
+                tuple(tasks),
+                actuation,
+                Design.uniform(3, 0.8, 15.0),
+                setup=dataclasses.replace(setup, solver=options),
+            )
         )
     fatrop, ipopt = results["fatrop"], results["ipopt"]
     assert fatrop.converged and ipopt.converged

@@ -16,6 +16,7 @@ from catalogues.loading import load_catalogue
 from codesign.errors import TaskError
 from codesign.model.design import Design, DesignBounds, ParametricActuation
 from codesign.model.tasks import random_tasks
+from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveStatus
 from codesign.ocp.setup import CostWeights
 from codesign.ocp.transcription import Transcription
@@ -24,7 +25,7 @@ from codesign.solvers.solve import (
     SolverOptions,
     evaluate_baseline,
     optimise_trajectories,
-    solve_codesign,
+    solve_problem,
 )
 
 # N·m: IPOPT tol 1e-6 holds on rows scaled by the peak joint torque (a few N·m)
@@ -57,8 +58,8 @@ def baseline_to(arm3, actuation, small):
 @pytest.fixture(scope="module")
 def codesign(arm3, actuation, small):
     tasks, setup = small
-    return solve_codesign(
-        arm3, tasks, actuation, initial_design=Design.uniform(3, 0.8, 15.0), setup=setup
+    return solve_problem(
+        CodesignProblem(arm3, tuple(tasks), actuation, Design.uniform(3, 0.8, 15.0), setup=setup)
     )
 
 
@@ -163,12 +164,8 @@ def test_baseline_evaluation_costs_energy_plus_duration(arm3, actuation, small) 
 def test_iterations_are_reported_and_a_solve_can_be_cancelled(arm3, actuation, small) -> None:
     tasks, setup = small
     seen = []
-    result = solve_codesign(
-        arm3,
-        tasks,
-        actuation,
-        initial_design=Design.uniform(3, 0.8, 15.0),
-        setup=setup,
+    result = solve_problem(
+        CodesignProblem(arm3, tuple(tasks), actuation, Design.uniform(3, 0.8, 15.0), setup=setup),
         on_iteration=seen.append,
         cancel=lambda: len(seen) >= 5,
     )
@@ -181,8 +178,8 @@ def test_iterations_are_reported_and_a_solve_can_be_cancelled(arm3, actuation, s
 def test_iteration_limit_is_a_status_not_an_exception(arm3, actuation, small) -> None:
     tasks, setup = small
     short = dataclasses.replace(setup, solver=SolverOptions(max_iter=3))
-    result = solve_codesign(
-        arm3, tasks, actuation, initial_design=Design.uniform(3, 0.8, 15.0), setup=short
+    result = solve_problem(
+        CodesignProblem(arm3, tuple(tasks), actuation, Design.uniform(3, 0.8, 15.0), setup=short)
     )
     assert result.status is SolveStatus.MAX_ITER
     assert result.iterations == 3
@@ -205,19 +202,23 @@ def test_iteration_limit_is_a_status_not_an_exception(arm3, actuation, small) ->
 def test_bad_settings_fail_before_any_solve(arm3, actuation, small, setup, message) -> None:
     tasks, _ = small
     with pytest.raises(TaskError, match=message):
-        solve_codesign(
-            arm3, tasks, actuation, initial_design=Design.uniform(3, 0.8, 15.0), setup=setup
+        solve_problem(
+            CodesignProblem(
+                arm3, tuple(tasks), actuation, Design.uniform(3, 0.8, 15.0), setup=setup
+            )
         )
 
 
 def test_inverted_design_bounds_are_refused(arm3, actuation, small) -> None:
     tasks, setup = small
     with pytest.raises(TaskError, match="motor_mass_bounds"):
-        solve_codesign(
-            arm3,
-            tasks,
-            actuation,
-            initial_design=Design.uniform(3, 0.8, 15.0),
-            bounds=DesignBounds(motor_mass=(1.0, 0.2)),
-            setup=setup,
+        solve_problem(
+            CodesignProblem(
+                arm3,
+                tuple(tasks),
+                actuation,
+                Design.uniform(3, 0.8, 15.0),
+                bounds=DesignBounds(motor_mass=(1.0, 0.2)),
+                setup=setup,
+            )
         )

@@ -17,13 +17,14 @@ import pytest
 
 from codesign.model.design import Design
 from codesign.model.tasks import random_tasks
+from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveStatus
 from codesign.ocp.transcription import Transcription
 from codesign.solvers.cache import SolverCache
 from codesign.solvers.fatrop import saved
 from codesign.solvers.fatrop.builder import StageCodesign
 from codesign.solvers.native import native_enabled
-from codesign.solvers.solve import ProblemSetup, solve_codesign
+from codesign.solvers.solve import ProblemSetup, solve_problem
 from sessions import default_session
 from sessions.runs.inputs import problem_inputs
 
@@ -54,12 +55,10 @@ def cache(libraries: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
 def _solve(inputs, **options):
     setup = ProblemSetup(transcription=Transcription(points=8))
     tasks = random_tasks(inputs.robot, 2, seed=11)
-    return solve_codesign(
-        inputs.robot,
-        tasks,
-        inputs.actuation,
-        initial_design=Design.uniform(3, 0.8, 15.0),
-        setup=setup,
+    return solve_problem(
+        CodesignProblem(
+            inputs.robot, tuple(tasks), inputs.actuation, Design.uniform(3, 0.8, 15.0), setup=setup
+        ),
         **options,
     )
 

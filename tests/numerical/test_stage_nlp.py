@@ -16,6 +16,7 @@ import pytest
 
 from codesign.model.design import Design
 from codesign.model.tasks import random_tasks, validate_tasks
+from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveStatus
 from codesign.ocp.transcription import Transcription
 from codesign.solvers.description import describe
@@ -25,7 +26,7 @@ from codesign.solvers.fatrop.parameters import stage_parameters
 from codesign.solvers.fatrop.stage_functions import boundary_stage, final_stage, interval_stage
 from codesign.solvers.fatrop.stage_nlp import StageKinds, StageNlp
 from codesign.solvers.native import compiled, native_enabled
-from codesign.solvers.solve import ProblemSetup, solve_codesign
+from codesign.solvers.solve import ProblemSetup, solve_problem
 from sessions import default_session
 from sessions.runs.inputs import problem_inputs
 from tests.helpers import assert_stage_derivatives_exact
@@ -135,12 +136,14 @@ def test_fatrop_and_ipopt_reach_the_same_codesign(inputs) -> None:
     results = {}
     for solver in ("fatrop", "ipopt"):
         options = dataclasses.replace(setup.solver, codesign_solver=solver)
-        results[solver] = solve_codesign(
-            inputs.robot,
-            tasks,
-            inputs.actuation,
-            initial_design=start,
-            setup=dataclasses.replace(setup, solver=options),
+        results[solver] = solve_problem(
+            CodesignProblem(
+                inputs.robot,
+                tuple(tasks),
+                inputs.actuation,
+                start,
+                setup=dataclasses.replace(setup, solver=options),
+            )
         )
     fatrop, ipopt = results["fatrop"], results["ipopt"]
     assert fatrop.status is SolveStatus.CONVERGED and ipopt.converged
@@ -165,19 +168,15 @@ def test_a_cancelled_fatrop_solve_leaves_its_solver_usable(inputs) -> None:
     tasks = random_tasks(inputs.robot, 2, seed=11)
     start = Design.uniform(3, 0.8, 15.0)
     seen: list = []
-    stopped = solve_codesign(
-        inputs.robot,
-        tasks,
-        inputs.actuation,
-        initial_design=start,
-        setup=setup,
+    stopped = solve_problem(
+        CodesignProblem(inputs.robot, tuple(tasks), inputs.actuation, start, setup=setup),
         on_iteration=seen.append,
         cancel=lambda: len(seen) >= 3,
     )
     assert stopped.status is SolveStatus.CANCELLED and stopped.iterations == 2
     assert len(stopped.tasks) == 2 and np.isfinite(stopped.objective)
-    finished = solve_codesign(
-        inputs.robot, tasks, inputs.actuation, initial_design=start, setup=setup
+    finished = solve_problem(
+        CodesignProblem(inputs.robot, tuple(tasks), inputs.actuation, start, setup=setup)
     )
     assert finished.status is SolveStatus.CONVERGED
 
@@ -193,12 +192,10 @@ def test_a_fatrop_failure_is_solved_again_with_ipopt(inputs, monkeypatch) -> Non
     monkeypatch.setattr(StageCodesign, "solve", failing_solve)
     setup = ProblemSetup(transcription=Transcription(points=12))
     tasks = random_tasks(inputs.robot, 2, seed=11)
-    result = solve_codesign(
-        inputs.robot,
-        tasks,
-        inputs.actuation,
-        initial_design=Design.uniform(3, 0.8, 15.0),
-        setup=setup,
+    result = solve_problem(
+        CodesignProblem(
+            inputs.robot, tuple(tasks), inputs.actuation, Design.uniform(3, 0.8, 15.0), setup=setup
+        )
     )
     assert result.converged
     assert result.return_code == "Solve_Succeeded"  # IPOPT's own status string

@@ -21,12 +21,13 @@ from codesign.model.design import Design, ParametricActuation
 from codesign.model.ratings import DriveRatings
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec, random_tasks
+from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult
 from codesign.ocp.transcription import Transcription
 from codesign.selection.loads import trajectory_loads
 from codesign.selection.ranking import SelectionSettings, _rank, select_components
 from codesign.selection.reoptimise import SolveContext, reoptimise
-from codesign.solvers.solve import ProblemSetup, optimise_trajectories, solve_codesign
+from codesign.solvers.solve import ProblemSetup, optimise_trajectories, solve_problem
 
 SETUP = ProblemSetup(transcription=Transcription(points=12))
 SHOULDER = 1
@@ -47,8 +48,8 @@ def codesign(
         fit_motors(catalogue), friction, nominal_gearhead_mass(catalogue)
     )
     tasks = tuple(random_tasks(arm3, 2, seed=1))
-    result = solve_codesign(
-        arm3, tasks, actuation, initial_design=Design.uniform(3, 0.8, 15), setup=SETUP
+    result = solve_problem(
+        CodesignProblem(arm3, tuple(tasks), actuation, Design.uniform(3, 0.8, 15), setup=SETUP)
     )
     assert result.status.usable and result.design is not None
     return tasks, result

@@ -15,6 +15,7 @@ from codesign.errors import SelectionError, TooManyDesignsError
 from codesign.model.design import Design, ParametricActuation
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec, random_tasks
+from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult, SolveStatus, TaskTrajectory
 from codesign.ocp.transcription import Transcription
 from codesign.selection.feasibility import pair_rejections
@@ -33,7 +34,7 @@ from codesign.selection.ranking import (
     _rank,
     select_components,
 )
-from codesign.solvers.solve import ProblemSetup, solve_codesign
+from codesign.solvers.solve import ProblemSetup, solve_problem
 
 SETUP = ProblemSetup(transcription=Transcription(points=12))
 
@@ -52,8 +53,8 @@ def tiny(
         fit_motors(catalogue), friction, nominal_gearhead_mass(catalogue)
     )
     tasks = random_tasks(arm3, 2, seed=1)
-    result = solve_codesign(
-        arm3, tasks, actuation, initial_design=Design.uniform(3, 0.8, 15), setup=SETUP
+    result = solve_problem(
+        CodesignProblem(arm3, tuple(tasks), actuation, Design.uniform(3, 0.8, 15), setup=SETUP)
     )
     assert result.status.usable
     return tasks, result

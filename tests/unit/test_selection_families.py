@@ -13,12 +13,13 @@ from codesign.errors import SelectionError
 from codesign.model.design import Design, ParametricActuation
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec, random_tasks
+from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult
 from codesign.ocp.transcription import Transcription
 from codesign.selection.loads import JointLoads
 from codesign.selection.pairable import split_pairable, unpairable_rejections
 from codesign.selection.ranking import SelectionSettings, select_components
-from codesign.solvers.solve import ProblemSetup, solve_codesign
+from codesign.solvers.solve import ProblemSetup, solve_problem
 
 SETUP = ProblemSetup(transcription=Transcription(points=12))
 
@@ -63,8 +64,8 @@ def tiny(
         fit_motors(catalogue), friction, nominal_gearhead_mass(catalogue)
     )
     tasks = random_tasks(arm3, 2, seed=1)
-    result = solve_codesign(
-        arm3, tasks, actuation, initial_design=Design.uniform(3, 0.8, 15), setup=SETUP
+    result = solve_problem(
+        CodesignProblem(arm3, tuple(tasks), actuation, Design.uniform(3, 0.8, 15), setup=SETUP)
     )
     assert result.status.usable
     return tasks, result
