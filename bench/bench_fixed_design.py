@@ -98,8 +98,8 @@ def main() -> None:
                     None if start is None else dataclasses.replace(start, tasks=start.tasks[:count])
                 )
                 return optimise_trajectories(
-                    inputs.robot, tasks[:count], actuators, setup=setup, ratings=rated,
-                    warm_start=part,
+                    dataclasses.replace(inputs.problem, setup=setup), actuators,
+                    tasks=tasks[:count], ratings=rated, warm_start=part,
                 )  # fmt: skip
 
             run(1)  # build or load the solver

@@ -84,11 +84,10 @@ def main() -> None:
     tasks = random_tasks(robot, args.tasks, seed=SEED)
     setup = ProblemSetup(transcription=Transcription(points=args.points))
     started = time.perf_counter()
-    codesign = solve_problem(
-        CodesignProblem(
-            robot, tuple(tasks), actuation, Design.uniform(robot.nv, 0.8, 15), setup=setup
-        )
+    problem = CodesignProblem(
+        robot, tuple(tasks), actuation, Design.uniform(robot.nv, 0.8, 15), setup=setup
     )
+    codesign = solve_problem(problem)
     print(
         f"co-design: {args.tasks} tasks, N_p {args.points}: {time.perf_counter() - started:.2f} s, "
         f"{codesign.status.value}, cost {codesign.total_cost:.4g}"
@@ -99,9 +98,7 @@ def main() -> None:
     settings = SelectionSettings(neighbours=args.neighbours, workers=args.workers)
     times, selection = [], None
     for _ in range(args.repeats):
-        selection = select_components(
-            robot, tasks, codesign, catalogue, friction, setup=setup, settings=settings
-        )
+        selection = select_components(problem, codesign, catalogue, friction, settings=settings)
         times.append(selection.wall_time)
     assert selection is not None
     workers = settings.workers or os.cpu_count()

@@ -26,6 +26,7 @@ from catalogues.loading import load_catalogue
 from codesign.model.design import Design, ParametricActuation
 from codesign.model.robot import RobotModel, load_robot
 from codesign.model.tasks import TaskSpec, random_tasks
+from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult
 from codesign.ocp.transcription import Transcription
 from codesign.parallel import default_workers
@@ -42,21 +43,21 @@ def trajectories(
     source: str,
     points: int,
     friction_model: str = DEFAULT_FRICTION_MODEL,
-) -> tuple[SolveResult, ProblemSetup, float]:
-    """The result to simulate, its setup and the seconds it took to get."""
+) -> tuple[SolveResult, CodesignProblem, float]:
+    """The result to simulate, its problem and the seconds it took to get."""
     catalogue = load_catalogue()
     friction = fit_friction(catalogue, kind=friction_model)
     gearhead_mass = nominal_gearhead_mass(catalogue)
     actuation = ParametricActuation(fit_motors(catalogue), friction, gearhead_mass)
     design = Design.uniform(robot.nv, 0.8, 15.0)
     setup = ProblemSetup(payload_mass=PAYLOAD, transcription=Transcription(points=points))
+    problem = CodesignProblem(robot, tasks, actuation, design, setup=setup)
     started = time.perf_counter()
-    actuators = actuation.for_design(design)
     if source == "optimised":
-        result = optimise_trajectories(robot, tasks, actuators, design=design, setup=setup)
+        result = optimise_trajectories(problem, actuation.for_design(design), design=design)
     else:
-        result = evaluate_baseline(robot, tasks, actuators, design=design, setup=setup)
-    return result, setup, time.perf_counter() - started
+        result = evaluate_baseline(problem)
+    return result, problem, time.perf_counter() - started
 
 
 def cpu_seconds() -> float:
@@ -114,7 +115,7 @@ def main() -> None:
     print(f"machine: nproc {default_workers()} (os.cpu_count {os.cpu_count()}), {cpu_model()}")
     robot = load_robot("arm3")
     tasks = random_tasks(robot, args.tasks, seed=SEED)
-    result, setup, elapsed = trajectories(
+    result, problem, elapsed = trajectories(
         robot, tasks, args.trajectories, args.points, args.friction_model
     )
     print(
@@ -127,16 +128,7 @@ def main() -> None:
     times, cpu, report = [], [], None
     for _ in range(args.repeats):
         cpu_before = cpu_seconds()
-        report = simulate_result(
-            robot,
-            result,
-            tasks,
-            payload_mass=setup.payload_mass,
-            weights=setup.weights,
-            settings=settings,
-            friction_smoothing=setup.transcription.friction_smoothing,
-            workers=args.workers,
-        )
+        report = simulate_result(problem, result, settings=settings, workers=args.workers)
         times.append(report.wall_time)
         cpu.append(cpu_seconds() - cpu_before)
     assert report is not None

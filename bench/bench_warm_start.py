@@ -41,13 +41,7 @@ def run_one(tasks: int, points: int, start: str, seed: int | None, restart: bool
     if start == "trajectories":
         initial = problem.initial_design
         case2_started = time.perf_counter()
-        warm = optimise_trajectories(
-            problem.robot,
-            problem.tasks,
-            problem.actuation.for_design(initial),
-            design=initial,
-            setup=problem.setup,
-        )
+        warm = optimise_trajectories(problem, problem.actuation.for_design(initial), design=initial)
         case2_wall = time.perf_counter() - case2_started
     codesign_started = time.perf_counter()
     result = solve_problem(problem, warm_start=warm)

@@ -11,7 +11,7 @@ The names below are the engine's public API; the rooms they come from are layere
     actuation = codesign.actuation_from_catalogue(catalogue)
     problem = codesign.CodesignProblem(robot, tasks, actuation, initial_design, bounds, setup)
     result = codesign.solve_problem(problem)
-    selection = codesign.select_components(robot, tasks, result, catalogue, ...)
+    selection = codesign.select_components(problem, result, catalogue, friction)
 
 README "Using the engine from Python" has the whole example. Each name is imported on first use
 (module `__getattr__`), so `import codesign` stays cheap and a front end pays for CasADi and
@@ -82,8 +82,7 @@ _HOMES = {
     "codesign.simulation.closed_loop": "SimulationReport TaskSimulation simulate_result"
     " simulate_trajectory",
     "codesign.simulation.settings": "SimulationSettings",
-    "codesign.solvers.solve": "solve_problem optimise_trajectories"
-    " evaluate_baseline",
+    "codesign.solvers.solve": "solve_problem optimise_trajectories evaluate_baseline",
     "codesign.studies.compare": "Case CaseComparison CaseResult compare_cases",
 }
 """The module of every public name; `__all__` lists the same names (a test keeps them equal)."""

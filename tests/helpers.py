@@ -2,14 +2,22 @@
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
 import numpy.typing as npt
 
+from catalogues.loading import load_catalogue
+from codesign.model.design import Design, ParametricActuation, actuation_from_catalogue
 from codesign.model.robot import RobotModel, load_robot
+from codesign.model.tasks import TaskSpec
+from codesign.ocp.problem import CodesignProblem
+from codesign.ocp.setup import ProblemSetup
 from codesign.solvers.fatrop.stage_nlp import StageNlp
 
 DATA_DIR = Path(__file__).parent / "data"
@@ -73,3 +81,23 @@ def assert_stage_derivatives_exact(
     scale = max(1.0, np.abs(hess_l).max())
     assert np.abs(np.asarray(gradient).ravel() - grad_l.ravel()).max() < 1e-9 * scale
     assert np.abs(np.asarray(ca.densify(hessian)) - hess_l).max() < 1e-12 * scale
+
+
+@functools.cache
+def _catalogue_actuation() -> ParametricActuation:
+    return actuation_from_catalogue(load_catalogue())
+
+
+def fixed_design_problem(
+    robot: RobotModel,
+    tasks: Sequence[TaskSpec],
+    setup: ProblemSetup | None = None,
+    **setup_fields: object,
+) -> CodesignProblem:
+    """A problem for the fixed-design entry points (`optimise_trajectories`, `evaluate_baseline`
+    with actuators, `simulate_result`, `select_components`), which read its robot, tasks and
+    setup (`setup` with `setup_fields` replaced); its actuation model (the catalogue's fits)
+    and initial design are there because every problem has them."""
+    setup = dataclasses.replace(setup or ProblemSetup(), **setup_fields)
+    design = Design.uniform(robot.nv, 0.8, 15.0)
+    return CodesignProblem(robot, tuple(tasks), _catalogue_actuation(), design, setup=setup)

@@ -38,8 +38,8 @@ from codesign.model.design import Design
 from codesign.model.ratings import DriveRatings
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec
+from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult
-from codesign.ocp.setup import ProblemSetup
 from codesign.parallel import WorkerPool
 from codesign.selection.candidates import Candidate, SelectionResult
 from codesign.selection.feasibility import (
@@ -75,13 +75,11 @@ __all__ = [
 
 
 def select_components(
-    robot: RobotModel,
-    tasks: Sequence[TaskSpec],
+    problem: CodesignProblem,
     codesign_result: SolveResult,
     catalogue: Catalogue,
     friction: FrictionModel,
     *,
-    setup: ProblemSetup,
     settings: SelectionSettings | None = None,
     pool: WorkerPool | None = None,
     on_progress: Callable[[int, int], None] | None = None,
@@ -90,12 +88,11 @@ def select_components(
     """Choose catalogue motors and gearheads near a co-design and rank them by re-optimisation.
 
     Args:
-        robot: The robot the co-design was made for.
-        tasks: The co-design's tasks, in the same order as `codesign_result.tasks`.
+        problem: The co-design's problem: its robot, its tasks (in the order of
+            `codesign_result.tasks`) and its setup (points, weights and payload).
         codesign_result: A usable co-design (it must carry a `Design`); also the warm start.
         catalogue: Where the parts come from.
         friction: Friction model; supplies measured friction of a pair when it has one.
-        setup: The setup of the co-design (same points, weights and payload).
         settings: Neighbour count, families, pairings and workers.
         pool: The run's worker pool (its workers win over `settings.workers`); None opens one.
         on_progress: Called with (solves done, solves in total).
@@ -106,6 +103,7 @@ def select_components(
             chosen families, or more designs than `SelectionSettings.max_designs`.
     """
     started = time.perf_counter()
+    robot, tasks, setup = problem.robot, problem.tasks, problem.setup
     settings = settings or SelectionSettings()
     settings.validate()
     design = _checked_design(codesign_result, tasks, robot)

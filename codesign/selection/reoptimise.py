@@ -28,7 +28,7 @@ from codesign.ocp.assembly import combine_task_results
 from codesign.ocp.results import SolveResult, SolveStatus
 from codesign.ocp.setup import IterationCallback, ProblemSetup
 from codesign.parallel import Batch, WorkerPool, default_workers, unit_cancel
-from codesign.solvers.solve import optimise_trajectories, prepare_tasks
+from codesign.solvers.solve import fixed_design_trajectories, prepare_tasks
 
 Job = tuple[ActuatorParameters, ...]
 """One design's actuators, per joint."""
@@ -71,7 +71,7 @@ class _Unit:
 def _solve_unit(unit: _Unit) -> SolveResult:
     """Optimise the unit's tasks (a picklable work unit)."""
     fixed = unit.design
-    return optimise_trajectories(
+    return fixed_design_trajectories(
         unit.robot, unit.tasks, fixed.actuators, design=fixed.design, setup=unit.setup,
         warm_start=fixed.warm_start, ratings=fixed.ratings, cancel=unit_cancel(),
     )  # fmt: skip
@@ -237,7 +237,7 @@ def reoptimise(context: SolveContext, job: Job, ratings: Ratings | None = None) 
     motion found is one the parts can deliver (`codesign.model.ratings`).
     """
     warm_start = rescaled_warm_start(context.warm_start, [float(a.gear_ratio) for a in job])
-    return optimise_trajectories(
+    return fixed_design_trajectories(
         context.robot, context.tasks, job, setup=context.setup, cancel=unit_cancel(),
         warm_start=warm_start, ratings=ratings,
     )  # fmt: skip

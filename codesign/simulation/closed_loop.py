@@ -20,6 +20,7 @@ from codesign.errors import TaskError
 from codesign.model.actuation import ActuatorParameters, electrical_power
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec
+from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult, TaskTrajectory
 from codesign.ocp.setup import CostWeights
 from codesign.parallel import WorkerPool, default_workers, run_units
@@ -121,28 +122,23 @@ Member = tuple[int, int, _Job]
 
 
 def simulate_result(
-    robot: RobotModel,
+    problem: CodesignProblem,
     result: SolveResult,
-    tasks: Sequence[TaskSpec],
     *,
-    payload_mass: float,
-    weights: CostWeights,
+    tasks: Sequence[TaskSpec] | None = None,
     settings: SimulationSettings | None = None,
-    friction_smoothing: float = 1.0,
     workers: int | None = None,
     pool: WorkerPool | None = None,
 ) -> SimulationReport:
     """Simulate every task of `result` in closed loop and compare with the optimiser.
 
     Args:
-        robot: The robot the result was solved for.
+        problem: What the result was solved for: its robot, and the payload, terminal cost
+            weights and friction smoothing of its setup.
         result: Its trajectories and numeric actuators.
-        tasks: The tasks in the order of `result.tasks` (their targets are used).
-        payload_mass: kg, as in the solve.
-        weights: Terminal cost weights, as in the solve.
+        tasks: The tasks in the order of `result.tasks` (their targets are used); default the
+            problem's.
         settings: Rate, gains and downsampling; default `SimulationSettings()`.
-        friction_smoothing: Motor speed over which Coulomb friction's sign is smoothed, rad/s;
-            use the solve's `Transcription.friction_smoothing`.
         workers: Worker processes; None = one per core, 1 = in this process.
         pool: The run's worker pool (its workers win over `workers`); None opens one.
 
@@ -150,22 +146,18 @@ def simulate_result(
         TaskError: the tasks do not match the result, or a setting is invalid.
     """
     reports = simulate_results(
-        robot, [result], tasks, payload_mass=payload_mass, weights=weights, settings=settings,
-        friction_smoothing=friction_smoothing, workers=workers, pool=pool,
-    )  # fmt: skip
+        problem, [result], tasks=tasks, settings=settings, workers=workers, pool=pool
+    )
     assert reports[0] is not None  # no cancel check, so nothing is dropped
     return reports[0]
 
 
 def simulate_results(
-    robot: RobotModel,
+    problem: CodesignProblem,
     results: Sequence[SolveResult],
-    tasks: Sequence[TaskSpec],
     *,
-    payload_mass: float,
-    weights: CostWeights,
+    tasks: Sequence[TaskSpec] | None = None,
     settings: SimulationSettings | None = None,
-    friction_smoothing: float = 1.0,
     workers: int | None = None,
     pool: WorkerPool | None = None,
     cancel: Callable[[], bool] | None = None,
@@ -182,6 +174,10 @@ def simulate_results(
     Returns one report per result, in order; None for a result whose units were dropped by
     `cancel` (polled between units). Each report's wall time is that of the whole run.
     """
+    robot, setup = problem.robot, problem.setup
+    tasks = problem.tasks if tasks is None else tasks
+    payload_mass, weights = setup.payload_mass, setup.weights
+    friction_smoothing = setup.transcription.friction_smoothing
     started = time.perf_counter()
     settings = settings or SimulationSettings()
     for result in results:
@@ -263,7 +259,8 @@ def simulate_trajectory(
         payload_mass: kg.
         weights: Terminal cost weights.
         settings: Rate, gains and downsampling; default `SimulationSettings()`.
-        friction_smoothing: As in `simulate_result`, rad/s.
+        friction_smoothing: Motor speed over which Coulomb friction's sign is smoothed, rad/s;
+            use the solve's `Transcription.friction_smoothing`.
         initial_state: Plant start [q, v] (rad, rad/s), shape (2 nv,); default the trajectory's
             first node (the references always start there).
     """

@@ -47,6 +47,7 @@ __all__ = [
     "ProblemSetup",
     "SolverOptions",
     "evaluate_baseline",
+    "fixed_design_trajectories",
     "optimise_trajectories",
     "prepare_tasks",
     "solve_monolithic",
@@ -118,19 +119,49 @@ def _refuse_unsupported_option(fatrop: SolveResult) -> None:
 
 
 def optimise_trajectories(
-    robot: RobotModel,
-    tasks: Sequence[TaskSpec],
+    problem: CodesignProblem,
     actuators: Sequence[ActuatorParameters],
     *,
+    tasks: Sequence[TaskSpec] | None = None,
     design: Design | None = None,
-    setup: ProblemSetup | None = None,
     on_iteration: IterationCallback | None = None,
     cancel: CancelCheck | None = None,
     warm_start: SolveResult | None = None,
     ratings: Sequence[DriveRatings] | None = None,
     on_progress: Callable[[int, int], None] | None = None,
 ) -> SolveResult:
-    """Optimise every task's trajectory for fixed actuators (Table I case 2, selection).
+    """Optimise the trajectory of each of the problem's tasks (or `tasks`) for fixed actuators
+    (Table I case 2, selection, held-out validation): `fixed_design_trajectories` on the
+    problem's robot and setup; `design` is what the result records as its design."""
+    return fixed_design_trajectories(
+        problem.robot,
+        problem.tasks if tasks is None else tasks,
+        actuators,
+        setup=problem.setup,
+        design=design,
+        on_iteration=on_iteration,
+        cancel=cancel,
+        warm_start=warm_start,
+        ratings=ratings,
+        on_progress=on_progress,
+    )
+
+
+def fixed_design_trajectories(
+    robot: RobotModel,
+    tasks: Sequence[TaskSpec],
+    actuators: Sequence[ActuatorParameters],
+    *,
+    setup: ProblemSetup,
+    design: Design | None = None,
+    on_iteration: IterationCallback | None = None,
+    cancel: CancelCheck | None = None,
+    warm_start: SolveResult | None = None,
+    ratings: Sequence[DriveRatings] | None = None,
+    on_progress: Callable[[int, int], None] | None = None,
+) -> SolveResult:
+    """`optimise_trajectories` unpacked, for work units that carry the robot, tasks and setup
+    but no problem (selection's re-optimisation of catalogue designs).
 
     With the design fixed the tasks do not interact, so by default each is solved as its own
     small NLP (`SolverOptions.decompose_tasks`): one barrier and line search per task instead
@@ -143,7 +174,6 @@ def optimise_trajectories(
     speed as constraints (`codesign.model.ratings`); without them only the actuation model's
     own limits apply.
     """
-    setup = setup or ProblemSetup()
     checked = prepare_tasks(robot, tasks, setup)
     actuators = without_gearhead_law(actuators)
     progress = on_progress or (lambda done, total: None)
@@ -236,16 +266,20 @@ def _task_slice(warm_start: SolveResult | None, index: int, count: int) -> Solve
 
 
 def evaluate_baseline(
-    robot: RobotModel,
-    tasks: Sequence[TaskSpec],
-    actuators: Sequence[ActuatorParameters],
+    problem: CodesignProblem,
     *,
     design: Design | None = None,
-    setup: ProblemSetup | None = None,
+    actuators: Sequence[ActuatorParameters] | None = None,
+    tasks: Sequence[TaskSpec] | None = None,
 ) -> SolveResult:
-    """Evaluate the trapezoidal initial trajectories without optimising (Table I case 1)."""
-    setup = setup or ProblemSetup()
-    checked = prepare_tasks(robot, tasks, setup)
+    """Evaluate the trapezoidal initial trajectories of the problem's tasks (or `tasks`)
+    without optimising (Table I case 1): with the problem's actuation at `design` (default its
+    initial design), or with `actuators` as given (the result's design is then `design`)."""
+    robot, setup = problem.robot, problem.setup
+    if actuators is None:
+        design = problem.initial_design if design is None else design
+        actuators = problem.actuation.for_design(design)
+    checked = prepare_tasks(robot, problem.tasks if tasks is None else tasks, setup)
     started = time.perf_counter()
     duration = setup.transcription.initial_duration
     solution = [(*initial_trajectory(robot, task, actuators, setup), duration) for task in checked]

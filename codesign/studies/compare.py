@@ -345,11 +345,7 @@ def _solve_case(
 ) -> SolveResult | None:
     """The solve behind case 1, 2 or 3 (None: cancelled before it began)."""
     if case is Case.BASELINE:
-        initial = problem.initial_design
-        actuators = problem.actuation.for_design(initial)
-        return evaluate_baseline(
-            problem.robot, problem.tasks, actuators, design=initial, setup=problem.setup
-        )
+        return evaluate_baseline(problem)
     if case is Case.BASELINE_TO:
         solves, batch = started.baseline if started and started.baseline else (None, None)
         if solves is None or batch is None:

@@ -96,11 +96,10 @@ def validation_unit(
     design = Design.from_vector(design_vector)
     actuators = problem.actuation.for_design(design)
     return optimise_trajectories(
-        problem.robot,
-        (task,),
+        problem,
         actuators,
+        tasks=(task,),
         design=design,
-        setup=problem.setup,
         cancel=unit_cancel(),
     )
 

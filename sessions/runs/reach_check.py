@@ -64,13 +64,7 @@ def refuse_out_of_reach(inputs: ProblemInputs, *, selecting: bool) -> tuple[str,
 def baseline_peak_warnings(inputs: ProblemInputs, reach: ReachCheck) -> tuple[str, ...]:
     """Joints whose baseline (trapezoid at the initial design) peak exceeds the strongest pair."""
     problem = inputs.problem
-    baseline = evaluate_baseline(
-        problem.robot,
-        problem.tasks,
-        problem.actuation.for_design(problem.initial_design),
-        design=problem.initial_design,
-        setup=problem.setup,
-    )
+    baseline = evaluate_baseline(problem)
     shortfalls = peak_shortfalls(baseline, problem.robot.joint_names, reach.strongest)
     return tuple(
         f"the baseline motion asks more than the catalogue gives: {text}; trajectory optimisation "

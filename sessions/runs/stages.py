@@ -186,12 +186,10 @@ def _select(run: RunState, codesign: SolveResult) -> SelectionResult:
 
     inputs = run.inputs
     return select_components(
-        inputs.robot,
-        inputs.tasks,
+        inputs.problem,
         codesign,
         inputs.catalogue,
         inputs.friction,
-        setup=inputs.setup,
         settings=selection_settings(inputs.spec, workers=run.workers),
         pool=run.pool,
         on_progress=progressed,
@@ -215,13 +213,9 @@ def simulate_stage(run: RunState) -> StageOutcome:
     if run.cancelled():
         return StageOutcome(StageStatus.CANCELLED, iterations, {"checks": []})
     reports = simulate_results(
-        inputs.robot,
+        inputs.problem,
         [result for _, result in sources],
-        inputs.tasks,
-        payload_mass=inputs.setup.payload_mass,
-        weights=inputs.setup.weights,
         settings=inputs.simulation,
-        friction_smoothing=inputs.setup.transcription.friction_smoothing,
         pool=run.pool,
         cancel=run.cancelled,
     )

@@ -18,6 +18,7 @@ from codesign.ocp.transcription import Transcription
 from codesign.parallel import WorkerPool
 from codesign.selection.reoptimise import FixedDesign, optimise_fixed_designs
 from codesign.solvers.solve import ProblemSetup, optimise_trajectories
+from tests.helpers import fixed_design_problem
 
 
 @pytest.fixture(scope="module")
@@ -37,7 +38,7 @@ def problem(arm3):
 def serial(arm3, problem):
     tasks, setup, designs = problem
     return [
-        optimise_trajectories(arm3, tasks, actuators, design=design, setup=setup)
+        optimise_trajectories(fixed_design_problem(arm3, tasks, setup), actuators, design=design)
         for design, actuators in designs
     ]
 
@@ -69,7 +70,7 @@ def test_warm_starts_are_cut_to_each_task(arm3, problem, serial) -> None:
     design, actuators = designs[1]
     finer = dataclasses.replace(setup, transcription=Transcription(points=19))
     reference = optimise_trajectories(
-        arm3, tasks, actuators, design=design, setup=finer, warm_start=serial[1]
+        fixed_design_problem(arm3, tasks, finer), actuators, design=design, warm_start=serial[1]
     )
     (ours,) = optimise_fixed_designs(
         arm3, tasks, [FixedDesign(actuators, design, serial[1])], setup=finer, workers=2

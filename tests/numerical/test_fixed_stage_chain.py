@@ -28,7 +28,7 @@ from codesign.solvers.fatrop.stage_nlp import StageNlp
 from codesign.solvers.solve import ProblemSetup, optimise_trajectories, without_gearhead_law
 from sessions import default_session
 from sessions.runs.inputs import problem_inputs
-from tests.helpers import assert_stage_derivatives_exact
+from tests.helpers import assert_stage_derivatives_exact, fixed_design_problem
 
 SETUP = ProblemSetup(transcription=Transcription(points=12))
 RATINGS = (DriveRatings(10.0, 5.0, 50.0),) * 3
@@ -80,7 +80,9 @@ def test_fatrop_and_ipopt_reach_the_same_trajectories(inputs, problem, ratings) 
     tasks, actuators = problem
     per_task = {
         solver: [
-            optimise_trajectories(inputs.robot, [t], actuators, setup=_on(solver), ratings=ratings)
+            optimise_trajectories(
+                fixed_design_problem(inputs.robot, [t], _on(solver)), actuators, ratings=ratings
+            )
             for t in tasks
         ]
         for solver in ("fatrop", "ipopt")
@@ -105,13 +107,11 @@ def test_one_chain_for_all_tasks_resets_the_rms_sums_at_each_task(inputs, proble
     optimum; a sum carried on into the next task would tighten its RMS row."""
     tasks, actuators = problem
     one_by_one = optimise_trajectories(
-        inputs.robot, tasks, actuators, setup=_on("fatrop"), ratings=RATINGS
+        fixed_design_problem(inputs.robot, tasks, _on("fatrop")), actuators, ratings=RATINGS
     )
     together = optimise_trajectories(
-        inputs.robot,
-        tasks,
+        fixed_design_problem(inputs.robot, tasks, _on("fatrop", decompose_tasks=False)),
         actuators,
-        setup=_on("fatrop", decompose_tasks=False),
         ratings=RATINGS,
         warm_start=one_by_one,
     )
@@ -134,17 +134,17 @@ def test_a_cancelled_fixed_solve_stops_and_leaves_its_solver_usable(inputs, prob
     tasks, actuators = problem
     seen: list = []
     stopped = optimise_trajectories(
-        inputs.robot,
-        tasks[:1],
+        fixed_design_problem(inputs.robot, tasks[:1], _on("fatrop")),
         actuators,
-        setup=_on("fatrop"),
         on_iteration=seen.append,
         cancel=lambda: len(seen) >= 3,
     )
     assert stopped.status is SolveStatus.CANCELLED and stopped.iterations == 2
     assert [report.iteration for report in seen] == [0, 1, 2]
     assert not any("IPOPT" in warning for warning in stopped.warnings)  # not retried
-    finished = optimise_trajectories(inputs.robot, tasks[:1], actuators, setup=_on("fatrop"))
+    finished = optimise_trajectories(
+        fixed_design_problem(inputs.robot, tasks[:1], _on("fatrop")), actuators
+    )
     assert finished.status is SolveStatus.CONVERGED
 
 
@@ -159,7 +159,7 @@ def test_a_fatrop_failure_is_solved_again_with_ipopt(inputs, problem, monkeypatc
     monkeypatch.setattr(StageTrajectories, "solve", failing_solve)
     tasks, actuators = problem
     result = optimise_trajectories(
-        inputs.robot, tasks[:2], actuators, setup=_on("fatrop"), ratings=RATINGS
+        fixed_design_problem(inputs.robot, tasks[:2], _on("fatrop")), actuators, ratings=RATINGS
     )
     assert result.converged
     assert result.return_code == "Solve_Succeeded"  # IPOPT's own status string

@@ -22,6 +22,7 @@ from codesign.model.tasks import random_tasks
 from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.transcription import Transcription
 from codesign.solvers.solve import ProblemSetup, optimise_trajectories, solve_problem
+from tests.helpers import fixed_design_problem
 
 RESIDUAL_TOLERANCE = 1e-5  # N·m, as in test_problem
 
@@ -74,8 +75,8 @@ def test_fixed_catalogue_parts_carry_the_gear_loss(arm3, friction, small) -> Non
     motor, gearhead = catalogue.motor("500267"), catalogue.gearhead("223084")
     lossy = [discrete_actuator(motor, gearhead, friction) for _ in range(3)]
     plain = [discrete_actuator(motor, gearhead) for _ in range(3)]
-    lossy_result = optimise_trajectories(arm3, tasks, lossy, setup=setup)
-    plain_result = optimise_trajectories(arm3, tasks, plain, setup=setup)
+    lossy_result = optimise_trajectories(fixed_design_problem(arm3, tasks, setup), lossy)
+    plain_result = optimise_trajectories(fixed_design_problem(arm3, tasks, setup), plain)
     assert lossy_result.converged and plain_result.converged
     # Pinocchio's torques with the loss agree with the solution: the graph had the loss.
     assert lossy_result.max_dynamics_residual < RESIDUAL_TOLERANCE

@@ -79,8 +79,6 @@ def test_fixed_design_solves_leave_the_law_out(unlimited) -> None:
     problem = inputs.problem
     actuators = problem.actuation.for_design(problem.initial_design)
     assert all(np.isfinite(float(act.gearhead_peak_torque)) for act in actuators)
-    result = optimise_trajectories(
-        problem.robot, problem.tasks, actuators, design=problem.initial_design, setup=problem.setup
-    )
+    result = optimise_trajectories(problem, actuators, design=problem.initial_design)
     assert result.converged
     assert all(np.isinf(act.gearhead_peak_torque) for act in result.actuators)

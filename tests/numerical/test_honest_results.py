@@ -13,6 +13,7 @@ from codesign.studies.multistart import coarse_problem
 from sessions import default_session, with_overrides
 from sessions.runs.batch_outputs import build_summary
 from sessions.runs.pipeline import Stage, run_pipeline
+from tests.helpers import fixed_design_problem
 
 LATER = {Stage.SELECT, Stage.SIMULATE, Stage.BOM}
 
@@ -37,11 +38,9 @@ def test_held_out_validation_solves_unseen_tasks_for_each_design(spec) -> None:
     for row, design in zip(validation.rows, (inputs.initial_design, codesign, single), strict=True):
         assert np.allclose(row.design.vector, design.vector)
         again = optimise_trajectories(  # an independent solve of the same held-out tasks
-            inputs.robot,
-            validation.tasks,
+            fixed_design_problem(inputs.robot, validation.tasks, inputs.setup),
             inputs.actuation.for_design(design),
             design=design,
-            setup=inputs.setup,
         )
         assert row.mean_cost == pytest.approx(again.mean_cost, rel=1e-6)
         assert row.result.status.usable

@@ -27,6 +27,7 @@ from codesign.solvers.solve import (
     optimise_trajectories,
     solve_problem,
 )
+from tests.helpers import fixed_design_problem
 
 # N·m: IPOPT tol 1e-6 holds on rows scaled by the peak joint torque (a few N·m)
 RESIDUAL_TOLERANCE = 1e-5
@@ -51,7 +52,7 @@ def baseline_to(arm3, actuation, small):
     tasks, setup = small
     design = Design.uniform(3, 0.8, 15.0)
     return optimise_trajectories(
-        arm3, tasks, actuation.for_design(design), design=design, setup=setup
+        fixed_design_problem(arm3, tasks, setup), actuation.for_design(design), design=design
     )
 
 
@@ -113,12 +114,10 @@ def test_lifted_and_plain_layouts_share_their_optima(arm3, actuation, small) -> 
     def solve(lifted: bool, warm_start=None):
         options = dataclasses.replace(setup.solver, lift_shared=lifted)
         return optimise_trajectories(
-            arm3,
-            tasks,
+            fixed_design_problem(arm3, tasks, dataclasses.replace(setup, solver=options)),
             actuators,
             design=design,
             warm_start=warm_start,
-            setup=dataclasses.replace(setup, solver=options),
         )
 
     lifted = solve(True)
@@ -138,12 +137,10 @@ def test_task_by_task_and_monolithic_trajectory_optimisation_agree(
     design = Design.uniform(3, 0.8, 15.0)
     options = dataclasses.replace(setup.solver, decompose_tasks=False)
     monolithic = optimise_trajectories(
-        arm3,
-        tasks,
+        fixed_design_problem(arm3, tasks, dataclasses.replace(setup, solver=options)),
         actuation.for_design(design),
         design=design,
         warm_start=baseline_to,
-        setup=dataclasses.replace(setup, solver=options),
     )
     assert monolithic.converged
     assert monolithic.total_cost == pytest.approx(baseline_to.total_cost, rel=1e-5)
@@ -153,7 +150,9 @@ def test_task_by_task_and_monolithic_trajectory_optimisation_agree(
 def test_baseline_evaluation_costs_energy_plus_duration(arm3, actuation, small) -> None:
     tasks, setup = small
     design = Design.uniform(3, 0.8, 15.0)
-    result = evaluate_baseline(arm3, tasks, actuation.for_design(design), setup=setup)
+    result = evaluate_baseline(
+        fixed_design_problem(arm3, tasks, setup), actuators=actuation.for_design(design)
+    )
     assert result.status is SolveStatus.EVALUATED
     assert result.max_dynamics_residual < 1e-9  # torques are the exact inverse dynamics
     for task in result.tasks:

@@ -29,6 +29,7 @@ from codesign.simulation.closed_loop import (
 )
 from codesign.simulation.plant import build_plant, integrate_tasks, step_references
 from codesign.solvers.solve import ProblemSetup, evaluate_baseline, optimise_trajectories
+from tests.helpers import fixed_design_problem
 
 PAYLOAD = 0.25
 WEIGHTS = CostWeights()
@@ -57,7 +58,7 @@ def solved(
 ) -> SolveResult:
     """Two tasks optimised at the paper's N_p = 35 (about 2 s)."""
     setup = ProblemSetup(payload_mass=PAYLOAD, transcription=Transcription(points=35))
-    result = optimise_trajectories(arm3, tasks, actuators, setup=setup)
+    result = optimise_trajectories(fixed_design_problem(arm3, tasks, setup), actuators)
     assert result.converged
     return result
 
@@ -122,9 +123,12 @@ def test_open_loop_reproduces_exact_inverse_dynamics(
     setup = ProblemSetup(
         payload_mass=PAYLOAD, transcription=Transcription(points=1001, initial_duration=1.0)
     )
-    baseline = evaluate_baseline(arm3, tasks, actuators, setup=setup)
+    baseline = evaluate_baseline(fixed_design_problem(arm3, tasks, setup), actuators=actuators)
     report = simulate_result(
-        arm3, baseline, tasks, payload_mass=PAYLOAD, weights=WEIGHTS, settings=OPEN_LOOP, workers=1
+        fixed_design_problem(arm3, tasks, payload_mass=PAYLOAD, weights=WEIGHTS),
+        baseline,
+        settings=OPEN_LOOP,
+        workers=1,
     )
     for sim in report.tasks:
         assert sim.saturation_time == 0.0
@@ -147,7 +151,9 @@ def test_closed_loop_energy_on_a_real_solve(
     1.1 and 1.0 % of it on these two tasks (measured), and within 5 % of the nodes' unsmoothed
     energy at v_{k+1}.
     """
-    report = simulate_result(arm3, solved, tasks, payload_mass=PAYLOAD, weights=WEIGHTS, workers=1)
+    report = simulate_result(
+        fixed_design_problem(arm3, tasks, payload_mass=PAYLOAD, weights=WEIGHTS), solved, workers=1
+    )
     for sim, trajectory in zip(report.tasks, solved.tasks, strict=True):
         assert sim.max_tracking_error < 5e-3, sim.max_tracking_error
         assert sim.saturation_time == 0.0
@@ -166,9 +172,11 @@ def test_closed_loop_energy_over_twenty_tasks(
     median 1.0 %, worst 4.8 % (about 8 s)."""
     tasks = random_tasks(arm3, 20, seed=1)
     setup = ProblemSetup(payload_mass=PAYLOAD, transcription=Transcription(points=35))
-    result = optimise_trajectories(arm3, tasks, actuators, setup=setup)
+    result = optimise_trajectories(fixed_design_problem(arm3, tasks, setup), actuators)
     assert result.converged
-    report = simulate_result(arm3, result, tasks, payload_mass=PAYLOAD, weights=WEIGHTS, workers=1)
+    report = simulate_result(
+        fixed_design_problem(arm3, tasks, payload_mass=PAYLOAD, weights=WEIGHTS), result, workers=1
+    )
     assert report.energy_rel_error_median < 0.02, report.energy_rel_error_median
     assert report.energy_rel_error_max < 0.07, report.energy_rel_error_max
 
@@ -258,7 +266,11 @@ def test_workers_give_identical_numbers(
 ) -> None:
     """Work units pickle to spawned workers and come back bit for bit the same."""
     runs = [
-        simulate_result(arm3, solved, tasks, payload_mass=PAYLOAD, weights=WEIGHTS, workers=workers)
+        simulate_result(
+            fixed_design_problem(arm3, tasks, payload_mass=PAYLOAD, weights=WEIGHTS),
+            solved,
+            workers=workers,
+        )
         for workers in (1, 2)
     ]
     for one, two in zip(runs[0].tasks, runs[1].tasks, strict=True):
@@ -281,11 +293,15 @@ def test_results_simulated_together_match_each_simulated_alone(
     lossy = dataclasses.replace(solved, actuators=tuple(lossy_actuators))
     results = [solved, lossy, solved]
     together = simulate_results(
-        arm3, results, tasks, payload_mass=PAYLOAD, weights=WEIGHTS, workers=workers
+        fixed_design_problem(arm3, tasks, payload_mass=PAYLOAD, weights=WEIGHTS),
+        results,
+        workers=workers,
     )
     for result, report in zip(results, together, strict=True):
         alone = simulate_result(
-            arm3, result, tasks, payload_mass=PAYLOAD, weights=WEIGHTS, workers=1
+            fixed_design_problem(arm3, tasks, payload_mass=PAYLOAD, weights=WEIGHTS),
+            result,
+            workers=1,
         )
         assert report is not None and len(report.tasks) == len(tasks)
         assert report.energy_rel_error_max == alone.energy_rel_error_max
@@ -301,9 +317,11 @@ def test_cancelled_results_are_none(
 ) -> None:
     """A cancel drops the results whose units did not run: None, never a partial report."""
     reports = simulate_results(
-        arm3, [solved, solved], tasks, payload_mass=PAYLOAD, weights=WEIGHTS, workers=1,
+        fixed_design_problem(arm3, tasks, payload_mass=PAYLOAD, weights=WEIGHTS),
+        [solved, solved],
+        workers=1,
         cancel=lambda: True,
-    )  # fmt: skip
+    )
     assert reports == [None, None]
 
 
@@ -311,14 +329,13 @@ def test_bad_input_is_an_error(
     arm3: RobotModel, tasks: tuple[TaskSpec, ...], solved: SolveResult
 ) -> None:
     with pytest.raises(TaskError, match="tasks given"):
-        simulate_result(arm3, solved, tasks[:1], payload_mass=PAYLOAD, weights=WEIGHTS)
+        simulate_result(
+            fixed_design_problem(arm3, tasks[:1], payload_mass=PAYLOAD, weights=WEIGHTS), solved
+        )
     with pytest.raises(TaskError, match="rate"):
         simulate_result(
-            arm3,
+            fixed_design_problem(arm3, tasks, payload_mass=PAYLOAD, weights=WEIGHTS),
             solved,
-            tasks,
-            payload_mass=PAYLOAD,
-            weights=WEIGHTS,
             settings=SimulationSettings(rate=0.0),
             workers=1,
         )

@@ -32,6 +32,7 @@ from codesign.simulation.plant import (
     step_references,
 )
 from codesign.solvers.solve import ProblemSetup, optimise_trajectories
+from tests.helpers import fixed_design_problem
 
 PAYLOAD = 0.25
 SETTINGS = SimulationSettings(rate=5000.0)
@@ -49,7 +50,7 @@ def actuators():
 def solve(robot: RobotModel, actuators, points: int):
     tasks = random_tasks(robot, 1, seed=3)
     setup = ProblemSetup(payload_mass=PAYLOAD, transcription=Transcription(points=points))
-    result = optimise_trajectories(robot, tasks, actuators, setup=setup)
+    result = optimise_trajectories(fixed_design_problem(robot, tasks, setup), actuators)
     assert result.converged
     return result, tasks
 
@@ -90,9 +91,11 @@ def test_the_energy_gap_shrinks_with_the_grid_step(arm3: RobotModel, actuators) 
     for points in (6, 24):
         result, tasks = solve(arm3, actuators, points)
         report = simulate_result(
-            arm3, result, tasks, payload_mass=PAYLOAD, weights=CostWeights(),
-            settings=SETTINGS, workers=1,
-        )  # fmt: skip
+            fixed_design_problem(arm3, tasks, payload_mass=PAYLOAD, weights=CostWeights()),
+            result,
+            settings=SETTINGS,
+            workers=1,
+        )
         gaps.append(report.tasks[0].energy_rel_error)
         shares.append(report.tasks[0].feedback_share)
         flagged = disagreements(report, points=points)

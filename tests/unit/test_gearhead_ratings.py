@@ -28,6 +28,7 @@ from codesign.selection.loads import trajectory_loads
 from codesign.selection.ranking import SelectionSettings, _rank, select_components
 from codesign.selection.reoptimise import SolveContext, reoptimise
 from codesign.solvers.solve import ProblemSetup, optimise_trajectories, solve_problem
+from tests.helpers import fixed_design_problem
 
 SETUP = ProblemSetup(transcription=Transcription(points=12))
 SHOULDER = 1
@@ -83,7 +84,7 @@ def test_lowered_torque_rating_is_kept_by_every_ranked_candidate(
     # 25 % allowance: the pre-solve screen lets the pair through on the co-design's motion.
     settings = SelectionSettings(neighbours=1, workers=1, limit_tolerance=0.25)
     selection = select_components(
-        arm3, tasks, result, weakened, friction, setup=SETUP, settings=settings
+        fixed_design_problem(arm3, tasks, SETUP), result, weakened, friction, settings=settings
     )
     using = [c for c in selection.candidates if c.parts[SHOULDER].gearhead.part_number == GEARHEAD]
     assert using, "the weakened gearhead must reach the ranking for this test to mean anything"
@@ -119,14 +120,16 @@ def test_continuous_torque_and_input_speed_ratings_are_constraints(
     tasks, _ = codesign
     motor, gearhead = catalogue.motor("339287"), catalogue.gearhead(GEARHEAD)
     actuators = [discrete_actuator(motor, gearhead, friction)] * 3
-    free = optimise_trajectories(arm3, tasks, actuators, setup=SETUP)
+    free = optimise_trajectories(fixed_design_problem(arm3, tasks, SETUP), actuators)
     ratio = gearhead.ratio
     loads = trajectory_loads(free.tasks, [ratio] * 3, arm3.joint_names)[SHOULDER]
     rms_limit, speed_limit = 0.8 * loads.rms_torque, 0.8 * ratio * loads.peak_speed
     unlimited = DriveRatings(np.inf, np.inf, np.inf)
     rated = DriveRatings(np.inf, rms_limit, speed_limit)
     ratings = [unlimited, rated, unlimited]
-    bound = optimise_trajectories(arm3, tasks, actuators, setup=SETUP, ratings=ratings)
+    bound = optimise_trajectories(
+        fixed_design_problem(arm3, tasks, SETUP), actuators, ratings=ratings
+    )
     assert bound.status.usable
     after = trajectory_loads(bound.tasks, [ratio] * 3, arm3.joint_names)[SHOULDER]
     assert after.rms_torque <= rms_limit * (1.0 + 1e-6)

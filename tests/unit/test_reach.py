@@ -111,10 +111,7 @@ def test_a_baseline_peak_above_the_strongest_pair_is_a_warning() -> None:
     assert baseline_peak_warnings(inputs, reach) == ()  # the paper arm's baseline fits
     problem = inputs.problem
     baseline = evaluate_baseline(
-        problem.robot,
-        problem.tasks,
-        problem.actuation.for_design(problem.initial_design),
-        setup=problem.setup,
+        problem, actuators=problem.actuation.for_design(problem.initial_design)
     )
     # independent: joint torque = n tau_m at every node of every task
     ratios = np.array([float(a.gear_ratio) for a in baseline.actuators])

@@ -35,6 +35,7 @@ from codesign.selection.ranking import (
     select_components,
 )
 from codesign.solvers.solve import ProblemSetup, solve_problem
+from tests.helpers import fixed_design_problem
 
 SETUP = ProblemSetup(transcription=Transcription(points=12))
 
@@ -71,12 +72,10 @@ def selected(
     tasks, codesign = tiny
     return {
         workers: select_components(
-            arm3,
-            tasks,
+            fixed_design_problem(arm3, tasks, SETUP),
             codesign,
             catalogue,
             friction,
-            setup=SETUP,
             settings=SelectionSettings(neighbours=1, workers=workers),
         )
         for workers in (1, 2)
@@ -259,7 +258,11 @@ def test_combination_cap_suggests_fewer_neighbours(
     settings = SelectionSettings(neighbours=2, max_designs=3, workers=1)
     with pytest.raises(TooManyDesignsError, match="exceed the limit of 3") as raised:
         select_components(
-            arm3, tasks, codesign, catalogue, friction, setup=SETUP, settings=settings
+            fixed_design_problem(arm3, tasks, SETUP),
+            codesign,
+            catalogue,
+            friction,
+            settings=settings,
         )
     assert "lower its neighbours (now 2 on each side" in raised.value.hint
     assert raised.value.limit == 3 and raised.value.count > 3
@@ -275,7 +278,7 @@ def test_selection_needs_a_continuous_design(
     tasks, codesign = tiny
     fixed = dataclasses.replace(codesign, design=None)
     with pytest.raises(SelectionError, match="no continuous design"):
-        select_components(arm3, tasks, fixed, catalogue, friction, setup=SETUP)
+        select_components(fixed_design_problem(arm3, tasks, SETUP), fixed, catalogue, friction)
 
 
 def test_cancel_before_any_solve(
@@ -287,10 +290,14 @@ def test_cancel_before_any_solve(
     tasks, codesign = tiny
     progress: list[tuple[int, int]] = []
     result = select_components(
-        arm3, tasks, codesign, catalogue, friction, setup=SETUP,
-        settings=SelectionSettings(workers=1), on_progress=lambda *p: progress.append(p),
+        fixed_design_problem(arm3, tasks, SETUP),
+        codesign,
+        catalogue,
+        friction,
+        settings=SelectionSettings(workers=1),
+        on_progress=lambda *p: progress.append(p),
         cancel=lambda: True,
-    )  # fmt: skip
+    )
     assert result.cancelled and result.candidates == () and result.winner is None
     assert progress[0][0] == 0 and progress[0][1] == math.prod(map(len, result.options_per_joint))
 
@@ -369,10 +376,14 @@ def test_cancel_stops_the_pool(
     tasks, codesign = tiny
     progress: list[int] = []
     result = select_components(
-        arm3, tasks, codesign, catalogue, friction, setup=SETUP,
-        settings=SelectionSettings(workers=2), on_progress=lambda done, _: progress.append(done),
+        fixed_design_problem(arm3, tasks, SETUP),
+        codesign,
+        catalogue,
+        friction,
+        settings=SelectionSettings(workers=2),
+        on_progress=lambda done, _: progress.append(done),
         cancel=lambda: len(progress) > 1,
-    )  # fmt: skip
+    )
     designs = math.prod(map(len, result.options_per_joint))
     assert result.cancelled
     assert 1 <= len(result.candidates) + len(result.failed) < designs

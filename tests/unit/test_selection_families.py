@@ -20,6 +20,7 @@ from codesign.selection.loads import JointLoads
 from codesign.selection.pairable import split_pairable, unpairable_rejections
 from codesign.selection.ranking import SelectionSettings, select_components
 from codesign.solvers.solve import ProblemSetup, solve_problem
+from tests.helpers import fixed_design_problem
 
 SETUP = ProblemSetup(transcription=Transcription(points=12))
 
@@ -80,7 +81,7 @@ def test_selection_draws_neighbours_across_lines(
     tasks, codesign = tiny
     settings = SelectionSettings(neighbours=1, workers=1, motor_families=("brushless",))
     result = select_components(
-        arm3, tasks, codesign, catalogue, friction, setup=SETUP, settings=settings
+        fixed_design_problem(arm3, tasks, SETUP), codesign, catalogue, friction, settings=settings
     )
     offered = {parts.motor.family for joint in result.options_per_joint for parts in joint}
     tried = offered | {catalogue.motor(r.motor_part).family for r in result.rejections}
@@ -110,6 +111,10 @@ def test_selecting_only_configurable_motors_is_refused_with_the_reason(
     settings = SelectionSettings(workers=1, motor_families=("DCX",))
     with pytest.raises(SelectionError, match="configurable line") as caught:
         select_components(
-            arm3, tasks, codesign, catalogue, friction, setup=SETUP, settings=settings
+            fixed_design_problem(arm3, tasks, SETUP),
+            codesign,
+            catalogue,
+            friction,
+            settings=settings,
         )
     assert "GPX" in caught.value.message and "brushless GP" in caught.value.hint

@@ -266,16 +266,7 @@ class OuterStep:
         if not parts:  # cancelled before any task finished: the initial trajectories
             from codesign.solvers.solve import evaluate_baseline
 
-            design = Design.from_vector(self.start)
-            parts = [
-                evaluate_baseline(
-                    self.problem.robot,
-                    self.problem.tasks,
-                    self.problem.actuation.for_design(design),
-                    design=design,
-                    setup=self.problem.setup,
-                )
-            ]
+            parts = [evaluate_baseline(self.problem, design=Design.from_vector(self.start))]
             combined = parts[0]
         else:
             combined = combine_task_results(parts, self.problem.tasks, 0.0)
