@@ -140,3 +140,10 @@ class ProblemSetup:
     weights: CostWeights = field(default_factory=CostWeights)
     transcription: Transcription = field(default_factory=Transcription)
     solver: SolverOptions = field(default_factory=SolverOptions)
+
+    def validate(self) -> None:
+        """Raise TaskError for a bad weight, transcription setting or payload mass."""
+        self.weights.validate()
+        self.transcription.validate()
+        if not (np.isfinite(self.payload_mass) and self.payload_mass >= 0.0):
+            raise TaskError(f"ProblemSetup.payload_mass must be >= 0 kg, got {self.payload_mass}")

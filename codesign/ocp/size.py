@@ -105,8 +105,9 @@ WARN_WALL_TIME = 3600.0
 """Warn about a run whose rough wall time exceeds this, s."""
 MAX_TASK_POINTS = 200_000
 """N_t * N_p refused on any machine: about four days of solving by the fit, at nv = 3."""
-TASKS_KNOB = "--tasks/tasks.generate.count"
-POINTS_KNOB = "--points/transcription.points"
+ENGINE_KNOBS = ("the number of tasks", "Transcription.points")
+"""What sets N_t and N_p, as the size advice names them unless told (a session passes its
+keys and flags, `sessions.engine_names.SIZE_KNOBS`)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -164,7 +165,7 @@ def estimate_size(size: ProblemSize) -> SizeEstimate:
     """
     if size.solver not in SOLVERS:
         raise TaskError(
-            f"solver.codesign_solver: unknown solver {size.solver!r}",
+            f"SolverOptions.codesign_solver: unknown solver {size.solver!r}",
             hint=f"use one of {', '.join(SOLVERS)}",
         )
     one = BASE_MEMORY + MEMORY_PER_TASK_POINT[size.solver] * size.scaled_task_points(
@@ -194,7 +195,7 @@ def check_size(
     size: ProblemSize,
     *,
     available: float | None = None,
-    knobs: tuple[str, str] = (TASKS_KNOB, POINTS_KNOB),
+    knobs: tuple[str, str] = ENGINE_KNOBS,
 ) -> SizeCheck:
     """Accept `size` (with a warning when it is large for this machine) or refuse it.
 

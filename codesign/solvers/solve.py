@@ -14,9 +14,7 @@ import math
 import time
 from collections.abc import Callable, Sequence
 
-import numpy as np
-
-from codesign.errors import EnvironmentProblem, TaskError
+from codesign.errors import EnvironmentProblem
 from codesign.model.actuation import ActuatorParameters
 from codesign.model.design import Design
 from codesign.model.ratings import DriveRatings
@@ -302,10 +300,7 @@ def prepare_tasks(
 ) -> tuple[TaskSpec, ...]:
     """The tasks checked against the robot, with the setup's weights, transcription and
     payload validated: what every solve checks before it starts (TaskError if not)."""
-    setup.weights.validate()
-    setup.transcription.validate()
-    if not (np.isfinite(setup.payload_mass) and setup.payload_mass >= 0.0):
-        raise TaskError(f"robot.payload_mass must be >= 0 kg, got {setup.payload_mass}")
+    setup.validate()
     return validate_tasks(robot, tasks)
 
 

@@ -43,9 +43,11 @@ class MultistartSettings:
     def validate(self) -> None:
         """Raise TaskError for a start count below 1 or a screening grid below 3 points."""
         if self.starts < 1:
-            raise TaskError(f"solver.multistart must be >= 1, got {self.starts}")
+            raise TaskError(f"MultistartSettings.starts must be >= 1, got {self.starts}")
         if self.screen_points != 0 and self.screen_points < 3:
-            raise TaskError(f"solver.multistart_points must be 0 or >= 3, got {self.screen_points}")
+            raise TaskError(
+                f"MultistartSettings.screen_points must be 0 or >= 3, got {self.screen_points}"
+            )
 
     def screens(self, points: int) -> bool:
         """Whether starts are screened on a coarser grid than `points`."""

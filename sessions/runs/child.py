@@ -23,6 +23,7 @@ from typing import Any
 from codesign import errors
 from codesign.liveness import start_marker
 from sessions import errors as session_errors
+from sessions.engine_names import session_terms
 from sessions.runs.inputs import problem_inputs
 from sessions.runs.pipeline import (
     EventCallback,
@@ -308,6 +309,7 @@ def child_main(work: Callable[..., Any], arguments: tuple[Any, ...], queue: Any,
     try:
         result = work(*arguments, send=send, cancel=stop.is_set)
     except errors.CodesignError as error:
+        error = session_terms(error)
         queue.put(("error", type(error).__name__, error.message, error.hint))
         return
     except Exception as error:  # report any failure to the parent instead of dying silently

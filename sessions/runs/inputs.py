@@ -14,7 +14,7 @@ from catalogues.fits import MotorFits
 from catalogues.friction import FrictionModel, load_measured_friction
 from catalogues.loading import load_catalogue
 from catalogues.records import Catalogue
-from codesign.errors import TaskError, TooManyDesignsError
+from codesign.errors import CodesignError, TaskError, TooManyDesignsError
 from codesign.model.design import (
     Design,
     DesignBounds,
@@ -26,7 +26,7 @@ from codesign.model.tasks import TaskSpec, random_tasks, validate_tasks
 from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult
 from codesign.ocp.setup import CostWeights
-from codesign.ocp.size import POINTS_KNOB, TASKS_KNOB, ProblemSize, SizeCheck, check_size
+from codesign.ocp.size import ProblemSize, SizeCheck, check_size
 from codesign.ocp.transcription import Transcription
 from codesign.parallel import WorkerPool, default_workers
 from codesign.selection.ranking import SelectionSettings
@@ -40,6 +40,7 @@ from codesign.solvers.solve import (
 )
 from codesign.studies.multistart import MultistartSettings
 from codesign.studies.validation import HeldOutTasks
+from sessions.engine_names import SIZE_KNOBS, session_terms
 from sessions.spec import SessionSpec
 
 
@@ -102,7 +103,7 @@ def check_session_size(
     *,
     workers: int | None = None,
     available: float | None = None,
-    knobs: tuple[str, str] = (TASKS_KNOB, POINTS_KNOB),
+    knobs: tuple[str, str] = SIZE_KNOBS,
 ) -> SizeCheck:
     """Refuse a session too large for this machine before anything is built (loads the robot).
 
@@ -261,12 +262,22 @@ def _simulation_settings(spec: SessionSpec) -> SimulationSettings:
 
 
 def problem_inputs(spec: SessionSpec) -> ProblemInputs:
-    """Load and check everything a session names; raises CodesignError subclasses on bad input."""
+    """Load and check everything a session names; raises CodesignError subclasses on bad input,
+    in the session's terms (`sessions.engine_names.session_terms`)."""
+    try:
+        return _problem_inputs(spec)
+    except CodesignError as error:
+        renamed = session_terms(error)
+        if renamed is error:
+            raise
+        raise renamed from None
+
+
+def _problem_inputs(spec: SessionSpec) -> ProblemInputs:
     robot = load_session_robot(spec)
-    check_size(session_size(spec, robot.nv, workers=1))  # before the tasks and any NLP
+    check_size(session_size(spec, robot.nv, workers=1), knobs=SIZE_KNOBS)  # before any NLP
     setup = problem_setup(spec)
-    setup.weights.validate()
-    setup.transcription.validate()
+    setup.validate()
     tasks = session_tasks(spec, robot)
     catalogue, actuation = session_catalogue(spec)
     design_spec = spec.design

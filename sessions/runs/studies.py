@@ -34,15 +34,10 @@ import numpy as np
 
 from codesign.errors import CodesignError, TaskError
 from codesign.ocp.results import SolveResult, SolveStatus
-from codesign.ocp.size import (
-    POINTS_KNOB,
-    TASKS_KNOB,
-    SizeCheck,
-    check_size,
-    estimate_size,
-)
+from codesign.ocp.size import SizeCheck, check_size, estimate_size
 from codesign.parallel import WorkerPool, default_workers, unit_cancel
 from codesign.studies.compare import single_task_codesign
+from sessions.engine_names import SIZE_KNOBS
 from sessions.runs.family_study import FAMILY_GROUPS, family_study_spec
 from sessions.runs.inputs import (
     load_session_robot,
@@ -114,7 +109,7 @@ def check_study_size(
     *,
     workers: int | None = None,
     available: float | None = None,
-    knobs: tuple[str, str] = (TASKS_KNOB, POINTS_KNOB),
+    knobs: tuple[str, str] = SIZE_KNOBS,
 ) -> SizeCheck:
     """Refuse a study whose largest point does not fit this machine, before any point runs.
 

@@ -67,7 +67,7 @@ def test_a_size_in_the_warn_band_warns_with_what_to_lower() -> None:
     available = memory / ((WARN_SHARE + REFUSE_SHARE) / 2)  # the estimate is 37.5 % of it
     check = check_size(PAPER, available=available)
     assert check.warning.startswith("large problem: N_t=50 x N_p=35")
-    assert "--points/transcription.points to at most" in check.warning
+    assert "Transcription.points to at most" in check.warning  # the engine's names
     assert "\n" not in check.warning
 
 
@@ -79,7 +79,7 @@ def test_above_the_refuse_share_is_refused_in_one_line_with_estimate_machine_and
     assert "\n" not in text
     assert "needs about 436 MB" in text
     assert "available" in text and "50%" in text
-    assert "lower --tasks/tasks.generate.count to at most" in raised.value.hint
+    assert "lower the number of tasks to at most" in raised.value.hint
 
 
 def test_the_suggested_limit_is_accepted_and_one_more_task_refused() -> None:
