@@ -79,8 +79,8 @@ class Batch(Generic[Result]):
         except BrokenProcessPool:
             raise EnvironmentProblem(
                 "a worker process died before finishing its work unit",
-                hint="rerun with --workers 1 to see the error here; a script that starts work "
-                "must guard it with `if __name__ == '__main__':`",
+                hint="rerun with WorkerPool(workers=1) to see the error here; a script that starts "
+                "work must guard it with `if __name__ == '__main__':`",
             ) from None
         return results
 

@@ -127,7 +127,7 @@ def run_on_dask(
         from dask.distributed import Client, as_completed
     except ImportError:
         raise EnvironmentProblem(
-            "--cluster needs dask.distributed, which is not installed",
+            "WorkerPool(cluster=...) needs dask.distributed, which is not installed",
             hint="pip install 'codesign-tui[cluster]'",
         ) from None
     try:

@@ -14,6 +14,7 @@ from collections.abc import Callable, Collection
 from contextlib import ExitStack
 from dataclasses import dataclass
 
+from codesign.errors import CodesignError
 from codesign.ocp.results import SolveResult
 from codesign.parallel import WorkerPool
 from codesign.selection.candidates import SelectionResult
@@ -21,6 +22,7 @@ from codesign.simulation.closed_loop import SimulationReport
 from codesign.solvers.native import fallback_notices
 from codesign.studies.compare import Case, CaseComparison, StartedCases
 from codesign.studies.multistart import MultistartSpread
+from sessions.engine_names import session_terms
 from sessions.runs.inputs import ProblemInputs, problem_inputs
 from sessions.runs.reach_check import refuse_out_of_reach
 from sessions.runs.run_state import RunState
@@ -107,6 +109,8 @@ def run_pipeline(
 ) -> PipelineOutcome:
     """Run every stage not in `skip`; bad input raises CodesignError before any solve.
 
+    The engine's errors are raised in the session's terms (`sessions.engine_names`).
+
     A robot the catalogue cannot hold against gravity is bad input when the selection stage
     runs (`sessions.runs.reach_check.OutOfReachError`, before the run is stored), a warning in
     `ProblemInputs.warnings` when it is skipped.
@@ -118,6 +122,25 @@ def run_pipeline(
     are handed to the workers before it (`StartedCases`): all workers but one solve them while
     this process solves the co-design, and the compare stage collects what is left.
     """
+    try:
+        return _run_pipeline(spec, store, skip, on_event, cancel, workers, cluster, pool)
+    except CodesignError as error:
+        renamed = session_terms(error)
+        if renamed is error:
+            raise
+        raise renamed from None
+
+
+def _run_pipeline(
+    spec: SessionSpec,
+    store: ResultStore | None,
+    skip: Collection[Stage | Case],
+    on_event: EventCallback | None,
+    cancel: Callable[[], bool] | None,
+    workers: int | None,
+    cluster: str | None,
+    pool: WorkerPool | None,
+) -> PipelineOutcome:
     inputs = problem_inputs(spec)
     reach_warnings = refuse_out_of_reach(inputs, selecting=Stage.SELECT not in skip)
     if reach_warnings:

@@ -6,12 +6,12 @@ import dataclasses
 
 import pytest
 
-from codesign.errors import TaskError
+from codesign.errors import EnvironmentProblem, TaskError
 from codesign.ocp.setup import ProblemSetup
 from codesign.ocp.size import ProblemSize, check_size
 from codesign.studies.multistart import MultistartSettings
 from sessions import default_session
-from sessions.engine_names import SESSION_KEYS, SIZE_KNOBS, session_terms
+from sessions.engine_names import CLI_OPTIONS, SESSION_KEYS, SIZE_KNOBS, session_terms
 from sessions.runs.inputs import problem_inputs
 
 
@@ -53,3 +53,16 @@ def test_the_size_advice_names_the_cli_options_in_a_session() -> None:
     with pytest.raises(TaskError) as raised:
         check_size(huge, available=1e9, knobs=SIZE_KNOBS)
     assert "--tasks/tasks.generate.count" in raised.value.hint
+
+
+def test_the_worker_pool_messages_name_the_cli_options_in_a_session() -> None:
+    missing = EnvironmentProblem(
+        "WorkerPool(cluster=...) needs dask.distributed, which is not installed",
+        hint="pip install 'codesign-tui[cluster]'",
+    )
+    assert session_terms(missing).message == (
+        "--cluster needs dask.distributed, which is not installed"
+    )
+    died = EnvironmentProblem("a worker process died", hint="rerun with WorkerPool(workers=1)")
+    assert session_terms(died).hint == "rerun with --workers 1"
+    assert set(CLI_OPTIONS.values()) == {"--cluster", "--workers 1"}

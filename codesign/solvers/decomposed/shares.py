@@ -166,7 +166,7 @@ def _dask_client(address: str) -> Any:
         from dask.distributed import Client
     except ImportError:
         raise EnvironmentProblem(
-            "--cluster needs dask.distributed, which is not installed",
+            "WorkerPool(cluster=...) needs dask.distributed, which is not installed",
             hint="pip install 'codesign-tui[cluster]'",
         ) from None
     try:
