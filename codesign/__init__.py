@@ -11,7 +11,7 @@ The names below are the engine's public API; the rooms they come from are layere
     actuation = codesign.actuation_from_catalogue(catalogue)
     problem = codesign.CodesignProblem(robot, tasks, actuation, initial_design, bounds, setup)
     result = codesign.solve_problem(problem)
-    selection = codesign.select_components(robot, tasks, result, catalogue, ...)
+    selection = codesign.select_components(problem, result, catalogue, friction)
 
 README "Using the engine from Python" has the whole example. Each name is imported on first use
 (module `__getattr__`), so `import codesign` stays cheap and a front end pays for CasADi and
@@ -38,10 +38,9 @@ if TYPE_CHECKING:
     )
     from codesign.model.robot import RobotModel, load_robot
     from codesign.model.tasks import TaskSpec, random_tasks, validate_tasks
-    from codesign.ocp.evaluation import CostWeights
     from codesign.ocp.problem import CodesignProblem
     from codesign.ocp.results import IterationReport, SolveResult, SolveStatus, TaskTrajectory
-    from codesign.ocp.setup import ProblemSetup, SolverOptions
+    from codesign.ocp.setup import CostWeights, ProblemSetup, SolverOptions
     from codesign.ocp.transcription import Transcription
     from codesign.selection.bom import bom_csv, write_bom
     from codesign.selection.ranking import (
@@ -60,7 +59,6 @@ if TYPE_CHECKING:
     from codesign.solvers.solve import (
         evaluate_baseline,
         optimise_trajectories,
-        solve_codesign,
         solve_problem,
     )
     from codesign.studies.compare import Case, CaseComparison, CaseResult, compare_cases
@@ -75,18 +73,16 @@ _HOMES = {
     "codesign.model.design": "Design DesignBounds ParametricActuation actuation_from_catalogue",
     "codesign.model.robot": "RobotModel load_robot",
     "codesign.model.tasks": "TaskSpec random_tasks validate_tasks",
-    "codesign.ocp.evaluation": "CostWeights",
     "codesign.ocp.problem": "CodesignProblem",
     "codesign.ocp.results": "IterationReport SolveResult SolveStatus TaskTrajectory",
-    "codesign.ocp.setup": "ProblemSetup SolverOptions",
+    "codesign.ocp.setup": "CostWeights ProblemSetup SolverOptions",
     "codesign.ocp.transcription": "Transcription",
     "codesign.selection.bom": "bom_csv write_bom",
     "codesign.selection.ranking": "Candidate SelectionResult SelectionSettings select_components",
     "codesign.simulation.closed_loop": "SimulationReport TaskSimulation simulate_result"
     " simulate_trajectory",
     "codesign.simulation.settings": "SimulationSettings",
-    "codesign.solvers.solve": "solve_problem solve_codesign optimise_trajectories"
-    " evaluate_baseline",
+    "codesign.solvers.solve": "solve_problem optimise_trajectories evaluate_baseline",
     "codesign.studies.compare": "Case CaseComparison CaseResult compare_cases",
 }
 """The module of every public name; `__all__` lists the same names (a test keeps them equal)."""
@@ -136,7 +132,6 @@ __all__ = [
     "select_components",
     "simulate_result",
     "simulate_trajectory",
-    "solve_codesign",
     "solve_problem",
     "validate_tasks",
     "write_bom",

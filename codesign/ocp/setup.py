@@ -5,12 +5,34 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from codesign.ocp.evaluation import CostWeights
+import numpy as np
+
+from codesign.errors import TaskError
 from codesign.ocp.results import IterationReport
 from codesign.ocp.transcription import Transcription
 
 IterationCallback = Callable[[IterationReport], None]
 CancelCheck = Callable[[], bool]
+
+
+@dataclass(frozen=True, slots=True)
+class CostWeights:
+    """Weights of the terminal cost (10): w_t T + w_pos |p* - p(T)|^2."""
+
+    w_t: float = 10.0
+    """Per second of task duration."""
+    w_pos: float = 1.0e6
+    """Per square metre of final payload position error."""
+
+    def validate(self) -> None:
+        """Raise TaskError for a NaN, infinite or non-positive weight."""
+        for name in ("w_t", "w_pos"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0.0):
+                raise TaskError(
+                    f"weights.{name} must be finite and > 0, got {value}",
+                    hint="set a positive number",
+                )
 
 
 @dataclass(frozen=True, slots=True)
@@ -48,7 +70,6 @@ class SolverOptions:
     """Solver of the trajectory optimisations with the actuators fixed (Table I case 2,
     selection, the finer-grid check): "fatrop" (the stage chain without the design,
     `codesign.solvers.fatrop.fixed`) or "ipopt" (`NlpBuilder` with `fixed_actuators`)."""
-    extra: tuple[tuple[str, object], ...] = field(default_factory=tuple)
 
     def ipopt_options(self) -> dict[str, object]:
         """The `ipopt.*` dictionary handed to `casadi.nlpsol`."""
@@ -67,7 +88,6 @@ class SolverOptions:
             # factorisation (docs/decisions.md, "MUMPS work space at 50 %").
             "mumps_mem_percent": 50,
         }
-        options.update(dict(self.extra))
         return options
 
     def fatrop_options(self) -> dict[str, object]:
@@ -100,3 +120,10 @@ class ProblemSetup:
     weights: CostWeights = field(default_factory=CostWeights)
     transcription: Transcription = field(default_factory=Transcription)
     solver: SolverOptions = field(default_factory=SolverOptions)
+
+    def validate(self) -> None:
+        """Raise TaskError for a bad weight, transcription setting or payload mass."""
+        self.weights.validate()
+        self.transcription.validate()
+        if not (np.isfinite(self.payload_mass) and self.payload_mass >= 0.0):
+            raise TaskError(f"ProblemSetup.payload_mass must be >= 0 kg, got {self.payload_mass}")

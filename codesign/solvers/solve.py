@@ -14,11 +14,9 @@ import math
 import time
 from collections.abc import Callable, Sequence
 
-import numpy as np
-
-from codesign.errors import EnvironmentProblem, TaskError
+from codesign.errors import EnvironmentProblem
 from codesign.model.actuation import ActuatorParameters
-from codesign.model.design import Design, DesignBounds, ParametricActuation
+from codesign.model.design import Design
 from codesign.model.ratings import DriveRatings
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec, validate_tasks
@@ -47,36 +45,38 @@ __all__ = [
     "ProblemSetup",
     "SolverOptions",
     "evaluate_baseline",
+    "fixed_design_trajectories",
     "optimise_trajectories",
     "prepare_tasks",
-    "solve_codesign",
+    "solve_monolithic",
     "solve_problem",
 ]
 
 
-def solve_codesign(
-    robot: RobotModel,
-    tasks: Sequence[TaskSpec],
-    actuation: ParametricActuation,
-    *,
+def solve_monolithic(
+    problem: CodesignProblem,
     initial_design: Design,
-    bounds: DesignBounds | None = None,
-    setup: ProblemSetup | None = None,
+    *,
     on_iteration: IterationCallback | None = None,
     cancel: CancelCheck | None = None,
     warm_start: SolveResult | None = None,
 ) -> SolveResult:
-    """Optimise one shared design and every task's trajectory together (paper eq. (6)).
+    """The monolithic method (`codesign.solvers.methods.Monolithic`): one shared design and
+    every task's trajectory in one NLP (paper eq. (6)); callers use `solve_problem`.
 
     With `codesign_solver = "fatrop"` (the default) a fatrop failure (not a cancel, not the
     iteration limit) is retried once with IPOPT on the sparse NLP, and the result says so in its
     warnings: fatrop lacks IPOPT's restoration heuristics, IPOPT is slower but more forgiving.
     An option the installed fatrop does not know is not retried: it raises EnvironmentProblem.
     """
-    setup = setup or ProblemSetup()
-    bounds = bounds or DesignBounds()
+    robot, setup, bounds, actuation = (
+        problem.robot,
+        problem.setup,
+        problem.bounds,
+        problem.actuation,
+    )
     bounds.validate(initial_design)
-    checked = prepare_tasks(robot, tasks, setup)
+    checked = prepare_tasks(robot, problem.tasks, setup)
     start = warm_start.design if warm_start and warm_start.design else initial_design
     guess_actuators = actuation.for_design(start)
     fatrop = None
@@ -117,19 +117,49 @@ def _refuse_unsupported_option(fatrop: SolveResult) -> None:
 
 
 def optimise_trajectories(
-    robot: RobotModel,
-    tasks: Sequence[TaskSpec],
+    problem: CodesignProblem,
     actuators: Sequence[ActuatorParameters],
     *,
+    tasks: Sequence[TaskSpec] | None = None,
     design: Design | None = None,
-    setup: ProblemSetup | None = None,
     on_iteration: IterationCallback | None = None,
     cancel: CancelCheck | None = None,
     warm_start: SolveResult | None = None,
     ratings: Sequence[DriveRatings] | None = None,
     on_progress: Callable[[int, int], None] | None = None,
 ) -> SolveResult:
-    """Optimise every task's trajectory for fixed actuators (Table I case 2, selection).
+    """Optimise the trajectory of each of the problem's tasks (or `tasks`) for fixed actuators
+    (Table I case 2, selection, held-out validation): `fixed_design_trajectories` on the
+    problem's robot and setup; `design` is what the result records as its design."""
+    return fixed_design_trajectories(
+        problem.robot,
+        problem.tasks if tasks is None else tasks,
+        actuators,
+        setup=problem.setup,
+        design=design,
+        on_iteration=on_iteration,
+        cancel=cancel,
+        warm_start=warm_start,
+        ratings=ratings,
+        on_progress=on_progress,
+    )
+
+
+def fixed_design_trajectories(
+    robot: RobotModel,
+    tasks: Sequence[TaskSpec],
+    actuators: Sequence[ActuatorParameters],
+    *,
+    setup: ProblemSetup,
+    design: Design | None = None,
+    on_iteration: IterationCallback | None = None,
+    cancel: CancelCheck | None = None,
+    warm_start: SolveResult | None = None,
+    ratings: Sequence[DriveRatings] | None = None,
+    on_progress: Callable[[int, int], None] | None = None,
+) -> SolveResult:
+    """`optimise_trajectories` unpacked, for work units that carry the robot, tasks and setup
+    but no problem (selection's re-optimisation of catalogue designs).
 
     With the design fixed the tasks do not interact, so by default each is solved as its own
     small NLP (`SolverOptions.decompose_tasks`): one barrier and line search per task instead
@@ -142,7 +172,6 @@ def optimise_trajectories(
     speed as constraints (`codesign.model.ratings`); without them only the actuation model's
     own limits apply.
     """
-    setup = setup or ProblemSetup()
     checked = prepare_tasks(robot, tasks, setup)
     actuators = without_gearhead_law(actuators)
     progress = on_progress or (lambda done, total: None)
@@ -183,7 +212,7 @@ def _fixed_design(
     cancel: CancelCheck | None,
 ) -> SolveResult:
     """One fixed-design NLP on `setup.solver.fixed_design_solver`; a fatrop failure (not a
-    cancel, not the iteration limit) is solved again on IPOPT, as in `solve_codesign`."""
+    cancel, not the iteration limit) is solved again on IPOPT, as in `solve_monolithic`."""
     fatrop = None
     if setup.solver.fixed_design_solver == "fatrop":
         chain = StageTrajectories(robot, tasks, setup, actuators, ratings)
@@ -228,20 +257,24 @@ def _task_slice(warm_start: SolveResult | None, index: int, count: int) -> Solve
     """The warm start of one task, as a one-task result."""
     if warm_start is None or len(warm_start.tasks) != count:
         return None
-    return dataclasses.replace(warm_start, tasks=(warm_start.tasks[index],), primal=None)
+    return dataclasses.replace(warm_start, tasks=(warm_start.tasks[index],))
 
 
 def evaluate_baseline(
-    robot: RobotModel,
-    tasks: Sequence[TaskSpec],
-    actuators: Sequence[ActuatorParameters],
+    problem: CodesignProblem,
     *,
     design: Design | None = None,
-    setup: ProblemSetup | None = None,
+    actuators: Sequence[ActuatorParameters] | None = None,
+    tasks: Sequence[TaskSpec] | None = None,
 ) -> SolveResult:
-    """Evaluate the trapezoidal initial trajectories without optimising (Table I case 1)."""
-    setup = setup or ProblemSetup()
-    checked = prepare_tasks(robot, tasks, setup)
+    """Evaluate the trapezoidal initial trajectories of the problem's tasks (or `tasks`)
+    without optimising (Table I case 1): with the problem's actuation at `design` (default its
+    initial design), or with `actuators` as given (the result's design is then `design`)."""
+    robot, setup = problem.robot, problem.setup
+    if actuators is None:
+        design = problem.initial_design if design is None else design
+        actuators = problem.actuation.for_design(design)
+    checked = prepare_tasks(robot, problem.tasks if tasks is None else tasks, setup)
     started = time.perf_counter()
     duration = setup.transcription.initial_duration
     solution = [(*initial_trajectory(robot, task, actuators, setup), duration) for task in checked]
@@ -264,10 +297,7 @@ def prepare_tasks(
 ) -> tuple[TaskSpec, ...]:
     """The tasks checked against the robot, with the setup's weights, transcription and
     payload validated: what every solve checks before it starts (TaskError if not)."""
-    setup.weights.validate()
-    setup.transcription.validate()
-    if not (np.isfinite(setup.payload_mass) and setup.payload_mass >= 0.0):
-        raise TaskError(f"robot.payload_mass must be >= 0 kg, got {setup.payload_mass}")
+    setup.validate()
     return validate_tasks(robot, tasks)
 
 

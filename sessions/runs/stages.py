@@ -9,6 +9,8 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable
 
+import numpy as np
+
 from codesign.errors import SelectionError, TooManyDesignsError
 from codesign.model.ratings import DriveRatings
 from codesign.ocp.results import SolveResult
@@ -27,6 +29,12 @@ from sessions.runs.inputs import (
     session_size,
     too_many_designs_reason,
 )
+from sessions.runs.report import (
+    codesign_row,
+    comparison_row,
+    selection_row,
+    simulation_row,
+)
 from sessions.runs.run_state import RunState
 from sessions.runs.stage_outcomes import (
     Stage,
@@ -34,14 +42,6 @@ from sessions.runs.stage_outcomes import (
     StagePhase,
     StageProgress,
     StageStatus,
-)
-from sessions.runs.stage_records import (
-    codesign_arrays,
-    codesign_summary,
-    comparison_summary,
-    multistart_rows,
-    selection_summary,
-    simulation_summary,
 )
 
 BOM_CANDIDATES = 3
@@ -77,9 +77,7 @@ def codesign_stage(run: RunState) -> StageOutcome:
     best = multi.best
     run.codesign = best
     run.multistart = multi.spread() if len(multi.results) > 1 else None
-    summary = codesign_summary(inputs, best)
-    if len(multi.results) > 1:
-        summary["multistart"] = multistart_rows(inputs, multi)
+    summary = codesign_row(inputs, best, run.multistart)
     iterations = sum(r.iterations for r in multi.results)
     if multi.screen_points:
         iterations += best.iterations
@@ -89,6 +87,18 @@ def codesign_stage(run: RunState) -> StageOutcome:
         summary=summary,
         arrays=codesign_arrays(best),
     )
+
+
+def codesign_arrays(result: SolveResult) -> dict[str, np.ndarray]:
+    """Trajectories of every task, stacked: keys q, v, a, tau_m, power, duration."""
+    return {
+        "q": np.stack([t.q for t in result.tasks]),
+        "v": np.stack([t.v for t in result.tasks]),
+        "a": np.stack([t.a for t in result.tasks]),
+        "tau_m": np.stack([t.tau_m for t in result.tasks]),
+        "power": np.stack([t.power for t in result.tasks]),
+        "duration": np.array([t.duration for t in result.tasks]),
+    }
 
 
 def _prepare_codesign(run: RunState) -> None:
@@ -140,7 +150,7 @@ def compare_stage(run: RunState) -> StageOutcome:
     return StageOutcome(
         StageStatus.FINISHED if complete else StageStatus.CANCELLED,
         iterations=sum(case.iterations for case in comparison.cases),
-        summary=comparison_summary(comparison, run.inputs.robot.joint_names),
+        summary=comparison_row(comparison, run.inputs.robot.joint_names),
     )
 
 
@@ -166,7 +176,7 @@ def select_stage(run: RunState) -> StageOutcome:
     return StageOutcome(
         status,
         iterations=sum(c.result.iterations for c in selection.candidates if c.result is not None),
-        summary=selection_summary(selection, run.inputs.robot.joint_names),
+        summary=selection_row(selection, run.inputs.robot.joint_names),
     )
 
 
@@ -176,12 +186,10 @@ def _select(run: RunState, codesign: SolveResult) -> SelectionResult:
 
     inputs = run.inputs
     return select_components(
-        inputs.robot,
-        inputs.tasks,
+        inputs.problem,
         codesign,
         inputs.catalogue,
         inputs.friction,
-        setup=inputs.setup,
         settings=selection_settings(inputs.spec, workers=run.workers),
         pool=run.pool,
         on_progress=progressed,
@@ -205,13 +213,9 @@ def simulate_stage(run: RunState) -> StageOutcome:
     if run.cancelled():
         return StageOutcome(StageStatus.CANCELLED, iterations, {"checks": []})
     reports = simulate_results(
-        inputs.robot,
+        inputs.problem,
         [result for _, result in sources],
-        inputs.tasks,
-        payload_mass=inputs.setup.payload_mass,
-        weights=inputs.setup.weights,
         settings=inputs.simulation,
-        friction_smoothing=inputs.setup.transcription.friction_smoothing,
         pool=run.pool,
         cancel=run.cancelled,
     )
@@ -220,7 +224,7 @@ def simulate_stage(run: RunState) -> StageOutcome:
         if report is None:
             return StageOutcome(StageStatus.CANCELLED, iterations, {"checks": checks})
         points = result.tasks[0].timepts.size
-        checks.append({"simulated": label, **simulation_summary(report, points=points)})
+        checks.append({"simulated": label, **simulation_row(report, points=points)})
         run.simulations.append((label, report))
     headline = 1 if len(sources) > 1 else 0
     run.simulation = run.simulations[headline][1]

@@ -19,13 +19,10 @@ from catalogues.loading import load_catalogue
 from codesign.model.actuation import discrete_actuator
 from codesign.model.design import Design, ParametricActuation
 from codesign.model.tasks import random_tasks
+from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.transcription import Transcription
-from codesign.solvers.solve import (
-    ProblemSetup,
-    optimise_trajectories,
-    solve_codesign,
-    solve_problem,
-)
+from codesign.solvers.solve import ProblemSetup, optimise_trajectories, solve_problem
+from tests.helpers import fixed_design_problem
 
 RESIDUAL_TOLERANCE = 1e-5  # N·m, as in test_problem
 
@@ -51,12 +48,14 @@ def test_both_transcriptions_find_the_same_design(arm3, actuation, small) -> Non
     results = {}
     for solver in ("fatrop", "ipopt"):
         options = dataclasses.replace(setup.solver, codesign_solver=solver)
-        results[solver] = solve_codesign(
-            arm3,
-            tasks,
-            actuation,
-            initial_design=Design.uniform(3, 0.8, 15.0),
-            setup=dataclasses.replace(setup, solver=options),
+        results[solver] = solve_problem(
+            CodesignProblem(
+                arm3,
+                tuple(tasks),
+                actuation,
+                Design.uniform(3, 0.8, 15.0),
+                setup=dataclasses.replace(setup, solver=options),
+            )
         )
     fatrop, ipopt = results["fatrop"], results["ipopt"]
     assert fatrop.converged and ipopt.converged
@@ -76,8 +75,8 @@ def test_fixed_catalogue_parts_carry_the_gear_loss(arm3, friction, small) -> Non
     motor, gearhead = catalogue.motor("500267"), catalogue.gearhead("223084")
     lossy = [discrete_actuator(motor, gearhead, friction) for _ in range(3)]
     plain = [discrete_actuator(motor, gearhead) for _ in range(3)]
-    lossy_result = optimise_trajectories(arm3, tasks, lossy, setup=setup)
-    plain_result = optimise_trajectories(arm3, tasks, plain, setup=setup)
+    lossy_result = optimise_trajectories(fixed_design_problem(arm3, tasks, setup), lossy)
+    plain_result = optimise_trajectories(fixed_design_problem(arm3, tasks, setup), plain)
     assert lossy_result.converged and plain_result.converged
     # Pinocchio's torques with the loss agree with the solution: the graph had the loss.
     assert lossy_result.max_dynamics_residual < RESIDUAL_TOLERANCE

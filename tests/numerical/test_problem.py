@@ -16,16 +16,18 @@ from catalogues.loading import load_catalogue
 from codesign.errors import TaskError
 from codesign.model.design import Design, DesignBounds, ParametricActuation
 from codesign.model.tasks import random_tasks
-from codesign.ocp.evaluation import CostWeights
+from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveStatus
+from codesign.ocp.setup import CostWeights
 from codesign.ocp.transcription import Transcription
 from codesign.solvers.solve import (
     ProblemSetup,
     SolverOptions,
     evaluate_baseline,
     optimise_trajectories,
-    solve_codesign,
+    solve_problem,
 )
+from tests.helpers import fixed_design_problem
 
 # N·m: IPOPT tol 1e-6 holds on rows scaled by the peak joint torque (a few N·m)
 RESIDUAL_TOLERANCE = 1e-5
@@ -50,15 +52,15 @@ def baseline_to(arm3, actuation, small):
     tasks, setup = small
     design = Design.uniform(3, 0.8, 15.0)
     return optimise_trajectories(
-        arm3, tasks, actuation.for_design(design), design=design, setup=setup
+        fixed_design_problem(arm3, tasks, setup), actuation.for_design(design), design=design
     )
 
 
 @pytest.fixture(scope="module")
 def codesign(arm3, actuation, small):
     tasks, setup = small
-    return solve_codesign(
-        arm3, tasks, actuation, initial_design=Design.uniform(3, 0.8, 15.0), setup=setup
+    return solve_problem(
+        CodesignProblem(arm3, tuple(tasks), actuation, Design.uniform(3, 0.8, 15.0), setup=setup)
     )
 
 
@@ -112,12 +114,10 @@ def test_lifted_and_plain_layouts_share_their_optima(arm3, actuation, small) -> 
     def solve(lifted: bool, warm_start=None):
         options = dataclasses.replace(setup.solver, lift_shared=lifted)
         return optimise_trajectories(
-            arm3,
-            tasks,
+            fixed_design_problem(arm3, tasks, dataclasses.replace(setup, solver=options)),
             actuators,
             design=design,
             warm_start=warm_start,
-            setup=dataclasses.replace(setup, solver=options),
         )
 
     lifted = solve(True)
@@ -137,12 +137,10 @@ def test_task_by_task_and_monolithic_trajectory_optimisation_agree(
     design = Design.uniform(3, 0.8, 15.0)
     options = dataclasses.replace(setup.solver, decompose_tasks=False)
     monolithic = optimise_trajectories(
-        arm3,
-        tasks,
+        fixed_design_problem(arm3, tasks, dataclasses.replace(setup, solver=options)),
         actuation.for_design(design),
         design=design,
         warm_start=baseline_to,
-        setup=dataclasses.replace(setup, solver=options),
     )
     assert monolithic.converged
     assert monolithic.total_cost == pytest.approx(baseline_to.total_cost, rel=1e-5)
@@ -152,7 +150,9 @@ def test_task_by_task_and_monolithic_trajectory_optimisation_agree(
 def test_baseline_evaluation_costs_energy_plus_duration(arm3, actuation, small) -> None:
     tasks, setup = small
     design = Design.uniform(3, 0.8, 15.0)
-    result = evaluate_baseline(arm3, tasks, actuation.for_design(design), setup=setup)
+    result = evaluate_baseline(
+        fixed_design_problem(arm3, tasks, setup), actuators=actuation.for_design(design)
+    )
     assert result.status is SolveStatus.EVALUATED
     assert result.max_dynamics_residual < 1e-9  # torques are the exact inverse dynamics
     for task in result.tasks:
@@ -163,12 +163,8 @@ def test_baseline_evaluation_costs_energy_plus_duration(arm3, actuation, small) 
 def test_iterations_are_reported_and_a_solve_can_be_cancelled(arm3, actuation, small) -> None:
     tasks, setup = small
     seen = []
-    result = solve_codesign(
-        arm3,
-        tasks,
-        actuation,
-        initial_design=Design.uniform(3, 0.8, 15.0),
-        setup=setup,
+    result = solve_problem(
+        CodesignProblem(arm3, tuple(tasks), actuation, Design.uniform(3, 0.8, 15.0), setup=setup),
         on_iteration=seen.append,
         cancel=lambda: len(seen) >= 5,
     )
@@ -181,8 +177,8 @@ def test_iterations_are_reported_and_a_solve_can_be_cancelled(arm3, actuation, s
 def test_iteration_limit_is_a_status_not_an_exception(arm3, actuation, small) -> None:
     tasks, setup = small
     short = dataclasses.replace(setup, solver=SolverOptions(max_iter=3))
-    result = solve_codesign(
-        arm3, tasks, actuation, initial_design=Design.uniform(3, 0.8, 15.0), setup=short
+    result = solve_problem(
+        CodesignProblem(arm3, tuple(tasks), actuation, Design.uniform(3, 0.8, 15.0), setup=short)
     )
     assert result.status is SolveStatus.MAX_ITER
     assert result.iterations == 3
@@ -205,19 +201,23 @@ def test_iteration_limit_is_a_status_not_an_exception(arm3, actuation, small) ->
 def test_bad_settings_fail_before_any_solve(arm3, actuation, small, setup, message) -> None:
     tasks, _ = small
     with pytest.raises(TaskError, match=message):
-        solve_codesign(
-            arm3, tasks, actuation, initial_design=Design.uniform(3, 0.8, 15.0), setup=setup
+        solve_problem(
+            CodesignProblem(
+                arm3, tuple(tasks), actuation, Design.uniform(3, 0.8, 15.0), setup=setup
+            )
         )
 
 
 def test_inverted_design_bounds_are_refused(arm3, actuation, small) -> None:
     tasks, setup = small
     with pytest.raises(TaskError, match="motor_mass_bounds"):
-        solve_codesign(
-            arm3,
-            tasks,
-            actuation,
-            initial_design=Design.uniform(3, 0.8, 15.0),
-            bounds=DesignBounds(motor_mass=(1.0, 0.2)),
-            setup=setup,
+        solve_problem(
+            CodesignProblem(
+                arm3,
+                tuple(tasks),
+                actuation,
+                Design.uniform(3, 0.8, 15.0),
+                bounds=DesignBounds(motor_mass=(1.0, 0.2)),
+                setup=setup,
+            )
         )

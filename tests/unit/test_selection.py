@@ -15,6 +15,7 @@ from codesign.errors import SelectionError, TooManyDesignsError
 from codesign.model.design import Design, ParametricActuation
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec, random_tasks
+from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult, SolveStatus, TaskTrajectory
 from codesign.ocp.transcription import Transcription
 from codesign.selection.feasibility import pair_rejections
@@ -33,7 +34,8 @@ from codesign.selection.ranking import (
     _rank,
     select_components,
 )
-from codesign.solvers.solve import ProblemSetup, solve_codesign
+from codesign.solvers.solve import ProblemSetup, solve_problem
+from tests.helpers import fixed_design_problem
 
 SETUP = ProblemSetup(transcription=Transcription(points=12))
 
@@ -52,8 +54,8 @@ def tiny(
         fit_motors(catalogue), friction, nominal_gearhead_mass(catalogue)
     )
     tasks = random_tasks(arm3, 2, seed=1)
-    result = solve_codesign(
-        arm3, tasks, actuation, initial_design=Design.uniform(3, 0.8, 15), setup=SETUP
+    result = solve_problem(
+        CodesignProblem(arm3, tuple(tasks), actuation, Design.uniform(3, 0.8, 15), setup=SETUP)
     )
     assert result.status.usable
     return tasks, result
@@ -70,12 +72,10 @@ def selected(
     tasks, codesign = tiny
     return {
         workers: select_components(
-            arm3,
-            tasks,
+            fixed_design_problem(arm3, tasks, SETUP),
             codesign,
             catalogue,
             friction,
-            setup=SETUP,
             settings=SelectionSettings(neighbours=1, workers=workers),
         )
         for workers in (1, 2)
@@ -258,7 +258,11 @@ def test_combination_cap_suggests_fewer_neighbours(
     settings = SelectionSettings(neighbours=2, max_designs=3, workers=1)
     with pytest.raises(TooManyDesignsError, match="exceed the limit of 3") as raised:
         select_components(
-            arm3, tasks, codesign, catalogue, friction, setup=SETUP, settings=settings
+            fixed_design_problem(arm3, tasks, SETUP),
+            codesign,
+            catalogue,
+            friction,
+            settings=settings,
         )
     assert "lower its neighbours (now 2 on each side" in raised.value.hint
     assert raised.value.limit == 3 and raised.value.count > 3
@@ -274,7 +278,7 @@ def test_selection_needs_a_continuous_design(
     tasks, codesign = tiny
     fixed = dataclasses.replace(codesign, design=None)
     with pytest.raises(SelectionError, match="no continuous design"):
-        select_components(arm3, tasks, fixed, catalogue, friction, setup=SETUP)
+        select_components(fixed_design_problem(arm3, tasks, SETUP), fixed, catalogue, friction)
 
 
 def test_cancel_before_any_solve(
@@ -286,10 +290,14 @@ def test_cancel_before_any_solve(
     tasks, codesign = tiny
     progress: list[tuple[int, int]] = []
     result = select_components(
-        arm3, tasks, codesign, catalogue, friction, setup=SETUP,
-        settings=SelectionSettings(workers=1), on_progress=lambda *p: progress.append(p),
+        fixed_design_problem(arm3, tasks, SETUP),
+        codesign,
+        catalogue,
+        friction,
+        settings=SelectionSettings(workers=1),
+        on_progress=lambda *p: progress.append(p),
         cancel=lambda: True,
-    )  # fmt: skip
+    )
     assert result.cancelled and result.candidates == () and result.winner is None
     assert progress[0][0] == 0 and progress[0][1] == math.prod(map(len, result.options_per_joint))
 
@@ -368,10 +376,14 @@ def test_cancel_stops_the_pool(
     tasks, codesign = tiny
     progress: list[int] = []
     result = select_components(
-        arm3, tasks, codesign, catalogue, friction, setup=SETUP,
-        settings=SelectionSettings(workers=2), on_progress=lambda done, _: progress.append(done),
+        fixed_design_problem(arm3, tasks, SETUP),
+        codesign,
+        catalogue,
+        friction,
+        settings=SelectionSettings(workers=2),
+        on_progress=lambda done, _: progress.append(done),
         cancel=lambda: len(progress) > 1,
-    )  # fmt: skip
+    )
     designs = math.prod(map(len, result.options_per_joint))
     assert result.cancelled
     assert 1 <= len(result.candidates) + len(result.failed) < designs

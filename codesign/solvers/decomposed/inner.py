@@ -40,7 +40,7 @@ class TaskOutcome:
     value: TaskValue | None
     """V_i and its derivatives; None when the inner solve is not usable."""
     result: SolveResult | None = None
-    """The one-task trajectory optimisation (no iteration log, no primal); None in the light
+    """The one-task trajectory optimisation (no iteration log); None in the light
     outcomes a Dask actor returns per outer iteration (it keeps the results itself)."""
 
     @property
@@ -111,7 +111,7 @@ class TaskShare:
             result = nlp.solve(actuators, design, warm, budget.count, budget.stop)
         if budget.spent and result.status is SolveStatus.CANCELLED:
             result = dataclasses.replace(result, status=SolveStatus.MAX_ITER)
-        result = dataclasses.replace(result, iteration_log=(), primal=None)
+        result = dataclasses.replace(result, iteration_log=())
         value = None
         if result.status.usable and result.status is not SolveStatus.EVALUATED:
             sensitivity = self._sensitivity(index, design)
