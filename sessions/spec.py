@@ -232,7 +232,7 @@ class SolverSpec:
     """Seed of the random starting designs."""
     codesign_solver: str = "fatrop"
     """"fatrop" (the co-design as a stage chain) or "ipopt" (one sparse NLP with MUMPS)."""
-    codesign_method: str = "monolithic"
+    codesign_method: str = "auto"
     """"monolithic" (all tasks in one NLP on `codesign_solver`), "decomposed" (a trust-region
     step on the design over per-task fatrop solves, spread over the run's workers) or "auto"
     (the engine's rule, `codesign.solvers.methods.AUTO_RULE`)."""

@@ -62,7 +62,7 @@ class SolverOptions:
     codesign_solver: str = "fatrop"
     """Solver of the co-design NLP: "fatrop" (the stage chain, `codesign.solvers.fatrop.builder`)
     or "ipopt" (one sparse NLP, `codesign.solvers.ipopt.builder`)."""
-    codesign_method: str = "monolithic"
+    codesign_method: str = "auto"
     """How the co-design is solved (`codesign.solvers.methods`): "monolithic" (one NLP over all
     tasks on `codesign_solver`), "decomposed" (a trust-region step on the design over per-task
     solves, in parallel) or "auto" (`codesign.solvers.methods.AUTO_RULE`)."""

@@ -143,8 +143,22 @@ class Decomposed:
 CodesignMethod = Monolithic | Decomposed
 
 AUTO_DECOMPOSED_TASKS = 10
-"""`AUTO_RULE`: from this many tasks on, the decomposed method."""
-AUTO_RULE = f"decomposed from {AUTO_DECOMPOSED_TASKS} tasks on, monolithic below"
+"""`AUTO_RULE`: from this many tasks on, the decomposed method (the measured crossover on arm3
+lies between 5 and 20 tasks: docs/decomposed.md, "The auto rule")."""
+AUTO_DECOMPOSED_JOINTS = 6
+"""`AUTO_RULE`: on robots with this many joints or more, the decomposed method from 2 tasks on
+(the monolithic chain's stages grow with the joints and its design copies with them)."""
+AUTO_RULE = (
+    f"decomposed from {AUTO_DECOMPOSED_TASKS} tasks on, or from 2 tasks on for robots of "
+    f"{AUTO_DECOMPOSED_JOINTS} or more joints; monolithic otherwise"
+)
+
+
+def auto_method(tasks: int, joints: int) -> str:
+    """The method "auto" picks for `tasks` tasks on a robot of `joints` joints (`AUTO_RULE`)."""
+    if tasks >= AUTO_DECOMPOSED_TASKS or (tasks >= 2 and joints >= AUTO_DECOMPOSED_JOINTS):
+        return "decomposed"
+    return "monolithic"
 
 
 def codesign_method(problem: CodesignProblem) -> CodesignMethod:
@@ -157,7 +171,7 @@ def codesign_method(problem: CodesignProblem) -> CodesignMethod:
             hint="choose one of " + ", ".join(METHOD_NAMES),
         )
     if name == "auto":
-        name = "decomposed" if len(problem.tasks) >= AUTO_DECOMPOSED_TASKS else "monolithic"
+        name = auto_method(len(problem.tasks), problem.robot.nv)
     if name == "decomposed" and options.codesign_solver == "fatrop":
         return Decomposed()
     return Monolithic(options.codesign_solver)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -20,9 +21,16 @@ from tests.tui.fake_runner import RecordedRun
 QUICK = DEFAULTS_DIR / "quick.toml"
 
 
-def write_session(folder: Path, name: str, *, tasks: int, points: int | None = None) -> Path:
-    """The bundled quick session with `tasks` tasks (and `points` points), saved in `folder`."""
+def write_session(
+    folder: Path, name: str, *, tasks: int, points: int | None = None, method: str | None = None
+) -> Path:
+    """The bundled quick session with `tasks` tasks (and `points` points, and the co-design
+    `method`), saved in `folder`."""
     spec = with_overrides(load_session(QUICK), tasks=tasks, points=points)
+    if method is not None:
+        spec = dataclasses.replace(
+            spec, solver=dataclasses.replace(spec.solver, codesign_method=method)
+        )
     path = folder / f"{name}.toml"
     save_session(spec, path)
     return path

@@ -24,9 +24,9 @@ CANCEL_WITHIN_S = 2.0
 
 @pytest.fixture
 def big_session(tmp_path: Path) -> Path:
-    """20 tasks x 35 points: building its fatrop solver takes seconds (about 4 s on 2 busy
-    cores), in one native call that cannot look at a cancel."""
-    return write_session(tmp_path, "big", tasks=20, points=35)
+    """20 tasks x 35 points on the monolithic chain: building its fatrop solver takes seconds
+    (about 4 s on 2 busy cores), in one native call that cannot look at a cancel."""
+    return write_session(tmp_path, "big", tasks=20, points=35, method="monolithic")
 
 
 def _phases(messages: list[Message]) -> list[str]:
