@@ -20,10 +20,10 @@ from sessions.runs.inputs import problem_inputs
         (9, 3, "monolithic"),
         (10, 3, "decomposed"),
         (200, 3, "decomposed"),
-        (1, 6, "monolithic"),
-        (2, 6, "decomposed"),
-        (2, 5, "monolithic"),
-        (3, 7, "decomposed"),
+        (10, 5, "decomposed"),
+        (2, 6, "monolithic"),
+        (50, 6, "monolithic"),
+        (50, 7, "monolithic"),
     ],
 )
 def test_auto_picks_by_tasks_and_joints(tasks: int, joints: int, method: str) -> None:
