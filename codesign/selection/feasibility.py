@@ -35,6 +35,7 @@ from codesign.selection.margins import (
     PairMargins,
     pair_margins,
 )
+from codesign.selection.static_load import pair_static_torque
 
 ACTIVE_TOLERANCE = 1e-3
 """Relative distance to a limit within which a node counts as on the limit."""
@@ -74,6 +75,28 @@ def pair_rejections(
     """
     margins = pair_margins(loads, motor, gearhead, ambient=ambient)
     return rejections_of(margins, loads, motor, gearhead, tolerance=tolerance)
+
+
+def screen_pair(
+    loads: JointLoads,
+    motor: MotorRecord,
+    gearhead: GearheadRecord,
+    *,
+    tolerance: float,
+    ambient: float = DEFAULT_AMBIENT_TEMPERATURE,
+) -> tuple[tuple[Rejection, ...], PairMargins]:
+    """Why selection drops the pair before any solve (empty: keep it), and its margins.
+
+    A limit the co-design's motion exceeds by at most `tolerance` is kept: the re-optimisation
+    holds the pair's ratings as constraints and the motion adapts. A pair that cannot hold the
+    static load (`Check.STATIC_LOAD`) is dropped whatever the tolerance, with every limit it
+    exceeds, since no motion avoids holding the arm.
+    """
+    margins = pair_margins(loads, motor, gearhead, ambient=ambient)
+    static = margins.margin(Check.STATIC_LOAD)
+    if static is not None and static.exceeded():
+        tolerance = 0.0
+    return rejections_of(margins, loads, motor, gearhead, tolerance=tolerance), margins
 
 
 def rejections_of(
@@ -137,6 +160,11 @@ def _reason(
             f"torque of {motor.label} ({limit:.3g} N·m)"
         ),
         Check.WINDING_TEMPERATURE: lambda: _temperature_reason(margin, margins, motor, at),
+        Check.STATIC_LOAD: lambda: (
+            f"gravity torque {value:.3g} N·m at {loads.static_at} (payload and the lightest "
+            f"actuators) exceeds the {limit:.3g} N·m {motor.label} with {gearhead.label} holds "
+            f"at standstill ({pair_static_torque(motor, gearhead)[1]}): no motion can avoid it"
+        ),
     }[margin.check]()
     return f"{joint}: {text}"
 

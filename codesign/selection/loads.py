@@ -33,6 +33,11 @@ class JointLoads:
     interval_durations: npt.NDArray[np.float64] | None = None
     """How long each node's torque is held, s, shape (K,): the tasks one after the other make
     the duty cycle of the thermal check (`codesign.selection.margins`). None: not known."""
+    static_torque: float = 0.0
+    """Gravity torque the joint must hold at the worst task configuration, N·m
+    (`codesign.selection.static_load`); 0: not checked."""
+    static_at: str = ""
+    """Where `static_torque` occurs, e.g. ``"task 3 start"``."""
 
     @property
     def peak_torque(self) -> float:

@@ -26,6 +26,7 @@ from codesign.model.actuation import (
 from codesign.model.thermal import DutyCycle, ThermalNetwork, WindingTemperature
 from codesign.model.thermal import winding_temperature as network_temperature
 from codesign.selection.loads import JointLoads
+from codesign.selection.static_load import pair_static_torque
 
 DEFAULT_AMBIENT_TEMPERATURE = 25.0
 """degC, maxon's rating ambient."""
@@ -42,6 +43,7 @@ class Check(Enum):
     MOTOR_POWER = "motor power"
     MOTOR_VOLTAGE = "motor voltage"
     WINDING_TEMPERATURE = "winding temperature"
+    STATIC_LOAD = "static load"
 
     @property
     def unit(self) -> str:
@@ -58,6 +60,7 @@ _UNITS = {
     Check.MOTOR_POWER: "W",
     Check.MOTOR_VOLTAGE: "N·m",
     Check.WINDING_TEMPERATURE: "°C",
+    Check.STATIC_LOAD: "N·m",
 }
 
 
@@ -189,6 +192,9 @@ def pair_margins(
             reference=ambient,
         ),
     ]
+    if loads.static_torque > 0.0:  # measured (`codesign.selection.static_load`)
+        static = pair_static_torque(motor, gearhead)[0]
+        margins.append(CheckMargin(Check.STATIC_LOAD, loads.static_torque, static))
     return PairMargins(
         loads.joint, motor.part_number, gearhead.part_number, tuple(margins), temperature
     )

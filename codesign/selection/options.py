@@ -3,7 +3,8 @@
 Component selection (paper Sec. III-C) looks at the catalogue parts nearest to the optimal motor
 mass and gear ratio of each joint: motors at the k masses just below and above the optimum, each
 with its k compatible gearheads just below and above the optimal ratio. Pairs the co-design
-trajectories overload are dropped (`codesign.selection.feasibility.pair_rejections`).
+trajectories overload by more than the margin, or that cannot hold the static load, are dropped
+(`codesign.selection.feasibility`).
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from catalogues.friction import FrictionModel
 from catalogues.records import Catalogue, GearheadRecord, MotorRecord
 from codesign.errors import CatalogueError
 from codesign.model.actuation import ActuatorParameters, discrete_actuator
-from codesign.selection.feasibility import Rejection, pair_rejections
+from codesign.selection.feasibility import Rejection, screen_pair
 from codesign.selection.loads import JointLoads
 from codesign.selection.margins import DEFAULT_AMBIENT_TEMPERATURE
 
@@ -206,7 +207,7 @@ def _pair_option(
 ) -> tuple[tuple[JointParts, ActuatorParameters] | None, tuple[Rejection, ...]]:
     """The pair as an option, or the reasons it is not one."""
     tolerance, ambient = allowance
-    dropped = pair_rejections(loads, motor, gearhead, tolerance=tolerance, ambient=ambient)
+    dropped, _ = screen_pair(loads, motor, gearhead, tolerance=tolerance, ambient=ambient)
     if dropped:
         return None, dropped
     try:
@@ -215,3 +216,37 @@ def _pair_option(
         reason = f"{loads.joint_name}: {error.message}"
         return None, (Rejection(loads.joint, motor.part_number, gearhead.part_number, reason),)
     return (JointParts(loads.joint, motor, gearhead), actuator), ()
+
+
+def lightest_masses(
+    targets: Sequence[float],
+    motors: Sequence[MotorRecord],
+    catalogue: Catalogue,
+    *,
+    count: int,
+    pairings: Mapping[str, Sequence[str]],
+) -> list[float]:
+    """Per joint, the lightest motor + gearhead mass among the pairs selection tries there, kg.
+
+    Args:
+        targets: The co-design's optimal motor mass per joint, kg.
+        motors: The motors selection draws from.
+        catalogue: For the compatible gearheads.
+        count: Neighbours per side.
+        pairings: Extra motor family -> gearhead families.
+    """
+    masses = []
+    for target in targets:
+        levels = mass_levels(motors, target, count)
+        lightest = levels[0] if levels else []
+        masses.append(
+            min(
+                (
+                    motor.mass + min((g.mass for g in compatible), default=0.0)
+                    for motor in lightest
+                    for compatible in [compatible_gearheads(catalogue, motor, pairings)]
+                ),
+                default=0.0,
+            )
+        )
+    return masses

@@ -28,9 +28,6 @@ import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-import numpy as np
-import numpy.typing as npt
-
 from catalogues.families import line_of
 from catalogues.fits import MotorFits
 from catalogues.records import Catalogue, GearheadRecord, MotorRecord
@@ -40,6 +37,7 @@ from codesign.model.tasks import TaskSpec
 from codesign.ocp.results import SolveResult
 from codesign.selection.loads import trajectory_loads
 from codesign.selection.options import compatible_gearheads
+from codesign.selection.static_load import gravity_needs, pair_static_torque
 
 REACH_TOLERANCE = 1e-9
 """Relative margin below which a need counts as met (rounding only)."""
@@ -187,22 +185,6 @@ class ReachCheck:
         )
 
 
-def pair_static_torque(motor: MotorRecord, gearhead: GearheadRecord) -> tuple[float, str]:
-    """(joint torque in N m the pair holds at standstill, the limit that sets it)."""
-    n = gearhead.ratio
-    limits = {
-        "gearhead rating": gearhead.intermittent_torque,
-        "peak torque": n * PEAK_TORQUE_FACTOR * motor.nominal_torque,
-        "power": n * motor.motor_constant * math.sqrt(motor.nominal_power),
-        "voltage": n * motor.stall_torque,
-    }
-    finite = {name: value for name, value in limits.items() if math.isfinite(value)}
-    if not finite:
-        return 0.0, ""
-    name = min(finite, key=lambda key: finite[key])
-    return float(finite[name]), name
-
-
 def strongest_pair(
     catalogue: Catalogue, motors: Sequence[MotorRecord], pairings: Mapping[str, Sequence[str]]
 ) -> StrongestPair | None:
@@ -225,32 +207,6 @@ def model_static_torque(fits: MotorFits, motor_mass: float, gear_ratio: float) -
         float(fits.stall_torque(motor_mass)),
     )
     return max(per_motor, 0.0) * gear_ratio
-
-
-def gravity_needs(
-    robot: RobotModel,
-    tasks: Sequence[TaskSpec],
-    actuator_masses: Sequence[float],
-    payload_mass: float,
-) -> tuple[npt.NDArray[np.float64], tuple[str, ...]]:
-    """Largest |gravity torque| per joint over the tasks' start and end configurations.
-
-    Returns:
-        (need in N m, shape (nv,); where each occurs, e.g. "task 3 start").
-    """
-    labels, configurations = [], []
-    for index, task in enumerate(tasks):
-        name = task.name or f"task {index + 1}"
-        for label, q in (("start", task.start), ("end", task.end_guess)):
-            if q is not None:
-                labels.append(f"{name} {label}")
-                configurations.append(np.asarray(q, dtype=float))
-    if not configurations:
-        return np.zeros(robot.nv), ("",) * robot.nv
-    torques = np.abs(robot.gravity_torques(configurations, actuator_masses, payload_mass))
-    worst = np.argmax(torques, axis=0)
-    need = torques[worst, np.arange(robot.nv)]
-    return need, tuple(labels[k] for k in worst)
 
 
 def check_reach(

@@ -12,7 +12,8 @@ import pytest
 from catalogues.friction import PAPER_PAIRINGS
 from catalogues.records import Catalogue
 from codesign.errors import OutOfReachError
-from codesign.selection.reach import pair_static_torque, strongest_pair
+from codesign.selection.reach import strongest_pair
+from codesign.selection.static_load import pair_static_torque
 from sessions.runs.inputs import problem_inputs
 from sessions.runs.reach_check import refuse_out_of_reach, session_reach
 from sessions.toml_io import default_session, load_session
