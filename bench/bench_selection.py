@@ -37,6 +37,11 @@ def parse_args() -> argparse.Namespace:
     parser.add_argument("--repeats", type=int, default=3, help="timed selection runs")
     parser.add_argument("--neighbours", type=int, default=1, help="k per side")
     parser.add_argument("--workers", type=int, default=None, help="solver processes")
+    parser.add_argument(
+        "--estimate-error", type=float, default=None,
+        help="stopping rule's bound (1: re-optimise every design, to measure the estimate)",
+    )  # fmt: skip
+    parser.add_argument("--families", default=None, help="motor families, comma-separated")
     return parser.parse_args()
 
 
@@ -44,6 +49,21 @@ def report(selection: SelectionResult, joint_names: tuple[str, ...]) -> None:
     """Print counts, the winner and the runners-up."""
     options = [len(found) for found in selection.options_per_joint]
     print(f"options per joint: {options}; rejected pairs/motors: {len(selection.rejections)}")
+    print(f"designs estimated: {selection.estimated}; search: {selection.search_stop}")
+    rated = selection.reoptimised_under_ratings
+    print(f"pairs re-optimised under their ratings: {len(rated)}")
+    for pair in rated[:8]:
+        print(f"  {pair.describe()}")
+    gaps = [
+        (c.estimate.cost - c.total_cost) / c.estimate.cost
+        for c in selection.candidates
+        if c.estimate is not None
+    ]
+    if gaps:
+        print(
+            f"estimate - exact, share of the estimate: max {max(gaps):.4f}, min {min(gaps):.4f} "
+            f"over {len(gaps)} ranked designs"
+        )
     print(
         f"designs solved: {len(selection.candidates) + len(selection.failed)} "
         f"(usable {len(selection.candidates)}, failed {len(selection.failed)})"
@@ -64,6 +84,12 @@ def report(selection: SelectionResult, joint_names: tuple[str, ...]) -> None:
             f"{candidate.mean_energy:.3g} J, duration {candidate.mean_duration:.3g} s, "
             f"mass {candidate.total_mass:.3f} kg | {parts}"
         )
+        if candidate.estimate is not None:
+            energy, duration = candidate.cost_of_ratings
+            print(
+                f"      estimate {candidate.estimate.cost:.4g}; vs the co-design's motion: "
+                f"{energy:+.3g} J, {duration:+.3g} s"
+            )
         for line in [a.describe() for a in candidate.active_constraints]:
             print(f"      {line}")
         for line in candidate.limit_violations:
@@ -93,7 +119,11 @@ def main() -> None:
     assert codesign.design is not None
     print(f"  motor mass {codesign.design.motor_mass.round(3)} kg")
     print(f"  gear ratio {codesign.design.gear_ratio.round(2)}")
-    settings = SelectionSettings(neighbours=args.neighbours, workers=args.workers)
+    extra = {} if args.estimate_error is None else {"estimate_error": args.estimate_error}
+    families = tuple(args.families.split(",")) if args.families else None
+    settings = SelectionSettings(
+        neighbours=args.neighbours, workers=args.workers, motor_families=families, **extra
+    )
     times, selection = [], None
     for _ in range(args.repeats):
         selection = select_components(

@@ -266,7 +266,10 @@ def _selection(table: Table, base_dir: Path) -> SelectionSpec:
             )
     value = ambient if ambient is ABSENT else float(ambient)
     limit = table.integer("max_designs", low=1)
-    spec = SelectionSpec(**_given(ambient_temperature=value, max_designs=limit))
+    estimated = table.integer("max_estimated", low=1)
+    spec = SelectionSpec(
+        **_given(ambient_temperature=value, max_designs=limit, max_estimated=estimated)
+    )
     table.close()
     return spec
 

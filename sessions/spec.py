@@ -211,7 +211,11 @@ class SelectionSpec:
     ambient_temperature: float = 25.0
     """Ambient temperature of the thermal check, degC (maxon rates its motors at 25 degC)."""
     max_designs: int = 256
-    """Most catalogue designs selection re-optimises; with more it does not run (`not_run`)."""
+    """Most catalogue designs selection re-optimises, best estimate first; the search usually
+    stops before, once no estimate left can beat the best cost, and says when this ended it."""
+    max_estimated: int = 65_536
+    """Most catalogue designs selection estimates (every combination of the options per
+    joint); with more it does not run (`not_run`)."""
 
 
 @dataclass(frozen=True, slots=True)

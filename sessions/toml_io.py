@@ -259,6 +259,7 @@ def _lines(spec: SessionSpec, base_dir: Path | None) -> Iterator[str]:
     yield from ("", "[selection]")
     yield _line("ambient_temperature", spec.selection.ambient_temperature, "degC")
     yield _line("max_designs", spec.selection.max_designs)
+    yield _line("max_estimated", spec.selection.max_estimated)
     s, sim = spec.solver, spec.simulation
     yield from ("", "[solver]", _line("max_iter", s.max_iter), _line("tol", s.tol))
     yield _line("acceptable_tol", s.acceptable_tol)

@@ -90,12 +90,9 @@ def screen_pair(
     A limit the co-design's motion exceeds by at most `tolerance` is kept: the re-optimisation
     holds the pair's ratings as constraints and the motion adapts. A pair that cannot hold the
     static load (`Check.STATIC_LOAD`) is dropped whatever the tolerance, with every limit it
-    exceeds, since no motion avoids holding the arm.
+    exceeds, since no motion avoids holding the arm (`PairMargins.failing`).
     """
     margins = pair_margins(loads, motor, gearhead, ambient=ambient)
-    static = margins.margin(Check.STATIC_LOAD)
-    if static is not None and static.exceeded():
-        tolerance = 0.0
     return rejections_of(margins, loads, motor, gearhead, tolerance=tolerance), margins
 
 

@@ -128,7 +128,14 @@ class PairMargins:
         return next((m for m in self.margins if m.check is check), None)
 
     def failing(self, tolerance: float = 0.0) -> tuple[CheckMargin, ...]:
-        """Checks whose limit is exceeded by more than `tolerance`."""
+        """Checks whose limit is exceeded by more than `tolerance`.
+
+        The tolerance forgives what a slower or gentler motion can avoid; the static load
+        (`Check.STATIC_LOAD`) no motion avoids, so it has none, and a pair that fails it fails
+        every limit it exceeds at all."""
+        static = self.margin(Check.STATIC_LOAD)
+        if static is not None and static.exceeded():
+            tolerance = 0.0
         return tuple(m for m in self.margins if m.exceeded(tolerance))
 
     @property

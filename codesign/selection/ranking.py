@@ -4,11 +4,15 @@ Paper Sec. III-C. For each joint, the catalogue motors at the k masses just belo
 above the optimal motor mass are taken (among motors of equal mass, the first by power rating with
 a feasible gearhead), and for each of them the k compatible gearheads just below and above the
 optimal ratio: k = 1 gives the paper's up to 4 combinations per joint
-(`codesign.selection.options`). Pairs that the co-design trajectories already overload are dropped
-(`codesign.selection.feasibility`), the surviving per-joint options are combined into designs, and
-every task is re-optimised for each design with its real parameters (design fixed), warm-started
-from the co-design (`codesign.selection.reoptimise`, one work unit per design and task on the
-run's worker pool). Designs are ranked by total cost.
+(`codesign.selection.options`). A pair that cannot hold the static load (gravity at a task's
+pose, `codesign.selection.static_load`) or that the co-design's trajectories overload by more
+than `SelectionSettings.limit_tolerance` is dropped (`codesign.selection.feasibility`); one
+overloaded within it is kept and re-optimised under its ratings (`codesign.selection.rated`).
+The surviving per-joint options combine into designs; each is estimated by running the
+co-design's motion on its parts (`codesign.selection.estimate`), and the designs are
+re-optimised best estimate first (design fixed, ratings as constraints, warm-started from the
+co-design, one work unit per design and task on the run's pool) until no estimate left can beat
+the best exact cost (`codesign.selection.search`). The solved designs are ranked by total cost.
 
 The motors come from `SelectionSettings.motor_families` (families or groups such as
 ``brushless GP``), so the neighbours by mass and ratio are taken across lines. Motors with no
@@ -42,6 +46,7 @@ from codesign.ocp.results import SolveResult
 from codesign.ocp.setup import ProblemSetup
 from codesign.parallel import WorkerPool
 from codesign.selection.candidates import Candidate, SelectionResult
+from codesign.selection.estimate import CodesignMotion, MotionCost
 from codesign.selection.feasibility import (
     ActiveConstraint,
     Rejection,
@@ -50,15 +55,18 @@ from codesign.selection.feasibility import (
 )
 from codesign.selection.loads import JointLoads, trajectory_loads
 from codesign.selection.margins import DEFAULT_AMBIENT_TEMPERATURE, PairMargins, pair_margins
-from codesign.selection.options import JointParts, joint_options
+from codesign.selection.options import JointParts, joint_options, lightest_masses
 from codesign.selection.pairable import (
     split_pairable,
     unpairable_reason,
     unpairable_rejections,
 )
+from codesign.selection.rated import design_reasons, over_on_codesign, rated_pairs
 from codesign.selection.relax import relaxation
-from codesign.selection.reoptimise import SolveContext, reoptimise_all
+from codesign.selection.reoptimise import SolveContext
+from codesign.selection.search import SearchPlan, solve_best_first
 from codesign.selection.settings import SelectionSettings
+from codesign.selection.static_load import with_static_needs
 
 POST_SOLVE_TOLERANCE = 1e-3
 """Relative allowance when the re-optimised trajectories are checked against catalogue limits."""
@@ -103,7 +111,7 @@ def select_components(
 
     Raises:
         SelectionError: no design in the result, a result that is not usable, no motor in the
-            chosen families, or more designs than `SelectionSettings.max_designs`.
+            chosen families, or more designs than `SelectionSettings.max_estimated`.
     """
     started = time.perf_counter()
     settings = settings or SelectionSettings()
@@ -112,6 +120,9 @@ def select_components(
     loads = trajectory_loads(codesign_result.tasks, list(design.gear_ratio), robot.joint_names)
     motors = _motors(catalogue, settings)
     pairable, unpairable = split_pairable(catalogue, motors, settings.extra_pairings)
+    loads = _with_static_needs(
+        loads, robot, tasks, design, pairable, catalogue, settings, setup.payload_mass
+    )
     if not pairable:
         raise SelectionError(
             f"no motor of families {', '.join(settings.motor_families or ('default',))} can be "
@@ -147,24 +158,57 @@ def select_components(
                 )
             )
     designs = _designs(options, robot.joint_names, settings)
-    context = SolveContext(robot, tuple(tasks), setup, codesign_result)
+    over = over_on_codesign(loads, options, settings.ambient_temperature)
     jobs = [tuple(actuator for _, actuator in design) for design in designs]
     ratings = [tuple(DriveRatings.of_parts(p.motor, p.gearhead) for p, _ in d) for d in designs]
-    results, cancelled = reoptimise_all(
-        context, jobs, ratings=ratings, workers=settings.workers, pool=pool,
+    motion = CodesignMotion(robot, codesign_result, setup)
+    estimates = [motion.evaluate(job) for job in jobs]
+    ambient = settings.ambient_temperature
+
+    def exact_cost(index: int, result: SolveResult) -> float:
+        ranked, _ = _rank([designs[index]], [result], robot.joint_names, ambient)
+        return ranked[0].total_cost if ranked else math.inf
+
+    search = solve_best_first(
+        SolveContext(robot, tuple(tasks), setup, codesign_result), jobs, ratings,
+        [e.cost for e in estimates], plan=SearchPlan(
+            settings.estimate_error, settings.max_designs, max(2, settings.workers or 2)
+        ), exact_cost=exact_cost, workers=settings.workers, pool=pool,
         on_progress=on_progress, cancel=cancel,
     )  # fmt: skip
-    ranked, failed = _rank(designs, results, robot.joint_names, settings.ambient_temperature)
+    extras = [(e, design_reasons(d, over)) for e, d in zip(estimates, designs, strict=True)]
+    ranked, failed = _rank(designs, search.results, robot.joint_names, ambient, extras)
     return SelectionResult(
         candidates=ranked,
         failed=failed,
         rejections=tuple(rejections),
         options_per_joint=tuple(tuple(parts for parts, _ in found) for found in options),
         wall_time=time.perf_counter() - started,
-        cancelled=cancelled,
-        screened=_screened(loads, options, rejections, settings.ambient_temperature),
+        cancelled=search.cancelled,
+        screened=_screened(loads, options, rejections, ambient),
         relaxations=tuple(relaxations),
+        reoptimised_under_ratings=rated_pairs(over, ranked),
+        estimated=len(designs),
+        search_stop=search.stop,
     )
+
+
+def _with_static_needs(
+    loads: Sequence[JointLoads],
+    robot: RobotModel,
+    tasks: Sequence[TaskSpec],
+    design: Design,
+    motors: Sequence[MotorRecord],
+    catalogue: Catalogue,
+    settings: SelectionSettings,
+    payload_mass: float,
+) -> tuple[JointLoads, ...]:
+    """The loads with the gravity each joint must hold, the lightest tried parts mounted."""
+    masses = lightest_masses(
+        [float(m) for m in design.motor_mass], motors, catalogue,
+        count=settings.neighbours, pairings=settings.extra_pairings,
+    )  # fmt: skip
+    return with_static_needs(loads, robot, tasks, masses, payload_mass)
 
 
 def _screened(
@@ -221,19 +265,19 @@ def _designs(
     joint_names: Sequence[str],
     settings: SelectionSettings,
 ) -> list[tuple[tuple[JointParts, ActuatorParameters], ...]]:
-    """Every combination of one option per joint, refusing more than `max_designs`."""
+    """Every combination of one option per joint, refusing more than `max_estimated`."""
     count = math.prod(len(found) for found in options)
-    if count > settings.max_designs:
+    if count > settings.max_estimated:
         per_joint = ", ".join(f"{n}: {len(o)}" for n, o in zip(joint_names, options, strict=True))
         raise TooManyDesignsError(
             f"{count} catalogue designs ({per_joint} options per joint) exceed the limit of "
-            f"{settings.max_designs} re-optimisations",
+            f"{settings.max_estimated} designs to estimate",
             count=count,
-            limit=settings.max_designs,
+            limit=settings.max_estimated,
             per_joint=per_joint,
             hint=f"restrict SelectionSettings.motor_families or voltages, lower its "
             f"neighbours (now {settings.neighbours} on each side of the optimum) or raise its "
-            "max_designs",
+            "max_estimated",
         )
     return list(itertools.product(*options))
 
@@ -243,13 +287,16 @@ def _rank(
     results: Sequence[SolveResult | None],
     joint_names: Sequence[str],
     ambient: float = DEFAULT_AMBIENT_TEMPERATURE,
+    extras: Sequence[tuple[MotionCost | None, tuple[str, ...]]] | None = None,
 ) -> tuple[tuple[Candidate, ...], tuple[Candidate, ...]]:
     """Usable solves within every catalogue limit by total cost (ties: design order), then the
-    failed or limit-breaking ones in design order."""
+    failed or limit-breaking ones in design order. `extras` gives each design's estimate and
+    the limits its parts exceed on the co-design's motion."""
     usable, failed = [], []
+    extras = extras or [(None, ())] * len(designs)
     for index, (design, result) in enumerate(zip(designs, results, strict=True)):
         if result is None:
-            continue  # cancelled before it started
+            continue  # not solved: cancelled, or its estimate could not win
         parts = tuple(parts for parts, _ in design)
         actuators = tuple(actuator for _, actuator in design)
         margins, violations = _post_solve_checks(result, parts, joint_names, ambient)
@@ -261,6 +308,8 @@ def _rank(
             active_constraints=active_constraints(result.tasks, actuators, joint_names),
             limit_violations=violations,
             margins=margins,
+            estimate=extras[index][0],
+            reoptimised_under_ratings=extras[index][1],
         )
         ok = result.status.usable and not violations
         (usable if ok else failed).append((index, candidate))

@@ -10,6 +10,15 @@ from catalogues.friction import PAPER_PAIRINGS
 from codesign.errors import SelectionError
 from codesign.selection.margins import DEFAULT_AMBIENT_TEMPERATURE
 
+REOPTIMISE_MARGIN = 0.3
+"""A pair over a catalogue limit on the co-design's own motion by at most this share is still
+re-optimised, its ratings held as constraints (the motion adapts); beyond it, it is rejected."""
+ESTIMATE_ERROR = 0.05
+"""Largest share by which re-optimising a design lowers its cost below its estimate (the
+co-design's motion costed with its parts, `codesign.selection.estimate`)."""
+MAX_ESTIMATED = 65_536
+"""Most catalogue designs selection estimates (4 options on each of 8 joints)."""
+
 
 @dataclass(frozen=True, slots=True)
 class SelectionSettings:
@@ -31,9 +40,17 @@ class SelectionSettings:
     """Parallel solver processes; ``None``: one per core (`codesign.parallel.default_workers`);
     1 solves in this process. A pool passed to `select_components` wins."""
     max_designs: int = 256
-    """Refuse to re-optimise more designs than this (SelectionError)."""
-    limit_tolerance: float = 0.0
-    """Relative allowance over each catalogue limit before a pair is rejected (0.2: 20 %)."""
+    """Re-optimise at most this many designs, best estimate first (`codesign.selection.search`:
+    the search usually stops long before, once no estimate left can beat the best cost)."""
+    max_estimated: int = MAX_ESTIMATED
+    """Refuse to estimate more designs than this (TooManyDesignsError)."""
+    estimate_error: float = ESTIMATE_ERROR
+    """Largest share by which a re-optimisation lowers a cost below its estimate: the stopping
+    rule's bound (0 trusts the estimate fully, 1 re-optimises every design)."""
+    limit_tolerance: float = REOPTIMISE_MARGIN
+    """Relative allowance over each catalogue limit on the co-design's motion within which a pair
+    is re-optimised under its ratings instead of rejected (0.3: 30 %); the static load
+    (`codesign.selection.static_load`) has none."""
     ambient_temperature: float = DEFAULT_AMBIENT_TEMPERATURE
     """Ambient temperature of the thermal check, degC (maxon rates its motors at 25 degC)."""
 
@@ -52,6 +69,15 @@ class SelectionSettings:
         if self.max_designs < 1:
             raise SelectionError(
                 f"SelectionSettings.max_designs must be >= 1, got {self.max_designs}"
+            )
+        if self.max_estimated < 1:
+            raise SelectionError(
+                f"SelectionSettings.max_estimated must be >= 1, got {self.max_estimated}"
+            )
+        if not (math.isfinite(self.estimate_error) and 0.0 <= self.estimate_error <= 1.0):
+            raise SelectionError(
+                f"SelectionSettings.estimate_error must be in [0, 1], got {self.estimate_error}",
+                hint="1 re-optimises every design",
             )
         if not (math.isfinite(self.limit_tolerance) and self.limit_tolerance >= 0.0):
             raise SelectionError(

@@ -217,6 +217,7 @@ def selection_settings(spec: SessionSpec, *, workers: int | None = None) -> Sele
         workers=workers,
         ambient_temperature=spec.selection.ambient_temperature,
         max_designs=spec.selection.max_designs,
+        max_estimated=spec.selection.max_estimated,
     )
 
 
@@ -230,8 +231,8 @@ def too_many_designs_reason(error: TooManyDesignsError, spec: SessionSpec) -> st
     return (
         f"too many designs: {error.count} catalogue designs, above the limit of {error.limit}; "
         "none was "
-        f"re-optimised ({error.per_joint} options per joint): raise selection.max_designs to "
-        f"{error.count} (each design is re-optimised on every task){fewer}"
+        f"re-optimised ({error.per_joint} options per joint): raise selection.max_estimated to "
+        f"{error.count} (each design is estimated, the best re-optimised){fewer}"
     )
 
 

@@ -1,4 +1,4 @@
-"""Selection with more catalogue designs than `selection.max_designs` did not run: it must not
+"""Selection with more catalogue designs than `selection.max_estimated` did not run: it must not
 say it found no feasible design (a real co-design of the quick session, 2 tasks x 12 points,
 then a selection that refuses to start)."""
 
@@ -18,19 +18,19 @@ from sessions.toml_io import DEFAULTS_DIR
 QUICK = DEFAULTS_DIR / "quick.toml"
 
 
-def _capped_session(folder: Path, max_designs: int) -> Path:
+def _capped_session(folder: Path, max_estimated: int) -> Path:
     spec = with_overrides(load_session(QUICK), tasks=2)
     spec = dataclasses.replace(
-        spec, selection=dataclasses.replace(spec.selection, max_designs=max_designs)
+        spec, selection=dataclasses.replace(spec.selection, max_estimated=max_estimated)
     )
     path = folder / "capped.toml"
     save_session(spec, path)
     return path
 
 
-def test_max_designs_round_trips_through_the_session_file(tmp_path: Path) -> None:
-    assert load_session(_capped_session(tmp_path, 7)).selection.max_designs == 7
-    assert "max_designs = 7" in (tmp_path / "capped.toml").read_text(encoding="utf-8")
+def test_max_estimated_round_trips_through_the_session_file(tmp_path: Path) -> None:
+    assert load_session(_capped_session(tmp_path, 7)).selection.max_estimated == 7
+    assert "max_estimated = 7" in (tmp_path / "capped.toml").read_text(encoding="utf-8")
 
 
 def test_too_many_designs_reads_not_run_in_batch_output(
@@ -45,10 +45,10 @@ def test_too_many_designs_reads_not_run_in_batch_output(
     assert line.startswith("select: not run ("), err
     assert "): too many designs: " in line
     assert "catalogue designs, above the limit of 1; none was re-optimised" in line
-    assert "raise selection.max_designs to " in line
+    assert "raise selection.max_estimated to " in line
     assert "no feasible" not in err and "no_feasible" not in err
     stage = json.loads((out / SUMMARY_FILE).read_text(encoding="utf-8"))["stages"]["select"]
     assert stage["status"] == "not_run"
     assert stage["reason"].split(";")[0].endswith("catalogue designs, above the limit of 1")
     count = int(stage["reason"].split()[3])
-    assert count > 1 and f"raise selection.max_designs to {count} " in stage["reason"]
+    assert count > 1 and f"raise selection.max_estimated to {count} " in stage["reason"]

@@ -1,4 +1,4 @@
-"""A selection with more catalogue designs than `selection.max_designs` did not run: the
+"""A selection with more catalogue designs than `selection.max_estimated` did not run: the
 Selection tab, the stage row and the run log say so and why, never "no feasible design" (a real
 co-design of 2 tasks x 12 points in the app's child process, then a selection that refuses)."""
 
@@ -16,9 +16,9 @@ from sessions.runs.pipeline import Stage
 from tests.tui.conftest import wait_for
 
 
-def _cap_designs(session: Path, max_designs: int) -> None:
+def _cap_designs(session: Path, max_estimated: int) -> None:
     spec = load_session(session)
-    selection = dataclasses.replace(spec.selection, max_designs=max_designs)
+    selection = dataclasses.replace(spec.selection, max_estimated=max_estimated)
     save_session(dataclasses.replace(spec, selection=selection), session)
 
 
@@ -38,11 +38,11 @@ async def test_too_many_designs_reads_not_run_at_80x24(quick_session: Path) -> N
         assert shown == "not run: too many designs 0.0s", shown
         assert status.region.bottom <= 23 and status.region.height <= 3, status.region
         log = "\n".join(line.text for line in screen.query_one("#run-log", RichLog).lines)
-        assert "Selection: not run in " in log and "raise selection.max_designs to " in log
+        assert "Selection: not run in " in log and "raise selection.max_estimated to " in log
         await pilot.press("6")
         await pilot.pause()
         text = str(screen.query_one("#selection-status", Static).render())
         assert text.startswith("Selection not run: too many designs: "), text
         assert "above the limit of 1; none was re-optimised" in text
-        assert "raise selection.max_designs to " in text
+        assert "raise selection.max_estimated to " in text
         assert "no feasible" not in text

@@ -77,6 +77,7 @@ ALTERNATIVES: dict[str, Any] = {
     "catalogue.gearhead_torque_model": "none",
     "selection.ambient_temperature": 40.0,
     "selection.max_designs": 1024,
+    "selection.max_estimated": 4096,
     "solver.max_iter": 100,
     "solver.tol": 1e-8,
     "solver.acceptable_tol": 1e-5,

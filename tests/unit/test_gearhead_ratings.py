@@ -9,6 +9,7 @@ keeps every rating, and a motion that breaks one cannot rank.
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -80,7 +81,8 @@ def test_lowered_torque_rating_is_kept_by_every_ranked_candidate(
         gearheads=tuple(weak if g.part_number == GEARHEAD else g for g in catalogue.gearheads),
     )
     # 25 % allowance: the pre-solve screen lets the pair through on the co-design's motion.
-    settings = SelectionSettings(neighbours=1, workers=1, limit_tolerance=0.25)
+    # estimate_error 1: every design is re-optimised, so those with the weak gearhead are too.
+    settings = SelectionSettings(neighbours=1, workers=1, limit_tolerance=0.25, estimate_error=1.0)
     selection = select_components(
         arm3, tasks, result, weakened, friction, setup=SETUP, settings=settings
     )
@@ -90,6 +92,20 @@ def test_lowered_torque_rating_is_kept_by_every_ranked_candidate(
         assert candidate.result is not None and not candidate.limit_violations
         peak = _peak_joint_torque(candidate.result, weak.ratio)
         assert peak <= rating * (1.0 + 1e-6)
+        assert any("max intermittent torque" in r for r in candidate.reoptimised_under_ratings)
+    # The result names the pair, the limit, and what fitting it cost in its best design.
+    rated = [p for p in selection.reoptimised_under_ratings if p.gearhead_part == GEARHEAD]
+    assert rated and all(p.joint == SHOULDER for p in rated)
+    best = min(rated, key=lambda p: p.best_rank or len(selection.candidates) + 1)
+    assert best.best_rank == min(c.rank for c in using if c.rank is not None)
+    assert math.isfinite(best.energy_change) and math.isfinite(best.duration_change)
+    assert "re-optimised under its ratings (rank " in best.describe()
+    unaffected = [c for c in selection.candidates if c not in using]
+    assert all(
+        not c.reoptimised_under_ratings
+        or all(GEARHEAD not in r for r in c.reoptimised_under_ratings)
+        for c in unaffected
+    )
 
     # The same design re-optimised without the ratings (as before) breaks the rating, and
     # such a motion is no longer ranked: it lands among the failed candidates with the reason.

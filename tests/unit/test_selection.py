@@ -255,8 +255,8 @@ def test_combination_cap_suggests_fewer_neighbours(
     tiny: tuple[tuple[TaskSpec, ...], SolveResult],
 ) -> None:
     tasks, codesign = tiny
-    settings = SelectionSettings(neighbours=2, max_designs=3, workers=1)
-    with pytest.raises(TooManyDesignsError, match="exceed the limit of 3") as raised:
+    settings = SelectionSettings(neighbours=2, max_estimated=3, workers=1)
+    with pytest.raises(TooManyDesignsError, match="exceed the limit of 3 designs to") as raised:
         select_components(
             arm3, tasks, codesign, catalogue, friction, setup=SETUP, settings=settings
         )
@@ -291,7 +291,8 @@ def test_cancel_before_any_solve(
         cancel=lambda: True,
     )  # fmt: skip
     assert result.cancelled and result.candidates == () and result.winner is None
-    assert progress[0][0] == 0 and progress[0][1] == math.prod(map(len, result.options_per_joint))
+    designs = math.prod(map(len, result.options_per_joint))
+    assert progress[0] == (0, min(designs, SelectionSettings().max_designs))
 
 
 def test_selection_ranks_by_total_cost(selected: dict[int, SelectionResult]) -> None:
@@ -302,7 +303,8 @@ def test_selection_ranks_by_total_cost(selected: dict[int, SelectionResult]) -> 
     assert [c.rank for c in result.candidates] == list(range(1, len(costs) + 1))
     assert all(c.rank is None and not c.result.status.usable for c in result.failed)  # type: ignore[union-attr]
     designs = math.prod(len(found) for found in result.options_per_joint)
-    assert len(result.candidates) + len(result.failed) == designs > 1
+    assert result.estimated == designs > 1 and 1 <= result.solved <= designs
+    assert result.search_stop.startswith(("every design", f"{result.solved} of {designs}"))
     for candidate in result.candidates:
         assert [p.joint for p in candidate.parts] == [0, 1, 2]
         assert candidate.total_mass == pytest.approx(
@@ -375,3 +377,57 @@ def test_cancel_stops_the_pool(
     designs = math.prod(map(len, result.options_per_joint))
     assert result.cancelled
     assert 1 <= len(result.candidates) + len(result.failed) < designs
+
+
+# -- estimate and best-first search ----------------------------------------------------------------
+
+
+def test_the_estimate_with_the_codesign_actuators_is_the_codesign_cost(
+    arm3: RobotModel, tiny: tuple[tuple[TaskSpec, ...], SolveResult]
+) -> None:
+    from codesign.selection.estimate import CodesignMotion
+
+    _, codesign = tiny
+    estimate = CodesignMotion(arm3, codesign, SETUP).evaluate(codesign.actuators)
+    energies = [task.energy for task in codesign.tasks]
+    assert estimate.mean_energy == pytest.approx(float(np.mean(energies)), rel=1e-4)
+    assert estimate.cost == pytest.approx(codesign.total_cost, rel=1e-4)
+
+
+def test_the_search_stops_once_no_estimate_can_beat_the_best() -> None:
+    from codesign.selection.search import SearchPlan, _stop_reason
+
+    plan = SearchPlan(estimate_error=0.05, max_solved=3, wave=2)
+    estimates, order = [10.0, 10.4, 10.6, 12.0], [0, 1, 2, 3]
+    assert _stop_reason(order, 2, 10.1, estimates, plan) == ""  # 10.6 x 0.95 < 10.1
+    stop = _stop_reason(order, 2, 10.0, estimates, plan)  # 10.6 x 0.95 = 10.07 >= 10
+    assert stop.startswith("2 of 4 designs re-optimised: the next estimate 10.6 less 5.0%")
+    assert _stop_reason(order, 3, 9.0, estimates, plan).startswith("3 of 4")  # 11.4 >= 9
+    assert _stop_reason(order, 3, 12.0, estimates, plan).startswith("work limit: 3 of 4")
+    assert _stop_reason(order, 4, 12.0, estimates, plan) == "every design re-optimised (4)"
+    # a wider error (a solved design lay 20 % below its estimate) keeps the search going
+    assert _stop_reason(order, 2, 10.0, estimates, plan, 0.2) == ""
+
+
+@pytest.mark.slow
+def test_the_best_first_winner_is_the_full_enumeration_winner(
+    arm3: RobotModel,
+    catalogue: Catalogue,
+    friction: FrictionModel,
+    tiny: tuple[tuple[TaskSpec, ...], SolveResult],
+    selected: dict[int, SelectionResult],
+) -> None:
+    tasks, codesign = tiny
+    full = select_components(
+        arm3, tasks, codesign, catalogue, friction, setup=SETUP,
+        settings=SelectionSettings(neighbours=1, workers=1, estimate_error=1.0),
+    )  # fmt: skip
+    best_first = selected[1]
+    assert full.solved == full.estimated and full.search_stop.startswith("every design")
+    assert full.winner is not None and best_first.winner is not None
+    assert full.winner.part_numbers == best_first.winner.part_numbers
+    # Every design the search left unsolved is, re-optimised, no better than its winner.
+    solved = {c.part_numbers for c in (*best_first.candidates, *best_first.failed)}
+    skipped = [c for c in full.candidates if c.part_numbers not in solved]
+    assert all(c.total_cost >= best_first.winner.total_cost for c in skipped)
+    assert best_first.solved < full.solved, "the search should have stopped early"
