@@ -26,6 +26,7 @@ from catalogues.friction import (
 from catalogues.gearhead_mass import GEARHEAD_MASS_MODELS, fit_gearhead_mass
 from catalogues.gearhead_torque import (
     DEFAULT_GEARHEAD_TORQUE_MODEL,
+    ENVELOPE_QUANTILE,
     GEARHEAD_TORQUE_MODELS,
     fit_gearhead_torque,
 )
@@ -188,8 +189,9 @@ def actuation_from_catalogue(
             ``FRICTION_MODELS``: "conservative", "paper" or "efficiency").
         gearhead_mass_model: "nominal" (one mass, `gearhead_mass` or the catalogue median) or
             "fitted" (m_g(m, n) regressed on the catalogue, `catalogues.gearhead_mass`).
-        gearhead_torque_model: "fitted" (|n tau_m| <= T_int(m, n) regressed on the catalogue,
-            `catalogues.gearhead_torque`) or "none" (no gearhead limit in the NLP).
+        gearhead_torque_model: "fitted" (|n tau_m| <= T_int(m, n), an envelope 75 % of the
+            catalogue's pairs reach, `catalogues.gearhead_torque`), "central" (the
+            least-squares fit) or "none" (no gearhead limit in the NLP).
         extra_pairings: Motor family -> gearhead families paired beyond maxon's lists; the
             default is the paper's (EC 90 flat with GP 52 C).
         field_prefix: Put before the field names an unknown family or voltage error names
@@ -240,8 +242,9 @@ def actuation_from_catalogue(
             hint=f"set {field_prefix}gearhead_torque_model to one of them",
         )
     strength = None
-    if gearhead_torque_model == "fitted":
+    if gearhead_torque_model in ("fitted", "central"):
         strength = fit_gearhead_torque(
-            catalogue, families, chosen_voltages, extra_pairings=extra_pairings
-        )
+            catalogue, families, chosen_voltages, extra_pairings=extra_pairings,
+            quantile=ENVELOPE_QUANTILE if gearhead_torque_model == "fitted" else None,
+        )  # fmt: skip
     return ParametricActuation(fits, friction, float(gearhead_mass), law, strength)
