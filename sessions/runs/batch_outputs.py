@@ -59,6 +59,10 @@ marked *(stage)* is absent when that stage did not run (skipped, or the run stop
     {"rank": int, "cost": float,      # cost: total (weighted sum over tasks), the ranking key
      "energy_J": float, "duration_s": float,   # means over tasks
      "actuator_mass_kg": float,       # motors plus gearheads of all joints
+     "reoptimised_under_ratings": [str],   # limits its parts exceed on the co-design's motion
+                                      # (within selection's margin), held as constraints
+     "ratings_energy_change_J": float, "ratings_duration_change_s": float,  # re-optimised
+                                      # minus the co-design's motion on these parts, task means
      "parts": [{"joint": str, "motor": str, "gearhead": str,    # part numbers
                 "winding_temperature": {"peak_C", "steady_C", "max_C", "ambient_C",
                                         "margin_pct", "runaway"} | null,
@@ -101,7 +105,11 @@ other stages; a stage that was skipped, not run or found nothing has a `reason` 
 
 ranking.csv has one row per ranked combination: `rank, total_cost, mean_energy_J,
 mean_duration_s, actuator_mass_kg`, then for each joint `<joint>_motor`, `<joint>_gearhead`
-(part numbers), `<joint>_motor_mass_kg` and `<joint>_gear_ratio`; numbers at full precision,
+(part numbers), `<joint>_motor_mass_kg` and `<joint>_gear_ratio`, then
+`reoptimised_under_ratings` (the limits its parts exceed on the co-design's motion, held as
+constraints when it was re-optimised, `; `-separated, empty when none), `ratings_energy_change_J`
+and `ratings_duration_change_s` (its re-optimised motion against the co-design's motion on the
+same parts, task means, `Candidate.cost_of_ratings`); numbers at full precision,
 text that a spreadsheet would run as a formula prefixed with `'`. bom.csv is the BOM stage's
 own CSV.
 
@@ -150,6 +158,7 @@ from sessions.runs.summary_rows import (
     design_rows,
     json_ready,
     multistart_rows,
+    rated_extras,
     selection_rows,
     validation_rows,
 )
@@ -256,6 +265,7 @@ def ranking_csv(selection: SelectionResult, joint_names: Sequence[str]) -> str:
     for name in joint_names:
         header += [f"{name}_motor", f"{name}_gearhead", f"{name}_motor_mass_kg"]
         header.append(f"{name}_gear_ratio")
+    header += ["reoptimised_under_ratings", "ratings_energy_change_J", "ratings_duration_change_s"]
     writer.writerow([spreadsheet_safe(cell) for cell in header])
     for candidate in selection.candidates:
         row: list[Any] = [
@@ -269,6 +279,12 @@ def ranking_csv(selection: SelectionResult, joint_names: Sequence[str]) -> str:
             motor, gearhead = part.motor, part.gearhead
             row += [spreadsheet_safe(motor.part_number), spreadsheet_safe(gearhead.part_number)]
             row += [repr(motor.mass), repr(gearhead.ratio)]
+        rated = rated_extras(candidate)
+        row += [
+            spreadsheet_safe("; ".join(rated["reoptimised_under_ratings"])),
+            repr(rated["ratings_energy_change_J"]),
+            repr(rated["ratings_duration_change_s"]),
+        ]
         writer.writerow(row)
     return buffer.getvalue()
 

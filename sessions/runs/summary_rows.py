@@ -8,7 +8,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from codesign.model.design import Design
-from codesign.selection.candidates import SelectionResult
+from codesign.selection.candidates import Candidate, SelectionResult
 from codesign.studies.compare import Case, CaseComparison, CaseResult
 from codesign.studies.flags import MISS_TOLERANCE
 from codesign.studies.multistart import MultistartSpread
@@ -102,6 +102,7 @@ def selection_rows(selection: SelectionResult, joint_names: Sequence[str]) -> li
             "energy_J": float(candidate.mean_energy),
             "duration_s": float(candidate.mean_duration),
             "actuator_mass_kg": float(candidate.total_mass),
+            **rated_extras(candidate),
             "parts": [
                 {
                     "joint": joint_name(part.joint, joint_names),
@@ -114,6 +115,20 @@ def selection_rows(selection: SelectionResult, joint_names: Sequence[str]) -> li
         }
         for candidate in selection.candidates
     ]
+
+
+def rated_extras(candidate: Candidate) -> dict[str, Any]:
+    """Whether a candidate's parts were re-optimised under their ratings and what it cost:
+    `reoptimised_under_ratings` (each limit its parts exceed on the co-design's motion, empty
+    when none), `ratings_energy_change_J` and `ratings_duration_change_s` (the re-optimised
+    motion against the co-design's motion on the same parts, task means;
+    `Candidate.cost_of_ratings`)."""
+    energy, duration = candidate.cost_of_ratings
+    return {
+        "reoptimised_under_ratings": list(candidate.reoptimised_under_ratings),
+        "ratings_energy_change_J": float(energy),
+        "ratings_duration_change_s": float(duration),
+    }
 
 
 def joint_name(joint: int | str, joint_names: Sequence[str]) -> str:

@@ -7,6 +7,7 @@ Only the argument-wiring tests replace `run_pipeline`, and nothing here solves a
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 import shutil
@@ -361,7 +362,8 @@ def test_ranking_csv_and_summary_rows_of_a_selection() -> None:
     catalogue = load_catalogue()
     motor, gearhead = catalogue.motor("597974"), catalogue.gearheads_in_families(["GP 52 C"])[0]
     parts = tuple(JointParts(joint, motor, gearhead) for joint in range(2))
-    candidate = Candidate(rank=1, parts=parts, actuators=())
+    over = ("hip: peak joint torque 27 N·m exceeds the gearhead's 22.5 N·m by 20 %",)
+    candidate = Candidate(rank=1, parts=parts, actuators=(), reoptimised_under_ratings=over)
     selection = SelectionResult((candidate,), (), (), (), wall_time=0.0)
     lines = ranking_csv(selection, ("=hip", "knee")).splitlines()
     header = lines[0].split(",")
@@ -378,11 +380,19 @@ def test_ranking_csv_and_summary_rows_of_a_selection() -> None:
         "'=hip_motor_mass_kg",
         "'=hip_gear_ratio",
     ]
-    row = lines[1].split(",")
+    assert header[-3:] == [
+        "reoptimised_under_ratings",
+        "ratings_energy_change_J",
+        "ratings_duration_change_s",
+    ]
+    row = next(csv.reader(lines[1:2]))
     assert row[0] == "1" and row[5:7] == ["597974", gearhead.part_number]
+    assert row[-3:] == [over[0], "nan", "nan"]  # no result: the cost of the ratings is unknown
     assert float(row[4]) == pytest.approx(2 * (motor.mass + gearhead.mass))
     (entry,) = json_ready(selection_rows(selection, ("hip", "knee")))
     assert entry["cost"] is None  # no re-optimisation result: NaN becomes null
+    assert entry["reoptimised_under_ratings"] == list(over)
+    assert entry["ratings_energy_change_J"] is None and entry["ratings_duration_change_s"] is None
     assert entry["parts"][1] == {
         "joint": "knee",
         "motor": "597974",
