@@ -270,6 +270,7 @@ def selection_summary(selection: SelectionResult, joint_names: tuple[str, ...]) 
             ],
             "active_constraints": [c.describe() for c in candidate.active_constraints],
             "limit_violations": list(candidate.limit_violations),
+            "reoptimised_under_ratings": list(candidate.reoptimised_under_ratings),
             "peak_winding_temperature_C": [
                 None if t is None else t.peak for t in candidate.temperatures
             ],
@@ -288,5 +289,12 @@ def selection_summary(selection: SelectionResult, joint_names: tuple[str, ...]) 
             for r in selection.rejections
         ],
         "relax": [relaxation.describe() for relaxation in selection.relaxations],
+        "reoptimised_under_ratings": [
+            f"{joint_names[pair.joint]}: {pair.describe()}"
+            for pair in selection.reoptimised_under_ratings
+        ],
+        "estimated": selection.estimated,
+        "solved": selection.solved,
+        "search_stop": selection.search_stop,
         "wall_s": selection.wall_time,
     }

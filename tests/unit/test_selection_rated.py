@@ -25,6 +25,7 @@ from codesign.ocp.transcription import Transcription
 from codesign.selection.margins import Check, PairMargins
 from codesign.selection.ranking import SelectionResult, SelectionSettings, select_components
 from codesign.solvers.solve import ProblemSetup, solve_codesign
+from sessions.runs.stage_records import selection_summary
 from sessions.runs.summary_rows import selection_rows
 
 SETUP = ProblemSetup(transcription=Transcription(points=12))
@@ -175,6 +176,9 @@ def test_a_pair_overloaded_within_the_margin_is_reoptimised_under_its_ratings(
     (row,) = (r for r in selection_rows(selection, arm3.joint_names) if r["rank"] == best.rank)
     assert row["reoptimised_under_ratings"] == list(best.reoptimised_under_ratings)
     assert row["ratings_energy_change_J"] == pytest.approx(named.energy_change)
+    stored = selection_summary(selection, arm3.joint_names)
+    assert f"shoulder_pitch: {named.describe()}" in stored["reoptimised_under_ratings"]
+    assert stored["estimated"] == selection.estimated and stored["solved"] == selection.solved
     # without the margin (the previous behaviour) the same pair is rejected unsolved
     strict = _select(arm3, codesign, weak, friction, limit_tolerance=0.0, max_designs=1)
     assert any(
