@@ -42,6 +42,7 @@ from codesign.selection.bom import spreadsheet_safe
 from codesign.selection.candidates import SelectionResult
 from sessions.runs.output_folder import OUT_HINT, ensure_folder
 from sessions.runs.pipeline import PipelineOutcome
+from sessions.runs.rated_rows import rated_extras
 from sessions.runs.report import (
     candidate_rows,
     case_rows,
@@ -130,6 +131,7 @@ def ranking_csv(selection: SelectionResult, joint_names: Sequence[str]) -> str:
     for name in joint_names:
         header += [f"{name}_motor", f"{name}_gearhead", f"{name}_motor_mass_kg"]
         header.append(f"{name}_gear_ratio")
+    header += ["reoptimised_under_ratings", "ratings_energy_change_J", "ratings_duration_change_s"]
     writer.writerow([spreadsheet_safe(cell) for cell in header])
     for candidate in selection.candidates:
         row: list[Any] = [
@@ -143,6 +145,12 @@ def ranking_csv(selection: SelectionResult, joint_names: Sequence[str]) -> str:
             motor, gearhead = part.motor, part.gearhead
             row += [spreadsheet_safe(motor.part_number), spreadsheet_safe(gearhead.part_number)]
             row += [repr(motor.mass), repr(gearhead.ratio)]
+        rated = rated_extras(candidate)
+        row += [
+            spreadsheet_safe("; ".join(rated["reoptimised_under_ratings"])),
+            repr(rated["ratings_energy_change_J"]),
+            repr(rated["ratings_duration_change_s"]),
+        ]
         writer.writerow(row)
     return buffer.getvalue()
 

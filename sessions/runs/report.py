@@ -27,6 +27,7 @@ from codesign.studies.flags import MISS_TOLERANCE, DesignFlag, TaskMiss, design_
 from codesign.studies.multistart import MultistartSpread
 from codesign.studies.validation import DesignValidation, ValidationResult
 from sessions.runs.inputs import ProblemInputs
+from sessions.runs.rated_rows import rated_extras, search_row
 
 
 def design_rows(joint_names: Sequence[str], design: Design | None) -> list[dict[str, Any]]:
@@ -294,6 +295,7 @@ def candidate_rows(
             "energy_J": float(candidate.mean_energy),
             "duration_s": float(candidate.mean_duration),
             "actuator_mass_kg": float(candidate.total_mass),
+            **rated_extras(candidate),
             "parts": [
                 {
                     "joint": joint_names[part.joint],
@@ -326,6 +328,7 @@ def selection_row(selection: SelectionResult, joint_names: Sequence[str]) -> dic
             for r in selection.rejections
         ],
         "relax": [relaxation.describe() for relaxation in selection.relaxations],
+        **search_row(selection, joint_names),
         "wall_s": selection.wall_time,
     }
 
