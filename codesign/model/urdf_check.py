@@ -12,10 +12,18 @@ A file that passes comes back as a `UrdfReport` whose `xml_text` is what to hand
 continuous joints rewritten as revolute (so every actuated joint has nq = nv = 1) and locked joints
 rewritten as fixed (locked at their zero position).
 
-Inertia policy: a non-numeric value or a negative principal moment (the matrix is not positive
-semi-definite) is an error. Principal moments that break the triangle inequality I1 + I2 >= I3,
-or a nearly singular inertia on a body with mass, are warnings: CAD exports of real robots often
-carry them and the dynamics stay well posed.
+Vendors' files, read as their authors meant them:
+- Inertia (`codesign.model.urdf_inertia`): a non-numeric value, or a negative principal moment on
+  a link that moves, is an error. A negative moment that is rounding noise (within 1e-6 of the
+  link's largest), or any non-PSD inertia on a link welded to the root (it never moves), is
+  clipped to PSD with a warning naming the link. A broken triangle inequality I1 + I2 >= I3, or a
+  nearly singular inertia on a moving body with mass, is a warning.
+- `velocity="0"` or `effort="0"` in a <limit> is read as "not given" (a common export default)
+  with a warning: no URDF speed limit (selection bounds each joint's speed by its motor's
+  rating), and the effort is never used (the method sizes the torque). A revolute <limit> that
+  is all zeros is an error asking for the range: it was never filled in.
+- A robot with a free base is refused in one line: a floating or planar joint, or two or more
+  legs (`codesign.model.urdf_limbs`), with the joints to lock to design one limb.
 """
 
 from __future__ import annotations
@@ -27,6 +35,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from codesign.model.grippers import looks_like_gripper
+from codesign.model.urdf_inertia import INERTIA_KEYS, check_inertia
+from codesign.model.urdf_limbs import find_legs
 from codesign.model.urdf_reader import UrdfChecker, element_name, read_urdf
 from codesign.model.urdf_tree import tree_order
 
@@ -38,10 +48,7 @@ CONTINUOUS_RANGE = 1.0e4
 """Half-range in rad of the revolute joint that replaces a continuous one."""
 UNBOUNDED_RATE = 1.0e9
 """Velocity (rad/s) and effort (N·m) written for a continuous joint that has no <limit>."""
-SMALL_INERTIA = 1.0e-9
-"""Principal moment in kg·m² below which a body with mass gets a warning."""
 
-_INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 _UNITS = {"lower": "rad", "upper": "rad", "velocity": "rad/s", "effort": "N·m"}
 _LIMIT_HINT = 'add <limit lower="..." upper="..." velocity="..." effort="..."/>, in rad, rad/s, N·m'
 
@@ -90,9 +97,13 @@ def check_urdf(path: Path, *, locked_joints: Collection[str] | None = None) -> U
     links, joints = _check_elements(checker, locked)
     checker.raise_first()
     root_link, order = tree_order(checker, list(joints.values()))
-    for link in (el for name, el in links.items() if name != root_link):
-        if link.find("inertial") is None:  # the root link's mass never matters
+    _refuse_legs(checker, order, locked)
+    static = _welded_to_root(root_link, order, locked)
+    for name, link in links.items():
+        _check_link_inertia(checker, link, static=name in static)
+        if link.find("inertial") is None and name != root_link:  # the root's mass never matters
             checker.warn(link, None, "no <inertial>: treated as massless")
+    checker.raise_first()
     actuated = tuple(
         name
         for name in map(element_name, order)
@@ -115,6 +126,46 @@ def check_urdf(path: Path, *, locked_joints: Collection[str] | None = None) -> U
         structural_mass=math.fsum(masses.values()),
         warnings=tuple(checker.warnings),
     )
+
+
+def _refuse_legs(checker: UrdfChecker, order: list[ET.Element], locked: frozenset[str]) -> None:
+    """Raise for a legged robot (two or more legs): it has a free base, not a fixed one."""
+    legs = find_legs(order, locked)
+    if legs is None:
+        return
+    tops = ", ".join(legs.first_joints)
+    text = (
+        f"looks like a legged, floating-base robot (legs from joints {tops}); "
+        "the method designs fixed-base arms only"
+    )
+    locks = ", ".join(f'"{name}"' for name in legs.lock_to_keep_first)
+    hint = (
+        f"fix a base link, or design one limb by locking the rest: robot.locked_joints = [{locks}]"
+    )
+    checker.error(checker.root, None, text, hint)
+    checker.raise_first()
+
+
+def _welded_to_root(root_link: str, order: list[ET.Element], locked: frozenset[str]) -> set[str]:
+    """The root link and every link joined to it by fixed or locked joints only (never moves)."""
+    static = {root_link}
+    for joint in order:  # parents before children
+        parent, child = (_joint_link(joint, tag) for tag in ("parent", "child"))
+        if parent in static and (joint.get("type") == "fixed" or element_name(joint) in locked):
+            static.add(child)
+    return static
+
+
+def _joint_link(joint: ET.Element, tag: str) -> str:
+    el = joint.find(tag)
+    return el.get("link", "") if el is not None else ""
+
+
+def _check_link_inertia(checker: UrdfChecker, link: ET.Element, *, static: bool) -> None:
+    """Check (and if harmless, repair) a link's inertia; its numbers are already valid."""
+    mass_el, inertia_el = link.find("inertial/mass"), link.find("inertial/inertia")
+    if mass_el is not None and inertia_el is not None:
+        check_inertia(checker, link, inertia_el, float(mass_el.get("value", "0")), static=static)
 
 
 def _is_actuated(joint: ET.Element) -> bool:
@@ -178,45 +229,9 @@ def _check_link(checker: UrdfChecker, link: ET.Element) -> None:
     if inertia_el is None:
         hint = "add <inertia ixx ixy ixz iyy iyz izz/> in kg·m²"
         checker.error(link, inertial, "<inertial> has no <inertia>", hint)
-    elif mass is not None:
-        _check_inertia(checker, link, inertia_el, mass)
-
-
-def _check_inertia(checker: UrdfChecker, link: ET.Element, el: ET.Element, mass: float) -> None:
-    values = [checker.number(link, el, key) for key in _INERTIA_KEYS]
-    if any(v is None for v in values):
-        return
-    low, mid, high = _principal_moments(*(v or 0.0 for v in values))
-    scale = max(abs(low), abs(high))
-    shown = f"principal moments {low:.3g}, {mid:.3g}, {high:.3g} kg·m²"
-    if low < -1e-6 * scale:
-        hint = "ixy, ixz, iyz are matrix entries: check their signs and size"
-        checker.error(link, el, f"<inertia> is not positive semi-definite ({shown})", hint)
-    elif low + mid < high - 1e-4 * scale:
-        text = f"<inertia> {shown} break the triangle inequality I1 + I2 >= I3 (not physical)"
-        checker.warn(link, el, text)
-    elif mass > 0 and low < SMALL_INERTIA:
-        checker.warn(link, el, f"<inertia> is nearly singular ({shown}) for {mass:g} kg")
-
-
-def _principal_moments(
-    ixx: float, ixy: float, ixz: float, iyy: float, iyz: float, izz: float
-) -> tuple[float, float, float]:
-    """Eigenvalues, ascending, of a symmetric 3x3 matrix (closed form, Smith 1961)."""
-    off = ixy * ixy + ixz * ixz + iyz * iyz
-    if off == 0.0:
-        a, b, c = sorted((ixx, iyy, izz))
-        return a, b, c
-    q = (ixx + iyy + izz) / 3.0
-    p = math.sqrt(((ixx - q) ** 2 + (iyy - q) ** 2 + (izz - q) ** 2 + 2.0 * off) / 6.0)
-    bxx, byy, bzz = ((v - q) / p for v in (ixx, iyy, izz))
-    bxy, bxz, byz = (v / p for v in (ixy, ixz, iyz))
-    det = bxx * (byy * bzz - byz * byz) - bxy * (bxy * bzz - byz * bxz)
-    det += bxz * (bxy * byz - byy * bxz)
-    phi = math.acos(max(-1.0, min(1.0, det / 2.0))) / 3.0
-    high = q + 2.0 * p * math.cos(phi)
-    low = q + 2.0 * p * math.cos(phi + 2.0 * math.pi / 3.0)
-    return low, 3.0 * q - high - low, high
+    else:
+        for key in INERTIA_KEYS:
+            checker.number(link, inertia_el, key)
 
 
 def _check_origin(checker: UrdfChecker, owner: ET.Element, origin: ET.Element) -> None:
@@ -232,8 +247,9 @@ def _check_joint(
     if jtype is None:
         checker.error(joint, None, "<joint> has no type attribute", 'add type="revolute" etc.')
     elif jtype in FLOATING_TYPES and not locked:
-        hint = "remove the floating/planar joint and its world link"
-        checker.error(joint, None, f'type="{jtype}": fixed-base robots only', hint)
+        hint = 'fix the base link: make this joint type="fixed", or remove it and its world link'
+        text = f'type="{jtype}" gives the robot a free base: fixed-base robots only'
+        checker.error(joint, None, text, hint)
     elif jtype not in SUPPORTED_TYPES and not locked:
         text = f'type="{jtype}" is not supported (only revolute, continuous, fixed)'
         checker.error(joint, None, text, _lock_hint(element_name(joint)))
@@ -292,12 +308,32 @@ def _check_limit(checker: UrdfChecker, joint: ET.Element, jtype: str) -> None:
             f'<limit> attribute lower="{limit.get("lower")}" is above upper="{limit.get("upper")}"'
         )
         checker.error(joint, limit, text, "lower must not exceed upper, in rad")
+    elif lower == upper == values["velocity"] == 0.0:
+        text = "<limit> is all zeros (lower = upper = velocity = 0): the range was never given"
+        hint = 'write lower="..." upper="..." in rad, make the joint type="continuous", or lock it'
+        checker.error(joint, limit, text, hint)
+        return
     elif lower is not None and lower == upper:
         checker.warn(joint, limit, "<limit> lower == upper: the joint cannot move")
     for key in ("velocity", "effort"):
-        if (value := values[key]) is not None and value <= 0:
-            text = f'<limit> attribute {key}="{limit.get(key)}" is not positive'
+        if (value := values[key]) is None:
+            continue
+        if value < 0:
+            text = f'<limit> attribute {key}="{limit.get(key)}" is negative'
             checker.error(joint, limit, text, f"give the {key} limit in {_UNITS[key]}, > 0")
+        elif value == 0:
+            checker.warn(joint, limit, _not_given(key))
+            limit.set(key, f"{UNBOUNDED_RATE:g}")
+
+
+def _not_given(key: str) -> str:
+    """The warning for a zero velocity or effort limit, read as "not given"."""
+    if key == "velocity":
+        return (
+            '<limit> velocity="0" read as not given: no URDF speed limit, each motor\'s rated '
+            'speed bounds the joint in selection (write velocity="..." in rad/s to bound it)'
+        )
+    return '<limit> effort="0" read as not given: unused, the co-design sizes the joint torque'
 
 
 def _normalise(joints: dict[str, ET.Element], locked: frozenset[str]) -> None:

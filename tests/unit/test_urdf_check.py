@@ -10,13 +10,17 @@ import importlib.metadata
 import math
 import sys
 import sysconfig
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
+import numpy as np
 import pinocchio as pin
 import pytest
 
 from codesign.errors import RobotModelError
-from codesign.model.urdf_check import CONTINUOUS_RANGE, UrdfReport, check_urdf
+from codesign.model.urdf_check import CONTINUOUS_RANGE, UNBOUNDED_RATE, UrdfReport, check_urdf
+from codesign.model.urdf_inertia import INERTIA_KEYS
+from codesign.model.urdf_limbs import name_words
 
 DATA = Path(__file__).parents[1] / "data" / "urdf"
 ARM6 = Path(__file__).parents[2] / "codesign" / "model" / "robots" / "arm6.urdf"
@@ -62,8 +66,8 @@ BROKEN = [
     ("revolute_no_limit.urdf", ['<joint name="elbow">', "no <limit>"]),
     ("limit_not_numeric.urdf", ['<joint name="elbow">', '<limit> attribute upper="one"']),
     ("limit_reversed.urdf", ['<joint name="elbow">', 'lower="1.5" is above upper="-1.5"']),
-    ("limit_zero_velocity.urdf", ['<joint name="elbow">', 'velocity="0" is not positive']),
-    ("limit_negative_effort.urdf", ['<joint name="elbow">', 'effort="-2" is not positive']),
+    ("limit_all_zero.urdf", ['<joint name="elbow">', "<limit> is all zeros", "never given"]),
+    ("limit_negative_effort.urdf", ['<joint name="elbow">', 'effort="-2" is negative']),
     ("axis_zero.urdf", ['<joint name="elbow">', '<axis> attribute xyz="0 0 0"', "zero vector"]),
     ("axis_not_numeric.urdf", ['<joint name="shoulder">', '<axis> attribute xyz="0 y 0"']),
     ("mass_not_numeric.urdf", ['<link name="fore">', '<mass> attribute value="heavy"']),
@@ -75,6 +79,7 @@ BROKEN = [
     ("origin_not_numeric.urdf", ['<joint name="elbow">', 'rpy="0 pi 0"', "non-numeric"]),
     ("origin_wrong_count.urdf", ['<joint name="elbow">', 'xyz="0.2 0"', "expected 3"]),
     ("no_actuated.urdf", ['<robot name="tiny">', "no actuated"]),
+    ("legs.urdf", ['<robot name="biped">', "legged, floating-base robot", "left_hip, right_hip"]),
 ]
 
 
@@ -228,3 +233,100 @@ def test_joint_order_matches_pinocchio_on_real_robots(robot: str) -> None:
     assert len(report.actuated_joints) == n_actuated
     assert report.locked_joints == locked
     _assert_matches_pinocchio(report)
+
+
+def _inertia_matrix(xml_text: str, link: str) -> np.ndarray:
+    el = ET.fromstring(xml_text).find(f"link[@name='{link}']/inertial/inertia")
+    assert el is not None
+    ixx, ixy, ixz, iyy, iyz, izz = (float(el.get(key, "nan")) for key in INERTIA_KEYS)
+    return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+
+
+def test_zero_velocity_and_effort_are_read_as_not_given() -> None:
+    """CAD exporters write velocity="0" effort="0" for "no limit": a warning each, not an error."""
+    report = check_urdf(DATA / "limit_zero_velocity.urdf")
+    where = f"limit_zero_velocity.urdf:{_fault_line('limit_zero_velocity.urdf')}"
+    velocity, effort = report.warnings
+    assert f'{where}: <joint name="elbow">: <limit> velocity="0" read as not given' in velocity
+    assert 'write velocity="..." in rad/s' in velocity
+    assert f'{where}: <joint name="elbow">: <limit> effort="0" read as not given' in effort
+    model = pin.buildModelFromXML(report.xml_text)
+    assert model.velocityLimit[1] == UNBOUNDED_RATE  # the motor's rating bounds it instead
+    assert model.velocityLimit[0] == 3.0
+
+
+def test_inertia_rounding_noise_is_clipped_with_a_warning() -> None:
+    """A principal moment of -1e-12 kg·m² beside 2e-3 is noise: clipped to PSD, link named."""
+    original = _inertia_matrix((DATA / "inertia_noise.urdf").read_text(), "fore")
+    assert np.linalg.eigvalsh(original)[0] < -5e-13  # the file really is not PSD
+    report = check_urdf(DATA / "inertia_noise.urdf")
+    (warning,) = report.warnings
+    line = _fault_line("inertia_noise.urdf")
+    assert f'inertia_noise.urdf:{line}: <link name="fore">: <inertia> misses positive' in warning
+    assert "clipped to the nearest PSD matrix" in warning
+    repaired = _inertia_matrix(report.xml_text, "fore")
+    assert np.linalg.eigvalsh(repaired)[0] >= -1e-18
+    assert np.max(np.abs(repaired - original)) < 1e-12
+
+
+def test_non_psd_inertia_on_a_link_that_never_moves_is_clipped() -> None:
+    """TIAGo's antennas: 1e-6 kg, off-diagonals as large as the moments, welded to the base."""
+    report = check_urdf(DATA / "inertia_not_psd_static.urdf")
+    (warning,) = report.warnings
+    line = _fault_line("inertia_not_psd_static.urdf")
+    assert f':{line}: <link name="antenna">: <inertia> is not positive semi-definite' in warning
+    assert "on a link that never moves: clipped" in warning
+    assert np.linalg.eigvalsh(_inertia_matrix(report.xml_text, "antenna"))[0] >= -1e-20
+    assert report.actuated_joints == ("shoulder", "elbow")
+
+
+def test_non_psd_inertia_on_a_moving_link_stays_an_error() -> None:
+    with pytest.raises(RobotModelError, match="not positive semi-definite"):
+        check_urdf(DATA / "inertia_not_psd.urdf")
+
+
+def test_a_legged_robot_names_the_joints_to_lock_for_one_limb() -> None:
+    with pytest.raises(RobotModelError) as caught:
+        check_urdf(DATA / "legs.urdf")
+    assert "fix a base link, or design one limb by locking the rest" in caught.value.hint
+    assert 'robot.locked_joints = ["right_hip", "right_knee"]' in caught.value.hint
+    report = check_urdf(DATA / "legs.urdf", locked_joints=["right_hip", "right_knee"])
+    assert report.actuated_joints == ("left_hip", "left_knee")  # one leg alone is an arm
+
+
+def test_name_words_split_vendor_joint_names() -> None:
+    assert name_words("FL_HAA") == {"fl", "haa"}
+    assert name_words("leg_left_1_joint") == {"leg", "left", "joint"}
+    assert name_words("LHipYaw_joint") == {"l", "hip", "yaw", "joint"}
+
+
+def test_solo12_is_refused_as_floating_base() -> None:
+    root = _example_robots_dir()
+    assert root is not None, "example-robot-data (a test dependency) is not installed"
+    with pytest.raises(RobotModelError) as caught:
+        check_urdf(root / "solo_description/robots/solo12.urdf")
+    assert "legged, floating-base robot" in caught.value.message
+    assert "FL_HAA, FR_HAA, HL_HAA, HR_HAA" in caught.value.message
+    assert '"FR_HAA", "FR_HFE", "FR_KFE", "HL_HAA"' in caught.value.hint
+
+
+def test_tiago_arm_loads_with_its_antennas_repaired() -> None:
+    root = _example_robots_dir()
+    assert root is not None, "example-robot-data (a test dependency) is not installed"
+    path = root / "tiago_description/robots/tiago.urdf"
+    movable = [j for j in ET.parse(path).getroot().iter("joint") if j.get("type") != "fixed"]
+    locked = [j.get("name", "") for j in movable if not j.get("name", "").startswith("arm_")]
+    report = check_urdf(path, locked_joints=locked)
+    assert report.actuated_joints == tuple(f"arm_{i}_joint" for i in range(1, 8))
+    repaired = [w for w in report.warnings if "never moves: clipped" in w]
+    assert len(repaired) == 2
+    assert all("base_antenna_" in warning for warning in repaired)
+    _assert_matches_pinocchio(report)
+
+
+def test_double_pendulum_with_zero_rates_loads() -> None:
+    root = _example_robots_dir()
+    assert root is not None, "example-robot-data (a test dependency) is not installed"
+    report = check_urdf(root / "double_pendulum_description/urdf/double_pendulum_continuous.urdf")
+    assert len(report.actuated_joints) == 2
+    assert sum("read as not given" in warning for warning in report.warnings) == 4

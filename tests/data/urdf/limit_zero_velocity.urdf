@@ -33,6 +33,6 @@
     <child link="fore"/>
     <origin xyz="0.2 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1.5" upper="1.5" velocity="0" effort="10"/> <!-- fault -->
+    <limit lower="-1.5" upper="1.5" velocity="0" effort="0"/> <!-- fault -->
   </joint>
 </robot>
