@@ -24,6 +24,7 @@ from app.cli_batch import (
     session_file,
 )
 from app.cli_catalogue import catalogue_app
+from app.cli_new import new_app
 from app.cli_render import OutputFormat, print_records, report_error, report_line, stdout_console
 from app.cli_study import parse_study, run_study_batch
 from app.exit_codes import EXIT_CODES_HELP, ExitCode, exit_code_for, handled_errors
@@ -31,13 +32,14 @@ from codesign.errors import EnvironmentProblem
 from sessions import ResultStore, RunInfo, open_store
 
 PROG = "codesign-tui"
-SUBCOMMANDS = ("catalogue", "runs")
+SUBCOMMANDS = ("catalogue", "runs", "new")
 
 ROOT_EPILOG = f"""\b
 Commands (run `{PROG} COMMAND --help`):
   catalogue fit                    fits of motor parameters on motor mass
   catalogue list motors|gearheads  the catalogue's parts
   runs [SESSION]                   the runs in a session's result store
+  new ROBOT.urdf [-o SESSION]      a session for a robot from its URDF
 
 \b
 Exit codes:
@@ -47,6 +49,7 @@ Exit codes:
 root_app = typer.Typer(add_completion=False, rich_markup_mode=None)
 tools_app = typer.Typer(add_completion=False, rich_markup_mode=None)
 tools_app.add_typer(catalogue_app)
+tools_app.registered_commands.extend(new_app.registered_commands)
 
 SessionArgument = Annotated[
     str | None,

@@ -200,20 +200,26 @@ def frame_candidates(model: pin.Model) -> tuple[str, ...]:
     the ones with the most joints between them and the base first (a tool flange before a
     camera mount); the other links follow in the model's order.
     """
-    parents = {int(frame.parentFrame) for frame in model.frames}
-    bodies = [
-        (index, frame)
-        for index, frame in enumerate(model.frames)
-        if frame.type == pin.FrameType.BODY
+    leaves = leaf_frames(model)
+    others = [
+        frame.name
+        for frame in model.frames
+        if frame.type == pin.FrameType.BODY and frame.name not in leaves
     ]
+    return (*leaves, *others)
+
+
+def leaf_frames(model: pin.Model) -> tuple[str, ...]:
+    """Moving link (body) frames nothing hangs from, the most joints from the base first."""
+    parents = {int(frame.parentFrame) for frame in model.frames}
     leaves = [
         (_joint_depth(model, int(frame.parentJoint)), index)
-        for index, frame in bodies
-        if index not in parents and frame.parentJoint != 0  # a link on the base never moves
+        for index, frame in enumerate(model.frames)
+        if frame.type == pin.FrameType.BODY
+        and index not in parents
+        and frame.parentJoint != 0  # a link on the base never moves
     ]
-    leaf_indices = [index for _, index in sorted(leaves, key=lambda leaf: -leaf[0])]
-    others = [index for index, _ in bodies if index not in leaf_indices]
-    return tuple(model.frames[index].name for index in [*leaf_indices, *others])
+    return tuple(model.frames[index].name for _, index in sorted(leaves, key=lambda x: -x[0]))
 
 
 def _joint_depth(model: pin.Model, joint: int) -> int:

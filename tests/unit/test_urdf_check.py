@@ -314,7 +314,7 @@ def test_tiago_arm_loads_with_its_antennas_repaired() -> None:
     root = _example_robots_dir()
     assert root is not None, "example-robot-data (a test dependency) is not installed"
     path = root / "tiago_description/robots/tiago.urdf"
-    movable = [j for j in ET.parse(path).getroot().iter("joint") if j.get("type") != "fixed"]
+    movable = [j for j in ET.parse(path).getroot().findall("joint") if j.get("type") != "fixed"]
     locked = [j.get("name", "") for j in movable if not j.get("name", "").startswith("arm_")]
     report = check_urdf(path, locked_joints=locked)
     assert report.actuated_joints == tuple(f"arm_{i}_joint" for i in range(1, 8))
