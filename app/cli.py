@@ -54,7 +54,7 @@ tools_app.registered_commands.extend(new_app.registered_commands)
 SessionArgument = Annotated[
     str | None,
     typer.Argument(
-        help="Session TOML file, or a bundled session name (arm3_paper, quick). "
+        help="Session TOML file, or a bundled session name (arm3_paper, arm6_paper, quick). "
         "Default: arm3_paper, the paper's 3-DoF study.",
         metavar="SESSION",
         show_default=False,

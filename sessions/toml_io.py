@@ -23,7 +23,7 @@ from sessions.parse import bundled_robot_names, spec_from_dict
 from sessions.spec import SCHEMA_VERSION, FileRef, SessionSpec
 
 DEFAULTS_DIR = Path(__file__).parent / "defaults"
-"""Folder of the bundled sessions (`arm3_paper.toml`, `quick.toml`)."""
+"""Folder of the bundled sessions (`arm3_paper.toml`, `arm6_paper.toml`, `quick.toml`)."""
 
 
 def _migrate_0_to_1(data: dict[str, Any]) -> dict[str, Any]:
@@ -144,7 +144,8 @@ def load_session(path: str | os.PathLike[str]) -> SessionSpec:
 
 
 def default_session(name: str = "arm3_paper") -> SessionSpec:
-    """Load a bundled session: `arm3_paper` (the paper's 3-DoF study) or `quick`."""
+    """Load a bundled session: `arm3_paper` (the paper's 3-DoF study), `arm6_paper` (its 6-DoF
+    arm) or `quick`."""
     path = DEFAULTS_DIR / f"{name}.toml"
     if not path.is_file():
         known = ", ".join(sorted(p.stem for p in DEFAULTS_DIR.glob("*.toml")))

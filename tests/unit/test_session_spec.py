@@ -67,7 +67,27 @@ def test_quick_session_is_the_paper_session_cut_down() -> None:
     assert shrunk == quick
 
 
-@pytest.mark.parametrize("name", ["arm3_paper", "quick"])
+def test_arm6_paper_session_is_the_paper_session_on_the_6_dof_arm() -> None:
+    paper, arm6 = default_session(), default_session("arm6_paper")
+    assert arm6.robot.urdf == "arm6" and arm6.robot.payload_frame == "payload"
+    assert arm6.robot == dataclasses.replace(
+        paper.robot, urdf="arm6", urdf_path=arm6.robot.urdf_path, notes=arm6.robot.notes
+    )
+    assert arm6.tasks.count == 10 and arm6.transcription.points == 25
+    assert arm6.tasks.generate is not None and arm6.tasks.generate.space == "joint"
+    same_but_size = dataclasses.replace(
+        arm6,
+        name=paper.name,
+        robot=paper.robot,
+        tasks=paper.tasks,
+        source=paper.source,
+        transcription=dataclasses.replace(arm6.transcription, points=35),
+    )
+    assert same_but_size == paper  # the paper's weights, payload, design and bounds
+    assert "10 tasks at N_p = 25" in arm6.robot.notes
+
+
+@pytest.mark.parametrize("name", ["arm3_paper", "arm6_paper", "quick"])
 def test_bundled_sessions_are_written_in_canonical_form(name: str) -> None:
     path = DEFAULTS_DIR / f"{name}.toml"
     assert dump_session(load_session(path)) == path.read_text(encoding="utf-8")
