@@ -1,8 +1,14 @@
 """Tasks whose 10 kHz simulated energy disagrees with the optimiser's prediction, and why.
 
 A median over tasks hides a single task that costs three times its prediction, so every task is
-checked on its own against `ENERGY_TOLERANCE`. The likely cause is named from what the
-simulation measured:
+checked on its own against `ENERGY_TOLERANCE`. The check sets the simulated energy against the
+optimised motion's energy in continuous time (`TaskSimulation.held_energy`: the optimiser's
+torques held over each interval while the speed moves linearly), not against the optimiser's
+own figure, which prices each interval's power at its end speed and so overstates every
+acceleration and every braking by ``h^2 n tau a / 2``: on arm6 (20 tasks, N_p 35) that alone put
+two tasks of 0.92 J and 0.50 J 24 % and 26 % above their simulation, which agreed with their
+held energy to 6 % and 10 % (`codesign.simulation.held_energy`). Both figures are reported. The
+likely cause of a gap that remains is named from what the simulation measured:
 
 - the controller's torque was clipped by the motor limits (`saturation_time` > 0): the motion
   asks for more than the motors give, so the simulated robot does something else;
@@ -47,6 +53,11 @@ class Disagreement:
     simulated_energy: float
     """J, at the simulation rate."""
     relative_gap: float
+    """(simulated - predicted) / predicted."""
+    held_energy: float
+    """J, the optimised motion in continuous time (`TaskSimulation.held_energy`)."""
+    held_relative_gap: float
+    """(simulated - held) / held: the gap that was out of tolerance."""
     cause: str
     """`saturation` or `coarse_grid`."""
     explanation: str
@@ -55,8 +66,9 @@ class Disagreement:
         """One line: both figures and the explanation."""
         return (
             f"{self.name}: simulated {self.simulated_energy:.3g} J against "
-            f"{self.predicted_energy:.3g} J predicted ({self.relative_gap:+.0%}); "
-            f"{self.explanation}"
+            f"{self.predicted_energy:.3g} J predicted ({self.relative_gap:+.0%}) and "
+            f"{self.held_energy:.3g} J for the optimised motion in continuous time "
+            f"({self.held_relative_gap:+.0%}); {self.explanation}"
         )
 
 
@@ -66,7 +78,8 @@ def disagreements(
     points: int,
     tolerance: float = ENERGY_TOLERANCE,
 ) -> tuple[Disagreement, ...]:
-    """The tasks of `report` whose simulated energy is out of tolerance.
+    """The tasks of `report` whose simulated energy is out of tolerance against their held
+    energy (the optimised motion in continuous time, module docstring).
 
     Args:
         report: The simulation check.
@@ -75,17 +88,28 @@ def disagreements(
     """
     found = []
     for index, task in enumerate(report.tasks):
-        gap = task.energy - task.predicted_energy
-        if abs(gap) <= ENERGY_FLOOR or task.energy_rel_error <= tolerance:
+        gap = task.energy - task.held_energy
+        if abs(gap) <= ENERGY_FLOOR or task.held_energy_rel_error <= tolerance:
             continue
         cause, explanation = _cause(task, points)
-        relative = gap / task.predicted_energy if task.predicted_energy else float("inf")
         found.append(
             Disagreement(
-                index, task.name, task.predicted_energy, task.energy, relative, cause, explanation
+                index=index,
+                name=task.name,
+                predicted_energy=task.predicted_energy,
+                simulated_energy=task.energy,
+                relative_gap=_signed_gap(task.energy, task.predicted_energy),
+                held_energy=task.held_energy,
+                held_relative_gap=_signed_gap(task.energy, task.held_energy),
+                cause=cause,
+                explanation=explanation,
             )
         )
     return tuple(found)
+
+
+def _signed_gap(value: float, reference: float) -> float:
+    return (value - reference) / reference if reference else float("inf")
 
 
 def _cause(task: TaskSimulation, points: int) -> tuple[str, str]:

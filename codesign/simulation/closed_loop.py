@@ -23,6 +23,7 @@ from codesign.model.tasks import TaskSpec
 from codesign.ocp.evaluation import CostWeights
 from codesign.ocp.results import SolveResult, TaskTrajectory
 from codesign.parallel import WorkerPool, default_workers, run_units
+from codesign.simulation.held_energy import held_torque_energy
 from codesign.simulation.plant import (
     Plant,
     Reference,
@@ -79,11 +80,21 @@ class TaskSimulation:
     """Applied (clipped) motor torques, N·m, shape (K, nv)."""
     motor_speed: FloatArray
     """Rotor speeds n v, rad/s, shape (K, nv)."""
+    held_energy: float
+    """The optimiser's torques held over each interval while the speed moves linearly, integrated
+    exactly (`codesign.simulation.held_energy`), J: the predicted motion's energy in continuous
+    time, which the simulation measures; `predicted_energy` prices each interval at its end
+    speed instead."""
 
     @property
     def energy_rel_error(self) -> float:
         """|energy - predicted_energy| / predicted_energy."""
         return _relative_error(self.energy, self.predicted_energy)
+
+    @property
+    def held_energy_rel_error(self) -> float:
+        """|energy - held_energy| / held_energy: the gap the simulation check flags."""
+        return _relative_error(self.energy, self.held_energy)
 
     @property
     def cost_rel_error(self) -> float:
@@ -103,6 +114,9 @@ class SimulationReport:
     wall_time: float
     """Whole simulation including worker start-up, s."""
     settings: SimulationSettings = field(default_factory=SimulationSettings)
+    held_energy_rel_error_median: float = float("nan")
+    """The tasks' median `TaskSimulation.held_energy_rel_error`."""
+    held_energy_rel_error_max: float = float("nan")
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -230,6 +244,7 @@ def _report(
     simulations = tuple(sim for sim in simulated if sim is not None)
     energy = [sim.energy_rel_error for sim in simulations]
     cost = [sim.cost_rel_error for sim in simulations]
+    held = [sim.held_energy_rel_error for sim in simulations]
     return SimulationReport(
         tasks=simulations,
         energy_rel_error_median=float(np.median(energy)),
@@ -238,6 +253,8 @@ def _report(
         cost_rel_error_max=float(np.max(cost)),
         wall_time=wall,
         settings=settings,
+        held_energy_rel_error_median=float(np.median(held)),
+        held_energy_rel_error_max=float(np.max(held)),
     )
 
 
@@ -375,6 +392,7 @@ def _measure(
         v=v[every],
         tau_m=applied[every],
         motor_speed=v[every] * ratio,
+        held_energy=held_torque_energy(job.plant.drive, trajectory),
     )
 
 

@@ -73,10 +73,14 @@ marked *(stage)* is absent when that stage did not run (skipped, or the run stop
   },
   "simulation": {                     # (simulate) simulated vs. predicted energy, relative
     "energy_rel_error_median": float, "energy_rel_error_max": float,
-    "energy_tolerance": float,        # relative gap above which a task is flagged
+    "held_energy_rel_error_median": float, "held_energy_rel_error_max": float,  # simulated vs.
+                                      # the optimised motion in continuous time (held torques)
+    "energy_tolerance": float,        # relative gap against the held energy flagging a task
     "disagreements": [                # tasks out of tolerance (gap also > 0.1 J)
       {"task": str, "index": int, "predicted_energy_J": float, "simulated_energy_J": float,
-       "relative_gap": float, "cause": "saturation" | "coarse_grid", "explanation": str}
+       "relative_gap": float,         # (simulated - predicted) / predicted
+       "held_energy_J": float, "held_relative_gap": float,   # (simulated - held) / held
+       "cause": "saturation" | "coarse_grid", "explanation": str}
     ]
   },
   "software": {str: str},             # python and package versions the run used
@@ -228,6 +232,8 @@ def build_summary(
         summary["simulation"] = {
             "energy_rel_error_median": simulation.energy_rel_error_median,
             "energy_rel_error_max": simulation.energy_rel_error_max,
+            "held_energy_rel_error_median": simulation.held_energy_rel_error_median,
+            "held_energy_rel_error_max": simulation.held_energy_rel_error_max,
             "energy_tolerance": ENERGY_TOLERANCE,
             "disagreements": [
                 {
@@ -236,6 +242,8 @@ def build_summary(
                     "predicted_energy_J": item.predicted_energy,
                     "simulated_energy_J": item.simulated_energy,
                     "relative_gap": item.relative_gap,
+                    "held_energy_J": item.held_energy,
+                    "held_relative_gap": item.held_relative_gap,
                     "cause": item.cause,
                     "explanation": item.explanation,
                 }

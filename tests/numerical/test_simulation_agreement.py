@@ -97,11 +97,46 @@ def test_the_energy_gap_shrinks_with_the_grid_step(arm3: RobotModel, actuators) 
         shares.append(report.tasks[0].feedback_share)
         flagged = disagreements(report, points=points)
         task = report.tasks[0]
-        out = task.energy_rel_error > ENERGY_TOLERANCE
-        out = out and abs(task.energy - task.predicted_energy) > ENERGY_FLOOR
+        out = task.held_energy_rel_error > ENERGY_TOLERANCE
+        out = out and abs(task.energy - task.held_energy) > ENERGY_FLOOR
         assert bool(flagged) == out
         if flagged:
             assert flagged[0].simulated_energy == task.energy
             assert flagged[0].predicted_energy == task.predicted_energy
+            assert flagged[0].held_energy == task.held_energy
             assert flagged[0].cause in {"coarse_grid", "saturation"}
     assert gaps[1] < gaps[0] and shares[1] < shares[0]
+
+
+def test_the_check_prices_the_held_torques_over_the_moving_speed(
+    arm3: RobotModel, actuators
+) -> None:
+    """Issue 24: arm6 tasks simulated 24-26 % below their prediction because the transcription
+    prices each interval's power at its end speed; the check compares with the held energy.
+
+    At N_p = 6 the prediction is 32 % above the simulation (1.2 J), the held energy within 11 %
+    of it: flagged against the prediction, not against the motion the simulation tracks."""
+    result, tasks = solve(arm3, actuators, points=6)
+    report = simulate_result(
+        arm3, result, tasks, payload_mass=PAYLOAD, weights=CostWeights(), settings=SETTINGS,
+        workers=1,
+    )  # fmt: skip
+    task, trajectory = report.tasks[0], result.tasks[0]
+    plant = build_plant(arm3, result.actuators, PAYLOAD, CostWeights(), SETTINGS, 1.0)
+    # The held energy is the integral of max(P, 0) with the torque held and the speed linear.
+    substeps = 400
+    fractions = (np.arange(substeps) + 0.5) / substeps
+    speed = trajectory.v[:-1, None] + fractions[:, None] * np.diff(trajectory.v, axis=0)[:, None]
+    torque = np.broadcast_to(trajectory.tau_m[:, None], speed.shape)
+    power = electrical_power(plant.drive, plant.drive.gear_ratio * speed, torque)
+    h = trajectory.duration / trajectory.a.shape[0]
+    quadrature = h / substeps * np.sum(np.maximum(np.asarray(power, dtype=float), 0.0))
+    assert task.held_energy == pytest.approx(quadrature, rel=1e-4)
+    # The end-speed price adds h^2 n tau a / 2 per interval and joint (here 2.6 J over the
+    # task); the negative power the energy does not credit takes part of it back (1.5 J left).
+    bias = 0.5 * h**2 * np.sum(plant.drive.gear_ratio * trajectory.tau_m * trajectory.a)
+    assert 0.0 < task.predicted_energy - task.held_energy < bias
+    assert task.energy_rel_error > 1.5 * ENERGY_TOLERANCE
+    assert task.held_energy_rel_error < 0.6 * ENERGY_TOLERANCE
+    assert report.held_energy_rel_error_max == task.held_energy_rel_error
+    assert disagreements(report, points=6) == ()
