@@ -173,7 +173,7 @@ def main() -> None:
                 rows.append(Row(name, None, None, None, {}, f"URDF not installed: {relative}"))
                 continue
             rows.append(run_robot(name, urdf, args, folder))
-            print(f"{name}: {rows[-1].outcome}", file=sys.stderr, flush=True)
+            print(f"{name}: {rows[-1]}", file=sys.stderr, flush=True)
     print_table(rows, args.markdown)
 
 

@@ -13,9 +13,13 @@ Measured on arm6 (issue 24: the arm3 paper session's settings, 20 tasks at N_p 3
 `bench/bench_simulation_gap.py`): tasks 4 and 12 were predicted 0.924 J and 0.501 J and
 simulated 0.703 J and 0.373 J (-24.0 %, -25.6 %); priced this way the same torques cost
 0.662 J and 0.338 J, and the simulation is within 6.2 % and 10.4 % of that. The copper loss is
-the same both ways; the whole gap is the end-speed price of the mechanical power, 0.2 J that
-weighs on tasks whose energy is below 1 J. Over the 20 tasks the worst gap fell from 25.6 % to
-10 %.
+the same both ways (1.74 J on task 4); the net mechanical work is -8.71 J priced at the end
+speeds and -10.08 J held (simulated -10.00 J), the discarded braking power 7.90 J and 9.01 J
+(simulated 8.94 J): the gap is the end-speed price of the mechanical power, about 0.2 J, which
+weighs on downhill tasks whose energy is a small remainder. Over the 20 tasks the worst gap fell
+from 25.6 % to 10.4 % and the median rose from 2.6 % to 5.6 %: the two errors had partly
+cancelled. What remains is the controller's correction of the grid's torques (the simulation is
+above the held energy on 19 of the 20 tasks), which shrinks with the step.
 """
 
 from __future__ import annotations
