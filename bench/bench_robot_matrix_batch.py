@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import subprocess
 import sys
 import tempfile
@@ -61,15 +62,21 @@ class Row:
 
 
 def run(command: list[str], timeout: float) -> tuple[int | None, float, str, str]:
-    """(exit code or None on timeout, wall s, stdout, stderr) of `command` in the repository."""
+    """(exit code or None on timeout, wall s, stdout, stderr) of `command` in the repository.
+
+    The command runs in its own process group, so a timeout ends its worker pool too."""
     started = time.perf_counter()
+    process = subprocess.Popen(
+        command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT,
+        start_new_session=True,
+    )  # fmt: skip
     try:
-        done = subprocess.run(
-            command, capture_output=True, text=True, check=False, timeout=timeout, cwd=ROOT
-        )
+        out, err = process.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
+        os.killpg(process.pid, signal.SIGTERM)
+        process.communicate()
         return None, time.perf_counter() - started, "", "timeout"
-    return done.returncode, time.perf_counter() - started, done.stdout, done.stderr
+    return process.returncode, time.perf_counter() - started, out, err
 
 
 def last_line(text: str) -> str:
