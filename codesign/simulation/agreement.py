@@ -6,17 +6,16 @@ optimised motion's energy in continuous time (`TaskSimulation.held_energy`: the 
 torques held over each interval while the speed moves linearly), not against the optimiser's
 own figure, which prices each interval's power at its end speed and so overstates every
 acceleration and every braking by ``h^2 n tau a / 2``: on arm6 (20 tasks, N_p 35) that alone put
-two tasks of 0.92 J and 0.50 J 24 % and 26 % above their simulation, which agreed with their
-held energy to 6 % and 10 % (`codesign.simulation.held_energy`). Both figures are reported. The
-likely cause of a gap that remains is named from what the simulation measured:
+the simulation of two tasks predicted at 0.92 J and 0.50 J 24 % and 26 % below the prediction,
+and within 6 % and 10 % of their held energy (`codesign.simulation.held_energy`). Both figures
+are reported. The likely cause of a gap that remains is named from what the simulation measured:
 
 - the controller's torque was clipped by the motor limits (`saturation_time` > 0): the motion
   asks for more than the motors give, so the simulated robot does something else;
 - otherwise the optimiser's grid is too coarse for the motion. The transcription is first-order
   (semi-implicit Euler, step h = T / (N_p - 1)): its torques are inverse dynamics at the grid's
-  nodes held over each interval, the 10 kHz references pass between the nodes, and each
-  interval's power is priced at the interval's end speed. Both errors shrink with h; the
-  controller's correction (`feedback_share`) is the visible part.
+  nodes held over each interval and the 10 kHz references pass between the nodes. The error
+  shrinks with h; the controller's correction (`feedback_share`) is the visible part.
 
 Measured on the UR5 of example-robot-data (3 tasks, seed 4, 0.1 kg payload, N_p = 12, the
 steps about 0.19 s): the worst task simulated 33.7 J against 17.5 J predicted (+92 %), the
@@ -34,8 +33,8 @@ from dataclasses import dataclass
 from codesign.simulation.closed_loop import SimulationReport, TaskSimulation
 
 ENERGY_TOLERANCE = 0.2
-"""Relative energy gap |simulated - predicted| / predicted above which a task is flagged; the
-bundled arm at N_p = 35 agrees to 2 % (median) and 4 % (worst)."""
+"""Relative energy gap |simulated - held| / held above which a task is flagged (against the
+prediction the bundled arm at N_p = 35 agrees to 2 % median and 4 % worst)."""
 
 ENERGY_FLOOR = 0.1
 """J. Gaps smaller than this are never flagged: a task that barely moves has a tiny predicted
