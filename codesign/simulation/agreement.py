@@ -1,16 +1,21 @@
 """Tasks whose 10 kHz simulated energy disagrees with the optimiser's prediction, and why.
 
 A median over tasks hides a single task that costs three times its prediction, so every task is
-checked on its own against `ENERGY_TOLERANCE`. The likely cause is named from what the
-simulation measured:
+checked on its own against `ENERGY_TOLERANCE`. The check sets the simulated energy against the
+optimised motion's energy in continuous time (`TaskSimulation.held_energy`: the optimiser's
+torques held over each interval while the speed moves linearly), not against the optimiser's
+own figure, which prices each interval's power at its end speed and so overstates every
+acceleration and every braking by ``h^2 n tau a / 2``: on arm6 (20 tasks, N_p 35) that alone put
+the simulation of two tasks predicted at 0.92 J and 0.50 J 24 % and 26 % below the prediction,
+and within 6 % and 10 % of their held energy (`codesign.simulation.held_energy`). Both figures
+are reported. The likely cause of a gap that remains is named from what the simulation measured:
 
 - the controller's torque was clipped by the motor limits (`saturation_time` > 0): the motion
   asks for more than the motors give, so the simulated robot does something else;
 - otherwise the optimiser's grid is too coarse for the motion. The transcription is first-order
   (semi-implicit Euler, step h = T / (N_p - 1)): its torques are inverse dynamics at the grid's
-  nodes held over each interval, the 10 kHz references pass between the nodes, and each
-  interval's power is priced at the interval's end speed. Both errors shrink with h; the
-  controller's correction (`feedback_share`) is the visible part.
+  nodes held over each interval and the 10 kHz references pass between the nodes. The error
+  shrinks with h; the controller's correction (`feedback_share`) is the visible part.
 
 Measured on the UR5 of example-robot-data (3 tasks, seed 4, 0.1 kg payload, N_p = 12, the
 steps about 0.19 s): the worst task simulated 33.7 J against 17.5 J predicted (+92 %), the
@@ -28,8 +33,8 @@ from dataclasses import dataclass
 from codesign.simulation.closed_loop import SimulationReport, TaskSimulation
 
 ENERGY_TOLERANCE = 0.2
-"""Relative energy gap |simulated - predicted| / predicted above which a task is flagged; the
-bundled arm at N_p = 35 agrees to 2 % (median) and 4 % (worst)."""
+"""Relative energy gap |simulated - held| / held above which a task is flagged (against the
+prediction the bundled arm at N_p = 35 agrees to 2 % median and 4 % worst)."""
 
 ENERGY_FLOOR = 0.1
 """J. Gaps smaller than this are never flagged: a task that barely moves has a tiny predicted
@@ -47,6 +52,11 @@ class Disagreement:
     simulated_energy: float
     """J, at the simulation rate."""
     relative_gap: float
+    """(simulated - predicted) / predicted."""
+    held_energy: float
+    """J, the optimised motion in continuous time (`TaskSimulation.held_energy`)."""
+    held_relative_gap: float
+    """(simulated - held) / held: the gap that was out of tolerance."""
     cause: str
     """`saturation` or `coarse_grid`."""
     explanation: str
@@ -55,8 +65,9 @@ class Disagreement:
         """One line: both figures and the explanation."""
         return (
             f"{self.name}: simulated {self.simulated_energy:.3g} J against "
-            f"{self.predicted_energy:.3g} J predicted ({self.relative_gap:+.0%}); "
-            f"{self.explanation}"
+            f"{self.predicted_energy:.3g} J predicted ({self.relative_gap:+.0%}) and "
+            f"{self.held_energy:.3g} J for the optimised motion in continuous time "
+            f"({self.held_relative_gap:+.0%}); {self.explanation}"
         )
 
 
@@ -66,7 +77,8 @@ def disagreements(
     points: int,
     tolerance: float = ENERGY_TOLERANCE,
 ) -> tuple[Disagreement, ...]:
-    """The tasks of `report` whose simulated energy is out of tolerance.
+    """The tasks of `report` whose simulated energy is out of tolerance against their held
+    energy (the optimised motion in continuous time, module docstring).
 
     Args:
         report: The simulation check.
@@ -75,17 +87,28 @@ def disagreements(
     """
     found = []
     for index, task in enumerate(report.tasks):
-        gap = task.energy - task.predicted_energy
-        if abs(gap) <= ENERGY_FLOOR or task.energy_rel_error <= tolerance:
+        gap = task.energy - task.held_energy
+        if abs(gap) <= ENERGY_FLOOR or task.held_energy_rel_error <= tolerance:
             continue
         cause, explanation = _cause(task, points)
-        relative = gap / task.predicted_energy if task.predicted_energy else float("inf")
         found.append(
             Disagreement(
-                index, task.name, task.predicted_energy, task.energy, relative, cause, explanation
+                index=index,
+                name=task.name,
+                predicted_energy=task.predicted_energy,
+                simulated_energy=task.energy,
+                relative_gap=_signed_gap(task.energy, task.predicted_energy),
+                held_energy=task.held_energy,
+                held_relative_gap=_signed_gap(task.energy, task.held_energy),
+                cause=cause,
+                explanation=explanation,
             )
         )
     return tuple(found)
+
+
+def _signed_gap(value: float, reference: float) -> float:
+    return (value - reference) / reference if reference else float("inf")
 
 
 def _cause(task: TaskSimulation, points: int) -> tuple[str, str]:

@@ -239,6 +239,8 @@ def simulation_row(report: SimulationReport, *, points: int) -> dict[str, Any]:
                 "predicted_energy_J": d.predicted_energy,
                 "simulated_energy_J": d.simulated_energy,
                 "relative_gap": d.relative_gap,
+                "held_energy_J": d.held_energy,
+                "held_relative_gap": d.held_relative_gap,
                 "cause": d.cause,
                 "explanation": d.explanation,
             }
@@ -246,6 +248,8 @@ def simulation_row(report: SimulationReport, *, points: int) -> dict[str, Any]:
         ],
         "energy_rel_error_median": report.energy_rel_error_median,
         "energy_rel_error_max": report.energy_rel_error_max,
+        "held_energy_rel_error_median": report.held_energy_rel_error_median,
+        "held_energy_rel_error_max": report.held_energy_rel_error_max,
         "cost_rel_error_median": report.cost_rel_error_median,
         "cost_rel_error_max": report.cost_rel_error_max,
         "rate_Hz": report.settings.rate,
@@ -255,6 +259,7 @@ def simulation_row(report: SimulationReport, *, points: int) -> dict[str, Any]:
                 "name": t.name,
                 "predicted_energy_J": t.predicted_energy,
                 "simulated_energy_J": t.energy,
+                "held_energy_J": t.held_energy,
                 "predicted_cost": t.predicted_cost,
                 "simulated_cost": t.cost,
                 "max_tracking_error_rad": t.max_tracking_error,
@@ -269,6 +274,8 @@ def simulation_row(report: SimulationReport, *, points: int) -> dict[str, Any]:
 HEADLINE_SIMULATION_KEYS = (
     "energy_rel_error_median",
     "energy_rel_error_max",
+    "held_energy_rel_error_median",
+    "held_energy_rel_error_max",
     "energy_tolerance",
     "disagreements",
 )
