@@ -1,25 +1,23 @@
 """`codesign-tui --batch`: run the whole pipeline headless, print results, write the output files.
 
-The first Ctrl-C asks the run to stop at the solver's next iteration: `run_pipeline` marks the
-run `cancelled` in the store and keeps every stage that finished. A second Ctrl-C stops at once.
+The first Ctrl-C, SIGTERM or SIGHUP asks the run to stop at the solver's next iteration:
+`run_pipeline` marks the run `cancelled` in the store and keeps every stage that finished (exit
+130). A second one stops at once.
 """
 
 from __future__ import annotations
 
-import signal
-import threading
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from types import FrameType, TracebackType
-from typing import Any
 
 from rich.console import Console
 
 from app.cli_render import OutputFormat, print_summary, report_line, stderr_console, stdout_console
 from app.exit_codes import ExitCode, exit_code_for_run
 from app.number_format import number
+from app.stop_signals import InterruptFlag
 from codesign.errors import EnvironmentProblem
 from codesign.studies.compare import Case
 from sessions import (
@@ -224,52 +222,6 @@ def _failure(stages: tuple[StageReport, ...]) -> str:
     """Which stage ended the run badly, for the one-line report."""
     stage, status = (stages[-1].stage, stages[-1].status) if stages else (Stage.CODESIGN, "failed")
     return f"ended with {stage.value} {status} (see the store for the solver log)"
-
-
-SignalHandler = Callable[[int, FrameType | None], Any] | int | signal.Handlers | None
-"""What `signal.signal` returns (and accepts back)."""
-
-
-class InterruptFlag:
-    """A cancel check set by the first Ctrl-C (SIGINT); the second raises KeyboardInterrupt.
-
-    Installs its handler only in the main thread; elsewhere it is never set.
-    """
-
-    def __init__(self, on_first_check: Callable[[], None]) -> None:
-        self.requested = False
-        self._announced = False
-        self._on_first_check = on_first_check
-        self._previous: SignalHandler = signal.default_int_handler
-        self._installed = False
-
-    def __enter__(self) -> InterruptFlag:
-        if threading.current_thread() is threading.main_thread():
-            self._previous = signal.signal(signal.SIGINT, self._handle)
-            self._installed = True
-        return self
-
-    def __exit__(
-        self,
-        kind: type[BaseException] | None,
-        error: BaseException | None,
-        trace: TracebackType | None,
-    ) -> None:
-        if self._installed:
-            signal.signal(signal.SIGINT, self._previous)
-            self._installed = False
-
-    def _handle(self, signum: int, frame: FrameType | None) -> None:
-        if self.requested:
-            raise KeyboardInterrupt
-        self.requested = True
-
-    def __call__(self) -> bool:
-        """True once Ctrl-C was pressed (polled by the solver at every iteration)."""
-        if self.requested and not self._announced:
-            self._announced = True
-            self._on_first_check()
-        return self.requested
 
 
 class ProgressPrinter:

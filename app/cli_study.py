@@ -10,13 +10,13 @@ from rich.table import Table
 
 from app.cli_batch import (
     BatchOptions,
-    InterruptFlag,
     ResolvedSession,
     resolve_session,
     store_location,
 )
 from app.cli_render import report_line, stderr_console, stdout_console
 from app.exit_codes import ExitCode
+from app.stop_signals import InterruptFlag
 from sessions import SessionSpec, open_store, with_overrides
 from sessions.errors import SessionError
 from sessions.runs.batch_outputs import ensure_folder, write_atomically

@@ -32,7 +32,8 @@ EXIT_CODE_MEANINGS: dict[ExitCode, str] = {
     "or the run failed",
     ExitCode.STORE: "result store problem: corrupt, locked, or from a newer version",
     ExitCode.ENVIRONMENT: "environment problem: missing dependency, dead worker, no cluster",
-    ExitCode.INTERRUPTED: "interrupted (Ctrl-C); the store keeps the stages that finished",
+    ExitCode.INTERRUPTED: "interrupted (Ctrl-C, SIGTERM, SIGHUP); the run is stored cancelled "
+    "with the stages that finished",
 }
 
 EXIT_CODES_HELP = "\n".join(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import multiprocessing
+import os
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from types import TracebackType
@@ -10,6 +11,7 @@ from typing import Any
 
 from codesign.parallel.batch import AheadFeeder, Batch
 from codesign.parallel.beside import run_beside
+from codesign.parallel.parent_watch import spawned_from_main_thread
 from codesign.parallel.units import Result, default_workers, ignore_interrupts, ready
 
 
@@ -61,11 +63,12 @@ class WorkerPool:
         if self._executor is None and self.cluster is None and self.workers > 1:
             context = multiprocessing.get_context("spawn")
             self._stop = context.Event()
+            parent = (os.getpid(), spawned_from_main_thread())  # workers end when this does
             self._executor = ProcessPoolExecutor(
                 self.processes,
                 mp_context=context,
                 initializer=ignore_interrupts,
-                initargs=(self._stop, self._preload),
+                initargs=(self._stop, self._preload, parent),
             )
             for _ in range(self.processes):  # a submit with no idle worker spawns one
                 self._executor.submit(ready)

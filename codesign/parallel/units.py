@@ -11,6 +11,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, wait
 from typing import Any, TypeVar
 
 from codesign.errors import EnvironmentProblem
+from codesign.parallel.parent_watch import die_with_parent
 
 Result = TypeVar("Result")
 
@@ -40,11 +41,26 @@ def unit_cancel() -> Callable[[], bool] | None:
     return UNIT_CANCEL[0]
 
 
-def ignore_interrupts(stop: Any = None, preload: Sequence[str] = ()) -> None:
-    """Pool initializer: Ctrl-C is the parent's to handle (it cancels and keeps results);
-    `stop` (an Event) becomes this worker's `unit_cancel`; `preload` names modules to import
-    now, while the parent is still preparing the work."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+PARENT_STOP_SIGNALS = tuple(
+    getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name)
+)
+"""Signals a worker leaves to its parent: a terminal's Ctrl-C or hang-up, or `timeout`, reach
+the whole process group, and the parent stops the run in order and keeps what finished."""
+
+
+def ignore_interrupts(
+    stop: Any = None,
+    preload: Sequence[str] = (),
+    parent: tuple[int, bool] | None = None,
+) -> None:
+    """Pool initializer: stop signals are the parent's to handle (it cancels and keeps
+    results); `stop` (an Event) becomes this worker's `unit_cancel`; `preload` names modules to
+    import now, while the parent is still preparing the work; `parent` (its pid, and whether
+    the kernel may signal its death, see `die_with_parent`) ends this worker once it is gone."""
+    if parent is not None:
+        die_with_parent(parent[0], kernel_signal=parent[1])
+    for signum in PARENT_STOP_SIGNALS:
+        signal.signal(signum, signal.SIG_IGN)
     if stop is not None:
         UNIT_CANCEL[0] = stop.is_set
     for module in preload:

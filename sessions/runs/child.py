@@ -11,6 +11,7 @@ its solve when the parent sets `stop`.
 from __future__ import annotations
 
 import multiprocessing
+import os
 import queue as queue_module
 import time
 import traceback
@@ -22,6 +23,7 @@ from typing import Any
 
 from codesign import errors
 from codesign.liveness import start_marker
+from codesign.parallel.parent_watch import die_with_parent, spawned_from_main_thread
 from sessions import errors as session_errors
 from sessions.runs.inputs import problem_inputs
 from sessions.runs.pipeline import (
@@ -237,7 +239,10 @@ def run_in_child(
     channel: Any = context.Queue()
     stop = context.Event()
     # Not a daemon: the pipeline starts pool workers, which a daemonic process may not have.
-    child = context.Process(target=child_main, args=(work, arguments, channel, stop), daemon=False)
+    parent = (os.getpid(), spawned_from_main_thread())  # the child ends when this process does
+    child = context.Process(
+        target=child_main, args=(work, arguments, channel, stop, parent), daemon=False
+    )
     child.start()
     marker = start_marker(child.pid) if child.pid is not None else None
     cancelled_at: float | None = None
@@ -299,8 +304,17 @@ def _end(child: Any, marker: str | None, store_path: Path | None) -> tuple[int, 
         return tuple(store.close_runs_of(child.pid, marker, RunStatus.CANCELLED))
 
 
-def child_main(work: Callable[..., Any], arguments: tuple[Any, ...], queue: Any, stop: Any) -> None:
-    """Run `work` and report through `queue` (runs in the child process)."""
+def child_main(
+    work: Callable[..., Any],
+    arguments: tuple[Any, ...],
+    queue: Any,
+    stop: Any,
+    parent: tuple[int, bool] | None = None,
+) -> None:
+    """Run `work` and report through `queue` (runs in the child process); end at once if the
+    `parent` (its pid, and whether the kernel may signal its death) is gone."""
+    if parent is not None:
+        die_with_parent(parent[0], kernel_signal=parent[1])
 
     def send(item: object) -> None:
         queue.put(("progress", item))
