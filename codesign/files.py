@@ -8,6 +8,7 @@ one-line error naming the file.
 from __future__ import annotations
 
 import os
+import stat
 import tempfile
 from pathlib import Path
 
@@ -54,3 +55,47 @@ def _sync_folder(folder: Path) -> None:
         os.fsync(descriptor)
     finally:
         os.close(descriptor)
+
+
+class FileRefused(ValueError):
+    """A path that is not a regular file of bounded size (the reason is the message)."""
+
+
+def _kind(mode: int) -> str:
+    """What a non-regular file is, for a message."""
+    for test, name in (
+        (stat.S_ISDIR, "a folder"),
+        (stat.S_ISFIFO, "a FIFO (named pipe)"),
+        (stat.S_ISCHR, "a character device"),
+        (stat.S_ISBLK, "a block device"),
+        (stat.S_ISSOCK, "a socket"),
+    ):
+        if test(mode):
+            return name
+    return "not a regular file"
+
+
+def read_text_bounded(path: str | os.PathLike[str], max_bytes: int) -> str:
+    """The UTF-8 text of `path`, refused unless it is a regular file of at most `max_bytes`.
+
+    A FIFO is refused before it is opened (opening one waits for a writer) and a device such as
+    /dev/zero is never read (it has no end); the size is checked again on the open file, and at
+    most `max_bytes + 1` bytes are read, so a file replaced or growing meanwhile costs nothing.
+
+    Raises:
+        FileRefused: Not a regular file, or larger than `max_bytes`.
+        OSError: Missing or unreadable.
+        UnicodeDecodeError: Not UTF-8.
+    """
+    status = os.stat(path)
+    if not stat.S_ISREG(status.st_mode):
+        raise FileRefused(f"is {_kind(status.st_mode)}, not a regular file")
+    descriptor = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    with os.fdopen(descriptor, "rb") as stream:
+        opened = os.fstat(stream.fileno())
+        if not stat.S_ISREG(opened.st_mode):
+            raise FileRefused(f"is {_kind(opened.st_mode)}, not a regular file")
+        data = stream.read(max_bytes + 1)
+    if max(len(data), opened.st_size) > max_bytes:
+        raise FileRefused(f"is larger than the {max_bytes / 1e6:g} MB limit")
+    return data.decode("utf-8-sig")  # a byte-order mark, as some editors write, is dropped

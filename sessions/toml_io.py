@@ -17,12 +17,15 @@ from typing import Any
 
 import tomli_w
 
-from codesign.files import write_text_atomically
+from codesign.files import FileRefused, read_text_bounded, write_text_atomically
 from sessions.errors import SessionError
 from sessions.parse import bundled_robot_names, spec_from_dict
 from sessions.spec import SCHEMA_VERSION, FileRef, SessionSpec
 
 DEFAULTS_DIR = Path(__file__).parent / "defaults"
+MAX_SESSION_BYTES = 4_000_000
+"""The largest session file read, bytes (the bundled ones are under 3 kB; a session listing
+thousands of explicit tasks stays well below)."""
 """Folder of the bundled sessions (`arm3_paper.toml`, `quick.toml`)."""
 
 
@@ -132,13 +135,19 @@ def load_session(path: str | os.PathLike[str]) -> SessionSpec:
     """
     file = Path(path).expanduser().absolute()
     try:
-        text = file.read_text(encoding="utf-8")
+        text = read_text_bounded(file, MAX_SESSION_BYTES)
     except FileNotFoundError:
         raise SessionError(
             f"{file}: session file not found", hint="check the path, or start without one"
         ) from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise SessionError(f"{file}: cannot read session: {error}") from None
+    except FileRefused as error:
+        raise SessionError(
+            f"{file}: session file {error}", hint="check the path: a session is a small .toml file"
+        ) from None
+    except UnicodeDecodeError as error:
+        raise SessionError(f"{file}: session file is not UTF-8 text ({error.reason})") from None
+    except OSError as error:
+        raise SessionError(f"{file}: cannot read session: {error.strerror or error}") from None
     spec = session_from_text(text, str(file), base_dir=file.parent)
     return dataclasses.replace(spec, source=file)
 

@@ -9,9 +9,11 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import shutil
 import subprocess
 import sys
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -36,7 +38,7 @@ from sessions.errors import SessionError, StoreError
 from sessions.runs.batch_outputs import json_ready, ranking_csv, selection_rows
 from sessions.runs.inputs import problem_inputs
 from sessions.runs.pipeline import PipelineOutcome, Stage
-from sessions.toml_io import DEFAULTS_DIR
+from sessions.toml_io import DEFAULTS_DIR, MAX_SESSION_BYTES
 from tests.helpers import DATA_DIR
 
 QUICK = DEFAULTS_DIR / "quick.toml"
@@ -420,3 +422,25 @@ def test_catalogue_fit_each_group_counts_windings_once(cli: Any) -> None:
     lines = rows.splitlines()
     assert lines[0].startswith("family,name,slope") and len(lines) == 1 + len(FIT_NAMES)
     assert all(line.startswith("RE,") for line in lines[1:])
+
+
+@pytest.mark.skipif(not Path("/dev/zero").exists(), reason="needs /dev/zero")
+def test_a_session_path_that_is_no_regular_file_is_refused_at_once(
+    cli: Any, tmp_path: Path
+) -> None:
+    """/dev/zero would be read for ever, a FIFO would wait for a writer for ever."""
+    fifo = tmp_path / "session.toml"
+    os.mkfifo(fifo)
+    big = tmp_path / "big.toml"
+    big.write_bytes(b"#" * (MAX_SESSION_BYTES + 1))
+    for path, reason in (
+        (Path("/dev/zero"), "is a character device, not a regular file"),
+        (fifo, "is a FIFO (named pipe), not a regular file"),
+        (big, "is larger than the 4 MB limit"),
+        (tmp_path, "is a folder, not a regular file"),
+    ):
+        started = time.monotonic()
+        result = cli("--batch", path)
+        assert time.monotonic() - started < 1.0, f"{path} took long to refuse"
+        assert result.code == ExitCode.BAD_INPUT
+        assert_one_line_error(result, f"{path}: session file {reason}")

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from codesign.files import NEW_FILE_MODE, write_text_atomically
+from codesign.files import NEW_FILE_MODE, FileRefused, read_text_bounded, write_text_atomically
 
 
 def test_writes_the_text_verbatim_with_new_file_permissions(tmp_path: Path) -> None:
@@ -49,3 +49,26 @@ def test_file_and_folder_are_both_synced(tmp_path: Path, monkeypatch: pytest.Mon
     monkeypatch.setattr(os, "fsync", recording_fsync)
     write_text_atomically(tmp_path / "ranking.csv", "rank\n1\n")
     assert synced == [False, True]  # the file's data first, then the folder's rename
+
+
+def test_a_bounded_read_refuses_devices_fifos_folders_and_big_files(tmp_path: Path) -> None:
+    fifo = tmp_path / "session.toml"
+    os.mkfifo(fifo)  # opening it would wait for a writer for ever
+    big = tmp_path / "big.toml"
+    big.write_bytes(b"#" * 101)
+    for path, reason in (
+        (Path("/dev/zero"), "a character device"),
+        (fifo, "a FIFO"),
+        (tmp_path, "a folder"),
+        (big, "larger than the 0.0001 MB limit"),
+    ):
+        with pytest.raises(FileRefused, match=reason):
+            read_text_bounded(path, 100)
+
+
+def test_a_bounded_read_returns_the_text_without_a_byte_order_mark(tmp_path: Path) -> None:
+    path = tmp_path / "session.toml"
+    path.write_bytes(b"\xef\xbb\xbfname = 'bras \xc3\xa0 3 axes'\n")
+    assert read_text_bounded(path, 100) == "name = 'bras à 3 axes'\n"
+    with pytest.raises(FileNotFoundError):
+        read_text_bounded(tmp_path / "missing.toml", 100)
