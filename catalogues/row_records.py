@@ -77,6 +77,22 @@ RATIO_TOLERANCE = 1e-4
 """Allowed relative gap between ``ratio_absolute`` and ``ratio_absolute_fraction``."""
 COMPATIBILITY_COLUMN = "compatible_ec_flat_motors_in_source"
 
+PHYSICAL_MAXIMA: dict[str, float] = {
+    "nominal_voltage_V": 1_000.0,
+    "mass_g": 1e6,
+    "no_load_speed_rpm": 1e6,
+    "max_speed_rpm": 1e6,
+    "max_continuous_input_speed_rpm": 1e6,
+    "max_intermittent_input_speed_rpm": 1e6,
+    "max_winding_temperature_C": 1_000.0,
+    "stages": 20.0,
+}
+"""Cell values above which a row is refused, in the column's unit: far beyond any robot actuator
+(maxon's windings go to 48 V, its speeds to 100,000 rpm), so a value above one is a typo or a
+unit slip, not a part."""
+STRICTLY_POSITIVE = ("nominal_voltage_V", "torque_constant_mNm_per_A")
+"""Cells that are refused at 0 when given (a motor has a voltage and a torque constant)."""
+
 SHARED_COLUMNS = frozenset({"part_number", "name", "family", "mass_g", "source", "source_kind"})
 MOTOR_ONLY_COLUMNS = tuple(
     column
@@ -125,7 +141,26 @@ def _motor_constant(row: CsvRow, torque_constant: float, resistance: float) -> f
     return computed
 
 
+def check_physical(row: CsvRow) -> None:
+    """Refuse a given cell outside its physical range (`PHYSICAL_MAXIMA`, `STRICTLY_POSITIVE`);
+    the message names the row and column. Negative values are refused as they are read."""
+    for column, highest in PHYSICAL_MAXIMA.items():
+        value = row.number(column)
+        if value > highest:
+            raise row.error(
+                column,
+                f"{row.raw(column)} is physically impossible (above {highest:g})",
+                "check the value and its unit (see catalogues/FORMAT.md)",
+            )
+    for column in STRICTLY_POSITIVE:
+        if row.number(column) == 0.0:
+            raise row.error(
+                column, "0 is physically impossible", "give the value, or leave it empty"
+            )
+
+
 def motor_from_row(row: CsvRow, *, winding: bool = False) -> MotorRecord:
+    check_physical(row)
     values = {
         field: row.number(column, per_si) for field, (column, per_si) in MOTOR_NUMBERS.items()
     }
@@ -196,6 +231,7 @@ def _efficiency(row: CsvRow) -> float:
 
 
 def gearhead_from_row(row: CsvRow) -> GearheadRecord:
+    check_physical(row)
     values = {field: row.number(col, per_si) for field, (col, per_si) in GEARHEAD_NUMBERS.items()}
     ratio = _ratio(row)
     nominal = row.number("ratio")

@@ -213,8 +213,8 @@ def check_size(
     free = available_memory() if available is None else available
     share = estimate.memory / free if free else 0.0
     needs = (
-        f"{_describe(size)} needs about {_bytes(estimate.memory)} of memory and roughly "
-        f"{_duration(estimate.wall_time)}"
+        f"{describe_size(size)} needs about {_bytes(estimate.memory)} of memory and roughly "
+        f"{format_duration(estimate.wall_time)}"
     )
     if size.task_points > MAX_TASK_POINTS:
         raise TaskError(
@@ -233,7 +233,7 @@ def check_size(
         advice = _advice(size, free, knobs, fitting=WARN_SHARE, wall_time=WARN_WALL_TIME)
         warning = (
             f"large problem: {needs} ({share:.0%} of the {_bytes(free)} available); {advice} "
-            f"to stay within {WARN_SHARE:.0%} of it and {_duration(WARN_WALL_TIME)}"
+            f"to stay within {WARN_SHARE:.0%} of it and {format_duration(WARN_WALL_TIME)}"
         )
     return SizeCheck(estimate, free, warning)
 
@@ -293,7 +293,8 @@ def _check_positive(size: ProblemSize) -> None:
             raise TaskError(f"problem size: {name} must be at least 1, got {value}")
 
 
-def _describe(size: ProblemSize) -> str:
+def describe_size(size: ProblemSize) -> str:
+    """`N_t=50 x N_p=35 on 3 joints (fatrop)`, for a message."""
     text = f"N_t={size.tasks:,} x N_p={size.points:,} on {size.joints} joints ({size.solver}"
     return f"{text})" if size.copies <= 1 else f"{text}, {size.copies} at once)"
 
@@ -304,7 +305,8 @@ def _bytes(count: float | None) -> str:
     return f"{count / 1e9:,.1f} GB" if count >= 1e9 else f"{count / 1e6:.0f} MB"
 
 
-def _duration(seconds: float) -> str:
+def format_duration(seconds: float) -> str:
+    """A rough duration in the largest unit that keeps it above 2 (`40 s`, `3 min`, `5 h`)."""
     if seconds < 120:
         return f"{seconds:.0f} s"
     if seconds < 2 * 3600:

@@ -28,6 +28,13 @@ from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult
 from codesign.ocp.size import POINTS_KNOB, TASKS_KNOB, ProblemSize, SizeCheck, check_size
 from codesign.ocp.transcription import Transcription
+from codesign.ocp.workload import (
+    MAX_MULTISTART,
+    MAX_SELECTION_SOLVES,
+    MAX_VALIDATION_TASKS,
+    Workload,
+    check_workload,
+)
 from codesign.parallel import default_workers
 from codesign.selection.ranking import SelectionSettings
 from codesign.simulation.closed_loop import SimulationSettings
@@ -39,7 +46,7 @@ from codesign.solvers.solve import (
     solve_problem,
 )
 from codesign.studies.multistart import MultistartSettings
-from codesign.studies.validation import HeldOutTasks
+from codesign.studies.validation import VALIDATED_DESIGNS, HeldOutTasks
 from sessions.spec import SessionSpec
 
 
@@ -118,7 +125,47 @@ def check_session_size(
     """
     robot = load_session_robot(spec)
     size = session_size(spec, robot.nv, workers=workers)
-    return check_size(size, available=available, knobs=knobs)
+    checked = check_size(size, available=available, knobs=knobs)
+    check_session_workloads(spec, robot.nv, workers=workers)
+    return checked
+
+
+VALIDATION_KNOB = "--validate-tasks/tasks.validation_count"
+
+
+def session_workloads(spec: SessionSpec, joints: int) -> tuple[Workload, ...]:
+    """The solves `spec` repeats beside its co-design: held-out validation tasks (each for
+    every validated design), multistart co-designs (on the screening grid when there is one),
+    the selection's designs on every task."""
+    size = session_size(spec, joints, workers=1)
+    one_task = dataclasses.replace(size, tasks=1, copies=1)
+    screening = 3 <= spec.solver.multistart_points < spec.transcription.points
+    start = dataclasses.replace(size, points=spec.solver.multistart_points) if screening else size
+    tasks = spec.tasks.count
+    return (
+        Workload(
+            VALIDATION_KNOB, spec.tasks.validation_count, MAX_VALIDATION_TASKS, one_task,
+            solves_per_count=len(VALIDATED_DESIGNS),
+        ),
+        Workload(
+            "solver.multistart", spec.solver.multistart, MAX_MULTISTART, start, codesigns=True
+        ),
+        Workload(
+            "selection.max_designs", spec.selection.max_designs,
+            max(MAX_SELECTION_SOLVES // max(tasks, 1), 1), one_task, solves_per_count=tasks,
+        ),
+    )  # fmt: skip
+
+
+def check_session_workloads(spec: SessionSpec, joints: int, *, workers: int | None = None) -> None:
+    """Refuse a session that repeats too many solves (`codesign.ocp.workload`).
+
+    Raises:
+        TaskError: A count is above its cap or its rough time above the limit; the message
+            names the key and the time estimate.
+    """
+    for workload in session_workloads(spec, joints):
+        check_workload(workload, workers=workers or default_workers())
 
 
 def session_tasks(spec: SessionSpec, robot: RobotModel) -> tuple[TaskSpec, ...]:
@@ -263,6 +310,7 @@ def problem_inputs(spec: SessionSpec) -> ProblemInputs:
     """Load and check everything a session names; raises CodesignError subclasses on bad input."""
     robot = load_session_robot(spec)
     check_size(session_size(spec, robot.nv, workers=1))  # before the tasks and any NLP
+    check_session_workloads(spec, robot.nv)
     setup = problem_setup(spec)
     setup.weights.validate()
     setup.transcription.validate()

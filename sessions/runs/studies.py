@@ -41,6 +41,7 @@ from codesign.ocp.size import (
     check_size,
     estimate_size,
 )
+from codesign.ocp.workload import MAX_STUDY_POINTS, Workload, check_workload
 from codesign.parallel import WorkerPool, default_workers, unit_cancel
 from codesign.studies.compare import single_task_codesign
 from sessions.runs.family_study import FAMILY_GROUPS, family_study_spec
@@ -146,10 +147,15 @@ def check_study_size(
         StudyKind.N_P: (tasks_knob, "the study's N_p values"),
     }.get(kind, knobs)
     try:
-        return check_size(size, available=available, knobs=point_knobs)
+        checked = check_size(size, available=available, knobs=point_knobs)
     except TaskError as error:
         where = "each point" if kind is StudyKind.SINGLE else f"the point {value:g}"
         raise TaskError(f"study {kind.value}, {where}: {error.message}", hint=error.hint) from None
+    points_key = knobs[0] if kind is StudyKind.SINGLE else f"the study's {kind.value} values"
+    unit = dataclasses.replace(largest, copies=1)
+    points = Workload(points_key, len(values), MAX_STUDY_POINTS, unit, codesigns=True)
+    check_workload(points, workers=together)
+    return checked
 
 
 def study_point(spec: SessionSpec, kind: StudyKind, value: float) -> StudyPoint:
