@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import os
+import unicodedata
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -38,6 +39,9 @@ from sessions.spec import (
 CODESIGN_SOLVERS = ("fatrop", "ipopt")
 LINEAR_SOLVERS = ("mumps", "spral", "ma27", "ma57", "ma77", "ma86", "ma97", "pardiso", "pardisomkl")
 TASK_SPACES = ("joint", "cartesian")
+LINE_BREAKING = frozenset({"Cc", "Zl", "Zp"})
+"""Unicode categories refused in a session name: control characters (newline, tab, escape...)
+and line or paragraph separators, which would break the exports' one-line metadata."""
 
 
 def _given(**values: Any) -> dict[str, Any]:
@@ -56,6 +60,12 @@ def spec_from_dict(data: Mapping[str, Any], source: str, base_dir: Path) -> Sess
     top = Table(data, "", source)
     top.integer("schema_version", REQUIRED)
     name = top.text("name", REQUIRED)
+    if not name.strip():
+        raise top.fail("name", "must not be empty", hint='give the session a name: name = "..."')
+    if any(unicodedata.category(char) in LINE_BREAKING for char in name):
+        raise top.fail(
+            "name", f"must be one line of text, got {name!r}", hint="remove the line breaks"
+        )
     sections = {key: top.table(key) for key in _SECTIONS}
     top.close()
     robot_table = sections["robot"] or Table({}, "robot", source)

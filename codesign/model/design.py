@@ -9,7 +9,8 @@ one call, the way a session does.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -207,15 +208,16 @@ def actuation_from_catalogue(
         families_field=f"{field_prefix}motor_families",
         voltages_field=f"{field_prefix}voltages",
     )
-    fits = fit_motors(catalogue, families, chosen_voltages)
-    friction = fit_friction(
-        catalogue,
-        families,
-        chosen_voltages,
-        extra_pairings=extra_pairings,
-        measured=measured_friction,
-        kind=friction_model,
-    )
+    with _naming_the_choice(field_prefix, families, chosen_voltages):
+        fits = fit_motors(catalogue, families, chosen_voltages)
+        friction = fit_friction(
+            catalogue,
+            families,
+            chosen_voltages,
+            extra_pairings=extra_pairings,
+            measured=measured_friction,
+            kind=friction_model,
+        )
     if gearhead_mass_model not in GEARHEAD_MASS_MODELS:
         raise CatalogueError(
             f"unknown gearhead mass model {gearhead_mass_model!r}; expected one of "
@@ -232,7 +234,8 @@ def actuation_from_catalogue(
     if gearhead_mass_model == "fitted":
         law = fit_gearhead_mass(catalogue, families, chosen_voltages, extra_pairings=extra_pairings)
     if gearhead_mass is None:
-        gearhead_mass = nominal_gearhead_mass(catalogue, families, chosen_voltages)
+        with _naming_the_choice(field_prefix, families, chosen_voltages, mass=True):
+            gearhead_mass = nominal_gearhead_mass(catalogue, families, chosen_voltages)
     if gearhead_torque_model not in GEARHEAD_TORQUE_MODELS:
         raise CatalogueError(
             f"unknown gearhead torque model {gearhead_torque_model!r}; expected one of "
@@ -245,3 +248,36 @@ def actuation_from_catalogue(
             catalogue, families, chosen_voltages, extra_pairings=extra_pairings
         )
     return ParametricActuation(fits, friction, float(gearhead_mass), law, strength)
+
+
+@contextmanager
+def _naming_the_choice(
+    field_prefix: str,
+    families: Sequence[str] | None,
+    voltages: Sequence[float] | None,
+    *,
+    mass: bool = False,
+) -> Iterator[None]:
+    """Re-raise a fit's CatalogueError naming the session keys that chose its motors
+    (`catalogue.voltages`, `catalogue.motor_families`), when they narrowed the choice."""
+    try:
+        yield
+    except CatalogueError as error:
+        keys = field_prefix.rsplit(": ", 1)[-1]  # "catalogue.", without the file
+        chosen = [
+            f"{keys}{name} = {list(value)}"
+            for name, value in (("motor_families", families), ("voltages", voltages))
+            if value
+        ]
+        if not chosen:
+            raise
+        widen = f"widen or empty {keys}motor_families or {keys}voltages"
+        hint = f"{widen}, or set design.gearhead_mass (kg)" if mass else widen
+        where = field_prefix.rsplit(": ", 1)[0] + ": " if ": " in field_prefix else ""
+        detail = (
+            "the motors chosen list no compatible gearhead with a mass, so there is no median "
+            "gearhead mass to use"
+            if mass
+            else error.message
+        )
+        raise CatalogueError(f"{where}{', '.join(chosen)}: {detail}", hint=hint) from None

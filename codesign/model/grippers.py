@@ -27,15 +27,10 @@ def gripper_joints(path: Path) -> tuple[str, ...]:
 
     A file that does not parse gives no joints: `check_urdf` reports what is wrong with it.
     """
-    try:
-        root = ET.parse(path).getroot()
-    except (ET.ParseError, OSError):
+    root = _root(path)
+    if root is None:
         return ()
-    movable = [
-        joint
-        for joint in root.findall("joint")
-        if joint.get("type", "fixed") != "fixed" and joint.get("name")
-    ]
+    movable = _movable(root)
     children: dict[str, list[str]] = {}
     for joint in root.findall("joint"):
         children.setdefault(_link(joint, "parent"), []).append(_link(joint, "child"))
@@ -46,6 +41,27 @@ def gripper_joints(path: Path) -> tuple[str, ...]:
     return tuple(
         joint.get("name", "") for joint in movable if _link(joint, "child") in gripper_links
     )
+
+
+def movable_joints(path: Path) -> tuple[str, ...]:
+    """Names of the URDF's movable (not fixed) joints, in document order; none if unparsable."""
+    root = _root(path)
+    return tuple(joint.get("name", "") for joint in _movable(root)) if root is not None else ()
+
+
+def _root(path: Path) -> ET.Element | None:
+    try:
+        return ET.parse(path).getroot()
+    except (ET.ParseError, OSError):
+        return None
+
+
+def _movable(root: ET.Element) -> list[ET.Element]:
+    return [
+        joint
+        for joint in root.findall("joint")
+        if joint.get("type", "fixed") != "fixed" and joint.get("name")
+    ]
 
 
 def _link(joint: ET.Element, tag: str) -> str:

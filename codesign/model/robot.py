@@ -19,7 +19,7 @@ import pinocchio as pin
 
 from codesign.errors import RobotModelError
 from codesign.model.bundled import resolve_robot_source
-from codesign.model.grippers import gripper_joints, looks_like_gripper
+from codesign.model.grippers import gripper_joints, looks_like_gripper, movable_joints
 from codesign.model.urdf_check import check_urdf
 
 REVOLUTE_JOINT_TYPES = frozenset(
@@ -229,12 +229,22 @@ def _joints_to_lock(
     locked = tuple(locked_joints or ())
     if not lock_grippers:
         return locked
-    return locked + tuple(name for name in gripper_joints(path) if name not in locked)
+    grippers = tuple(name for name in gripper_joints(path) if name not in locked)
+    movable = set(movable_joints(path))
+    if grippers and movable <= {*locked, *grippers}:
+        raise RobotModelError(
+            f"{path}: robot.lock_grippers = true would lock every movable joint (all their "
+            "names read like a gripper's), leaving nothing to size",
+            hint="set robot.lock_grippers = false",
+        )
+    return locked + grippers
 
 
 def _gripper_warnings(joint_names: tuple[str, ...]) -> tuple[str, ...]:
+    """Advice to lock the joints whose names read like a gripper's; none when every joint
+    does (a finger robot such as finger_edu: locking them would leave nothing to size)."""
     grippers = [name for name in joint_names if looks_like_gripper(name)]
-    if not grippers:
+    if not grippers or len(grippers) == len(joint_names):
         return ()
     names = ", ".join(grippers)
     return (f"{names}: looks like a gripper joint; set robot.lock_grippers = true to lock it",)

@@ -1,10 +1,13 @@
-"""What the designer exports from a run: Table I, the design and the per-task results as CSV or
+r"""What the designer exports from a run: Table I, the design and the per-task results as CSV or
 Markdown, and the BOM, each led by the run's metadata (which run, session, robot, N_t, N_p,
 w_t, solver, versions, when), so a file found later says where it came from.
 
 CSV files carry the metadata as leading `# key: value` lines (pandas: `read_csv(comment="#")`);
 Markdown files as a list under the title. Numbers keep 6 significant figures, SI units in the
-column names.
+column names. Text from the user (session and task names, file paths) is escaped so that it can
+never end a metadata line, start a comment line in the data or break a Markdown table: control
+characters and line separators become `\n`-style escapes, a CSV cell that starts with `#` is
+quoted, and `|` in Markdown is `\|`.
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+import unicodedata
 from collections.abc import Sequence
 from dataclasses import dataclass
 from datetime import UTC, datetime
@@ -32,6 +36,23 @@ class Table:
     title: str
     columns: tuple[str, ...]
     rows: tuple[tuple[str, ...], ...]
+
+
+LINE_BREAKING = frozenset({"Cc", "Zl", "Zp"})
+"""Unicode categories escaped in one-line text: control characters and line separators."""
+
+
+def one_line(text: str) -> str:
+    r"""`text` with every control character and line separator escaped as Python writes it
+    (`\n`, `\t`, `\x1b`, `\u2028`), so it stays on one line; other text is kept as it is."""
+    return "".join(
+        repr(char)[1:-1] if unicodedata.category(char) in LINE_BREAKING else char for char in text
+    )
+
+
+def metadata_lines(metadata: Sequence[tuple[str, str]]) -> str:
+    """The metadata as `# key: value` lines, each one line whatever its text."""
+    return "".join(f"# {one_line(key)}: {one_line(value)}\n" for key, value in metadata)
 
 
 def _cell(value: float) -> str:
@@ -121,11 +142,13 @@ def _csv_text(
     rows: Sequence[Sequence[str]],
 ) -> str:
     buffer = io.StringIO()
-    for key, value in metadata:
-        buffer.write(f"# {key}: {value}\n")
+    buffer.write(metadata_lines(metadata))
     writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(columns)
-    writer.writerows(rows)
+    quoted = csv.writer(buffer, lineterminator="\n", quoting=csv.QUOTE_ALL)
+    for row in (columns, *rows):
+        cells = [one_line(str(cell)) for cell in row]
+        # a line starting with # would read as a comment (and be dropped) where # marks them
+        (quoted if cells and cells[0].startswith("#") else writer).writerow(cells)
     return buffer.getvalue()
 
 
@@ -137,18 +160,24 @@ def table_csv(table: Table, metadata: Sequence[tuple[str, str]]) -> str:
 def tables_markdown(tables: Sequence[Table], metadata: Sequence[tuple[str, str]]) -> str:
     """Every table as one Markdown document, the metadata first."""
     lines = ["# codesign-tui results", ""]
-    lines += [f"- {key}: {value}" for key, value in metadata]
+    lines += [f"- {_markdown(key)}: {_markdown(value)}" for key, value in metadata]
     for table in tables:
-        lines += ["", f"## {table.title}", ""]
-        lines.append("| " + " | ".join(table.columns) + " |")
+        lines += ["", f"## {_markdown(table.title)}", ""]
+        lines.append("| " + " | ".join(map(_markdown, table.columns)) + " |")
         lines.append("|" + "---|" * len(table.columns))
-        lines += ["| " + " | ".join(cell or "-" for cell in row) + " |" for row in table.rows]
+        lines += [
+            "| " + " | ".join(_markdown(cell) or "-" for cell in row) + " |" for row in table.rows
+        ]
     return "\n".join(lines) + "\n"
+
+
+def _markdown(text: str) -> str:
+    """`text` as one line of a Markdown list item or table cell (`|` escaped)."""
+    return one_line(text).replace("|", "\\|")
 
 
 def bom_with_metadata(
     outcome: PipelineOutcome, candidates: Sequence[Candidate], joint_names: Sequence[str]
 ) -> str:
     """The BOM of `candidates` (`codesign.selection.bom.bom_csv`) led by the run's metadata."""
-    lines = "".join(f"# {key}: {value}\n" for key, value in run_metadata(outcome))
-    return lines + bom_csv(candidates, joint_names=joint_names)
+    return metadata_lines(run_metadata(outcome)) + bom_csv(candidates, joint_names=joint_names)

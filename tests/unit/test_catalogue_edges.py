@@ -109,3 +109,16 @@ def test_a_session_with_an_unknown_family_names_its_key_not_the_fit() -> None:
     )
     assert "EC 90 flat" in caught.value.hint
     assert "cannot fit" not in caught.value.message
+
+
+def test_a_voltage_whose_motors_take_no_gearhead_names_the_session_keys() -> None:
+    """30 V motors exist, but none lists a gearhead with a mass: the advice names the keys the
+    session has (catalogue.voltages, catalogue.motor_families), not the fit's own options."""
+    spec = load_session(QUICK)
+    narrowed = dataclasses.replace(spec.catalogue, voltages=(30.0,))
+    with pytest.raises(CatalogueError) as caught:
+        session_catalogue(dataclasses.replace(spec, catalogue=narrowed))
+    assert caught.value.message.startswith(f"{QUICK}: catalogue.voltages = [30.0]: ")
+    assert "catalogue.voltages" in caught.value.hint
+    assert "catalogue.motor_families" in caught.value.hint
+    assert "stage filter" not in caught.value.hint and "gearhead families" not in caught.value.hint

@@ -106,3 +106,20 @@ def test_lock_grippers_must_be_a_boolean(tmp_path: Path) -> None:
     )
     with pytest.raises(SessionError, match=r"robot\.lock_grippers: expected true or false"):
         load_session(path)
+
+
+FINGER_EDU = "finger_edu_description/robots/finger_edu.urdf"
+"""A one-finger robot: every movable joint's name reads like a gripper's."""
+
+
+@needs_robots
+def test_a_robot_whose_joints_all_read_like_a_grippers_gets_no_advice_to_lock_them() -> None:
+    assert ROBOTS_DIR is not None
+    path = ROBOTS_DIR / FINGER_EDU
+    robot = load_robot(path, payload_frame="finger_tip_link")
+    assert len(robot.joint_names) == 3
+    assert not any("lock_grippers" in warning for warning in robot.warnings), robot.warnings
+    with pytest.raises(RobotModelError) as caught:
+        load_robot(path, payload_frame="finger_tip_link", lock_grippers=True)
+    assert "robot.lock_grippers = true would lock every movable joint" in caught.value.message
+    assert caught.value.hint == "set robot.lock_grippers = false"
