@@ -23,8 +23,7 @@ import os
 import tempfile
 import time
 import zlib
-from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Sequence
 from pathlib import Path
 
 import casadi as ca
@@ -40,6 +39,9 @@ MAX_BYTES = 400_000_000
 SCRATCH_STALE_S = 3600.0
 """A scratch file this old belongs to a process killed while saving or loading; removed."""
 SUFFIX = ".casadi.z"
+FORMAT = "serialize-1"
+"""What a file holds, part of the key: zlib of `Function.serialize()` text (before: of the file
+`Function.save` wrote, which a full disk truncated without an error)."""
 COMPRESSION = 1
 """zlib level: 1 compressed the 95 MB of a 50-task solver (dense stage blocks then; 71 MB now)
 to 6 MB in about 0.4 s; 6 to 5.4 MB in three times that."""
@@ -49,7 +51,7 @@ _log = logging.getLogger(__name__)
 
 def solver_key(parts: Sequence[object], sources: Sequence[Path]) -> str:
     """A file-name-safe key from the shape's description and the assembling modules' source."""
-    digest = hashlib.sha256(ca.__version__.encode())
+    digest = hashlib.sha256(f"{ca.__version__} {FORMAT}".encode())
     for part in parts:
         digest.update(repr(part).encode())
     for source in sources:
@@ -62,57 +64,63 @@ def _path(key: str) -> Path:
 
 
 def load(key: str) -> ca.Function | None:
-    """The solver saved under `key`, or None (not saved, or unreadable: then removed)."""
+    """The solver saved under `key`, or None (not saved, or unreadable: then removed).
+
+    Read and deserialised in memory: a full disk cannot make a good file look bad.
+    """
     path = _path(key)
     try:
-        data = zlib.decompress(path.read_bytes())
+        data = path.read_bytes()
     except FileNotFoundError:
         return None
-    except (OSError, zlib.error) as error:
-        _log.debug("dropping unreadable saved solver %s: %s", path, error)
-        path.unlink(missing_ok=True)
+    except OSError as error:  # unreadable now (permissions, I/O): kept, built this once
+        _log.debug("cannot read saved solver %s: %s", path, error)
         return None
     try:
-        with _scratch(path.parent) as scratch:
-            scratch.write_bytes(data)
-            solver = ca.Function.load(str(scratch))
-    except (OSError, RuntimeError) as error:  # e.g. a library it names is gone
-        _log.debug("dropping saved solver %s that does not load: %s", path, error)
-        path.unlink(missing_ok=True)
+        solver = ca.Function.deserialize(zlib.decompress(data).decode("ascii"))
+    except (zlib.error, UnicodeDecodeError, RuntimeError) as error:  # damaged, or a library
+        _log.debug("dropping saved solver %s that does not load: %s", path, error)  # it names
+        path.unlink(missing_ok=True)  # is gone
         return None
     # Recently used; another process bounding the shared folder may have removed the file
     # since it was read (seen in the test suite run beside other sessions), and the solver
     # loaded is good anyway.
-    with contextlib.suppress(FileNotFoundError):
+    with contextlib.suppress(OSError):
         os.utime(path)
     return solver
 
 
-@contextmanager
-def _scratch(folder: Path) -> Iterator[Path]:
-    """A scratch file name in `folder`, removed afterwards."""
-    handle, name = tempfile.mkstemp(dir=folder, prefix=".scratch-")
-    os.close(handle)
-    try:
-        yield Path(name)
-    finally:
-        Path(name).unlink(missing_ok=True)
-
-
 def save(key: str, solver: ca.Function) -> None:
     """Save `solver` under `key` (atomically), then bound the folder. Failures are ignored:
-    the cache only saves time."""
+    the cache only saves time.
+
+    Serialised in memory and written by Python (temporary file, fsync, rename), so a full disk
+    raises and leaves the folder as it was: CasADi's own `Function.save` writes through a C++
+    stream that fails silently, and its truncated file would be renamed into place.
+    """
     path = _path(key)
     try:
+        data = zlib.compress(solver.serialize().encode("ascii"), COMPRESSION)
         path.parent.mkdir(parents=True, exist_ok=True)
-        with _scratch(path.parent) as scratch:
-            solver.save(str(scratch))
-            scratch.write_bytes(zlib.compress(scratch.read_bytes(), COMPRESSION))
-            os.replace(scratch, path)
-    except (OSError, RuntimeError) as error:
+        write_bytes_atomically(path, data)
+    except (OSError, RuntimeError, UnicodeEncodeError) as error:
         _log.debug("could not save solver %s: %s", path, error)
         return
     prune(path.parent)
+
+
+def write_bytes_atomically(path: Path, data: bytes) -> None:
+    """`data` in `path`, whole or not at all (the temporary file is removed on failure)."""
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=".scratch-")
+    try:
+        with os.fdopen(handle, "wb") as stream:
+            stream.write(data)
+            stream.flush()
+            os.fsync(stream.fileno())
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
 
 
 def prune(folder: Path, max_files: int = MAX_FILES, max_bytes: int = MAX_BYTES) -> list[Path]:
