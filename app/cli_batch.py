@@ -11,6 +11,7 @@ import time
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from rich.console import Console
 
@@ -18,7 +19,7 @@ from app.cli_render import OutputFormat, print_summary, report_line, stderr_cons
 from app.exit_codes import ExitCode, exit_code_for_run
 from app.number_format import number
 from app.stop_signals import InterruptFlag
-from codesign.errors import EnvironmentProblem
+from codesign.errors import CodesignError, EnvironmentProblem
 from codesign.studies.compare import Case
 from sessions import (
     SessionSpec,
@@ -180,7 +181,7 @@ def run_batch(options: BatchOptions) -> ExitCode:
             ):
                 report_line("warning", warning)
         if options.out is not None:  # first: stdout may be a pipe that closes early (| head)
-            write_batch_outputs(options.out, summary, outcome)
+            _write_outputs(options.out, summary, outcome, store_path)
         print_summary(stdout_console(), summary, options.output)
     usable = outcome.codesign.status.usable if outcome.codesign is not None else None
     code = exit_code_for_run(outcome.status, codesign_usable=usable)
@@ -192,6 +193,22 @@ def run_batch(options: BatchOptions) -> ExitCode:
     elif code is ExitCode.SOLVER_FAILURE:
         report_line("error", f"run {outcome.run_id} {_failure(outcome.stages)}")
     return code
+
+
+def _write_outputs(
+    out: Path, summary: dict[str, Any], outcome: PipelineOutcome, store_path: Path
+) -> None:
+    """`write_batch_outputs`, its error saying that the run itself is safe in the store."""
+    try:
+        write_batch_outputs(out, summary, outcome)
+    except CodesignError as error:
+        kept = (
+            f"run {outcome.run_id} ({outcome.status.value}) is kept in {store_path.absolute()}"
+            if outcome.run_id
+            else ""
+        )
+        message = f"{error.message}; {kept}" if kept else error.message
+        raise CodesignError(message, hint=error.hint) from None
 
 
 def _run_with_store(

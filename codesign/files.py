@@ -1,8 +1,8 @@
 """Writing a text file so that a reader, a crash or a power cut never leaves half of it.
 
 Every file the project writes for a user (session TOML, summary.json, ranking.csv, bom.csv, study
-CSVs) goes through `write_text_atomically`; each caller turns the `OSError` into its own
-one-line error naming the file.
+CSVs) goes through `write_text_atomically` (`write_texts_atomically` for files that belong
+together); each caller turns the `OSError` into its own one-line error naming the file.
 """
 
 from __future__ import annotations
@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import stat
 import tempfile
+from collections.abc import Mapping
 from pathlib import Path
 
 NEW_FILE_MODE = 0o644
@@ -28,22 +29,60 @@ def write_text_atomically(path: str | os.PathLike[str], text: str) -> Path:
     Raises:
         OSError: The folder or the file cannot be written (the temporary file is removed).
     """
-    target = Path(path)
+    return write_texts_atomically({Path(path): text})[0]
+
+
+def write_texts_atomically(files: Mapping[Path, str]) -> tuple[Path, ...]:
+    """Write several files so that they are replaced together or not at all.
+
+    Every text goes to a temporary file beside its target first (written, flushed, fsynced);
+    only when all are on disk are they renamed over their targets, one after another, and the
+    folders fsynced. A full disk, a quota or ``ulimit -f`` therefore fails before any target is
+    touched: the old files stay, as the consistent set they were. (A rename needs no new data
+    blocks, so the renames do not fail for want of space.)
+
+    Returns:
+        The paths written, in the order given.
+
+    Raises:
+        OSError: A folder or a file cannot be written; its `filename` is the target that
+            failed. Every temporary file is removed and no target has changed.
+    """
+    staged: list[tuple[Path, str]] = []
+    try:
+        for target, text in files.items():
+            try:
+                staged.append((target, _staged(target, text)))
+            except OSError as error:
+                error.filename = str(target)
+                raise
+        for target, temporary in staged:
+            os.replace(temporary, target)
+    except BaseException:
+        for _, temporary in staged:
+            Path(temporary).unlink(missing_ok=True)
+        raise
+    for folder in dict.fromkeys(target.parent for target in files):
+        _sync_folder(folder)
+    return tuple(files)
+
+
+def _staged(target: Path, text: str) -> str:
+    """`text` in a new temporary file beside `target`, on disk, with the target's permissions."""
     mode = target.stat().st_mode & 0o777 if target.exists() else NEW_FILE_MODE
-    folder = target.parent
-    handle, temporary = tempfile.mkstemp(dir=folder, prefix=f".{target.name}.", suffix=".tmp")
+    handle, temporary = tempfile.mkstemp(
+        dir=target.parent, prefix=f".{target.name}.", suffix=".tmp"
+    )
     try:
         with os.fdopen(handle, "w", encoding="utf-8", newline="") as stream:
             stream.write(text)
             stream.flush()
             os.fsync(stream.fileno())
         os.chmod(temporary, mode)
-        os.replace(temporary, target)
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
         raise
-    _sync_folder(folder)
-    return target
+    return temporary
 
 
 def _sync_folder(folder: Path) -> None:

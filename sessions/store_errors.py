@@ -3,6 +3,7 @@ and the header check that refuses a file which is not a (readable) codesign-tui 
 
 from __future__ import annotations
 
+import shutil
 import sqlite3
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -23,7 +24,7 @@ def sqlite_errors(path: Path) -> Iterator[None]:
             raise StoreError(
                 f"{path}: store is locked by another process; wait or close it"
             ) from None
-        raise StoreError(f"{path}: result store error: {text}") from None
+        raise StoreError(f"{path}: result store error: {text}", hint=_space_hint(path)) from None
     except sqlite3.IntegrityError as error:
         raise StoreError(f"{path}: rejected by the store: {error}") from None
     except sqlite3.DatabaseError as error:
@@ -37,6 +38,25 @@ def sqlite_errors(path: Path) -> Iterator[None]:
             f"{path}: result store is damaged: {text}",
             hint="move the file away; codesign-tui will start a new store",
         ) from None
+
+
+LOW_SPACE_BYTES = 1_000_000
+"""Free space below which a failed store write is put down to a full file system (SQLite says
+"database or disk is full", or only "disk I/O error" when its shared-memory file cannot grow)."""
+
+
+def _space_hint(path: Path) -> str:
+    """What to do when a store write failed on a (nearly) full file system; else nothing."""
+    try:
+        free = shutil.disk_usage(path.parent).free
+    except OSError:
+        return ""
+    if free >= LOW_SPACE_BYTES:
+        return ""
+    return (
+        f"its file system has {free // 1024} kB free: free some space; the runs stored "
+        "before are kept"
+    )
 
 
 def check_header(path: Path, application_id: int, version: int, tables: set[str]) -> None:

@@ -1,8 +1,12 @@
-"""Test helpers: bundled robots, the real robots of example-robot-data, stage-NLP checks."""
+"""Test helpers: bundled robots, the real robots of example-robot-data, stage-NLP checks, a file
+size limit (a full disk)."""
 
 from __future__ import annotations
 
+import resource
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import casadi as ca
@@ -73,3 +77,16 @@ def assert_stage_derivatives_exact(
     scale = max(1.0, np.abs(hess_l).max())
     assert np.abs(np.asarray(gradient).ravel() - grad_l.ravel()).max() < 1e-9 * scale
     assert np.abs(np.asarray(ca.densify(hessian)) - hess_l).max() < 1e-12 * scale
+
+
+@contextmanager
+def file_size_limit(limit: int) -> Iterator[None]:
+    """Files this process writes may not grow beyond `limit` bytes: a full disk, as
+    ``ulimit -f`` makes one (a write past it fails with EFBIG; Python ignores SIGXFSZ). Keep the
+    block short: pytest's captured output is a file too."""
+    soft, hard = resource.getrlimit(resource.RLIMIT_FSIZE)
+    resource.setrlimit(resource.RLIMIT_FSIZE, (limit, hard))
+    try:
+        yield
+    finally:
+        resource.setrlimit(resource.RLIMIT_FSIZE, (soft, hard))

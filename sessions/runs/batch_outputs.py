@@ -1,7 +1,9 @@
 """The files a batch run writes into its output folder: `summary.json`, `ranking.csv`, `bom.csv`.
 
 Every file is written atomically (a temporary file in the same folder, flushed to disk, then
-renamed over the target), so a reader never sees half a file. A stage that did not run leaves
+renamed over the target), so a reader never sees half a file, and the files of one run are
+renamed only once all of them are on disk: a full disk leaves the previous run's files as they
+were, never a mix of two runs. A stage that did not run leaves
 its part out: no `ranking.csv` without the selection stage, no `bom.csv` without the BOM stage.
 
 summary.json (schema version 1)
@@ -132,7 +134,7 @@ from pathlib import Path
 from typing import Any
 
 from codesign.errors import CodesignError
-from codesign.files import write_text_atomically
+from codesign.files import write_text_atomically, write_texts_atomically
 from codesign.model.design import Design
 from codesign.selection.bom import spreadsheet_safe
 from codesign.selection.candidates import SelectionResult
@@ -142,7 +144,7 @@ from sessions.runs.margin_rows import (
     fitted_temperature_rows,
     selection_checks,
 )
-from sessions.runs.output_folder import OUT_HINT, ensure_folder
+from sessions.runs.output_folder import ensure_folder, out_hint
 from sessions.runs.pipeline import PipelineOutcome
 from sessions.runs.run_warnings import run_warnings
 from sessions.runs.summary_rows import (
@@ -295,11 +297,12 @@ def write_batch_outputs(
     if outcome.bom_csv is not None:
         files[BOM_FILE] = outcome.bom_csv
     ensure_folder(out_dir)
-    written = []
-    for name, text in files.items():
-        write_atomically(out_dir / name, text)
-        written.append(out_dir / name)
-    return tuple(written)
+    try:  # together or not at all: a full disk leaves the previous run's set as it was
+        return write_texts_atomically({out_dir / name: text for name, text in files.items()})
+    except OSError as error:
+        raise CodesignError(
+            f"{error.filename}: cannot write ({error.strerror or error})", hint=out_hint(error)
+        ) from None
 
 
 def summary_text(summary: Mapping[str, Any]) -> str:
@@ -317,7 +320,7 @@ def write_atomically(path: Path, text: str) -> None:
         write_text_atomically(path, text)
     except OSError as error:
         raise CodesignError(
-            f"{path}: cannot write ({error.strerror or error})", hint=OUT_HINT
+            f"{path}: cannot write ({error.strerror or error})", hint=out_hint(error)
         ) from None
 
 

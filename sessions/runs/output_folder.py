@@ -9,6 +9,7 @@ one after another overwrite the files, as the folder holds the latest run. The l
 
 from __future__ import annotations
 
+import errno
 import os
 import tempfile
 from collections.abc import Iterator
@@ -25,6 +26,17 @@ except ImportError:  # Windows: no flock, so no guard against a second run
 LOCK_FILE = ".codesign-tui.lock"
 """Held (flock) by the batch run writing into the folder; its text is that run's pid."""
 OUT_HINT = "choose a writable folder with --out"
+FULL_DISK = frozenset(
+    getattr(errno, name) for name in ("ENOSPC", "EDQUOT", "EFBIG") if hasattr(errno, name)
+)
+"""Errors that mean the file system (or a quota, or ``ulimit -f``) has no room."""
+
+
+def out_hint(error: OSError) -> str:
+    """What to do when the output folder cannot take a file."""
+    if error.errno in FULL_DISK:
+        return "free space on its file system, or choose a folder elsewhere with --out"
+    return OUT_HINT
 
 
 def ensure_folder(folder: Path) -> None:
@@ -61,21 +73,33 @@ def claimed_output_folder(folder: Path | None) -> Iterator[None]:
         yield
 
 
+PROBE_BYTES = 4096
+"""Written (and synced) into the probe file: a file system with not even one block free is
+refused before the run, not after it."""
+
+
 def check_writable(folder: Path) -> None:
-    """Create and remove a probe file in `folder` (permission bits do not stop root; this does).
+    """Write, sync and remove a probe file in `folder` (permission bits do not stop root; this
+    does; and an empty file would still be created on a full disk, `PROBE_BYTES` are not).
 
     Raises:
-        CodesignError: The probe cannot be created.
+        CodesignError: The probe cannot be created or written.
     """
+    probe = None
     try:
         handle, probe = tempfile.mkstemp(dir=folder, prefix=".codesign-tui-probe.")
+        with os.fdopen(handle, "wb") as stream:
+            stream.write(b"\0" * PROBE_BYTES)
+            stream.flush()
+            os.fsync(stream.fileno())
     except OSError as error:
         raise CodesignError(
             f"{folder}: the output folder is not writable ({error.strerror or error})",
-            hint=OUT_HINT,
+            hint=out_hint(error),
         ) from None
-    os.close(handle)
-    Path(probe).unlink(missing_ok=True)
+    finally:
+        if probe is not None:
+            Path(probe).unlink(missing_ok=True)
 
 
 @contextmanager
@@ -86,7 +110,7 @@ def _folder_lock(folder: Path) -> Iterator[None]:
         descriptor = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
     except OSError as error:
         message = f"{path}: cannot create the run lock ({error.strerror or error})"
-        raise CodesignError(message, hint=OUT_HINT) from None
+        raise CodesignError(message, hint=out_hint(error)) from None
     try:
         if fcntl is not None:
             try:
@@ -97,8 +121,12 @@ def _folder_lock(folder: Path) -> Iterator[None]:
                     "output folder",
                     hint="wait for it to finish, or choose another folder with --out",
                 ) from None
-        os.ftruncate(descriptor, 0)
-        os.write(descriptor, f"{os.getpid()}\n".encode())
+        try:
+            os.ftruncate(descriptor, 0)
+            os.write(descriptor, f"{os.getpid()}\n".encode())
+        except OSError as error:  # e.g. the disk filled since the probe
+            message = f"{path}: cannot write the run lock ({error.strerror or error})"
+            raise CodesignError(message, hint=out_hint(error)) from None
         yield
     finally:
         os.close(descriptor)  # releases the flock

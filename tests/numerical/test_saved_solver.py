@@ -8,11 +8,8 @@ emptied, which is what a new process starts with.
 from __future__ import annotations
 
 import os
-import resource
 import shutil
 import time
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +26,7 @@ from codesign.solvers.native import native_enabled
 from codesign.solvers.solve import ProblemSetup, solve_codesign
 from sessions import default_session
 from sessions.runs.inputs import problem_inputs
+from tests.helpers import file_size_limit
 
 pytestmark = pytest.mark.skipif(not native_enabled(), reason="no C compiler")
 
@@ -148,18 +146,6 @@ def test_scratch_files_left_by_a_killed_process_are_removed(tmp_path: Path) -> N
     assert not stale.exists() and fresh.exists()
 
 
-@contextmanager
-def _file_size_limit(limit: int) -> Iterator[None]:
-    """Files this process writes may not grow beyond `limit` bytes (a full disk, as
-    ``ulimit -f`` makes one: the write fails with EFBIG; Python ignores SIGXFSZ)."""
-    soft, hard = resource.getrlimit(resource.RLIMIT_FSIZE)
-    resource.setrlimit(resource.RLIMIT_FSIZE, (limit, hard))
-    try:
-        yield
-    finally:
-        resource.setrlimit(resource.RLIMIT_FSIZE, (soft, hard))
-
-
 def test_a_full_disk_neither_spoils_nor_removes_a_saved_solver(inputs, cache, monkeypatch):
     """Loading writes nothing (the old scratch copy failed on a full disk and the good file was
     removed), and a save that does not fit leaves no file, whole or half (CasADi's own save
@@ -168,13 +154,13 @@ def test_a_full_disk_neither_spoils_nor_removes_a_saved_solver(inputs, cache, mo
     (path,) = (cache / saved.FOLDER).glob(f"*{saved.SUFFIX}")
     good = path.read_bytes()
     _new_process(monkeypatch)
-    with _file_size_limit(1024):
+    with file_size_limit(1024):
         loaded = _solve(inputs)
     assert path.read_bytes() == good, "kept as it was"
     assert loaded.iterations == built.iterations
     path.unlink()
     _new_process(monkeypatch)
-    with _file_size_limit(1024):
+    with file_size_limit(1024):
         rebuilt = _solve(inputs)
     assert rebuilt.iterations == built.iterations
     assert not list((cache / saved.FOLDER).iterdir()), "no half file, no scratch file"

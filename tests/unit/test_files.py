@@ -8,7 +8,14 @@ from pathlib import Path
 
 import pytest
 
-from codesign.files import NEW_FILE_MODE, FileRefused, read_text_bounded, write_text_atomically
+from codesign.files import (
+    NEW_FILE_MODE,
+    FileRefused,
+    read_text_bounded,
+    write_text_atomically,
+    write_texts_atomically,
+)
+from tests.helpers import file_size_limit
 
 
 def test_writes_the_text_verbatim_with_new_file_permissions(tmp_path: Path) -> None:
@@ -72,3 +79,23 @@ def test_a_bounded_read_returns_the_text_without_a_byte_order_mark(tmp_path: Pat
     assert read_text_bounded(path, 100) == "name = 'bras à 3 axes'\n"
     with pytest.raises(FileNotFoundError):
         read_text_bounded(tmp_path / "missing.toml", 100)
+
+
+def test_a_set_of_files_is_replaced_together_or_not_at_all(tmp_path: Path) -> None:
+    """A full disk (here a 1 kB file size limit) at the second file leaves both old files as
+    they were (not a new summary beside an old ranking) and no temporary file; the error names
+    the file that did not fit."""
+    small, big = tmp_path / "summary.json", tmp_path / "ranking.csv"
+    small.write_text("old summary\n", encoding="utf-8")
+    big.write_text("old ranking\n", encoding="utf-8")
+    with pytest.raises(OSError) as failed, file_size_limit(1024):
+        write_texts_atomically({small: "new summary\n", big: "x" * 4096})
+    assert failed.value.filename == str(big)
+    assert small.read_text(encoding="utf-8") == "old summary\n"
+    assert big.read_text(encoding="utf-8") == "old ranking\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ranking.csv", "summary.json"]
+    assert write_texts_atomically({small: "new\n", big: "new,\n"}) == (small, big)
+    assert (small.read_text(encoding="utf-8"), big.read_text(encoding="utf-8")) == (
+        "new\n",
+        "new,\n",
+    )
