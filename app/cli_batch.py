@@ -173,8 +173,7 @@ def run_batch(options: BatchOptions) -> ExitCode:
         summary = build_summary(outcome, stored=stored, store_path=store_path.absolute())
         if not options.quiet:
             solved = outcome.codesign.warnings if outcome.codesign is not None else ()
-            for warning in (
-                *outcome.inputs.warnings,
+            for warning in (  # the inputs' warnings were printed before the first stage
                 *solved,
                 *thermal_warnings(outcome),
                 *summary["warnings"],
@@ -226,6 +225,7 @@ def _run_with_store(
                 cancel=interrupt,
                 workers=options.workers,
                 cluster=options.cluster,
+                on_warnings=progress.warnings,
             )
         except EnvironmentProblem:
             if interrupt.requested:  # a worker died of the same Ctrl-C
@@ -266,6 +266,12 @@ class ProgressPrinter:
         elif isinstance(event, StagePhase):
             rough = f" (rough estimate {event.estimate:.0f} s)" if event.estimate else ""
             self._line(f"{event.stage.value}: {event.description}{rough}")
+
+    def warnings(self, lines: tuple[str, ...]) -> None:
+        """The warnings known before any solve, printed before the first stage starts."""
+        if not self._quiet:
+            for line in lines:
+                report_line("warning", line)
 
     def notice(self) -> None:
         """Say that Ctrl-C was seen and the run is stopping."""

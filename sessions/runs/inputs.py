@@ -327,7 +327,14 @@ def problem_inputs(spec: SessionSpec) -> ProblemInputs:
     )
     bounds.validate(initial)
     _check_fits_cover(actuation.fits, bounds)
-    warnings = (*robot.warnings, *actuation.warnings_for(initial))
+    warnings = (
+        *robot.warnings,
+        *(
+            f"{name}: design.initial_motor_mass: {message}"
+            for name, mass in zip(robot.joint_names, initial.motor_mass, strict=True)
+            for message in actuation.fits.warnings_for(float(mass))
+        ),
+    )
     problem = CodesignProblem(robot, tasks, actuation, initial, bounds, setup)
     held_out = session_held_out(spec, robot)
     multistart = MultistartSettings(

@@ -104,8 +104,13 @@ def run_pipeline(
     workers: int | None = None,
     cluster: str | None = None,
     pool: WorkerPool | None = None,
+    on_warnings: Callable[[tuple[str, ...]], None] | None = None,
 ) -> PipelineOutcome:
     """Run every stage not in `skip`; bad input raises CodesignError before any solve.
+
+    `on_warnings` receives the warnings known before any solve (`ProblemInputs.warnings`: the
+    robot's, the fits' range at the initial design, a baseline peak beyond the catalogue's
+    strongest pair), once, before the first stage starts: a user can stop a long run at once.
 
     A robot the catalogue cannot hold against gravity is bad input when the selection stage
     runs (`sessions.runs.reach_check.OutOfReachError`, before the run is stored), a warning in
@@ -122,6 +127,8 @@ def run_pipeline(
     reach_warnings = refuse_out_of_reach(inputs, selecting=Stage.SELECT not in skip)
     if reach_warnings:
         inputs = dataclasses.replace(inputs, warnings=(*inputs.warnings, *reach_warnings))
+    if on_warnings is not None and inputs.warnings:
+        on_warnings(inputs.warnings)
     with ExitStack() as closing:
         if pool is None:
             pool = closing.enter_context(WorkerPool(workers, preload=PRELOAD))
