@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import unicodedata
 from collections.abc import Mapping
 from typing import Any
 
@@ -30,6 +31,15 @@ def _describe(value: Any) -> str:
     return "a table" if isinstance(value, Mapping) else type(value).__name__
 
 
+def _one_line(text: str) -> str:
+    r"""`text` with control characters and line separators escaped (`\n`, `\x1b`), so that a
+    key or a path from the file cannot break the error's one line."""
+    return "".join(
+        repr(char)[1:-1] if unicodedata.category(char) in {"Cc", "Zl", "Zp"} else char
+        for char in text
+    )
+
+
 class Table:
     """One TOML table being read: typed getters that record which keys are known."""
 
@@ -41,7 +51,8 @@ class Table:
         return f"{self.key}.{name}" if self.key else name
 
     def fail(self, name: str, message: str, hint: str = "") -> SessionError:
-        return SessionError(f"{self.source}: {self.dotted(name)}: {message}", hint=hint)
+        where = _one_line(f"{self.source}: {self.dotted(name)}")  # a key may hold a newline
+        return SessionError(f"{where}: {message}", hint=_one_line(hint))
 
     def expect(self, name: str, expected: str, value: Any) -> SessionError:
         return self.fail(name, f"expected {expected}, got {_describe(value)}")

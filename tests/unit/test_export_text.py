@@ -58,3 +58,13 @@ def test_a_session_name_must_be_one_non_empty_line(name: str, problem: str) -> N
     with pytest.raises(SessionError) as refused:
         session_from_text(text, "s.toml", base_dir=DEFAULTS_DIR)
     assert refused.value.message.startswith(f"s.toml: {problem}")
+
+
+def test_an_unknown_key_holding_a_newline_is_named_on_one_line() -> None:
+    """Found by tests/unit/test_fuzz_inputs.py (`[tasks]` with the key "\\n"): the message
+    printed the raw newline, so it ran over two lines."""
+    text = (DEFAULTS_DIR / "quick.toml").read_text(encoding="utf-8")
+    text = text.replace("[tasks]\n", '[tasks]\n"bad\\nkey" = false\n')
+    with pytest.raises(SessionError) as refused:
+        session_from_text(text, "s.toml", base_dir=DEFAULTS_DIR)
+    assert refused.value.message == "s.toml: tasks.bad\\nkey: unknown key"
