@@ -7,6 +7,7 @@ reads whole files with these and checks them against each other.
 from __future__ import annotations
 
 import math
+import re
 from fractions import Fraction
 
 from catalogues.csv_rows import MISSING, CsvRow
@@ -193,6 +194,10 @@ def _winding_key(row: CsvRow) -> str:
     return "|".join([cells[0].casefold(), *cells[1:]])
 
 
+FRACTION = re.compile(r"\s*\d{1,15}\s*(/\s*\d{1,15}\s*)?")
+"""A gear ratio as maxon writes it: 91/6, 91125/1331, or a whole number."""
+
+
 def _ratio(row: CsvRow) -> float:
     """The exact ratio: maxon's fraction when given (checked against the decimal), else decimal."""
     decimal = row.number("ratio_absolute")
@@ -200,10 +205,15 @@ def _ratio(row: CsvRow) -> float:
     if fraction_text.casefold() in MISSING:
         ratio = decimal
     else:
-        try:
-            ratio = float(Fraction(fraction_text))
-        except (ValueError, ZeroDivisionError):
+        # Whole numbers of at most 15 digits: Fraction("1e309") overflows float(), and
+        # Fraction("1e999999999") would build a billion-digit integer first.
+        if not FRACTION.fullmatch(fraction_text):
             problem = f"'{fraction_text}' is not a fraction like 91/6"
+            raise row.error("ratio_absolute_fraction", problem)
+        try:
+            ratio = float(Fraction(fraction_text.replace(" ", "")))
+        except ZeroDivisionError:
+            problem = f"'{fraction_text}' divides by zero"
             raise row.error("ratio_absolute_fraction", problem) from None
         if math.isfinite(decimal) and abs(ratio - decimal) > RATIO_TOLERANCE * ratio:
             raise row.error("ratio_absolute", f"{decimal:g} disagrees with {fraction_text}")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import shutil
+import time
 from pathlib import Path
 
 import pytest
@@ -122,3 +123,19 @@ def test_a_voltage_whose_motors_take_no_gearhead_names_the_session_keys() -> Non
     assert "catalogue.voltages" in caught.value.hint
     assert "catalogue.motor_families" in caught.value.hint
     assert "stage filter" not in caught.value.hint and "gearhead families" not in caught.value.hint
+
+
+@pytest.mark.parametrize("fraction", ["1e309", "1e999999999", "10/0", "2**64", "1" * 16])
+def test_a_ratio_fraction_too_big_or_not_a_fraction_is_refused_at_once(
+    tmp_path: Path, fraction: str
+) -> None:
+    """Found by tests/unit/test_fuzz_inputs.py: '1e309' raised OverflowError (a traceback);
+    '1e999999999' would have built a billion-digit integer before failing."""
+    source = (DATA / "user_gearheads.csv").read_text()
+    path = tmp_path / "gearheads.csv"
+    path.write_text(source.replace(",10/1,", f",{fraction},"), encoding="utf-8")
+    started = time.perf_counter()
+    with pytest.raises(CatalogueError) as refused:
+        load_catalogue(extra_files=[path])
+    assert time.perf_counter() - started < 2.0
+    assert refused.value.message.startswith(f"{path}: row 2, column 'ratio_absolute_fraction': ")
