@@ -1,18 +1,16 @@
 """`codesign-tui --batch`: run the whole pipeline headless, print results, write the output files.
 
-The first Ctrl-C asks the run to stop at the solver's next iteration: `run_pipeline` marks the
-run `cancelled` in the store and keeps every stage that finished. A second Ctrl-C stops at once.
+The first Ctrl-C, SIGTERM or SIGHUP asks the run to stop at the solver's next iteration:
+`run_pipeline` marks the run `cancelled` in the store and keeps every stage that finished (exit
+130). A second one stops at once.
 """
 
 from __future__ import annotations
 
-import signal
-import threading
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from types import FrameType, TracebackType
 from typing import Any
 
 from rich.console import Console
@@ -20,7 +18,8 @@ from rich.console import Console
 from app.cli_render import OutputFormat, print_summary, report_line, stderr_console, stdout_console
 from app.exit_codes import ExitCode, exit_code_for_run
 from app.number_format import number
-from codesign.errors import EnvironmentProblem
+from app.stop_signals import InterruptFlag
+from codesign.errors import CodesignError, EnvironmentProblem
 from codesign.studies.compare import Case
 from sessions import (
     SessionSpec,
@@ -174,15 +173,14 @@ def run_batch(options: BatchOptions) -> ExitCode:
         summary = build_summary(outcome, stored=stored, store_path=store_path.absolute())
         if not options.quiet:
             solved = outcome.codesign.warnings if outcome.codesign is not None else ()
-            for warning in (
-                *outcome.inputs.warnings,
+            for warning in (  # the inputs' warnings were printed before the first stage
                 *solved,
                 *thermal_warnings(outcome),
                 *summary["warnings"],
             ):
                 report_line("warning", warning)
         if options.out is not None:  # first: stdout may be a pipe that closes early (| head)
-            write_batch_outputs(options.out, summary, outcome)
+            _write_outputs(options.out, summary, outcome, store_path)
         print_summary(stdout_console(), summary, options.output)
     usable = outcome.codesign.status.usable if outcome.codesign is not None else None
     code = exit_code_for_run(outcome.status, codesign_usable=usable)
@@ -194,6 +192,22 @@ def run_batch(options: BatchOptions) -> ExitCode:
     elif code is ExitCode.SOLVER_FAILURE:
         report_line("error", f"run {outcome.run_id} {_failure(outcome.stages)}")
     return code
+
+
+def _write_outputs(
+    out: Path, summary: dict[str, Any], outcome: PipelineOutcome, store_path: Path
+) -> None:
+    """`write_batch_outputs`, its error saying that the run itself is safe in the store."""
+    try:
+        write_batch_outputs(out, summary, outcome)
+    except CodesignError as error:
+        kept = (
+            f"run {outcome.run_id} ({outcome.status.value}) is kept in {store_path.absolute()}"
+            if outcome.run_id
+            else ""
+        )
+        message = f"{error.message}; {kept}" if kept else error.message
+        raise CodesignError(message, hint=error.hint) from None
 
 
 def _run_with_store(
@@ -211,6 +225,7 @@ def _run_with_store(
                 cancel=interrupt,
                 workers=options.workers,
                 cluster=options.cluster,
+                on_warnings=progress.warnings,
             )
         except EnvironmentProblem:
             if interrupt.requested:  # a worker died of the same Ctrl-C
@@ -224,52 +239,6 @@ def _failure(stages: tuple[StageReport, ...]) -> str:
     """Which stage ended the run badly, for the one-line report."""
     stage, status = (stages[-1].stage, stages[-1].status) if stages else (Stage.CODESIGN, "failed")
     return f"ended with {stage.value} {status} (see the store for the solver log)"
-
-
-SignalHandler = Callable[[int, FrameType | None], Any] | int | signal.Handlers | None
-"""What `signal.signal` returns (and accepts back)."""
-
-
-class InterruptFlag:
-    """A cancel check set by the first Ctrl-C (SIGINT); the second raises KeyboardInterrupt.
-
-    Installs its handler only in the main thread; elsewhere it is never set.
-    """
-
-    def __init__(self, on_first_check: Callable[[], None]) -> None:
-        self.requested = False
-        self._announced = False
-        self._on_first_check = on_first_check
-        self._previous: SignalHandler = signal.default_int_handler
-        self._installed = False
-
-    def __enter__(self) -> InterruptFlag:
-        if threading.current_thread() is threading.main_thread():
-            self._previous = signal.signal(signal.SIGINT, self._handle)
-            self._installed = True
-        return self
-
-    def __exit__(
-        self,
-        kind: type[BaseException] | None,
-        error: BaseException | None,
-        trace: TracebackType | None,
-    ) -> None:
-        if self._installed:
-            signal.signal(signal.SIGINT, self._previous)
-            self._installed = False
-
-    def _handle(self, signum: int, frame: FrameType | None) -> None:
-        if self.requested:
-            raise KeyboardInterrupt
-        self.requested = True
-
-    def __call__(self) -> bool:
-        """True once Ctrl-C was pressed (polled by the solver at every iteration)."""
-        if self.requested and not self._announced:
-            self._announced = True
-            self._on_first_check()
-        return self.requested
 
 
 class ProgressPrinter:
@@ -297,6 +266,12 @@ class ProgressPrinter:
         elif isinstance(event, StagePhase):
             rough = f" (rough estimate {event.estimate:.0f} s)" if event.estimate else ""
             self._line(f"{event.stage.value}: {event.description}{rough}")
+
+    def warnings(self, lines: tuple[str, ...]) -> None:
+        """The warnings known before any solve, printed before the first stage starts."""
+        if not self._quiet:
+            for line in lines:
+                report_line("warning", line)
 
     def notice(self) -> None:
         """Say that Ctrl-C was seen and the run is stopping."""

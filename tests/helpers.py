@@ -1,11 +1,14 @@
-"""Test helpers: bundled robots, the real robots of example-robot-data, stage-NLP checks."""
+"""Test helpers: bundled robots, the real robots of example-robot-data, stage-NLP checks, a file
+size limit (a full disk)."""
 
 from __future__ import annotations
 
 import dataclasses
 import functools
+import resource
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 
 import casadi as ca
@@ -101,3 +104,16 @@ def fixed_design_problem(
     setup = dataclasses.replace(setup or ProblemSetup(), **setup_fields)
     design = Design.uniform(robot.nv, 0.8, 15.0)
     return CodesignProblem(robot, tuple(tasks), _catalogue_actuation(), design, setup=setup)
+
+
+@contextmanager
+def file_size_limit(limit: int) -> Iterator[None]:
+    """Files this process writes may not grow beyond `limit` bytes: a full disk, as
+    ``ulimit -f`` makes one (a write past it fails with EFBIG; Python ignores SIGXFSZ). Keep the
+    block short: pytest's captured output is a file too."""
+    soft, hard = resource.getrlimit(resource.RLIMIT_FSIZE)
+    resource.setrlimit(resource.RLIMIT_FSIZE, (limit, hard))
+    try:
+        yield
+    finally:
+        resource.setrlimit(resource.RLIMIT_FSIZE, (soft, hard))

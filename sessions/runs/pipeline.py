@@ -106,10 +106,14 @@ def run_pipeline(
     workers: int | None = None,
     cluster: str | None = None,
     pool: WorkerPool | None = None,
+    on_warnings: Callable[[tuple[str, ...]], None] | None = None,
 ) -> PipelineOutcome:
     """Run every stage not in `skip`; bad input raises CodesignError before any solve.
 
     The engine's errors are raised in the session's terms (`sessions.engine_names`).
+    `on_warnings` receives the warnings known before any solve (`ProblemInputs.warnings`: the
+    robot's, the fits' range at the initial design, a baseline peak beyond the catalogue's
+    strongest pair), once, before the first stage starts: a user can stop a long run at once.
 
     A robot the catalogue cannot hold against gravity is bad input when the selection stage
     runs (`sessions.runs.reach_check.OutOfReachError`, before the run is stored), a warning in
@@ -123,7 +127,9 @@ def run_pipeline(
     this process solves the co-design, and the compare stage collects what is left.
     """
     try:
-        return _run_pipeline(spec, store, skip, on_event, cancel, workers, cluster, pool)
+        return _run_pipeline(
+            spec, store, skip, on_event, cancel, workers, cluster, pool, on_warnings
+        )
     except CodesignError as error:
         renamed = session_terms(error)
         if renamed is error:
@@ -140,11 +146,14 @@ def _run_pipeline(
     workers: int | None,
     cluster: str | None,
     pool: WorkerPool | None,
+    on_warnings: Callable[[tuple[str, ...]], None] | None,
 ) -> PipelineOutcome:
     inputs = problem_inputs(spec)
     reach_warnings = refuse_out_of_reach(inputs, selecting=Stage.SELECT not in skip)
     if reach_warnings:
         inputs = dataclasses.replace(inputs, warnings=(*inputs.warnings, *reach_warnings))
+    if on_warnings is not None and inputs.warnings:
+        on_warnings(inputs.warnings)
     with ExitStack() as closing:
         if pool is None:
             pool = closing.enter_context(WorkerPool(workers, preload=PRELOAD))

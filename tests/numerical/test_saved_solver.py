@@ -27,6 +27,7 @@ from codesign.solvers.native import native_enabled
 from codesign.solvers.solve import ProblemSetup, solve_problem
 from sessions import default_session
 from sessions.runs.inputs import problem_inputs
+from tests.helpers import file_size_limit
 
 pytestmark = pytest.mark.skipif(not native_enabled(), reason="no C compiler")
 
@@ -142,3 +143,23 @@ def test_scratch_files_left_by_a_killed_process_are_removed(tmp_path: Path) -> N
     os.utime(stale, (now - 2 * saved.SCRATCH_STALE_S, now - 2 * saved.SCRATCH_STALE_S))
     saved.prune(tmp_path)
     assert not stale.exists() and fresh.exists()
+
+
+def test_a_full_disk_neither_spoils_nor_removes_a_saved_solver(inputs, cache, monkeypatch):
+    """Loading writes nothing (the old scratch copy failed on a full disk and the good file was
+    removed), and a save that does not fit leaves no file, whole or half (CasADi's own save
+    truncated silently and the stub was renamed into place)."""
+    built = _solve(inputs)
+    (path,) = (cache / saved.FOLDER).glob(f"*{saved.SUFFIX}")
+    good = path.read_bytes()
+    _new_process(monkeypatch)
+    with file_size_limit(1024):
+        loaded = _solve(inputs)
+    assert path.read_bytes() == good, "kept as it was"
+    assert loaded.iterations == built.iterations
+    path.unlink()
+    _new_process(monkeypatch)
+    with file_size_limit(1024):
+        rebuilt = _solve(inputs)
+    assert rebuilt.iterations == built.iterations
+    assert not list((cache / saved.FOLDER).iterdir()), "no half file, no scratch file"
