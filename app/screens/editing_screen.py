@@ -8,6 +8,7 @@ from pathlib import Path
 
 from textual import on
 from textual.screen import Screen
+from textual.widgets import Input
 
 from app.dialogs.confirm_dialog import ConfirmDialog
 from app.dialogs.error_dialog import ErrorDialog
@@ -85,6 +86,20 @@ class EditingScreen(Screen[None]):
         self._edited()
         self.query_one(RobotPanel).show(event.spec, self.controller.robot)
 
+    @on(SettingsPanel.FieldLeft)
+    def _field_left(self, event: SettingsPanel.FieldLeft) -> None:
+        self.commit_settings((event.key,))
+
+    def commit_settings(self, keys: tuple[str, ...] | None = None) -> None:
+        """Put the settings fields' valid texts (of `keys`, None: all) into the session, as
+        edits, before anything reads it (a run, a save, an undo)."""
+        edits = self.query_one(SettingsPanel).commit(self.controller.spec, keys)
+        for spec, label in edits:
+            self.controller.edit_settings(spec, label)
+        if edits:
+            self._edited()
+            self.query_one(RobotPanel).show(self.controller.spec, self.controller.robot)
+
     @on(RobotPanel.PayloadFrameChosen)
     def _payload_frame_chosen(self, event: RobotPanel.PayloadFrameChosen) -> None:
         self.controller.set_payload_frame(event.frame)
@@ -102,19 +117,29 @@ class EditingScreen(Screen[None]):
         self.notify(f"Loaded the settings of run {event.run_id}; save to keep them")
 
     def action_undo(self) -> None:
-        """Go back one task, settings, payload-frame or robot edit."""
+        """Go back one task, settings, payload-frame or robot edit (a field's text being typed
+        is committed first, so that it is the edit undone)."""
+        self.commit_settings()
         self._step(self.controller.undo(), "Undid", "Nothing to undo")
 
     def action_redo(self) -> None:
         """Do again the edit undone last."""
+        self.commit_settings()
         self._step(self.controller.redo(), "Redid", "Nothing to redo")
 
     def _step(self, edit: str | None, done: str, nothing: str) -> None:
+        # Out of any text field: the digits pressed next switch views, as before the edit.
+        self.action_leave_field()
         if edit is None:
             self.notify(nothing)
             return
         self.show_session()
         self.notify(f"{done}: {edit}")
+
+    def action_leave_field(self) -> None:
+        """Take the focus off a text field (the subclass puts it on the view's content)."""
+        if isinstance(self.focused, Input):
+            self.set_focus(None)
 
     # -- open and save -------------------------------------------------------------------
 
@@ -193,6 +218,7 @@ class EditingScreen(Screen[None]):
         A refused field keeps its last valid value in the session, so running or saving would
         use numbers the form does not show.
         """
+        self.commit_settings()
         refused = self.query_one(SettingsPanel).refused
         if refused:
             self.notify(

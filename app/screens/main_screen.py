@@ -321,6 +321,8 @@ class MainScreen(ShownRunScreen):
         if self.controller.studying:
             self.notify("A study is already going on; cancel it first (c)", severity="warning")
             return
+        if self._refused_settings("started"):
+            return
         try:
             job = self.controller.start_study(kind, values)
         except CodesignError as error:
@@ -386,6 +388,8 @@ class MainScreen(ShownRunScreen):
             panel.note(f"{what.title()} failed: {event.worker.error}")
             error = event.worker.error or RuntimeError("unknown error")
             refused = isinstance(error, OutOfReachError)  # checked before anything is built
+            if isinstance(panel, RunPanel):  # its phase line and stages must not look alive
+                panel.stopped("not started" if refused else "failed")
             self._show_error(f"The {what} {'was not started' if refused else 'failed'}", error)
         elif event.state is WorkerState.CANCELLED:
             panel.set_running(False)

@@ -178,6 +178,13 @@ class RunPanel(Horizontal):
 
     def finished(self, status: str) -> None:
         """The run ended: say so, and mark the stage it stopped in and those never started."""
+        self.stopped(status)
+        self.note(f"Run finished: {status}")
+
+    def stopped(self, status: str) -> None:
+        """The run is over ("finished", "cancelled", "not started", "failed"): no stage left
+        waiting or running, the phase line still (it says "Run <status>"), Run enabled."""
+        self.set_running(False)
         for stage in Stage:
             row = self.stage_row(stage)
             if row.status == "waiting":
@@ -186,7 +193,6 @@ class RunPanel(Horizontal):
                 row.mark(status if status == "cancelled" else "not finished")
         self._redraw_plot(force=True)
         self.query_one(PhaseLine).stop(f"Run {status}")
-        self.note(f"Run finished: {status}")
 
     def progressed(self, event: StageProgress) -> None:
         """A stage finished some of its units: its row, and the phase line with the pace."""

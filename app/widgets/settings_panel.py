@@ -32,7 +32,8 @@ def _choices(catalogue: Catalogue | None) -> tuple[tuple[str, ...], tuple[float,
 
 
 class SettingsPanel(VerticalScroll):
-    """A form over the session; each valid change posts `SettingsEdited` with the new spec."""
+    """A form over the session. A text field's text is checked as typed and committed when
+    the field is left (`FieldLeft`; the screen calls `commit`); ticks post `SettingsEdited`."""
 
     @dataclass
     class SettingsEdited(Message):
@@ -42,11 +43,20 @@ class SettingsPanel(VerticalScroll):
         field: str = "settings"
         """The label of the field changed (one field's edits undo together)."""
 
+    @dataclass
+    class FieldLeft(Message):
+        """A text field was left (Enter, or the focus went elsewhere): commit it
+        (`commit`, from the screen, so that it applies before any later key)."""
+
+        key: str
+
     def __init__(self, catalogue: Catalogue | None, **kwargs: object) -> None:
         super().__init__(**kwargs)  # type: ignore[arg-type]
         self.spec: SessionSpec | None = None
         self.joint_count: int | None = None
         self.families, self.voltages = _choices(catalogue)
+        self._refusals: dict[str, str] = {}
+        """Field key -> why its text was refused."""
 
     def compose(self) -> ComposeResult:
         yield Static("", id="settings-error", classes="field-error", markup=False)
@@ -79,9 +89,7 @@ class SettingsPanel(VerticalScroll):
         self.spec, self.joint_count = spec, joint_count
         with self.prevent(Input.Changed, SelectionList.SelectedChanged):
             for field in FIELDS:
-                field_input = self.query_one(f"#setting-{field.key}", Input)
-                field_input.value = field.read(spec)
-                field_input.remove_class("-invalid")
+                self._input(field).value = field.read(spec)
             families = self.query_one("#setting-families", SelectionList)
             families.deselect_all()
             for family in spec.catalogue.motor_families:
@@ -92,41 +100,87 @@ class SettingsPanel(VerticalScroll):
             for voltage in spec.catalogue.voltages:
                 if voltage in self.voltages:
                     voltages.select(voltage)
-        self.query_one("#settings-error", Static).update("")
+        self._refusals.clear()
+        self._show_refusals()
 
     @property
     def refused(self) -> tuple[str, ...]:
-        """Labels of the fields whose typed value was refused (the spec keeps the old one)."""
-        return tuple(
-            field.label
-            for field in FIELDS
-            if self.query_one(f"#setting-{field.key}", Input).has_class("-invalid")
-        )
+        """Labels of the fields whose text was refused (the spec keeps the old value)."""
+        return tuple(field.label for field in FIELDS if field.key in self._refusals)
+
+    def _input(self, field: Field) -> Input:
+        return self.query_one(f"#setting-{field.key}", Input)
 
     def _field(self, key: str) -> Field:
         return next(field for field in FIELDS if field.key == key)
 
+    def _checked(self, spec: SessionSpec, field: Field, text: str) -> SessionSpec | None:
+        """`spec` with `text` in `field` when the engine accepts it, else None (the refusal
+        is noted for the field until its text passes)."""
+        try:
+            candidate = field.write(spec, text)
+            check_settings(candidate, self.joint_count)
+        except CodesignError as problem:
+            self._refusals[field.key] = problem.message
+            return None
+        except ValueError as problem:
+            self._refusals[field.key] = str(problem)
+            return None
+        self._refusals.pop(field.key, None)
+        return candidate
+
+    def _show_refusals(self) -> None:
+        for field in FIELDS:
+            self._input(field).set_class(field.key in self._refusals, "-invalid")
+        self.query_one("#settings-error", Static).update(
+            "\n".join(
+                f"{field.label}: refused: {self._refusals[field.key]}"
+                for field in FIELDS
+                if field.key in self._refusals
+            )
+        )
+
     @on(Input.Changed)
     def _typed(self, event: Input.Changed) -> None:
+        """Check the text as typed, commit nothing: "2" on the way to "23" is not a setting."""
         if self.spec is None or event.input.id is None:
             return
         event.stop()
-        field = self._field(event.input.id.removeprefix("setting-"))
-        error = self.query_one("#settings-error", Static)
-        try:
-            candidate = field.write(self.spec, event.value)
-            check_settings(candidate, self.joint_count)
-        except CodesignError as problem:
-            event.input.add_class("-invalid")
-            error.update(f"{field.label}: refused: {problem.message}")
+        self._checked(self.spec, self._field(event.input.id.removeprefix("setting-")), event.value)
+        self._show_refusals()
+
+    @on(Input.Submitted)
+    @on(Input.Blurred)
+    def _left(self, event: Input.Submitted | Input.Blurred) -> None:
+        """Enter, or the focus going elsewhere, commits the field's text if it passes."""
+        if event.input.id is None or not event.input.id.startswith("setting-"):
             return
-        except ValueError as problem:
-            event.input.add_class("-invalid")
-            error.update(f"{field.label}: refused: {problem}")
-            return
-        event.input.remove_class("-invalid")
-        error.update("")
-        self._apply(candidate, field.label)
+        event.stop()
+        self.post_message(self.FieldLeft(event.input.id.removeprefix("setting-")))
+
+    def commit(
+        self, spec: SessionSpec, keys: tuple[str, ...] | None = None
+    ) -> list[tuple[SessionSpec, str]]:
+        """The edits of the fields (`keys`, None: all) whose text differs from `spec` and
+        passes, applied one after the other: (session after the edit, field label) each.
+
+        Fields refused before are checked again (another edit may have made them valid).
+        """
+        edits: list[tuple[SessionSpec, str]] = []
+        for field in FIELDS:
+            if keys is not None and field.key not in keys:
+                continue
+            text = self._input(field).value
+            if text == field.read(spec):
+                self._refusals.pop(field.key, None)
+                continue
+            candidate = self._checked(spec, field, text)
+            if candidate is not None and candidate != spec:
+                spec = candidate
+                edits.append((spec, field.label))
+        self.spec = spec
+        self._show_refusals()
+        return edits
 
     @on(SelectionList.SelectedChanged)
     def _ticked(self, event: SelectionList.SelectedChanged) -> None:

@@ -11,7 +11,10 @@ from app.dialogs.error_dialog import ErrorDialog
 from app.main import CodesignApp
 from app.messages import RunStageChanged
 from app.screens.main_screen import MainScreen
+from app.widgets.phase_line import PhaseLine
+from app.widgets.run_panel import RunPanel
 from sessions.runs.child import ChildProcessRunner
+from sessions.runs.pipeline import Stage
 from tests.tui.conftest import of_type, wait_for
 from tests.unit.test_reach import ur5_session
 
@@ -38,4 +41,9 @@ async def test_the_ur5_run_is_refused_with_the_out_of_reach_joints(tmp_path: Pat
         await pilot.press("enter")
         await pilot.pause()
         assert not screen.controller.running
+        phase = screen.query_one(PhaseLine)
+        assert not phase.active, "the phase line stops counting"
+        assert phase.text.startswith("Run not started"), phase.text
+        rows = [screen.query_one(RunPanel).stage_row(stage) for stage in Stage]
+        assert [row.status for row in rows] == ["not run"] * len(rows), "no stage left waiting"
     assert of_type(messages, RunStageChanged) == [], "no stage may start"

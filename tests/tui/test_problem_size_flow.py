@@ -25,12 +25,12 @@ async def test_a_too_large_point_count_is_refused_at_run_start(quick_session: Pa
         assert isinstance(screen, MainScreen)
         screen.query_one("#setting-points", Input).value = "400000"
         await pilot.pause()
-        assert screen.controller.spec.transcription.points == 400_000
-        await pilot.press("f5")
+        await pilot.press("f5")  # commits the field's text, then refuses the size
         await wait_for(pilot, lambda: isinstance(app.screen, ErrorDialog), what="error dialog")
         dialog = app.screen
         assert isinstance(dialog, ErrorDialog)
         assert dialog.title_text == "The run was not started"
+        assert screen.controller.spec.transcription.points == 400_000
         assert dialog.message.startswith("problem too large: N_t=2 x N_p=400,000")
         assert "N_p (3 Settings) to at most" in dialog.hint, "the field, not the CLI flag"
         assert not screen.controller.running

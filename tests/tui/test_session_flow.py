@@ -86,18 +86,16 @@ async def test_weight_edits_are_validated(quick_session: Path) -> None:
         await pilot.press("end", "backspace", "n", "a", "n")  # "10" -> "1nan"
         await pilot.pause()
         screen = main_screen(app)
-        assert screen.controller.spec.weights.w_t == 1.0, (
-            "the form applies each valid value as typed"
-        )
+        assert screen.controller.spec.weights.w_t == 10.0, "the form holds a text being typed"
         await pilot.press("home", "delete")  # "nan"
         await pilot.pause()
-        assert screen.controller.spec.weights.w_t == 1.0, "NaN must be refused"
+        assert screen.controller.spec.weights.w_t == 10.0, "NaN must be refused"
         assert "refused" in str(screen.query_one("#settings-error", Static).render())
         await pilot.press("end", "backspace", "backspace", "backspace", "minus", "1")
         await pilot.pause()
-        assert screen.controller.spec.weights.w_t == 1.0, "a negative weight must be refused"
+        assert screen.controller.spec.weights.w_t == 10.0, "a negative weight must be refused"
         assert "must be > 0" in str(screen.query_one("#settings-error", Static).render())
-        await pilot.press("backspace", "backspace", "2", "0")
+        await pilot.press("backspace", "backspace", "2", "0", "enter")
         await pilot.pause()
         assert screen.controller.spec.weights.w_t == 20.0
         assert str(screen.query_one("#settings-error", Static).render()) == ""
@@ -109,7 +107,7 @@ async def test_task_and_setting_edits_both_stick(quick_session: Path) -> None:
         await pilot.press("2", "c")  # three tasks
         await pilot.press("3")
         await pilot.click("#setting-points")
-        await pilot.press("end", "backspace", "backspace", "8")
+        await pilot.press("end", "backspace", "backspace", "8", "escape")  # left: committed
         await pilot.pause()
         spec = main_screen(app).controller.spec
         assert (spec.tasks.count, spec.transcription.points) == (3, 8)

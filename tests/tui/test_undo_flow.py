@@ -48,6 +48,9 @@ async def test_undo_a_settings_edit_puts_the_form_back(quick_session: Path) -> N
         await pilot.click("#setting-points")
         await pilot.press("end", "backspace", "backspace", "2", "5")  # 12 -> 25
         await pilot.pause()
+        assert screen.controller.spec.transcription.points == 12, "held until left"
+        await pilot.press("enter")
+        await pilot.pause()
         assert screen.controller.spec.transcription.points == 25
         await pilot.press("ctrl+z")  # works from inside the field
         await pilot.pause()
