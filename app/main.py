@@ -11,6 +11,7 @@ from textual.app import App
 from app.commands import DesignerCommands
 from app.dialogs.confirm_dialog import ConfirmDialog
 from app.preferences import DEFAULT_THEME, save_theme, saved_theme
+from app.screens.editing_screen import UNSAVED
 from app.screens.main_screen import MainScreen
 from codesign.errors import CodesignError
 from sessions import SessionSpec, default_session, load_session
@@ -71,15 +72,19 @@ class CodesignApp(App[None]):
             )
 
     async def action_quit(self) -> None:
-        """Ask first when the session has unsaved changes; then stop running solves and exit.
+        """Ask first when a run or a study goes on or the session has unsaved changes; then
+        stop running solves and exit.
 
         The solves are stopped here because Textual unmounts the screens (whose handler would
         stop them) only late in its shutdown, 2 s after the key press.
         """
         screens = [screen for screen in self.screen_stack if isinstance(screen, MainScreen)]
-        if any(screen.controller.dirty for screen in screens):
+        lost = [what for screen in screens for what in screen.lost_on_leave()]
+        if lost:
             question = ConfirmDialog(
-                "Unsaved changes", "Quit and drop the unsaved changes of this session?", "Quit"
+                "Unsaved changes" if lost == [UNSAVED] else "Work going on",
+                f"Quit this session and {' and '.join(lost)}?",
+                "Quit",
             )
             self.push_screen(question, lambda quit_: self._quit(screens) if quit_ else None)
             return

@@ -159,7 +159,7 @@ class EditingScreen(Screen[None]):
     def open_path(self, path: Path) -> None:
         """Open a session file (asking first when this one has unsaved changes), or put a URDF
         into the current session (an edit: nothing is dropped)."""
-        lost = self._lost_on_open() if path.suffix != ".urdf" else []
+        lost = self.lost_on_leave() if path.suffix != ".urdf" else []
         if lost:
             question = ConfirmDialog(
                 "Unsaved changes" if lost == [UNSAVED] else "Work going on",
@@ -170,9 +170,10 @@ class EditingScreen(Screen[None]):
             return
         self._open(path)
 
-    def _lost_on_open(self) -> list[str]:
-        """What opening another session would end: its run and study (a run's outcome belongs
-        to the session that started it, so they are cancelled) and its unsaved changes."""
+    def lost_on_leave(self) -> list[str]:
+        """What leaving this session (opening another, quitting) would end: its run and study
+        (a run's outcome belongs to the session that started it, so they are cancelled) and
+        its unsaved changes."""
         controller, lost = self.controller, []
         if controller.running:
             lost.append("cancel its run going on")

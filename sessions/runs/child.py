@@ -11,7 +11,9 @@ its solve when the parent sets `stop`.
 from __future__ import annotations
 
 import multiprocessing
+import os
 import queue as queue_module
+import tempfile
 import time
 import traceback
 from collections.abc import Callable, Collection, Sequence
@@ -35,6 +37,7 @@ from sessions.runs.pipeline import (
     run_pipeline,
 )
 from sessions.runs.process_tree import kill_tree
+from sessions.runs.semaphores import record_semaphores, release_semaphores
 from sessions.runs.studies import (
     StudyKind,
     StudyPoint,
@@ -236,8 +239,13 @@ def run_in_child(
     context = multiprocessing.get_context("spawn")
     channel: Any = context.Queue()
     stop = context.Event()
+    handle, name = tempfile.mkstemp(prefix="codesign-semaphores-", suffix=".txt")
+    os.close(handle)
+    semaphores = Path(name)
     # Not a daemon: the pipeline starts pool workers, which a daemonic process may not have.
-    child = context.Process(target=child_main, args=(work, arguments, channel, stop), daemon=False)
+    child = context.Process(
+        target=child_main, args=(work, arguments, channel, stop, semaphores), daemon=False
+    )
     child.start()
     marker = start_marker(child.pid) if child.pid is not None else None
     cancelled_at: float | None = None
@@ -263,6 +271,8 @@ def run_in_child(
         if child.is_alive():  # a solve deaf to the stop event must not keep the caller open
             child.terminate()
             child.join(timeout=STOP_GRACE)
+        if not child.is_alive():  # killed or terminated: its semaphores are still there
+            release_semaphores(semaphores)
 
 
 def _next_item(channel: Any, child: Any) -> Any:
@@ -299,8 +309,12 @@ def _end(child: Any, marker: str | None, store_path: Path | None) -> tuple[int, 
         return tuple(store.close_runs_of(child.pid, marker, RunStatus.CANCELLED))
 
 
-def child_main(work: Callable[..., Any], arguments: tuple[Any, ...], queue: Any, stop: Any) -> None:
-    """Run `work` and report through `queue` (runs in the child process)."""
+def child_main(
+    work: Callable[..., Any], arguments: tuple[Any, ...], queue: Any, stop: Any, semaphores: Path
+) -> None:
+    """Run `work` and report through `queue` (runs in the child process); the semaphores it
+    creates are named in the file `semaphores`, for the parent to release if it is killed."""
+    record_semaphores(semaphores)
 
     def send(item: object) -> None:
         queue.put(("progress", item))

@@ -57,7 +57,7 @@ async def test_quit_during_a_solve_ends_the_solver_process(stuck_session: Path) 
         await wait_for(pilot, lambda: _iterations(messages) >= 20, what="20 iterations")
         assert multiprocessing.active_children(), "the run solves in a child process"
         pressed = time.monotonic()
-        await pilot.press("ctrl+q")
+        await pilot.press("ctrl+q", "y")  # quitting during a run asks first
     while multiprocessing.active_children() and time.monotonic() - pressed < 10.0:
         time.sleep(0.05)
     stopped_after = time.monotonic() - pressed
