@@ -301,9 +301,13 @@ class MainScreen(ShownRunScreen):
         self.query_one(HistoryPanel).show(self.controller.store_path)
         solve = outcome.codesign
         if outcome.status.value == "cancelled":
+            warning = self.query_one(ResultsPanel).warnings.not_optimum
             self.notify(
-                "Run cancelled" + (" (stored as cancelled)" if outcome.run_id else ""),
+                "Run cancelled"
+                + (" (stored as cancelled)" if outcome.run_id else "")
+                + (f"; {warning}" if warning else ""),
                 severity="warning",
+                timeout=10,
             )
         elif solve is not None and not solve.converged:
             self.notify(f"Co-design did not converge: {solve.status.value}", severity="warning")

@@ -14,7 +14,7 @@ from app.widgets.stored_run_view import LatestRunRequested
 from app.widgets.studies_panel import StudiesPanel
 from codesign.errors import CodesignError
 from sessions.runs.pipeline import PipelineOutcome
-from sessions.runs.stored_view import load_stored_view
+from sessions.runs.stored_view import load_stored_view, runs_after
 
 
 class ShownRunScreen(EditingScreen):
@@ -34,7 +34,8 @@ class ShownRunScreen(EditingScreen):
 
     def show_latest_run(self) -> None:
         """Results and Selection show the latest run: the one this screen ran, else the
-        session's latest stored run, else nothing."""
+        session's latest finished stored run (naming the unfinished ones after it), else its
+        latest stored run, else nothing."""
         if self.outcome is not None:
             self.query_one(ResultsPanel).show(self.outcome)
             self.query_one(SelectionPanel).show(self.outcome)
@@ -49,9 +50,17 @@ class ShownRunScreen(EditingScreen):
         if view is None:
             self.query_one(ResultsPanel).show(None)
             self.query_one(SelectionPanel).show(None)
-        else:
-            self.query_one(ResultsPanel).show_stored(view)
-            self.query_one(SelectionPanel).show_stored(view)
+            return
+        self.query_one(ResultsPanel).show_stored(view)
+        self.query_one(SelectionPanel).show_stored(view)
+        later = runs_after(store, view.run_id) if store is not None else ()
+        if later:
+            newer = ", ".join(f"run {run_id} ({status})" for run_id, status in later)
+            self.notify(
+                f"Showing run {view.run_id}, the latest finished; {newer} after it: "
+                "7 History, Enter to reopen",
+                timeout=10,
+            )
 
     @on(LatestRunRequested)
     def _latest_requested(self, event: LatestRunRequested) -> None:

@@ -11,6 +11,7 @@ from textual.widgets import DataTable
 
 from app.formatting import number, percent_change
 from codesign.selection.feasibility import ACTIVE_TOLERANCE
+from sessions.runs.run_warnings import not_optimum_warning
 from sessions.runs.stored_view import StoredRunView
 
 
@@ -46,6 +47,13 @@ def results_status(view: StoredRunView) -> str:
             f"max dynamics residual {_exp(solve.get('max_dynamics_residual_Nm'))} N·m; max "
             f"constraint violation {_exp(solve.get('max_constraint_violation'))}"
         )
+        warning = not_optimum_warning(
+            str(solve.get("status", "")),
+            solve.get("iterations"),
+            solve.get("max_constraint_violation"),
+        )
+        if warning:
+            lines.append(f"! {warning}")
     lines.extend(f"! {warning}" for warning in view.design_warnings)
     lines.append(
         "The store keeps summaries, not the solves: no torque-speed plot or energy split for "

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from codesign.ocp.results import SolveStatus
 from codesign.simulation.agreement import Disagreement, disagreements
 from codesign.studies.compare import CASE_TITLES, Case
 from codesign.studies.flags import DesignFlag, TaskMiss, design_flags, task_misses
@@ -20,6 +21,8 @@ from sessions.runs.pipeline import PipelineOutcome
 class RunWarnings:
     """The run's doubtful points, by where they come from; empty tuples when all is well."""
 
+    not_optimum: str = ""
+    """Why the co-design's design is not an optimum (cancelled, out of iterations), or ""."""
     design: tuple[DesignFlag, ...] = ()
     """The co-design's motor masses and ratios at a bound or outside the fitted data."""
     codesign_misses: tuple[TaskMiss, ...] = ()
@@ -33,7 +36,8 @@ class RunWarnings:
 
     def lines(self) -> tuple[str, ...]:
         """One sentence per warning, for stderr and the app."""
-        out = [flag.message for flag in self.design]
+        out = [self.not_optimum] if self.not_optimum else []
+        out += [flag.message for flag in self.design]
         out += [f"co-design: {miss.describe()}" for miss in self.codesign_misses]
         for case, misses in self.case_misses:
             if case is not Case.CODESIGN:  # the co-design's misses are listed above
@@ -47,12 +51,31 @@ class RunWarnings:
         return bool(self.lines())
 
 
+def not_optimum_warning(status: str, iterations: object, violation: object) -> str:
+    """The warning that a co-design ended as `status` without converging, so that its design
+    is only the point it reached ("" when it converged or was not run)."""
+    if status in {"", SolveStatus.CONVERGED.value, SolveStatus.ACCEPTABLE.value}:
+        return ""
+    after = f" after {iterations} iterations" if isinstance(iterations, int) else ""
+    worst = (
+        f" (max constraint violation {violation:.1e})" if isinstance(violation, int | float) else ""
+    )
+    return (
+        f"co-design {status.replace('_', ' ')}{after}: its design is the point it reached, "
+        f"not an optimum{worst}; run it to the end before relying on it"
+    )
+
+
 def run_warnings(outcome: PipelineOutcome) -> RunWarnings:
     """The doubtful points of a run (see the module docstring)."""
     inputs, codesign = outcome.inputs, outcome.codesign
     design: tuple[DesignFlag, ...] = ()
     misses: tuple[TaskMiss, ...] = ()
+    not_optimum = ""
     if codesign is not None:
+        not_optimum = not_optimum_warning(
+            codesign.status.value, codesign.iterations, codesign.max_constraint_violation
+        )
         misses = task_misses(codesign.tasks)
         if codesign.design is not None:
             design = design_flags(
@@ -67,4 +90,4 @@ def run_warnings(outcome: PipelineOutcome) -> RunWarnings:
     simulated: tuple[Disagreement, ...] = ()
     if outcome.simulation is not None:
         simulated = disagreements(outcome.simulation, points=inputs.setup.transcription.points)
-    return RunWarnings(design, misses, tuple(case_misses), tuple(unusable), simulated)
+    return RunWarnings(not_optimum, design, misses, tuple(case_misses), tuple(unusable), simulated)

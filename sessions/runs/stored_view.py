@@ -17,7 +17,7 @@ from typing import Any
 
 from sessions.runs.run_records import STUDY_STAGE_PREFIX, RunResults, run_results
 from sessions.store import open_store
-from sessions.store_records import StoredRun
+from sessions.store_records import RunStatus, StoredRun
 
 
 def _float(value: object) -> float:
@@ -194,9 +194,10 @@ def is_pipeline_run(run: StoredRun) -> bool:
 
 
 def load_stored_view(store_path: Path, run_id: int | None = None) -> StoredRunView | None:
-    """Run `run_id` of the store at `store_path` as views; None: its latest run with pipeline
-    stages (studies and runs stopped before their first stage are passed over). None when
-    the store does not exist or holds no such run.
+    """Run `run_id` of the store at `store_path` as views; None: its latest finished run with
+    pipeline stages (studies and runs stopped before their first stage are passed over), or
+    its latest such run when none finished. None when the store does not exist or holds no
+    such run.
 
     Raises:
         CodesignError: The store cannot be read, or has no run `run_id`.
@@ -206,8 +207,26 @@ def load_stored_view(store_path: Path, run_id: int | None = None) -> StoredRunVi
     with open_store(store_path) as store:
         if run_id is not None:
             return stored_view(store.load_run(run_id, arrays=False), store_path.parent)
+        latest: StoredRun | None = None
         for info in sorted(store.list_runs(), key=lambda info: -info.run_id):
             run = store.load_run(info.run_id, arrays=False)
-            if is_pipeline_run(run):
+            if not is_pipeline_run(run):
+                continue
+            if info.status is RunStatus.FINISHED:
                 return stored_view(run, store_path.parent)
-    return None
+            latest = latest or run
+    return stored_view(latest, store_path.parent) if latest is not None else None
+
+
+def runs_after(store_path: Path, run_id: int) -> tuple[tuple[int, str], ...]:
+    """(run id, status) of the pipeline runs stored after `run_id`, newest first (those that
+    did not finish, when `run_id` is the latest finished one)."""
+    if not store_path.exists():
+        return ()
+    with open_store(store_path) as store:
+        infos = sorted(store.list_runs(), key=lambda info: -info.run_id)
+        return tuple(
+            (info.run_id, info.status.value)
+            for info in infos
+            if info.run_id > run_id and is_pipeline_run(store.load_run(info.run_id, arrays=False))
+        )
