@@ -22,6 +22,7 @@ from rich.table import Table
 from rich.text import Text
 
 from app.column_format import format_columns
+from codesign.numbers import fixed, signed_percent
 from codesign.studies.compare import CASE_TITLES, Case
 from codesign.studies.validation import VALIDATION_TITLES
 from sessions.runs.batch_outputs import json_ready, summary_text
@@ -114,7 +115,7 @@ def print_selection(console: Console, selection: Sequence[Mapping[str, Any]]) ->
         console.print(wide)
         return
     console.print(
-        text_table(header[:5], format_columns([row[:5] for row in rows]), title=SELECTION_TITLE)
+        text_table(header[:6], format_columns([row[:6] for row in rows]), title=SELECTION_TITLE)
     )
     joints = [part["joint"] for part in shown[0]["parts"]] if shown else []
     by_joint = text_table(
@@ -284,6 +285,27 @@ def _too_hot(row: Mapping[str, Any]) -> bool:
     return bool(row.get("runaway")) or (margin is not None and margin < 0.0)
 
 
+def _margin_rows(winner: Mapping[str, Any]) -> list[list[Any]]:
+    """One row per joint and check (a long table that fits 80 columns): the winding
+    temperature, then each margin as text in fixed notation, the tightest marked."""
+    rows: list[list[Any]] = []
+    for part in winner["parts"]:
+        joint, motor = part["joint"], part["motor"]
+        heat = part.get("winding_temperature") or {}
+        if heat:
+            figures = [heat.get("steady_C"), heat.get("peak_C"), heat.get("max_C")]
+            text = " / ".join("-" if v is None else fixed(float(v)) for v in figures)
+            rows.append([joint, motor, "winding steady / peak / max", f"{text} °C"])
+            joint = motor = ""
+        margins = {k: v for k, v in part.get("margins_pct", {}).items() if v is not None}
+        tightest = min(margins, key=lambda k: margins[k]) if margins else None
+        for name, pct in margins.items():
+            mark = "  <- tightest" if name == tightest else ""
+            rows.append([joint, motor, name, signed_percent(float(pct) / 100.0, 1) + mark])
+            joint = motor = ""
+    return rows
+
+
 def _winner_margin_blocks(summary: Mapping[str, Any]) -> list[_Block]:
     """The winner's thermal figures and margins per joint, and what to relax without one."""
     blocks: list[_Block] = []
@@ -291,17 +313,11 @@ def _winner_margin_blocks(summary: Mapping[str, Any]) -> list[_Block]:
     ambient = checks.get("ambient_temperature_C")
     selection = summary["selection"]
     if selection:
-        parts = selection[0]["parts"]
-        checks_made = parts[0].get("margins_pct", {}) if parts else {}
-        names = [n for n in checks_made if n != "winding temperature"]  # the margin column
-        rows = [
-            [part["joint"], part["motor"], *_temperature_cells(part.get("winding_temperature")),
-             *(part.get("margins_pct", {}).get(name) for name in names)]
-            for part in parts
-        ]  # fmt: skip
         at = f" at {ambient:g} °C ambient" if ambient is not None else ""
-        header = ["joint", "motor", *TEMPERATURE_HEADER, *(f"{n} [%]" for n in names)]
-        blocks.append((f"Winner: winding temperature{at} and margins", header, rows))
+        header = ["joint", "motor", "check", "margin"]
+        blocks.append(
+            (f"Winner: winding temperature{at} and margins", header, _margin_rows(selection[0]))
+        )
     relax = checks.get("relax", [])
     if relax:
         blocks.append(("Selection: what to relax", ["joint with no catalogue pair left"], [
@@ -357,12 +373,14 @@ def _energy_split_block(cases: Mapping[str, Any]) -> _Block | None:
 def _selection_block(selection: Sequence[Mapping[str, Any]]) -> _Block:
     """The ranked catalogue combinations (the first `SELECTION_ROWS_SHOWN`)."""
     joints = [part["joint"] for part in selection[0]["parts"]] if selection else []
-    header = ["rank", "total cost", "energy [J]", "duration [s]", "mass [kg]"]
+    header = ["rank", "total cost", "Δ rank 1", "energy [J]", "duration [s]", "mass [kg]"]
     header += [f"{joint} motor/gearhead" for joint in joints]
+    best = selection[0]["cost"] if selection else math.nan
     rows = [
         [
             entry["rank"],
             entry["cost"],
+            entry["cost"] - best,
             entry["energy_J"],
             entry["duration_s"],
             entry["actuator_mass_kg"],

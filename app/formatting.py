@@ -5,6 +5,10 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 
+from codesign.numbers import fixed, signed_percent
+
+__all__ = ["counted", "fixed", "number", "parse_vector", "percent_change", "vector"]
+
 
 def number(value: float | None, digits: int = 4) -> str:
     """A compact number: `digits` significant figures, "-" for None or NaN."""
@@ -40,4 +44,4 @@ def percent_change(value: float, reference: float) -> str:
     """Relative change of `value` against `reference`, e.g. "-23%"."""
     if not reference or math.isnan(reference) or math.isnan(value):
         return "-"
-    return f"{100.0 * (value - reference) / abs(reference):+.0f}%"
+    return signed_percent((value - reference) / abs(reference)).replace(" ", "")

@@ -133,8 +133,8 @@ def _reason(
             f"{limit:.4g} W"
         ),
         Check.MOTOR_VOLTAGE: lambda: (
-            f"voltage limit |tau_m + K_m^2 w_m| reaches {value:.3g} N·m {at}, above the stall "
-            f"torque of {motor.label} ({limit:.3g} N·m)"
+            f"motor voltage reaches {value:.3g} V {at}, above the {limit:.3g} V at which "
+            f"{motor.label} gives its stall torque"
         ),
         Check.WINDING_TEMPERATURE: lambda: _temperature_reason(margin, margins, motor, at),
     }[margin.check]()

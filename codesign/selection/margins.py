@@ -56,7 +56,7 @@ _UNITS = {
     Check.MOTOR_SPEED: "rad/s",
     Check.MOTOR_PEAK_TORQUE: "N·m",
     Check.MOTOR_POWER: "W",
-    Check.MOTOR_VOLTAGE: "N·m",
+    Check.MOTOR_VOLTAGE: "V",
     Check.WINDING_TEMPERATURE: "°C",
 }
 
@@ -150,6 +150,13 @@ def joint_temperature(
     return network_temperature(network, cycle, ambient)
 
 
+def _volts_per_torque(motor: MotorRecord) -> float:
+    """R / k_t, V/(N·m): turns the voltage limit |tau_m + K_m^2 w_m| <= tau_stall (N·m) into
+    the terminal voltage against the voltage the stall torque implies (the nominal one)."""
+    scale = motor.terminal_resistance / motor.torque_constant
+    return scale if math.isfinite(scale) and scale > 0.0 else math.nan
+
+
 def pair_margins(
     loads: JointLoads,
     motor: MotorRecord,
@@ -170,6 +177,7 @@ def pair_margins(
     motor_speed = loads.joint_speed * ratio
     power = electrical_power(motor, motor_speed, motor_torque)
     back_emf = np.abs(back_emf_torque(motor, motor_speed, motor_torque))
+    volts_per_torque = _volts_per_torque(motor)
     peak_speed = ratio * loads.peak_speed
     temperature = joint_temperature(loads, motor, ratio, ambient)
     margins = [
@@ -181,7 +189,11 @@ def pair_margins(
         CheckMargin(
             Check.MOTOR_POWER, float(np.max(power, initial=-math.inf)), motor.nominal_power
         ),
-        CheckMargin(Check.MOTOR_VOLTAGE, float(np.max(back_emf, initial=0.0)), motor.stall_torque),
+        CheckMargin(
+            Check.MOTOR_VOLTAGE,
+            volts_per_torque * float(np.max(back_emf, initial=0.0)),
+            volts_per_torque * motor.stall_torque,
+        ),
         CheckMargin(
             Check.WINDING_TEMPERATURE,
             temperature.peak if temperature is not None else math.nan,

@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from codesign.model.design import Design, DesignBounds, ParametricActuation
+from codesign.numbers import fixed, fixed_range
 from codesign.ocp.results import TaskTrajectory
 
 MISS_TOLERANCE = 1e-3
@@ -108,8 +109,9 @@ def design_flags(
         low, high = actuation.friction.ratio_range
         if not low <= ratio <= high:
             message = (
-                f"{joint}: gear ratio {ratio:.3g} is outside the ratios {low:.3g}-{high:.3g} "
-                "of the gearheads behind the friction fit; the fit extrapolates there"
+                f"{joint}: gear ratio {fixed(ratio)} is outside the ratios "
+                f"{fixed_range(low, high)} of the gearheads behind the friction fit; the fit "
+                "extrapolates there"
             )
             flags.append(DesignFlag(joint, "gear_ratio", ratio, "outside_fits", message))
     return tuple(flags)

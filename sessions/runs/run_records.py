@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from codesign.errors import CodesignError
+from codesign.numbers import signed_percent
 from codesign.studies.compare import CASE_TITLES, Case
 from sessions.store_records import StoredRun
 from sessions.toml_io import session_from_text
@@ -180,7 +181,7 @@ def _change(first: object, second: object) -> str:
         return ""
     if a == 0.0:
         return f"{b - a:+.4g}"
-    return f"{100.0 * (b - a) / abs(a):+.1f} %"
+    return signed_percent((b - a) / abs(a), 1)
 
 
 def compare_runs(first: RunResults, second: RunResults) -> tuple[ComparedRow, ...]:

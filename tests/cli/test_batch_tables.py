@@ -102,3 +102,36 @@ def test_column_spec_rules() -> None:
     assert column_spec([17.95, 6.948]) == ".2f"
     assert column_spec([8.9e-16, 0.39]) == ".3e"
     assert format_columns([[None, float("nan")], [1.5, 2.0]]) == [["-", "-"], ["1.500", "2.000"]]
+
+
+def _with_margins(summary: dict) -> dict:
+    """The winner's parts with the thermal figures and margins of a real run (19.17 next to
+    54.54 % made the old 13-column table mix 1.917e+01 with 54.54)."""
+    winner = summary["selection"][0]
+    for k, part in enumerate(winner["parts"]):
+        part["winding_temperature"] = {"peak_C": 61.2, "steady_C": 48.5, "max_C": 125.0}
+        part["margins_pct"] = {
+            "gearhead peak torque": 19.17 + k,
+            "motor speed": 54.54,
+            "motor voltage": 0.0004,
+            "winding temperature": 63.0,
+        }
+    summary["selection_checks"] = {"ambient_temperature_C": 25.0, "relax": []}
+    return summary
+
+
+def test_ranking_has_the_difference_to_rank_1() -> None:
+    text = _printed(_summary(JOINTS), 200)
+    assert _column(text, "Selection: ranked", 2)[:2] == ["0.000", "0.300"]
+
+
+def test_winner_margins_fit_80_columns_in_fixed_notation() -> None:
+    text = _printed(_with_margins(_summary(JOINTS)), 80)
+    block = text.split("Winner: winding temperature at 25 °C ambient and margins", 1)[1]
+    block = block.split("\n\n", 1)[0]
+    assert max(len(line) for line in block.splitlines()) <= 80
+    assert "e+" not in block and "e-" not in block, "no scientific notation"
+    assert "48.5 / 61.2 / 125 °C" in block
+    assert "│ 0 %  <- tightest" in block, "the voltage margin 0.0004 %: tightest, not -0.0 %"
+    assert "+19.2 %" in block and "+54.5 %" in block
+    assert "-0" not in block

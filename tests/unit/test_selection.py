@@ -201,8 +201,8 @@ RATIO = 91 / 6  # 223084
          "peak electrical power 427.5 W at 15.17:1 (223084) exceeds EC 90 flat 500267 (48 V) "
          "nominal power 260 W"),
         ("motor", {"stall_torque": 13.1}, _loads([0.0, 0.0], [-30.0, 0.0]),
-         "voltage limit |tau_m + K_m^2 w_m| reaches 28.8 N·m at 15.17:1 (223084), above the "
-         "stall torque of EC 90 flat 500267 (48 V) (13.1 N·m)"),
+         "motor voltage reaches 105 V at 15.17:1 (223084), above the 47.9 V at which "
+         "EC 90 flat 500267 (48 V) gives its stall torque"),
     ],
 )  # fmt: skip
 def test_each_feasibility_check_names_joint_parts_and_numbers(
