@@ -14,6 +14,8 @@ from rich.table import Table
 from rich.text import Text
 
 from app.formatting import number
+from app.widgets.stored_run_view import reason_kind
+from codesign.numbers import fixed, signed_percent
 from codesign.selection.candidates import Candidate
 from codesign.selection.feasibility import Rejection
 
@@ -56,13 +58,70 @@ def candidate_detail(candidate: Candidate, joint_names: Sequence[str]) -> Render
 
 
 def rejections_detail(rejections: Sequence[Rejection]) -> RenderableType:
-    """One wrapped line per rejected motor or pair: its parts, then the whole reason."""
+    """The rejected motors and pairs grouped by the check that rejected them (most first): a
+    heading with the count, then one wrapped line per pair with its whole reason."""
     if not rejections:
         return Text("none", style="dim")
-    grid = _grid(1)
+    groups: dict[str, list[Rejection]] = {}
     for rejection in rejections:
-        parts = rejection.motor_part + (
-            f" + {rejection.gearhead_part}" if rejection.gearhead_part else ""
-        )
-        grid.add_row(f"• {parts}", rejection.reason)
-    return grid
+        groups.setdefault(reason_kind(rejection.reason), []).append(rejection)
+    blocks: list[RenderableType] = []
+    for kind, members in sorted(groups.items(), key=lambda item: -len(item[1])):
+        blocks.append(Text(f"{kind} ({len(members)})", style="bold"))
+        grid = _grid(1)
+        for rejection in members:
+            parts = rejection.motor_part + (
+                f" + {rejection.gearhead_part}" if rejection.gearhead_part else ""
+            )
+            grid.add_row(f"  • {parts}", rejection.reason)
+        blocks.append(grid)
+    return Group(*blocks)
+
+
+REOPTIMISED = "reoptimised_under_ratings"
+"""The candidate's field giving, per pair re-optimised under its ratings, the limit it exceeded
+("joint: ..." sentences); the column shows only when the selection result carries the field."""
+
+
+def reoptimised_text(candidate: Candidate) -> str | None:
+    """The joints whose pair `candidate` re-optimised under its ratings ("none" when none), or
+    None when the selection does not record it."""
+    if not hasattr(candidate, REOPTIMISED):
+        return None
+    reasons = getattr(candidate, REOPTIMISED, ()) or ()
+    joints = dict.fromkeys(str(reason).split(":", 1)[0] for reason in reasons)
+    return ", ".join(joints) or "none"
+
+
+def ranking_columns(candidates: Sequence[Candidate], joint_names: Sequence[str]) -> list[str]:
+    """The master table's columns: rank, total cost, its difference to rank 1, the
+    motor/gearhead part numbers per joint, and the re-optimised pairs when recorded."""
+    joints = [joint_name(part.joint, joint_names) for part in candidates[0].parts]
+    columns = ["Rank", "Total cost", "Δ rank 1", *joints]
+    if any(reoptimised_text(candidate) is not None for candidate in candidates):
+        columns.append("Re-optimised")
+    return columns
+
+
+def ranking_row(
+    candidate: Candidate,
+    best: Candidate,
+    joint_names: Sequence[str],
+    index: int,
+    width: int,
+) -> list[str]:
+    """One master-table row with `width` cells (see `ranking_columns`)."""
+    rank = candidate.rank if candidate.rank is not None else index + 1
+    difference = candidate.total_cost - best.total_cost
+    cells = [
+        str(rank),
+        fixed(candidate.total_cost, 4),
+        "-" if candidate is best else f"+{fixed(difference, 3)} ({_share(difference, best)})",
+        *(f"{part.motor.part_number}/{part.gearhead.part_number}" for part in candidate.parts),
+    ]
+    cells.append(reoptimised_text(candidate) or "-")
+    return cells[:width]
+
+
+def _share(difference: float, best: Candidate) -> str:
+    return signed_percent(difference / abs(best.total_cost), 1) if best.total_cost else "-"

@@ -13,6 +13,7 @@ from textual.app import ComposeResult
 from textual.containers import Vertical
 from textual.widgets import DataTable, Label, Static
 
+from codesign.numbers import fixed, signed_percent
 from codesign.selection.margins import Check
 from sessions.runs.margin_rows import ambient_temperature, fitted_temperatures
 from sessions.runs.pipeline import PipelineOutcome
@@ -22,7 +23,7 @@ def _percent(share: float | None) -> str:
     """A margin (a share of the limit) as a signed percentage; '-' when not checked."""
     if share is None or math.isnan(share):
         return "-"
-    return "runaway" if math.isinf(share) else f"{100.0 * share:+.0f} %"
+    return "runaway" if math.isinf(share) else signed_percent(share)
 
 
 def _celsius(value: float | None) -> str:
@@ -62,10 +63,46 @@ class FittedThermalTable(Vertical):
             )
 
 
+TIGHTEST = "◀"
+"""Marks each joint's tightest margin (the title says so: the table fits 80 columns)."""
+
+
+def margin_rows(joint_margins: Any) -> list[tuple[str, str, str]]:
+    """(check, margin, asked of limit) rows of one joint: its winding temperature, then every
+    check made, the tightest margin marked (four columns fit 80 columns with any joint count)."""
+    temperature = joint_margins.temperature
+    rows = [
+        (
+            "winding steady / peak",
+            "",
+            f"{_celsius(temperature.steady)} / {_celsius(temperature.peak)} °C"
+            if temperature
+            else "no thermal data",
+        )
+    ]
+    checked = [
+        margin
+        for check in Check
+        if (margin := joint_margins.margin(check)) is not None and margin.checked
+    ]
+    finite = [m for m in checked if not math.isnan(m.margin)]
+    tightest = min(finite, key=lambda m: m.margin) if finite else None
+    for margin in checked:
+        mark = f" {TIGHTEST}" if margin is tightest else ""
+        rows.append(
+            (
+                margin.check.value,
+                _percent(margin.margin) + mark,
+                f"{fixed(margin.value)} of {fixed(margin.limit)} {margin.check.unit}",
+            )
+        )
+    return rows
+
+
 class MarginsView(Vertical):
-    """A candidate's margin to every limit, one row per check and one column per joint, its
-    winding temperature, and, when no candidate was found, what to relax (hidden while there is
-    neither)."""
+    """A candidate's margin to every limit, rows of checks per joint (its winding temperature
+    first, the tightest marked), and, when no candidate was found, what to relax (hidden while
+    there is neither)."""
 
     DEFAULT_CSS = "MarginsView { height: auto; display: none; }"
 
@@ -81,32 +118,19 @@ class MarginsView(Vertical):
         selection = getattr(outcome, "selection", None) if outcome else None
         names = outcome.inputs.robot.joint_names if outcome else ()
         if outcome is not None:
-            title = f"Margins to the catalogue limits ({ambient_temperature(outcome):g} °C ambient)"
+            title = (
+                f"Margins to the catalogue limits ({ambient_temperature(outcome):g} °C ambient; "
+                f"{TIGHTEST} tightest per joint)"
+            )
             self.query_one("#margins-title", Label).update(title)
         per_joint = tuple(getattr(candidate, "margins", ()) or ())
         if per_joint:
-            table.add_columns("Check", *(names[m.joint] if m.joint < len(names) else str(m.joint)
-                                         for m in per_joint))  # fmt: skip
-            table.add_row(
-                "winding peak / max, °C",
-                *(
-                    f"{_celsius(m.temperature.peak)} / {_celsius(m.temperature.limit)}"
-                    if m.temperature
-                    else "-"
-                    for m in per_joint
-                ),
-            )
-            for check in Check:
-                cells = []
-                for joint_margins in per_joint:
-                    margin = joint_margins.margin(check)
-                    cells.append(
-                        "-"
-                        if margin is None or not margin.checked
-                        else f"{_percent(margin.margin)} ({margin.value:.3g} of "
-                        f"{margin.limit:.3g} {check.unit})"
-                    )
-                table.add_row(check.value, *cells)
+            table.add_columns("Joint", "Check", "Margin", "Asked of limit")
+            for joint_margins in per_joint:
+                joint = names[joint_margins.joint] if joint_margins.joint < len(names) else ""
+                for cells in margin_rows(joint_margins):
+                    table.add_row(joint, *cells)
+                    joint = ""  # the joint on its first row only, so the joints stand out
         relax = [r.describe() for r in getattr(selection, "relaxations", ()) or ()]
         self.query_one("#margins-relax", Static).update(
             "What to relax: " + "\n".join(relax) if relax else ""

@@ -1,4 +1,7 @@
-"""Ranked catalogue combinations: step through them, compare with the optimum, export a BOM."""
+"""Ranked catalogue combinations as master and detail: a table of every rank (total cost, its
+difference to rank 1, the parts per joint) and, for the highlighted rank, its comparison with
+the optimum, its parts, its margins (the tightest marked) and the rejections grouped; export a
+BOM of the highlighted rank."""
 
 from __future__ import annotations
 
@@ -6,6 +9,7 @@ from collections import Counter
 from pathlib import Path
 from typing import Any, ClassVar
 
+from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
 from textual.containers import VerticalScroll
@@ -16,7 +20,12 @@ from app.dialogs.error_dialog import ErrorDialog
 from app.dialogs.path_dialog import PathDialog
 from app.dialogs.rank_dialog import RankDialog
 from app.formatting import number, percent_change
-from app.widgets.candidate_detail import candidate_detail, rejections_detail
+from app.widgets.candidate_detail import (
+    candidate_detail,
+    ranking_columns,
+    ranking_row,
+    rejections_detail,
+)
 from app.widgets.margins_view import MarginsView
 from app.widgets.stored_run_view import (
     LatestRunRequested,
@@ -78,6 +87,14 @@ class SelectionPanel(VerticalScroll):
     def compose(self) -> ComposeResult:
         yield Static("", id="selection-banner", classes="stored-banner", markup=False)
         yield Static(NOT_RUN, id="selection-status", markup=False)
+        ranking: DataTable[str] = DataTable(
+            id="selection-ranking", cursor_type="row", zebra_stripes=True
+        )
+        ranking.add_class("candidate-only")
+        yield ranking
+        yield Static(
+            "", id="selection-detail-title", classes="section-title candidate-only", markup=False
+        )
         yield Label("Against the continuous optimum", classes="section-title candidate-only")
         compare = self._table("selection-compare", "", "Selected", "Continuous", "Change")
         compare.add_class("candidate-only")
@@ -102,6 +119,7 @@ class SelectionPanel(VerticalScroll):
         self.candidates = tuple(getattr(selection, "candidates", ()) or ())
         self.rejections = tuple(getattr(selection, "rejections", ()) or ())
         self.index = 0
+        self._fill_ranking()
         self._draw()
 
     def show_stored(self, view: StoredRunView) -> None:
@@ -145,13 +163,41 @@ class SelectionPanel(VerticalScroll):
             return f"Selection was skipped: {report.reason or 'nothing to select for'}"
         return f"Selection {report.status.value}: no candidate to show"
 
+    def _no_candidate_note(self) -> str:
+        """Why `b` or `j` has nothing to act on: the status's first sentence."""
+        if self.outcome is None and self.query_one("#selection-banner", Static).display:
+            return "A stored run keeps no candidates to export; rerun it (o on History)"
+        return "No candidate to export or jump to. " + self._empty_status().split(" (rows")[0]
+
     @property
     def _joint_names(self) -> tuple[str, ...]:
         return tuple(self.outcome.inputs.robot.joint_names) if self.outcome else ()
 
+    def _fill_ranking(self) -> None:
+        """One row per ranked candidate (the master table); the cursor on the shown one."""
+        table = self.query_one("#selection-ranking", DataTable)
+        table.clear(columns=True)
+        if not self.candidates:
+            return
+        best = self.candidates[0]
+        columns = ranking_columns(self.candidates, self._joint_names)
+        table.add_columns(*columns)
+        for index, candidate in enumerate(self.candidates):
+            cells = ranking_row(candidate, best, self._joint_names, index, len(columns))
+            table.add_row(*cells, key=str(index))
+        table.fixed_columns = 1
+
+    @on(DataTable.RowHighlighted, "#selection-ranking")
+    def _highlighted(self, event: DataTable.RowHighlighted) -> None:
+        event.stop()
+        if 0 <= event.cursor_row < len(self.candidates) and event.cursor_row != self.index:
+            self.index = event.cursor_row
+            self._draw()
+
     def _draw(self) -> None:
         for table in self.query(DataTable):
-            table.clear()
+            if table.id != "selection-ranking":
+                table.clear()
         self.query_one("#selection-parts", Static).update("")
         status = self.query_one("#selection-status", Static)
         candidate = self.shown
@@ -168,9 +214,13 @@ class SelectionPanel(VerticalScroll):
         constraints = getattr(candidate, "active_constraints", ()) or ()
         described = [c.describe() if hasattr(c, "describe") else str(c) for c in constraints]
         violations = getattr(candidate, "limit_violations", ()) or ()
+        rank = getattr(candidate, "rank", self.index + 1)
         status.update(
-            f"Rank {getattr(candidate, 'rank', self.index + 1)} of {len(self.candidates)}"
-            f"   (n next, p previous, j jump, b export BOM)\n"
+            f"{len(self.candidates)} ranked combinations; rank {rank} shown below"
+            f"   (up/down or n/p, j jump, b export BOM)"
+        )
+        self.query_one("#selection-detail-title", Static).update(
+            f"Rank {rank}: "
             + active_limits_line(described)
             + (f"\n! Exceeds: {'; '.join(violations)}" if violations else "")
         )
@@ -213,19 +263,25 @@ class SelectionPanel(VerticalScroll):
     def action_step(self, step: int) -> None:
         """Show the next or previous ranked candidate."""
         if self.candidates:
-            self.index = (self.index + step) % len(self.candidates)
-            self._draw()
+            self._show_index((self.index + step) % len(self.candidates))
+
+    def _show_index(self, index: int) -> None:
+        """Highlight rank `index + 1` in the table and show its detail."""
+        self.index = index
+        table = self.query_one("#selection-ranking", DataTable)
+        if table.row_count > index:
+            table.move_cursor(row=index)
+        self._draw()
 
     def action_jump(self) -> None:
         """Ask for a rank and show it."""
         if not self.candidates:
-            self.notify(NOT_RUN, severity="warning")
+            self.notify(self._no_candidate_note(), severity="warning")
             return
 
         def jumped(rank: int | None) -> None:
             if rank is not None:
-                self.index = rank - 1
-                self._draw()
+                self._show_index(rank - 1)
 
         self.app.push_screen(RankDialog(len(self.candidates)), jumped)
 
@@ -233,7 +289,7 @@ class SelectionPanel(VerticalScroll):
         """Ask for a CSV path and write the shown candidate's BOM there."""
         candidate = self.shown
         if candidate is None:
-            self.notify(NOT_RUN, severity="warning")
+            self.notify(self._no_candidate_note(), severity="warning")
             return
         start = self.export_folder / f"bom_rank{getattr(candidate, 'rank', self.index + 1)}.csv"
         self.app.push_screen(

@@ -145,14 +145,21 @@ async def test_a_candidate_shows_every_check_per_joint(quick_session: Path) -> N
         await pilot.pause()
         assert app.query_one(MarginsView).display
         table = app.query_one("#margins-table", DataTable)
-        assert table.row_count == 1 + len(Check)
         assert [str(c.label) for c in table.columns.values()] == [
-            "Check", "base_yaw", "shoulder_pitch", "elbow_pitch",
+            "Joint", "Check", "Margin", "Asked of limit",
         ]  # fmt: skip
-        speed = table.get_row_at(1 + list(Check).index(Check.MOTOR_SPEED))
+        rows = [[str(cell) for cell in table.get_row_at(i)] for i in range(table.row_count)]
+    checked = [m for m in margins[0].margins if m.checked]
+    assert len(rows) == sum(1 + sum(m.checked for m in pair.margins) for pair in margins)
+    assert rows[0][:2] == ["base_yaw", "winding steady / peak"]
+    speed = next(row for row in rows[: 1 + len(checked)] if row[1] == "motor speed")
     expected = margins[0].margin(Check.MOTOR_SPEED)
     assert expected is not None
-    assert speed[1].startswith(f"{100 * expected.margin:+.0f} %")
+    assert speed[2].startswith(f"{100 * expected.margin:+.0f} %")
+    for joint in range(len(margins)):  # one tightest per joint
+        first = sum(1 + sum(m.checked for m in pair.margins) for pair in margins[:joint])
+        block = rows[first : first + 1 + sum(m.checked for m in margins[joint].margins)]
+        assert sum("◀" in row[2] for row in block) == 1
 
 
 async def test_active_limits_say_what_was_checked(recorded_run) -> None:
@@ -177,7 +184,7 @@ async def test_active_limits_say_what_was_checked(recorded_run) -> None:
     async with app.run_test(size=(80, 24)) as pilot:
         app.query_one(SelectionPanel).show(outcome)
         await pilot.pause()
-        text = str(app.query_one("#selection-status", Static).render())
+        text = str(app.query_one("#selection-detail-title", Static).render())
     assert "motor torque, power and voltage limits within 0.1%" in text
     for name in on_torque_limit:
         assert f"{name}: torque limit active" in text
