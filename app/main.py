@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
+from datetime import datetime
 from multiprocessing import resource_tracker
 from pathlib import Path
 from typing import ClassVar
 
 from textual.app import App
+from textual.notifications import Notify
+from textual.screen import ModalScreen
 
 from app.commands import DesignerCommands
 from app.dialogs.confirm_dialog import ConfirmDialog
+from app.dialogs.notifications_dialog import LoggedNotification
 from app.preferences import DEFAULT_THEME, save_theme, saved_theme
 from app.screens.editing_screen import UNSAVED
 from app.screens.main_screen import MainScreen
@@ -35,6 +39,8 @@ class CodesignApp(App[None]):
     """Under 100 columns the screens get the class -narrow (app.tcss packs the tab strip)."""
     VERTICAL_BREAKPOINTS: ClassVar[list[tuple[int, str]]] = [(0, "-short"), (36, "-tall")]
     """Under 36 rows the screens get the class -short (app.tcss makes controls one line high)."""
+    MAX_TOASTS = 2
+    """Toasts on screen at once (five covered a dialog's buttons); the rest are in the log."""
 
     def __init__(self, session_path: Path | None = None, *, runner: Runner | None = None) -> None:
         super().__init__()
@@ -46,6 +52,8 @@ class CodesignApp(App[None]):
         resource_tracker.ensure_running()
         self.session_path = Path(session_path).expanduser().absolute() if session_path else None
         self.startup_error: CodesignError | None = None
+        self.notification_log: list[LoggedNotification] = []
+        """Every notification, shown as a toast or not (ctrl+n on the designer lists them)."""
 
     def _initial_session(self) -> tuple[SessionSpec, Path | None]:
         if self.session_path is not None:
@@ -70,6 +78,23 @@ class CodesignApp(App[None]):
                     self.startup_error,
                 )
             )
+
+    def _on_notify(self, event: Notify) -> None:
+        """Log every notification; toast it unless a dialog is open, keeping the newest
+        `MAX_TOASTS` toasts (Textual's handler, textual pinned in pyproject)."""
+        notification = event.notification
+        over_dialog = isinstance(self.screen, ModalScreen)
+        self.notification_log.append(
+            LoggedNotification(
+                datetime.now(), notification.severity, notification.message, not over_dialog
+            )
+        )
+        if over_dialog:
+            return
+        super()._on_notify(event)
+        shown = list(self._notifications)
+        for oldest in shown[: max(0, len(shown) - self.MAX_TOASTS)]:
+            self._unnotify(oldest)
 
     async def action_quit(self) -> None:
         """Ask first when a run or a study goes on or the session has unsaved changes; then

@@ -115,7 +115,7 @@ class PathDialog(ModalScreen[Path | None]):
         path = Path(text).expanduser() if text else None
         problem = self._problem(path)
         if problem:
-            self.query_one("#path-error", Static).update(problem)
+            self.query_one("#path-error", Static).update(f"Path: {problem}")
             return
         self.dismiss(path)
 

@@ -34,7 +34,7 @@ class RankDialog(ModalScreen[int | None]):
     def _accept(self, event: Input.Submitted) -> None:
         if event.validation_result is not None and not event.validation_result.is_valid:
             message = "; ".join(event.validation_result.failure_descriptions)
-            self.query_one("#rank-error", Static).update(message)
+            self.query_one("#rank-error", Static).update(f"Rank: {message}")
             return
         self.dismiss(int(event.value))
 

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from typing import ClassVar
+from collections.abc import Callable
+from typing import ClassVar, TypeVar
 
 import numpy as np
 from textual import on, work
@@ -32,11 +33,15 @@ def task_from_fields(robot: RobotModel, fields: dict[str, str]) -> ListedTask:
         CodesignError: The engine rejects the task (limits, unreachable target, weight).
     """
     nv = robot.nv
-    start = parse_vector(fields["task-start"], nv)
+    start = _parsed("Start q0", lambda: parse_vector(fields["task-start"], nv))
     velocity_text = fields["task-velocity"].strip()
-    velocity = parse_vector(velocity_text, nv) if velocity_text else (0.0,) * nv
-    target = parse_vector(fields["task-target"], 3)
-    weight = float(fields["task-weight"])
+    velocity = (
+        _parsed("Start speed", lambda: parse_vector(velocity_text, nv))
+        if velocity_text
+        else (0.0,) * nv
+    )
+    target = _parsed("Target", lambda: parse_vector(fields["task-target"], 3))
+    weight = _parsed("Weight", lambda: float(fields["task-weight"]))
     name = fields["task-name"].strip() or None
     validate_tasks(
         robot,
@@ -53,6 +58,17 @@ def task_from_fields(robot: RobotModel, fields: dict[str, str]) -> ListedTask:
     return ListedTask(start, velocity, (target[0], target[1], target[2]), weight, name)
 
 
+Parsed = TypeVar("Parsed")
+
+
+def _parsed(field: str, parse: Callable[[], Parsed]) -> Parsed:
+    """`parse()`, its ValueError naming `field`."""
+    try:
+        return parse()
+    except ValueError as error:
+        raise ValueError(f"{field}: {error}") from None
+
+
 def checked_task(robot: RobotModel, fields: dict[str, str]) -> tuple[ListedTask | None, str]:
     """The task of the fields and "", or None and what is wrong with them (one line)."""
     try:
@@ -60,7 +76,7 @@ def checked_task(robot: RobotModel, fields: dict[str, str]) -> tuple[ListedTask 
     except CodesignError as error:
         return None, error.message + (f" ({error.hint})" if error.hint else "")
     except ValueError as error:
-        return None, f"Not a valid number list: {error}"
+        return None, str(error)
 
 
 class TaskDialog(ModalScreen[ListedTask | None]):

@@ -29,17 +29,25 @@ def _key_text(binding: Binding) -> str:
     return " / ".join(binding.key_display or format_key(key) for key in binding.key.split(","))
 
 
-def help_markdown() -> str:
-    """The help text, with one table row per binding."""
+def help_markdown(view: str | None = None) -> str:
+    """The help text, with one table row per binding; the keys of `view` (a tab) first."""
     from app.commands import action_catalogue  # deferred: commands imports the main screen
 
-    rows = ["| Where | Key | Action |", "|---|---|---|"]
+    header = ["| Where | Key | Action |", "|---|---|---|"]
+    rows, own = list(header), ["| Key | Action |", "|---|---|"]
     for tab, binding in action_catalogue():
         rows.append(f"| {tab or 'anywhere'} | `{_key_text(binding)}` | {binding.tooltip} |")
+        if view is not None and tab == view:
+            own.append(f"| `{_key_text(binding)}` | {binding.tooltip} |")
     rows.append("| anywhere | `ctrl+p` | Command palette |")
     rows.append("| anywhere | `ctrl+q` | Quit |")
     rows.append("| dialogs | `escape` | Close without changes |")
-    return INTRO + "\n## Keys\n\n" + "\n".join(rows) + "\n"
+    first = (
+        f"# Keys of the {view.title()} view\n\n" + "\n".join(own) + "\n\n"
+        if view is not None and len(own) > 2
+        else ""
+    )
+    return first + INTRO + "\n## All keys\n\n" + "\n".join(rows) + "\n"
 
 
 class HelpScreen(ModalScreen[None]):
@@ -51,9 +59,14 @@ class HelpScreen(ModalScreen[None]):
         ),
     ]
 
+    def __init__(self, view: str | None = None) -> None:
+        super().__init__()
+        self.view = view
+        """The tab whose keys come first (None: the general help only)."""
+
     def compose(self) -> ComposeResult:
         with VerticalScroll(id="help-body"):
-            yield Markdown(help_markdown())
+            yield Markdown(help_markdown(self.view))
 
     def action_close(self) -> None:
         """Close the help."""

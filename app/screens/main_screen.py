@@ -13,6 +13,7 @@ from textual.binding import Binding, BindingType
 from textual.widgets import Header, Input, TabbedContent, TabPane
 from textual.worker import Worker, WorkerState
 
+from app.dialogs.notifications_dialog import NotificationsDialog
 from app.export_actions import export_results, save_screenshot
 from app.formatting import counted
 from app.messages import RunFinished, StudyFinished
@@ -74,6 +75,14 @@ class MainScreen(ShownRunScreen):
     BINDINGS: ClassVar[list[BindingType]] = [
         Binding("f1,question_mark", "help", "Help", id="help", tooltip="Keys and what they do"),
         Binding("ctrl+o", "open", "Open", id="open", tooltip="Open a session (.toml) or a URDF"),
+        Binding(
+            "ctrl+n",
+            "notifications",
+            "Notifications",
+            show=False,
+            id="notifications",
+            tooltip="List every notification (toasts show two at a time, none over a dialog)",
+        ),
         Binding("ctrl+s", "save", "Save", id="save", tooltip="Save the session"),
         Binding("f2", "save_as", "Save as", id="save_as", tooltip="Save the session elsewhere"),
         Binding("f5,ctrl+r", "run", "Run", id="run", tooltip="Run the pipeline on this session"),
@@ -230,9 +239,16 @@ class MainScreen(ShownRunScreen):
         """Save the screen as SVG next to the session."""
         save_screenshot(self.app, self._work_folder())
 
+    def action_notifications(self) -> None:
+        """List every notification of this app session."""
+        from app.main import CodesignApp  # the app imports this screen
+
+        log = self.app.notification_log if isinstance(self.app, CodesignApp) else []
+        self.app.push_screen(NotificationsDialog(log))
+
     def action_help(self) -> None:
-        """Show the keys."""
-        self.app.push_screen(HelpScreen())
+        """Show the keys, those of the current view first."""
+        self.app.push_screen(HelpScreen(self.query_one(TabbedContent).active))
 
     def run_panel_action(self, tab: str, action: str) -> None:
         """Show `tab` and run one of its panel's actions (used by the command palette)."""

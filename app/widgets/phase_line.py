@@ -1,5 +1,6 @@
-"""One live line saying what the run is doing now: the stage, its phase, the time it has taken
-and, where there is one, an estimate (the co-design's rough time, or the pace of done units)."""
+"""One live line saying what the run is doing now: the time it has taken and, where there is
+one, an estimate (the co-design's rough time, or the pace of done units), then the stage and its
+phase (two lines under 100 columns)."""
 
 from __future__ import annotations
 
@@ -35,16 +36,16 @@ class PhaseLine(Static):
         if not self.active:
             return self._phase
         elapsed = time.monotonic() - self._since
-        parts = [f"{self._title}: {self._phase}" if self._title else self._phase]
-        if self._detail:
-            parts.append(self._detail)
         timing = _seconds(elapsed)
         remaining = self._remaining(elapsed)
         if remaining is not None:
             timing += f", about {_seconds(remaining)} left"
         elif self._estimate is not None:
             timing += f" of about {_seconds(self._estimate)} (rough estimate)"
-        parts.append(timing)
+        # The time first: at 80 columns the line wraps, and the clock must stay in view.
+        parts = [timing, f"{self._title}: {self._phase}" if self._title else self._phase]
+        if self._detail:
+            parts.append(self._detail)
         return " · ".join(parts)
 
     def _remaining(self, elapsed: float) -> float | None:

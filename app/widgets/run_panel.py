@@ -19,6 +19,7 @@ from app.widgets.convergence_plot import ConvergencePlot
 from app.widgets.iteration_log import log_header, log_line, solver_title
 from app.widgets.phase_line import PhaseLine
 from app.widgets.stage_row import StageRow, status_words
+from app.widgets.tick_list import TickList
 from codesign.ocp.results import IterationReport
 from sessions.runs.pipeline import Stage, StageFinished, StagePhase, StageProgress, StageStarted
 
@@ -63,7 +64,7 @@ class RunPanel(Horizontal):
     def compose(self) -> ComposeResult:
         with Vertical(id="run-controls"):
             yield Label("Stages (co-design always)", classes="section-title")
-            yield SelectionList[Stage](
+            yield TickList[Stage](
                 *((STAGE_TITLES[s], s, True) for s in OPTIONAL_STAGES), id="run-stages"
             )
             with Horizontal(id="run-buttons"):
@@ -73,6 +74,7 @@ class RunPanel(Horizontal):
                 yield StageRow(stage.value, STAGE_TITLES[stage])
         with Vertical(id="run-output"):
             yield PhaseLine(id="run-phase")
+            yield Static("", id="run-log-header", markup=False)
             yield RichLog(id="run-log", max_lines=5000, wrap=False, markup=False)
             yield ConvergencePlot(id="run-plot")
             yield Static(CONVERGENCE_LEGEND, id="run-plot-legend")
@@ -103,6 +105,7 @@ class RunPanel(Horizontal):
         self._solver, self._last_iteration = "", -1
         self._unit_message.clear()
         self.query_one(PhaseLine).start("", "starting the solver process")
+        self._pin_header("")
         log = self.query_one("#run-log", RichLog)
         log.clear()
         log.write(f"Run of session '{session_name}' started {time.strftime('%H:%M:%S')}")
@@ -148,11 +151,18 @@ class RunPanel(Horizontal):
                 self._pending_lines.append("fatrop failed; solving again with IPOPT")
             if report.iteration <= self._last_iteration or written == 0:
                 self._pending_lines.append(log_header(self._solver))
+                self._pin_header(log_header(self._solver).splitlines()[-1])
             written = max(written, 1)
             self._last_iteration = report.iteration
             self._pending_lines.append(log_line(report, self._solver))
         self._written[stage] = len(log)
         self._plot_log = (stage, log)
+
+    def _pin_header(self, columns: str) -> None:
+        """Keep the iteration columns' header above the log, however far it scrolls."""
+        header = self.query_one("#run-log-header", Static)
+        header.update(columns)
+        header.display = bool(columns)
 
     def _flush_lines(self) -> None:
         """Write the pending log lines in one go (each write re-lays out the screen)."""

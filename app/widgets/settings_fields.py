@@ -64,8 +64,24 @@ class Field:
 
     key: str
     label: str
+    """The label; `{solver}` in it names the session's solvers (`label_for`)."""
     read: Callable[[SessionSpec], str]
     write: Callable[[SessionSpec, str], SessionSpec]
+
+    def label_for(self, spec: SessionSpec | None) -> str:
+        """The label for `spec`: "fatrop max iterations" while fatrop runs every solve."""
+        return self.label.format(solver=solvers_named(spec))
+
+
+SOLVER_NAMES = {"ipopt": "IPOPT", "fatrop": "fatrop"}
+
+
+def solvers_named(spec: SessionSpec | None) -> str:
+    """The solvers `spec` runs ("fatrop", "IPOPT", "fatrop/IPOPT"; "Solver" without a spec)."""
+    if spec is None:
+        return "Solver"
+    used = (spec.solver.codesign_solver, spec.solver.fixed_design_solver)
+    return "/".join(SOLVER_NAMES.get(name, name) for name in dict.fromkeys(used))
 
 
 def _section(name: str, **changes: Any) -> Callable[[SessionSpec], SessionSpec]:
@@ -194,11 +210,11 @@ FIELDS: tuple[Field, ...] = (
     ),
     Field(
         "max_iter",
-        "IPOPT max iterations",
+        "{solver} max iterations",
         lambda s: str(s.solver.max_iter),
         _set("solver", "max_iter", lambda t: integer(t, 1)),
     ),
     Field(
-        "tol", "IPOPT tolerance", lambda s: f"{s.solver.tol:g}", _set("solver", "tol", _positive)
+        "tol", "{solver} tolerance", lambda s: f"{s.solver.tol:g}", _set("solver", "tol", _positive)
     ),
 )

@@ -13,6 +13,7 @@ from textual.message import Message
 from textual.widgets import Input, Label, SelectionList, Static
 
 from app.widgets.settings_fields import FIELDS, Field
+from app.widgets.tick_list import TickList
 from catalogues.families import group_names, in_group
 from catalogues.records import Catalogue
 from codesign.errors import CodesignError
@@ -62,15 +63,15 @@ class SettingsPanel(VerticalScroll):
         yield Static("", id="settings-error", classes="field-error", markup=False)
         for field in FIELDS:
             with Horizontal(classes="field"):
-                yield Label(field.label, classes="field-label")
+                yield Label(field.label_for(None), id=f"label-{field.key}", classes="field-label")
                 yield Input(id=f"setting-{field.key}", classes="field-input", compact=True)
         yield Label(
             "Motor families or groups to fit on and select from (none ticked: the EC flat motors)",
             classes="section-title",
         )
-        yield SelectionList[str](*((f, f) for f in self.families), id="setting-families")
+        yield TickList[str](*((f, f) for f in self.families), id="setting-families")
         yield Label("Nominal voltages, V (none ticked: all)", classes="section-title")
-        yield SelectionList[float](*((f"{v:g} V", v) for v in self.voltages), id="setting-voltages")
+        yield TickList[float](*((f"{v:g} V", v) for v in self.voltages), id="setting-voltages")
 
     def set_catalogue(self, catalogue: Catalogue | None) -> None:
         """Offer the families and voltages of another catalogue (the session's files changed);
@@ -90,6 +91,7 @@ class SettingsPanel(VerticalScroll):
         with self.prevent(Input.Changed, SelectionList.SelectedChanged):
             for field in FIELDS:
                 self._input(field).value = field.read(spec)
+                self.query_one(f"#label-{field.key}", Label).update(field.label_for(spec))
             families = self.query_one("#setting-families", SelectionList)
             families.deselect_all()
             for family in spec.catalogue.motor_families:
@@ -106,7 +108,7 @@ class SettingsPanel(VerticalScroll):
     @property
     def refused(self) -> tuple[str, ...]:
         """Labels of the fields whose text was refused (the spec keeps the old value)."""
-        return tuple(field.label for field in FIELDS if field.key in self._refusals)
+        return tuple(field.label_for(self.spec) for field in FIELDS if field.key in self._refusals)
 
     def _input(self, field: Field) -> Input:
         return self.query_one(f"#setting-{field.key}", Input)
@@ -134,7 +136,7 @@ class SettingsPanel(VerticalScroll):
             self._input(field).set_class(field.key in self._refusals, "-invalid")
         self.query_one("#settings-error", Static).update(
             "\n".join(
-                f"{field.label}: refused: {self._refusals[field.key]}"
+                f"{field.label_for(self.spec)}: refused: {self._refusals[field.key]}"
                 for field in FIELDS
                 if field.key in self._refusals
             )
@@ -177,7 +179,7 @@ class SettingsPanel(VerticalScroll):
             candidate = self._checked(spec, field, text)
             if candidate is not None and candidate != spec:
                 spec = candidate
-                edits.append((spec, field.label))
+                edits.append((spec, field.label_for(spec)))
         self.spec = spec
         self._show_refusals()
         return edits

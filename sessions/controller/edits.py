@@ -7,8 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
+from codesign.errors import CodesignError
 from codesign.model.design import Design, DesignBounds
-from sessions.runs.inputs import problem_setup
+from sessions.runs.inputs import check_fits_cover, problem_setup, session_fit_floor
 from sessions.spec import GeneratedTasks, PerJoint, SessionSpec, TasksSpec
 
 SWAPPED_ROBOT_TASKS = GeneratedTasks(10)
@@ -46,7 +47,8 @@ def with_payload_frame(spec: SessionSpec, frame: str) -> SessionSpec:
 
 
 def check_settings(spec: SessionSpec, joint_count: int | None) -> None:
-    """Run the engine's own checks on the settings (weights, transcription, design bounds).
+    """Run the engine's own checks on the settings (weights, transcription, design bounds,
+    the motor masses the catalogue fits hold at).
 
     Args:
         spec: The edited session.
@@ -63,6 +65,11 @@ def check_settings(spec: SessionSpec, joint_count: int | None) -> None:
         motor_mass=tuple(spec.design.motor_mass_bounds),
         gear_ratio=tuple(spec.design.gear_ratio_bounds),
     )
+    try:
+        floor = session_fit_floor(spec)
+    except CodesignError:
+        floor = 0.0  # the catalogue's own error is shown where it is loaded
+    check_fits_cover(floor, bounds)
     if joint_count is None:
         bounds.validate()
         return

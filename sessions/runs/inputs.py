@@ -235,18 +235,40 @@ def too_many_designs_reason(error: TooManyDesignsError, spec: SessionSpec) -> st
     )
 
 
-def _check_fits_cover(fits: MotorFits, bounds: DesignBounds) -> None:
-    """Refuse motor masses where a linear fit turns non-positive (negative inertia etc.)."""
-    lowest = max(
+def fit_floor(fits: MotorFits) -> float:
+    """The motor mass, kg, at or below which a catalogue fit turns non-positive (0: none)."""
+    return max(
         (fit.zero_mass for fit in fits.fits if fit.slope > 0.0 and np.isfinite(fit.zero_mass)),
         default=0.0,
     )
-    if bounds.motor_mass[0] <= lowest:
+
+
+def check_fits_cover(floor: float, bounds: DesignBounds) -> None:
+    """Refuse motor masses where a linear fit turns non-positive (negative inertia etc.)."""
+    if bounds.motor_mass[0] <= floor:
         raise TaskError(
             f"design.motor_mass_bounds min {bounds.motor_mass[0]} kg is at or below "
-            f"{lowest:.3f} kg, where a catalogue fit turns non-positive",
-            hint=f"raise the lower bound above {lowest:.3f} kg",
+            f"{floor:.3f} kg, where a catalogue fit turns non-positive",
+            hint=f"raise the lower bound above {floor:.3f} kg",
         )
+
+
+_FLOORS: dict[object, float] = {}
+"""`session_fit_floor` per catalogue choice (fitting takes 50-80 ms; a form checks per key)."""
+
+
+def session_fit_floor(spec: SessionSpec) -> float:
+    """`fit_floor` of the actuation `spec` fits, kept per catalogue choice.
+
+    Raises:
+        CodesignError: The catalogue cannot be loaded or fitted.
+    """
+    key = (spec.source, spec.catalogue, spec.design.gearhead_mass)
+    if key not in _FLOORS:
+        if len(_FLOORS) > 16:
+            _FLOORS.clear()
+        _FLOORS[key] = fit_floor(session_catalogue(spec)[1].fits)
+    return _FLOORS[key]
 
 
 def _simulation_settings(spec: SessionSpec) -> SimulationSettings:
@@ -278,7 +300,7 @@ def problem_inputs(spec: SessionSpec) -> ProblemInputs:
         gear_ratio=tuple(design_spec.gear_ratio_bounds),
     )
     bounds.validate(initial)
-    _check_fits_cover(actuation.fits, bounds)
+    check_fits_cover(fit_floor(actuation.fits), bounds)
     warnings = (*robot.warnings, *actuation.warnings_for(initial))
     problem = CodesignProblem(robot, tasks, actuation, initial, bounds, setup)
     held_out = session_held_out(spec, robot)

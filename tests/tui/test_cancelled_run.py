@@ -61,7 +61,7 @@ def _text(screen: MainScreen, selector: str) -> str:
 
 
 def _messages(app: CodesignApp) -> list[str]:
-    return [notification.message for notification in app._notifications]
+    return [notification.message for notification in app.notification_log]
 
 
 async def test_a_cancelled_run_says_its_design_is_not_an_optimum(

@@ -91,7 +91,7 @@ async def test_bom_export_asks_before_replacing_and_carries_metadata(
         assert isinstance(app.screen, PathDialog), (
             app.screen.focused,
             app.screen.query_one("#tabs").active,
-            [n.message for n in app._notifications],
+            [n.message for n in app.notification_log],
         )
         app.screen.query_one("#path-input", Input).value = str(bom)
         await pilot.press("enter")

@@ -32,7 +32,7 @@ def _text(screen: MainScreen, selector: str) -> str:
 
 
 def _notices(app: CodesignApp) -> list[str]:
-    return [notification.message for notification in app._notifications]
+    return [notification.message for notification in app.notification_log]
 
 
 def _other_session(tmp_path: Path) -> Path:

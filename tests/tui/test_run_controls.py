@@ -24,7 +24,7 @@ def main_screen(app: CodesignApp) -> MainScreen:
 
 
 def notices(app: CodesignApp) -> list[str]:
-    return [notification.message for notification in app._notifications]
+    return [notification.message for notification in app.notification_log]
 
 
 async def test_a_second_run_waits_and_edits_do_not_reach_the_running_one(

@@ -36,7 +36,7 @@ async def test_save_as_keeps_the_runs_in_history(quick_session: Path, tmp_path: 
         status = str(screen.query_one("#history-status", Static).render())
         assert status.startswith(f"1 run in {store_path_for(target)}  ")
         assert screen.query_one("#history-runs", DataTable).row_count == 1
-        assert any("1 run copied to renamed.sqlite" in n.message for n in app._notifications)
+        assert any("1 run copied to renamed.sqlite" in n.message for n in app.notification_log)
     with open_store(store_path_for(quick_session)) as store:
         assert len(store.list_runs()) == 1, "the old store is left as it was"
 

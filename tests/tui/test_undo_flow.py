@@ -37,7 +37,7 @@ async def test_undo_and_redo_a_deleted_task(quick_session: Path) -> None:
         await pilot.press("ctrl+z", "ctrl+shift+z")
         assert screen.controller.spec.tasks.count == 1
         await pilot.press("ctrl+y")
-        assert any("Nothing to redo" in n.message for n in app._notifications)
+        assert any("Nothing to redo" in n.message for n in app.notification_log)
 
 
 async def test_undo_a_settings_edit_puts_the_form_back(quick_session: Path) -> None:
