@@ -35,8 +35,13 @@ class CodesignApp(App[None]):
     CSS_PATH = "app.tcss"
     TITLE = "codesign-tui"
     COMMANDS = App.COMMANDS | {DesignerCommands}
-    HORIZONTAL_BREAKPOINTS: ClassVar[list[tuple[int, str]]] = [(0, "-narrow"), (100, "-wide")]
-    """Under 100 columns the screens get the class -narrow (app.tcss packs the tab strip)."""
+    HORIZONTAL_BREAKPOINTS: ClassVar[list[tuple[int, str]]] = [
+        (0, "-narrow"),
+        (100, "-wide"),
+        (150, "-broad"),
+    ]
+    """Under 100 columns the screens get the class -narrow (app.tcss packs the tab strip); from
+    150 -broad (Run: log beside plot; Results: tables beside the plot)."""
     VERTICAL_BREAKPOINTS: ClassVar[list[tuple[int, str]]] = [(0, "-short"), (36, "-tall")]
     """Under 36 rows the screens get the class -short (app.tcss makes controls one line high)."""
     MAX_TOASTS = 2

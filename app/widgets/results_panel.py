@@ -8,7 +8,7 @@ from typing import ClassVar
 
 from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
-from textual.containers import VerticalScroll
+from textual.containers import Vertical, VerticalScroll
 from textual.widgets import DataTable, Label, Static
 
 from app.formatting import number, percent_change
@@ -97,46 +97,57 @@ class ResultsPanel(VerticalScroll):
         yield Static(NO_RESULTS, id="results-status", markup=False)
         yield RunWarningsView(id="results-warnings")
         yield MultistartView(id="results-multistart")
-        yield Label(DESIGN_TITLE, id="results-design-title", classes="section-title")
-        design = self._table(
-            "results-design",
-            "Joint",
-            "Motor mass, kg",
-            "Gear ratio",
-            "K_m, N·m/√W",
-            "Act. mass, kg",
-        )
-        design.fixed_columns = 1  # the joint stays in view should the table still scroll
-        yield design
-        yield Label("Tasks (co-design)", classes="section-title")
-        yield self._table(
-            "results-tasks",
-            "Task",
-            "Energy, J",
-            "Duration, s",
-            "Cost",
-            "Pos. error, mm",
-        )
-        yield Label("Table I: mean per task", classes="section-title")
-        yield self._table("results-cases", "Case", "Energy, J", "Duration, s", "Cost", "Energy Δ")
-        yield Label("Energy split per case and task (sums to the energy)", classes="section-title")
-        yield EnergySplitTable(id="results-energy-split")
-        yield Static(ENERGY_LEGEND, id="results-energy-legend")
-        yield Label("10 kHz simulation check (simulated vs optimiser)", classes="section-title")
-        yield self._table(
-            "results-simulation",
-            "Task",
-            "Energy, J",
-            "Pred., J",
-            "Cost",
-            "Pred. cost",
-            "Pos. error, mm",
-        )
-        yield Label(
-            "Torque-speed ([ ] joint, v source)", id="results-plot-title", classes="section-title"
-        )
-        yield TorqueSpeedView(id="results-plot")
-        yield FittedThermalTable(id="results-thermal")
+        with Vertical(id="results-body"):  # side by side from 150 columns (app.tcss)
+            with Vertical(id="results-tables"):
+                yield Label(DESIGN_TITLE, id="results-design-title", classes="section-title")
+                design = self._table(
+                    "results-design",
+                    "Joint",
+                    "Motor mass, kg",
+                    "Gear ratio",
+                    "K_m, N·m/√W",
+                    "Act. mass, kg",
+                )
+                design.fixed_columns = 1  # the joint stays in view should the table scroll
+                yield design
+                yield Label("Tasks (co-design)", classes="section-title")
+                yield self._table(
+                    "results-tasks",
+                    "Task",
+                    "Energy, J",
+                    "Duration, s",
+                    "Cost",
+                    "Pos. error, mm",
+                )
+                yield Label("Table I: mean per task", classes="section-title")
+                yield self._table(
+                    "results-cases", "Case", "Energy, J", "Duration, s", "Cost", "Energy Δ"
+                )
+                yield Label(
+                    "Energy split per case and task (sums to the energy)", classes="section-title"
+                )
+                yield EnergySplitTable(id="results-energy-split")
+                yield Static(ENERGY_LEGEND, id="results-energy-legend")
+                yield Label(
+                    "10 kHz simulation check (simulated vs optimiser)", classes="section-title"
+                )
+                yield self._table(
+                    "results-simulation",
+                    "Task",
+                    "Energy, J",
+                    "Pred., J",
+                    "Cost",
+                    "Pred. cost",
+                    "Pos. error, mm",
+                )
+            with Vertical(id="results-plots"):
+                yield Label(
+                    "Torque-speed ([ ] joint, v source)",
+                    id="results-plot-title",
+                    classes="section-title",
+                )
+                yield TorqueSpeedView(id="results-plot")
+                yield FittedThermalTable(id="results-thermal")
 
     @staticmethod
     def _table(table_id: str, *columns: str) -> DataTable[str]:

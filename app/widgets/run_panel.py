@@ -74,10 +74,13 @@ class RunPanel(Horizontal):
                 yield StageRow(stage.value, STAGE_TITLES[stage])
         with Vertical(id="run-output"):
             yield PhaseLine(id="run-phase")
-            yield Static("", id="run-log-header", markup=False)
-            yield RichLog(id="run-log", max_lines=5000, wrap=False, markup=False)
-            yield ConvergencePlot(id="run-plot")
-            yield Static(CONVERGENCE_LEGEND, id="run-plot-legend")
+            with Vertical(id="run-streams"):  # side by side from 150 columns (app.tcss)
+                with Vertical(id="run-log-column"):
+                    yield Static("", id="run-log-header", markup=False)
+                    yield RichLog(id="run-log", max_lines=5000, wrap=False, markup=False)
+                with Vertical(id="run-plot-column"):
+                    yield ConvergencePlot(id="run-plot")
+                    yield Static(CONVERGENCE_LEGEND, id="run-plot-legend")
 
     def on_mount(self) -> None:
         self.set_interval(LOG_PERIOD, self._tick)
