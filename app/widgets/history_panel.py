@@ -15,16 +15,20 @@ from textual.containers import Vertical, VerticalScroll
 from textual.message import Message
 from textual.widgets import DataTable, Label, Static
 
+from app.dialogs.confirm_dialog import ConfirmDialog
+from app.dialogs.note_dialog import NoteDialog
 from app.formatting import number
 from codesign.errors import CodesignError
-from sessions import StoredRun, open_store
+from sessions import RunStatus, StoredRun, open_store
 from sessions.runs.run_records import (
     ComparedRow,
+    against,
     compare_runs,
     run_results,
     run_settings,
     study_mark,
 )
+from sessions.store_records import RunInfo
 
 
 def _cell(value: int | None) -> str:
@@ -62,6 +66,20 @@ class HistoryPanel(Vertical):
             "Compare with marked",
             id="history.compare",
             tooltip="Show the highlighted run beside the marked one",
+        ),
+        Binding(
+            "a",
+            "annotate",
+            "Name/note",
+            id="history.annotate",
+            tooltip="Name or annotate the highlighted run (its Note)",
+        ),
+        Binding(
+            "d,delete",
+            "delete",
+            "Delete run",
+            id="history.delete",
+            tooltip="Delete the highlighted run from the store (asks first)",
         ),
     ]
 
@@ -130,7 +148,8 @@ class HistoryPanel(Vertical):
             return
         status.update(
             f"{len(runs)} run{'' if len(runs) == 1 else 's'} in {store_path}  "
-            "(Enter: show it in Results, m: mark, c: compare with the marked run)"
+            "(Enter: show it in Results, m: mark, c: compare with the marked run, a: name/note, "
+            "d: delete)"
         )
         # The year only for runs of another year: the table then fits 80 columns with a note.
         this_year = {datetime.now(UTC).year}
@@ -176,6 +195,7 @@ class HistoryPanel(Vertical):
             self.notify(error.message, severity="error")
             return
         run = self.opened
+        self._show_part("stages")
         settings = run_settings(run.spec_toml, self.store_path.parent)
         self.query_one("#history-detail-title", Label).update(
             f"Run {run_id}: {run.info.status.value}, {settings.robot}, N_t "
@@ -258,8 +278,9 @@ class HistoryPanel(Vertical):
             self.notify(error.message, severity="error")
             return
         base = self.store_path.parent
-        self.compared = compare_runs(run_results(runs[0], base), run_results(runs[1], base))
+        self.compared = compare_runs(against(runs[0], runs[1], base), run_results(runs[1], base))
         table = self.query_one("#history-compare", DataTable)
+        self._show_part("compare")
         table.clear(columns=True)
         table.add_columns("Quantity", f"Run {self.marked}", f"Run {second}", "Change")
         for row in self.compared:
@@ -267,6 +288,92 @@ class HistoryPanel(Vertical):
         self.query_one("#history-detail-title", Label).update(
             f"Run {self.marked} (marked) against run {second}"
         )
+
+    def _run_info(self, run_id: int) -> RunInfo | None:
+        if self.store_path is None:
+            return None
+        try:
+            with open_store(self.store_path) as store:
+                return next((run for run in store.list_runs() if run.run_id == run_id), None)
+        except CodesignError as error:
+            self.notify(error.message, severity="error")
+            return None
+
+    def _keep_cursor(self) -> None:
+        """Re-read the store, the cursor on the same row (or the last)."""
+        table = self.query_one("#history-runs", DataTable)
+        row = table.cursor_row
+        self.show(self.store_path)
+        if table.row_count:
+            table.move_cursor(row=min(row, table.row_count - 1))
+
+    def action_annotate(self) -> None:
+        """Ask for the highlighted run's name or note and store it."""
+        run_id = self._highlighted()
+        info = self._run_info(run_id) if run_id is not None else None
+        if run_id is None or info is None:
+            self.notify("No run to name or annotate", severity="warning")
+            return
+
+        def noted(note: str | None) -> None:
+            if note is None or self.store_path is None:
+                return
+            try:
+                with open_store(self.store_path) as store:
+                    store.set_note(run_id, note)
+            except CodesignError as error:
+                self.notify(error.message, severity="error")
+                return
+            self._keep_cursor()
+            self.notify(f"Run {run_id}: note {'set' if note else 'cleared'}")
+
+        self.app.push_screen(NoteDialog(run_id, info.note), noted)
+
+    def action_delete(self) -> None:
+        """Delete the highlighted run from the store, after asking (not one still running)."""
+        run_id = self._highlighted()
+        info = self._run_info(run_id) if run_id is not None else None
+        if run_id is None or info is None:
+            self.notify("No run to delete", severity="warning")
+            return
+        if info.status is RunStatus.RUNNING:
+            self.notify(f"Run {run_id} is still running: cancel it first (F6)", severity="warning")
+            return
+
+        def answered(delete: bool | None) -> None:
+            if not delete or self.store_path is None:
+                return
+            try:
+                with open_store(self.store_path) as store:
+                    store.delete_run(run_id)
+            except CodesignError as error:
+                self.notify(error.message, severity="error")
+                return
+            if self.marked == run_id:
+                self.marked = None
+            if self.opened is not None and self.opened.info.run_id == run_id:
+                self.opened = None
+            self._keep_cursor()
+            self.notify(f"Run {run_id} deleted")
+
+        note = f" ({info.note})" if info.note else ""
+        self.app.push_screen(
+            ConfirmDialog(
+                "Delete run?",
+                f"Run {run_id}{note}, {info.status.value}, started "
+                f"{info.started_at:%Y-%m-%d %H:%M:%S}: its results, iterations and files are "
+                "removed from the store for good.",
+                "Delete",
+            ),
+            answered,
+        )
+
+    def _show_part(self, shown: str) -> None:
+        """The detail shows one run's stages and summary, or the comparison at full height."""
+        comparing = shown == "compare"
+        self.query_one("#history-stages").display = not comparing
+        self.query_one("#history-summary").display = not comparing
+        self.query_one("#history-compare").display = comparing
 
     def action_recall(self) -> None:
         """Ask the screen to load the opened run's session settings."""

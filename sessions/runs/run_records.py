@@ -11,13 +11,14 @@ from __future__ import annotations
 import math
 import tomllib
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 from codesign.errors import CodesignError
 from codesign.numbers import signed_percent
 from codesign.studies.compare import CASE_TITLES, Case
+from sessions.runs.run_diff import parts_rows, setting_differences
 from sessions.store_records import StoredRun
 from sessions.toml_io import session_from_text
 
@@ -121,6 +122,11 @@ class RunResults:
     """Per task of the co-design: (name, energy J, duration s, cost)."""
     codesign_status: str
     """The co-design stage's status ("" when it did not finish)."""
+    setting_changes: tuple[tuple[str, object, object], ...] = ()
+    """Against another run (`against`): (key, this run's value, the other's) for every other
+    setting that differs (`sessions.runs.run_diff`); empty otherwise."""
+    parts_changes: tuple[tuple[str, object, object], ...] = ()
+    """Against another run: the parts each selected, per joint."""
 
 
 def _float(value: object) -> float:
@@ -184,13 +190,25 @@ def _change(first: object, second: object) -> str:
     return signed_percent((b - a) / abs(a), 1)
 
 
+def against(first: StoredRun, second: StoredRun, base_dir: Path | None = None) -> RunResults:
+    """The results of `first` with what its settings and selected parts differ in from
+    `second`'s (`compare_runs` lists those after robot, N_t, N_p and w_t)."""
+    return replace(
+        run_results(first, base_dir),
+        setting_changes=tuple(setting_differences(first.spec_toml, second.spec_toml)),
+        parts_changes=tuple(parts_rows(first, second)),
+    )
+
+
 def compare_runs(first: RunResults, second: RunResults) -> tuple[ComparedRow, ...]:
-    """Settings, co-design status, design per joint and Table I of two runs, side by side."""
+    """Settings (robot, N_t, N_p, w_t, then every other one that differs), co-design status,
+    design per joint, selected parts and Table I of two runs, side by side."""
     rows: list[tuple[str, object, object]] = [
         ("robot", first.settings.robot, second.settings.robot),
         ("N_t", first.settings.tasks, second.settings.tasks),
         ("N_p", first.settings.points, second.settings.points),
         ("w_t, J/s", first.settings.w_t, second.settings.w_t),
+        *first.setting_changes,
         (
             "co-design",
             first.codesign_status or "not finished",
@@ -198,6 +216,7 @@ def compare_runs(first: RunResults, second: RunResults) -> tuple[ComparedRow, ..
         ),
     ]
     rows += _keyed(first.design, second.design, ("motor mass, kg", "gear ratio"))
+    rows += first.parts_changes
     rows += _keyed(first.cases, second.cases, ("energy, J", "duration, s", "cost"))
     return tuple(ComparedRow(q, _cell(a), _cell(b), _change(a, b)) for q, a, b in rows)
 

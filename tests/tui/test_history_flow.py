@@ -3,19 +3,25 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
+from unittest.mock import ANY
 
 import pytest
-from textual.widgets import DataTable, Label, Static
+from textual.widgets import DataTable, Input, Label, Static
 
+from app.dialogs.confirm_dialog import ConfirmDialog
+from app.dialogs.note_dialog import NoteDialog
 from app.main import CodesignApp
-from sessions import load_session, open_store, store_path_for, with_overrides
+from sessions import RunStatus, load_session, open_store, store_path_for, with_overrides
 from sessions.runs.pipeline import Stage, run_pipeline
+from sessions.runs.run_diff import selected_parts
 from sessions.runs.run_records import run_settings
 from sessions.runs.studies import StudyKind, run_study
 from tests.tui.fake_runner import FakeRunner
 
 ONLY_CODESIGN = (Stage.COMPARE, Stage.SELECT, Stage.SIMULATE, Stage.BOM)
+NO_CHECKS = (Stage.COMPARE, Stage.SIMULATE, Stage.BOM)
 
 
 @pytest.fixture
@@ -97,3 +103,84 @@ def test_settings_of_a_stored_text_the_parser_refuses() -> None:
         3.0,
     )
     assert run_settings("not toml [").robot == "?"
+
+
+async def test_history_compares_every_setting_that_differs_and_the_parts(
+    quick_session: Path,
+) -> None:
+    """Two runs that differ in the payload, a bound and the motor families (issue 27: the
+    comparison listed robot, N_t, N_p, w_t only, so it showed no difference at all, and it was
+    capped at 16 rows); the selected parts are compared per joint."""
+    spec = load_session(quick_session)
+    heavier = replace(
+        spec,
+        robot=replace(spec.robot, payload_mass=spec.robot.payload_mass + 0.25),
+        design=replace(spec.design, gear_ratio_bounds=(2.0, 80.0)),
+        catalogue=replace(spec.catalogue, motor_families=("EC 45 flat",)),
+    )
+    with open_store(store_path_for(quick_session)) as store:
+        for run_spec in (spec, heavier):
+            outcome = run_pipeline(run_spec, store=store, skip=NO_CHECKS, workers=1)
+            assert outcome.codesign is not None
+        joints = outcome.inputs.robot.joint_names
+        parts = [selected_parts(store.load_run(k, arrays=False)) for k in (2, 1)]
+    app = CodesignApp(quick_session, runner=FakeRunner())
+    async with app.run_test(size=(160, 48)) as pilot:
+        await pilot.pause()
+        await pilot.press("7", "m", "down", "c")
+        await pilot.pause()
+        compared = app.screen.query_one("#history-compare", DataTable)
+        rows = {row[0]: row for row in map(compared.get_row_at, range(compared.row_count))}
+        payload = spec.robot.payload_mass
+        assert rows["robot.payload_mass"][1:] == [f"{payload + 0.25:.4g}", f"{payload:.4g}", ANY]
+        assert rows["design.gear_ratio_bounds"][1:3] == ["[2.0, 80.0]", "[1.0, 100.0]"]
+        assert rows["catalogue.motor_families"][1:] == ["[EC 45 flat]", "[] (none)", "differs"]
+        for joint in joints:
+            assert rows[f"{joint}: selected parts"][1:3] == [
+                parts[0].get(joint, "no candidate"),
+                parts[1].get(joint, "no candidate"),
+            ]
+        assert any(parts), "a run selected parts"
+        assert not app.screen.query_one("#history-stages", DataTable).display
+        assert compared.row_count > 16
+        assert compared.size.height == compared.row_count + 1, "every row shown at once"
+
+
+async def test_history_names_annotates_and_deletes_runs(quick_session: Path) -> None:
+    """a names or annotates the highlighted run (its Note), d deletes it after asking; a run
+    still running is not deleted (issue 27: History could neither)."""
+    text = quick_session.read_text()
+    with open_store(store_path_for(quick_session)) as store:
+        for status in (RunStatus.FINISHED, RunStatus.CANCELLED, RunStatus.RUNNING):
+            run_id = store.start_run(text, "quick")
+            if status is not RunStatus.RUNNING:
+                store.finish_run(run_id, status)
+    app = CodesignApp(quick_session, runner=FakeRunner())
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        await pilot.press("7")
+        runs = app.screen.query_one("#history-runs", DataTable)
+        assert runs.row_count == 3
+        await pilot.press("d")  # the newest, still running
+        await pilot.pause()
+        assert not isinstance(app.screen, ConfirmDialog)
+        assert "still running" in app.notification_log[-1].message
+        await pilot.press("down", "a")
+        dialog = app.screen
+        assert isinstance(dialog, NoteDialog)
+        dialog.query_one("#note-input", Input).value = "heavier  payload"
+        await pilot.press("enter")
+        await pilot.pause()
+        assert runs.get_row_at(1)[-1] == "heavier payload"
+        assert runs.cursor_row == 1, "the cursor stays on the run"
+        await pilot.press("d")
+        assert isinstance(app.screen, ConfirmDialog)
+        assert "Run 2 (heavier payload), cancelled" in str(
+            app.screen.query_one("#confirm-message", Static).render()
+        )
+        await pilot.press("y")
+        await pilot.pause()
+        assert runs.row_count == 2
+    with open_store(store_path_for(quick_session)) as store:
+        listed = {run.run_id: run for run in store.list_runs()}
+    assert sorted(listed) == [1, 3], "run 2 deleted, the running one kept"
