@@ -8,8 +8,10 @@ from pathlib import Path
 from typing import ClassVar
 
 from textual.app import App
-from textual.notifications import Notify
+from textual.css.query import NoMatches
+from textual.notifications import Notifications, Notify
 from textual.screen import ModalScreen
+from textual.widgets._toast import ToastRack
 
 from app.commands import DesignerCommands
 from app.dialogs.confirm_dialog import ConfirmDialog
@@ -87,6 +89,7 @@ class CodesignApp(App[None]):
     def _on_notify(self, event: Notify) -> None:
         """Log every notification; toast it unless a dialog is open, keeping the newest
         `MAX_TOASTS` toasts (Textual's handler, textual pinned in pyproject)."""
+        event.prevent_default()  # Textual would also call App._on_notify, adding it anyway
         notification = event.notification
         over_dialog = isinstance(self.screen, ModalScreen)
         self.notification_log.append(
@@ -100,6 +103,18 @@ class CodesignApp(App[None]):
         shown = list(self._notifications)
         for oldest in shown[: max(0, len(shown) - self.MAX_TOASTS)]:
             self._unnotify(oldest)
+
+    def _refresh_notifications(self) -> None:
+        """Toasts raised before a dialog opened stay off it (Textual moves the current toasts
+        onto each screen pushed); they show again on the screen below once it closes."""
+        if not isinstance(self.screen, ModalScreen):
+            super()._refresh_notifications()
+            return
+        try:
+            rack = self.screen.get_child_by_type(ToastRack)
+        except NoMatches:
+            return
+        self.call_later(rack.show, Notifications())
 
     async def action_quit(self) -> None:
         """Ask first when a run or a study goes on or the session has unsaved changes; then
