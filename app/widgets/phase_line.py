@@ -80,4 +80,6 @@ class PhaseLine(Static):
         if not self.active:
             return
         self._frame = (self._frame + 1) % len(SPINNER)
-        self.update(f"{SPINNER[self._frame]} {self.text}")
+        # No layout: the line's height is fixed (app.tcss), and it redraws on every solver
+        # iteration and every 0.2 s; a layout each time re-arranges the whole screen.
+        self.update(f"{SPINNER[self._frame]} {self.text}", layout=False)
