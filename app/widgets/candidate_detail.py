@@ -15,7 +15,7 @@ from rich.text import Text
 
 from app.formatting import number
 from app.widgets.stored_run_view import reason_kind
-from codesign.numbers import fixed, signed_percent
+from codesign.numbers import fixed
 from codesign.selection.candidates import Candidate
 from codesign.selection.feasibility import Rejection
 
@@ -116,12 +116,8 @@ def ranking_row(
     cells = [
         str(rank),
         fixed(candidate.total_cost, 4),
-        "-" if candidate is best else f"+{fixed(difference, 3)} ({_share(difference, best)})",
+        "-" if candidate is best else f"+{fixed(difference, 3)}",
         *(f"{part.motor.part_number}/{part.gearhead.part_number}" for part in candidate.parts),
     ]
     cells.append(reoptimised_text(candidate) or "-")
     return cells[:width]
-
-
-def _share(difference: float, best: Candidate) -> str:
-    return signed_percent(difference / abs(best.total_cost), 1) if best.total_cost else "-"

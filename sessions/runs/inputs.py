@@ -248,8 +248,8 @@ def check_fits_cover(floor: float, bounds: DesignBounds) -> None:
     if bounds.motor_mass[0] <= floor:
         raise TaskError(
             f"design.motor_mass_bounds min {bounds.motor_mass[0]} kg is at or below "
-            f"{floor:.3f} kg, where a catalogue fit turns non-positive",
-            hint=f"raise the lower bound above {floor:.3f} kg",
+            f"{floor:.4g} kg, where a catalogue fit turns non-positive",
+            hint=f"raise the lower bound above {floor:.4g} kg",
         )
 
 

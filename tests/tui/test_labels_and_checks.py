@@ -64,7 +64,7 @@ async def test_the_fit_floor_is_refused_at_the_field(quick_session: Path) -> Non
         await pilot.pause()
         error = _text(screen.query_one("#settings-error", Static))
         assert error.startswith("Motor mass min, kg: refused: design.motor_mass_bounds min 0.08")
-        assert "0.085 kg, where a catalogue fit turns non-positive" in error
+        assert "0.08507 kg, where a catalogue fit turns non-positive" in error
         await pilot.press("f5")
         await pilot.pause()
         assert not app.runner.runs, "the refused field blocks the run"  # type: ignore[attr-defined]

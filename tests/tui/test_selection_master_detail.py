@@ -10,6 +10,7 @@ from textual.widgets import DataTable, Static
 
 from app.main import CodesignApp
 from app.widgets.selection_panel import SelectionPanel
+from codesign.numbers import fixed
 from tests.tui.fake_runner import FakeRunner, RecordedRun
 
 
@@ -39,7 +40,9 @@ async def test_ranking_table_and_detail_of_the_highlighted_rank(
         assert len(rows) == len(selection.candidates)
         first, second = selection.candidates[0], selection.candidates[1]
         assert rows[0][:3] == ["1", f"{first.total_cost:.4g}", "-"]
-        assert rows[1][2].startswith("+"), rows[1]
+        assert rows[1][2] == f"+{fixed(second.total_cost - first.total_cost)}", rows[1]
+        if len(joints) <= 3:
+            assert ranking.virtual_size.width <= panel.region.width, "the ranking fits"
         parts = first.parts[0]
         assert rows[0][3] == f"{parts.motor.part_number}/{parts.gearhead.part_number}"
         ranking.focus()
