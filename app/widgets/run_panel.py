@@ -167,14 +167,18 @@ class RunPanel(Horizontal):
         header.update(columns)
         header.display = bool(columns)
 
-    def _flush_lines(self) -> None:
-        """Write the pending log lines in one go (each write re-lays out the screen)."""
-        if self._pending_lines:
+    def _flush_lines(self, *, force: bool = False) -> None:
+        """Write the pending log lines in one go, and only while the log is on screen unless
+        `force` (each write that grows a RichLog re-lays out the whole screen)."""
+        if not self._pending_lines:
+            return
+        log = self.query_one("#run-log", RichLog)
+        if force or log.is_on_screen:
             lines, self._pending_lines = self._pending_lines, []
-            self.query_one("#run-log", RichLog).write("\n".join(lines))
+            log.write("\n".join(lines))
 
     def _redraw_plot(self, *, force: bool = False) -> None:
-        self._flush_lines()
+        self._flush_lines(force=force)
         if self._plot_log is None:
             return
         if not force and not self.query_one(ConvergencePlot).is_on_screen:
@@ -217,8 +221,8 @@ class RunPanel(Horizontal):
         line.detail(f"{event.done}/{event.total} done", units=(event.done, event.total))
 
     def note(self, text: str) -> None:
-        """Append a line to the log."""
-        self._flush_lines()
+        """Append a line to the log (after the pending ones)."""
+        self._flush_lines(force=True)
         self.query_one("#run-log", RichLog).write(text)
 
     @on(RunIterated)
