@@ -102,7 +102,7 @@ class MotorFits:
         low, high = self.mass_range
         if not low <= mass <= high:
             messages.append(
-                f"motor mass {mass:.3g} kg is outside the fitted range {low:.3g}-{high:.3g} kg; "
+                f"motor mass {mass:.3g} kg is outside the fitted range {low:.3g} to {high:.3g} kg; "
                 "the linear fits extrapolate there"
             )
         for fit in self.fits:
