@@ -1,5 +1,6 @@
-"""One live line saying what the run is doing now: the stage, its phase, the time it has taken
-and, where there is one, an estimate (the co-design's rough time, or the pace of done units)."""
+"""One live line saying what the run is doing now: the time it has taken and, where there is
+one, an estimate (the co-design's rough time, or the pace of done units), then the stage and its
+phase (two lines under 100 columns)."""
 
 from __future__ import annotations
 
@@ -35,16 +36,16 @@ class PhaseLine(Static):
         if not self.active:
             return self._phase
         elapsed = time.monotonic() - self._since
-        parts = [f"{self._title}: {self._phase}" if self._title else self._phase]
-        if self._detail:
-            parts.append(self._detail)
         timing = _seconds(elapsed)
         remaining = self._remaining(elapsed)
         if remaining is not None:
             timing += f", about {_seconds(remaining)} left"
         elif self._estimate is not None:
             timing += f" of about {_seconds(self._estimate)} (rough estimate)"
-        parts.append(timing)
+        # The time first: at 80 columns the line wraps, and the clock must stay in view.
+        parts = [timing, f"{self._title}: {self._phase}" if self._title else self._phase]
+        if self._detail:
+            parts.append(self._detail)
         return " · ".join(parts)
 
     def _remaining(self, elapsed: float) -> float | None:
@@ -79,4 +80,6 @@ class PhaseLine(Static):
         if not self.active:
             return
         self._frame = (self._frame + 1) % len(SPINNER)
-        self.update(f"{SPINNER[self._frame]} {self.text}")
+        # No layout: the line's height is fixed (app.tcss), and it redraws on every solver
+        # iteration and every 0.2 s; a layout each time re-arranges the whole screen.
+        self.update(f"{SPINNER[self._frame]} {self.text}", layout=False)

@@ -19,6 +19,7 @@ from app.widgets.convergence_plot import ConvergencePlot, legend_of
 from app.widgets.iteration_log import log_header, log_line, solver_title
 from app.widgets.phase_line import PhaseLine
 from app.widgets.stage_row import StageRow, status_words
+from app.widgets.tick_list import TickList
 from codesign.ocp.results import IterationReport
 from sessions.runs.pipeline import Stage, StageFinished, StagePhase, StageProgress, StageStarted
 
@@ -63,7 +64,7 @@ class RunPanel(Horizontal):
     def compose(self) -> ComposeResult:
         with Vertical(id="run-controls"):
             yield Label("Stages (co-design always)", classes="section-title")
-            yield SelectionList[Stage](
+            yield TickList[Stage](
                 *((STAGE_TITLES[s], s, True) for s in OPTIONAL_STAGES), id="run-stages"
             )
             with Horizontal(id="run-buttons"):
@@ -73,9 +74,13 @@ class RunPanel(Horizontal):
                 yield StageRow(stage.value, STAGE_TITLES[stage])
         with Vertical(id="run-output"):
             yield PhaseLine(id="run-phase")
-            yield RichLog(id="run-log", max_lines=5000, wrap=False, markup=False)
-            yield ConvergencePlot(id="run-plot")
-            yield Static(CONVERGENCE_LEGEND, id="run-plot-legend")
+            with Vertical(id="run-streams"):  # side by side from 150 columns (app.tcss)
+                with Vertical(id="run-log-column"):
+                    yield Static("", id="run-log-header", markup=False)
+                    yield RichLog(id="run-log", max_lines=5000, wrap=False, markup=False)
+                with Vertical(id="run-plot-column"):
+                    yield ConvergencePlot(id="run-plot")
+                    yield Static(CONVERGENCE_LEGEND, id="run-plot-legend")
 
     def on_mount(self) -> None:
         self.set_interval(LOG_PERIOD, self._tick)
@@ -103,6 +108,7 @@ class RunPanel(Horizontal):
         self._solver, self._last_iteration = "", -1
         self._unit_message.clear()
         self.query_one(PhaseLine).start("", "starting the solver process")
+        self._pin_header("")
         log = self.query_one("#run-log", RichLog)
         log.clear()
         log.write(f"Run of session '{session_name}' started {time.strftime('%H:%M:%S')}")
@@ -149,20 +155,31 @@ class RunPanel(Horizontal):
                 self._pending_lines.append("fatrop failed; solving again with IPOPT")
             if report.iteration <= self._last_iteration or written == 0:
                 self._pending_lines.append(log_header(self._solver))
+                self._pin_header(log_header(self._solver).splitlines()[-1])
             written = max(written, 1)
             self._last_iteration = report.iteration
             self._pending_lines.append(log_line(report, self._solver))
         self._written[stage] = len(log)
         self._plot_log = (stage, log)
 
-    def _flush_lines(self) -> None:
-        """Write the pending log lines in one go (each write re-lays out the screen)."""
-        if self._pending_lines:
+    def _pin_header(self, columns: str) -> None:
+        """Keep the iteration columns' header above the log, however far it scrolls."""
+        header = self.query_one("#run-log-header", Static)
+        header.update(columns)
+        header.display = bool(columns)
+
+    def _flush_lines(self, *, force: bool = False) -> None:
+        """Write the pending log lines in one go, and only while the log is on screen unless
+        `force` (each write that grows a RichLog re-lays out the whole screen)."""
+        if not self._pending_lines:
+            return
+        log = self.query_one("#run-log", RichLog)
+        if force or log.is_on_screen:
             lines, self._pending_lines = self._pending_lines, []
-            self.query_one("#run-log", RichLog).write("\n".join(lines))
+            log.write("\n".join(lines))
 
     def _redraw_plot(self, *, force: bool = False) -> None:
-        self._flush_lines()
+        self._flush_lines(force=force)
         if self._plot_log is None:
             return
         if not force and not self.query_one(ConvergencePlot).is_on_screen:
@@ -179,6 +196,13 @@ class RunPanel(Horizontal):
 
     def finished(self, status: str) -> None:
         """The run ended: say so, and mark the stage it stopped in and those never started."""
+        self.stopped(status)
+        self.note(f"Run finished: {status}")
+
+    def stopped(self, status: str) -> None:
+        """The run is over ("finished", "cancelled", "not started", "failed"): no stage left
+        waiting or running, the phase line still (it says "Run <status>"), Run enabled."""
+        self.set_running(False)
         for stage in Stage:
             row = self.stage_row(stage)
             if row.status == "waiting":
@@ -187,7 +211,6 @@ class RunPanel(Horizontal):
                 row.mark(status if status == "cancelled" else "not finished")
         self._redraw_plot(force=True)
         self.query_one(PhaseLine).stop(f"Run {status}")
-        self.note(f"Run finished: {status}")
 
     def progressed(self, event: StageProgress) -> None:
         """A stage finished some of its units: its row, and the phase line with the pace."""
@@ -199,8 +222,8 @@ class RunPanel(Horizontal):
         line.detail(f"{event.done}/{event.total} done", units=(event.done, event.total))
 
     def note(self, text: str) -> None:
-        """Append a line to the log."""
-        self._flush_lines()
+        """Append a line to the log (after the pending ones)."""
+        self._flush_lines(force=True)
         self.query_one("#run-log", RichLog).write(text)
 
     @on(RunIterated)

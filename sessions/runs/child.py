@@ -13,6 +13,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 import queue as queue_module
+import tempfile
 import time
 import traceback
 from collections.abc import Callable, Collection, Sequence
@@ -38,6 +39,7 @@ from sessions.runs.pipeline import (
     run_pipeline,
 )
 from sessions.runs.process_tree import kill_tree
+from sessions.runs.semaphores import record_semaphores, release_semaphores
 from sessions.runs.studies import (
     StudyKind,
     StudyPoint,
@@ -239,10 +241,15 @@ def run_in_child(
     context = multiprocessing.get_context("spawn")
     channel: Any = context.Queue()
     stop = context.Event()
+    handle, name = tempfile.mkstemp(prefix="codesign-semaphores-", suffix=".txt")
+    os.close(handle)
+    semaphores = Path(name)
     # Not a daemon: the pipeline starts pool workers, which a daemonic process may not have.
     parent = (os.getpid(), spawned_from_main_thread())  # the child ends when this process does
     child = context.Process(
-        target=child_main, args=(work, arguments, channel, stop, parent), daemon=False
+        target=child_main,
+        args=(work, arguments, channel, stop, semaphores, parent),
+        daemon=False,
     )
     child.start()
     marker = start_marker(child.pid) if child.pid is not None else None
@@ -269,6 +276,8 @@ def run_in_child(
         if child.is_alive():  # a solve deaf to the stop event must not keep the caller open
             child.terminate()
             child.join(timeout=STOP_GRACE)
+        if not child.is_alive():  # killed or terminated: its semaphores are still there
+            release_semaphores(semaphores)
 
 
 def _next_item(channel: Any, child: Any) -> Any:
@@ -310,12 +319,15 @@ def child_main(
     arguments: tuple[Any, ...],
     queue: Any,
     stop: Any,
+    semaphores: Path,
     parent: tuple[int, bool] | None = None,
 ) -> None:
     """Run `work` and report through `queue` (runs in the child process); end at once if the
-    `parent` (its pid, and whether the kernel may signal its death) is gone."""
+    `parent` (its pid, and whether the kernel may signal its death) is gone. The semaphores it
+    creates are named in the file `semaphores`, for the parent to release if it is killed."""
     if parent is not None:
         die_with_parent(parent[0], kernel_signal=parent[1])
+    record_semaphores(semaphores)
 
     def send(item: object) -> None:
         queue.put(("progress", item))
