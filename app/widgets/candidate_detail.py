@@ -54,6 +54,8 @@ def candidate_detail(candidate: Candidate, joint_names: Sequence[str]) -> Render
             "  gearhead", f"{gearhead.mass:.3f} kg", f"{gearhead.part_number} {gearhead.name}"
         )
         blocks.extend((heading, grid))
+    for reason in getattr(candidate, REOPTIMISED, ()) or ():
+        blocks.append(Text(f"  re-optimised under its ratings: {reason}"))
     return Group(*blocks)
 
 
@@ -84,22 +86,23 @@ REOPTIMISED = "reoptimised_under_ratings"
 
 
 def reoptimised_text(candidate: Candidate) -> str | None:
-    """The joints whose pair `candidate` re-optimised under its ratings ("none" when none), or
-    None when the selection does not record it."""
+    """How many of `candidate`'s pairs were re-optimised under their ratings ("-" when none;
+    a count keeps the table within 80 columns, the detail pane names them), or None when the
+    selection does not record it."""
     if not hasattr(candidate, REOPTIMISED):
         return None
     reasons = getattr(candidate, REOPTIMISED, ()) or ()
     joints = dict.fromkeys(str(reason).split(":", 1)[0] for reason in reasons)
-    return ", ".join(joints) or "none"
+    return str(len(joints)) if joints else "-"
 
 
 def ranking_columns(candidates: Sequence[Candidate], joint_names: Sequence[str]) -> list[str]:
     """The master table's columns: rank, total cost, its difference to rank 1, the
     motor/gearhead part numbers per joint, and the re-optimised pairs when recorded."""
     joints = [joint_name(part.joint, joint_names) for part in candidates[0].parts]
-    columns = ["Rank", "Total cost", "Δ rank 1", *joints]
+    columns = ["Rank", "Cost", "Δ rank 1", *joints]
     if any(reoptimised_text(candidate) is not None for candidate in candidates):
-        columns.append("Re-optimised")
+        columns.append("Rated")  # pairs re-optimised under their own ratings
     return columns
 
 

@@ -57,8 +57,10 @@ class Result:
 
 
 @pytest.fixture
-def cli(capsys: pytest.CaptureFixture[str]) -> Any:
-    """Run `codesign-tui ARGS...` in-process and return its exit code, stdout and stderr."""
+def cli(capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> Any:
+    """Run `codesign-tui ARGS...` in-process and return its exit code, stdout and stderr, its
+    tables laid out 200 columns wide whatever an earlier test left of the terminal."""
+    monkeypatch.setenv("COLUMNS", "200")
 
     def invoke(*args: str | Path) -> Result:
         code = run([str(arg) for arg in args])

@@ -26,7 +26,7 @@ def test_the_inputs_warnings_come_before_the_first_stage(tmp_path: Path) -> None
     early = [line for line in lines[:started] if line.startswith("warning: ")]
     joints = ("base_yaw", "shoulder_pitch", "elbow_pitch")
     assert early == [
-        f"warning: {joint}: design.initial_motor_mass: {OUT_OF_RANGE} 0.003-0.98 kg; the linear "
+        f"warning: {joint}: design.initial_motor_mass: {OUT_OF_RANGE} 0.003 to 0.98 kg; the linear "
         "fits extrapolate there"
         for joint in joints
     ], lines[:started]

@@ -154,8 +154,10 @@ def test_fatrop_and_ipopt_reach_the_same_codesign(inputs) -> None:
     # The base ratio is nearly free on two tasks, so which solver stops lower is chance: without
     # the gearhead-strength rows fatrop ended at 15.9:1, 15.478, and IPOPT at 17.2:1, 15.490;
     # with them (inactive here: at most 0.31 of T_int) fatrop at 17.22:1, 15.4896, and IPOPT at
-    # 17.18:1, 15.4864, 2.1e-4 lower. The other five components agree within 2 %.
-    assert fatrop.objective <= ipopt.objective * (1.0 + 5e-4)
+    # 17.18:1, 15.4864, 2.1e-4 lower. With the envelope strength law (25 % quantile) fatrop
+    # stops at 12.3586 and IPOPT at 12.3417, 1.4e-3 lower. The other five components agree
+    # within 2 %.
+    assert fatrop.objective <= ipopt.objective * (1.0 + 2e-3)
     np.testing.assert_allclose(fatrop.design.vector, ipopt.design.vector, rtol=0.1, atol=0.01)
     np.testing.assert_allclose(
         np.delete(fatrop.design.vector, 3), np.delete(ipopt.design.vector, 3), rtol=0.05, atol=0.01

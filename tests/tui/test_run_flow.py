@@ -14,6 +14,7 @@ from app.main import CodesignApp
 from app.messages import RunFinished, RunIterated, RunStageChanged
 from app.screens.main_screen import MainScreen
 from app.widgets.results_panel import ResultsPanel, trajectory_sources
+from app.widgets.settings_panel import SettingsPanel
 from sessions import RunStatus, open_store, store_path_for
 from sessions.runs.pipeline import Stage
 from tests.tui.conftest import of_type, wait_for
@@ -80,17 +81,23 @@ async def test_cancel_stores_the_run_as_cancelled(slow_session: Path) -> None:
         assert main_screen(app).query_one("#tabs").active == "tasks"
 
 
-async def test_bad_input_at_run_time_shows_the_error_dialog(quick_session: Path) -> None:
+async def test_a_mass_below_the_fits_is_refused_at_the_field_and_blocks_the_run(
+    quick_session: Path,
+) -> None:
+    """Below the fitted motor-mass range the field refuses it (the engine would at run time);
+    F5 then starts nothing and says which field. A bad input that only the run finds opens
+    the error dialog: tests/tui/test_out_of_reach_flow.py."""
     app = CodesignApp(quick_session, runner=FakeRunner())
     async with app.run_test(size=(120, 40)) as pilot:
         await pilot.press("3")
         main_screen(app).query_one("#setting-mass_min", Input).value = "0.001"
         await pilot.pause()
         await pilot.press("f5")
-        await wait_for(pilot, lambda: isinstance(app.screen, ErrorDialog), what="error dialog")
-        assert "motor_mass_bounds" in app.screen.message
-        assert app.screen.hint
-        await pilot.press("enter")
+        await pilot.pause()
+        panel = main_screen(app).query_one(SettingsPanel)
+        assert panel.refused, "the field refuses a mass below the fits"
+        assert not main_screen(app).controller.running
+        assert not isinstance(app.screen, ErrorDialog)
         assert main_screen(app).query_one("#run-start").disabled is False
 
 

@@ -90,7 +90,7 @@ async def test_log_shows_the_codesign_in_fatrop_columns(quick_session: Path) -> 
         plot = app.screen.query_one("#run-plot")
         assert plot.shown == "Co-design (fatrop): solver convergence"
         phases = _phases(messages)
-        assert phases[-1] == "solving with fatrop"
+        assert phases[-1] == "solving: fatrop stage chain"
 
 
 async def test_f5_from_any_view_shows_the_run_at_once(quick_session: Path) -> None:

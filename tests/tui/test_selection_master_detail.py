@@ -35,7 +35,7 @@ async def test_ranking_table_and_detail_of_the_highlighted_rank(
         ranking = panel.query_one("#selection-ranking", DataTable)
         labels = [str(column.label) for column in ranking.columns.values()]
         joints = list(outcome.inputs.robot.joint_names)
-        assert labels[:3] == ["Rank", "Total cost", "Δ rank 1"] and labels[3:6] == joints
+        assert labels[:3] == ["Rank", "Cost", "Δ rank 1"] and labels[3:6] == joints
         rows = _rows(ranking)
         assert len(rows) == len(selection.candidates)
         first, second = selection.candidates[0], selection.candidates[1]
