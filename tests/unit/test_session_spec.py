@@ -82,8 +82,10 @@ def test_arm6_paper_session_is_the_paper_session_on_the_6_dof_arm() -> None:
         tasks=paper.tasks,
         source=paper.source,
         transcription=dataclasses.replace(arm6.transcription, points=35),
+        solver=dataclasses.replace(arm6.solver, codesign_method=paper.solver.codesign_method),
     )
     assert same_but_size == paper  # the paper's weights, payload, design and bounds
+    assert arm6.solver.codesign_method == "decomposed"  # the monolithic chain did not converge
     assert "10 tasks at N_p = 25" in arm6.robot.notes
 
 
