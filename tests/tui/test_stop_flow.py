@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 from textual.message import Message
 
+from app.dialogs.confirm_dialog import ConfirmDialog
 from app.main import CodesignApp
 from app.messages import RunFinished, RunIterated
 from sessions import RunStatus, load_session, save_session
@@ -56,8 +57,10 @@ async def test_quit_during_a_solve_ends_the_solver_process(stuck_session: Path) 
         await pilot.press("f5")
         await wait_for(pilot, lambda: _iterations(messages) >= 20, what="20 iterations")
         assert multiprocessing.active_children(), "the run solves in a child process"
+        await pilot.press("ctrl+q")  # quitting during a run asks first
+        await wait_for(pilot, lambda: isinstance(app.screen, ConfirmDialog), what="the question")
         pressed = time.monotonic()
-        await pilot.press("ctrl+q", "y")  # quitting during a run asks first
+        await pilot.press("y")
     while multiprocessing.active_children() and time.monotonic() - pressed < 10.0:
         time.sleep(0.05)
     stopped_after = time.monotonic() - pressed
