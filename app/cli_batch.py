@@ -244,14 +244,16 @@ def _failure(stages: tuple[StageReport, ...]) -> str:
 class ProgressPrinter:
     """Prints pipeline events on stderr: stage lines, and at most ~10 iteration lines a second.
 
-    Iteration lines follow a `iter objective inf_pr inf_du mu alpha` header, printed once per
-    stage, and fit an 80-column terminal.
+    Iteration lines follow a header printed once per stage, and fit an 80-column terminal:
+    `iter objective inf_pr inf_du mu alpha` for a solver's iterations, `iter objective
+    violation proj_grad radius` for the decomposed co-design's outer iterations.
     """
 
     def __init__(self, console: Console, *, quiet: bool = False, interval: float = 0.1) -> None:
         self._console, self._quiet, self._interval = console, quiet, interval
         self._last = -float("inf")
         self._headed: set[Stage] = set()
+        self._solver: dict[Stage, str] = {}
 
     def __call__(self, event: PipelineEvent) -> None:
         if isinstance(event, StageIteration):
@@ -264,6 +266,8 @@ class ProgressPrinter:
         elif isinstance(event, StageFinished):
             self._line(_finished_line(event))
         elif isinstance(event, StagePhase):
+            if event.solver:
+                self._solver[event.stage] = event.solver
             rough = f" (rough estimate {event.estimate:.0f} s)" if event.estimate else ""
             self._line(f"{event.stage.value}: {event.description}{rough}")
 
@@ -283,10 +287,18 @@ class ProgressPrinter:
             return
         self._last = now
         stage = event.stage.value
+        outer = self._solver.get(event.stage) == OUTER_SOLVER
         if event.stage not in self._headed:
             self._headed.add(event.stage)
-            self._line(f"{stage}: {ITERATION_HEADER}")
+            self._line(f"{stage}: {OUTER_HEADER if outer else ITERATION_HEADER}")
         report = event.report
+        if outer:
+            self._line(
+                f"{stage}: {report.iteration:5d} {number(report.objective, '13.6e')}"
+                f" {number(report.primal_infeasibility, '9.2e')}"
+                f" {number(report.dual_infeasibility, '9.2e')} {number(report.step_size, '9.2e')}"
+            )
+            return
         self._line(
             f"{stage}: {report.iteration:5d} {number(report.objective, '13.6e')}"
             f" {number(report.primal_infeasibility, '9.2e')}"
@@ -310,6 +322,9 @@ def _finished_line(event: StageFinished) -> str:
 ITERATION_HEADER = (
     f"{'iter':>5} {'objective':>13} {'inf_pr':>9} {'inf_du':>9} {'mu':>8} {'alpha':>5}"
 )
+OUTER_SOLVER = "decomposed"
+"""`StagePhase.solver` of the decomposed co-design (`codesign.solvers.methods.Decomposed`)."""
+OUTER_HEADER = f"{'iter':>5} {'objective':>13} {'violation':>9} {'proj_grad':>9} {'radius':>9}"
 
 
 def _is_bundled_name(argument: str) -> bool:
