@@ -149,18 +149,28 @@ class ActorShares:
         self.count = len(problem.tasks)
 
     def evaluate(self, gamma: np.ndarray, cancel: CancelCheck | None) -> list[TaskOutcome]:
-        pending = [actor.evaluate_light(gamma) for actor in self.actors]
-        outcomes = [o for future in pending for o in future.result()]
+        replies = self._gathered([actor.evaluate_light(gamma) for actor in self.actors])
+        outcomes = [o for reply in replies for o in reply]
         return sorted(outcomes, key=lambda outcome: outcome.index)
 
     def commit(self) -> None:
-        for future in [actor.commit() for actor in self.actors]:
-            future.result()
+        self._gathered([actor.commit() for actor in self.actors])
 
     def results(self) -> list[SolveResult]:
-        replies = [actor.accepted_results() for actor in self.actors]
-        by_index = {i: r for future in replies for i, r in future.result()}
+        replies = self._gathered([actor.accepted_results() for actor in self.actors])
+        by_index = {i: r for reply in replies for i, r in reply}
         return [by_index[i] for i in range(self.count) if i in by_index]
+
+    def _gathered(self, pending: list[Any]) -> list[Any]:
+        """The actors' replies; a worker lost or failing mid-run is an environment problem
+        (one line to the user), not a Dask traceback."""
+        try:
+            return [future.result() for future in pending]
+        except Exception as error:  # Dask re-raises the worker's error or its own
+            raise EnvironmentProblem(
+                f"a Dask worker of the co-design failed ({type(error).__name__}: {error})",
+                hint="check the cluster's workers, or run without WorkerPool(cluster=...)",
+            ) from None
 
     def close(self) -> None:
         self.client.close()
