@@ -237,6 +237,17 @@ def reaching_configuration(
     )
 
 
+def nearest_reaching_configuration(
+    robot: RobotModel, task: TaskSpec
+) -> npt.NDArray[np.float64] | None:
+    """Joint angles reaching the task's target by descent from its start (the IK branch nearest
+    the start), or None when that descent alone does not reach it."""
+    q, distance = _descend(
+        robot, np.asarray(task.target, dtype=float), np.asarray(task.start, dtype=float)
+    )
+    return q if distance < REACH_TOLERANCE else None
+
+
 def _descend(
     robot: RobotModel,
     target: npt.NDArray[np.float64],

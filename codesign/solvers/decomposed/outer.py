@@ -10,8 +10,9 @@ current |gamma| (so the region bounds the relative change of each mass and ratio
   rejected like a trial that raised V: the region shrinks and the warm starts stay at the last
   accepted design ("shrink the step"; no elastic formulation).
 - Converged when the projected gradient (scaled) is within `tolerance` (1 + |V|), when the
-  model predicts no decrease, or when steps too small for the inner solves to resolve fail
-  twice in a row.
+  quadratic model's best step over the whole box (a Newton decrement, not bounded by the
+  trust region) promises less than `model_tolerance` (1 + |V|), or when steps too small for
+  the inner solves to resolve fail twice in a row.
 - A cancel stops within one round of inner solves (they see the cancel too) and returns the
   last accepted design with its trajectories, marked cancelled.
 """
@@ -49,6 +50,10 @@ class OuterSettings:
     """Projected-gradient stop, relative to 1 + |V| (see the module)."""
     noise: float = 1e-9
     """A predicted decrease below noise (1 + |V|) ends the iterations (nothing left to gain)."""
+    model_tolerance: float = 1e-7
+    """Converged when the quadratic model's best step over the box (up to `max_radius`)
+    promises less than model_tolerance (1 + |V|): a tenth of what the inner solves resolve
+    (`resolution`), so no step left could show in V."""
     resolution: float = 1e-6
     """Two rejected steps in a row that promised less than resolution (1 + |V|) end them too:
     the inner solves (tolerance 1e-6) resolve V no finer than that."""
@@ -122,6 +127,11 @@ class OuterStep:
                 break
             if self._cancelled():
                 status, reason = SolveStatus.CANCELLED, "cancelled"
+                break
+            left = self._step(point, scale, self.settings.max_radius)[1]
+            if left <= self.settings.model_tolerance * (1.0 + abs(point.value)):
+                status = SolveStatus.CONVERGED
+                reason = f"the model promises at most {left:.1e} more decrease"
                 break
             step, predicted = self._step(point, scale, radius)
             if predicted <= self.settings.noise * (1.0 + abs(point.value)):
