@@ -35,6 +35,7 @@ from codesign.ocp.setup import (
     SolverOptions,
 )
 from codesign.parallel import WorkerPool
+from codesign.solvers.branches import cheapest_solve
 from codesign.solvers.fatrop.builder import StageCodesign
 from codesign.solvers.fatrop.fixed import StageTrajectories
 from codesign.solvers.ipopt.builder import NlpBuilder
@@ -177,7 +178,7 @@ def fixed_design_trajectories(
     progress = on_progress or (lambda done, total: None)
     if not setup.solver.decompose_tasks or len(checked) == 1:
         progress(0, 1)
-        result = _fixed_design(
+        result = _fixed_design_tasks(
             robot, checked, setup, actuators, ratings, design, warm_start, on_iteration, cancel
         )
         progress(1, 1)
@@ -191,13 +192,41 @@ def fixed_design_trajectories(
             break
         part_start = _task_slice(warm_start, index, len(checked))
         parts.append(
-            _fixed_design(
+            _fixed_design_tasks(
                 robot, (task,), setup, actuators, ratings, design, part_start, relay, cancel
             )
         )
         relay.advance(parts[-1].iterations)
         progress(len(parts), len(checked))
     return combine_task_results(parts, checked, time.perf_counter() - started)
+
+
+def _fixed_design_tasks(
+    robot: RobotModel,
+    tasks: tuple[TaskSpec, ...],
+    setup: ProblemSetup,
+    actuators: Sequence[ActuatorParameters],
+    ratings: Sequence[DriveRatings] | None,
+    design: Design | None,
+    warm_start: SolveResult | None,
+    on_iteration: IterationCallback | None,
+    cancel: CancelCheck | None,
+) -> SolveResult:
+    """`_fixed_design`; one task without a warm start from each of its IK branches
+    (`codesign.solvers.branches`), the cheaper kept."""
+    if warm_start is not None or len(tasks) != 1:
+        return _fixed_design(
+            robot, tasks, setup, actuators, ratings, design, warm_start, on_iteration, cancel
+        )
+    return cheapest_solve(
+        robot,
+        tasks[0],
+        lambda start, report: _fixed_design(
+            robot, (start,), setup, actuators, ratings, design, None, report, cancel
+        ),
+        on_iteration,
+        cancel,
+    )
 
 
 def _fixed_design(

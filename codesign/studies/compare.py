@@ -23,7 +23,13 @@ from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult, SolveStatus
 from codesign.parallel import Batch, WorkerPool, unit_cancel
 from codesign.selection.reoptimise import FixedDesign, FixedDesignSolves
-from codesign.solvers.solve import IterationCallback, evaluate_baseline, solve_problem
+from codesign.solvers.branches import cheapest_solve
+from codesign.solvers.solve import (
+    IterationCallback,
+    evaluate_baseline,
+    prepare_tasks,
+    solve_problem,
+)
 from codesign.studies.flags import TaskMiss, task_misses
 from codesign.studies.validation import (
     VALIDATION_PROGRESS,
@@ -161,9 +167,19 @@ def case_from_result(case: Case, result: SolveResult, design: Design) -> CaseRes
 
 
 def single_task_codesign(problem: CodesignProblem, task_index: int) -> SolveResult:
-    """Co-design for one task of the problem alone (a picklable work unit)."""
-    task = (problem.tasks[task_index],)
-    return solve_problem(problem, tasks=task, cancel=unit_cancel())
+    """Co-design for one task of the problem alone, from each of its IK branches, the cheaper
+    kept (`codesign.solvers.branches`; a picklable work unit)."""
+    task = prepare_tasks(problem.robot, (problem.tasks[task_index],), problem.setup)[0]
+    cancel = unit_cancel()
+    return cheapest_solve(
+        problem.robot,
+        task,
+        lambda start, report: solve_problem(
+            problem, tasks=(start,), on_iteration=report, cancel=cancel
+        ),
+        None,
+        cancel,
+    )
 
 
 class StartedCases:

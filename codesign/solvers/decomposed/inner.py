@@ -17,9 +17,10 @@ import numpy as np
 import numpy.typing as npt
 
 from codesign.model.design import Design
-from codesign.model.tasks import TaskSpec, nearest_reaching_configuration
+from codesign.model.tasks import TaskSpec
 from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import IterationReport, SolveResult, SolveStatus
+from codesign.solvers.branches import branch_starts, cheapest
 from codesign.solvers.decomposed.sensitivity import TaskSensitivity, TaskValue
 from codesign.solvers.fatrop.fixed import StageTrajectories
 from codesign.solvers.ipopt.builder import NlpBuilder
@@ -100,15 +101,15 @@ class TaskShare:
 
     def _solve(self, index: int, design: Design, cancel: Callable[[], bool] | None) -> TaskOutcome:
         task = self.problem.tasks[index]
-        outcome = self._solve_task(index, task, design, cancel)
         if index in self.warm:
-            return outcome
-        near = _near_branch(self.problem, task)
-        if near is None or (cancel is not None and cancel()):
-            return outcome
-        other = self._solve_task(index, near, design, cancel)
-        kept = other if _value(other) < _value(outcome) else outcome
-        return dataclasses.replace(kept, iterations=outcome.iterations + other.iterations)
+            return self._solve_task(index, task, design, cancel)
+        kept, outcomes = cheapest(
+            branch_starts(self.problem.robot, task),
+            lambda start: self._solve_task(index, start, design, cancel),
+            _value,
+            cancel,
+        )
+        return dataclasses.replace(kept, iterations=sum(o.iterations for o in outcomes))
 
     def _solve_task(
         self, index: int, task: TaskSpec, design: Design, cancel: Callable[[], bool] | None
@@ -151,21 +152,6 @@ class TaskShare:
                 design,
             )
         return self._sensitivities[index]
-
-
-BRANCH_DISTANCE = 0.2
-"""rad: a nearest-branch end guess differing from the task's own by less in every joint is the
-same start, not solved twice."""
-
-
-def _near_branch(problem: CodesignProblem, task: TaskSpec) -> TaskSpec | None:
-    """The task with the IK branch nearest its start as end guess, if that is another start."""
-    near = nearest_reaching_configuration(problem.robot, task)
-    if near is None or task.end_guess is None:
-        return None
-    if np.abs(near - task.end_guess).max() < BRANCH_DISTANCE:
-        return None
-    return dataclasses.replace(task, end_guess=near)
 
 
 def _value(outcome: TaskOutcome) -> float:
