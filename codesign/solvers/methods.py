@@ -145,20 +145,18 @@ CodesignMethod = Monolithic | Decomposed
 AUTO_DECOMPOSED_TASKS = 10
 """`AUTO_RULE`: from this many tasks on, the decomposed method (the measured crossover on arm3
 lies between 5 and 20 tasks: docs/decomposed.md, "The auto rule")."""
-AUTO_MONOLITHIC_JOINTS = 6
-"""`AUTO_RULE`: robots with this many joints or more stay on the monolithic chain. On arm6 the
-decomposed method is faster but its per-task cold starts can settle on a far inverse-kinematics
-branch the joint solve avoids (20 tasks: objective 6.8 % above the monolithic one;
-docs/decomposed.md, "arm6")."""
+AUTO_MANY_JOINTS = 6
+"""`AUTO_RULE`: robots with this many joints or more get the decomposed method from 2 tasks on:
+on arm6 it is faster and lower already at 5 tasks (docs/decomposed.md, "The auto rule")."""
 AUTO_RULE = (
-    f"decomposed from {AUTO_DECOMPOSED_TASKS} tasks on for robots of fewer than "
-    f"{AUTO_MONOLITHIC_JOINTS} joints; monolithic otherwise"
+    f"decomposed from {AUTO_DECOMPOSED_TASKS} tasks on, and from 2 tasks on for robots of "
+    f"{AUTO_MANY_JOINTS} or more joints; monolithic otherwise"
 )
 
 
 def auto_method(tasks: int, joints: int) -> str:
     """The method "auto" picks for `tasks` tasks on a robot of `joints` joints (`AUTO_RULE`)."""
-    if tasks >= AUTO_DECOMPOSED_TASKS and joints < AUTO_MONOLITHIC_JOINTS:
+    if tasks >= AUTO_DECOMPOSED_TASKS or (tasks >= 2 and joints >= AUTO_MANY_JOINTS):
         return "decomposed"
     return "monolithic"
 

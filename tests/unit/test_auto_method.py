@@ -21,9 +21,10 @@ from sessions.runs.inputs import problem_inputs
         (10, 3, "decomposed"),
         (200, 3, "decomposed"),
         (10, 5, "decomposed"),
-        (2, 6, "monolithic"),
-        (50, 6, "monolithic"),
-        (50, 7, "monolithic"),
+        (1, 6, "monolithic"),
+        (2, 6, "decomposed"),
+        (50, 6, "decomposed"),
+        (5, 7, "decomposed"),
     ],
 )
 def test_auto_picks_by_tasks_and_joints(tasks: int, joints: int, method: str) -> None:
