@@ -31,6 +31,9 @@ METHOD_NAMES = ("auto", "monolithic", "decomposed")
 
 PhaseSink = Callable[[str, bool], None]
 """Called with (what is being built, whether a cancel can interrupt it)."""
+TasksProgress = Callable[[int, int], None]
+"""Called with (tasks done, tasks in all) within one solve of the tasks (the decomposed
+method's outer iteration; the monolithic chain solves them all at once and never calls it)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -81,6 +84,7 @@ class Monolithic:
         cancel: CancelCheck | None = None,
         warm_start: SolveResult | None = None,
         pool: WorkerPool | None = None,
+        on_tasks: TasksProgress | None = None,
     ) -> SolveResult:
         from codesign.solvers.solve import solve_monolithic
 
@@ -123,6 +127,7 @@ class Decomposed:
         cancel: CancelCheck | None = None,
         warm_start: SolveResult | None = None,
         pool: WorkerPool | None = None,
+        on_tasks: TasksProgress | None = None,
     ) -> SolveResult:
         """The co-design from `initial_design` (or the warm start's design), on `pool`'s
         workers or cluster when given, else in this process."""
@@ -134,7 +139,7 @@ class Decomposed:
         checked = problem.with_tasks(tasks)
         shares = shares_for(checked, pool)
         try:
-            step = OuterStep(checked, shares, self.settings, on_iteration, cancel)
+            step = OuterStep(checked, shares, self.settings, on_iteration, cancel, on_tasks)
             return step.run(start.vector)
         finally:
             shares.close()

@@ -339,10 +339,12 @@ def solve_problem(
     cancel: CancelCheck | None = None,
     warm_start: SolveResult | None = None,
     pool: WorkerPool | None = None,
+    on_tasks: Callable[[int, int], None] | None = None,
 ) -> SolveResult:
     """The problem's co-design: all its tasks from its initial design unless given, by the
     method its setup names (`codesign.solvers.methods`); `pool` is where a decomposed
-    co-design spreads its task solves (None: this process)."""
+    co-design spreads its task solves (None: this process), `on_tasks(done, total)` hears
+    its tasks finish within each outer iteration."""
     from codesign.solvers.methods import codesign_method
 
     if tasks is not None:
@@ -355,4 +357,5 @@ def solve_problem(
         cancel=cancel,
         warm_start=warm_start,
         pool=pool,
+        on_tasks=on_tasks,
     )

@@ -118,13 +118,39 @@ def test_full_problem_kkt_holds_at_the_decomposed_solution(paper3, solved) -> No
     assert np.abs(projected - gamma / scale).max() < 1e-4 * (1 + abs(objective))
 
 
+def _rounds(calls: list[tuple[int, int]]) -> list[list[int]]:
+    """The (done, total) calls of `on_tasks` split into the outer iterations' rounds."""
+    rounds: list[list[int]] = []
+    for done, total in calls:
+        assert total == 3
+        if done == 0:
+            rounds.append([])
+        rounds[-1].append(done)
+    return rounds
+
+
+def _check_rounds(calls: list[tuple[int, int]], iterations: int, step: int) -> None:
+    """Every round counts from 0 up to all 3 tasks in steps of at most `step`, and there is
+    one per evaluated design (the start and each trial)."""
+    rounds = _rounds(calls)
+    assert len(rounds) >= iterations + 1
+    for counts in rounds:
+        assert counts[0] == 0 and counts[-1] == 3
+        steps = np.diff(counts)
+        assert (steps > 0).all() and (steps <= step).all()
+
+
 def test_pool_and_inline_agree(paper3) -> None:
     method = Decomposed(dataclasses.replace(Decomposed().settings, max_iterations=3))
     start = Design.uniform(3, 0.8, 15.0)
-    inline = method.solve(paper3, start)
+    inline_calls: list[tuple[int, int]] = []
+    pooled_calls: list[tuple[int, int]] = []
+    inline = method.solve(paper3, start, on_tasks=lambda *c: inline_calls.append(c))
     with WorkerPool(2) as pool:
-        pooled = method.solve(paper3, start, pool=pool)
+        pooled = method.solve(paper3, start, pool=pool, on_tasks=lambda *c: pooled_calls.append(c))
     assert pooled.iterations == inline.iterations == 3
+    _check_rounds(inline_calls, 3, step=1)  # one by one in this process
+    _check_rounds(pooled_calls, 3, step=2)  # a share (2 and 1 of 3 tasks) at a time
     assert pooled.objective == pytest.approx(inline.objective, rel=1e-12)
     np.testing.assert_allclose(pooled.design.vector, inline.design.vector, rtol=1e-12)
 
@@ -138,10 +164,12 @@ def test_dask_actors_agree_with_inline(paper3) -> None:
         n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None
     ) as cluster:
         pool = WorkerPool(1, cluster=cluster.scheduler_address)
+        calls: list[tuple[int, int]] = []
         try:
-            clustered = method.solve(paper3, start, pool=pool)
+            clustered = method.solve(paper3, start, pool=pool, on_tasks=lambda *c: calls.append(c))
         finally:
             pool.close()
+    _check_rounds(calls, 2, step=2)
     assert clustered.objective == pytest.approx(inline.objective, rel=1e-10)
     np.testing.assert_allclose(clustered.design.vector, inline.design.vector, rtol=1e-10)
 

@@ -69,9 +69,14 @@ class TaskShare:
         self._sensitivities: dict[int, TaskSensitivity] = {}
 
     def evaluate(
-        self, gamma: Sequence[float], *, cancel: Callable[[], bool] | None = None
+        self,
+        gamma: Sequence[float],
+        *,
+        cancel: Callable[[], bool] | None = None,
+        on_task: Callable[[], None] | None = None,
     ) -> list[TaskOutcome]:
-        """Every task of the share at `gamma`, each from its warm start (fewer if cancelled).
+        """Every task of the share at `gamma`, each from its warm start (fewer if cancelled);
+        `on_task` is called as each one finishes.
 
         The outcomes are kept as `last` until `commit` makes them the warm starts (a trial
         the outer step rejects leaves the warm starts as they were).
@@ -82,6 +87,8 @@ class TaskShare:
             if cancel is not None and cancel():
                 break
             outcomes.append(self._solve(index, design, cancel))
+            if on_task is not None:
+                on_task()
         self.last = outcomes
         return outcomes
 

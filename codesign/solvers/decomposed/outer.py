@@ -97,9 +97,10 @@ class OuterStep:
         settings: OuterSettings,
         on_iteration: Callable[[IterationReport], None] | None,
         cancel: Callable[[], bool] | None,
+        on_tasks: Callable[[int, int], None] | None = None,
     ) -> None:
         self.problem, self.shares, self.settings = problem, shares, settings
-        self.on_iteration, self.cancel = on_iteration, cancel
+        self.on_iteration, self.cancel, self.on_tasks = on_iteration, cancel, on_tasks
         nv = problem.robot.nv
         self.lower, self.upper = problem.bounds.lower(nv), problem.bounds.upper(nv)
         self.log: list[IterationReport] = []
@@ -173,7 +174,7 @@ class OuterStep:
 
     def _evaluate(self, gamma: Vector) -> tuple[_Point | None, list[TaskOutcome]]:
         gamma = np.clip(gamma, self.lower, self.upper)
-        outcomes = self.latest = self.shares.evaluate(gamma, self.cancel)
+        outcomes = self.latest = self.shares.evaluate(gamma, self.cancel, self._tasks_done())
         self.inner_iterations += sum(o.iterations for o in outcomes)
         failed = [o for o in outcomes if not o.usable]
         if failed or len(outcomes) < len(self.problem.tasks):
@@ -189,6 +190,20 @@ class OuterStep:
             ),
             failed,
         )
+
+    def _tasks_done(self) -> Callable[[int], None] | None:
+        """Tells `on_tasks` (done, total) from 0 as the trial's tasks finish."""
+        on_tasks = self.on_tasks
+        if on_tasks is None:
+            return None
+        total, done = len(self.problem.tasks), [0]
+        on_tasks(0, total)
+
+        def finished(count: int) -> None:
+            done[0] += count
+            on_tasks(done[0], total)
+
+        return finished
 
     def _step(self, point: _Point, scale: Vector, radius: float) -> tuple[Vector, float]:
         """The scaled subproblem's step (unscaled) and the decrease the model predicts."""

@@ -1,7 +1,9 @@
 """Where the decomposed co-design's task shares run: this process, the run's pool, or Dask.
 
 Every backend answers `evaluate(gamma)` with one `TaskOutcome` per task (task order; fewer
-when cancelled) and `commit()` keeps the last evaluation's solutions as the warm starts.
+when cancelled), telling `on_done(count)` as tasks finish (one by one inline, a share at a
+time from the pool's workers or the actors), and `commit()` keeps the last evaluation's
+solutions as the warm starts.
 
 - `InlineShares`: one share of all tasks in this process.
 - `PoolShares`: one share per pool worker, as `WorkerPool.run` units (the local process pool
@@ -26,12 +28,16 @@ from codesign.parallel import WorkerPool, unit_cancel
 from codesign.solvers.decomposed.inner import TaskOutcome, TaskShare, split_tasks
 
 CancelCheck = Callable[[], bool]
+TasksDone = Callable[[int], None]
+"""Called with the number of tasks that just finished."""
 
 
 class Shares(Protocol):
     """The backend of the outer step (see the module)."""
 
-    def evaluate(self, gamma: np.ndarray, cancel: CancelCheck | None) -> list[TaskOutcome]: ...
+    def evaluate(
+        self, gamma: np.ndarray, cancel: CancelCheck | None, on_done: TasksDone | None = None
+    ) -> list[TaskOutcome]: ...
 
     def commit(self) -> None: ...
 
@@ -46,8 +52,11 @@ class InlineShares:
     def __init__(self, problem: CodesignProblem) -> None:
         self.share = TaskShare(problem, range(len(problem.tasks)))
 
-    def evaluate(self, gamma: np.ndarray, cancel: CancelCheck | None) -> list[TaskOutcome]:
-        return self.share.evaluate(gamma, cancel=cancel)
+    def evaluate(
+        self, gamma: np.ndarray, cancel: CancelCheck | None, on_done: TasksDone | None = None
+    ) -> list[TaskOutcome]:
+        on_task = None if on_done is None else lambda: on_done(1)
+        return self.share.evaluate(gamma, cancel=cancel, on_task=on_task)
 
     def commit(self) -> None:
         self.share.commit()
@@ -95,7 +104,9 @@ class PoolShares:
         self.warm: dict[int, SolveResult] = {}
         self._last: list[TaskOutcome] = []
 
-    def evaluate(self, gamma: np.ndarray, cancel: CancelCheck | None) -> list[TaskOutcome]:
+    def evaluate(
+        self, gamma: np.ndarray, cancel: CancelCheck | None, on_done: TasksDone | None = None
+    ) -> list[TaskOutcome]:
         arguments = [
             (
                 self.token,
@@ -107,7 +118,8 @@ class PoolShares:
             )
             for number, indices in enumerate(self.shares)
         ]
-        replies = self.pool.run(evaluate_share, arguments, cancel=cancel)
+        finished = None if on_done is None else lambda _, reply: on_done(len(reply or ()))
+        replies = self.pool.run(evaluate_share, arguments, on_done=finished, cancel=cancel)
         outcomes = [o for reply in replies if reply is not None for o in reply]
         self._last = sorted(outcomes, key=lambda outcome: outcome.index)
         return self._last
@@ -148,8 +160,11 @@ class ActorShares:
         self.actors: list[Any] = [future.result() for future in self._futures]
         self.count = len(problem.tasks)
 
-    def evaluate(self, gamma: np.ndarray, cancel: CancelCheck | None) -> list[TaskOutcome]:
-        replies = self._gathered([actor.evaluate_light(gamma) for actor in self.actors])
+    def evaluate(
+        self, gamma: np.ndarray, cancel: CancelCheck | None, on_done: TasksDone | None = None
+    ) -> list[TaskOutcome]:
+        pending = [actor.evaluate_light(gamma) for actor in self.actors]
+        replies = self._gathered(pending, on_done)
         outcomes = [o for reply in replies for o in reply]
         return sorted(outcomes, key=lambda outcome: outcome.index)
 
@@ -161,11 +176,17 @@ class ActorShares:
         by_index = {i: r for reply in replies for i, r in reply}
         return [by_index[i] for i in range(self.count) if i in by_index]
 
-    def _gathered(self, pending: list[Any]) -> list[Any]:
-        """The actors' replies; a worker lost or failing mid-run is an environment problem
-        (one line to the user), not a Dask traceback."""
+    def _gathered(self, pending: list[Any], on_done: TasksDone | None = None) -> list[Any]:
+        """The actors' replies (`on_done` told each reply's length as it is collected); a
+        worker lost or failing mid-run is an environment problem (one line to the user), not a
+        Dask traceback."""
+        replies = []
         try:
-            return [future.result() for future in pending]
+            for future in pending:
+                replies.append(future.result())
+                if on_done is not None:
+                    on_done(len(replies[-1]))
+            return replies
         except Exception as error:  # Dask re-raises the worker's error or its own
             raise EnvironmentProblem(
                 f"a Dask worker of the co-design failed ({type(error).__name__}: {error})",
