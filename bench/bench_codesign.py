@@ -5,7 +5,8 @@
         [--method monolithic|decomposed|auto] [--workers N] [--robot arm6]
 
 Prints, per task count, the median over repeats of wall time (process start to result, NLP
-construction included), solver iterations, time inside the solver itself and time in function
+construction included), solver iterations (outer ones for the decomposed method, with the last
+repeat's inner iterations beside them), time inside the solver itself and time in function
 evaluations, plus the machine it ran on, and the last repeat's status, objective (the solver's,
 unscaled) and design. `--solver fatrop` (default) is the stage chain
 (`codesign.solvers.fatrop.builder`), `--solver ipopt` the sparse NLP
@@ -26,6 +27,7 @@ import argparse
 import json
 import os
 import platform
+import re
 import statistics
 import subprocess
 import sys
@@ -145,8 +147,8 @@ def main() -> None:
         f"workers: {args.workers or 'cores'}; robot: {args.robot or 'session'}"
     )
     print(
-        f"{'N_t':>4} {'wall s':>8} {'cpu s':>7} {'iters':>6} {'solver s':>8} {'eval s':>7}  "
-        "status, objective, design"
+        f"{'N_t':>4} {'wall s':>8} {'cpu s':>7} {'iters':>6} {'inner':>7} {'solver s':>8} "
+        f"{'eval s':>7}  status, objective, design"
     )
     for tasks in args.tasks:
         runs = [_child(tasks, args) for _ in range(args.repeats)]
@@ -157,11 +159,17 @@ def main() -> None:
         last = runs[-1]
         print(
             f"{tasks:>4} {median['wall_s']:>8.1f} {median['cpu_s']:>7.1f} "
-            f"{median['iterations']:>6.0f} "
+            f"{median['iterations']:>6.0f} {_inner(last):>7} "
             f"{median['ipopt_s']:>8.1f} {median['evaluation_s']:>7.1f}  {last['status']}, "
             f"f={last['objective']:.3f} m={last['motor_mass_kg']} n={last['gear_ratio']}",
             flush=True,
         )
+
+
+def _inner(run: dict) -> str:
+    """The decomposed method's inner iterations (from its return code), "-" otherwise."""
+    found = re.search(r"\((\d+) inner iterations\)", str(run["return_code"]))
+    return found.group(1) if found else "-"
 
 
 def _child(tasks: int, args: argparse.Namespace) -> dict:
