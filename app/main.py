@@ -16,8 +16,8 @@ from textual.widgets._toast import ToastRack
 from app.commands import DesignerCommands
 from app.dialogs.confirm_dialog import ConfirmDialog
 from app.dialogs.notifications_dialog import LoggedNotification
+from app.leave_question import question_source
 from app.preferences import DEFAULT_THEME, save_theme, saved_theme
-from app.screens.editing_screen import UNSAVED
 from app.screens.main_screen import MainScreen
 from codesign.errors import CodesignError
 from sessions import SessionSpec, default_session, load_session
@@ -126,12 +126,14 @@ class CodesignApp(App[None]):
         screens = [screen for screen in self.screen_stack if isinstance(screen, MainScreen)]
         lost = [what for screen in screens for what in screen.lost_on_leave()]
         if lost:
-            question = ConfirmDialog(
-                "Unsaved changes" if lost == [UNSAVED] else "Work going on",
-                f"Quit this session and {' and '.join(lost)}?",
-                "Quit",
+            question = question_source(
+                "Quit this session",
+                lambda: [what for screen in screens for what in screen.lost_on_leave()],
             )
-            self.push_screen(question, lambda quit_: self._quit(screens) if quit_ else None)
+            self.push_screen(
+                ConfirmDialog.asking(question, "Quit"),
+                lambda quit_: self._quit(screens) if quit_ else None,
+            )
             return
         self._quit(screens)
 

@@ -13,14 +13,13 @@ from textual.widgets import Input
 from app.dialogs.confirm_dialog import ConfirmDialog
 from app.dialogs.error_dialog import ErrorDialog
 from app.dialogs.path_dialog import PathDialog
+from app.leave_question import RUN_GOING_ON, STUDY_GOING_ON, UNSAVED, question_source
 from app.widgets.history_panel import HistoryPanel
 from app.widgets.robot_panel import RobotPanel
 from app.widgets.settings_panel import SettingsPanel
 from app.widgets.tasks_panel import TasksPanel
 from codesign.errors import CodesignError
 from sessions.controller import Opened, SessionController
-
-UNSAVED = "drop its unsaved changes"
 
 
 class EditingScreen(Screen[None]):
@@ -161,14 +160,19 @@ class EditingScreen(Screen[None]):
         into the current session (an edit: nothing is dropped)."""
         lost = self.lost_on_leave() if path.suffix != ".urdf" else []
         if lost:
-            question = ConfirmDialog(
-                "Unsaved changes" if lost == [UNSAVED] else "Work going on",
-                f"Open {path.name}, leave this session and {' and '.join(lost)}?",
-                "Open",
+            question = question_source(f"Open {path.name}, leave this session", self.lost_on_leave)
+            self.app.push_screen(
+                ConfirmDialog.asking(question, "Open"),
+                lambda drop: self._open(path) if drop else None,
             )
-            self.app.push_screen(question, lambda drop: self._open(path) if drop else None)
             return
         self._open(path)
+
+    def reword_questions(self) -> None:
+        """Work ended: reword the open leave questions (quit, open) to what is lost now."""
+        for screen in self.app.screen_stack:
+            if isinstance(screen, ConfirmDialog):
+                screen.refresh_question()
 
     def lost_on_leave(self) -> list[str]:
         """What leaving this session (opening another, quitting) would end: its run and study
@@ -176,9 +180,9 @@ class EditingScreen(Screen[None]):
         its unsaved changes."""
         controller, lost = self.controller, []
         if controller.running:
-            lost.append("cancel its run going on")
+            lost.append(RUN_GOING_ON)
         if controller.studying:
-            lost.append("cancel its study going on")
+            lost.append(STUDY_GOING_ON)
         if controller.dirty:
             lost.append(UNSAVED)
         return lost

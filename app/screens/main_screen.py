@@ -306,6 +306,7 @@ class MainScreen(ShownRunScreen):
     @on(RunFinished)
     def _finished(self, message: RunFinished) -> None:
         outcome = message.outcome
+        self.reword_questions()  # a quit or open question must not offer to cancel it
         self.query_one(RunPanel).set_running(False)
         self.query_one(RunPanel).finished(outcome.status.value)
         if not self.controller.owns(message.job):
@@ -374,6 +375,7 @@ class MainScreen(ShownRunScreen):
     @on(StudyFinished)
     def _study_finished(self, message: StudyFinished) -> None:
         result = message.result
+        self.reword_questions()
         if not self.controller.owns(message.job):
             self.query_one(StudiesPanel).clear()
             status = "cancelled" if message.job.cancel.is_set() else "finished"
@@ -403,6 +405,8 @@ class MainScreen(ShownRunScreen):
             panel, what = self.query_one(RunPanel), "run"
         else:
             return
+        if event.state in (WorkerState.ERROR, WorkerState.CANCELLED):
+            self.reword_questions()
         if event.state is WorkerState.ERROR:
             panel.set_running(False)
             panel.note(f"{what.title()} failed: {event.worker.error}")

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from textual.widgets import Static
+from textual.widgets import Label, Static
 
 from app.dialogs.confirm_dialog import ConfirmDialog
 from app.main import CodesignApp
@@ -71,3 +71,47 @@ async def test_quit_with_nothing_going_on_does_not_ask(quick_session: Path) -> N
     async with app.run_test(size=(80, 24)) as pilot:
         assert await _ask_to_quit(app, pilot) == ""
         assert app.return_code == 0
+
+
+async def test_a_run_ending_while_the_quit_question_is_open_rewords_it(
+    quick_session: Path,
+) -> None:
+    """The question asked during a run must not still offer to cancel it once it has ended."""
+    runner = FakeRunner(hold=True)
+    app = CodesignApp(quick_session, runner=runner)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("f5")
+        await wait_for(pilot, runner.started.is_set, what="the run to start")
+        assert await _ask_to_quit(app, pilot) == "Quit this session and cancel its run going on?"
+        runner.hold = False  # the run finishes behind the question
+        await wait_for(pilot, lambda: not _main(app).controller.running, what="the run's end")
+        await pilot.pause()
+        dialog = app.screen
+        assert isinstance(dialog, ConfirmDialog), "the question stays open"
+        message = str(dialog.query_one("#confirm-message", Static).render())
+        assert message == "The run ended meanwhile. Quit this session?"
+        assert str(dialog.query_one("#confirm-title", Label).render()) == "Nothing going on now"
+        await pilot.press("y")
+        await pilot.pause()
+        assert app.return_code == 0
+
+
+async def test_a_run_ending_while_the_open_question_is_open_rewords_it(
+    quick_session: Path,
+) -> None:
+    runner = FakeRunner(hold=True)
+    app = CodesignApp(quick_session, runner=runner)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("f5")
+        await wait_for(pilot, runner.started.is_set, what="the run to start")
+        await pilot.press("2", "c")  # an unsaved change stays in the question
+        _main(app).open_path(quick_session)
+        await pilot.pause()
+        runner.hold = False
+        await wait_for(pilot, lambda: not _main(app).controller.running, what="the run's end")
+        await pilot.pause()
+        message = str(app.screen.query_one("#confirm-message", Static).render())
+        assert message == (
+            "The run ended meanwhile. Open quick.toml, leave this session and drop its unsaved"
+            " changes?"
+        )
