@@ -15,7 +15,6 @@ from rich.text import Text
 
 from app.formatting import number
 from app.widgets.stored_run_view import reason_kind
-from codesign.numbers import fixed
 from codesign.selection.candidates import Candidate
 from codesign.selection.feasibility import Rejection
 
@@ -83,44 +82,3 @@ def rejections_detail(rejections: Sequence[Rejection]) -> RenderableType:
 REOPTIMISED = "reoptimised_under_ratings"
 """The candidate's field giving, per pair re-optimised under its ratings, the limit it exceeded
 ("joint: ..." sentences); the column shows only when the selection result carries the field."""
-
-
-def reoptimised_text(candidate: Candidate) -> str | None:
-    """How many of `candidate`'s pairs were re-optimised under their ratings ("-" when none;
-    a count keeps the table within 80 columns, the detail pane names them), or None when the
-    selection does not record it."""
-    if not hasattr(candidate, REOPTIMISED):
-        return None
-    reasons = getattr(candidate, REOPTIMISED, ()) or ()
-    joints = dict.fromkeys(str(reason).split(":", 1)[0] for reason in reasons)
-    return str(len(joints)) if joints else "-"
-
-
-def ranking_columns(candidates: Sequence[Candidate], joint_names: Sequence[str]) -> list[str]:
-    """The master table's columns: rank, total cost, its difference to rank 1, the
-    motor/gearhead part numbers per joint, and the re-optimised pairs when recorded."""
-    joints = [joint_name(part.joint, joint_names) for part in candidates[0].parts]
-    columns = ["Rank", "Cost", "Δ rank 1", *joints]
-    if any(reoptimised_text(candidate) is not None for candidate in candidates):
-        columns.append("Rated")  # pairs re-optimised under their own ratings
-    return columns
-
-
-def ranking_row(
-    candidate: Candidate,
-    best: Candidate,
-    joint_names: Sequence[str],
-    index: int,
-    width: int,
-) -> list[str]:
-    """One master-table row with `width` cells (see `ranking_columns`)."""
-    rank = candidate.rank if candidate.rank is not None else index + 1
-    difference = candidate.total_cost - best.total_cost
-    cells = [
-        str(rank),
-        fixed(candidate.total_cost, 4),
-        "-" if candidate is best else f"+{fixed(difference, 3)}",
-        *(f"{part.motor.part_number}/{part.gearhead.part_number}" for part in candidate.parts),
-    ]
-    cells.append(reoptimised_text(candidate) or "-")
-    return cells[:width]

@@ -1,7 +1,8 @@
 """Ranked catalogue combinations as master and detail: a table of every rank (total cost, its
-difference to rank 1, the parts per joint) and, for the highlighted rank, its comparison with
-the optimum, its parts, its margins (the tightest marked) and the rejections grouped; export a
-BOM of the highlighted rank."""
+difference to rank 1, the pairs re-optimised under their ratings, the parts per joint, condensed
+to what differs from rank 1 when one column per joint would not fit) and, for the highlighted
+rank, its comparison with the optimum, its parts, its margins (the tightest marked) and the
+rejections grouped; export a BOM of the highlighted rank."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
 from textual.containers import VerticalScroll
+from textual.css.scalar import Unit
 from textual.widgets import DataTable, Label, Static
 
 from app.dialogs.confirm_dialog import ConfirmDialog
@@ -20,13 +22,9 @@ from app.dialogs.error_dialog import ErrorDialog
 from app.dialogs.path_dialog import PathDialog
 from app.dialogs.rank_dialog import RankDialog
 from app.formatting import number, percent_change
-from app.widgets.candidate_detail import (
-    candidate_detail,
-    ranking_columns,
-    ranking_row,
-    rejections_detail,
-)
+from app.widgets.candidate_detail import candidate_detail, rejections_detail
 from app.widgets.margins_view import MarginsView
+from app.widgets.ranking_table import parts_legend, ranking_table
 from app.widgets.stored_run_view import (
     LatestRunRequested,
     active_limits_line,
@@ -83,6 +81,8 @@ class SelectionPanel(VerticalScroll):
         self.rejections: tuple[Any, ...] = ()
         self.index = 0
         self.export_folder = Path.cwd()
+        self._ranking_room = 0
+        """The width the ranking was laid out for (a resize past it lays it out again)."""
 
     def compose(self) -> ComposeResult:
         yield Static("", id="selection-banner", classes="stored-banner", markup=False)
@@ -92,6 +92,7 @@ class SelectionPanel(VerticalScroll):
         )
         ranking.add_class("candidate-only")
         yield ranking
+        yield Static("", id="selection-ranking-legend", markup=False)
         yield Static(
             "", id="selection-detail-title", classes="section-title candidate-only", markup=False
         )
@@ -173,19 +174,44 @@ class SelectionPanel(VerticalScroll):
     def _joint_names(self) -> tuple[str, ...]:
         return tuple(self.outcome.inputs.robot.joint_names) if self.outcome else ()
 
-    def _fill_ranking(self) -> None:
-        """One row per ranked candidate (the master table); the cursor on the shown one."""
+    def _room(self) -> int:
+        """Characters the ranking may take: the panel's width less its scrollbar (the detail
+        below makes it scroll) and the table's own when the ranks overflow its `max-height`."""
+        width = self.size.width or self.app.size.width
         table = self.query_one("#selection-ranking", DataTable)
+        limit = table.styles.max_height
+        if limit is None:
+            overflows = False  # the table grows with its ranks
+        elif limit.unit is Unit.CELLS:
+            overflows = len(self.candidates) + 1 > limit.value  # a line per rank, the header
+        else:
+            overflows = True  # a relative height: assume the scrollbar
+        own = table.styles.scrollbar_size_vertical if overflows else 0
+        return width - self.styles.scrollbar_size_vertical - own
+
+    def on_resize(self) -> None:
+        if self.candidates and self._room() != self._ranking_room:
+            self._fill_ranking()
+            self.query_one("#selection-ranking", DataTable).move_cursor(row=self.index)
+
+    def _fill_ranking(self) -> None:
+        """One row per ranked candidate (the master table), fitted to the panel's width
+        (`app.widgets.ranking_table`); the cursor on the shown one."""
+        table = self.query_one("#selection-ranking", DataTable)
+        legend = self.query_one("#selection-ranking-legend", Static)
         table.clear(columns=True)
+        legend.display = False
         if not self.candidates:
             return
-        best = self.candidates[0]
-        columns = ranking_columns(self.candidates, self._joint_names)
-        table.add_columns(*columns)
-        for index, candidate in enumerate(self.candidates):
-            cells = ranking_row(candidate, best, self._joint_names, index, len(columns))
+        self._ranking_room = self._room()
+        laid_out = ranking_table(self.candidates, self._joint_names, self._ranking_room)
+        table.add_columns(*laid_out.columns)
+        for index, cells in enumerate(laid_out.rows):
             table.add_row(*cells, key=str(index))
         table.fixed_columns = 1
+        if laid_out.condensed:
+            legend.update(parts_legend(self._joint_names, self.candidates[0]))
+            legend.display = True
 
     @on(DataTable.RowHighlighted, "#selection-ranking")
     def _highlighted(self, event: DataTable.RowHighlighted) -> None:
