@@ -21,6 +21,16 @@ from rich.measure import Measurement
 from rich.table import Table
 from rich.text import Text
 
+from app.cli_rated import (
+    RATED_HEADER,
+    RATED_MARK,
+    RATED_TITLE,
+    REOPTIMISED_HEADER,
+    marker,
+    rated_rows,
+    recorded,
+    reoptimised_joints,
+)
 from app.column_format import format_columns
 from codesign.numbers import fixed, signed_percent
 from codesign.studies.compare import CASE_TITLES, Case
@@ -114,27 +124,50 @@ def print_selection(console: Console, selection: Sequence[Mapping[str, Any]]) ->
     if _fits(console, wide):
         console.print(wide)
         return
-    console.print(
-        text_table(header[:6], format_columns([row[:6] for row in rows]), title=SELECTION_TITLE)
-    )
+    metrics = _metrics_table(console, header, rows)
+    console.print(metrics)
     joints = [part["joint"] for part in shown[0]["parts"]] if shown else []
+    marked = any(entry.get("reoptimised_under_ratings") for entry in shown)
+    note = f"; {RATED_MARK} re-optimised under its ratings" if marked else ""
     by_joint = text_table(
         ["rank", *joints],
-        [[str(entry["rank"]), *(_parts(part) for part in entry["parts"])] for entry in shown],
-        title="Parts per joint (motor/gearhead part numbers)",
+        [
+            [str(entry["rank"]), *(_parts(part) + marker(entry, part) for part in entry["parts"])]
+            for entry in shown
+        ],
+        title=f"Parts per joint (motor/gearhead part numbers{note})",
     )
     console.print()
     if _fits(console, by_joint):
         console.print(by_joint)
         return
     long_rows = [  # the rank on its first joint's row only, so the ranks stand out
-        [str(entry["rank"]) if index == 0 else "", part["joint"], part["motor"], part["gearhead"]]
+        [
+            str(entry["rank"]) if index == 0 else "",
+            part["joint"],
+            part["motor"],
+            part["gearhead"] + marker(entry, part),
+        ]
         for entry in shown
         for index, part in enumerate(entry["parts"])
     ]
     console.print(
-        text_table(["rank", "joint", "motor", "gearhead"], long_rows, title="Parts (part numbers)")
+        text_table(
+            ["rank", "joint", "motor", "gearhead"], long_rows, title=f"Parts (part numbers{note})"
+        )
     )
+
+
+def _metrics_table(console: Console, header: list[str], rows: list[list[Any]]) -> Table:
+    """The ranking without the parts: with the re-optimised joints when they fit (else the
+    table of re-optimised designs below names them)."""
+    count = 7 if REOPTIMISED_HEADER in header else 6
+    table = text_table(
+        header[:count], format_columns([r[:count] for r in rows]), title=SELECTION_TITLE
+    )
+    if count == 6 or _fits(console, table):
+        return table
+    return text_table(header[:6], format_columns([r[:6] for r in rows]), title=SELECTION_TITLE)
 
 
 def _parts(part: Mapping[str, Any]) -> str:
@@ -197,6 +230,9 @@ def print_summary(console: Console, summary: Mapping[str, Any], output: OutputFo
             console.print()
         if title == SELECTION_TITLE:
             print_selection(console, summary["selection"])
+        elif title == RATED_TITLE:  # signed, fixed decimals (a column spec could go 1e-04)
+            shown = summary["selection"][:SELECTION_ROWS_SHOWN]
+            print_table(console, header, rated_rows(shown, formatted=True), title=title)
         else:
             print_table(console, header, format_columns(rows), title=title)
     hidden = len(summary.get("selection", ())) - SELECTION_ROWS_SHOWN
@@ -251,6 +287,9 @@ def _summary_blocks(summary: Mapping[str, Any]) -> list[_Block]:
         blocks.append(("Warnings", ["#", "warning"], rows))
     if "selection" in summary:
         blocks.append(_selection_block(summary["selection"]))
+        rated = rated_rows(summary["selection"][:SELECTION_ROWS_SHOWN], formatted=False)
+        if rated:
+            blocks.append((RATED_TITLE, RATED_HEADER, rated))
         blocks += _winner_margin_blocks(summary)
     return blocks
 
@@ -374,6 +413,8 @@ def _selection_block(selection: Sequence[Mapping[str, Any]]) -> _Block:
     """The ranked catalogue combinations (the first `SELECTION_ROWS_SHOWN`)."""
     joints = [part["joint"] for part in selection[0]["parts"]] if selection else []
     header = ["rank", "total cost", "Δ rank 1", "energy [J]", "duration [s]", "mass [kg]"]
+    rated = recorded(selection)
+    header += [REOPTIMISED_HEADER] if rated else []
     header += [f"{joint} motor/gearhead" for joint in joints]
     best = selection[0]["cost"] if selection else math.nan
     rows = [
@@ -384,6 +425,7 @@ def _selection_block(selection: Sequence[Mapping[str, Any]]) -> _Block:
             entry["energy_J"],
             entry["duration_s"],
             entry["actuator_mass_kg"],
+            *([reoptimised_joints(entry)] if rated else []),
             *(_parts(part) for part in entry["parts"]),
         ]
         for entry in selection[:SELECTION_ROWS_SHOWN]

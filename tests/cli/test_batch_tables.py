@@ -135,3 +135,52 @@ def test_winner_margins_fit_80_columns_in_fixed_notation() -> None:
     assert "│ 0 %  <- tightest" in block, "the voltage margin 0.0004 %: tightest, not -0.0 %"
     assert "+19.2 %" in block and "+54.5 %" in block
     assert "-0" not in block
+
+
+def _with_ratings(summary: dict) -> dict:
+    """Rank 2 re-optimised its shoulder pair and rank 3 its shoulder and elbow pairs under their
+    ratings (the fields `sessions.runs.rated_rows.rated_extras` writes)."""
+    for entry in summary["selection"]:
+        rank = entry["rank"]
+        reasons = {
+            2: ["shoulder_pitch: peak gearhead torque 23.1 N·m exceeds GP 52 C 223085's 22.5 N·m"],
+            3: ["shoulder_pitch: peak gearhead torque 23.4 N·m", "elbow_pitch: motor speed"],
+        }.get(rank, [])
+        entry["reoptimised_under_ratings"] = reasons
+        entry["ratings_energy_change_J"] = {2: 0.31042, 3: -0.0000213}.get(rank, -0.27)
+        entry["ratings_duration_change_s"] = {2: 0.0401, 3: 0.000049}.get(rank, 0.0216)
+    return summary
+
+
+@pytest.mark.parametrize("width", [80, 200])
+def test_ranking_says_which_pairs_were_reoptimised_under_their_ratings(width: int) -> None:
+    text = _printed(_with_ratings(_summary(JOINTS)), width)
+    assert max(len(line) for line in text.splitlines()) <= width
+    ranking = text.split("Selection: ranked", 1)[1].split("\n\n", 1)[0]
+    if width == 200:  # one table: a column of the ranking
+        header = [cell.strip() for cell in ranking.splitlines()[1].split("┃")]
+        column = _column(text, "Selection: ranked", header.index("re-optimised"))
+        assert column[:3] == ["-", "shoulder_pitch", "shoulder_pitch, elbow_pitch"]
+    else:  # stacked: the parts table marks the re-optimised pairs
+        parts = text.split("Parts per joint", 1)[1].split("\n\n", 1)[0]
+        assert "* re-optimised under its ratings" in parts.splitlines()[0]
+        assert _column(text, "Parts per joint", 2)[:3] == [
+            "339281/203101", "339281/203102*", "339281/203103*",
+        ]  # fmt: skip
+        assert _column(text, "Parts per joint", 3)[2] == "339282/203103*"
+    rated = text.split("Re-optimised under their ratings", 1)[1].split("\n\n", 1)[0]
+    rows = [
+        [cell.strip() for cell in line.split("│")] for line in rated.splitlines() if "│" in line
+    ]
+    assert rows == [
+        ["2", "shoulder_pitch", "+0.310", "+0.040"],
+        ["3", "shoulder_pitch, elbow_pitch", "0.000", "0.000"],
+    ], "only the re-optimised ranks, fixed notation, never -0.000"
+    assert "energy change [J]" in rated and "duration change [s]" in rated
+
+
+def test_csv_keeps_the_reoptimisation_in_full_precision() -> None:
+    buffer = io.StringIO()
+    console = Console(file=buffer, width=80)
+    print_summary(console, _with_ratings(_summary(JOINTS)), OutputFormat.CSV)
+    assert "2,shoulder_pitch,0.31042,0.0401" in buffer.getvalue()
