@@ -6,13 +6,14 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-from textual import on
+from textual import on, work
 from textual.screen import Screen
 from textual.widgets import Input
 
 from app.dialogs.confirm_dialog import ConfirmDialog
 from app.dialogs.error_dialog import ErrorDialog
 from app.dialogs.path_dialog import PathDialog
+from app.dialogs.urdf_choice_dialog import UrdfChoice, UrdfChoiceDialog
 from app.leave_question import RUN_GOING_ON, STUDY_GOING_ON, UNSAVED, question_source
 from app.widgets.history_panel import HistoryPanel
 from app.widgets.robot_panel import RobotPanel
@@ -20,6 +21,7 @@ from app.widgets.settings_panel import SettingsPanel
 from app.widgets.tasks_panel import TasksPanel
 from codesign.errors import CodesignError
 from sessions.controller import Opened, SessionController
+from sessions.new_session import NewSession, write_new_session
 
 
 class EditingScreen(Screen[None]):
@@ -152,8 +154,76 @@ class EditingScreen(Screen[None]):
                 path.parent if path else Path.cwd(),
                 must_exist=True,
             ),
-            lambda path: self.open_path(path) if path is not None else None,
+            lambda path: self._picked(path) if path is not None else None,
         )
+
+    def _picked(self, path: Path) -> None:
+        """A path from the open dialog: a URDF asks what to make of it first."""
+        if path.suffix != ".urdf":
+            self.open_path(path)
+            return
+
+        def chosen(choice: UrdfChoice | None) -> None:
+            if choice is UrdfChoice.INTO_SESSION:
+                self.open_path(path)
+            elif choice is UrdfChoice.NEW_SESSION:
+                self.ask_new_session_path(path)
+
+        self.app.push_screen(UrdfChoiceDialog(path), chosen)
+
+    # -- a new session for a URDF (`codesign-tui new` from the open dialog) ----------------
+
+    def ask_new_session_path(self, urdf: Path) -> None:
+        """Ask where to write a new session for `urdf` (beside it by default), then write it
+        (asking before replacing a file) and open it."""
+        self.app.push_screen(
+            PathDialog(
+                f"Write a new session for {urdf.name} as",
+                (".toml",),
+                urdf.expanduser().absolute().with_suffix(".toml"),
+                must_exist=False,
+            ),
+            lambda target: self._new_session_at(urdf, target) if target is not None else None,
+        )
+
+    def _new_session_at(self, urdf: Path, target: Path) -> None:
+        if not target.exists():
+            self._write_new_session(urdf, target, overwrite=False)
+            return
+        question = ConfirmDialog(
+            "Replace the file?", f"{target.name} already exists in {target.parent}.", "Replace"
+        )
+        self.app.push_screen(
+            question,
+            lambda replace: (
+                self._write_new_session(urdf, target, overwrite=True) if replace else None
+            ),
+        )
+
+    def _write_new_session(self, urdf: Path, target: Path, *, overwrite: bool) -> None:
+        self.notify(f"Writing a session for {urdf.name}: a gravity check over the catalogue...")
+        self._new_session_worker(urdf, target, overwrite)
+
+    @work(thread=True, group="new-session", exit_on_error=False)
+    def _new_session_worker(self, urdf: Path, target: Path, overwrite: bool) -> None:
+        """`write_new_session` off the UI thread (it takes seconds: catalogue fits per pass)."""
+        try:
+            path, session = write_new_session(urdf, target, overwrite=overwrite)
+        except Exception as error:  # any failure is shown in a dialog, none is lost
+            self.app.call_from_thread(
+                self._show_error, f"No session written for {urdf.name}", error
+            )
+            return
+        self.app.call_from_thread(self._new_session_written, path, session)
+
+    def _new_session_written(self, path: Path, session: NewSession) -> None:
+        for warning in session.warnings:
+            self.notify(warning, severity="warning", timeout=10)
+        survey = session.survey
+        self.notify(
+            f"Wrote {path}: {len(survey.actuated_joints)} joints, payload at {survey.payload_frame}"
+        )
+        self.open_path(path)
 
     def open_path(self, path: Path) -> None:
         """Open a session file (asking first when this one has unsaved changes), or put a URDF
