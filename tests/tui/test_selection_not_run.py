@@ -5,6 +5,7 @@ co-design of 2 tasks x 12 points in the app's child process, then a selection th
 from __future__ import annotations
 
 import dataclasses
+import re
 from pathlib import Path
 
 from textual.widgets import RichLog, Static
@@ -35,7 +36,8 @@ async def test_too_many_designs_reads_not_run_at_80x24(quick_session: Path) -> N
         row = screen.query_one("#stage-select")
         status = row.query_one(".stage-status")
         shown = " ".join(status.render_line(y).text.strip() for y in range(status.region.height))
-        assert shown == "not run: too many designs 0.0s", shown
+        # the wall time reads 0.0s idle and 0.1s or more under load: its format, not its value
+        assert re.fullmatch(r"not run: too many designs \d+\.\ds", shown), shown
         assert status.region.bottom <= 23 and status.region.height <= 3, status.region
         log = "\n".join(line.text for line in screen.query_one("#run-log", RichLog).lines)
         assert "Selection: not run in " in log and "raise selection.max_estimated to " in log
