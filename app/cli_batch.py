@@ -2,7 +2,8 @@
 
 The first Ctrl-C, SIGTERM or SIGHUP asks the run to stop at the solver's next iteration:
 `run_pipeline` marks the run `cancelled` in the store and keeps every stage that finished (exit
-130). A second one stops at once.
+130). During the C compile or the fatrop build, which cannot look at a cancel, it ends the run at
+once (`app.hard_stop`). A second one stops at once.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from rich.console import Console
 
 from app.cli_render import OutputFormat, print_summary, report_line, stderr_console, stdout_console
 from app.exit_codes import ExitCode, exit_code_for_run
+from app.hard_stop import HardStop
 from app.number_format import number
 from app.stop_signals import InterruptFlag
 from codesign.errors import CodesignError, EnvironmentProblem
@@ -215,13 +217,17 @@ def _run_with_store(
 ) -> tuple[PipelineOutcome, StoredRun | None]:
     """Run the pipeline with progress on stderr and Ctrl-C as a cancel; return it as stored."""
     progress = ProgressPrinter(stderr_console(), quiet=options.quiet)
-    with open_store(store_path) as store, InterruptFlag(progress.notice) as interrupt:
+    with (
+        open_store(store_path) as store,
+        InterruptFlag(progress.notice) as interrupt,
+        HardStop(store) as hard_stop,  # a stop during the solver build ends the run at once
+    ):
         try:
             outcome = run_pipeline(
                 spec,
                 store=store,
                 skip=options.skip,
-                on_event=progress,
+                on_event=hard_stop.watching(progress),
                 cancel=interrupt,
                 workers=options.workers,
                 cluster=options.cluster,

@@ -57,7 +57,7 @@ class InterruptFlag:
 
     def _handle(self, signum: int, frame: FrameType | None) -> None:
         if signum == getattr(signal, "SIGHUP", None):
-            _drop_terminal_output()
+            drop_terminal_output()
         if self.requested:
             raise KeyboardInterrupt
         self.requested = True
@@ -71,7 +71,7 @@ class InterruptFlag:
         return self.requested
 
 
-def _drop_terminal_output() -> None:
+def drop_terminal_output() -> None:
     """After a hang-up, point stdout and stderr at /dev/null where they were the terminal.
 
     A write to a hung-up terminal fails (EIO), which would turn the orderly stop into a crash;

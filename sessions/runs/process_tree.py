@@ -45,7 +45,12 @@ def kill_tree(pid: int) -> None:
     SIGKILL, not SIGTERM: pool workers and the solver may sit in native code, and nothing of
     theirs needs tidying (the result store's transactions are atomic).
     """
-    for target in [pid, *descendants(pid)]:
+    kill_pids([pid, *descendants(pid)])
+
+
+def kill_pids(pids: list[int]) -> None:
+    """SIGKILL each of `pids` in turn (one already gone is skipped)."""
+    for target in pids:
         try:
             os.kill(target, signal.SIGKILL)
         except (ProcessLookupError, PermissionError):

@@ -10,6 +10,8 @@ creates to a file; once it is gone, the parent unlinks those still there and tel
 from __future__ import annotations
 
 import _multiprocessing
+from collections.abc import Iterator
+from contextlib import contextmanager
 from multiprocessing import resource_tracker
 from pathlib import Path
 
@@ -39,6 +41,34 @@ def release_semaphores(path: Path) -> int:
         names = path.read_text(encoding="utf-8").split()
     except FileNotFoundError:
         return 0
+    released = unlink_semaphores(names)
+    path.unlink(missing_ok=True)
+    return released
+
+
+@contextmanager
+def recorded_semaphores(names: list[str]) -> Iterator[list[str]]:
+    """Append to `names` the name of every semaphore this process creates inside the block.
+
+    For a process that may end itself with os._exit (`app.hard_stop`): it then unlinks them
+    (`unlink_semaphores`) so that the resource tracker has none to report as leaked.
+    """
+    register = resource_tracker.register
+
+    def recording(name: str, rtype: str) -> None:
+        if rtype == SEMAPHORE:
+            names.append(name)
+        register(name, rtype)
+
+    resource_tracker.register = recording
+    try:
+        yield names
+    finally:
+        resource_tracker.register = register
+
+
+def unlink_semaphores(names: list[str]) -> int:
+    """Remove the named semaphores still there and tell the tracker; returns how many."""
     released = 0
     for name in names:
         try:
@@ -47,5 +77,4 @@ def release_semaphores(path: Path) -> int:
             continue  # removed by its process as it exited
         resource_tracker.unregister(name, SEMAPHORE)
         released += 1
-    path.unlink(missing_ok=True)
     return released
