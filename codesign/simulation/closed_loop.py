@@ -23,7 +23,7 @@ from codesign.model.tasks import TaskSpec
 from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult, TaskTrajectory
 from codesign.ocp.setup import CostWeights
-from codesign.parallel import WorkerPool, default_workers, run_units
+from codesign.parallel import WorkerPool, default_workers, run_units, unit_cancel
 from codesign.simulation.held_energy import held_torque_energy
 from codesign.simulation.plant import (
     Plant,
@@ -298,13 +298,22 @@ def _start(trajectory: TaskTrajectory) -> FloatArray:
 
 
 def _run_job(job: _Job) -> TaskSimulation:
-    """Simulate one task in this process."""
-    return _run_jobs((job,))[0]
+    """Simulate one task in this process, to the end."""
+    simulated = _simulate_jobs((job,), cancel=None)
+    assert simulated is not None  # no cancel, so it ran to the end
+    return simulated[0]
 
 
-def _run_jobs(jobs: tuple[_Job, ...]) -> list[TaskSimulation]:
+def _run_jobs(jobs: tuple[_Job, ...]) -> list[TaskSimulation] | None:
     """Simulate a work unit's tasks, stepped together (`integrate_tasks`); module level, so
-    worker processes can run it. Every job shares the first one's plant."""
+    worker processes can run it. Every job shares the first one's plant. None when the unit's
+    cancel (`unit_cancel`: the pool's stop) fired during it."""
+    return _simulate_jobs(jobs, cancel=unit_cancel())
+
+
+def _simulate_jobs(
+    jobs: tuple[_Job, ...], cancel: Callable[[], bool] | None
+) -> list[TaskSimulation] | None:
     plant = jobs[0].plant
     steps = [max(1, round(job.trajectory.duration * plant.settings.rate)) for job in jobs]
     dts = [job.trajectory.duration / count for job, count in zip(jobs, steps, strict=True)]
@@ -312,7 +321,9 @@ def _run_jobs(jobs: tuple[_Job, ...]) -> list[TaskSimulation]:
         step_references(plant, job.trajectory, count)
         for job, count in zip(jobs, steps, strict=True)
     ]
-    runs = integrate_tasks(plant, references, [job.initial_state for job in jobs], dts)
+    runs = integrate_tasks(plant, references, [job.initial_state for job in jobs], dts, cancel)
+    if runs is None:
+        return None
     return [
         _measure(job, reference, dt, *run)
         for job, reference, dt, run in zip(jobs, references, dts, runs, strict=True)

@@ -36,7 +36,7 @@ at high speed the back-EMF leaves no headroom for the current limit).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -182,13 +182,22 @@ def integrate(
     return integrate_tasks(plant, [reference], [initial_state], [dt])[0]
 
 
+CANCEL_CHECK_STEPS = 500
+"""`integrate_tasks` looks at its cancel this often: 0.05 s of a 10 kHz simulation, 0.2-0.3 s of
+wall time at about 0.44 ms per step (arm3, gear-loss model), so a stop in the simulate stage
+ends its units within the 2 s a stop may take; the check (an Event's is_set) costs microseconds.
+"""
+
+
 def integrate_tasks(
     plant: Plant,
     references: Sequence[Reference],
     initial_states: Sequence[FloatArray],
     dts: Sequence[float],
-) -> list[tuple[FloatArray, FloatArray, FloatArray, FloatArray]]:
-    """`integrate` for several tasks on one plant, stepped together.
+    cancel: Callable[[], bool] | None = None,
+) -> list[tuple[FloatArray, FloatArray, FloatArray, FloatArray]] | None:
+    """`integrate` for several tasks on one plant, stepped together; None once `cancel`
+    (polled every `CANCEL_CHECK_STEPS` steps) says so.
 
     The control law's array operations run once per step on every task still running (tasks
     ordered by step count, so the running ones are a leading block): in Python each operation
@@ -223,6 +232,8 @@ def integrate_tasks(
     implicit = _ImplicitStep(plant, count) if plant.gear_loss else None
     running = np.searchsorted(-steps, -np.arange(1, steps[0] + 1), side="right")
     for i, n in enumerate(running, start=1):
+        if cancel is not None and i % CANCEL_CHECK_STEPS == 0 and cancel():
+            return None
         qn, vn, t, wn, b, sn, h = q[:n], v[:n], tau[:n], w[:n], bound[:n], scratch[:n], dt[:n]
         np.multiply(qn, -kp, out=t)
         t += command[i - 1, :n]

@@ -27,7 +27,12 @@ from codesign.simulation.closed_loop import (
     simulate_results,
     simulate_trajectory,
 )
-from codesign.simulation.plant import build_plant, integrate_tasks, step_references
+from codesign.simulation.plant import (
+    CANCEL_CHECK_STEPS,
+    build_plant,
+    integrate_tasks,
+    step_references,
+)
 from codesign.solvers.solve import ProblemSetup, evaluate_baseline, optimise_trajectories
 from tests.helpers import fixed_design_problem
 
@@ -370,3 +375,32 @@ def test_tasks_stepped_together_match_each_stepped_alone(
         for mine, theirs in zip(run, alone, strict=True):
             np.testing.assert_array_equal(mine, theirs)
         assert run[0].shape == (reference.tau_ff.shape[0] + 1, arm3.nv)
+
+
+def test_a_cancel_ends_the_stepping_early_and_a_quiet_one_changes_nothing(
+    arm3: RobotModel, actuators: list[ActuatorParameters], solved: SolveResult
+) -> None:
+    """The simulate stage's units look at the pool's stop every CANCEL_CHECK_STEPS steps."""
+    plant = build_plant(arm3, actuators, PAYLOAD, WEIGHTS, SimulationSettings(), 1.0)
+    trajectory = solved.tasks[0]
+    steps = round(trajectory.duration * plant.settings.rate)
+    assert steps > 3 * CANCEL_CHECK_STEPS, "a task too short to check the cancel twice"
+    arguments = (
+        plant,
+        [step_references(plant, trajectory, steps)],
+        [np.concatenate([trajectory.q[0], trajectory.v[0]])],
+        [trajectory.duration / steps],
+    )
+    checks: list[int] = []
+
+    def second_check_cancels() -> bool:
+        checks.append(1)
+        return len(checks) == 2
+
+    assert integrate_tasks(*arguments, cancel=second_check_cancels) is None
+    assert len(checks) == 2
+    quiet = integrate_tasks(*arguments, cancel=lambda: False)
+    plain = integrate_tasks(*arguments)
+    assert quiet is not None and plain is not None
+    for mine, theirs in zip(quiet[0], plain[0], strict=True):
+        np.testing.assert_array_equal(mine, theirs)
