@@ -123,6 +123,8 @@ def measure(phase: Phase, signum: signal.Signals, scratch: Path) -> Measured:
             return Measured(None, None, process.poll(), lines[-1] if lines else "")
         time.sleep(phase.delay)
         last = lines[-1] if lines else ""
+        if any(_compiling(pid) for pid in _group(process.pid)):
+            last += " [a C compiler was running]"
         os.kill(process.pid, signum)
         sent = time.monotonic()
         code = process.wait(RUN_TIMEOUT_S)
@@ -152,6 +154,15 @@ def _group(group: int) -> list[int]:
         if int(fields[2]) == group and fields[0] != "Z":
             members.append(int(entry.name))
     return members
+
+
+def _compiling(pid: int) -> bool:
+    """Whether process `pid` is a C compiler (cc, gcc, cc1, as, ld)."""
+    try:
+        name = Path(f"/proc/{pid}/comm").read_text().strip()
+    except OSError:
+        return False
+    return name in {"cc", "gcc", "cc1", "as", "ld", "collect2"}
 
 
 def _cell(values: list[Measured]) -> str:
@@ -197,7 +208,7 @@ def main() -> None:
     print("| phase | latency alone | latency with a CPU hog | exit code | last line before it |")
     print("|---|---|---|---|---|")
     for name, alone, hogged, codes, last in rows:
-        shown = last if len(last) < 70 else last[:67] + "..."
+        shown = last if len(last) < 90 else last[:40] + "..." + last[-47:]
         print(f"| {name} | {alone} | {hogged} | {', '.join(map(str, codes))} | `{shown}` |")
 
 
