@@ -26,6 +26,7 @@ from codesign.solvers.decomposed.inner import TaskShare
 from codesign.solvers.decomposed.sensitivity import TaskSensitivity
 from codesign.solvers.methods import Decomposed, Monolithic
 from codesign.solvers.solve import prepare_tasks
+from codesign.studies.flags import design_flags
 from sessions import default_session, with_overrides
 from sessions.runs.inputs import problem_inputs
 
@@ -160,3 +161,15 @@ def test_cancel_keeps_the_last_accepted_design(paper3) -> None:
     assert result.objective == pytest.approx(accepted.objective)
     assert result.design is not None and len(result.tasks) == 3
     assert sum(task.energy for task in result.tasks) > 0
+
+
+def test_the_fit_range_warning_is_left_to_the_design_flags(paper3, solved) -> None:
+    """Said once, naming the joint: the result's warnings do not repeat it without one."""
+    decomposed, _ = solved
+    flags = design_flags(
+        decomposed.design, paper3.bounds, paper3.actuation, paper3.robot.joint_names
+    )
+    outside = [flag.message for flag in flags if "outside the fitted range" in flag.message]
+    assert outside, "the design must leave the fitted range for this test to mean anything"
+    assert all(message.split(":")[0] in paper3.robot.joint_names for message in outside)
+    assert not [warning for warning in decomposed.warnings if "fitted range" in warning]

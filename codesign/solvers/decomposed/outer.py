@@ -232,7 +232,10 @@ class OuterStep:
             f"decomposed: {status.value} after {outer} outer iterations "
             f"({self.inner_iterations} inner iterations): {reason}"
         )
-        warnings = [*combined.warnings, *self.problem.actuation.warnings_for(design)]
+        # Not the fits' range at the design: the run's design flags say it per joint
+        # (`codesign.studies.flags.design_flags`), for either method; said here too, without
+        # the joint, it was a second line of the same warning at the end of a batch run.
+        warnings = list(combined.warnings)
         if self.rejected_failures:
             warnings.append(
                 f"{self.rejected_failures} trial designs had a task whose inner solve failed; "
