@@ -17,9 +17,10 @@ Policy (the estimate is a fit, off by tens of per cent, and other programs share
 
 Calibration: `python bench/bench_problem_size.py` (each size a fresh process, peak RSS from
 `os.wait4`); memory is linear in N_t * N_p and scales by (nv / 3) ** 1.5, wall time is a relative
-least-squares quadratic in N_t * N_p. The measured tables, their dates and machines are in
-docs/decisions.md ("The problem-size estimate"); `tests/unit/test_problem_size.py` checks that the
-constants below reproduce them.
+least-squares quadratic in N_t * N_p at nv = 3, times `joint_time_factor` for other joint counts
+(per stage-iteration cost and iterations, calibrated by `bench/bench_estimate_dof.py`). The
+measured tables, their dates and machines are in docs/decisions.md ("The problem-size
+estimate"); `tests/unit/test_problem_size.py` checks that the constants below reproduce them.
 """
 
 from __future__ import annotations
@@ -39,12 +40,23 @@ MEMORY_PER_TASK_POINT = {"fatrop": 162e3, "ipopt": 506e3}
 MEMORY_NV_EXPONENT = 1.5
 """How a task point's memory grows with nv (arm6 against arm3)."""
 WALL_TIME_FIT = {"fatrop": (0.758, 2.84e-3, 2.77e-6), "ipopt": (1.0, 5.63e-5, 9.59e-5)}
-"""(s, s per task point, s per task point^2) at nv = 3: the iterations grow with it. Other joint
-counts scale the task points by (nv / 3) ** 3.3. fatrop's is fitted to solves with their saved
-solver loaded, which is what the estimate is shown beside (the phase "solving", after the solver
-is built or loaded; docs/decisions.md, "Calibration")."""
-TIME_NV_EXPONENT = 3.3
-"""How the time of a task point grows with nv: more iterations, cubic Riccati steps (arm6)."""
+"""(s, s per task point, s per task point^2) at nv = 3: the iterations grow with N_t * N_p.
+Other joint counts multiply the two variable terms by `joint_time_factor`. fatrop's is fitted to
+solves with their saved solver loaded, which is what the estimate is shown beside (the phase
+"solving", after the solver is built or loaded; docs/decisions.md, "Calibration")."""
+RICCATI_SHARE = 0.20
+"""Share of a stage-iteration's time at nv = 3 that grows with the cube of the stage's width
+(fatrop's Riccati recursion factors and multiplies (n_x + n_u)-square blocks per stage); the
+rest is per-stage work that does not grow with it at these sizes (16-wide blocks at nv = 3:
+loop and call overhead, memory traffic). Measured: arm6's stage-iteration costs 2.3 times
+arm3's, below even an nv^2 law for the stage functions (4), so no separate nv^2 term is
+fitted. This and the two exponents below are `codesign.ocp.time_fit`'s fit of its runs."""
+ITERATION_NV_EXPONENT = 2.95
+"""The iterations at a given N_t * N_p grow as (nv / 3) ** this: arm6 took 7.7 times arm3's
+(median over 5 x 12, 5 x 20, 10 x 20: 317/41, 502/49, 578/94), the larger part of its time."""
+FIXED_NV_EXPONENT = 3.27
+"""The fit's fixed term grows as (nv / 3) ** this: a solve's set-up before its first iteration
+(arm6: 7.3 s against the 0.76 s of the arm3 fit)."""
 REFERENCE_JOINTS = 3
 """The joint count the coefficients are fitted at (arm3)."""
 
@@ -122,10 +134,33 @@ def estimate_size(size: ProblemSize) -> SizeEstimate:
     one = BASE_MEMORY + MEMORY_PER_TASK_POINT[size.solver] * size.scaled_task_points(
         MEMORY_NV_EXPONENT
     )
-    fixed, linear, quadratic = WALL_TIME_FIT[size.solver]
-    timed = size.scaled_task_points(TIME_NV_EXPONENT)
-    wall = fixed + linear * timed + quadratic * timed**2
+    fixed = WALL_TIME_FIT[size.solver][0] * _joint_scale(size, FIXED_NV_EXPONENT)
+    wall = fixed + variable_time(size)
     return SizeEstimate(size, one * max(size.copies, 1), wall)
+
+
+def variable_time(size: ProblemSize) -> float:
+    """The wall time of `size` beyond the fit's fixed term, s: the arm3 fit's terms in N_t * N_p,
+    times `joint_time_factor`."""
+    _, linear, quadratic = WALL_TIME_FIT[size.solver]
+    x = size.task_points
+    return joint_time_factor(size.joints) * (linear * x + quadratic * x**2)
+
+
+def stage_width(joints: int) -> int:
+    """n_x + n_u of an interval of the co-design's stage chain: the state q, v (2 nv), the
+    duration (1) and the carried design (2 nv: motor mass and gear ratio), and the control nv
+    (`codesign.solvers.fatrop.stage_functions`)."""
+    return 5 * joints + 1
+
+
+def joint_time_factor(joints: int) -> float:
+    """How many times longer the variable part of a co-design on `joints` joints takes than on
+    arm3's 3 at the same N_t and N_p: the cost of a stage-iteration (`RICCATI_SHARE` of it
+    cubic in `stage_width`) times the iterations (`ITERATION_NV_EXPONENT`)."""
+    cube = (stage_width(joints) / stage_width(REFERENCE_JOINTS)) ** 3
+    per_iteration = 1.0 - RICCATI_SHARE + RICCATI_SHARE * cube
+    return per_iteration * (joints / REFERENCE_JOINTS) ** ITERATION_NV_EXPONENT
 
 
 def available_memory() -> float | None:
@@ -206,11 +241,11 @@ def largest_task_points(
         largest = min(largest, int(budget / per_task_point))
     if wall_time is not None:
         fixed, linear, quadratic = WALL_TIME_FIT[size.solver]
-        # the positive root of quadratic x^2 + linear x + fixed = wall_time
-        scaled = (-linear + (linear**2 + 4 * quadratic * (wall_time - fixed)) ** 0.5) / (
-            2 * quadratic
-        )
-        largest = min(largest, int(scaled / _joint_scale(size, TIME_NV_EXPONENT)))
+        fixed *= _joint_scale(size, FIXED_NV_EXPONENT)
+        budget = max(wall_time - fixed, 0.0) / joint_time_factor(size.joints)
+        # the positive root of quadratic x^2 + linear x = budget
+        x = (-linear + (linear**2 + 4 * quadratic * budget) ** 0.5) / (2 * quadratic)
+        largest = min(largest, int(x))
     return max(0, largest)
 
 

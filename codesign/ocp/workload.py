@@ -19,13 +19,11 @@ from dataclasses import dataclass
 
 from codesign.errors import TaskError
 from codesign.ocp.size import (
-    REFERENCE_JOINTS,
-    TIME_NV_EXPONENT,
-    WALL_TIME_FIT,
     ProblemSize,
     describe_size,
     estimate_size,
     format_duration,
+    variable_time,
 )
 
 MAX_VALIDATION_TASKS = 1_000
@@ -64,9 +62,7 @@ def repeated_solve_time(unit: ProblemSize, *, codesign: bool = False) -> float:
     marginal part (no fixed term) for a fixed-design solve."""
     if codesign:
         return estimate_size(dataclasses.replace(unit, copies=1)).wall_time
-    _, linear, quadratic = WALL_TIME_FIT[unit.solver]
-    timed = unit.task_points * (unit.joints / REFERENCE_JOINTS) ** TIME_NV_EXPONENT
-    return linear * timed + quadratic * timed**2
+    return variable_time(unit)
 
 
 def check_workload(workload: Workload, *, workers: int = 1) -> float:
