@@ -16,6 +16,7 @@ from app.cli_batch import (
 )
 from app.cli_render import report_line, stderr_console, stdout_console
 from app.exit_codes import ExitCode
+from app.hard_stop import HardStop
 from app.stop_signals import InterruptFlag
 from sessions import SessionSpec, open_store, with_overrides
 from sessions.errors import SessionError
@@ -71,7 +72,11 @@ def _run_claimed(
                 f"{point.status} cost={point.mean_cost:.4g}"
             )
 
-    with open_store(store_path) as store, InterruptFlag(lambda: None) as interrupt:
+    with (
+        open_store(store_path) as store,
+        InterruptFlag(lambda: None) as interrupt,
+        HardStop(store, kept="finished points"),  # a second stop ends it even inside a build
+    ):
         result = run_study(
             spec,
             kind,

@@ -58,8 +58,10 @@ class HardStop:
     nothing.
     """
 
-    def __init__(self, store: ResultStore) -> None:
+    def __init__(self, store: ResultStore, kept: str = "finished stages") -> None:
         self._store = store
+        self._kept = kept
+        """What the store keeps of a run ended here, for the interrupted line."""
         self._lock = threading.Lock()
         self._ending = threading.Lock()
         self._deaf = False
@@ -156,9 +158,9 @@ class HardStop:
             report_line("error", f"{self._store.path}: {error}")
         where = Path(self._store.path).absolute()
         if ids:
-            report_line("interrupted", f"run {ids[0]} cancelled; finished stages kept in {where}")
+            report_line("interrupted", f"run {ids[0]} cancelled; {self._kept} kept in {where}")
         else:
-            report_line("interrupted", "stopped; stages that finished are kept in the store")
+            report_line("interrupted", f"stopped; {self._kept} are kept in the store")
         for stream in (sys.stdout, sys.stderr):
             try:
                 stream.flush()
