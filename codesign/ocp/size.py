@@ -25,6 +25,7 @@ estimate"); `tests/unit/test_problem_size.py` checks that the constants below re
 
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -59,6 +60,18 @@ FIXED_NV_EXPONENT = 3.27
 (arm6: 7.3 s against the 0.76 s of the arm3 fit)."""
 REFERENCE_JOINTS = 3
 """The joint count the coefficients are fitted at (arm3)."""
+DECOMPOSED_FIT = (2.2, 0.26)
+"""The decomposed co-design at nv = 3, N_p = 35: (s, s per task of a worker's share). Its tasks
+are solved in parallel, each worker its share every outer iteration (about 10 of them, flat in
+N_t), so the time grows with ceil(N_t / workers); the second term holds the cold first solves
+and the warm ones of all outer iterations (2 workers, 2026-12-25: 5 / 50 / 200 tasks 2.8 / 8.1 /
+29.6 s; docs/decisions.md, "The decomposed estimate")."""
+DECOMPOSED_FIXED_NV_EXPONENT = 2.45
+"""The decomposed fit's fixed term grows as (nv / 3) ** this (arm6: about 12 s, the one-task
+solvers' and derivatives' set-up)."""
+DECOMPOSED_TASK_NV_EXPONENT = 1.6
+"""A task's solves grow as (nv / 3) ** this times a stage-iteration's cost (arm6: warm solves
+take about 3 times arm3's iterations; measured per task 1.9 s against 0.26 s in all)."""
 
 REFUSE_SHARE = 0.5
 """Refuse a run whose estimate exceeds this share of the available memory."""
@@ -87,6 +100,10 @@ class ProblemSize:
     """"fatrop" or "ipopt"."""
     copies: int = 1
     """Co-designs held in memory at once (parallel workers of a study or multistart)."""
+    method: str = "monolithic"
+    """"monolithic" (one NLP over all tasks) or "decomposed" (its tasks on `workers`)."""
+    workers: int = 1
+    """Processes a decomposed co-design spreads its tasks over."""
 
     @property
     def task_points(self) -> int:
@@ -134,9 +151,22 @@ def estimate_size(size: ProblemSize) -> SizeEstimate:
     one = BASE_MEMORY + MEMORY_PER_TASK_POINT[size.solver] * size.scaled_task_points(
         MEMORY_NV_EXPONENT
     )
+    if size.method == "decomposed":
+        return SizeEstimate(size, one * max(size.copies, 1), decomposed_time(size))
     fixed = WALL_TIME_FIT[size.solver][0] * _joint_scale(size, FIXED_NV_EXPONENT)
     wall = fixed + variable_time(size)
     return SizeEstimate(size, one * max(size.copies, 1), wall)
+
+
+def decomposed_time(size: ProblemSize) -> float:
+    """The rough wall time of a decomposed co-design of `size` (`DECOMPOSED_FIT`), s."""
+    fixed, per_task = DECOMPOSED_FIT
+    share = math.ceil(size.tasks / max(size.workers, 1))
+    task = per_task * _stage_iteration_factor(size.joints) * (size.points / 35.0)
+    return (
+        fixed * _joint_scale(size, DECOMPOSED_FIXED_NV_EXPONENT)
+        + task * _joint_scale(size, DECOMPOSED_TASK_NV_EXPONENT) * share
+    )
 
 
 def variable_time(size: ProblemSize) -> float:
@@ -158,9 +188,13 @@ def joint_time_factor(joints: int) -> float:
     """How many times longer the variable part of a co-design on `joints` joints takes than on
     arm3's 3 at the same N_t and N_p: the cost of a stage-iteration (`RICCATI_SHARE` of it
     cubic in `stage_width`) times the iterations (`ITERATION_NV_EXPONENT`)."""
+    return _stage_iteration_factor(joints) * (joints / REFERENCE_JOINTS) ** ITERATION_NV_EXPONENT
+
+
+def _stage_iteration_factor(joints: int) -> float:
+    """A stage-iteration's cost on `joints` joints against arm3's (`RICCATI_SHARE`)."""
     cube = (stage_width(joints) / stage_width(REFERENCE_JOINTS)) ** 3
-    per_iteration = 1.0 - RICCATI_SHARE + RICCATI_SHARE * cube
-    return per_iteration * (joints / REFERENCE_JOINTS) ** ITERATION_NV_EXPONENT
+    return 1.0 - RICCATI_SHARE + RICCATI_SHARE * cube
 
 
 def available_memory() -> float | None:

@@ -38,6 +38,7 @@ from codesign.ocp.workload import (
 from codesign.parallel import WorkerPool, default_workers
 from codesign.selection.ranking import SelectionSettings
 from codesign.simulation.closed_loop import SimulationSettings
+from codesign.solvers.methods import auto_method
 from codesign.solvers.solve import (
     CancelCheck,
     IterationCallback,
@@ -439,10 +440,15 @@ def session_size(spec: SessionSpec, joints: int, *, workers: int | None = None) 
     parallel = min(count, starts - 1) if starts > 1 and count > 1 else 0
     if 3 <= spec.solver.multistart_points < spec.transcription.points:
         parallel = 0  # screening: coarse co-designs first, then the one full one alone
+    method = spec.solver.codesign_method
+    if method == "auto":
+        method = auto_method(spec.tasks.count, joints)
     return ProblemSize(
         tasks=spec.tasks.count,
         points=spec.transcription.points,
         joints=joints,
         solver=spec.solver.codesign_solver,
         copies=1 + parallel,
+        method=method if spec.solver.codesign_solver == "fatrop" else "monolithic",
+        workers=count,
     )
