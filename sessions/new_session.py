@@ -20,6 +20,7 @@ from pathlib import Path
 
 from codesign.files import write_text_atomically
 from codesign.model.robot_survey import RobotSurvey, survey_robot
+from sessions.engine_names import session_text
 from sessions.errors import SessionError
 from sessions.new_families import FamilyStrength, JointNeed, family_strengths, worst_joint
 from sessions.runs.inputs import ProblemInputs, problem_inputs
@@ -92,7 +93,7 @@ def new_session(
         spec = written(families, bounds)
         inputs = problem_inputs(spec)
     reach = session_reach(inputs)
-    warnings = () if reach.ok else (f"{reach.message()}; {reach.hint()}",)
+    warnings = () if reach.ok else (f"{reach.message()}; {session_text(reach.hint())}",)
     comments = _comments(survey, need, strengths, kept, tuple(spec.design.motor_mass_bounds))
     text = _with_comments(dump_session(spec, base_dir=base_dir), comments)
     checked = session_from_text(text, str(session_path), base_dir=base_dir)

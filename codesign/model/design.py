@@ -80,18 +80,19 @@ class DesignBounds:
         ):
             if not (np.isfinite(low) and np.isfinite(high) and 0.0 < low < high):
                 raise TaskError(
-                    f"design.{field}_bounds [{low}, {high}] must satisfy 0 < min < max",
+                    f"DesignBounds.{field} [{low}, {high}] must satisfy 0 < min < max",
                     hint="swap or correct the bounds",
                 )
         if design is None:
             return
         for field, values, (low, high) in (
-            ("initial_motor_mass", design.motor_mass, self.motor_mass),
-            ("initial_gear_ratio", design.gear_ratio, self.gear_ratio),
+            ("motor_mass", design.motor_mass, self.motor_mass),
+            ("gear_ratio", design.gear_ratio, self.gear_ratio),
         ):
             if np.any(values < low) or np.any(values > high):
                 raise TaskError(
-                    f"design.{field} {values.tolist()} lies outside [{low}, {high}]",
+                    f"CodesignProblem.initial_design.{field} {values.tolist()} lies outside "
+                    f"[{low}, {high}]",
                     hint="move the initial design inside the bounds",
                 )
 
@@ -231,7 +232,8 @@ def actuation_from_catalogue(
         raise CatalogueError(
             f"{field_prefix}gearhead_mass_model: 'fitted' replaces the fixed gearhead mass "
             f"{gearhead_mass:g} kg given too",
-            hint="remove design.gearhead_mass, or use gearhead_mass_model = 'nominal'",
+            hint="remove actuation_from_catalogue.gearhead_mass, or use gearhead_mass_model = "
+            "'nominal'",
         )
     if gearhead_mass_model == "fitted":
         law = fit_gearhead_mass(catalogue, families, chosen_voltages, extra_pairings=extra_pairings)
@@ -261,12 +263,12 @@ def _naming_the_choice(
     *,
     mass: bool = False,
 ) -> Iterator[None]:
-    """Re-raise a fit's CatalogueError naming the session keys that chose its motors
-    (`catalogue.voltages`, `catalogue.motor_families`), when they narrowed the choice."""
+    """Re-raise a fit's CatalogueError naming the fields that chose its motors
+    (`field_prefix` + `voltages`, `motor_families`), when they narrowed the choice."""
     try:
         yield
     except CatalogueError as error:
-        keys = field_prefix.rsplit(": ", 1)[-1]  # "catalogue.", without the file
+        keys = field_prefix.rsplit(": ", 1)[-1]  # a session's "catalogue.", without the file
         chosen = [
             f"{keys}{name} = {list(value)}"
             for name, value in (("motor_families", families), ("voltages", voltages))
@@ -275,7 +277,7 @@ def _naming_the_choice(
         if not chosen:
             raise
         widen = f"widen or empty {keys}motor_families or {keys}voltages"
-        hint = f"{widen}, or set design.gearhead_mass (kg)" if mass else widen
+        hint = f"{widen}, or set actuation_from_catalogue.gearhead_mass (kg)" if mass else widen
         where = field_prefix.rsplit(": ", 1)[0] + ": " if ": " in field_prefix else ""
         detail = (
             "the motors chosen list no compatible gearhead with a mass, so there is no median "

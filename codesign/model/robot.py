@@ -160,7 +160,7 @@ def load_robot(
         _actuator_anchor(path, model, name, (actuator_frames or {}).get(name))
         for name in joint_names
     )
-    payload = _frame_anchor(path, model, payload_frame or "payload", "robot.payload_frame")
+    payload = _frame_anchor(path, model, payload_frame or "payload", "load_robot.payload_frame")
     q_min, q_max = _position_limits(model, report.continuous_joints, joint_names)
     return RobotModel(
         name=model.name or path.stem,
@@ -239,9 +239,9 @@ def _joints_to_lock(
     movable = set(movable_joints(path))
     if grippers and movable <= {*locked, *grippers}:
         raise RobotModelError(
-            f"{path}: robot.lock_grippers = true would lock every movable joint (all their "
+            f"{path}: load_robot.lock_grippers = True would lock every movable joint (all their "
             "names read like a gripper's), leaving nothing to size",
-            hint="set robot.lock_grippers = false",
+            hint="set load_robot.lock_grippers = False",
         )
     return locked + grippers
 
@@ -253,7 +253,7 @@ def _gripper_warnings(joint_names: tuple[str, ...]) -> tuple[str, ...]:
     if not grippers or len(grippers) == len(joint_names):
         return ()
     names = ", ".join(grippers)
-    return (f"{names}: looks like a gripper joint; set robot.lock_grippers = true to lock it",)
+    return (f"{names}: looks like a gripper joint; set load_robot.lock_grippers = True to lock it",)
 
 
 def _build_model(path: Path, xml_text: str) -> pin.Model:
@@ -284,8 +284,11 @@ def _check_joint_types(path: Path, model: pin.Model) -> None:
 def _lock_hint(joint_name: str) -> str:
     """What to write in the session to lock a joint the method cannot size."""
     if looks_like_gripper(joint_name):
-        return f"set robot.lock_grippers = true, or add {joint_name!r} to robot.locked_joints"
-    return f"add {joint_name!r} to robot.locked_joints"
+        return (
+            f"set load_robot.lock_grippers = True, or add {joint_name!r} to "
+            "load_robot.locked_joints"
+        )
+    return f"add {joint_name!r} to load_robot.locked_joints"
 
 
 def _frame_anchor(path: Path, model: pin.Model, frame_name: str, field: str) -> FrameAnchor:
@@ -320,7 +323,7 @@ def _actuator_anchor(
     path: Path, model: pin.Model, joint_name: str, frame_name: str | None
 ) -> FrameAnchor:
     if frame_name is not None:
-        return _frame_anchor(path, model, frame_name, f"robot.actuator_frames.{joint_name}")
+        return _frame_anchor(path, model, frame_name, f"load_robot.actuator_frames.{joint_name}")
     default_name = f"{joint_name}_actuator"
     if model.existFrame(default_name):
         return _frame_anchor(path, model, default_name, "the actuator frame convention")

@@ -154,7 +154,7 @@ def _reachable_target(
     raise TaskError(
         f"no reachable target in {TARGET_DRAWS_PER_TASK} draws in the workspace box of "
         f"{robot.name}",
-        hint="use tasks.generate.space = 'joint' for this robot",
+        hint="use random_tasks.space = 'joint' for this robot",
     )
 
 

@@ -140,7 +140,8 @@ def _refuse_legs(checker: UrdfChecker, order: list[ET.Element], locked: frozense
     )
     locks = ", ".join(f'"{name}"' for name in legs.lock_to_keep_first)
     hint = (
-        f"fix a base link, or design one limb by locking the rest: robot.locked_joints = [{locks}]"
+        "fix a base link, or design one limb by locking the rest: "
+        f"load_robot.locked_joints = [{locks}]"
     )
     checker.error(checker.root, None, text, hint)
     checker.raise_first()
@@ -270,8 +271,10 @@ def _check_joint(
 def _lock_hint(joint_name: str) -> str:
     """How to lock a joint the method cannot size: by session key, or by editing the URDF."""
     if looks_like_gripper(joint_name):
-        return "it looks like a gripper joint: set robot.lock_grippers = true, or make it fixed"
-    return f'add "{joint_name}" to robot.locked_joints, or make it fixed'
+        return (
+            "it looks like a gripper joint: set load_robot.lock_grippers = True, or make it fixed"
+        )
+    return f'add "{joint_name}" to load_robot.locked_joints, or make it fixed'
 
 
 def _check_axis(checker: UrdfChecker, joint: ET.Element) -> None:

@@ -30,7 +30,7 @@ class CostWeights:
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0.0):
                 raise TaskError(
-                    f"weights.{name} must be finite and > 0, got {value}",
+                    f"CostWeights.{name} must be finite and > 0, got {value}",
                     hint="set a positive number",
                 )
 

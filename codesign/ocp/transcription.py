@@ -93,21 +93,21 @@ class Transcription:
         """Raise TaskError for settings no solve can use."""
         low, high = self.duration_bounds
         checks = [
-            (self.points >= 3, f"transcription.points must be >= 3, got {self.points}"),
-            (_positive(self.power_smoothing), "transcription.power_smoothing must be > 0"),
-            (_positive(self.friction_smoothing), "transcription.friction_smoothing must be > 0"),
+            (self.points >= 3, f"Transcription.points must be >= 3, got {self.points}"),
+            (_positive(self.power_smoothing), "Transcription.power_smoothing must be > 0"),
+            (_positive(self.friction_smoothing), "Transcription.friction_smoothing must be > 0"),
             (
                 _positive(low) and high > low,
-                f"transcription.duration_bounds {low}..{high} s must satisfy 0 < min < max",
+                f"Transcription.duration_bounds {low}..{high} s must satisfy 0 < min < max",
             ),
             (
                 low <= self.initial_duration <= high,
-                "transcription.initial_duration must lie within duration_bounds",
+                "Transcription.initial_duration must lie within duration_bounds",
             ),
             (
                 bool(np.isfinite(self.baseline_accel_fraction))
                 and 0.0 < self.baseline_accel_fraction <= 0.5,
-                "transcription.baseline_accel_fraction must lie in (0, 0.5], "
+                "Transcription.baseline_accel_fraction must lie in (0, 0.5], "
                 f"got {self.baseline_accel_fraction}",
             ),
         ]

@@ -106,8 +106,8 @@ def _no_gearhead_reason(loads: JointLoads, motor: MotorRecord) -> str:
     return (
         f"{loads.joint_name}: {motor.label} has no candidates: the catalogue lists no "
         f"compatible gearhead with full data and no extra pairing covers family "
-        f"'{motor.family}' (add one to selection.extra_pairings; the paper paired EC 90 flat "
-        "with GP 52 C)"
+        f"'{motor.family}' (add one to SelectionSettings.extra_pairings; the paper paired "
+        "EC 90 flat with GP 52 C)"
     )
 
 

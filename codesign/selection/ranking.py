@@ -125,7 +125,7 @@ def select_components(
         raise SelectionError(
             f"no motor of families {', '.join(settings.motor_families or ('default',))} can be "
             f"selected: {unpairable_reason(unpairable[0])}",
-            hint="choose families with GP gearheads in catalogue.selection_families, e.g. "
+            hint="choose families with GP gearheads in SelectionSettings.motor_families, e.g. "
             "'brushless GP' (`codesign-tui catalogue families` shows which have them)",
         )
     options, rejections, relaxations = [], [], []
@@ -253,7 +253,7 @@ def _motors(catalogue: Catalogue, settings: SelectionSettings) -> tuple[MotorRec
         raise SelectionError(
             f"no selectable bare motor in families {settings.motor_families or 'all'} "
             f"at voltages {settings.voltages or 'all'}",
-            hint="widen catalogue.motor_families or catalogue.voltages in the session",
+            hint="widen SelectionSettings.motor_families or SelectionSettings.voltages",
         )
     return motors
 

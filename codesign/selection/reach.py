@@ -153,20 +153,20 @@ class ReachCheck:
         if overall is not None and worst.need <= overall.torque * (1.0 + REACH_TOLERANCE):
             line = line_of(overall.motor.family)
             name = line.name if line is not None else overall.motor.family
-            families = f"set catalogue.selection_families to include '{name}' ({overall.label} "
+            families = f"set SelectionSettings.motor_families to include '{name}' ({overall.label} "
             families += f"holds {overall.torque:.3g} N·m)"
         else:
             strongest = f"{overall.torque:.3g} N·m, {overall.label}" if overall else "none"
             families = (
                 f"no family of the catalogue reaches {worst.need:.3g} N·m (strongest of all: "
                 f"{strongest}): add a stronger motor and gearhead in a user catalogue file "
-                "(catalogue.extra_files, catalogues/FORMAT.md)"
+                "(load_catalogue.extra_files, catalogues/FORMAT.md)"
             )
         payload = (
             f"with no payload {worst.joint_name} would still need {worst.need_without_payload:.3g}"
             " N·m, so lighten the links or the motors too"
             if worst.need_without_payload > worst.strongest * (1.0 + REACH_TOLERANCE)
-            else f"or lighten robot.payload_mass (now {self.payload_mass:g} kg; with none "
+            else f"or lighten ProblemSetup.payload_mass (now {self.payload_mass:g} kg; with none "
             f"{worst.joint_name} needs {worst.need_without_payload:.3g} N·m)"
         )
         return f"{families}; {payload}"

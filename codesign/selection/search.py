@@ -125,8 +125,9 @@ def _stop_reason(
         )
     if done >= plan.max_solved:
         return (
-            f"work limit: {done} of {len(order)} designs re-optimised (selection.max_designs); "
-            f"the next estimate {estimates[order[done]]:.4g} might still beat {best:.4g}"
+            f"work limit: {done} of {len(order)} designs re-optimised "
+            f"(SelectionSettings.max_designs); the next estimate {estimates[order[done]]:.4g} "
+            f"might still beat {best:.4g}"
         )
     return ""
 

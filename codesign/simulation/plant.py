@@ -142,7 +142,7 @@ def build_plant(
     if not (np.isfinite(friction_smoothing) and friction_smoothing > 0.0):
         raise TaskError(
             f"friction_smoothing must be > 0 rad/s, got {friction_smoothing}",
-            hint="use the solve's transcription.friction_smoothing",
+            hint="use the solve's Transcription.friction_smoothing",
         )
     drive = stacked_actuators(actuators)
     model = plant_model(robot, actuators, payload_mass)

@@ -35,4 +35,6 @@ class SimulationSettings:
         }
         for message, ok in checks.items():
             if not ok:
-                raise TaskError(f"simulation.{message}, got {self}", hint="fix the settings")
+                raise TaskError(
+                    f"SimulationSettings.{message}, got {self}", hint="fix the settings"
+                )

@@ -99,7 +99,7 @@ def design_flags(
                 continue
             message = (
                 f"{joint}: {label} {value:.3g}{unit} is at its {side} "
-                f"(design.{quantity}_bounds): the optimum lies beyond it"
+                f"(DesignBounds.{quantity}): the optimum lies beyond it"
             )
             flags.append(DesignFlag(joint, quantity, value, kind, message))
         for message in actuation.fits.warnings_for(mass):

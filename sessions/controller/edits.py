@@ -9,6 +9,7 @@ import numpy as np
 
 from codesign.errors import CodesignError
 from codesign.model.design import Design, DesignBounds
+from sessions.engine_names import in_session_terms
 from sessions.runs.inputs import check_fits_cover, problem_setup, session_fit_floor
 from sessions.spec import GeneratedTasks, PerJoint, SessionSpec, TasksSpec
 
@@ -56,8 +57,14 @@ def check_settings(spec: SessionSpec, joint_count: int | None) -> None:
             not checked against the bounds).
 
     Raises:
-        CodesignError: A setting no solve can use, with the engine's message.
+        CodesignError: A setting no solve can use, with the engine's message in the session's
+            terms.
     """
+    with in_session_terms():
+        _check_settings(spec, joint_count)
+
+
+def _check_settings(spec: SessionSpec, joint_count: int | None) -> None:
     setup = problem_setup(spec)
     setup.weights.validate()
     setup.transcription.validate()

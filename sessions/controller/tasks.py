@@ -13,6 +13,7 @@ import numpy as np
 
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import random_tasks
+from sessions.engine_names import in_session_terms
 from sessions.errors import SessionError
 from sessions.spec import GeneratedTasks, ListedTask, TasksSpec
 
@@ -27,9 +28,10 @@ def generated_as_listed(
         generate: The session's generator settings.
         offset: How many listed tasks come before the generated ones.
     """
-    generated = random_tasks(
-        robot, generate.count, generate.seed, space=generate.space, first_number=offset + 1
-    )
+    with in_session_terms():
+        generated = random_tasks(
+            robot, generate.count, generate.seed, space=generate.space, first_number=offset + 1
+        )
     return tuple(
         ListedTask(
             start=tuple(float(x) for x in task.start),
@@ -148,5 +150,6 @@ def generate_tasks(tasks: TasksSpec, robot: RobotModel, generate: GeneratedTasks
         CodesignError: The engine cannot draw those tasks on `robot` (e.g. an unreachable
             Cartesian workspace).
     """
-    random_tasks(robot, generate.count, generate.seed, space=generate.space)
+    with in_session_terms():
+        random_tasks(robot, generate.count, generate.seed, space=generate.space)
     return TasksSpec(listed=tasks.listed, generate=generate)

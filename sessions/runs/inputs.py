@@ -14,7 +14,7 @@ from catalogues.fits import MotorFits
 from catalogues.friction import FrictionModel, load_measured_friction
 from catalogues.loading import load_catalogue
 from catalogues.records import Catalogue
-from codesign.errors import CodesignError, TaskError, TooManyDesignsError
+from codesign.errors import TaskError, TooManyDesignsError
 from codesign.model.design import (
     Design,
     DesignBounds,
@@ -47,7 +47,7 @@ from codesign.solvers.solve import (
 )
 from codesign.studies.multistart import MultistartSettings
 from codesign.studies.validation import VALIDATED_DESIGNS, HeldOutTasks
-from sessions.engine_names import SIZE_KNOBS, session_terms
+from sessions.engine_names import SIZE_KNOBS, in_session_terms, session_text
 from sessions.spec import SessionSpec
 
 
@@ -94,15 +94,19 @@ class ProblemInputs:
 
 
 def load_session_robot(spec: SessionSpec) -> RobotModel:
-    """The session's robot, with its actuator frames, payload frame and locked joints."""
+    """The session's robot, with its actuator frames, payload frame and locked joints; its
+    errors and warnings name the session's keys (`sessions.engine_names`)."""
     robot_spec = spec.robot
-    return load_robot(
-        robot_spec.urdf_path,
-        actuator_frames=robot_spec.actuator_frame_map,
-        payload_frame=robot_spec.payload_frame,
-        locked_joints=robot_spec.locked_joints,
-        lock_grippers=robot_spec.lock_grippers,
-    )
+    with in_session_terms():
+        robot = load_robot(
+            robot_spec.urdf_path,
+            actuator_frames=robot_spec.actuator_frame_map,
+            payload_frame=robot_spec.payload_frame,
+            locked_joints=robot_spec.locked_joints,
+            lock_grippers=robot_spec.lock_grippers,
+        )
+    warnings = tuple(session_text(warning) for warning in robot.warnings)
+    return dataclasses.replace(robot, warnings=warnings) if warnings != robot.warnings else robot
 
 
 def check_session_size(
@@ -184,10 +188,11 @@ def session_tasks(spec: SessionSpec, robot: RobotModel) -> tuple[TaskSpec, ...]:
     generated: tuple[TaskSpec, ...] = ()
     if spec.tasks.generate is not None and spec.tasks.generate.count > 0:
         generator = spec.tasks.generate
-        generated = random_tasks(
-            robot, generator.count, generator.seed, space=generator.space,
-            first_number=len(listed) + 1,
-        )  # fmt: skip
+        with in_session_terms():
+            generated = random_tasks(
+                robot, generator.count, generator.seed, space=generator.space,
+                first_number=len(listed) + 1,
+            )  # fmt: skip
     return validate_tasks(robot, [*listed, *generated])
 
 
@@ -210,7 +215,21 @@ def session_catalogue(spec: SessionSpec) -> tuple[Catalogue, ParametricActuation
         if spec.catalogue.friction_file is not None
         else None
     )
-    actuation = actuation_from_catalogue(
+    with in_session_terms():
+        actuation = _session_actuation(spec, catalogue, measured, where)
+    catalogue.check_motor_choice(
+        spec.catalogue.selected_families or None,
+        spec.catalogue.voltages or None,
+        families_field=f"{where}catalogue.selection_families",
+        voltages_field=f"{where}catalogue.voltages",
+    )
+    return catalogue, actuation
+
+
+def _session_actuation(
+    spec: SessionSpec, catalogue: Catalogue, measured: FrictionModel | None, where: str
+) -> ParametricActuation:
+    return actuation_from_catalogue(
         catalogue,
         motor_families=spec.catalogue.motor_families,
         voltages=spec.catalogue.voltages,
@@ -221,13 +240,6 @@ def session_catalogue(spec: SessionSpec) -> tuple[Catalogue, ParametricActuation
         gearhead_torque_model=spec.catalogue.gearhead_torque_model,
         field_prefix=f"{where}catalogue.",
     )
-    catalogue.check_motor_choice(
-        spec.catalogue.selected_families or None,
-        spec.catalogue.voltages or None,
-        families_field=f"{where}catalogue.selection_families",
-        voltages_field=f"{where}catalogue.voltages",
-    )
-    return catalogue, actuation
 
 
 def problem_setup(spec: SessionSpec) -> ProblemSetup:
@@ -334,13 +346,8 @@ def _simulation_settings(spec: SessionSpec) -> SimulationSettings:
 def problem_inputs(spec: SessionSpec) -> ProblemInputs:
     """Load and check everything a session names; raises CodesignError subclasses on bad input,
     in the session's terms (`sessions.engine_names.session_terms`)."""
-    try:
+    with in_session_terms():
         return _problem_inputs(spec)
-    except CodesignError as error:
-        renamed = session_terms(error)
-        if renamed is error:
-            raise
-        raise renamed from None
 
 
 def _problem_inputs(spec: SessionSpec) -> ProblemInputs:

@@ -14,7 +14,6 @@ from collections.abc import Callable, Collection
 from contextlib import ExitStack
 from dataclasses import dataclass
 
-from codesign.errors import CodesignError
 from codesign.ocp.results import SolveResult
 from codesign.parallel import WorkerPool
 from codesign.selection.candidates import SelectionResult
@@ -22,7 +21,7 @@ from codesign.simulation.closed_loop import SimulationReport
 from codesign.solvers.native import fallback_notices
 from codesign.studies.compare import Case, CaseComparison, StartedCases
 from codesign.studies.multistart import MultistartSpread
-from sessions.engine_names import session_terms
+from sessions.engine_names import in_session_terms
 from sessions.runs.inputs import ProblemInputs, problem_inputs
 from sessions.runs.reach_check import refuse_out_of_reach
 from sessions.runs.run_state import RunState
@@ -126,15 +125,10 @@ def run_pipeline(
     are handed to the workers before it (`StartedCases`): all workers but one solve them while
     this process solves the co-design, and the compare stage collects what is left.
     """
-    try:
+    with in_session_terms():
         return _run_pipeline(
             spec, store, skip, on_event, cancel, workers, cluster, pool, on_warnings
         )
-    except CodesignError as error:
-        renamed = session_terms(error)
-        if renamed is error:
-            raise
-        raise renamed from None
 
 
 def _run_pipeline(

@@ -7,6 +7,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from codesign.selection.candidates import Candidate, SelectionResult
+from sessions.engine_names import session_text
 
 
 def rated_extras(candidate: Candidate) -> dict[str, Any]:
@@ -33,5 +34,5 @@ def search_row(selection: SelectionResult, joint_names: Sequence[str]) -> dict[s
         ],
         "estimated": selection.estimated,
         "solved": selection.solved,
-        "search_stop": selection.search_stop,
+        "search_stop": session_text(selection.search_stop),
     }

@@ -18,6 +18,7 @@ from __future__ import annotations
 from codesign.errors import OutOfReachError
 from codesign.selection.reach import ReachCheck, check_reach, peak_shortfalls
 from codesign.solvers.solve import evaluate_baseline
+from sessions.engine_names import session_text
 from sessions.runs.inputs import ProblemInputs, selection_settings
 
 __all__ = ["OutOfReachError", "baseline_peak_warnings", "refuse_out_of_reach", "session_reach"]
@@ -57,7 +58,7 @@ def refuse_out_of_reach(inputs: ProblemInputs, *, selecting: bool) -> tuple[str,
     if reach.ok:
         return (*warnings, *baseline_peak_warnings(inputs, reach))
     if selecting:
-        raise OutOfReachError(reach.message(), hint=reach.hint())
+        raise OutOfReachError(reach.message(), hint=session_text(reach.hint()))
     return (f"{reach.message()}; the selection is skipped, so the co-design runs", *warnings)
 
 

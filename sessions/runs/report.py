@@ -26,6 +26,7 @@ from codesign.studies.compare import Case, CaseComparison, CaseResult
 from codesign.studies.flags import MISS_TOLERANCE, DesignFlag, TaskMiss, design_flags, task_misses
 from codesign.studies.multistart import MultistartSpread
 from codesign.studies.validation import DesignValidation, ValidationResult
+from sessions.engine_names import session_text
 from sessions.runs.inputs import ProblemInputs
 from sessions.runs.rated_rows import rated_extras, search_row
 
@@ -70,7 +71,7 @@ def design_warning_rows(flags: Iterable[DesignFlag]) -> list[dict[str, Any]]:
             "quantity": flag.quantity,
             "value": flag.value,
             "kind": flag.kind,
-            "message": flag.message,
+            "message": session_text(flag.message),
         }
         for flag in flags
     ]

@@ -14,6 +14,7 @@ from codesign.ocp.results import SolveStatus
 from codesign.simulation.agreement import Disagreement, disagreements
 from codesign.studies.compare import CASE_TITLES, Case
 from codesign.studies.flags import DesignFlag, TaskMiss, design_flags, task_misses
+from sessions.engine_names import session_text
 from sessions.runs.pipeline import PipelineOutcome
 
 
@@ -37,7 +38,7 @@ class RunWarnings:
     def lines(self) -> tuple[str, ...]:
         """One sentence per warning, for stderr and the app."""
         out = [self.not_optimum] if self.not_optimum else []
-        out += [flag.message for flag in self.design]
+        out += [session_text(flag.message) for flag in self.design]
         out += [f"co-design: {miss.describe()}" for miss in self.codesign_misses]
         for case, misses in self.case_misses:
             if case is not Case.CODESIGN:  # the co-design's misses are listed above

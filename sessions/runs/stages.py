@@ -23,6 +23,7 @@ from codesign.simulation.closed_loop import simulate_results
 from codesign.solvers.methods import codesign_method
 from codesign.studies.compare import CASE_TITLES, Case, compare_cases
 from codesign.studies.multistart import multistart_codesign
+from sessions.engine_names import session_terms
 from sessions.runs.inputs import (
     selection_settings,
     session_codesign,
@@ -164,7 +165,8 @@ def select_stage(run: RunState) -> StageOutcome:
         reason = too_many_designs_reason(error, run.inputs.spec)
         return StageOutcome(StageStatus.NOT_RUN, summary={"reason": reason})
     except SelectionError as error:  # no candidates is an outcome of this stage, not a crash
-        reason = f"{error.message} ({error.hint})" if error.hint else error.message
+        said = session_terms(error)
+        reason = f"{said.message} ({said.hint})" if said.hint else said.message
         return StageOutcome(StageStatus.NO_FEASIBLE_DESIGN, summary={"reason": reason})
     run.selection = selection
     if selection.cancelled:

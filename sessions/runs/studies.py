@@ -39,7 +39,7 @@ from codesign.ocp.size import SizeCheck, check_size, estimate_size
 from codesign.ocp.workload import MAX_STUDY_POINTS, Workload, check_workload
 from codesign.parallel import WorkerPool, default_workers, unit_cancel
 from codesign.studies.compare import single_task_codesign
-from sessions.engine_names import SIZE_KNOBS
+from sessions.engine_names import SIZE_KNOBS, in_session_terms, session_text
 from sessions.runs.family_study import FAMILY_GROUPS, family_study_spec
 from sessions.runs.inputs import (
     load_session_robot,
@@ -99,8 +99,8 @@ def check_study_values(spec: SessionSpec, kind: StudyKind, values: Sequence[floa
         except CodesignError as error:
             # the overrides speak to the CLI ("--points: expected an integer >= 3, got 2")
             cli = re.fullmatch(r"--[\w-]+: expected (.+), got .+", error.message)
-            reason = f"{name} must be {cli.group(1)}" if cli else error.message
-            hint = error.hint or "change or remove that value (empty: the defaults)"
+            reason = f"{name} must be {cli.group(1)}" if cli else session_text(error.message)
+            hint = session_text(error.hint) or "change or remove that value (empty: the defaults)"
             raise type(error)(f"study {name} = {value:g}: {reason}", hint=hint) from None
 
 
@@ -249,6 +249,7 @@ def run_study(
     depend on where they ran.
     """
     with ExitStack() as closing:
+        closing.enter_context(in_session_terms())
         if pool is None:
             pool = closing.enter_context(
                 study_pool(workers, cluster=cluster, solve_here=solve_here)

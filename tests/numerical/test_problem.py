@@ -189,8 +189,8 @@ def test_iteration_limit_is_a_status_not_an_exception(arm3, actuation, small) ->
     ("setup", "message"),
     [
         (ProblemSetup(transcription=Transcription(points=2)), "points must be >= 3"),
-        (ProblemSetup(weights=CostWeights(w_t=float("nan"))), "weights.w_t"),
-        (ProblemSetup(weights=CostWeights(w_pos=-1.0)), "weights.w_pos"),
+        (ProblemSetup(weights=CostWeights(w_t=float("nan"))), "CostWeights.w_t"),
+        (ProblemSetup(weights=CostWeights(w_pos=-1.0)), "CostWeights.w_pos"),
         (ProblemSetup(transcription=Transcription(duration_bounds=(1.0, 0.5))), "duration_bounds"),
         (
             ProblemSetup(transcription=Transcription(baseline_accel_fraction=0.7)),
@@ -210,7 +210,7 @@ def test_bad_settings_fail_before_any_solve(arm3, actuation, small, setup, messa
 
 def test_inverted_design_bounds_are_refused(arm3, actuation, small) -> None:
     tasks, setup = small
-    with pytest.raises(TaskError, match="motor_mass_bounds"):
+    with pytest.raises(TaskError, match=r"^DesignBounds\.motor_mass \["):
         solve_problem(
             CodesignProblem(
                 arm3,

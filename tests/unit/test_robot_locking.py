@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import pytest
 
 from codesign.errors import RobotModelError
 from codesign.model.grippers import gripper_joints, looks_like_gripper
-from codesign.model.robot import load_robot, payload_frame_candidates
-from sessions import load_session, save_session
+from codesign.model.robot import RobotModel, load_robot, payload_frame_candidates
+from sessions import default_session, load_session, save_session
 from sessions.errors import SessionError
+from sessions.runs.inputs import load_session_robot
 from tests.helpers import DATA_DIR
 from tests.robot_matrix import MATRIX_BY_NAME, example_robot_data_dir
 
@@ -21,6 +23,13 @@ needs_robots = pytest.mark.skipif(ROBOTS_DIR is None, reason="example-robot-data
 def _urdf(name: str) -> Path:
     assert ROBOTS_DIR is not None
     return ROBOTS_DIR / MATRIX_BY_NAME[name].urdf
+
+
+def _session_robot(urdf: Path, **robot: object) -> RobotModel:
+    """The robot as a session loads it (its messages name the session's keys)."""
+    spec = default_session("quick")
+    changed = dataclasses.replace(spec.robot, urdf=str(urdf), urdf_path=urdf, **robot)
+    return load_session_robot(dataclasses.replace(spec, robot=changed))
 
 
 @pytest.mark.parametrize(
@@ -43,12 +52,19 @@ def test_gripper_names(name: str, gripper: bool) -> None:
 def test_a_finger_joint_error_suggests_lock_grippers() -> None:
     with pytest.raises(RobotModelError, match='type="prismatic" is not supported') as caught:
         load_robot(_urdf("panda"), payload_frame="panda_hand_tcp")
+    assert "load_robot.lock_grippers = True" in caught.value.hint
+    with pytest.raises(RobotModelError, match='type="prismatic" is not supported') as caught:
+        _session_robot(_urdf("panda"), payload_frame="panda_hand_tcp")
     assert "robot.lock_grippers = true" in caught.value.hint
+    assert "load_robot" not in caught.value.hint
 
 
 def test_another_unsupported_joint_error_suggests_locked_joints() -> None:
     with pytest.raises(RobotModelError) as caught:
         load_robot(DATA_DIR / "urdf" / "prismatic.urdf", payload_frame="fore")
+    assert 'add "elbow" to load_robot.locked_joints' in caught.value.hint
+    with pytest.raises(RobotModelError) as caught:
+        _session_robot(DATA_DIR / "urdf" / "prismatic.urdf", payload_frame="fore")
     assert 'add "elbow" to robot.locked_joints' in caught.value.hint
     assert "lock_grippers" not in caught.value.hint
 
@@ -65,13 +81,18 @@ def test_lock_grippers_locks_the_fingers_and_only_them() -> None:
 def test_an_unlocked_gripper_joint_gets_a_warning() -> None:
     robot = load_robot(_urdf("z1"), payload_frame="gripperStator")
     assert robot.nv == 7
+    assert any("load_robot.lock_grippers = True" in w for w in robot.warnings)
+    robot = _session_robot(_urdf("z1"), payload_frame="gripperStator")
     assert any("jointGripper" in w and "robot.lock_grippers = true" in w for w in robot.warnings)
+    assert not any("load_robot" in w for w in robot.warnings)
 
 
 @needs_robots
 def test_missing_payload_frame_lists_leaf_links_first_on_one_line() -> None:
-    with pytest.raises(RobotModelError) as caught:
+    with pytest.raises(RobotModelError, match=r"asked for by load_robot\.payload_frame"):
         load_robot(_urdf("ur5"))
+    with pytest.raises(RobotModelError) as caught:
+        _session_robot(_urdf("ur5"))
     message = caught.value.message
     assert "no frame named 'payload' (asked for by robot.payload_frame)" in message
     assert "links, leaf links first: ee_link, tool0, " in message
@@ -121,5 +142,8 @@ def test_a_robot_whose_joints_all_read_like_a_grippers_gets_no_advice_to_lock_th
     assert not any("lock_grippers" in warning for warning in robot.warnings), robot.warnings
     with pytest.raises(RobotModelError) as caught:
         load_robot(path, payload_frame="finger_tip_link", lock_grippers=True)
+    assert caught.value.hint == "set load_robot.lock_grippers = False"
+    with pytest.raises(RobotModelError) as caught:
+        _session_robot(path, payload_frame="finger_tip_link", lock_grippers=True)
     assert "robot.lock_grippers = true would lock every movable joint" in caught.value.message
     assert caught.value.hint == "set robot.lock_grippers = false"
