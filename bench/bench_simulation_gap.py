@@ -43,7 +43,8 @@ from codesign.simulation.plant import (
     reference_inverse_dynamics,
     step_references,
 )
-from sessions.runs.inputs import ProblemInputs, problem_inputs, session_codesign
+from codesign.solvers.solve import solve_problem
+from sessions.runs.inputs import ProblemInputs, problem_inputs
 from sessions.spec import with_overrides
 from sessions.toml_io import default_session, load_session
 
@@ -91,7 +92,7 @@ def codesign(inputs: ProblemInputs, cache: Path | None) -> SolveResult:
             cached: SolveResult = pickle.load(file)
         return cached
     started = time.perf_counter()
-    result = session_codesign(inputs)
+    result = solve_problem(inputs.problem)
     print(
         f"co-design: {result.status.value}, {result.iterations} iterations, "
         f"{time.perf_counter() - started:.1f} s"

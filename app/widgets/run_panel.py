@@ -149,13 +149,15 @@ class RunPanel(Horizontal):
         self.query_one(PhaseLine).detail(f"iteration {latest}")
         written = self._written.get(stage, 0)
         for report in log[written:]:
-            if report.iteration <= self._last_iteration and self._solver == "fatrop":
-                # the monolithic method retries a failed fatrop solve with IPOPT, numbering afresh
-                self._solver = "ipopt"
+            solver = report.solver or self._solver  # the report says who made it
+            if solver == "ipopt" and self._solver == "fatrop":
+                # the monolithic method solves a failed fatrop solve again with IPOPT
                 self._pending_lines.append("fatrop failed; solving again with IPOPT")
-            if report.iteration <= self._last_iteration or written == 0:
-                self._pending_lines.append(log_header(self._solver))
-                self._pin_header(log_header(self._solver).splitlines()[-1])
+            again = report.iteration <= self._last_iteration  # e.g. the next multistart start
+            if solver != self._solver or again or written == 0:
+                self._pending_lines.append(log_header(solver))
+                self._pin_header(log_header(solver).splitlines()[-1])
+            self._solver = solver
             written = max(written, 1)
             self._last_iteration = report.iteration
             self._pending_lines.append(log_line(report, self._solver))

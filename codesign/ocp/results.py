@@ -45,6 +45,10 @@ class IterationReport:
     """Primal step length alpha_pr."""
     elapsed: float
     """Wall time since the solve started, s."""
+    solver: str = ""
+    """Who made the report: "fatrop", "ipopt" (also a fatrop failure solved again) or
+    "decomposed" (an outer iteration, `codesign.solvers.methods.Decomposed`); "" when not known
+    (a report read back from a result store, which keeps the numbers only)."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)

@@ -169,7 +169,6 @@ def multistart_codesign(
     settings: MultistartSettings,
     *,
     pool: WorkerPool | None = None,
-    first: Callable[[], SolveResult] | None = None,
     on_iteration: IterationCallback | None = None,
     on_screened: Callable[[int, int], None] | None = None,
     cancel: Callable[[], bool] | None = None,
@@ -179,9 +178,8 @@ def multistart_codesign(
     Args:
         problem: The co-design problem; its initial design is the first start.
         settings: Start count, screening grid and seed.
-        pool: Where the screening (or extra full) starts run.
-        first: Solves the full co-design from the initial design in this process (the run's
-            own call, with its progress sink); default `solve_problem(problem)`.
+        pool: Where the screening (or extra full) starts run, and where the full co-design
+            solved in this process spreads its task solves when it is decomposed.
         on_iteration: Progress of the full co-design solved in this process.
         on_screened: Called with (screened starts done, starts) as each screening ends.
         cancel: Polled by every solve.
@@ -211,8 +209,7 @@ def multistart_codesign(
             pool=pool,
         )
         return MultistartResult(best, tuple(starts), tuple(results), index, settings.screen_points)
-    own = first or (lambda: solve_problem(problem, on_iteration=on_iteration, cancel=cancel))
-    results = [own()]
+    results = [solve_problem(problem, on_iteration=on_iteration, cancel=cancel, pool=pool)]
     if len(starts) > 1 and not (cancel is not None and cancel()):
         extra = run_units(
             codesign_from,

@@ -24,7 +24,6 @@ from codesign.model.design import (
 from codesign.model.robot import RobotModel, load_robot
 from codesign.model.tasks import TaskSpec, random_tasks, validate_tasks
 from codesign.ocp.problem import CodesignProblem
-from codesign.ocp.results import SolveResult
 from codesign.ocp.setup import CostWeights
 from codesign.ocp.size import ProblemSize, SizeCheck, check_size
 from codesign.ocp.transcription import Transcription
@@ -35,15 +34,12 @@ from codesign.ocp.workload import (
     Workload,
     check_workload,
 )
-from codesign.parallel import WorkerPool, default_workers
+from codesign.parallel import default_workers
 from codesign.selection.ranking import SelectionSettings
 from codesign.simulation.closed_loop import SimulationSettings
 from codesign.solvers.solve import (
-    CancelCheck,
-    IterationCallback,
     ProblemSetup,
     SolverOptions,
-    solve_problem,
 )
 from codesign.studies.multistart import MultistartSettings
 from codesign.studies.validation import VALIDATED_DESIGNS, HeldOutTasks
@@ -409,27 +405,6 @@ def session_held_out(spec: SessionSpec, robot: RobotModel) -> HeldOutTasks | Non
     drawn = random_tasks(robot, count, seed, space=space)
     named = [dataclasses.replace(task, name=f"held-out {i + 1}") for i, task in enumerate(drawn)]
     return HeldOutTasks(seed, validate_tasks(robot, named))
-
-
-def session_codesign(
-    inputs: ProblemInputs,
-    *,
-    tasks: tuple[TaskSpec, ...] | None = None,
-    initial_design: Design | None = None,
-    on_iteration: IterationCallback | None = None,
-    cancel: CancelCheck | None = None,
-    pool: WorkerPool | None = None,
-) -> SolveResult:
-    """The session's co-design: all tasks and its initial design unless given; a decomposed
-    co-design spreads its task solves over `pool` (None: this process)."""
-    return solve_problem(
-        inputs.problem,
-        tasks=tasks,
-        initial_design=initial_design,
-        on_iteration=on_iteration,
-        cancel=cancel,
-        pool=pool,
-    )
 
 
 def session_size(spec: SessionSpec, joints: int, *, workers: int | None = None) -> ProblemSize:

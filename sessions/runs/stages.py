@@ -26,7 +26,6 @@ from codesign.studies.multistart import multistart_codesign
 from sessions.engine_names import session_terms
 from sessions.runs.inputs import (
     selection_settings,
-    session_codesign,
     session_size,
     too_many_designs_reason,
 )
@@ -65,9 +64,6 @@ def codesign_stage(run: RunState) -> StageOutcome:
         inputs.problem,
         settings,
         pool=run.spread,
-        first=lambda: session_codesign(
-            inputs, on_iteration=sink, cancel=run.cancel, pool=run.spread
-        ),
         on_iteration=sink,
         on_screened=lambda done, total: run.emit(
             StageProgress(Stage.CODESIGN, done, total + 1, "starts screened")

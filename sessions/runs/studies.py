@@ -38,6 +38,7 @@ from codesign.ocp.results import SolveResult, SolveStatus
 from codesign.ocp.size import SizeCheck, check_size, estimate_size
 from codesign.ocp.workload import MAX_STUDY_POINTS, Workload, check_workload
 from codesign.parallel import WorkerPool, default_workers, unit_cancel
+from codesign.solvers.solve import solve_problem
 from codesign.studies.compare import single_task_codesign
 from sessions.engine_names import SIZE_KNOBS, in_session_terms, session_text
 from sessions.runs.family_study import FAMILY_GROUPS, family_study_spec
@@ -45,7 +46,6 @@ from sessions.runs.inputs import (
     load_session_robot,
     problem_inputs,
     problem_setup,
-    session_codesign,
     session_size,
 )
 from sessions.runs.study_points import (
@@ -162,7 +162,7 @@ def study_point(spec: SessionSpec, kind: StudyKind, value: float) -> StudyPoint:
         return family_point(spec, int(value))
     else:
         inputs = problem_inputs(study_spec(spec, kind, value))
-        result = session_codesign(inputs, cancel=unit_cancel())
+        result = solve_problem(inputs.problem, cancel=unit_cancel())
     return _point(value, result)
 
 
@@ -178,7 +178,7 @@ def family_point(spec: SessionSpec, index: int) -> StudyPoint:
             _point(index, None), status=f"not run: {error.message}", label=group
         )
     low, high = point_spec.design.motor_mass_bounds
-    result = session_codesign(inputs, cancel=unit_cancel())
+    result = solve_problem(inputs.problem, cancel=unit_cancel())
     return dataclasses.replace(_point(index, result), label=f"{group} ({low:.3g}-{high:.3g} kg)")
 
 

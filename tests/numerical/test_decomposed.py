@@ -156,6 +156,7 @@ def test_cancel_keeps_the_last_accepted_design(paper3) -> None:
         paper3, Design.uniform(3, 0.8, 15.0), on_iteration=reports.append, cancel=cancel
     )
     assert result.status is SolveStatus.CANCELLED
+    assert {report.solver for report in reports} == {"decomposed"}  # outer iterations
     accepted = reports[-1]
     assert result.objective == pytest.approx(accepted.objective)
     assert result.design is not None and len(result.tasks) == 3

@@ -170,6 +170,7 @@ def test_iterations_are_reported_and_a_solve_can_be_cancelled(arm3, actuation, s
     )
     assert result.status is SolveStatus.CANCELLED
     assert [report.iteration for report in seen] == list(range(5))
+    assert {report.solver for report in seen} == {setup.solver.codesign_solver}
     assert all(np.isfinite(report.objective) for report in seen)
     assert len(result.tasks) == 2  # the best point so far is still returned
 

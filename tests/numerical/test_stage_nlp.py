@@ -194,11 +194,18 @@ def test_a_fatrop_failure_is_solved_again_with_ipopt(inputs, monkeypatch) -> Non
     monkeypatch.setattr(StageCodesign, "solve", failing_solve)
     setup = ProblemSetup(transcription=Transcription(points=12))
     tasks = random_tasks(inputs.robot, 2, seed=11)
+    seen: list = []
     result = solve_problem(
         CodesignProblem(
             inputs.robot, tuple(tasks), inputs.actuation, Design.uniform(3, 0.8, 15.0), setup=setup
-        )
+        ),
+        on_iteration=seen.append,
     )
     assert result.converged
     assert result.return_code == "Solve_Succeeded"  # IPOPT's own status string
+    # each report names its solver: fatrop's, then IPOPT's from its own iteration 0
+    solvers = [report.solver for report in seen]
+    first_ipopt = solvers.index("ipopt")
+    assert first_ipopt > 0 and set(solvers[:first_ipopt]) == {"fatrop"}
+    assert set(solvers[first_ipopt:]) == {"ipopt"} and seen[first_ipopt].iteration == 0
     assert any("fatrop stopped with fatrop: x" in warning for warning in result.warnings)

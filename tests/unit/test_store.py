@@ -128,6 +128,16 @@ def test_iterations_keep_nan(tmp_path: Path) -> None:
     assert rows[1] == IterationReport(1, 0.5, 0.1, 0.2, 0.01, 1.0, 0.3)
 
 
+def test_the_store_keeps_an_iterations_numbers_not_its_solver(tmp_path: Path) -> None:
+    """Who made a report is said live (the run log's fallback line); the table has no column."""
+    with open_store(tmp_path / "s.sqlite") as store:
+        run = store.start_run("", "x", VERSIONS)
+        report = IterationReport(0, 1.0, 0.1, 0.2, 0.01, 1.0, 0.3, solver="fatrop")
+        store.record_iterations(run, "codesign", [report])
+        (row,) = store.load_run(run).iterations["codesign"]
+    assert row.solver == "" and row == IterationReport(0, 1.0, 0.1, 0.2, 0.01, 1.0, 0.3)
+
+
 def test_iteration_buffer_writes_in_batches_and_on_exit(tmp_path: Path) -> None:
     with open_store(tmp_path / "s.sqlite") as store:
         run = store.start_run("", "x", VERSIONS)

@@ -217,6 +217,7 @@ class OuterStep:
             barrier_parameter=float("nan"),
             step_size=radius,
             elapsed=time.perf_counter() - self.started,
+            solver="decomposed",
         )
         self.log.append(report)
         if self.on_iteration is not None:

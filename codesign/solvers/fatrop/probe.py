@@ -168,4 +168,5 @@ class IterationProbe:
             barrier_parameter=float("nan"),
             step_size=float("nan"),
             elapsed=self.monitor.elapsed(),
+            solver="fatrop",
         )

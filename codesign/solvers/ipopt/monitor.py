@@ -76,4 +76,5 @@ class IterationRelay(ca.Callback):
             barrier_parameter=float(history["mu"][k]),
             step_size=float(history["alpha_pr"][k]),
             elapsed=self.monitor.elapsed(),
+            solver="ipopt",
         )
