@@ -1,13 +1,14 @@
 """The engine's names as a session spells them: its keys (FORMAT.md) and the CLI's flags.
 
-The engine names what it checks after its own fields (`ProblemSetup.payload_mass`,
-`MultistartSettings.starts`); a session sets them through its keys or the CLI's options.
-`session_terms` rewrites an engine error in those terms (`session_text` a warning) where
-sessions hand the engine's errors on (`in_session_terms`: `problem_inputs`, `run_pipeline`, a
+The engine names what it checks after its own fields and arguments (`ProblemSetup.payload_mass`,
+`load_robot.payload_frame`); a session sets them through its keys or the CLI's options.
+`session_terms` rewrites an engine error in those terms, `session_text` a warning, where
+sessions hand the engine's words on (`in_session_terms`: `problem_inputs`, `run_pipeline`, a
 run's child process, a study, the robot, tasks and catalogue a session loads, the settings
-form's checks); `TASKS_KNOB` and
-`POINTS_KNOB` name what sets N_t and N_p in the size advice (`codesign.ocp.size.check_size`).
-"""
+form's checks; `session_text`: robot warnings, design flags, reach hints, the search's stop).
+`tests/unit/test_engine_names.py` scans codesign/ so that no message names a session key.
+`TASKS_KNOB` and `POINTS_KNOB` name what sets N_t and N_p in the size advice
+(`codesign.ocp.size.check_size`)."""
 
 from __future__ import annotations
 
