@@ -20,7 +20,7 @@ from pathlib import Path
 
 from codesign.files import write_text_atomically
 from codesign.model.robot_survey import RobotSurvey, survey_robot
-from sessions.engine_names import session_text
+from sessions.engine_names import in_session_terms, session_text
 from sessions.errors import SessionError
 from sessions.new_families import FamilyStrength, JointNeed, family_strengths, worst_joint
 from sessions.runs.inputs import ProblemInputs, problem_inputs
@@ -68,7 +68,8 @@ def new_session(
         RobotModelError: The URDF is invalid or has a free base (one line says what to fix).
         CodesignError: The written session fails to load (a bug: it is checked before return).
     """
-    survey = survey_robot(urdf)
+    with in_session_terms():
+        survey = survey_robot(urdf)
     base_dir = session_path.parent
 
     def written(families: tuple[str, ...], bounds: tuple[float, float]) -> SessionSpec:
@@ -99,7 +100,8 @@ def new_session(
     checked = session_from_text(text, str(session_path), base_dir=base_dir)
     problem_inputs(checked)
     kept_groups = tuple(strength.group for strength in kept)
-    return NewSession(text, checked, survey, kept_groups, (*survey.warnings, *warnings))
+    survey_warnings = tuple(session_text(warning) for warning in survey.warnings)
+    return NewSession(text, checked, survey, kept_groups, (*survey_warnings, *warnings))
 
 
 def _spec(

@@ -17,8 +17,9 @@ from app.dialogs.error_dialog import ErrorDialog
 from app.dialogs.frame_dialog import FrameDialog
 from app.formatting import number, vector
 from codesign.errors import CodesignError
-from codesign.model.robot import RobotModel, payload_frame_candidates
+from codesign.model.robot import RobotModel
 from sessions import SessionSpec
+from sessions.controller import payload_frames
 
 
 def _limit(value: float) -> str:
@@ -111,11 +112,7 @@ class RobotPanel(VerticalScroll):
             return
         robot_spec = self.spec.robot
         try:
-            frames = payload_frame_candidates(
-                robot_spec.urdf_path,
-                locked_joints=robot_spec.locked_joints,
-                lock_grippers=robot_spec.lock_grippers,
-            )
+            frames = payload_frames(self.spec)
         except CodesignError as error:
             self.app.push_screen(ErrorDialog.from_error("The robot's links cannot be read", error))
             return

@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
-from sessions.controller.edits import check_settings, swap_robot, with_payload_frame
+from sessions.controller.edits import (
+    check_settings,
+    payload_frames,
+    swap_robot,
+    with_payload_frame,
+)
 from sessions.controller.runner import PointCallback, RunJob, Runner, StudyJob
 from sessions.controller.session import Opened, SessionController
 from sessions.controller.tasks import expanded_tasks, generated_tasks, new_task
@@ -18,6 +23,7 @@ __all__ = [
     "expanded_tasks",
     "generated_tasks",
     "new_task",
+    "payload_frames",
     "swap_robot",
     "with_payload_frame",
 ]

@@ -9,6 +9,7 @@ import numpy as np
 
 from codesign.errors import CodesignError
 from codesign.model.design import Design, DesignBounds
+from codesign.model.robot import payload_frame_candidates
 from sessions.engine_names import in_session_terms
 from sessions.runs.inputs import check_fits_cover, problem_setup, session_fit_floor
 from sessions.spec import GeneratedTasks, PerJoint, SessionSpec, TasksSpec
@@ -40,6 +41,22 @@ def swap_robot(spec: SessionSpec, urdf: Path) -> SessionSpec:
     )
     tasks = TasksSpec(listed=(), generate=spec.tasks.generate or SWAPPED_ROBOT_TASKS)
     return dataclasses.replace(spec, robot=robot, tasks=tasks, design=design)
+
+
+def payload_frames(spec: SessionSpec, urdf: Path | None = None) -> tuple[str, ...]:
+    """The links that can hold the payload, leaf links first, of the session's robot (or of
+    `urdf` with the session's locks), in the session's terms.
+
+    Raises:
+        CodesignError: The URDF cannot be read (`codesign.model.robot.payload_frame_candidates`).
+    """
+    robot = spec.robot
+    with in_session_terms():
+        return payload_frame_candidates(
+            urdf or robot.urdf_path,
+            locked_joints=robot.locked_joints,
+            lock_grippers=robot.lock_grippers,
+        )
 
 
 def with_payload_frame(spec: SessionSpec, frame: str) -> SessionSpec:

@@ -16,9 +16,9 @@ from pathlib import Path
 
 from catalogues.records import Catalogue
 from codesign.errors import CodesignError
-from codesign.model.robot import RobotModel, payload_frame_candidates
+from codesign.model.robot import RobotModel
 from sessions.controller import tasks as task_edits
-from sessions.controller.edits import swap_robot, with_payload_frame
+from sessions.controller.edits import payload_frames, swap_robot, with_payload_frame
 from sessions.controller.runner import RunJob, Runner, StudyJob, is_running
 from sessions.controller.undo import EditHistory, Snapshot
 from sessions.errors import SessionError
@@ -206,9 +206,7 @@ class SessionController:
         path = urdf.expanduser().absolute()
         spec, note = swap_robot(self.spec, path), None
         robot_spec = spec.robot
-        frames = payload_frame_candidates(
-            path, locked_joints=robot_spec.locked_joints, lock_grippers=robot_spec.lock_grippers
-        )
+        frames = payload_frames(spec, path)
         if frames and robot_spec.payload_frame not in frames:
             note = (
                 f"{path.name} has no frame '{robot_spec.payload_frame}': the payload now sits "

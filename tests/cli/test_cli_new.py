@@ -66,6 +66,7 @@ def test_new_refuses_a_legged_robot_in_one_line(cli: Callable[..., Result], tmp_
     done = cli("new", robot_urdf("solo_description/robots/solo12.urdf"), "-o", target)
     assert done.code == ExitCode.BAD_INPUT
     assert_one_line_error(done, "legged, floating-base robot", "robot.locked_joints = [")
+    assert "load_robot" not in done.stderr, "the session's key, not the engine's argument"
     assert not target.exists()
 
 

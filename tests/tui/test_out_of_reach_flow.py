@@ -35,7 +35,7 @@ async def test_the_ur5_run_is_refused_with_the_out_of_reach_joints(tmp_path: Pat
         assert dialog.title_text == "The run was not started", dialog.message
         assert dialog.message.startswith("ur5: 1 joint out of reach of the catalogue")
         assert "shoulder_lift_joint needs" in dialog.message
-        assert "catalogue.extra_files" in dialog.hint
+        assert "(catalogue.extra_files, " in dialog.hint and "load_catalogue" not in dialog.hint
         assert elapsed < 30.0, f"the dialog took {elapsed:.1f} s"
         print(f"out-of-reach dialog after {elapsed:.2f} s")
         await pilot.press("enter")

@@ -90,6 +90,7 @@ def test_a_legged_robot_is_refused_in_one_line(tmp_path: Path) -> None:
         write_new_session(robot_urdf("solo_description/robots/solo12.urdf"), tmp_path / "s.toml")
     message, hint = caught.value.message, caught.value.hint
     assert "legged, floating-base robot" in message and "robot.locked_joints = [" in hint
+    assert "load_robot" not in hint, "the session's key, not the engine's argument"
     assert "\n" not in message + hint
     assert not (tmp_path / "s.toml").exists()
 

@@ -10,7 +10,8 @@ import pytest
 from codesign.errors import RobotModelError
 from codesign.model.grippers import gripper_joints, looks_like_gripper
 from codesign.model.robot import RobotModel, load_robot, payload_frame_candidates
-from sessions import default_session, load_session, save_session
+from sessions import SessionSpec, default_session, load_session, save_session
+from sessions.controller import payload_frames
 from sessions.errors import SessionError
 from sessions.runs.inputs import load_session_robot
 from tests.helpers import DATA_DIR
@@ -25,11 +26,15 @@ def _urdf(name: str) -> Path:
     return ROBOTS_DIR / MATRIX_BY_NAME[name].urdf
 
 
-def _session_robot(urdf: Path, **robot: object) -> RobotModel:
-    """The robot as a session loads it (its messages name the session's keys)."""
+def _session_spec(urdf: Path, **robot: object) -> SessionSpec:
     spec = default_session("quick")
     changed = dataclasses.replace(spec.robot, urdf=str(urdf), urdf_path=urdf, **robot)
-    return load_session_robot(dataclasses.replace(spec, robot=changed))
+    return dataclasses.replace(spec, robot=changed)
+
+
+def _session_robot(urdf: Path, **robot: object) -> RobotModel:
+    """The robot as a session loads it (its messages name the session's keys)."""
+    return load_session_robot(_session_spec(urdf, **robot))
 
 
 @pytest.mark.parametrize(
@@ -98,7 +103,7 @@ def test_missing_payload_frame_lists_leaf_links_first_on_one_line() -> None:
     assert "links, leaf links first: ee_link, tool0, " in message
     assert message.endswith(" and 3 more"), "11 links: 8 shown"
     assert "\n" not in message
-    assert "robot.payload_frame" in caught.value.hint
+    assert caught.value.hint.startswith("set robot.payload_frame to one of those links")
 
 
 def test_payload_frame_candidates_need_no_payload_frame() -> None:
@@ -146,4 +151,8 @@ def test_a_robot_whose_joints_all_read_like_a_grippers_gets_no_advice_to_lock_th
     with pytest.raises(RobotModelError) as caught:
         _session_robot(path, payload_frame="finger_tip_link", lock_grippers=True)
     assert "robot.lock_grippers = true would lock every movable joint" in caught.value.message
+    assert caught.value.hint == "set robot.lock_grippers = false"
+    locking = _session_spec(path, payload_frame="finger_tip_link", lock_grippers=True)
+    with pytest.raises(RobotModelError) as caught:
+        payload_frames(locking)  # the links the app offers: the same check, the same terms
     assert caught.value.hint == "set robot.lock_grippers = false"
