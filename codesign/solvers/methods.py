@@ -46,7 +46,8 @@ class Monolithic:
 
     @property
     def solver_name(self) -> str:
-        """Whose iterations the progress reports ("fatrop"; "ipopt", also after a fallback)."""
+        """The solver the progress starts with; each report names its own
+        (`IterationReport.solver`: "ipopt" once a failed fatrop solve is solved again)."""
         return self.solver
 
     @property
