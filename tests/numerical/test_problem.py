@@ -170,6 +170,7 @@ def test_iterations_are_reported_and_a_solve_can_be_cancelled(arm3, actuation, s
     )
     assert result.status is SolveStatus.CANCELLED
     assert [report.iteration for report in seen] == list(range(5))
+    assert {report.solver for report in seen} == {setup.solver.codesign_solver}
     assert all(np.isfinite(report.objective) for report in seen)
     assert len(result.tasks) == 2  # the best point so far is still returned
 
@@ -189,8 +190,8 @@ def test_iteration_limit_is_a_status_not_an_exception(arm3, actuation, small) ->
     ("setup", "message"),
     [
         (ProblemSetup(transcription=Transcription(points=2)), "points must be >= 3"),
-        (ProblemSetup(weights=CostWeights(w_t=float("nan"))), "weights.w_t"),
-        (ProblemSetup(weights=CostWeights(w_pos=-1.0)), "weights.w_pos"),
+        (ProblemSetup(weights=CostWeights(w_t=float("nan"))), "CostWeights.w_t"),
+        (ProblemSetup(weights=CostWeights(w_pos=-1.0)), "CostWeights.w_pos"),
         (ProblemSetup(transcription=Transcription(duration_bounds=(1.0, 0.5))), "duration_bounds"),
         (
             ProblemSetup(transcription=Transcription(baseline_accel_fraction=0.7)),
@@ -210,7 +211,7 @@ def test_bad_settings_fail_before_any_solve(arm3, actuation, small, setup, messa
 
 def test_inverted_design_bounds_are_refused(arm3, actuation, small) -> None:
     tasks, setup = small
-    with pytest.raises(TaskError, match="motor_mass_bounds"):
+    with pytest.raises(TaskError, match=r"^DesignBounds\.motor_mass \["):
         solve_problem(
             CodesignProblem(
                 arm3,
