@@ -21,7 +21,14 @@ from app.widgets.phase_line import PhaseLine
 from app.widgets.stage_row import StageRow, status_words
 from app.widgets.tick_list import TickList
 from codesign.ocp.results import IterationReport
-from sessions.runs.pipeline import Stage, StageFinished, StagePhase, StageProgress, StageStarted
+from sessions.runs.pipeline import (
+    TASKS_AT_TRIAL_DESIGN,
+    Stage,
+    StageFinished,
+    StagePhase,
+    StageProgress,
+    StageStarted,
+)
 
 STAGE_TITLES = {
     Stage.CODESIGN: "Co-design",
@@ -216,6 +223,12 @@ class RunPanel(Horizontal):
 
     def progressed(self, event: StageProgress) -> None:
         """A stage finished some of its units: its row, and the phase line with the pace."""
+        if event.message == TASKS_AT_TRIAL_DESIGN:
+            # counts from 0 again each outer iteration: no pace, the co-design's clock runs on
+            trial = self._last_iteration + 1
+            line = self.query_one(PhaseLine)
+            line.detail(f"outer iteration {trial}: {event.done}/{event.total} tasks solved")
+            return
         self.stage_row(event.stage).advance(event.done, event.total, event.message)
         line = self.query_one(PhaseLine)
         if self._unit_message.get(event.stage) != event.message:

@@ -172,6 +172,7 @@ def multistart_codesign(
     on_iteration: IterationCallback | None = None,
     on_screened: Callable[[int, int], None] | None = None,
     cancel: Callable[[], bool] | None = None,
+    on_tasks: Callable[[int, int], None] | None = None,
 ) -> MultistartResult:
     """Co-design from every start of `settings` (see the module docstring) and keep the best.
 
@@ -183,6 +184,8 @@ def multistart_codesign(
         on_iteration: Progress of the full co-design solved in this process.
         on_screened: Called with (screened starts done, starts) as each screening ends.
         cancel: Polled by every solve.
+        on_tasks: (tasks done, tasks) within each outer iteration of the full co-design solved
+            in this process, when it is decomposed.
     """
     settings.validate()
     starts = start_designs(problem.initial_design, problem.bounds, settings.starts, settings.seed)
@@ -207,9 +210,14 @@ def multistart_codesign(
             on_iteration=on_iteration,
             cancel=cancel,
             pool=pool,
+            on_tasks=on_tasks,
         )
         return MultistartResult(best, tuple(starts), tuple(results), index, settings.screen_points)
-    results = [solve_problem(problem, on_iteration=on_iteration, cancel=cancel, pool=pool)]
+    results = [
+        solve_problem(
+            problem, on_iteration=on_iteration, cancel=cancel, pool=pool, on_tasks=on_tasks
+        )
+    ]
     if len(starts) > 1 and not (cancel is not None and cancel()):
         extra = run_units(
             codesign_from,

@@ -26,6 +26,7 @@ from sessions.runs.inputs import ProblemInputs, problem_inputs
 from sessions.runs.reach_check import refuse_out_of_reach
 from sessions.runs.run_state import RunState
 from sessions.runs.stage_outcomes import (
+    TASKS_AT_TRIAL_DESIGN,
     EventCallback,
     PipelineEvent,
     Stage,
@@ -46,6 +47,7 @@ from sessions.toml_io import dump_session
 
 __all__ = [
     "BOM_CANDIDATES",
+    "TASKS_AT_TRIAL_DESIGN",
     "EventCallback",
     "PipelineEvent",
     "PipelineOutcome",

@@ -117,6 +117,11 @@ class StageProgress:
     message: str = ""
 
 
+TASKS_AT_TRIAL_DESIGN = "tasks solved at this outer iteration's design"
+"""The `StageProgress` message of a decomposed co-design's tasks within one outer iteration
+(from 0 again at each; the batch output leaves it out, its iteration table says as much)."""
+
+
 @dataclass(frozen=True, slots=True)
 class StageFinished:
     """A stage ended (or was skipped because an earlier one failed)."""

@@ -37,6 +37,7 @@ from sessions.runs.report import (
 )
 from sessions.runs.run_state import RunState
 from sessions.runs.stage_outcomes import (
+    TASKS_AT_TRIAL_DESIGN,
     Stage,
     StageOutcome,
     StagePhase,
@@ -69,6 +70,9 @@ def codesign_stage(run: RunState) -> StageOutcome:
             StageProgress(Stage.CODESIGN, done, total + 1, "starts screened")
         ),
         cancel=run.cancel,
+        on_tasks=lambda done, total: run.emit(
+            StageProgress(Stage.CODESIGN, done, total, TASKS_AT_TRIAL_DESIGN)
+        ),
     )
     sink.flush()
     best = multi.best

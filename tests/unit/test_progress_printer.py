@@ -8,7 +8,7 @@ from rich.console import Console
 
 from app.cli_batch import ITERATION_HEADER, OUTER_HEADER, ProgressPrinter
 from codesign.ocp.results import IterationReport
-from sessions.runs.pipeline import Stage
+from sessions.runs.pipeline import TASKS_AT_TRIAL_DESIGN, Stage, StageProgress
 from sessions.runs.stage_outcomes import StageIteration, StagePhase
 
 
@@ -31,3 +31,11 @@ def test_a_solver_s_iterations_keep_the_ipopt_columns() -> None:
     lines = _printed("fatrop")
     assert lines[1] == f"codesign: {ITERATION_HEADER}"
     assert lines[2].split()[-1] == "0.00"  # alpha_pr in its 5-wide column
+
+
+def test_the_tasks_within_an_outer_iteration_stay_out_of_the_batch_output() -> None:
+    out = io.StringIO()
+    printer = ProgressPrinter(Console(file=out, width=80), interval=0.0)
+    printer(StageProgress(Stage.CODESIGN, 3, 50, TASKS_AT_TRIAL_DESIGN))
+    printer(StageProgress(Stage.COMPARE, 3, 50, "Baseline design + TO, tasks"))
+    assert out.getvalue().splitlines() == ["compare: Baseline design + TO, tasks (3/50 done)"]

@@ -1,0 +1,40 @@
+"""A decomposed co-design shows, within each outer iteration, how many of its tasks are solved
+(a real run in the app's solver process)."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+from textual.message import Message
+
+from app.main import CodesignApp
+from app.messages import RunFinished
+from app.widgets.phase_line import PhaseLine
+from tests.tui.conftest import of_type, write_session
+
+pytestmark = pytest.mark.numerical
+
+COUNT = re.compile(r"outer iteration (\d+): (\d+)/(\d+) tasks solved")
+
+
+async def test_the_phase_line_counts_the_tasks_of_each_outer_iteration(tmp_path: Path) -> None:
+    session = write_session(tmp_path, "decomposed", tasks=6, points=12, method="decomposed")
+    messages: list[Message] = []
+    app = CodesignApp(session)
+    seen: list[tuple[int, int, int]] = []
+    async with app.run_test(size=(120, 40), message_hook=messages.append) as pilot:
+        await pilot.press("f5")
+        line = app.screen.query_one(PhaseLine)
+        for _ in range(3000):  # at most about a minute
+            found = COUNT.search(line.text)
+            if found:
+                seen.append(tuple(int(group) for group in found.groups()))
+            if len({iteration for iteration, _, _ in seen}) >= 2 or of_type(messages, RunFinished):
+                break
+            await pilot.pause(0.02)
+        await pilot.press("f6")
+    assert seen, "no task count shown during the co-design"
+    assert all(total == 6 and 0 <= done <= 6 for _, done, total in seen)
+    assert len({iteration for iteration, _, _ in seen}) >= 2, "the count follows the iterations"
