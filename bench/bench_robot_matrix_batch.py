@@ -6,8 +6,9 @@
 For each arm (issue 24, item 5) a fresh process runs ``codesign-tui new URDF -o SESSION.toml``
 (example-robot-data's URDF; arm6 uses the bundled `arm6_paper` session instead) and then
 ``codesign-tui --batch SESSION.toml --tasks N --points N``. The table shows the wall time of
-`new`, of the batch process, and of each pipeline stage as `summary.json` records it, then the
-winner (the rank-1 parts per joint, as motor/gearhead part numbers) or the reason there is none:
+`new`, of the batch process, the co-design's rough estimate as the batch printed it before
+solving (to hold against the codesign stage's time), and of each pipeline stage as
+`summary.json` records it, then the winner (the rank-1 parts per joint, as motor/gearhead part numbers) or the reason there is none:
 the stage that stopped and its `reason`, or the batch's last error line. Arms whose URDF is not
 installed are listed as such. `bench/bench_robot_matrix.py` is the older, co-design-only matrix
 (two tasks on both solvers).
@@ -18,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -58,6 +60,8 @@ class Row:
     stages: dict[str, tuple[str, float]]
     """stage -> (status, wall s), from summary.json."""
     outcome: str
+    codesign_estimate: float | None = None
+    """The rough co-design time the batch showed before solving, s (against stage codesign)."""
     """The winner's parts, or the reason there is none."""
 
 
@@ -119,10 +123,11 @@ def run_robot(name: str, urdf: Path | None, args: argparse.Namespace, folder: Pa
             return Row(name, new_s, None, code, {}, f"new failed: {last_line(err)}")
     out = folder / f"{name}-out"
     batch = [*app, "--batch", session, "--tasks", str(args.tasks), "--points", str(args.points)]
-    code, batch_s, _, err = run([*batch, "-q", "--out", str(out)], args.timeout)
+    code, batch_s, printed, err = run([*batch, "--out", str(out)], args.timeout)
+    estimate = _codesign_estimate(printed)
     summary_path = out / "summary.json"
     if not summary_path.is_file():
-        return Row(name, new_s, batch_s, code, {}, f"exit {code}: {last_line(err)}")
+        return Row(name, new_s, batch_s, code, {}, f"exit {code}: {last_line(err)}", estimate)
     summary = json.loads(summary_path.read_text(encoding="utf-8"))
     stages = {
         stage: (record["status"], float(record["wall_s"]))
@@ -131,7 +136,13 @@ def run_robot(name: str, urdf: Path | None, args: argparse.Namespace, folder: Pa
     outcome = outcome_of(summary)
     if code != 0:
         outcome = f"exit {code}: {outcome}; {last_line(err)}"
-    return Row(name, new_s, batch_s, code, stages, outcome)
+    return Row(name, new_s, batch_s, code, stages, outcome, estimate)
+
+
+def _codesign_estimate(printed: str) -> float | None:
+    """The rough estimate the batch printed beside the co-design's "solving" line, s."""
+    found = re.search(r"codesign: solving.*\(rough estimate (\d+) s\)", printed)
+    return float(found.group(1)) if found else None
 
 
 def seconds(value: float | None) -> str:
@@ -139,10 +150,11 @@ def seconds(value: float | None) -> str:
 
 
 def print_table(rows: list[Row], markdown: bool) -> None:
-    header = ["robot", "new s", "batch s", "exit", *STAGES, "winner or reason"]
+    header = ["robot", "new s", "batch s", "exit", "estimate s", *STAGES, "winner or reason"]
     lines = []
     for row in rows:
         cells = [row.robot, seconds(row.new_s), seconds(row.batch_s), str(row.exit_code)]
+        cells.append(seconds(row.codesign_estimate))
         for stage in STAGES:
             status, wall = row.stages.get(stage, ("-", None))  # type: ignore[arg-type]
             cells.append("-" if wall is None else f"{wall:.1f} {status}")
