@@ -6,12 +6,12 @@
 For each arm (issue 24, item 5) a fresh process runs ``codesign-tui new URDF -o SESSION.toml``
 (example-robot-data's URDF; arm6 uses the bundled `arm6_paper` session instead) and then
 ``codesign-tui --batch SESSION.toml --tasks N --points N``. The table shows the wall time of
-`new`, of the batch process, the co-design's rough estimate as the batch printed it before
-solving (to hold against the codesign stage's time), and of each pipeline stage as
-`summary.json` records it, then the winner (the rank-1 parts per joint, as motor/gearhead part numbers) or the reason there is none:
-the stage that stopped and its `reason`, or the batch's last error line. Arms whose URDF is not
-installed are listed as such. `bench/bench_robot_matrix.py` is the older, co-design-only matrix
-(two tasks on both solvers).
+`new`, of the batch process, the co-design's rough estimate as the batch printed it before solving
+(to hold against the codesign stage's time), and of each pipeline stage as `summary.json` records
+it, then the winner (the rank-1 parts per joint, as motor/gearhead part numbers) or the reason
+there is none: the stage that stopped and its `reason`, or the batch's last error line. Arms whose
+URDF is not installed are listed as such. `bench/bench_robot_matrix.py` is the older, co-design-
+only matrix (two tasks on both solvers).
 """
 
 from __future__ import annotations
