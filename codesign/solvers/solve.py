@@ -178,7 +178,7 @@ def fixed_design_trajectories(
     progress = on_progress or (lambda done, total: None)
     if not setup.solver.decompose_tasks or len(checked) == 1:
         progress(0, 1)
-        result = _fixed_design_tasks(
+        result = _fixed_design(
             robot, checked, setup, actuators, ratings, design, warm_start, on_iteration, cancel
         )
         progress(1, 1)
@@ -192,41 +192,13 @@ def fixed_design_trajectories(
             break
         part_start = _task_slice(warm_start, index, len(checked))
         parts.append(
-            _fixed_design_tasks(
+            _fixed_design(
                 robot, (task,), setup, actuators, ratings, design, part_start, relay, cancel
             )
         )
         relay.advance(parts[-1].iterations)
         progress(len(parts), len(checked))
     return combine_task_results(parts, checked, time.perf_counter() - started)
-
-
-def _fixed_design_tasks(
-    robot: RobotModel,
-    tasks: tuple[TaskSpec, ...],
-    setup: ProblemSetup,
-    actuators: Sequence[ActuatorParameters],
-    ratings: Sequence[DriveRatings] | None,
-    design: Design | None,
-    warm_start: SolveResult | None,
-    on_iteration: IterationCallback | None,
-    cancel: CancelCheck | None,
-) -> SolveResult:
-    """`_fixed_design`; one task without a warm start from each of its IK branches
-    (`codesign.solvers.branches`), the cheaper kept."""
-    if warm_start is not None or len(tasks) != 1:
-        return _fixed_design(
-            robot, tasks, setup, actuators, ratings, design, warm_start, on_iteration, cancel
-        )
-    return cheapest_solve(
-        robot,
-        tasks[0],
-        lambda start, report: _fixed_design(
-            robot, (start,), setup, actuators, ratings, design, None, report, cancel
-        ),
-        on_iteration,
-        cancel,
-    )
 
 
 def _fixed_design(
@@ -239,9 +211,24 @@ def _fixed_design(
     warm_start: SolveResult | None,
     on_iteration: IterationCallback | None,
     cancel: CancelCheck | None,
+    *,
+    branches: bool = True,
 ) -> SolveResult:
     """One fixed-design NLP on `setup.solver.fixed_design_solver`; a fatrop failure (not a
-    cancel, not the iteration limit) is solved again on IPOPT, as in `solve_monolithic`."""
+    cancel, not the iteration limit) is solved again on IPOPT, as in `solve_monolithic`. One
+    task without a warm start is solved from each of its IK branches, the cheaper kept
+    (`codesign.solvers.branches`; `branches` False: from its own end guess only)."""
+    if branches and warm_start is None and len(tasks) == 1:
+        return cheapest_solve(
+            robot,
+            tasks[0],
+            lambda start, report: _fixed_design(
+                robot, (start,), setup, actuators, ratings, design, None, report, cancel,
+                branches=False,
+            ),
+            on_iteration,
+            cancel,
+        )  # fmt: skip
     fatrop = None
     if setup.solver.fixed_design_solver == "fatrop":
         chain = StageTrajectories(robot, tasks, setup, actuators, ratings)
