@@ -151,7 +151,7 @@ def test_pool_and_inline_agree(paper3) -> None:
         pooled = method.solve(paper3, start, pool=pool, on_tasks=lambda *c: pooled_calls.append(c))
     assert pooled.iterations == inline.iterations == 3
     _check_rounds(inline_calls, 3, step=1)  # one by one in this process
-    _check_rounds(pooled_calls, 3, step=2)  # a share (2 and 1 of 3 tasks) at a time
+    _check_rounds(pooled_calls, 3, step=2)  # a share at a time
     assert pooled.objective == pytest.approx(inline.objective, rel=1e-12)
     np.testing.assert_allclose(pooled.design.vector, inline.design.vector, rtol=1e-12)
 

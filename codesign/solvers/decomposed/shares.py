@@ -6,7 +6,7 @@ time from the pool's workers or the actors), and `commit()` keeps the last evalu
 solutions as the warm starts.
 
 - `InlineShares`: one share of all tasks in this process.
-- `PoolShares`: one share per pool worker, as `WorkerPool.run` units (the local process pool
+- `PoolShares`: a few shares per pool worker, as `WorkerPool.run` units (the local process pool
   or Dask without actors); this process keeps the warm starts and sends each share its own with
   gamma (a few kB per task), since a process pool cannot pin a unit to a worker.
 - `ActorShares`: one `TaskShare` per Dask worker as a Dask actor (pinned to its worker, warm
@@ -94,13 +94,19 @@ def evaluate_share(
     return share.evaluate(gamma, cancel=unit_cancel())
 
 
+UNITS_PER_WORKER = 4
+"""Shares per pool worker: the workers take them from one queue, so a worker that started late
+(the first iteration pays its start-up) or drew the slower tasks takes fewer; a worker keeps
+the set-up of every share it has served (`_WORKER_SHARES`)."""
+
+
 class PoolShares:
-    """One share per worker of a `WorkerPool` (local processes, or Dask units)."""
+    """A few shares per worker of a `WorkerPool` (local processes, or Dask units)."""
 
     def __init__(self, problem: CodesignProblem, pool: WorkerPool) -> None:
         self.problem, self.pool = problem, pool
         self.token = uuid.uuid4().hex
-        self.shares = split_tasks(len(problem.tasks), pool.workers)
+        self.shares = split_tasks(len(problem.tasks), UNITS_PER_WORKER * pool.workers)
         self.warm: dict[int, SolveResult] = {}
         self._last: list[TaskOutcome] = []
 
