@@ -140,7 +140,8 @@ def session_workloads(spec: SessionSpec, joints: int) -> tuple[Workload, ...]:
     every validated design), multistart co-designs (on the screening grid when there is one),
     the selection's designs on every task."""
     size = session_size(spec, joints, workers=1)
-    one_task = dataclasses.replace(size, tasks=1, copies=1)
+    # one task alone is a single NLP whatever method the co-design uses
+    one_task = dataclasses.replace(size, tasks=1, copies=1, method="monolithic")
     screening = 3 <= spec.solver.multistart_points < spec.transcription.points
     start = dataclasses.replace(size, points=spec.solver.multistart_points) if screening else size
     tasks = spec.tasks.count

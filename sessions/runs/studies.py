@@ -126,7 +126,9 @@ def check_study_size(
     joints = load_session_robot(spec).nv
     if kind is StudyKind.SINGLE:
         values = tuple(range(spec.tasks.count))
-        point = dataclasses.replace(session_size(spec, joints, workers=1), tasks=1)
+        point = dataclasses.replace(
+            session_size(spec, joints, workers=1), tasks=1, method="monolithic"
+        )
         sizes = {0.0: point}
     elif kind is StudyKind.FAMILIES:  # every group solves the session's problem size
         values = tuple(values if values is not None else DEFAULT_VALUES[kind])
