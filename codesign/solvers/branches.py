@@ -18,7 +18,7 @@ import numpy as np
 
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec, nearest_reaching_configuration
-from codesign.ocp.results import IterationReport, SolveResult
+from codesign.ocp.results import IterationReport, SolveResult, SolveStatus
 from codesign.ocp.setup import IterationCallback
 
 Outcome = TypeVar("Outcome")
@@ -38,19 +38,38 @@ def branch_starts(robot: RobotModel, task: TaskSpec) -> tuple[TaskSpec, ...]:
     return (task, dataclasses.replace(task, end_guess=near))
 
 
+SECOND_START_BUDGET = (2.0, 50)
+"""The other branch's solve may take at most max(2 x the first solve's iterations, 50); past
+that it is dropped and the first kept: it bounds what the second start costs (a start on a
+poor branch can otherwise run to the solver's iteration limit)."""
+
+Budget = Callable[[], bool]
+"""A solve's stop check: True once the solve should end."""
+
+
+def second_start_limit(first_iterations: int) -> int:
+    """The iterations the other branch's solve may take (`SECOND_START_BUDGET`)."""
+    factor, floor = SECOND_START_BUDGET
+    return max(int(factor * first_iterations), floor)
+
+
 def cheapest(
     starts: Sequence[TaskSpec],
-    solve: Callable[[TaskSpec], Outcome],
+    solve: Callable[[TaskSpec, int | None], Outcome],
     cost: Callable[[Outcome], float],
+    iterations: Callable[[Outcome], int],
     cancel: Callable[[], bool] | None = None,
 ) -> tuple[Outcome, list[Outcome]]:
     """The outcome of lowest `cost` (inf: not usable) over the starts, and all outcomes; the
-    first start's outcome when none is usable. Stops after the first start when cancelled."""
-    outcomes = [solve(starts[0])]
+    first start's outcome when none is usable. `solve(start, limit)` solves from one start, the
+    first without a limit, the others within `second_start_limit` iterations. Stops after the
+    first start when cancelled."""
+    outcomes = [solve(starts[0], None)]
+    limit = second_start_limit(iterations(outcomes[0]))
     for start in starts[1:]:
         if cancel is not None and cancel():
             break
-        outcomes.append(solve(start))
+        outcomes.append(solve(start, limit))
     best = min(range(len(outcomes)), key=lambda i: (cost(outcomes[i]), i))
     return outcomes[best], outcomes
 
@@ -58,25 +77,36 @@ def cheapest(
 def cheapest_solve(
     robot: RobotModel,
     task: TaskSpec,
-    solve: Callable[[TaskSpec, IterationCallback | None], SolveResult],
+    solve: Callable[[TaskSpec, IterationCallback, Budget], SolveResult],
     on_iteration: IterationCallback | None,
     cancel: Callable[[], bool] | None,
 ) -> SolveResult:
-    """`solve(start, on_iteration)` from each branch start of one task: the result of lowest
-    objective among the usable ones, carrying the iterations of all (reported numbered on from
-    one solve to the next)."""
+    """`solve(start, on_iteration, stop)` from each branch start of one task: the result of
+    lowest objective among the usable ones (a start stopped by its budget is not), carrying the
+    iterations of all (reported numbered on from one solve to the next)."""
     done = [0]
 
-    def relayed(report: IterationReport) -> None:
-        assert on_iteration is not None
-        on_iteration(dataclasses.replace(report, iteration=report.iteration + done[0]))
+    def solve_from(start: TaskSpec, limit: int | None) -> SolveResult:
+        count = [0]
 
-    def solve_from(start: TaskSpec) -> SolveResult:
-        result = solve(start, relayed if on_iteration is not None else None)
+        def relayed(report: IterationReport) -> None:
+            count[0] += 1
+            if on_iteration is not None:
+                on_iteration(dataclasses.replace(report, iteration=report.iteration + done[0]))
+
+        def stop() -> bool:
+            over = limit is not None and count[0] >= limit
+            return over or (cancel is not None and cancel())
+
+        result = solve(start, relayed, stop)
+        if limit is not None and count[0] >= limit and result.status is SolveStatus.CANCELLED:
+            result = dataclasses.replace(result, status=SolveStatus.MAX_ITER)
         done[0] += result.iterations
         return result
 
-    kept, results = cheapest(branch_starts(robot, task), solve_from, _objective, cancel)
+    kept, results = cheapest(
+        branch_starts(robot, task), solve_from, _objective, lambda r: r.iterations, cancel
+    )
     return dataclasses.replace(kept, iterations=sum(r.iterations for r in results))
 
 

@@ -222,8 +222,8 @@ def _fixed_design(
         return cheapest_solve(
             robot,
             tasks[0],
-            lambda start, report: _fixed_design(
-                robot, (start,), setup, actuators, ratings, design, None, report, cancel,
+            lambda start, report, stop: _fixed_design(
+                robot, (start,), setup, actuators, ratings, design, None, report, stop,
                 branches=False,
             ),
             on_iteration,

@@ -174,8 +174,8 @@ def single_task_codesign(problem: CodesignProblem, task_index: int) -> SolveResu
     return cheapest_solve(
         problem.robot,
         task,
-        lambda start, report: solve_problem(
-            problem, tasks=(start,), on_iteration=report, cancel=cancel
+        lambda start, report, stop: solve_problem(
+            problem, tasks=(start,), on_iteration=report, cancel=stop
         ),
         None,
         cancel,

@@ -112,20 +112,28 @@ class TaskShare:
             return self._solve_task(index, task, design, cancel)
         kept, outcomes = cheapest(
             branch_starts(self.problem.robot, task),
-            lambda start: self._solve_task(index, start, design, cancel),
+            lambda start, limit: self._solve_task(index, start, design, cancel, limit),
             _value,
+            lambda outcome: outcome.iterations,
             cancel,
         )
         return dataclasses.replace(kept, iterations=sum(o.iterations for o in outcomes))
 
     def _solve_task(
-        self, index: int, task: TaskSpec, design: Design, cancel: Callable[[], bool] | None
+        self,
+        index: int,
+        task: TaskSpec,
+        design: Design,
+        cancel: Callable[[], bool] | None,
+        limit: int | None = None,
     ) -> TaskOutcome:
+        """One solve of the task at `design`, from its warm start if it has one (at most
+        `WARM_ITERATION_BUDGET` iterations), else cold (at most `limit`, None: no limit)."""
         problem = self.problem
         actuators = problem.actuation.for_design(design)
         chain = StageTrajectories(problem.robot, (task,), problem.setup, actuators)
         warm = self.warm.get(index)
-        budget = _IterationBudget(WARM_ITERATION_BUDGET if warm is not None else None, cancel)
+        budget = _IterationBudget(WARM_ITERATION_BUDGET if warm is not None else limit, cancel)
         result = chain.solve(actuators, design, warm, budget.count, budget.stop)
         if result.status is SolveStatus.FAILED:  # as every fatrop solve here: IPOPT once more
             nlp = NlpBuilder(problem.robot, (task,), problem.setup, fixed_actuators=actuators)
