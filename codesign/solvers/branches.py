@@ -5,7 +5,8 @@ one); the branch nearest its start is another. A solve started without a warm st
 the branch its guess names, and on 6-DoF arms the far one costs up to twice as much (arm6,
 docs/decomposed.md "Cold starts"). Every cold per-task solve the comparison relies on (the
 decomposed co-design's inner solves, the baseline TO, each task's own co-design) therefore
-solves from both and keeps the cheaper, so the cases are compared on the same footing.
+solves from both and keeps the cheaper, so the cases are compared on the same footing; the
+second solve is bounded (`SECOND_START_BUDGET`), so the two cost at most about three times one.
 """
 
 from __future__ import annotations
