@@ -1,14 +1,19 @@
 """Re-optimise catalogue designs best estimate first, and stop once no other can win.
 
 Every design has an estimate (`codesign.selection.estimate`): the co-design's motion costed
-with its parts. Re-optimisation lowers a cost below its estimate by at most a measured share e
-(`SelectionSettings.estimate_error`, 5 %: on arm3 at 5 tasks, N_p 20, the 64 designs' exact costs
-lay 2.1-7.4 % below their estimates, 2.1-3.4 % for the 16 best estimates), so a design whose
+with its parts. Re-optimisation lowers a cost below its estimate by a share e, so a design whose
 estimate satisfies ``estimate (1 - e) >= best`` cannot beat the best exact cost found. Designs
 are solved in waves in estimate order until the next one's estimate passes that bound, or until
 `SelectionSettings.max_designs` designs have been solved (the bound on work; the result says
-which rule stopped the search). The bound widens by itself when a solved design's exact cost
-lies further below its estimate than e: e is then the largest share seen.
+which rule stopped the search).
+
+e is `SHARE_SAFETY` times the largest share seen on the designs solved so far, and at least
+`SelectionSettings.estimate_error` (2 %). Measured on two full enumerations (docs/decisions.md,
+"Selection's stopping rule"): the winner had the best estimate in both, the share grows with a
+design's estimate (arm6_paper, 1,024 designs: 1.5-2.5 % over the best 150, up to 8.9 % far
+out, where the exact costs stay above the winner's); with e = 1.5 x the largest share seen the
+search solved 52 of the 1,024 (134 with a fixed 5 %) and 10 of arm3's 192 (36), each time
+the full enumeration's winner.
 """
 
 from __future__ import annotations
@@ -22,13 +27,17 @@ from codesign.ocp.results import SolveResult
 from codesign.parallel import WorkerPool, default_workers
 from codesign.selection.reoptimise import Job, Ratings, SolveContext, reoptimise_all
 
+SHARE_SAFETY = 1.5
+"""The share the bound assumes, against the largest one measured so far (see the module)."""
+
 
 @dataclass(frozen=True, slots=True)
 class SearchPlan:
     """How far the best-first search may go."""
 
     estimate_error: float
-    """Largest share by which a re-optimisation lowers a cost below its estimate."""
+    """The least share by which the search assumes a re-optimisation lowers a cost below its
+    estimate (1: every design is solved)."""
     max_solved: int
     """Most designs to re-optimise."""
     wave: int
@@ -81,7 +90,7 @@ def solve_best_first(
             count = min(workers or default_workers(), max(len(context.tasks), 1))
             pool = closing.enter_context(WorkerPool(count))
         while not stop:
-            error = max(plan.estimate_error, seen)
+            error = assumed_share(plan, seen)
             stop = _stop_reason(order, done, best, estimates, plan, error)
             if stop:
                 break
@@ -101,6 +110,11 @@ def solve_best_first(
             if cancelled:
                 return SearchOutcome(tuple(results), True, "cancelled")
     return SearchOutcome(tuple(results), False, stop)
+
+
+def assumed_share(plan: SearchPlan, seen: float) -> float:
+    """The share the bound assumes after the largest share `seen` so far (see the module)."""
+    return max(plan.estimate_error, SHARE_SAFETY * seen)
 
 
 def _stop_reason(

@@ -13,9 +13,10 @@ from codesign.selection.margins import DEFAULT_AMBIENT_TEMPERATURE
 REOPTIMISE_MARGIN = 0.3
 """A pair over a catalogue limit on the co-design's own motion by at most this share is still
 re-optimised, its ratings held as constraints (the motion adapts); beyond it, it is rejected."""
-ESTIMATE_ERROR = 0.05
-"""Largest share by which re-optimising a design lowers its cost below its estimate (the
-co-design's motion costed with its parts, `codesign.selection.estimate`)."""
+ESTIMATE_ERROR = 0.02
+"""The least share by which the search assumes re-optimising a design may lower its cost below
+its estimate (the co-design's motion costed with its parts, `codesign.selection.estimate`);
+the share it assumes grows with those measured (`codesign.selection.search`)."""
 MAX_ESTIMATED = 65_536
 """Most catalogue designs selection estimates (4 options on each of 8 joints)."""
 

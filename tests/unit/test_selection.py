@@ -421,6 +421,19 @@ def test_the_search_stops_once_no_estimate_can_beat_the_best() -> None:
     assert _stop_reason(order, 2, 10.0, estimates, plan, 0.2) == ""
 
 
+def test_the_bound_assumes_one_and_a_half_times_the_largest_share_seen() -> None:
+    from codesign.selection.search import SearchPlan, _stop_reason, assumed_share
+
+    plan = SearchPlan(estimate_error=0.02, max_solved=10, wave=2)
+    assert assumed_share(plan, 0.0) == 0.02  # the floor before any share is measured
+    error = assumed_share(plan, 0.02)  # the best two lay 2 % below their estimates
+    assert error == pytest.approx(0.03)
+    estimates, order = [100.0, 101.0, 102.5, 104.0], [0, 1, 2, 3]
+    assert _stop_reason(order, 2, 99.5, estimates, plan, error) == ""  # 102.5 x 0.97 < 99.5
+    assert _stop_reason(order, 3, 99.5, estimates, plan, error).startswith("3 of 4")  # 100.9
+    assert _stop_reason(order, 2, 99.0, estimates, plan, error).startswith("2 of 4")  # 99.4
+
+
 @pytest.mark.slow
 def test_the_best_first_winner_is_the_full_enumeration_winner(
     arm3: RobotModel,
