@@ -202,3 +202,11 @@ def test_the_fit_range_warning_is_left_to_the_design_flags(paper3, solved) -> No
     assert outside, "the design must leave the fitted range for this test to mean anything"
     assert all(message.split(":")[0] in paper3.robot.joint_names for message in outside)
     assert not [warning for warning in decomposed.warnings if "fitted range" in warning]
+
+
+def test_a_start_too_weak_for_the_tasks_moves_to_a_stronger_one(paper3) -> None:
+    weak = Design.uniform(3, 0.1, 1.0)  # every task infeasible here (torque limits)
+    result = Decomposed().solve(paper3, weak)
+    assert result.status is SolveStatus.CONVERGED, result.return_code
+    assert any("started from a stronger one" in warning for warning in result.warnings)
+    assert result.max_constraint_violation < 1e-6

@@ -39,6 +39,24 @@ Vector = npt.NDArray[np.float64]
 
 ACCEPT_RATIO = 1e-4
 """A trial is accepted when V fell by at least this share of the decrease the model promised."""
+STRONGER_STEPS = (0.5, 1.0)
+"""How far towards the strongest design the start moves, in turn, when a task cannot be
+solved at the initial one (`OuterStep._stronger_starts`)."""
+
+
+def _weak_start(
+    problem: CodesignProblem, failed: list[TaskOutcome], weak: Vector, stronger: Vector
+) -> str:
+    """The warning that the co-design started from a stronger design than asked."""
+    names = ", ".join(problem.tasks[o.index].name for o in failed[:3])
+    more = f" and {len(failed) - 3} more" if len(failed) > 3 else ""
+    before, after = Design.from_vector(weak), Design.from_vector(stronger)
+    return (
+        f"{names}{more}: no usable solution at the initial design (motor mass up to "
+        f"{before.motor_mass.max():.2g} kg, ratio up to {before.gear_ratio.max():.3g}); the "
+        f"co-design started from a stronger one (up to {after.motor_mass.max():.2g} kg, "
+        f"{after.gear_ratio.max():.3g})"
+    )
 
 
 @dataclass(frozen=True, slots=True)
@@ -107,6 +125,7 @@ class OuterStep:
         self.inner_iterations = 0
         self.rejected_failures = 0
         self.latest: list[TaskOutcome] = []
+        self.start_warnings: list[str] = []
         self.started = time.perf_counter()
 
     def run(self, gamma: Vector) -> SolveResult:
@@ -114,6 +133,11 @@ class OuterStep:
         gamma = np.clip(np.asarray(gamma, dtype=float), self.lower, self.upper)
         self.start = gamma
         point, failed = self._evaluate(gamma)
+        for stronger in self._stronger_starts(gamma):
+            if point is not None or self._cancelled():
+                break
+            self.start_warnings.append(_weak_start(self.problem, failed, gamma, stronger))
+            point, failed = self._evaluate(stronger)
         if point is None:
             return self._first_failed(failed)
         self.shares.commit()
@@ -191,6 +215,21 @@ class OuterStep:
             failed,
         )
 
+    def _stronger_starts(self, gamma: Vector) -> list[Vector]:
+        """Designs to start from when a task has no usable solution at `gamma` (too weak to
+        move it: a 6-DoF arm's shoulder at the paper's 0.8 kg / 15): each motor mass
+        `STRONGER_STEPS` of the way to its upper bound, each ratio that share of the way to its
+        upper bound in log scale, halved (so 15 -> 24 -> 39 of at most 100)."""
+        nv = self.problem.robot.nv
+        mass, ratio = gamma[:nv], gamma[nv:]
+        top_mass, top_ratio = self.upper[:nv], self.upper[nv:]
+        starts = []
+        for share in STRONGER_STEPS:
+            stronger_mass = mass + share * (top_mass - mass)
+            stronger_ratio = ratio * (top_ratio / ratio) ** (share / 2.0)
+            starts.append(np.concatenate([stronger_mass, stronger_ratio]))
+        return starts
+
     def _tasks_done(self) -> Callable[[int], None] | None:
         """Tells `on_tasks` (done, total) from 0 as the trial's tasks finish."""
         on_tasks = self.on_tasks
@@ -261,7 +300,7 @@ class OuterStep:
         # Not the fits' range at the design: the run's design flags say it per joint
         # (`codesign.studies.flags.design_flags`), for either method; said here too, without
         # the joint, it was a second line of the same warning at the end of a batch run.
-        warnings = list(combined.warnings)
+        warnings = [*self.start_warnings, *combined.warnings]
         if self.rejected_failures:
             warnings.append(
                 f"{self.rejected_failures} trial designs had a task whose inner solve failed; "
@@ -290,6 +329,7 @@ class OuterStep:
             "decomposed: cancelled at the initial design"
             if cancelled
             else f"decomposed: no usable solution of {names} at the initial design"
+            + (" nor at a stronger one" if self.start_warnings else "")
         )
         parts = [o.result for o in self.latest if o.result is not None]
         if not parts:  # cancelled before any task finished: the initial trajectories
