@@ -124,7 +124,7 @@ def run_robot(name: str, urdf: Path | None, args: argparse.Namespace, folder: Pa
     out = folder / f"{name}-out"
     batch = [*app, "--batch", session, "--tasks", str(args.tasks), "--points", str(args.points)]
     code, batch_s, printed, err = run([*batch, "--out", str(out)], args.timeout)
-    estimate = _codesign_estimate(printed)
+    estimate = _codesign_estimate(printed + err)  # the progress lines go to stderr
     summary_path = out / "summary.json"
     if not summary_path.is_file():
         return Row(name, new_s, batch_s, code, {}, f"exit {code}: {last_line(err)}", estimate)
