@@ -175,9 +175,7 @@ def run_batch(options: BatchOptions) -> ExitCode:
         outcome, stored = _run_with_store(spec, store_path, options)
         summary = build_summary(outcome, stored=stored, store_path=store_path.absolute())
         if not options.quiet:
-            solved = outcome.codesign.warnings if outcome.codesign is not None else ()
             for warning in (  # the inputs' warnings were printed before the first stage
-                *solved,
                 *thermal_warnings(outcome),
                 *summary["warnings"],
             ):

@@ -42,6 +42,7 @@ from codesign.files import write_text_atomically, write_texts_atomically
 from codesign.model.design import Design
 from codesign.selection.bom import spreadsheet_safe
 from codesign.selection.candidates import SelectionResult
+from sessions.engine_names import session_text
 from sessions.runs.output_folder import ensure_folder, out_hint
 from sessions.runs.pipeline import PipelineOutcome
 from sessions.runs.rated_rows import rated_extras
@@ -98,7 +99,9 @@ def build_summary(
     if design is not None:
         summary["design"] = fitted_design_rows(names, design, fitted_temperatures(outcome))
     doubts = run_warnings(outcome)
-    summary["warnings"] = list(doubts.lines())
+    solver = outcome.codesign.warnings if outcome.codesign is not None else ()
+    # the co-design's own (a start moved to a stronger design, steps shrunk on failed trials)
+    summary["warnings"] = [*(session_text(line) for line in solver), *doubts.lines()]
     if outcome.codesign is not None and outcome.codesign.design is not None:
         summary["design_warnings"] = design_warning_rows(doubts.design)
     if outcome.multistart is not None:

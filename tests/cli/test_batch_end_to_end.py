@@ -228,3 +228,23 @@ def test_sigint_stops_a_fatrop_solve_that_cannot_converge_within_2_s(tmp_path: P
     assert codesign.status == "cancelled" and codesign.iterations >= 20
     design = codesign.summary["design"]  # the best point is kept
     assert len(design) == 3 and all(row["gear_ratio"] >= 1.0 for row in design)
+
+
+def test_a_start_too_weak_for_the_tasks_is_a_warning_in_the_summary(tmp_path: Path) -> None:
+    """The decomposed co-design from 0.1 kg / 1:1, where no task can be solved: it starts from
+    a stronger design and says so in summary.json (and once on stderr)."""
+    spec = load_session(QUICK)
+    solver = dataclasses.replace(spec.solver, codesign_method="decomposed")
+    design = dataclasses.replace(spec.design, initial_motor_mass=0.1, initial_gear_ratio=1.0)
+    session = tmp_path / "weak.toml"
+    save_session(dataclasses.replace(spec, solver=solver, design=design), session)
+    done = subprocess.run(
+        command("--batch", session, "--out", tmp_path, "--workers", "1", "--skip",
+                "compare,select,simulate"),
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    summary = json.loads((tmp_path / SUMMARY_FILE).read_text(encoding="utf-8"))
+    moved = [w for w in summary["warnings"] if "started from a stronger one" in w]
+    assert len(moved) == 1, summary["warnings"]
+    assert done.stderr.count("started from a stronger one") == 1
