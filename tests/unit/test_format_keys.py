@@ -22,6 +22,7 @@ import pytest
 import tomli_w
 
 import sessions
+from catalogues.records import Catalogue
 from codesign.simulation.closed_loop import SimulationSettings
 from codesign.solvers.solve import ProblemSetup
 from codesign.studies.multistart import start_designs
@@ -204,12 +205,25 @@ def spec_value(spec: SessionSpec, key: str) -> Any:
     return plain(value)
 
 
+_PLAIN_CATALOGUES: dict[int, tuple[Catalogue, Any]] = {}
+"""`plain` of each catalogue seen, by identity: `load_catalogue` hands the same frozen one to
+every spec naming the same files, and spelling out its 660 motors and 887 gearheads took 0.3 s
+a view (two views a key)."""
+
+
 def plain(value: Any) -> Any:
-    """Dataclasses, arrays and tuples as dicts and lists, so two engine inputs compare with ==."""
+    """Dataclasses, arrays and tuples as dicts and lists, so two engine inputs compare with ==.
+
+    A dataclass field left out of its class's `==` (`compare=False`: an index derived from the
+    other fields) is left out here too."""
     if isinstance(value, sessions.FileRef):
         return value.written
+    if isinstance(value, Catalogue):
+        if id(value) not in _PLAIN_CATALOGUES:  # the entry keeps `value` alive: ids stay unique
+            _PLAIN_CATALOGUES[id(value)] = (value, _plain_fields(value))
+        return _PLAIN_CATALOGUES[id(value)][1]
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {f.name: plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+        return _plain_fields(value)
     if isinstance(value, np.ndarray):
         return value.tolist()
     if isinstance(value, list | tuple):
@@ -219,6 +233,11 @@ def plain(value: Any) -> Any:
     if value is None or isinstance(value, bool | int | float | str | Path):
         return value
     return type(value).__name__  # Pinocchio's model: its effects show in the robot's fields
+
+
+def _plain_fields(value: Any) -> dict[str, Any]:
+    fields = (f for f in dataclasses.fields(value) if f.compare)
+    return {f.name: plain(getattr(value, f.name)) for f in fields}
 
 
 def engine_view(spec: SessionSpec) -> dict[str, Any]:
