@@ -24,40 +24,10 @@ async def test_every_tab_label_shows_whole_at_80_columns(quick_session: Path) ->
             assert tab.region.right <= 80, f"{tab.label.plain!r} cut at {tab.region}"
 
 
-async def test_footer_shows_run_and_save_on_every_tab_at_80_columns(quick_session: Path) -> None:
-    app = CodesignApp(quick_session, runner=FakeRunner())
-    async with app.run_test(size=(80, 24)) as pilot:
-        for tab in "12345678":
-            await pilot.press(tab)
-            await pilot.pause()
-            screen = app.screen
-            keys = {key.key: key for key in screen.query(FooterKey)}
-            palette = next(key for key in keys.values() if key.has_class("-command-palette"))
-            for wanted in ("f5", "ctrl+s"):
-                key = keys[wanted]
-                assert fully_visible(screen, key), f"tab {tab}: {wanted} hidden at {key.region}"
-                assert key.region.right <= palette.region.x, f"tab {tab}: {wanted} under ^p"
-
-
 def _point(value: float) -> StudyPoint:
     return StudyPoint(
         value, "converged", 40, 1.5, (0.3, 0.4, 0.2), (20.0, 30.0, 10.0), 5.0, 0.6, 11.0
     )
-
-
-async def test_studies_plots_show_without_scrolling_at_80x24(quick_session: Path) -> None:
-    app = CodesignApp(quick_session, runner=FakeRunner())
-    async with app.run_test(size=(80, 24)) as pilot:
-        await pilot.press("8")
-        panel = app.screen.query_one(StudiesPanel)
-        points = tuple(_point(value) for value in DEFAULT_VALUES[StudyKind.W_T])
-        names = ("base_yaw", "shoulder_pitch", "elbow_pitch")
-        panel.finished(StudyResult(StudyKind.W_T, names, points, None))
-        await pilot.pause()
-        for plot_id in ("#studies-plot-metrics", "#studies-plot-design"):
-            plot = app.screen.query_one(plot_id)
-            assert plot.region.height >= 8, f"{plot_id} is {plot.region.height} rows"
-            assert fully_visible(app.screen, plot), f"{plot_id} at {plot.region}, below the fold"
 
 
 async def test_f5_from_the_robot_tab_shows_the_run(quick_session: Path) -> None:
@@ -73,9 +43,12 @@ async def test_f5_from_the_robot_tab_shows_the_run(quick_session: Path) -> None:
         await app.workers.wait_for_complete()
 
 
-async def test_studies_legends_sit_outside_the_data(quick_session: Path) -> None:
-    """plotext drew its legend over the lines; the keys are lines of their own under the
-    charts, naming the joints in the colours of their lines."""
+async def test_studies_plots_show_without_scrolling_and_legends_sit_outside_the_data(
+    quick_session: Path,
+) -> None:
+    """At 80x24 both Studies plots show whole, 8 rows or more, without scrolling. plotext drew
+    its legend over the lines; the keys are lines of their own under the charts, naming the
+    joints in the colours of their lines. (One app for both: they showed the same study.)"""
     app = CodesignApp(quick_session, runner=FakeRunner())
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.press("8")
@@ -84,6 +57,10 @@ async def test_studies_legends_sit_outside_the_data(quick_session: Path) -> None
         names = ("base_yaw", "shoulder_pitch", "elbow_pitch")
         panel.finished(StudyResult(StudyKind.W_T, names, points, None))
         await pilot.pause()
+        for plot_id in ("#studies-plot-metrics", "#studies-plot-design"):
+            plot = app.screen.query_one(plot_id)
+            assert plot.region.height >= 8, f"{plot_id} is {plot.region.height} rows"
+            assert fully_visible(app.screen, plot), f"{plot_id} at {plot.region}, below the fold"
         design = app.screen.query_one("#studies-plot-design")
         legend = app.screen.query_one("#studies-plot-design-legend", Static)
         assert all(name in str(legend.render()).replace("\u00a0", " ") for name in names)
@@ -95,14 +72,25 @@ async def test_studies_legends_sit_outside_the_data(quick_session: Path) -> None
         assert "energy, J" in metrics and "duration, s" in metrics
 
 
-async def test_footer_ends_with_the_palette_hint_at_80_columns(quick_session: Path) -> None:
-    """The compact footer's margin left the last column unpainted: a letter of a key scrolled
-    under the palette hint showed after it ("^p paletteo" on Tasks, Results and Studies)."""
+async def test_footer_shows_run_and_save_and_ends_with_the_palette_hint_on_every_tab(
+    quick_session: Path,
+) -> None:
+    """At 80 columns on every tab, F5 and ^s show whole and left of the palette hint, and the
+    footer line ends with that hint: the compact footer's margin left the last column unpainted,
+    so a letter of a key scrolled under the hint showed after it ("^p paletteo" on Tasks,
+    Results and Studies). One app walks the eight tabs for both checks (two walks took ~8 s)."""
     app = CodesignApp(quick_session, runner=FakeRunner())
     async with app.run_test(size=(80, 24)) as pilot:
         for tab in "12345678":
             await pilot.press(tab)
             await pilot.pause()
-            bottom = app.screen._compositor.render_strips()[-1]  # the footer's screen line
+            screen = app.screen
+            keys = {key.key: key for key in screen.query(FooterKey)}
+            palette = next(key for key in keys.values() if key.has_class("-command-palette"))
+            for wanted in ("f5", "ctrl+s"):
+                key = keys[wanted]
+                assert fully_visible(screen, key), f"tab {tab}: {wanted} hidden at {key.region}"
+                assert key.region.right <= palette.region.x, f"tab {tab}: {wanted} under ^p"
+            bottom = screen._compositor.render_strips()[-1]  # the footer's screen line
             text = "".join(segment.text for segment in bottom).rstrip()
             assert text.endswith("▏^p palette"), f"tab {tab}: {text[-16:]!r}"
