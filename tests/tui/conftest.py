@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import asyncio
 import dataclasses
+import fcntl
+import os
+import pickle
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -52,17 +55,36 @@ def slow_session(tmp_path: Path) -> Path:
 @pytest.fixture(scope="session")
 def recorded_run(tmp_path_factory: pytest.TempPathFactory) -> RecordedRun:
     """A real run of every stage on one task, solved once (by the app's runner, so the outcome
-    crossed the process boundary like the app's) for the tests that replay it."""
-    session = write_session(tmp_path_factory.mktemp("recorded"), "full", tasks=1)
-    events: list[PipelineEvent] = []
-    outcome = ChildProcessRunner().run_pipeline(
-        load_session(session),
-        store_path=None,
-        skip=(),
-        on_event=events.append,
-        cancel=lambda: False,
-    )
-    return RecordedRun(session, tuple(events), outcome)
+    crossed the process boundary like the app's) for the tests that replay it.
+
+    Under xdist the first worker to ask solves it and pickles it into the folder all workers of
+    this pytest run share; the others load it (a run costs ~5 s of CPU). Each worker replays
+    it from its own copy of the session file, so their apps' run stores stay apart."""
+    own = tmp_path_factory.mktemp("recorded")
+    shared = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        shared = shared.parent  # pytest-N/, the parent of every worker's popen-gwK/
+    with (shared / "recorded-run.lock").open("w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
+        stored = shared / "recorded-run.pickle"
+        if not stored.exists():
+            folder = shared / "recorded-run"
+            folder.mkdir(exist_ok=True)
+            session = write_session(folder, "full", tasks=1)
+            events: list[PipelineEvent] = []
+            outcome = ChildProcessRunner().run_pipeline(
+                load_session(session),
+                store_path=None,
+                skip=(),
+                on_event=events.append,
+                cancel=lambda: False,
+            )
+            stored.write_bytes(pickle.dumps((session.read_text(), tuple(events), outcome)))
+        text, events_run, outcome_run = pickle.loads(stored.read_bytes())
+    session = own / "full.toml"
+    session.write_text(text)
+    assert load_session(session) == outcome_run.inputs.spec, "the copy is the session run"
+    return RecordedRun(session, events_run, outcome_run)
 
 
 async def wait_for(
