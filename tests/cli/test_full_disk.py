@@ -128,7 +128,9 @@ def test_a_store_that_fills_up_mid_run_keeps_the_runs_before_it(tmp_path: Path) 
     first run is still there and the store passes PRAGMA integrity_check once space is freed."""
     session = tmp_path / "q.toml"
     shutil.copy(DEFAULTS_DIR / "quick.toml", session)
-    command, env = batch_command("--batch", session, "-q")
+    # the first run only has to leave a finished run in the store: one task, co-design only
+    quick = ("--tasks", "1", "--skip", "compare,select,simulate,bom")
+    command, env = batch_command("--batch", session, "-q", *quick)
     first = subprocess.run(command, env=env, capture_output=True, text=True, timeout=TIMEOUT_S)
     assert first.returncode == ExitCode.OK, first.stderr
     disk = tmp_path / "disk"
