@@ -248,6 +248,7 @@ def test_rms_check_names_the_worst_task(unlimited: tuple[MotorRecord, GearheadRe
 # -- select_components --------------------------------------------------------------------------
 
 
+@pytest.mark.numerical  # the tiny co-design (and its selection) solve
 def test_combination_cap_suggests_fewer_neighbours(
     arm3: RobotModel,
     catalogue: Catalogue,
@@ -269,6 +270,7 @@ def test_combination_cap_suggests_fewer_neighbours(
     assert isinstance(raised.value, SelectionError)  # callers catching the base still see it
 
 
+@pytest.mark.numerical  # the tiny co-design (and its selection) solve
 def test_selection_needs_a_continuous_design(
     arm3: RobotModel,
     catalogue: Catalogue,
@@ -281,6 +283,7 @@ def test_selection_needs_a_continuous_design(
         select_components(fixed_design_problem(arm3, tasks, SETUP), fixed, catalogue, friction)
 
 
+@pytest.mark.numerical  # the tiny co-design (and its selection) solve
 def test_cancel_before_any_solve(
     arm3: RobotModel,
     catalogue: Catalogue,
@@ -303,6 +306,7 @@ def test_cancel_before_any_solve(
     assert progress[0] == (0, min(designs, SelectionSettings().max_designs))
 
 
+@pytest.mark.numerical  # the tiny co-design (and its selection) solve
 def test_selection_ranks_by_total_cost(selected: dict[int, SelectionResult]) -> None:
     result = selected[1]
     assert result.winner is result.candidates[0]
@@ -321,11 +325,13 @@ def test_selection_ranks_by_total_cost(selected: dict[int, SelectionResult]) -> 
         assert all("limit active on" in a.describe() for a in candidate.active_constraints)
 
 
+@pytest.mark.numerical  # the tiny co-design (and its selection) solve
 def test_rejections_name_the_joint(selected: dict[int, SelectionResult], arm3: RobotModel) -> None:
     for rejection in selected[1].rejections:
         assert rejection.reason.startswith(f"{arm3.joint_names[rejection.joint]}: ")
 
 
+@pytest.mark.numerical  # the tiny co-design (and its selection) solve
 def test_workers_one_and_two_give_the_same_ranking(selected: dict[int, SelectionResult]) -> None:
     here, pool = selected[1], selected[2]
     assert [c.part_numbers for c in here.candidates] == [c.part_numbers for c in pool.candidates]
@@ -369,6 +375,7 @@ def test_rank_orders_usable_and_lists_failed_after(
     assert isinstance(ranked[0], Candidate)
 
 
+@pytest.mark.numerical  # the tiny co-design (and its selection) solve
 def test_cancel_stops_the_pool(
     arm3: RobotModel,
     catalogue: Catalogue,
@@ -394,6 +401,7 @@ def test_cancel_stops_the_pool(
 # -- estimate and best-first search ----------------------------------------------------------------
 
 
+@pytest.mark.numerical  # the tiny co-design (and its selection) solve
 def test_the_estimate_with_the_codesign_actuators_is_the_codesign_cost(
     arm3: RobotModel, tiny: tuple[tuple[TaskSpec, ...], SolveResult]
 ) -> None:
@@ -422,6 +430,7 @@ def test_the_search_stops_once_no_estimate_can_beat_the_best() -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.numerical
 def test_the_best_first_winner_is_the_full_enumeration_winner(
     arm3: RobotModel,
     catalogue: Catalogue,
