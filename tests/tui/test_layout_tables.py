@@ -33,15 +33,23 @@ def _visible_lines(table: DataTable) -> list[str]:
     return [table.render_line(y).text for y in range(table.region.height)]
 
 
-async def test_summary_rows_stay_in_view_while_twenty_tasks_scroll(
+async def test_twenty_tasks_keep_their_summary_rows_in_view_and_fit_80_columns(
     recorded_run: RecordedRun,
 ) -> None:
+    """At 80x24 with 20 tasks: the summary rows stay pinned while the task rows scroll, and the
+    task, Table I and simulation tables need no horizontal scroll (their last column was cut).
+    The design table with its bound marks: below. (One app shows the 20 tasks for both.)"""
     app = CodesignApp(recorded_run.session, runner=FakeRunner())
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.press("5")
         panel = app.screen.query_one(ResultsPanel)
         panel.show(_twenty_tasks(recorded_run.outcome))
         await pilot.pause()
+        for table_id in ("#results-tasks", "#results-cases", "#results-simulation"):
+            table = panel.query_one(table_id, DataTable)
+            assert table.max_scroll_x == 0, f"{table.id} is {table.virtual_size.width} wide"
+        title = panel.query_one("#results-plot-title")
+        assert "selected parts" in "".join(_visible_lines(title)), "the source list wraps"
         for table_id, summary in (
             ("#results-tasks", f"mean of {COPIES}"),
             ("#results-simulation", "median error"),
@@ -56,22 +64,6 @@ async def test_summary_rows_stay_in_view_while_twenty_tasks_scroll(
                 lines = _visible_lines(table)
                 assert summary in lines[1], f"{table_id} at the {where}: {lines[:3]}"
             assert f"task {COPIES} " in "\n".join(lines), "the last task scrolls into view"
-
-
-async def test_results_tables_fit_80_columns(recorded_run: RecordedRun) -> None:
-    """The task, Table I and simulation tables need no horizontal scroll at 80x24 (their last
-    column was cut). The design table with its bound marks does not fit yet."""
-    app = CodesignApp(recorded_run.session, runner=FakeRunner())
-    async with app.run_test(size=(80, 24)) as pilot:
-        await pilot.press("5")
-        panel = app.screen.query_one(ResultsPanel)
-        panel.show(_twenty_tasks(recorded_run.outcome))
-        await pilot.pause()
-        for table_id in ("#results-tasks", "#results-cases", "#results-simulation"):
-            table = panel.query_one(table_id, DataTable)
-            assert table.max_scroll_x == 0, f"{table.id} is {table.virtual_size.width} wide"
-        title = panel.query_one("#results-plot-title")
-        assert "selected parts" in "".join(_visible_lines(title)), "the source list wraps"
 
 
 async def test_six_joint_tasks_fit_80_columns(tmp_path) -> None:
