@@ -37,7 +37,12 @@ async def _export(app: CodesignApp, pilot: Pilot, path: Path) -> None:
     await pilot.pause()
 
 
-async def test_results_export_as_markdown_and_csv(recorded_run: RecordedRun, tmp_path: Path):
+async def test_results_export_as_markdown_and_csv_and_the_bom_asks_before_replacing(
+    recorded_run: RecordedRun, tmp_path: Path
+) -> None:
+    """One replayed run for both exports: the results as Markdown and CSV (a second export to
+    the same file asks first), then the BOM from Selection (replacing a file asks first, the
+    file carries the run's metadata)."""
     messages: list[Message] = []
     app = CodesignApp(recorded_run.session, runner=ReplayRunner(recorded_run))
     async with app.run_test(size=(120, 40), message_hook=messages.append) as pilot:
@@ -73,15 +78,9 @@ async def test_results_export_as_markdown_and_csv(recorded_run: RecordedRun, tmp
         assert isinstance(app.screen, ConfirmDialog)
         await pilot.press("n")
         assert document.read_text() == "mine"
+        await pilot.pause()
+        assert not isinstance(app.screen, (ConfirmDialog, PathDialog)), app.screen
 
-
-async def test_bom_export_asks_before_replacing_and_carries_metadata(
-    recorded_run: RecordedRun, tmp_path: Path
-) -> None:
-    messages: list[Message] = []
-    app = CodesignApp(recorded_run.session, runner=ReplayRunner(recorded_run))
-    async with app.run_test(size=(120, 40), message_hook=messages.append) as pilot:
-        await _replayed(app, pilot, messages)
         await pilot.press("6")
         bom = tmp_path / "bom.csv"
         bom.write_text("old")
