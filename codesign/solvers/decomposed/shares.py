@@ -6,8 +6,8 @@ time from the pool's workers or the actors), and `commit()` keeps the last evalu
 solutions as the warm starts.
 
 - `InlineShares`: one share of all tasks in this process.
-- `PoolShares`: a few shares per pool worker, as `WorkerPool.run` units (the local process pool
-  or Dask without actors); this process keeps the warm starts and sends each share its own with
+- `PoolShares`: `UNITS_PER_WORKER` shares per pool worker, as `WorkerPool.run` units (the local
+  process pool or Dask without actors); this process keeps the warm starts and sends each share its own with
   gamma (a few kB per task), since a process pool cannot pin a unit to a worker.
 - `ActorShares`: one `TaskShare` per Dask worker as a Dask actor (pinned to its worker, warm
   starts kept there): per outer iteration only gamma goes out and the values come back.
@@ -94,14 +94,15 @@ def evaluate_share(
     return share.evaluate(gamma, cancel=unit_cancel())
 
 
-UNITS_PER_WORKER = 4
-"""Shares per pool worker: the workers take them from one queue, so a worker that started late
-(the first iteration pays its start-up) or drew the slower tasks takes fewer; a worker keeps
-the set-up of every share it has served (`_WORKER_SHARES`)."""
+UNITS_PER_WORKER = 1
+"""Shares per pool worker, taken from one queue. Four (so that a worker that starts late takes
+fewer) measured no faster on an idle machine (arm3 50 tasks, three runs each, back to back:
+median 6.54 s against 5.92 s for one), so one."""
 
 
 class PoolShares:
-    """A few shares per worker of a `WorkerPool` (local processes, or Dask units)."""
+    """`UNITS_PER_WORKER` shares per worker of a `WorkerPool` (local processes, or Dask
+    units)."""
 
     def __init__(self, problem: CodesignProblem, pool: WorkerPool) -> None:
         self.problem, self.pool = problem, pool
