@@ -7,8 +7,8 @@ solutions as the warm starts.
 
 - `InlineShares`: one share of all tasks in this process.
 - `PoolShares`: `UNITS_PER_WORKER` shares per pool worker, as `WorkerPool.run` units (the local
-  process pool or Dask without actors); this process keeps the warm starts and sends each share its own with
-  gamma (a few kB per task), since a process pool cannot pin a unit to a worker.
+  process pool or Dask without actors); this process keeps the warm starts and sends each share
+  its own with gamma (a few kB per task), since a process pool cannot pin a unit to a worker.
 - `ActorShares`: one `TaskShare` per Dask worker as a Dask actor (pinned to its worker, warm
   starts kept there): per outer iteration only gamma goes out and the values come back.
 """
