@@ -94,10 +94,12 @@ def evaluate_share(
     return share.evaluate(gamma, cancel=unit_cancel())
 
 
-UNITS_PER_WORKER = 1
-"""Shares per pool worker, taken from one queue. Four (so that a worker that starts late takes
-fewer) measured no faster on an idle machine (arm3 50 tasks, three runs each, back to back:
-median 6.54 s against 5.92 s for one), so one."""
+UNITS_PER_WORKER = 4
+"""Shares per pool worker, taken from one queue, so a worker that starts late (the first
+iteration pays its start-up) or draws slower tasks takes fewer. Idle machine, bench_codesign,
+median of 3: arm3 50 tasks 6.2 s with four against 6.5 s with one, 200 tasks 21.8 s (9 outer
+iterations) against 25.4 s (11); an in-process timing at 50 tasks read the other way (6.54
+against 5.92 s): the difference at 50 tasks is within the noise."""
 
 
 class PoolShares:
