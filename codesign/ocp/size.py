@@ -64,8 +64,8 @@ DECOMPOSED_FIT = (2.2, 0.26)
 """The decomposed co-design at nv = 3, N_p = 35: (s, s per task of a worker's share). Its tasks
 are solved in parallel, each worker its share every outer iteration (about 10 of them, flat in
 N_t), so the time grows with ceil(N_t / workers); the second term holds the cold first solves
-and the warm ones of all outer iterations (2 workers, 2026-12-25: 5 / 50 / 200 tasks 2.8 / 8.1 /
-29.6 s; docs/decisions.md, "The decomposed estimate")."""
+and the warm ones of all outer iterations (fitted on 2 workers; the runs and their command:
+docs/decisions.md, "The decomposed estimate")."""
 DECOMPOSED_FIXED_NV_EXPONENT = 2.45
 """The decomposed fit's fixed term grows as (nv / 3) ** this (arm6: about 12 s, the one-task
 solvers' and derivatives' set-up)."""

@@ -44,8 +44,8 @@ CALIBRATION_RUNS = (
     Run(6, 5, 20, 502, 14.809),
     Run(6, 10, 20, 578, 47.612),
 )
-"""2026-12-25, this 2-core machine shared (load 5-6, every run niced 19): the bundled arm3_paper
-and arm6_paper sessions on the monolithic chain, co-design only, one worker."""
+"""The bundled arm3_paper and arm6_paper sessions on the monolithic chain, co-design only, one
+worker (when, where and with which command: docs/decisions.md, "The problem-size estimate")."""
 
 
 @dataclass(frozen=True, slots=True)
