@@ -37,7 +37,6 @@ from sessions.runs.batch_outputs import build_summary, ensure_folder, write_batc
 from sessions.runs.inputs import check_session_size
 from sessions.runs.output_folder import claimed_output_folder
 from sessions.runs.pipeline import (
-    TASKS_AT_TRIAL_DESIGN,
     PipelineEvent,
     PipelineOutcome,
     Stage,
@@ -266,7 +265,7 @@ class ProgressPrinter:
         elif isinstance(event, StageStarted):
             self._line(f"{event.stage.value}: started")
         elif isinstance(event, StageProgress):
-            if event.message == TASKS_AT_TRIAL_DESIGN:
+            if event.within_iteration:
                 return  # the outer-iteration table follows the co-design already
             detail = f"{event.message} " if event.message else ""
             self._line(f"{event.stage.value}: {detail}({event.done}/{event.total} done)")

@@ -22,7 +22,6 @@ from app.widgets.stage_row import StageRow, status_words
 from app.widgets.tick_list import TickList
 from codesign.ocp.results import IterationReport
 from sessions.runs.pipeline import (
-    TASKS_AT_TRIAL_DESIGN,
     Stage,
     StageFinished,
     StagePhase,
@@ -223,7 +222,7 @@ class RunPanel(Horizontal):
 
     def progressed(self, event: StageProgress) -> None:
         """A stage finished some of its units: its row, and the phase line with the pace."""
-        if event.message == TASKS_AT_TRIAL_DESIGN:
+        if event.within_iteration:
             # counts from 0 again each outer iteration: no pace, the co-design's clock runs on
             trial = self._last_iteration + 1
             line = self.query_one(PhaseLine)

@@ -115,11 +115,14 @@ class StageProgress:
     done: int
     total: int
     message: str = ""
+    within_iteration: bool = False
+    """The units of one solver iteration (a decomposed co-design's tasks at one trial design),
+    counted from 0 again at each: no pace for the stage, and the batch output leaves them out
+    (its iteration table follows the solve already)."""
 
 
 TASKS_AT_TRIAL_DESIGN = "tasks solved at this outer iteration's design"
-"""The `StageProgress` message of a decomposed co-design's tasks within one outer iteration
-(from 0 again at each; the batch output leaves it out, its iteration table says as much)."""
+"""The message of the decomposed co-design's `StageProgress(within_iteration=True)`."""
 
 
 @dataclass(frozen=True, slots=True)

@@ -71,7 +71,7 @@ def codesign_stage(run: RunState) -> StageOutcome:
         ),
         cancel=run.cancel,
         on_tasks=lambda done, total: run.emit(
-            StageProgress(Stage.CODESIGN, done, total, TASKS_AT_TRIAL_DESIGN)
+            StageProgress(Stage.CODESIGN, done, total, TASKS_AT_TRIAL_DESIGN, within_iteration=True)
         ),
     )
     sink.flush()

@@ -36,6 +36,6 @@ def test_a_solver_s_iterations_keep_the_ipopt_columns() -> None:
 def test_the_tasks_within_an_outer_iteration_stay_out_of_the_batch_output() -> None:
     out = io.StringIO()
     printer = ProgressPrinter(Console(file=out, width=80), interval=0.0)
-    printer(StageProgress(Stage.CODESIGN, 3, 50, TASKS_AT_TRIAL_DESIGN))
+    printer(StageProgress(Stage.CODESIGN, 3, 50, TASKS_AT_TRIAL_DESIGN, within_iteration=True))
     printer(StageProgress(Stage.COMPARE, 3, 50, "Baseline design + TO, tasks"))
     assert out.getvalue().splitlines() == ["compare: Baseline design + TO, tasks (3/50 done)"]
