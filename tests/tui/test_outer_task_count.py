@@ -19,6 +19,12 @@ pytestmark = pytest.mark.numerical
 COUNT = re.compile(r"outer iteration (\d+): (\d+)/(\d+) tasks solved")
 
 
+def counted(shown: list[str]) -> list[tuple[int, ...]]:
+    """(iteration, done, total) of each task count among the texts the phase line was given."""
+    counts = [found for found in map(COUNT.search, shown) if found]
+    return [tuple(int(group) for group in found.groups()) for found in counts]
+
+
 async def test_the_phase_line_counts_the_tasks_of_each_outer_iteration(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -39,12 +45,13 @@ async def test_the_phase_line_counts_the_tasks_of_each_outer_iteration(
     async with app.run_test(size=(120, 40), message_hook=messages.append) as pilot:
         await pilot.press("f5")
         for _ in range(3000):  # at most about a minute
+            if len({iteration for iteration, _, _ in counted(shown)}) >= 3:
+                break  # two whole iterations counted: enough, F6 ends the rest of the run
             if of_type(messages, RunFinished):
                 break
             await pilot.pause(0.02)
         await pilot.press("f6")
-    counts = [found for found in map(COUNT.search, shown) if found]
-    seen = [tuple(int(group) for group in found.groups()) for found in counts]
+    seen = counted(shown)
     assert seen, "no task count shown during the co-design"
     assert all(total == 6 and 0 <= done <= 6 for _, done, total in seen)
     assert len({iteration for iteration, _, _ in seen}) >= 2, "the count follows the iterations"
