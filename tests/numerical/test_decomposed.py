@@ -156,6 +156,20 @@ def test_pool_and_inline_agree(paper3) -> None:
     np.testing.assert_allclose(pooled.design.vector, inline.design.vector, rtol=1e-12)
 
 
+def test_a_share_answers_the_same_whichever_iteration_it_first_meets(paper3) -> None:
+    # A pool worker is handed any share from one queue, so it may first meet a share at a late
+    # outer iteration; what it returns must not depend on that (it once did: the sensitivity
+    # took its scales from the design of its first use, and runs on the pool differed).
+    seasoned, fresh = TaskShare(paper3, [0]), TaskShare(paper3, [0])
+    seasoned.evaluate(INTERIOR)
+    seasoned.commit()
+    fresh.warm = dict(seasoned.warm)
+    first, second = _task_value(seasoned, BINDING), _task_value(fresh, BINDING)
+    assert first.value == second.value
+    np.testing.assert_array_equal(first.gradient, second.gradient)
+    np.testing.assert_array_equal(first.hessian, second.hessian)
+
+
 def test_dask_actors_agree_with_inline(paper3) -> None:
     distributed = pytest.importorskip("dask.distributed")
     method = Decomposed(dataclasses.replace(Decomposed().settings, max_iterations=2))

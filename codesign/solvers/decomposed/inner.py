@@ -145,6 +145,7 @@ class TaskShare:
         value = None
         if result.status.usable and result.status is not SolveStatus.EVALUATED:
             sensitivity = self._sensitivity(index, design)
+            sensitivity.rescale(design)
             value = sensitivity.evaluate(sensitivity.point(result.tasks, design.vector))
         return TaskOutcome(
             index=index,
@@ -156,6 +157,10 @@ class TaskShare:
         )
 
     def _sensitivity(self, index: int, design: Design) -> TaskSensitivity:
+        # Its rows' scales are retaken at each design it evaluates (`rescale`), so what it
+        # returns does not depend on the design it was built at: a pool worker first meets a
+        # share at whichever iteration the queue hands it over, and when the scales stayed
+        # those of the first use, runs on the pool differed (8 to 12 outer iterations).
         if index not in self._sensitivities:
             problem = self.problem
             self._sensitivities[index] = TaskSensitivity(

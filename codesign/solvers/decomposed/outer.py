@@ -68,10 +68,11 @@ class OuterSettings:
     """Projected-gradient stop, relative to 1 + |V| (see the module)."""
     noise: float = 1e-9
     """A predicted decrease below noise (1 + |V|) ends the iterations (nothing left to gain)."""
-    model_tolerance: float = 1e-7
+    model_tolerance: float = 1e-6
     """Converged when the quadratic model's best step over the box (up to `max_radius`)
-    promises less than model_tolerance (1 + |V|): a tenth of what the inner solves resolve
-    (`resolution`), so no step left could show in V."""
+    promises less than model_tolerance (1 + |V|): what the inner solves resolve
+    (`resolution`), so no step left could show in V (docs/decisions.md: 1e-5 failed the
+    full-problem KKT test; 1e-7 spent three more rounds at 50 tasks for 2e-5 of V)."""
     resolution: float = 1e-6
     """Two rejected steps in a row that promised less than resolution (1 + |V|) end them too:
     the inner solves (tolerance 1e-6) resolve V no finer than that."""

@@ -39,7 +39,7 @@ from codesign.model.tasks import TaskSpec
 from codesign.ocp.results import TaskTrajectory
 from codesign.ocp.setup import ProblemSetup
 from codesign.solvers.cache import SolverCache, shape_key
-from codesign.solvers.description import describe
+from codesign.solvers.description import ProblemDescription, describe
 from codesign.solvers.ipopt.builder import NlpBuilder
 
 Vector = npt.NDArray[np.float64]
@@ -153,8 +153,8 @@ class TaskSensitivity:
         tasks = tuple(tasks)
         self.builder = NlpBuilder(robot, tasks, self.setup, actuation=actuation, bounds=bounds)
         self.layout = self.builder.layout
-        guess = actuation.for_design(design)
-        description = describe(robot, tasks, self.setup, guess, design_guess=design, bounds=bounds)
+        self._robot, self._tasks, self._actuation, self._bounds = robot, tasks, actuation, bounds
+        description = self._describe(design)
         self.parameters = self.builder.parameter_values(description, np.ones(self.layout.size))
         self.lbx, self.ubx = self.builder.variable_bounds(description)
         key = shape_key(robot, self.layout, self.setup, actuation)
@@ -166,6 +166,19 @@ class TaskSensitivity:
         self.z_index = indices[free & (self.lbx < self.ubx)]
         self.z_position = _positions(self.z_index, self.layout.size)
         self.d_position = _positions(self.design_index, self.layout.size)
+
+    def _describe(self, design: Design) -> ProblemDescription:
+        guess = self._actuation.for_design(design)
+        return describe(
+            self._robot, self._tasks, self.setup, guess, design_guess=design, bounds=self._bounds
+        )
+
+    def rescale(self, design: Design) -> None:
+        """Take the rows' scales from `design` (the torque scales of its guesses), as if built
+        there: the multiplier fit and the active-set tolerances then see the same scaled
+        rows at a design whichever design the sensitivity was built at."""
+        description = self._describe(design)
+        self.parameters = self.builder.parameter_values(description, np.ones(self.layout.size))
 
     def _compile(self) -> _Compiled:
         problem, lbg, ubg = self.builder._build()
