@@ -11,7 +11,13 @@ closes the run as cancelled, kills this process's children (pool workers, a runn
 compiler), prints the interrupted line and exits 130. Nothing is lost: no stage has finished
 inside such a phase. A second stop signal that the main thread has not acted on within
 `SECOND_STOP_GRACE` ends the run the same way in any phase, so "a second one stops at once"
-holds even inside a native call that does not announce itself.
+holds even inside a native call that does not announce itself. The same holds for the pool's
+workers: a first stop reaches their units through the pool's stop event, which a unit inside a
+native call (a one-task solver's build in the compare stage, seconds on 7 joints) sees only
+once the call returns; when this process is still waiting for units it told to stop
+(`stopped_units_wait`) `UNITS_GRACE` after the first stop signal, the watcher ends the run the
+same way. The grace counts from the signal, not from each wait: a run that stops in order
+waits for its units more than once (the stage's, then the ones handed out ahead).
 
 Ending the process here rather than running the pipeline in a child (as the app does) costs
 nothing on every run: no second spawn and import of the engine.
@@ -24,6 +30,7 @@ import select
 import signal
 import sys
 import threading
+import time
 from multiprocessing import resource_tracker
 from pathlib import Path
 from types import TracebackType
@@ -39,7 +46,7 @@ from sessions.runs.pipeline import (
     StageIteration,
     StagePhase,
 )
-from sessions.runs.process_tree import descendants, kill_pids
+from sessions.runs.process_tree import descendants, kill_pids, stopped_units_wait
 from sessions.runs.semaphores import recorded_semaphores, unlink_semaphores
 from sessions.store import ResultStore
 from sessions.store_records import RunStatus
@@ -47,6 +54,15 @@ from sessions.store_records import RunStatus
 SECOND_STOP_GRACE = 1.0
 """s the main thread has to act on a second stop signal (raise KeyboardInterrupt and unwind)
 before the watcher ends the process itself."""
+UNITS_GRACE = 1.0
+"""s from a first stop signal within which the pool's workers are to end the units they were
+told to stop, before the watcher ends the process itself (a unit answers at its solver's next
+iteration, ms; one inside a solver build answers when the build returns)."""
+UNITS_WAIT = 0.25
+"""s this process must have waited for stopped units (past `UNITS_GRACE`) before the watcher
+ends it: a wait that the units answer at once is never cut short."""
+POLL_INTERVAL = 0.1
+"""s between two looks at the workers' answer while a stop is pending."""
 
 
 class HardStop:
@@ -67,6 +83,8 @@ class HardStop:
         self._deaf = False
         """The current phase cannot look at a cancel (until its next iteration or its end)."""
         self._stops = 0
+        self._first_stop = 0.0
+        """time.monotonic of the first stop signal."""
         self._signal = signal.SIGINT
         self._pipe: tuple[int, int] | None = None
         self._previous_fd = -1
@@ -125,6 +143,10 @@ class HardStop:
         assert self._pipe is not None
         read = self._pipe[0]
         while True:
+            if self._stops and not _readable_within(read, POLL_INTERVAL):
+                if self._workers_deaf():
+                    self._end()
+                continue
             try:
                 data = os.read(read, 64)
             except OSError:
@@ -135,6 +157,8 @@ class HardStop:
             if not stops:
                 continue
             with self._lock:
+                if not self._stops:
+                    self._first_stop = time.monotonic()
                 self._stops += len(stops)
                 self._signal = signal.Signals(stops[-1])
                 deaf, second = self._deaf, self._stops >= 2
@@ -142,6 +166,13 @@ class HardStop:
                 self._end()
             if second and not _readable_within(read, SECOND_STOP_GRACE):
                 self._end()  # still running: the main thread did not take it
+
+    def _workers_deaf(self) -> bool:
+        """A stop is pending and the pool's workers have not answered it in time: this process
+        still waits for units it told to stop, `UNITS_GRACE` after the first signal."""
+        waited = stopped_units_wait()
+        late = time.monotonic() - self._first_stop > UNITS_GRACE
+        return waited is not None and waited >= UNITS_WAIT and late
 
     def _end(self) -> None:
         """Close the run as cancelled, kill the children, say so, exit 130 (never returns)."""

@@ -15,7 +15,13 @@ while this process solves.
 
 from codesign.parallel.batch import Batch
 from codesign.parallel.pool import WorkerPool, run_units
-from codesign.parallel.units import POLL_INTERVAL, default_workers, ignore_interrupts, unit_cancel
+from codesign.parallel.units import (
+    POLL_INTERVAL,
+    default_workers,
+    ignore_interrupts,
+    stopped_units_wait,
+    unit_cancel,
+)
 
 __all__ = [
     "POLL_INTERVAL",
@@ -24,5 +30,6 @@ __all__ = [
     "default_workers",
     "ignore_interrupts",
     "run_units",
+    "stopped_units_wait",
     "unit_cancel",
 ]

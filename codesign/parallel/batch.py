@@ -17,7 +17,7 @@ from codesign.parallel.units import (
     run_inline,
     run_on_dask,
     run_unit,
-    stop_units,
+    wait_stopped,
 )
 
 if TYPE_CHECKING:
@@ -90,8 +90,7 @@ class Batch(Generic[Result]):
             self._executor = None  # nothing more is sent
         pending = {future for future in self._futures if not future.done()}
         if pending:
-            stop_units(self._pool._stop, pending)
-            wait(pending)
+            wait_stopped(self._pool._stop, pending)
 
 
 class AheadFeeder:

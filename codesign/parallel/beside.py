@@ -13,7 +13,7 @@ from codesign.parallel.units import (
     Result,
     collect_units,
     run_unit,
-    stop_units,
+    wait_stopped,
 )
 
 if TYPE_CHECKING:
@@ -93,9 +93,7 @@ def run_beside(
     except BaseException:
         halt.set()
         feeder.join()
-        pending = set(_undelivered(futures, lock))
-        stop_units(stop, pending)
-        wait(pending)
+        wait_stopped(stop, set(_undelivered(futures, lock)))
         raise
     finally:
         UNIT_CANCEL[0] = previous

@@ -6,6 +6,7 @@ from __future__ import annotations
 import importlib
 import os
 import signal
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, wait
 from typing import Any, TypeVar
@@ -67,6 +68,33 @@ def ignore_interrupts(
         importlib.import_module(module)
 
 
+STOPPED_WAIT: list[float | None] = [None]
+"""When this process began waiting for work units it had told to stop (time.monotonic, s);
+None while it waits for none (see `stopped_units_wait`)."""
+
+
+def stopped_units_wait() -> float | None:
+    """How long this process has been waiting for work units it told to stop, s (None: it is
+    not waiting for any). A unit inside one native call (a one-task solver's build) does not
+    see the stop until the call returns, seconds later: a caller that can end the process
+    (`app.hard_stop`) does so once this passes its grace."""
+    since = STOPPED_WAIT[0]
+    return None if since is None else time.monotonic() - since
+
+
+def wait_stopped(stop: Any, pending: set[Future]) -> None:
+    """Tell `pending` units to stop and wait until each has ended (the wait timed, see
+    `stopped_units_wait`)."""
+    stop_units(stop, pending)
+    outer = STOPPED_WAIT[0]
+    if outer is None and pending:
+        STOPPED_WAIT[0] = time.monotonic()
+    try:
+        wait(pending)
+    finally:
+        STOPPED_WAIT[0] = outer
+
+
 def collect_units(
     futures: dict[Future, int],
     results: list,
@@ -77,8 +105,11 @@ def collect_units(
     """Results as they finish; on cancel, pending units are dropped and running ones told to
     stop. Returns only when every unit has ended, so the pool's next run starts clean."""
     pending = set(futures)
+    outer = STOPPED_WAIT[0]
     try:
         while pending:
+            if stop.is_set() and STOPPED_WAIT[0] is None:  # told to stop: the wait is timed
+                STOPPED_WAIT[0] = time.monotonic()
             done, pending = wait(pending, timeout=POLL_INTERVAL, return_when=FIRST_COMPLETED)
             for future in (f for f in done if not f.cancelled()):
                 index = futures[future]
@@ -88,9 +119,10 @@ def collect_units(
             if cancel is not None and not stop.is_set() and cancel():
                 stop_units(stop, pending)
     except BaseException:  # Ctrl-C, a failed unit, a failing on_done: stop the rest first
-        stop_units(stop, pending)
-        wait(pending)
+        wait_stopped(stop, pending)
         raise
+    finally:
+        STOPPED_WAIT[0] = outer
 
 
 def stop_units(stop: Any, pending: set[Future]) -> None:

@@ -4,6 +4,8 @@ A cancel that comes while a solve sits inside one long native call (building a s
 be seen by the solve, so the caller ends its process instead; the process's own workers would
 otherwise outlive it. The descendants are read from /proc before anything is signalled (their
 parent links break once it is gone); where /proc is missing only the process itself is ended.
+`stopped_units_wait` (from the worker pool) says how long this process has waited for units it
+told to stop: workers inside a native call do not answer, and the caller may end them too.
 """
 
 from __future__ import annotations
@@ -11,6 +13,10 @@ from __future__ import annotations
 import os
 import signal
 from pathlib import Path
+
+from codesign.parallel import stopped_units_wait
+
+__all__ = ["descendants", "kill_pids", "kill_tree", "stopped_units_wait"]
 
 
 def _parents() -> dict[int, int]:
