@@ -22,6 +22,14 @@ from app.hard_stop import HardStop
 from app.number_format import number
 from app.stop_signals import InterruptFlag
 from codesign.errors import CodesignError, EnvironmentProblem
+from codesign.ocp.pace import (
+    EXPECTED_OUTER_ITERATIONS,
+    OUTER_SOLVER,
+    PaceEstimate,
+    moved_much,
+    pace_estimate,
+)
+from codesign.ocp.results import IterationReport
 from codesign.studies.compare import Case
 from sessions import (
     SessionSpec,
@@ -250,7 +258,9 @@ class ProgressPrinter:
 
     Iteration lines follow a header printed once per stage, and fit an 80-column terminal:
     `iter objective inf_pr inf_du mu alpha` for a solver's iterations, `iter objective
-    violation proj_grad radius` for the decomposed co-design's outer iterations.
+    violation proj_grad radius` for the decomposed co-design's outer iterations. Once the
+    decomposed co-design's pace is known (`codesign.ocp.pace`) one line says the time left,
+    and again only if its whole-time estimate moves by more than 2x.
     """
 
     def __init__(self, console: Console, *, quiet: bool = False, interval: float = 0.1) -> None:
@@ -258,6 +268,10 @@ class ProgressPrinter:
         self._last = -float("inf")
         self._headed: set[Stage] = set()
         self._solver: dict[Stage, str] = {}
+        self._outer: dict[Stage, list[IterationReport]] = {}
+        """The decomposed co-design's outer iterations so far, per stage."""
+        self._paced: dict[Stage, float] = {}
+        """The whole-time estimate last printed from the pace, s, per stage."""
 
     def __call__(self, event: PipelineEvent) -> None:
         if isinstance(event, StageIteration):
@@ -288,8 +302,9 @@ class ProgressPrinter:
         self._line("interrupt: stopping at the next solver iteration (Ctrl-C again to abort)")
 
     def _iteration(self, event: StageIteration) -> None:
+        paced = self._pace(event)
         now = time.monotonic()
-        if now - self._last < self._interval:
+        if now - self._last < self._interval and paced is None:
             return
         self._last = now
         stage = event.stage.value
@@ -304,6 +319,8 @@ class ProgressPrinter:
                 f" {number(report.primal_infeasibility, '9.2e')}"
                 f" {number(report.dual_infeasibility, '9.2e')} {number(report.step_size, '9.2e')}"
             )
+            if paced is not None:
+                self._line(f"{stage}: {_pace_line(paced)}")
             return
         self._line(
             f"{stage}: {report.iteration:5d} {number(report.objective, '13.6e')}"
@@ -311,6 +328,25 @@ class ProgressPrinter:
             f" {number(report.dual_infeasibility, '9.2e')}"
             f" {number(report.barrier_parameter, '8.1e')} {number(report.step_size, '5.2f')}"
         )
+
+    def _pace(self, event: StageIteration) -> PaceEstimate | None:
+        """The decomposed co-design's revised estimate when it is to be printed now: first
+        known, or its whole time moved by more than 2x since it was printed."""
+        if event.report.solver != OUTER_SOLVER:
+            return None
+        log = self._outer.setdefault(event.stage, [])
+        if event.report.iteration == 0:
+            log.clear()  # the next co-design (a multistart run's refinement)
+            self._paced.pop(event.stage, None)
+        log.append(event.report)
+        estimate = pace_estimate(log)
+        if estimate is None:
+            return None
+        shown = self._paced.get(event.stage)
+        if shown is not None and not moved_much(shown, estimate.total):
+            return None
+        self._paced[event.stage] = estimate.total
+        return estimate
 
     def _line(self, text: str) -> None:
         if not self._quiet:
@@ -325,11 +361,19 @@ def _finished_line(event: StageFinished) -> str:
     return f"{stage}: {event.status} in {wall}"
 
 
+def _pace_line(estimate: PaceEstimate) -> str:
+    """'about 70 s left (pace of outer iterations 1-2: 7.3 s each, about 12 expected; 126 s
+    in all)'."""
+    return (
+        f"about {estimate.remaining:.0f} s left (pace of outer iterations 1-{estimate.done}:"
+        f" {estimate.per_iteration:.1f} s each, about {EXPECTED_OUTER_ITERATIONS} expected;"
+        f" {estimate.total:.0f} s in all)"
+    )
+
+
 ITERATION_HEADER = (
     f"{'iter':>5} {'objective':>13} {'inf_pr':>9} {'inf_du':>9} {'mu':>8} {'alpha':>5}"
 )
-OUTER_SOLVER = "decomposed"
-"""`StagePhase.solver` of the decomposed co-design (`codesign.solvers.methods.Decomposed`)."""
 OUTER_HEADER = f"{'iter':>5} {'objective':>13} {'violation':>9} {'proj_grad':>9} {'radius':>9}"
 
 

@@ -1,0 +1,90 @@
+"""The decomposed co-design's revised estimate, from the pace of its own outer iterations."""
+
+from __future__ import annotations
+
+import io
+
+import pytest
+from rich.console import Console
+
+from app.cli_batch import ProgressPrinter
+from codesign.ocp.pace import (
+    AT_LEAST_LEFT,
+    EXPECTED_OUTER_ITERATIONS,
+    WARM_ITERATIONS_NEEDED,
+    moved_much,
+    pace_estimate,
+)
+from codesign.ocp.results import IterationReport
+from sessions.runs.pipeline import Stage, StageIteration, StagePhase
+
+UR3_10X35 = (186.66, 189.59, 192.32, 196.86, 202.63, 206.18, 207.74, 209.64, 227.65, 233.46)
+"""Elapsed s at each outer iteration of a UR3 co-design (10 x 35, from `codesign-tui new`,
+2026-12-25, loaded machine): iteration 0 is 80 % of it."""
+
+
+def _log(elapsed: tuple[float, ...], solver: str = "decomposed") -> list[IterationReport]:
+    return [
+        IterationReport(i, 1.0, 0.0, 0.0, float("nan"), 0.3, t, solver)
+        for i, t in enumerate(elapsed)
+    ]
+
+
+def test_no_estimate_before_the_warm_iterations_needed() -> None:
+    log = _log(UR3_10X35)
+    assert pace_estimate(log[:WARM_ITERATIONS_NEEDED]) is None
+    assert pace_estimate(log[: WARM_ITERATIONS_NEEDED + 1]) is not None
+
+
+def test_time_left_is_the_expected_iterations_left_at_the_median_warm_pace() -> None:
+    estimate = pace_estimate(_log((10.0, 16.6, 19.4, 21.7)))  # warm: 6.6, 2.8, 2.3 s
+    assert estimate is not None
+    assert estimate.per_iteration == pytest.approx(2.8)  # the median: 6.6 s does not pull it
+    assert estimate.remaining == pytest.approx((EXPECTED_OUTER_ITERATIONS - 3) * 2.8)
+    assert estimate.total == pytest.approx(21.7 + estimate.remaining)
+
+
+def test_the_ur3_run_is_revised_to_within_2x_of_its_time() -> None:
+    estimate = pace_estimate(_log(UR3_10X35[:4]))
+    assert estimate is not None
+    assert 0.5 < estimate.total / UR3_10X35[-1] < 2.0
+    assert 0.9 < estimate.total / UR3_10X35[-1] < 1.1  # as measured: 223 s for 233 s
+
+
+def test_past_the_expected_count_a_few_iterations_are_still_expected() -> None:
+    elapsed = tuple(10.0 + 2.0 * i for i in range(EXPECTED_OUTER_ITERATIONS + 3))
+    estimate = pace_estimate(_log(elapsed))
+    assert estimate is not None
+    assert estimate.remaining == pytest.approx(AT_LEAST_LEFT * 2.0)
+
+
+def test_missing_reports_spread_their_gap_and_other_solvers_are_ignored() -> None:
+    log = _log((10.0, 12.0, 14.0, 16.0, 18.0))
+    gappy = [log[0], log[1], log[4]]  # a front end that got iterations 0, 1 and 4
+    estimate = pace_estimate([*_log((0.1, 0.2), solver="fatrop"), *gappy])
+    assert estimate is not None
+    assert estimate.per_iteration == pytest.approx(2.0)
+    assert estimate.done == 4
+
+
+def test_a_new_iteration_0_starts_the_pace_again() -> None:
+    first = _log((5.0, 6.0, 7.0, 8.0, 9.0))
+    assert pace_estimate([*first, *_log((50.0, 60.0))]) is None
+
+
+def test_moved_much_is_a_factor_either_way() -> None:
+    assert not moved_much(100.0, 190.0)
+    assert moved_much(100.0, 210.0)
+    assert moved_much(100.0, 45.0)
+
+
+def test_the_batch_prints_the_revision_once_and_again_only_when_it_doubles() -> None:
+    out = io.StringIO()
+    printer = ProgressPrinter(Console(file=out, width=120), interval=0.0)
+    printer(StagePhase(Stage.CODESIGN, "solving", solver="decomposed"))
+    slow_end = (*UR3_10X35[:6], 400.0, 600.0)  # two iterations far slower than the rest
+    for report in _log(slow_end):
+        printer(StageIteration(Stage.CODESIGN, report))
+    paced = [line for line in out.getvalue().splitlines() if "left (pace of" in line]
+    assert len(paced) == 2, out.getvalue()
+    assert paced[0].startswith("codesign: about 26 s left (pace of outer iterations 1-3:")
