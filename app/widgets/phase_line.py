@@ -1,6 +1,7 @@
 """One live line saying what the run is doing now: the time it has taken and, where there is
-one, an estimate (the co-design's rough time, or the pace of done units), then the stage and its
-phase (two lines under 100 columns)."""
+one, an estimate (the co-design's rough time until the pace of its first outer iterations
+revises it, or the pace of done units), then the stage and its phase (two lines under 100
+columns)."""
 
 from __future__ import annotations
 
@@ -28,6 +29,8 @@ class PhaseLine(Static):
         self._since = time.monotonic()
         self._estimate: float | None = None
         self._units: tuple[int, int] | None = None
+        self._paced: tuple[float, float] | None = None
+        """(s left, time.monotonic when said) from the co-design's own pace."""
         self._frame = 0
 
     @property
@@ -38,7 +41,11 @@ class PhaseLine(Static):
         elapsed = time.monotonic() - self._since
         timing = _seconds(elapsed)
         remaining = self._remaining(elapsed)
-        if remaining is not None:
+        if self._paced is not None:
+            left, said = self._paced
+            left = max(left - (time.monotonic() - said), 0.0)
+            timing += f", about {_seconds(left)} left (pace of the first iterations)"
+        elif remaining is not None:
             timing += f", about {_seconds(remaining)} left"
         elif self._estimate is not None:
             timing += f" of about {_seconds(self._estimate)} (rough estimate)"
@@ -60,6 +67,13 @@ class PhaseLine(Static):
         self.active = True
         self._title, self._phase, self._detail = title, phase, ""
         self._since, self._estimate, self._units = time.monotonic(), estimate, None
+        self._paced = None
+        self.tick()
+
+    def pace(self, remaining: float) -> None:
+        """The phase's time left as of now, from its own pace (`codesign.ocp.pace`): it
+        replaces the rough estimate, and counts down until said again."""
+        self._paced = (remaining, time.monotonic())
         self.tick()
 
     def detail(self, text: str, *, units: tuple[int, int] | None = None) -> None:

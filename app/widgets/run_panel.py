@@ -20,6 +20,7 @@ from app.widgets.iteration_log import log_header, log_line, solver_title
 from app.widgets.phase_line import PhaseLine
 from app.widgets.stage_row import StageRow, status_words
 from app.widgets.tick_list import TickList
+from codesign.ocp.pace import pace_estimate
 from codesign.ocp.results import IterationReport
 from sessions.runs.pipeline import (
     Stage,
@@ -152,7 +153,11 @@ class RunPanel(Horizontal):
             return  # its row and the phase line count its units (tasks, cases) instead
         latest = log[-1].iteration
         self.stage_row(stage).iterate(latest)
-        self.query_one(PhaseLine).detail(f"iteration {latest}")
+        line = self.query_one(PhaseLine)
+        line.detail(f"iteration {latest}")
+        paced = pace_estimate(log) if log[-1].solver == "decomposed" else None
+        if paced is not None:
+            line.pace(paced.remaining)
         written = self._written.get(stage, 0)
         for report in log[written:]:
             solver = report.solver or self._solver  # the report says who made it
