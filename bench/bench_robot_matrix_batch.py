@@ -60,9 +60,12 @@ class Row:
     stages: dict[str, tuple[str, float]]
     """stage -> (status, wall s), from summary.json."""
     outcome: str
+    """The winner's parts, or the reason there is none."""
     codesign_estimate: float | None = None
     """The rough co-design time the batch showed before solving, s (against stage codesign)."""
-    """The winner's parts, or the reason there is none."""
+    codesign_revised: float | None = None
+    """The whole co-design time the batch first revised from the pace of its outer
+    iterations, s ("... M s in all"); None when it printed none."""
 
 
 def run(command: list[str], timeout: float) -> tuple[int | None, float, str, str]:
@@ -125,9 +128,11 @@ def run_robot(name: str, urdf: Path | None, args: argparse.Namespace, folder: Pa
     batch = [*app, "--batch", session, "--tasks", str(args.tasks), "--points", str(args.points)]
     code, batch_s, printed, err = run([*batch, "--out", str(out)], args.timeout)
     estimate = _codesign_estimate(printed + err)  # the progress lines go to stderr
+    revised = _codesign_revised(printed + err)
     summary_path = out / "summary.json"
     if not summary_path.is_file():
-        return Row(name, new_s, batch_s, code, {}, f"exit {code}: {last_line(err)}", estimate)
+        failed = f"exit {code}: {last_line(err)}"
+        return Row(name, new_s, batch_s, code, {}, failed, estimate, revised)
     summary = json.loads(summary_path.read_text(encoding="utf-8"))
     stages = {
         stage: (record["status"], float(record["wall_s"]))
@@ -136,7 +141,7 @@ def run_robot(name: str, urdf: Path | None, args: argparse.Namespace, folder: Pa
     outcome = outcome_of(summary)
     if code != 0:
         outcome = f"exit {code}: {outcome}; {last_line(err)}"
-    return Row(name, new_s, batch_s, code, stages, outcome, estimate)
+    return Row(name, new_s, batch_s, code, stages, outcome, estimate, revised)
 
 
 def _codesign_estimate(printed: str) -> float | None:
@@ -145,16 +150,24 @@ def _codesign_estimate(printed: str) -> float | None:
     return float(found.group(1)) if found else None
 
 
+def _codesign_revised(printed: str) -> float | None:
+    """The first whole co-design time the batch revised from its pace, s."""
+    found = re.search(r"codesign: about \d+ s left \(pace of .*; (\d+) s in all\)", printed)
+    return float(found.group(1)) if found else None
+
+
 def seconds(value: float | None) -> str:
     return "-" if value is None else f"{value:.1f}"
 
 
 def print_table(rows: list[Row], markdown: bool) -> None:
-    header = ["robot", "new s", "batch s", "exit", "estimate s", *STAGES, "winner or reason"]
+    header = ["robot", "new s", "batch s", "exit", "estimate s", "revised s", *STAGES]
+    header.append("winner or reason")
     lines = []
     for row in rows:
         cells = [row.robot, seconds(row.new_s), seconds(row.batch_s), str(row.exit_code)]
         cells.append(seconds(row.codesign_estimate))
+        cells.append(seconds(row.codesign_revised))
         for stage in STAGES:
             status, wall = row.stages.get(stage, ("-", None))  # type: ignore[arg-type]
             cells.append("-" if wall is None else f"{wall:.1f} {status}")
