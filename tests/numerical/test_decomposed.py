@@ -224,3 +224,16 @@ def test_a_start_too_weak_for_the_tasks_moves_to_a_stronger_one(paper3) -> None:
     assert result.status is SolveStatus.CONVERGED, result.return_code
     assert any("started from a stronger one" in warning for warning in result.warnings)
     assert result.max_constraint_violation < 1e-6
+
+
+def test_only_usable_solutions_become_warm_starts(paper3) -> None:
+    # Before a stronger start the weak pass's solutions are committed, so the tasks it solved
+    # start warm there; one it could not solve must start cold again, not from its failure.
+    share = TaskShare(paper3, [0, 1, 2])
+    outcomes = share.evaluate(Design.uniform(3, 0.1, 1.0).vector)  # infeasible for every task
+    assert outcomes and not any(outcome.usable for outcome in outcomes)
+    share.commit()
+    assert share.warm == {}
+    share.evaluate(INTERIOR)
+    share.commit()
+    assert sorted(share.warm) == [0, 1, 2]

@@ -97,9 +97,9 @@ class TaskShare:
         return [outcome.light() for outcome in self.evaluate(gamma)]
 
     def commit(self) -> None:
-        """Keep the last evaluation's solutions as the tasks' warm starts."""
+        """Keep the last evaluation's usable solutions as the tasks' warm starts."""
         for outcome in self.last:
-            if outcome.result is not None:
+            if outcome.usable and outcome.result is not None:
                 self.warm[outcome.index] = outcome.result
 
     def accepted_results(self) -> list[tuple[int, SolveResult]]:

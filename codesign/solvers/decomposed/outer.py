@@ -138,6 +138,9 @@ class OuterStep:
             if point is not None or self._cancelled():
                 break
             self.start_warnings.append(_weak_start(self.problem, failed, gamma, stronger))
+            # The tasks solved at the weaker design start warm from there (and keep the IK
+            # branch they chose): only those that failed are solved cold again.
+            self.shares.commit()
             point, failed = self._evaluate(stronger)
         if point is None:
             return self._first_failed(failed)

@@ -135,7 +135,7 @@ class PoolShares:
 
     def commit(self) -> None:
         for outcome in self._last:
-            if outcome.result is not None:
+            if outcome.usable and outcome.result is not None:
                 self.warm[outcome.index] = outcome.result
 
     def results(self) -> list[SolveResult]:
