@@ -237,3 +237,19 @@ def test_only_usable_solutions_become_warm_starts(paper3) -> None:
     share.evaluate(INTERIOR)
     share.commit()
     assert sorted(share.warm) == [0, 1, 2]
+
+
+def test_a_warm_solve_past_its_budget_is_solved_cold(paper3, monkeypatch) -> None:
+    # A warm start that runs out of its budget would reject the whole trial (the step
+    # shrinks): the task is solved cold instead, and the trial stays usable.
+    import codesign.solvers.decomposed.inner as inner
+
+    share = TaskShare(paper3, [0])
+    share.evaluate(INTERIOR)
+    share.commit()
+    monkeypatch.setattr(inner, "WARM_ITERATION_BUDGET", 1)
+    (outcome,) = share.evaluate(BINDING)
+    assert outcome.usable, outcome.status
+    assert outcome.iterations > 1, "the cold solve's iterations are counted with the warm one's"
+    fresh = TaskShare(paper3, [0])
+    assert outcome.value.value == pytest.approx(_task_value(fresh, BINDING).value, rel=1e-9)

@@ -108,16 +108,23 @@ class TaskShare:
 
     def _solve(self, index: int, design: Design, cancel: Callable[[], bool] | None) -> TaskOutcome:
         task = self.problem.tasks[index]
+        spent = 0
         if index in self.warm:
-            return self._solve_task(index, task, design, cancel)
+            outcome = self._solve_task(index, task, design, cancel)
+            if outcome.usable or (cancel is not None and cancel()):
+                return outcome
+            # A warm solve past its budget (or failed) would reject the whole trial and shrink
+            # the step (UR3 at N_p 20: half of 37 outer iterations rejected so, the trust
+            # region down to 1e-8): solve the task cold instead, as at its first solve.
+            spent = outcome.iterations
         kept, outcomes = cheapest(
             branch_starts(self.problem.robot, task),
-            lambda start, limit: self._solve_task(index, start, design, cancel, limit),
+            lambda start, limit: self._solve_task(index, start, design, cancel, limit, cold=True),
             _value,
             lambda outcome: outcome.iterations,
             cancel,
         )
-        return dataclasses.replace(kept, iterations=sum(o.iterations for o in outcomes))
+        return dataclasses.replace(kept, iterations=spent + sum(o.iterations for o in outcomes))
 
     def _solve_task(
         self,
@@ -126,13 +133,16 @@ class TaskShare:
         design: Design,
         cancel: Callable[[], bool] | None,
         limit: int | None = None,
+        *,
+        cold: bool = False,
     ) -> TaskOutcome:
-        """One solve of the task at `design`, from its warm start if it has one (at most
-        `WARM_ITERATION_BUDGET` iterations), else cold (at most `limit`, None: no limit)."""
+        """One solve of the task at `design`, from its warm start if it has one and not `cold`
+        (at most `WARM_ITERATION_BUDGET` iterations), else cold (at most `limit`, None: no
+        limit)."""
         problem = self.problem
         actuators = problem.actuation.for_design(design)
         chain = StageTrajectories(problem.robot, (task,), problem.setup, actuators)
-        warm = self.warm.get(index)
+        warm = None if cold else self.warm.get(index)
         budget = _IterationBudget(WARM_ITERATION_BUDGET if warm is not None else limit, cancel)
         result = chain.solve(actuators, design, warm, budget.count, budget.stop)
         if result.status is SolveStatus.FAILED:  # as every fatrop solve here: IPOPT once more
