@@ -253,3 +253,15 @@ def test_a_warm_solve_past_its_budget_is_solved_cold(paper3, monkeypatch) -> Non
     assert outcome.iterations > 1, "the cold solve's iterations are counted with the warm one's"
     fresh = TaskShare(paper3, [0])
     assert outcome.value.value == pytest.approx(_task_value(fresh, BINDING).value, rel=1e-9)
+
+
+def test_a_run_stalled_by_failing_trials_is_not_called_converged(paper3) -> None:
+    from codesign.solvers.decomposed.outer import OuterSettings, OuterStep
+    from codesign.solvers.decomposed.shares import InlineShares
+
+    step = OuterStep(paper3, InlineShares(paper3), OuterSettings(), None, None)
+    point, _ = step._evaluate(INTERIOR)
+    assert point is not None
+    status, reason = step._stalled(None, "trust region below its minimum")
+    assert status is SolveStatus.MAX_ITER and "not shown to be an optimum" in reason
+    assert step._stalled(point, "trust region below its minimum")[0] is SolveStatus.CONVERGED

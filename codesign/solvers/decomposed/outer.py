@@ -174,8 +174,9 @@ class OuterStep:
             small = predicted <= self.settings.resolution * (1.0 + abs(point.value))
             rejected_small = rejected_small + 1 if ratio <= ACCEPT_RATIO and small else 0
             if rejected_small >= 2:
-                status = SolveStatus.CONVERGED
-                reason = "steps below the inner solves' resolution no longer decrease V"
+                status, reason = self._stalled(
+                    trial, "steps below the inner solves' resolution no longer decrease V"
+                )
                 break
             length = float(np.max(np.abs(step) / scale))
             if trial is not None and ratio > ACCEPT_RATIO:
@@ -192,11 +193,23 @@ class OuterStep:
                 just_rejected = True
             self._report(iteration, point, radius)
             if radius < self.settings.min_radius:
-                status, reason = SolveStatus.CONVERGED, "trust region below its minimum"
+                status, reason = self._stalled(trial, "trust region below its minimum")
                 break
         else:
             reason = f"{self.settings.max_iterations} outer iterations"
         return self._result(point, status, reason)
+
+    def _stalled(self, trial: _Point | None, reason: str) -> tuple[SolveStatus, str]:
+        """How a run that can no longer step ends: converged when its last trial was solved
+        and did not decrease V; not an optimum when its last trial had a task whose inner
+        solve failed (the region shrank for want of solutions, not of decrease: the TIAGo arm
+        once "converged" at its start after 11 rejected trials)."""
+        if trial is not None:
+            return SolveStatus.CONVERGED, reason
+        return SolveStatus.MAX_ITER, (
+            f"{reason}: the last trial designs had tasks whose inner solves failed, so this "
+            "design is not shown to be an optimum"
+        )
 
     # -- one evaluation -------------------------------------------------------------------------
 
