@@ -216,37 +216,3 @@ def _pair_option(
         reason = f"{loads.joint_name}: {error.message}"
         return None, (Rejection(loads.joint, motor.part_number, gearhead.part_number, reason),)
     return (JointParts(loads.joint, motor, gearhead), actuator), ()
-
-
-def lightest_masses(
-    targets: Sequence[float],
-    motors: Sequence[MotorRecord],
-    catalogue: Catalogue,
-    *,
-    count: int,
-    pairings: Mapping[str, Sequence[str]],
-) -> list[float]:
-    """Per joint, the lightest motor + gearhead mass among the pairs selection tries there, kg.
-
-    Args:
-        targets: The co-design's optimal motor mass per joint, kg.
-        motors: The motors selection draws from.
-        catalogue: For the compatible gearheads.
-        count: Neighbours per side.
-        pairings: Extra motor family -> gearhead families.
-    """
-    masses = []
-    for target in targets:
-        levels = mass_levels(motors, target, count)
-        lightest = levels[0] if levels else []
-        masses.append(
-            min(
-                (
-                    motor.mass + min((g.mass for g in compatible), default=0.0)
-                    for motor in lightest
-                    for compatible in [compatible_gearheads(catalogue, motor, pairings)]
-                ),
-                default=0.0,
-            )
-        )
-    return masses

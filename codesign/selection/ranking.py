@@ -53,20 +53,26 @@ from codesign.selection.feasibility import (
     active_constraints,
     rejections_of,
 )
+from codesign.selection.holding import (
+    HeldPair,
+    holding_needs,
+    static_refusal,
+    strongest,
+    tried_pairs,
+)
 from codesign.selection.loads import JointLoads, trajectory_loads
 from codesign.selection.margins import DEFAULT_AMBIENT_TEMPERATURE, PairMargins, pair_margins
-from codesign.selection.options import JointParts, joint_options, lightest_masses
+from codesign.selection.options import JointParts, joint_options
 from codesign.selection.pairable import (
     split_pairable,
     unpairable_reason,
     unpairable_rejections,
 )
 from codesign.selection.rated import design_reasons, over_on_codesign, rated_pairs
-from codesign.selection.relax import relaxation
+from codesign.selection.relax import Relaxation, relaxation
 from codesign.selection.reoptimise import SolveContext
 from codesign.selection.search import SearchPlan, solve_best_first
 from codesign.selection.settings import SelectionSettings
-from codesign.selection.static_load import with_static_needs
 
 POST_SOLVE_TOLERANCE = 1e-3
 """Relative allowance when the re-optimised trajectories are checked against catalogue limits."""
@@ -118,7 +124,7 @@ def select_components(
     loads = trajectory_loads(codesign_result.tasks, list(design.gear_ratio), robot.joint_names)
     motors = _motors(catalogue, settings)
     pairable, unpairable = split_pairable(catalogue, motors, settings.extra_pairings)
-    loads = _with_static_needs(
+    loads, tried = _with_static_needs(
         loads, robot, tasks, design, pairable, catalogue, settings, setup.payload_mass
     )
     if not pairable:
@@ -143,16 +149,21 @@ def select_components(
         rejections += dropped
         if not found:
             relaxations.append(
-                relaxation(
+                _static_refusal(
+                    relaxation(
+                        joint_loads,
+                        dropped,
+                        target,
+                        pairable,
+                        catalogue,
+                        count=settings.neighbours,
+                        pairings=settings.extra_pairings,
+                        tolerance=settings.limit_tolerance,
+                        ambient=settings.ambient_temperature,
+                    ),
                     joint_loads,
-                    dropped,
-                    target,
-                    pairable,
-                    catalogue,
-                    count=settings.neighbours,
-                    pairings=settings.extra_pairings,
-                    tolerance=settings.limit_tolerance,
-                    ambient=settings.ambient_temperature,
+                    strongest(tried[j]),
+                    setup.payload_mass,
                 )
             )
     designs = _designs(options, robot.joint_names, settings)
@@ -200,13 +211,40 @@ def _with_static_needs(
     catalogue: Catalogue,
     settings: SelectionSettings,
     payload_mass: float,
-) -> tuple[JointLoads, ...]:
-    """The loads with the gravity each joint must hold, the lightest tried parts mounted."""
-    masses = lightest_masses(
-        [float(m) for m in design.motor_mass], motors, catalogue,
-        count=settings.neighbours, pairings=settings.extra_pairings,
+) -> tuple[tuple[JointLoads, ...], list[tuple[HeldPair, ...]]]:
+    """The loads with the gravity each joint must hold, and the pairs tried per joint: the
+    computation of the run's check before the co-design (`codesign.selection.holding`), with
+    the pairs tried at each joint."""
+    tried = [
+        tried_pairs(
+            (float(mass), float(ratio)),
+            motors,
+            catalogue,
+            count=settings.neighbours,
+            pairings=settings.extra_pairings,
+        )
+        for mass, ratio in zip(design.motor_mass, design.gear_ratio, strict=True)
+    ]
+    needs = holding_needs(robot, tasks, tried, payload_mass)
+    filled = tuple(
+        dataclasses.replace(joint, static_torque=needs.torque[j], static_at=needs.at[j])
+        for j, joint in enumerate(loads)
+    )
+    return filled, tried
+
+
+def _static_refusal(
+    found: Relaxation, loads: JointLoads, pair: HeldPair | None, payload_mass: float
+) -> Relaxation:
+    """The relaxation, with the run's pre-check sentence when no tried pair holds the static
+    load (`holding.static_refusal`): no relaxed motion limit admits such a pair."""
+    if pair is not None and pair.holds(loads.static_torque):
+        return found
+    sentence = static_refusal(
+        loads.joint_name, loads.static_torque, loads.static_at, payload_mass, pair,
+        "selection tried near the co-design's optimum",
     )  # fmt: skip
-    return with_static_needs(loads, robot, tasks, masses, payload_mass)
+    return dataclasses.replace(found, static=sentence)
 
 
 def _screened(

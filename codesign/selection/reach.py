@@ -4,14 +4,17 @@ Before anything is built, each joint's need is compared with what the catalogue'
 actuator can give at the joint:
 
 - **need**: the largest gravity torque at the tasks' start and end configurations (the generator's
-  end configuration; a listed task has only its start), with the payload and, at every joint, the
-  lightest motor the design bounds allow plus the nominal gearhead mass. Holding the arm still is
-  the least any motion of the task asks, so this is a lower bound on the peak torque.
-- **strongest**: over every motor of the selection's families and each of its compatible
-  gearheads (maxon's lists plus the extra pairings), the largest static joint torque the pair
-  passes every check of selection with: ``min(gearhead max intermittent torque,
-  n 3 tau_nom, n K_m sqrt(P_nom), n tau_stall)`` (the NLP's peak-torque, power and voltage
-  limits at standstill, paper (14), (15), (21), and the gearhead's rating).
+  end configuration; a listed task has only its start), with the payload and, beyond each joint,
+  the lightest catalogue parts that hold those joints (`codesign.selection.holding`, the same
+  computation selection's static-load check makes with the pairs it tries). Holding the arm still
+  is the least any motion of the task asks, so this is a lower bound on the peak torque.
+- **strongest**: over every pair selection could try for an optimum inside the design bounds
+  (the selection's families and voltages, each motor's compatible gearheads, maxon's lists plus
+  the extra pairings, the neighbours per side beyond each bound:
+  `codesign.selection.holding.reachable_pairs`), the largest static joint torque the pair passes
+  every check of selection with: ``min(gearhead max intermittent torque, n 3 tau_nom,
+  n K_m sqrt(P_nom), n tau_stall)`` (the NLP's peak-torque, power and voltage limits at
+  standstill, paper (14), (15), (21), and the gearhead's rating).
 - **model**: the same bound for the co-design's parametric actuator at the design bounds'
   heaviest motor and highest ratio, so a co-design that cannot hold the arm is named too.
 
@@ -30,33 +33,36 @@ from dataclasses import dataclass
 
 from catalogues.families import line_of
 from catalogues.fits import MotorFits
-from catalogues.records import Catalogue, GearheadRecord, MotorRecord
+from catalogues.records import Catalogue, MotorRecord
 from codesign.model.actuation import PEAK_TORQUE_FACTOR
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec
 from codesign.ocp.results import SolveResult
+from codesign.selection.holding import (
+    REACH_TOLERANCE,
+    HeldPair,
+    holding_needs,
+    reachable_pairs,
+    static_refusal,
+    strongest,
+)
 from codesign.selection.loads import trajectory_loads
 from codesign.selection.options import compatible_gearheads
 from codesign.selection.static_load import gravity_needs, pair_static_torque
 
-REACH_TOLERANCE = 1e-9
-"""Relative margin below which a need counts as met (rounding only)."""
+StrongestPair = HeldPair
+"""The catalogue pair with the largest static joint torque (a `HeldPair`)."""
 
-
-@dataclass(frozen=True, slots=True)
-class StrongestPair:
-    """The catalogue pair with the largest static joint torque."""
-
-    motor: MotorRecord
-    gearhead: GearheadRecord
-    torque: float
-    """N m at the joint."""
-    limited_by: str
-    """Which limit sets `torque`: ``gearhead rating``, ``peak torque``, ``power`` or ``voltage``."""
-
-    @property
-    def label(self) -> str:
-        return f"{self.motor.label} + {self.gearhead.label}"
+__all__ = [
+    "REACH_TOLERANCE",
+    "JointReach",
+    "ReachCheck",
+    "StrongestPair",
+    "check_reach",
+    "gravity_needs",
+    "peak_shortfalls",
+    "strongest_pair",
+]
 
 
 @dataclass(frozen=True, slots=True)
@@ -75,6 +81,8 @@ class JointReach:
     """Static torque of the strongest catalogue pair, N m (0 when there is none)."""
     model: float
     """Static torque of the parametric actuator at the design bounds, N m."""
+    mass: float = 0.0
+    """Motor + gearhead mass assumed at the joint for the needs, kg (`holding_needs`)."""
 
     @property
     def in_reach(self) -> bool:
@@ -102,6 +110,8 @@ class ReachCheck:
     """The strongest pair of every family of the catalogue."""
     families: str
     """The selection's families, as given (for messages)."""
+    unbounded: StrongestPair | None
+    """The strongest pair of the selection's families at any mass and ratio (for the hint)."""
     payload_mass: float
     """kg."""
     wall_time: float
@@ -122,26 +132,23 @@ class ReachCheck:
         return not self.out_of_reach
 
     def message(self) -> str:
-        """One line: which joints are out of reach, by how much (empty when none is)."""
+        """One line: which joints are out of reach, by how much (empty when none is).
+
+        Each joint's clause is `holding.static_refusal`, the sentence selection's static-load
+        check uses too."""
         if self.ok:
             return ""
-        pair = self.strongest
         joints = "; ".join(
-            f"{j.joint_name} needs {j.need:.3g} N·m at {j.need_at}"
-            + (f", {j.shortfall:.2g}x what it gives" if pair is not None else "")
+            static_refusal(
+                j.joint_name, j.need, j.need_at, self.payload_mass, self.strongest,
+                f"of {self.families} selection may pick inside the design bounds",
+            )
             for j in self.out_of_reach
-        )
-        offer = (
-            f"the strongest pair of {self.families} ({pair.label}) holds at most "
-            f"{pair.torque:.3g} N·m, limited by its {pair.limited_by}"
-            if pair is not None
-            else f"no motor of {self.families} has a compatible gearhead"
-        )
+        )  # fmt: skip
         count = len(self.out_of_reach)
         return (
             f"{self.robot}: {count} joint{'s' if count > 1 else ''} out of reach of the "
-            f"catalogue: {offer}; holding the arm against gravity alone ({self.payload_mass:g} "
-            f"kg payload, lightest motors) {joints}"
+            f"catalogue: {joints}"
         )
 
     def hint(self) -> str:
@@ -149,8 +156,18 @@ class ReachCheck:
         if self.ok:
             return ""
         worst = max(self.out_of_reach, key=lambda j: j.need)
-        overall = self.overall
-        if overall is not None and worst.need <= overall.torque * (1.0 + REACH_TOLERANCE):
+        overall, unbounded = self.overall, self.unbounded
+        if (
+            unbounded is not None
+            and unbounded.holds(worst.need)
+            and (overall is None or not overall.holds(worst.need))
+        ):
+            families = (
+                f"widen DesignBounds.gear_ratio or DesignBounds.motor_mass: {unbounded.label} "
+                f"holds {unbounded.torque:.3g} N·m, but selection never tries it inside the "
+                "bounds"
+            )
+        elif overall is not None and overall.holds(worst.need):
             line = line_of(overall.motor.family)
             name = line.name if line is not None else overall.motor.family
             families = f"set SelectionSettings.motor_families to include '{name}' ({overall.label} "
@@ -218,9 +235,9 @@ def check_reach(
     fits: MotorFits,
     pairings: Mapping[str, Sequence[str]],
     payload_mass: float,
-    lightest_actuator: float,
-    heaviest_motor: float,
-    highest_ratio: float,
+    mass_bounds: tuple[float, float],
+    ratio_bounds: tuple[float, float],
+    count: int,
     families: str,
 ) -> ReachCheck:
     """Compare each joint's gravity need with the strongest catalogue pair and the model.
@@ -233,27 +250,32 @@ def check_reach(
         fits: The co-design's motor fits.
         pairings: Motor family -> extra gearhead families (as for selection).
         payload_mass: kg.
-        lightest_actuator: Motor plus gearhead mass at each joint for the need, kg (the lower
-            motor-mass bound plus the nominal gearhead mass).
-        heaviest_motor: Upper motor-mass bound, kg, for the model's capability.
-        highest_ratio: Upper gear-ratio bound, for the model's capability.
+        mass_bounds: The design's motor-mass bounds, kg (the pairs selection can reach; the
+            upper one is the model's heaviest motor).
+        ratio_bounds: The design's gear-ratio bounds (likewise; the upper one for the model).
+        count: Neighbours per side, as in selection.
         families: How the families were given, for messages.
     """
     started = time.perf_counter()
-    need, where = gravity_needs(robot, tasks, [lightest_actuator] * robot.nv, payload_mass)
-    bare, _ = gravity_needs(robot, tasks, [lightest_actuator] * robot.nv, 0.0)
-    pair = strongest_pair(catalogue, motors, pairings)
+    bounded = {"mass_bounds": mass_bounds, "ratio_bounds": ratio_bounds, "count": count}
+    pairs = reachable_pairs(motors, catalogue, pairings=pairings, **bounded)
+    needs = holding_needs(robot, tasks, [pairs] * robot.nv, payload_mass)
+    bare = holding_needs(robot, tasks, [pairs] * robot.nv, 0.0)
     every = catalogue.filter_motors(["all"], bare_only=True, selectable_only=True)
-    overall = strongest_pair(catalogue, every, pairings)
-    strongest = pair.torque if pair is not None else 0.0
-    model = model_static_torque(fits, heaviest_motor, highest_ratio)
+    overall = strongest(reachable_pairs(every, catalogue, pairings=pairings, **bounded))
+    pair = strongest(pairs)
+    model = model_static_torque(fits, mass_bounds[1], ratio_bounds[1])
     joints = tuple(
-        JointReach(j, name, float(need[j]), where[j], float(bare[j]), strongest, model)
+        JointReach(
+            j, name, needs.torque[j], needs.at[j], bare.torque[j],
+            pair.torque if pair is not None else 0.0, model, needs.masses[j],
+        )
         for j, name in enumerate(robot.joint_names)
-    )
+    )  # fmt: skip
     return ReachCheck(
-        robot.name, joints, pair, overall, families, payload_mass, time.perf_counter() - started
-    )
+        robot.name, joints, pair, overall, families, strongest_pair(catalogue, motors, pairings),
+        payload_mass, time.perf_counter() - started,
+    )  # fmt: skip
 
 
 def peak_shortfalls(

@@ -50,6 +50,9 @@ class Relaxation:
     heavier: HeavierMotor | None = None
     target_mass: float = 0.0
     """The co-design's optimal motor mass at the joint, kg."""
+    static: str = ""
+    """When no tried pair holds the joint's static load: the sentence saying so
+    (`codesign.selection.holding.static_refusal`, as the run's check before the co-design)."""
 
     @property
     def needed(self) -> tuple[tuple[Check, float], ...]:
@@ -62,7 +65,9 @@ class Relaxation:
         """One line, e.g. "elbow_pitch: ... allow 12 % more motor speed, or a 0.3 kg heavier
         motor (...)"."""
         name = self.joint_name
-        if self.commonest is None or self.closest is None:
+        if self.static:
+            head = self.static
+        elif self.commonest is None or self.closest is None:
             head = f"{name}: no motor near the optimum has a compatible gearhead to check"
         else:
             motor, gearhead = self.closest_labels

@@ -4,15 +4,15 @@ Component selection re-optimises a pair that the co-design's own motion overload
 gentler motion may fit its ratings), but no motion avoids holding the arm still: a pair whose
 static joint torque is below the gravity torque at a task configuration (the start, or the
 configuration the task's guess ends at) is rejected unsolved. The need is taken with the payload
-and, at every joint, the lightest motor + gearhead selection tries there, so it is a lower bound
-on any catalogue design's need (for anchors on the link side of their joint, as the bundled
-robots place them). The pair's static torque is the smallest of its gearhead's max intermittent
-torque and the NLP's motor limits at standstill (`pair_static_torque`).
+and, beyond each joint, the lightest pairs selection tries there that hold those joints
+(`codesign.selection.holding`, which the run's check before the co-design shares), so it is a
+lower bound on any holding catalogue design's need. The pair's static torque is the smallest of
+its gearhead's max intermittent torque and the NLP's motor limits at standstill
+(`pair_static_torque`).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Sequence
 
@@ -23,7 +23,6 @@ from catalogues.records import GearheadRecord, MotorRecord
 from codesign.model.actuation import PEAK_TORQUE_FACTOR
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec
-from codesign.selection.loads import JointLoads
 
 
 def pair_static_torque(motor: MotorRecord, gearhead: GearheadRecord) -> tuple[float, str]:
@@ -66,26 +65,3 @@ def gravity_needs(
     worst = np.argmax(torques, axis=0)
     need = torques[worst, np.arange(robot.nv)]
     return need, tuple(labels[k] for k in worst)
-
-
-def with_static_needs(
-    loads: Sequence[JointLoads],
-    robot: RobotModel,
-    tasks: Sequence[TaskSpec],
-    actuator_masses: Sequence[float],
-    payload_mass: float,
-) -> tuple[JointLoads, ...]:
-    """The loads with each joint's gravity need at the tasks' configurations filled in.
-
-    Args:
-        loads: Per-joint loads of the co-design's trajectories.
-        robot: The robot.
-        tasks: The tasks (their start and end-guess configurations are the poses held).
-        actuator_masses: Motor + gearhead mass at each joint, kg (the lightest tried there).
-        payload_mass: kg.
-    """
-    need, where = gravity_needs(robot, tasks, actuator_masses, payload_mass)
-    return tuple(
-        dataclasses.replace(joint, static_torque=float(need[j]), static_at=where[j])
-        for j, joint in enumerate(loads)
-    )

@@ -1,9 +1,11 @@
 """Before a run builds anything: can the session's catalogue hold its robot against gravity?
 
-`session_reach` compares each joint's gravity torque at the tasks with the strongest pair of the
-session's selection families (`codesign.selection.reach`). `run_pipeline` calls
-`refuse_out_of_reach` first: when a joint is out of reach and the run would select parts, the run
-is refused with one line naming the joints, the shortfall and what to change
+`session_reach` compares each joint's gravity torque at the tasks with the strongest pair the
+session's selection can try inside its design bounds (`codesign.selection.reach`), by the
+computation selection's own static-load check makes (`codesign.selection.holding`), so a robot
+selection would refuse for its static load whatever the co-design ends at is refused here.
+`run_pipeline` calls `refuse_out_of_reach` first: when a joint is out of reach and the run would
+select parts, the run is refused with one line naming the joints, the shortfall and what to change
 (`codesign.errors.OutOfReachError`: the batch exits with code 2, the app shows it in a dialog);
 when selection is skipped it is a warning and the co-design runs.
 
@@ -40,9 +42,9 @@ def session_reach(inputs: ProblemInputs) -> ReachCheck:
         fits=inputs.fits,
         pairings=settings.extra_pairings,
         payload_mass=inputs.setup.payload_mass,
-        lightest_actuator=bounds.motor_mass[0] + float(inputs.actuation.gearhead_mass),
-        heaviest_motor=bounds.motor_mass[1],
-        highest_ratio=bounds.gear_ratio[1],
+        mass_bounds=bounds.motor_mass,
+        ratio_bounds=bounds.gear_ratio,
+        count=settings.neighbours,
         families=families,
     )
 

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import itertools
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -12,12 +14,15 @@ import pytest
 from catalogues.friction import PAPER_PAIRINGS
 from catalogues.records import Catalogue
 from codesign.errors import OutOfReachError
+from codesign.selection.holding import holding_needs, tried_pairs
 from codesign.selection.reach import strongest_pair
-from codesign.selection.static_load import pair_static_torque
-from sessions.runs.inputs import problem_inputs
+from codesign.selection.static_load import gravity_needs, pair_static_torque
+from sessions.runs.inputs import problem_inputs, selection_settings
 from sessions.runs.reach_check import refuse_out_of_reach, session_reach
 from sessions.toml_io import default_session, load_session
 from tests.helpers import example_robot_data_dir
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def ur5_session(folder: Path, *, tasks: int = 3, extra: str = "") -> Path:
@@ -36,6 +41,23 @@ generate = {{ count = {tasks}, seed = 7 }}
 {extra}""",
         encoding="utf-8",
     )
+    return path
+
+
+def low_ratio_arm3(folder: Path, *, payload_mass: float = 5.0) -> Path:
+    """The quick arm3 session with its gear ratios bounded to 6 and a heavy payload: the families'
+    strongest pair (45 N·m at 42.88:1) holds the shoulder, but no pair selection tries inside the
+    bounds does (the GP 52 C up to 12.25:1, two ratios past the bound, holds 22.5 N·m)."""
+    text = (ROOT / "sessions/defaults/quick.toml").read_text(encoding="utf-8")
+    for key, value in (
+        ("name", '"arm3-low-ratio"'),
+        ("payload_mass", f"{payload_mass}"),
+        ("initial_gear_ratio", "4.0"),
+        ("gear_ratio_bounds", "[1.0, 6.0]"),
+    ):
+        text = re.sub(rf"(?m)^{key} = .*$", f"{key} = {value}", text)
+    path = folder / "low_ratio.toml"
+    path.write_text(text, encoding="utf-8")
     return path
 
 
@@ -67,8 +89,8 @@ def test_ur5_shoulder_is_out_of_reach_by_gravity(tmp_path: Path) -> None:
     assert names == ["shoulder_lift_joint"]
     shoulder = reach.out_of_reach[0]
     # independent: pin.rnea at rest with the same point masses, at the configuration named
-    lightest = inputs.bounds.motor_mass[0] + inputs.actuation.gearhead_mass
-    model = inputs.robot.model_with_masses(np.full(6, lightest), inputs.setup.payload_mass)
+    masses = np.array([j.mass for j in reach.joints])
+    model = inputs.robot.model_with_masses(masses, inputs.setup.payload_mass)
     data = model.createData()
     task_index, which = shoulder.need_at.split()[1], shoulder.need_at.split()[2]
     task = inputs.tasks[int(task_index) - 1]
@@ -78,8 +100,9 @@ def test_ur5_shoulder_is_out_of_reach_by_gravity(tmp_path: Path) -> None:
     assert shoulder.need > 60.0 and shoulder.strongest == 45.0
     assert shoulder.need_without_payload < shoulder.need
     message, hint = reach.message(), reach.hint()
-    assert "shoulder_lift_joint needs" in message and "1.5x" in message
-    assert "GP 52 C 223089" in message and "gearhead rating" in message
+    short = f"{shoulder.need / 45.0:.2g}x short"  # 71.4 N·m: the wrist's parts hold its joints
+    assert "shoulder_lift_joint needs" in message and short in message
+    assert "GP 52 C" in message and "holds 45 N·m, limited by its gearhead rating" in message
     assert "no family of the catalogue reaches" in hint and "catalogue.extra_files" in hint
     assert "with no payload" in hint
 
@@ -123,3 +146,47 @@ def test_a_baseline_peak_above_the_strongest_pair_is_a_warning() -> None:
     assert "shoulder_pitch" in names
     assert all("trajectory optimisation must slow it down" in w for w in warnings)
     assert len(warnings) == int(np.sum(peaks > weak.torque))
+
+
+def test_a_robot_selection_must_refuse_for_its_static_load_is_refused_first(
+    tmp_path: Path,
+) -> None:
+    """The check before the co-design and selection's static-load check are one computation.
+
+    Before, the check took the families' strongest pair at any ratio and the lightest motor
+    bound plus the nominal gearhead at every joint: it passed this session, a co-design ran
+    (17 s, infeasible at the bounds) and selection had no pair inside the bounds that holds the
+    shoulder."""
+    inputs = problem_inputs(load_session(low_ratio_arm3(tmp_path)))
+    reach = session_reach(inputs)
+    assert [j.joint_name for j in reach.out_of_reach] == ["shoulder_pitch"]
+    shoulder = reach.out_of_reach[0]
+    assert reach.strongest is not None and reach.strongest.torque == 22.5  # GP 52 C, 2 stages
+    assert reach.strongest.gearhead.ratio <= 12.25 < reach.unbounded.gearhead.ratio
+    robot, tasks, payload = inputs.robot, inputs.tasks, inputs.setup.payload_mass
+    old_mass = inputs.bounds.motor_mass[0] + inputs.actuation.gearhead_mass
+    old_need, _ = gravity_needs(robot, tasks, [old_mass] * robot.nv, payload)
+    assert old_need[1] < reach.unbounded.torque == 45.0, "the old check passed"
+    assert shoulder.need > reach.strongest.torque
+    # selection's check at optima across the bounds, the same computation on the pairs it tries
+    # there: it refuses the shoulder (needing at least as much) or, where no pair tried holds
+    # the elbow, the elbow
+    settings = selection_settings(inputs.spec, workers=1)
+    motors = inputs.catalogue.filter_motors(
+        settings.motor_families, settings.voltages, bare_only=True, selectable_only=True
+    )
+    for target in itertools.product((0.1, 0.5, 1.0), (1.0, 3.5, 6.0)):
+        tried = tried_pairs(
+            target, motors, inputs.catalogue, count=settings.neighbours,
+            pairings=settings.extra_pairings,
+        )  # fmt: skip
+        needs = holding_needs(robot, tasks, [tried] * robot.nv, payload)
+        refused = needs.out_of_reach()
+        assert refused in ((1,), (2,), (1, 2)), target
+        if 2 not in refused:
+            assert needs.torque[1] >= shoulder.need * (1 - 1e-12)
+            assert not any(pair.holds(needs.torque[1]) for pair in tried), target
+    message, hint = reach.message(), reach.hint()
+    assert message.startswith("arm3: 1 joint out of reach of the catalogue: shoulder_pitch needs")
+    assert "selection may pick inside the design bounds" in message and "22.5 N·m" in message
+    assert hint.startswith("widen DesignBounds.gear_ratio") and "42.88:1" in hint
