@@ -175,10 +175,28 @@ def select_stage(run: RunState) -> StageOutcome:
         status = StageStatus.NO_FEASIBLE_DESIGN
     else:
         status = StageStatus.FINISHED
+    summary = selection_row(selection, run.inputs.robot.joint_names)
+    if status is StageStatus.NO_FEASIBLE_DESIGN:  # the line the batch prints, and summary.json's
+        summary["reason"] = no_design_reason(selection)
     return StageOutcome(
         status,
         iterations=sum(c.result.iterations for c in selection.candidates if c.result is not None),
-        summary=selection_row(selection, run.inputs.robot.joint_names),
+        summary=summary,
+    )
+
+
+def no_design_reason(selection: SelectionResult) -> str:
+    """One line for a selection that ranked no design: each joint left without a pair and what
+    to relax (`Relaxation.describe`), else how the re-optimised designs ended."""
+    if selection.relaxations:
+        count = len(selection.relaxations)
+        joints = "; ".join(relaxation.describe() for relaxation in selection.relaxations)
+        return f"{count} joint{'s' if count > 1 else ''} with no catalogue pair left: {joints}"
+    statuses = sorted({c.status.value for c in selection.failed if c.status is not None})
+    broken = sum(1 for c in selection.failed if c.limit_violations)
+    return (
+        f"none of the {selection.solved} designs re-optimised is usable (solver statuses: "
+        f"{', '.join(statuses) or 'none'}; {broken} break a catalogue limit)"
     )
 
 

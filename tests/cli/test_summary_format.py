@@ -98,3 +98,34 @@ def test_every_documented_key_is_written(summary: dict[str, Any]) -> None:
         and not any(key.startswith(f"{none}.") or key.startswith(f"{none}[]") for none in empty)
     }
     assert not missing, "documented in SUMMARY_FORMAT.md but not written"
+
+
+@pytest.mark.numerical  # a co-design of 2 tasks at 8 points (about 10 s on 2 cores)
+def test_a_selection_with_no_feasible_design_writes_its_reason(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Selection drawing from A-max motors only (the co-design is fitted on the EC flat): no
+    pair near the optimum passes at any joint, and summary.json says why, in the batch's line."""
+    spec = load_session(DEFAULTS_DIR / "quick.toml")
+    catalogue = dataclasses.replace(spec.catalogue, selection_families=("A-max",))
+    session = tmp_path / "amax.toml"
+    save_session(dataclasses.replace(spec, catalogue=catalogue), session)
+    out = tmp_path / "out"
+    args = ["--batch", str(session), "--tasks", "2", "--points", "8", "--workers", "1"]
+    code = run([*args, "--skip", "compare,simulate,bom", "--out", str(out)])
+    assert code == ExitCode.OK  # a run that finds no parts is not a failed run
+    summary = json.loads((out / SUMMARY_FILE).read_text(encoding="utf-8"))
+    select = summary["stages"]["select"]
+    assert select["status"] == "no_feasible_design"
+    reason = select["reason"]
+    relax = summary["selection_checks"]["relax"]
+    assert len(relax) == 3 and reason == (
+        f"3 joints with no catalogue pair left: {'; '.join(relax)}"
+    )
+    assert "shoulder_pitch needs" in reason and "against gravity" in reason
+    printed = [line for line in capsys.readouterr().err.splitlines() if line.startswith("select: ")]
+    assert printed[-1].startswith("select: no feasible design (") and printed[-1].endswith(
+        f"): {reason}"
+    )
+    written, _ = written_keys(summary, set(documented_keys()))
+    assert "stages.<stage>.reason" in written and not written - set(documented_keys())
