@@ -53,13 +53,7 @@ from codesign.selection.feasibility import (
     active_constraints,
     rejections_of,
 )
-from codesign.selection.holding import (
-    HeldPair,
-    holding_needs,
-    static_refusal,
-    strongest,
-    tried_pairs,
-)
+from codesign.selection.holding import HeldPair, holding_needs, strongest, tried_pairs
 from codesign.selection.loads import JointLoads, trajectory_loads
 from codesign.selection.margins import DEFAULT_AMBIENT_TEMPERATURE, PairMargins, pair_margins
 from codesign.selection.options import JointParts, joint_options
@@ -69,7 +63,7 @@ from codesign.selection.pairable import (
     unpairable_rejections,
 )
 from codesign.selection.rated import design_reasons, over_on_codesign, rated_pairs
-from codesign.selection.relax import Relaxation, relaxation
+from codesign.selection.relax import held_in_bounds, relaxation, static_sentence
 from codesign.selection.reoptimise import SolveContext
 from codesign.selection.search import SearchPlan, solve_best_first
 from codesign.selection.settings import SelectionSettings
@@ -149,7 +143,7 @@ def select_components(
         rejections += dropped
         if not found:
             relaxations.append(
-                _static_refusal(
+                static_sentence(
                     relaxation(
                         joint_loads,
                         dropped,
@@ -187,6 +181,10 @@ def select_components(
     )  # fmt: skip
     extras = [(e, design_reasons(d, over)) for e, d in zip(estimates, designs, strict=True)]
     ranked, failed = _rank(designs, search.results, robot.joint_names, ambient, extras)
+    held = held_in_bounds(
+        relaxations, problem, pairable, catalogue,
+        count=settings.neighbours, pairings=settings.extra_pairings,
+    )  # fmt: skip
     return SelectionResult(
         candidates=ranked,
         failed=failed,
@@ -195,7 +193,7 @@ def select_components(
         wall_time=time.perf_counter() - started,
         cancelled=search.cancelled,
         screened=_screened(loads, options, rejections, ambient),
-        relaxations=tuple(relaxations),
+        relaxations=held,
         reoptimised_under_ratings=rated_pairs(over, ranked),
         estimated=len(designs),
         search_stop=search.stop,
@@ -231,20 +229,6 @@ def _with_static_needs(
         for j, joint in enumerate(loads)
     )
     return filled, tried
-
-
-def _static_refusal(
-    found: Relaxation, loads: JointLoads, pair: HeldPair | None, payload_mass: float
-) -> Relaxation:
-    """The relaxation, with the run's pre-check sentence when no tried pair holds the static
-    load (`holding.static_refusal`): no relaxed motion limit admits such a pair."""
-    if pair is not None and pair.holds(loads.static_torque):
-        return found
-    sentence = static_refusal(
-        loads.joint_name, loads.static_torque, loads.static_at, payload_mass, pair,
-        "selection tried near the co-design's optimum",
-    )  # fmt: skip
-    return dataclasses.replace(found, static=sentence)
 
 
 def _screened(

@@ -122,7 +122,12 @@ def test_a_selection_with_no_feasible_design_writes_its_reason(
     assert len(relax) == 3 and reason == (
         f"3 joints with no catalogue pair left: {'; '.join(relax)}"
     )
-    assert "shoulder_pitch needs" in reason and "against gravity" in reason
+    shoulder = next(line for line in relax if line.startswith("shoulder_pitch needs"))
+    assert (
+        "against gravity" in shoulder and "selection tried near the co-design's optimum" in shoulder
+    )
+    # a design of A-max parts inside the bounds holds the shoulder: the co-design's is out of reach
+    assert "inside the design bounds the catalogue holds it (A-max" in shoulder
     printed = [line for line in capsys.readouterr().err.splitlines() if line.startswith("select: ")]
     assert printed[-1].startswith("select: no feasible design (") and printed[-1].endswith(
         f"): {reason}"
