@@ -27,7 +27,12 @@ from dataclasses import dataclass
 from catalogues.records import Catalogue, GearheadRecord, MotorRecord
 from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec
-from codesign.selection.options import compatible_gearheads, mass_levels, neighbours
+from codesign.selection.options import (
+    compatible_gearheads,
+    gearhead_preference,
+    mass_levels,
+    neighbours,
+)
 from codesign.selection.static_load import gravity_needs, pair_static_torque
 
 REACH_TOLERANCE = 1e-9
@@ -141,7 +146,7 @@ def tried_pairs(
     for level in mass_levels(motors, mass, count):
         for motor in level:
             compatible = compatible_gearheads(catalogue, motor, pairings)
-            near = neighbours(compatible, lambda g: g.ratio, ratio, count, lambda g: g.part_number)
+            near = neighbours(compatible, lambda g: g.ratio, ratio, count, gearhead_preference)
             pairs += [(motor, gearhead) for gearhead in near]
     return held_pairs(pairs)
 
