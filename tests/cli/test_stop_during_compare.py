@@ -12,21 +12,13 @@ CPU-bound process runs beside it.
 
 from __future__ import annotations
 
-import os
-import shutil
-import signal
-import subprocess
-import threading
-import time
 from pathlib import Path
 
 import pytest
 
-from app.exit_codes import ExitCode
-from sessions import RunStatus, open_store
-from tests.cli.test_stop_signals import _end_group, batch_command, group_members, wait_until_gone
+from tests.cli.stop_harness import assert_stopped_cleanly, interrupt_at
+from tests.cli.test_stop_signals import batch_command
 
-STOP_DEADLINE_S = 2.0
 SIGNAL_AFTER_S = 0.3
 """After the comparison's trajectory optimisations are handed to the workers."""
 TIMEOUT_S = 120.0
@@ -43,46 +35,6 @@ def test_ctrl_c_while_compare_waits_for_workers_in_a_build_stops_within_2_s(
         "--skip", "codesign,select,simulate,bom",
     )  # fmt: skip
     env |= {"CODESIGN_CACHE_DIR": str(tmp_path / "cache"), "CODESIGN_NATIVE": "0"}
-    hog = subprocess.Popen([shutil.which("yes") or "yes"], stdout=subprocess.DEVNULL)
-    process = subprocess.Popen(
-        args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env,
-        start_new_session=True,
-    )  # fmt: skip
-    watchdog = threading.Timer(TIMEOUT_S, lambda: os.killpg(process.pid, signal.SIGKILL))
-    watchdog.start()
-    try:
-        assert process.stderr is not None
-        seen = _lines_until(process.stderr, WAITING_LINE)
-        assert len(group_members(process.pid)) >= 3, "no pool workers to leave behind"
-        time.sleep(SIGNAL_AFTER_S)
-        os.kill(process.pid, signal.SIGINT)
-        sent = time.monotonic()
-        rest = process.stderr.read()  # to end of file: the resource tracker's last words too
-        process.wait(timeout=TIMEOUT_S)
-        latency = time.monotonic() - sent
-        left = wait_until_gone(process.pid, STOP_DEADLINE_S)
-    finally:
-        watchdog.cancel()
-        hog.kill()
-        hog.wait()
-        _end_group(process.pid)
-    stderr = "".join(seen) + rest
-    assert process.returncode == ExitCode.INTERRUPTED, stderr
-    assert latency < STOP_DEADLINE_S, f"{latency:.2f} s after SIGINT:\n{stderr}"
-    assert left == [], f"still running after SIGINT: {left}"
-    assert "compare: finished" not in stderr, "the comparison ended before the signal"
-    assert "Traceback" not in stderr and "leaked" not in stderr, stderr
-    assert stderr.splitlines()[-1].startswith("interrupted: run 1 cancelled"), stderr
-    with open_store(tmp_path / "quick.sqlite") as store:
-        (info,) = store.list_runs()
-    assert info.status is RunStatus.CANCELLED
-
-
-def _lines_until(stream: object, text: str) -> list[str]:
-    """stderr lines up to the first that contains `text`."""
-    lines = []
-    for line in stream:  # type: ignore[attr-defined]
-        lines.append(line)
-        if text in line:
-            return lines
-    pytest.fail(f"the run ended before {text!r}:\n" + "".join(lines))
+    stopped = interrupt_at(args, env, WAITING_LINE, SIGNAL_AFTER_S, TIMEOUT_S)
+    assert "compare: finished" not in stopped.stderr, "the comparison ended before the signal"
+    assert_stopped_cleanly(stopped, tmp_path / "quick.sqlite")
