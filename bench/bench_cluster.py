@@ -49,6 +49,8 @@ def round_trip(client: object, calls: int = 20) -> float:
 
 
 def run(tasks: int, points: int, workers: int, iterations: int | None) -> dict[str, object]:
+    import dataclasses
+
     from dask.distributed import Client, LocalCluster
 
     from codesign.parallel import WorkerPool
@@ -58,6 +60,9 @@ def run(tasks: int, points: int, workers: int, iterations: int | None) -> dict[s
     from sessions.runs.inputs import problem_inputs
 
     spec = with_overrides(default_session(), tasks=tasks, points=points)
+    # The co-design alone: the session's selection (256 designs x N_t re-optimised) would be
+    # refused as too much work at 1,000 tasks, and it does not run here.
+    spec = dataclasses.replace(spec, selection=dataclasses.replace(spec.selection, max_designs=1))
     problem = problem_inputs(spec).problem
     settings = OuterSettings() if iterations is None else OuterSettings(max_iterations=iterations)
     method = Decomposed(settings)
