@@ -1,4 +1,5 @@
-"""A warm-started inner solve of the decomposed co-design stops at its iteration budget."""
+"""A warm-started inner solve of the decomposed co-design stops at its iteration budget, and the
+task is then solved cold (the trial stays usable); a cancel stays a cancel."""
 
 from __future__ import annotations
 
@@ -15,7 +16,7 @@ from sessions.runs.inputs import problem_inputs
 pytestmark = pytest.mark.numerical
 
 
-def test_a_warm_solve_over_its_budget_is_not_usable_and_a_cancel_stays_a_cancel(
+def test_a_warm_solve_over_its_budget_is_solved_cold_and_a_cancel_stays_a_cancel(
     monkeypatch,
 ) -> None:
     spec = with_overrides(default_session(), tasks=2, points=12)
@@ -29,9 +30,9 @@ def test_a_warm_solve_over_its_budget_is_not_usable_and_a_cancel_stays_a_cancel(
 
     monkeypatch.setattr(inner, "WARM_ITERATION_BUDGET", 2)
     trial = start * np.array([1.3, 0.7, 1.2, 1.5, 0.6, 1.4])
-    stopped = share.evaluate(trial)
-    assert [o.status for o in stopped] == [SolveStatus.MAX_ITER] * 2
-    assert all(o.value is None and not o.usable for o in stopped)
+    retried = share.evaluate(trial)
+    assert [o.status for o in retried] == [SolveStatus.CONVERGED] * 2
+    assert all(o.usable and o.iterations > 2 for o in retried), "budget spent, then cold"
 
     monkeypatch.setattr(inner, "WARM_ITERATION_BUDGET", 10_000)
     assert all(o.usable for o in share.evaluate(trial))
