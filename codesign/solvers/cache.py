@@ -38,6 +38,11 @@ class SolverCache(Generic[Compiled]):
                 self._entries.popitem(last=False)
         return compiled
 
+    def discard(self, key: Hashable) -> None:
+        """Forget the solver of `key` (the next `get` builds a new one)."""
+        with self._lock:
+            self._entries.pop(key, None)
+
     def __contains__(self, key: Hashable) -> bool:
         with self._lock:
             return key in self._entries

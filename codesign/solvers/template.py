@@ -15,7 +15,6 @@ import threading
 import time
 from abc import ABC, abstractmethod
 from collections.abc import Hashable, Sequence
-from contextlib import AbstractContextManager, nullcontext
 from dataclasses import dataclass, field
 from typing import Any, ClassVar, Generic, TypeVar
 
@@ -171,16 +170,16 @@ class SolveTemplate(ABC, Generic[Compiled]):
             try:
                 if failure is not None:
                     raise StartFailure(failure)
-                with self.armed(compiled, numeric):
-                    lbg, ubg = compiled.row_bounds
-                    output = compiled.solver(
-                        x0=_dense(numeric.x0),
-                        lbx=_dense(numeric.lbx),
-                        ubx=_dense(numeric.ubx),
-                        lbg=lbg,
-                        ubg=ubg,
-                        p=_dense(numeric.parameters),
-                    )
+                lbg, ubg = compiled.row_bounds
+                inputs = {
+                    "x0": _dense(numeric.x0),
+                    "lbx": _dense(numeric.lbx),
+                    "ubx": _dense(numeric.ubx),
+                    "lbg": lbg,
+                    "ubg": ubg,
+                    "p": _dense(numeric.parameters),
+                }
+                output = self.call(compiled, numeric, inputs)
                 stats = compiled.solver.stats()
             except RuntimeError as error:
                 output, stats = self.recover(error, compiled, numeric)
@@ -227,10 +226,12 @@ class SolveTemplate(ABC, Generic[Compiled]):
         """Why the start point cannot be solved from, or None (the monitor records nothing)."""
         return None
 
-    def armed(self, compiled: Compiled, numeric: NumericProblem) -> AbstractContextManager:
-        """Anything the solver's callbacks need of this solve beyond the monitor's reset,
-        for the duration of the solver call."""
-        return nullcontext()
+    def call(
+        self, compiled: Compiled, numeric: NumericProblem, inputs: dict[str, ca.DM]
+    ) -> dict[str, Any]:
+        """The solver call on `inputs` (x0, bounds, p), with anything its callbacks need of
+        this solve beyond the monitor's reset."""
+        return compiled.solver(**inputs)
 
     def recover(
         self, error: RuntimeError, compiled: Compiled, numeric: NumericProblem

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 from abc import abstractmethod
 from collections.abc import Sequence
-from contextlib import AbstractContextManager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar
@@ -40,6 +39,7 @@ from codesign.solvers.fatrop.probe import IterationProbe
 from codesign.solvers.fatrop.regularity import CHECKED_FUNCTIONS, StartCheck
 from codesign.solvers.fatrop.slots import ChainSlots, chain_slots
 from codesign.solvers.fatrop.stage_nlp import StageKinds, StageNlp
+from codesign.solvers.fatrop.stall import guarded_call
 from codesign.solvers.native import compiled_library, needs_compiling
 from codesign.solvers.status import SolverOutcome, fatrop_outcome
 from codesign.solvers.template import (
@@ -287,10 +287,27 @@ class StageChain(SolveTemplate[CompiledChain]):
         # fatrop steps through a NaN for ever, without calling back (see `regularity`).
         return compiled.start_check(numeric.x0, numeric.parameters)
 
-    def armed(self, compiled: CompiledChain, numeric: NumericProblem) -> AbstractContextManager:
+    def call(
+        self, compiled: CompiledChain, numeric: NumericProblem, inputs: dict[str, ca.DM]
+    ) -> dict[str, Any]:
+        """fatrop's call on a thread of its own, left behind if it stops iterating
+        (`codesign.solvers.fatrop.stall`): the solve then fails over to IPOPT."""
+        probe = compiled.probe
         bounds = (numeric.lbx, numeric.ubx, compiled.lbg, compiled.ubg)
-        compiled.probe.arm(numeric.parameters, numeric.objective_scale, bounds)
-        return compiled.probe.listening()
+        probe.arm(numeric.parameters, numeric.objective_scale, bounds)
+
+        def run() -> dict[str, Any]:
+            with probe.listening():
+                return compiled.solver(**inputs)
+
+        return guarded_call(
+            run,
+            probe.heartbeat,
+            lambda: probe.monitor.stopping,
+            probe.interrupted,
+            # The spinning call holds this solver's memory: later solves build another.
+            lambda: self.cache.discard(self.cache_key()),
+        )
 
     def recover(
         self, error: RuntimeError, compiled: CompiledChain, numeric: NumericProblem

@@ -33,6 +33,7 @@ import numpy.typing as npt
 from codesign.ocp.results import IterationReport
 from codesign.solvers.buffered import BufferedFunction
 from codesign.solvers.fatrop.probe_hooks import NativeHooks, active, native_hooks
+from codesign.solvers.fatrop.stall import Heartbeat
 from codesign.solvers.monitor import IterationMonitor
 
 
@@ -78,6 +79,8 @@ class IterationProbe:
         self.monitor = IterationMonitor()
         self.last_x: npt.NDArray[np.float64] | None = None
         """The latest iterate reported (a cancelled solve returns it)."""
+        self.heartbeat = Heartbeat()
+        """When the running solve last iterated (`codesign.solvers.fatrop.stall`)."""
         self.hooks: NativeHooks | None = native_hooks(size_x) if native else None
         """The compiled probe and gate; None when they are Python callbacks."""
         if self.hooks is None:
@@ -130,6 +133,7 @@ class IterationProbe:
                 self._progress.bind(index, values)  # x, the first input, comes per report
             self._armed = True
         self.last_x = None
+        self.heartbeat = Heartbeat()
 
     @contextmanager
     def listening(self) -> Iterator[None]:
@@ -141,6 +145,7 @@ class IterationProbe:
 
     def observe(self, x: npt.NDArray[np.float64]) -> None:
         """One iteration at x: record and report it, unless the solve is stopping."""
+        self.heartbeat.beat()
         if self.monitor.stopping:
             return
         self.last_x = x
