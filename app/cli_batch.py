@@ -26,6 +26,7 @@ from codesign.ocp.pace import (
     EXPECTED_OUTER_ITERATIONS,
     OUTER_SOLVER,
     PaceEstimate,
+    first_iteration_estimate,
     moved_much,
     pace_estimate,
 )
@@ -272,6 +273,8 @@ class ProgressPrinter:
         """The decomposed co-design's outer iterations so far, per stage."""
         self._paced: dict[Stage, float] = {}
         """The whole-time estimate last printed from the pace, s, per stage."""
+        self._solving_since: dict[Stage, float] = {}
+        """When each stage's solver started (time.monotonic), for iteration 0's pace."""
 
     def __call__(self, event: PipelineEvent) -> None:
         if isinstance(event, StageIteration):
@@ -280,7 +283,10 @@ class ProgressPrinter:
             self._line(f"{event.stage.value}: started")
         elif isinstance(event, StageProgress):
             if event.within_iteration:
-                return  # the outer-iteration table follows the co-design already
+                # the outer-iteration table follows the co-design already; iteration 0's
+                # pace may say the time left before the table starts
+                self._first_iteration_pace(event)
+                return
             detail = f"{event.message} " if event.message else ""
             self._line(f"{event.stage.value}: {detail}({event.done}/{event.total} done)")
         elif isinstance(event, StageFinished):
@@ -288,6 +294,7 @@ class ProgressPrinter:
         elif isinstance(event, StagePhase):
             if event.solver:
                 self._solver[event.stage] = event.solver
+                self._solving_since[event.stage] = time.monotonic()
             rough = f" (rough estimate {event.estimate:.0f} s)" if event.estimate else ""
             self._line(f"{event.stage.value}: {event.description}{rough}")
 
@@ -347,6 +354,22 @@ class ProgressPrinter:
             return None
         self._paced[event.stage] = estimate.total
         return estimate
+
+    def _first_iteration_pace(self, event: StageProgress) -> None:
+        """Print the co-design's time left once from the pace of its iteration 0's tasks."""
+        stage = event.stage
+        if self._outer.get(stage) or stage in self._paced or stage not in self._solving_since:
+            return
+        elapsed = time.monotonic() - self._solving_since[stage]
+        estimate = first_iteration_estimate(event.done, event.total, elapsed)
+        if estimate is None:
+            return
+        self._paced[stage] = estimate.total
+        self._line(
+            f"{stage.value}: about {estimate.remaining:.0f} s left (pace of the first outer"
+            f" iteration: {estimate.solved} of {estimate.tasks} tasks in {elapsed:.0f} s;"
+            f" {estimate.total:.0f} s in all)"
+        )
 
     def _line(self, text: str) -> None:
         if not self._quiet:

@@ -70,6 +70,10 @@ class PhaseLine(Static):
         self._paced = None
         self.tick()
 
+    def elapsed(self) -> float:
+        """s since the phase began."""
+        return time.monotonic() - self._since
+
     def pace(self, remaining: float) -> None:
         """The phase's time left as of now, from its own pace (`codesign.ocp.pace`): it
         replaces the rough estimate, and counts down until said again."""

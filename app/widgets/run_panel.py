@@ -20,7 +20,7 @@ from app.widgets.iteration_log import log_header, log_line, solver_title
 from app.widgets.phase_line import PhaseLine
 from app.widgets.stage_row import StageRow, status_words
 from app.widgets.tick_list import TickList
-from codesign.ocp.pace import pace_estimate
+from codesign.ocp.pace import first_iteration_estimate, pace_estimate
 from codesign.ocp.results import IterationReport
 from sessions.runs.pipeline import (
     Stage,
@@ -232,6 +232,9 @@ class RunPanel(Horizontal):
             trial = self._last_iteration + 1
             line = self.query_one(PhaseLine)
             line.detail(f"outer iteration {trial}: {event.done}/{event.total} tasks solved")
+            first = first_iteration_estimate(event.done, event.total, line.elapsed())
+            if trial == 0 and first is not None:
+                line.pace(first.remaining)
             return
         self.stage_row(event.stage).advance(event.done, event.total, event.message)
         line = self.query_one(PhaseLine)

@@ -10,11 +10,17 @@ task from both IK branches and, on the real arms, the retries from stronger desi
 35: 187 s of a 233 s co-design, then 2-6 s per warm iteration), so it says nothing about a warm
 one. The median, not the mean, as one warm iteration can be several times the others (arm3 50
 x 35: the first 6.6 s, the next 2.3-2.8 s).
+
+Until then, iteration 0's own pace says something: once a quarter of its tasks are solved, it
+will take about elapsed x tasks / solved, and the whole co-design about `WHOLE_OVER_FIRST` times
+that (`first_iteration_estimate`). Real arms spend most of their time there (UR3 10 x 35: 162 of
+191 s), where the a-priori figure is 3-25x low.
 """
 
 from __future__ import annotations
 
 import itertools
+import math
 import statistics
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -33,6 +39,15 @@ can be far from the next ones either way (arm6 20 x 35: 4.2 s, then 7-10 s; arm3
 s, then 2.3-2.8 s), so three, for a median that one of them cannot pull."""
 AT_LEAST_LEFT = 2
 """Outer iterations still expected once `EXPECTED_OUTER_ITERATIONS` have been done."""
+WHOLE_OVER_FIRST = 1.7
+"""A decomposed co-design's whole time against its iteration 0's, as measured (batch runs at N_p
+35, time-stamped: arm3 50 tasks 2.8, arm6 20 tasks 2.7, arm6_paper 2.7, UR3 10 tasks 1.2 and
+1.4, Z1 10 tasks 1.05): the geometric middle of the range, so within 2x of each."""
+FIRST_ITERATION_SHARE = 0.25
+"""Share of iteration 0's tasks solved before its pace is used (the first ones carry the
+workers' solver builds)."""
+FIRST_ITERATION_MIN_TASKS = 4
+"""Fewer tasks than this: no estimate from iteration 0 (too few to pace; such runs are short)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -93,3 +108,35 @@ def moved_much(shown: float, now: float, factor: float = 2.0) -> bool:
     if shown <= 0 or now <= 0:
         return shown != now
     return max(now / shown, shown / now) > factor
+
+
+@dataclass(frozen=True, slots=True)
+class FirstIterationEstimate:
+    """The time a decomposed co-design needs, from the pace of its iteration 0's tasks."""
+
+    remaining: float
+    """s after `elapsed`."""
+    elapsed: float
+    """s since the co-design started."""
+    solved: int
+    """Tasks of iteration 0 solved."""
+    tasks: int
+    """Tasks of iteration 0."""
+
+    @property
+    def total(self) -> float:
+        """The co-design's whole time, s, as the pace says."""
+        return self.elapsed + self.remaining
+
+
+def first_iteration_estimate(
+    solved: int, tasks: int, elapsed: float
+) -> FirstIterationEstimate | None:
+    """The co-design's time left while its iteration 0 runs, `solved` of its `tasks` solved
+    `elapsed` s after it started; None while too few are solved to pace (see the module)."""
+    if tasks < FIRST_ITERATION_MIN_TASKS or solved >= tasks or elapsed <= 0.0:
+        return None
+    if solved < max(math.ceil(FIRST_ITERATION_SHARE * tasks), 1):
+        return None
+    whole = elapsed * tasks / solved * WHOLE_OVER_FIRST
+    return FirstIterationEstimate(whole - elapsed, elapsed, solved, tasks)

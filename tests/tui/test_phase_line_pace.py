@@ -11,7 +11,13 @@ from app.widgets.phase_line import PhaseLine
 from app.widgets.run_panel import RunPanel
 from codesign.ocp.pace import WARM_ITERATIONS_NEEDED
 from codesign.ocp.results import IterationReport
-from sessions.runs.pipeline import Stage, StagePhase, StageStarted
+from sessions.runs.pipeline import (
+    TASKS_AT_TRIAL_DESIGN,
+    Stage,
+    StagePhase,
+    StageProgress,
+    StageStarted,
+)
 
 
 class PanelApp(App[None]):
@@ -43,3 +49,24 @@ async def test_the_rough_estimate_gives_way_to_the_pace_of_the_first_iterations(
         assert "rough estimate" not in line.text
         # 9 iterations left of the 12 expected, 5 s each; it counts down from there
         assert re.search(r"about 4\d s left \(pace of the first iterations\)", line.text), line.text
+
+
+def _tasks(done: int, total: int) -> StageProgress:
+    return StageProgress(Stage.CODESIGN, done, total, TASKS_AT_TRIAL_DESIGN, within_iteration=True)
+
+
+async def test_iteration_0s_tasks_replace_the_rough_estimate_before_the_first_outer_row() -> None:
+    app = PanelApp()
+    async with app.run_test(size=(120, 40)) as pilot:
+        panel = app.query_one(RunPanel)
+        line = app.query_one(PhaseLine)
+        panel.begin(frozenset(), "pace")
+        panel.stage_started(StageStarted(Stage.CODESIGN).stage)
+        panel.phase(StagePhase(Stage.CODESIGN, "solving: decomposed", True, 20.0, "decomposed"))
+        panel.progressed(_tasks(1, 8))
+        assert "rough estimate" in line.text, "1 of 8 solved: too few to pace"
+        panel.progressed(_tasks(2, 8))
+        await pilot.pause()
+        assert "rough estimate" not in line.text
+        assert "left (pace of the first iterations)" in line.text, line.text
+        assert "outer iteration 0: 2/8 tasks solved" in line.text

@@ -12,11 +12,19 @@ from codesign.ocp.pace import (
     AT_LEAST_LEFT,
     EXPECTED_OUTER_ITERATIONS,
     WARM_ITERATIONS_NEEDED,
+    WHOLE_OVER_FIRST,
+    first_iteration_estimate,
     moved_much,
     pace_estimate,
 )
 from codesign.ocp.results import IterationReport
-from sessions.runs.pipeline import Stage, StageIteration, StagePhase
+from sessions.runs.pipeline import (
+    TASKS_AT_TRIAL_DESIGN,
+    Stage,
+    StageIteration,
+    StagePhase,
+    StageProgress,
+)
 
 UR3_10X35 = (186.66, 189.59, 192.32, 196.86, 202.63, 206.18, 207.74, 209.64, 227.65, 233.46)
 """Elapsed s at each outer iteration of a UR3 co-design (10 x 35, from `codesign-tui new`,
@@ -88,3 +96,41 @@ def test_the_batch_prints_the_revision_once_and_again_only_when_it_doubles() -> 
     paced = [line for line in out.getvalue().splitlines() if "left (pace of" in line]
     assert len(paced) == 2, out.getvalue()
     assert paced[0].startswith("codesign: about 26 s left (pace of outer iterations 1-3:")
+
+
+def test_iteration_0_paces_the_whole_once_a_quarter_of_its_tasks_are_solved() -> None:
+    assert first_iteration_estimate(2, 10, 30.0) is None, "2 of 10: below a quarter"
+    assert first_iteration_estimate(1, 3, 5.0) is None, "too few tasks to pace"
+    assert first_iteration_estimate(10, 10, 50.0) is None, "iteration 0 is over"
+    estimate = first_iteration_estimate(3, 10, 30.0)
+    assert estimate is not None
+    assert estimate.total == pytest.approx(100.0 * WHOLE_OVER_FIRST)
+    assert estimate.remaining == pytest.approx(100.0 * WHOLE_OVER_FIRST - 30.0)
+
+
+def test_the_ur3_and_z1_iteration_0_paces_land_within_2x() -> None:
+    """Iteration 0 and whole co-design, s (time-stamped batch runs, 10 x 35): UR3 162.4 of
+    190.7, Z1 493.4 of 517.0, arm3 at 50 tasks 10.7 of 30.2 (tasks solved evenly)."""
+    for first, whole in ((162.4, 190.7), (493.4, 517.0), (10.7, 30.2)):
+        estimate = first_iteration_estimate(5, 10, first / 2)
+        assert estimate is not None
+        assert 0.5 <= estimate.total / whole <= 2.0
+
+
+def _tasks(done: int, total: int = 10) -> StageProgress:
+    return StageProgress(Stage.CODESIGN, done, total, TASKS_AT_TRIAL_DESIGN, within_iteration=True)
+
+
+def test_the_batch_prints_iteration_0s_pace_once_before_the_outer_table() -> None:
+    out = io.StringIO()
+    printer = ProgressPrinter(Console(file=out, width=160), interval=0.0)
+    printer(StagePhase(Stage.CODESIGN, "solving", solver="decomposed"))
+    for done in range(1, 11):
+        printer(_tasks(done))
+    paced = [line for line in out.getvalue().splitlines() if "left (pace of" in line]
+    assert len(paced) == 1, out.getvalue()
+    assert "pace of the first outer iteration: 3 of 10 tasks in" in paced[0]
+    for report in _log(UR3_10X35[:2]):
+        printer(StageIteration(Stage.CODESIGN, report))
+    printer(_tasks(5))  # tasks of outer iteration 2: no first-iteration pace any more
+    assert sum("pace of the first" in line for line in out.getvalue().splitlines()) == 1
