@@ -9,14 +9,8 @@ from typing import Annotated, Any
 
 import typer
 
-from app.cli_render import (
-    OutputFormat,
-    csv_text,
-    json_text,
-    print_records,
-    print_table,
-    stdout_console,
-)
+from app.cli_render import OutputFormat, csv_text, json_text, print_records, stdout_console
+from app.cli_tables import print_table
 from app.exit_codes import handled_errors
 from catalogues.errors import CatalogueError
 from catalogues.families import group_names

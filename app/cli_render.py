@@ -1,7 +1,8 @@
 """How the CLI prints: result tables on stdout (table, CSV or JSON), progress and errors on stderr.
 
 Results are rendered from the run's `summary.json` document (`sessions.runs.batch_outputs`), so the
-terminal table, `--format csv`, `--format json` and the file in `--out` always agree.
+terminal table, `--format csv`, `--format json` and the file in `--out` always agree. The
+ranking's tables are laid out by `app.cli_selection`, every table by `app.cli_tables`.
 """
 
 from __future__ import annotations
@@ -17,22 +18,17 @@ from enum import StrEnum
 from typing import Any
 
 from rich.console import Console
-from rich.measure import Measurement
-from rich.table import Table
-from rich.text import Text
 
-from app.cli_rated import (
-    RATED_HEADER,
-    RATED_MARK,
-    RATED_TITLE,
-    REOPTIMISED_HEADER,
-    marker,
-    rated_rows,
-    recorded,
-    reoptimised_joints,
+from app.cli_rated import RATED_HEADER, RATED_TITLE, rated_rows
+from app.cli_selection import (
+    SELECTION_ROWS_SHOWN,
+    SELECTION_TITLE,
+    print_selection,
+    selection_block,
+    winner_margin_blocks,
 )
+from app.cli_tables import Block, print_table
 from app.column_format import format_columns
-from codesign.numbers import fixed, signed_percent
 from codesign.studies.compare import CASE_TITLES, Case
 from codesign.studies.validation import VALIDATION_TITLES
 from sessions.runs.batch_outputs import json_ready, summary_text
@@ -46,12 +42,6 @@ class OutputFormat(StrEnum):
     JSON = "json"
 
 
-SELECTION_ROWS_SHOWN = 10
-"""Ranked combinations shown in the terminal table (all of them go to ranking.csv)."""
-SELECTION_TITLE = "Selection: ranked catalogue combinations"
-
-UNBOUNDED_WIDTH = 100_000
-"""Width offered when measuring a table's natural width."""
 PIPE_WIDTH = 200
 """Width tables are laid out for when stdout is not a terminal (a file or a pipe)."""
 
@@ -87,99 +77,6 @@ def number(value: Any, digits: int = 4) -> str:
     if isinstance(value, int):
         return str(value)
     return f"{value:.{digits}g}"
-
-
-def text_table(header: Sequence[str], rows: Iterable[Sequence[str]], *, title: str = "") -> Table:
-    """A rich table of text cells; columns of numbers are right-aligned."""
-    table = Table(title=title or None, title_justify="left", show_edge=False, pad_edge=False)
-    cells = [list(row) for row in rows]
-    for index, name in enumerate(header):
-        numeric = bool(cells) and all(_is_number(row[index]) for row in cells)
-        table.add_column(Text(name), justify="right" if numeric else "left")
-    for row in cells:
-        table.add_row(*(Text(cell) for cell in row))
-    return table
-
-
-def print_table(
-    console: Console, header: Sequence[str], rows: Iterable[Sequence[str]], *, title: str = ""
-) -> None:
-    """Print `text_table` of the cells."""
-    console.print(text_table(header, rows, title=title))
-
-
-def _fits(console: Console, table: Table) -> bool:
-    """Whether the table's natural width fits the console (else rich squeezes and wraps it)."""
-    unbounded = console.options.update(max_width=UNBOUNDED_WIDTH)
-    return Measurement.get(console, unbounded, table).maximum <= console.width
-
-
-def print_selection(console: Console, selection: Sequence[Mapping[str, Any]]) -> None:
-    """The ranked combinations, in the widest layout that fits the console: one row per rank
-    with every joint's parts; else the metrics, then the parts per rank with a column per
-    joint; else the parts one row per rank and joint (ranking.csv always has everything)."""
-    shown = selection[:SELECTION_ROWS_SHOWN]
-    _, header, rows = _selection_block(selection)
-    wide = text_table(header, format_columns(rows), title=SELECTION_TITLE)
-    if _fits(console, wide):
-        console.print(wide)
-        return
-    metrics = _metrics_table(console, header, rows)
-    console.print(metrics)
-    joints = [part["joint"] for part in shown[0]["parts"]] if shown else []
-    marked = any(entry.get("reoptimised_under_ratings") for entry in shown)
-    note = f"; {RATED_MARK} re-optimised under its ratings" if marked else ""
-    by_joint = text_table(
-        ["rank", *joints],
-        [
-            [str(entry["rank"]), *(_parts(part) + marker(entry, part) for part in entry["parts"])]
-            for entry in shown
-        ],
-        title=f"Parts per joint (motor/gearhead part numbers{note})",
-    )
-    console.print()
-    if _fits(console, by_joint):
-        console.print(by_joint)
-        return
-    long_rows = [  # the rank on its first joint's row only, so the ranks stand out
-        [
-            str(entry["rank"]) if index == 0 else "",
-            part["joint"],
-            part["motor"],
-            part["gearhead"] + marker(entry, part),
-        ]
-        for entry in shown
-        for index, part in enumerate(entry["parts"])
-    ]
-    console.print(
-        text_table(
-            ["rank", "joint", "motor", "gearhead"], long_rows, title=f"Parts (part numbers{note})"
-        )
-    )
-
-
-def _metrics_table(console: Console, header: list[str], rows: list[list[Any]]) -> Table:
-    """The ranking without the parts: with the re-optimised joints when they fit (else the
-    table of re-optimised designs below names them)."""
-    count = 7 if REOPTIMISED_HEADER in header else 6
-    table = text_table(
-        header[:count], format_columns([r[:count] for r in rows]), title=SELECTION_TITLE
-    )
-    if count == 6 or _fits(console, table):
-        return table
-    return text_table(header[:6], format_columns([r[:6] for r in rows]), title=SELECTION_TITLE)
-
-
-def _parts(part: Mapping[str, Any]) -> str:
-    return f"{part['motor']}/{part['gearhead']}"
-
-
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return text == "-"
-    return True
 
 
 def csv_text(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
@@ -240,12 +137,9 @@ def print_summary(console: Console, summary: Mapping[str, Any], output: OutputFo
         console.print(f"... and {hidden} more combinations (see ranking.csv with --out)")
 
 
-_Block = tuple[str, list[str], list[list[Any]]]
-
-
-def _summary_blocks(summary: Mapping[str, Any]) -> list[_Block]:
+def _summary_blocks(summary: Mapping[str, Any]) -> list[Block]:
     """(title, header, rows) of every part of the summary that is present."""
-    blocks: list[_Block] = []
+    blocks: list[Block] = []
     count = f"{summary['tasks']} tasks, {summary['points']} points"
     if "cases" in summary:
         rows = [
@@ -286,11 +180,11 @@ def _summary_blocks(summary: Mapping[str, Any]) -> list[_Block]:
         rows = [[index + 1, line] for index, line in enumerate(summary["warnings"])]
         blocks.append(("Warnings", ["#", "warning"], rows))
     if "selection" in summary:
-        blocks.append(_selection_block(summary["selection"]))
+        blocks.append(selection_block(summary["selection"]))
         rated = rated_rows(summary["selection"][:SELECTION_ROWS_SHOWN], formatted=False)
         if rated:
             blocks.append((RATED_TITLE, RATED_HEADER, rated))
-        blocks += _winner_margin_blocks(summary)
+        blocks += winner_margin_blocks(summary)
     return blocks
 
 
@@ -303,7 +197,7 @@ def _temperature_cells(row: Mapping[str, Any] | None) -> list[Any]:
 TEMPERATURE_HEADER = ["peak [°C]", "steady [°C]", "max [°C]", "margin [%]"]
 
 
-def _fitted_thermal_blocks(design: Sequence[Mapping[str, Any]]) -> list[_Block]:
+def _fitted_thermal_blocks(design: Sequence[Mapping[str, Any]]) -> list[Block]:
     """The co-design's predicted winding temperature per joint, when it was computed."""
     rows = [
         [row["joint"], *_temperature_cells(row["winding_temperature"]),
@@ -324,48 +218,7 @@ def _too_hot(row: Mapping[str, Any]) -> bool:
     return bool(row.get("runaway")) or (margin is not None and margin < 0.0)
 
 
-def _margin_rows(winner: Mapping[str, Any]) -> list[list[Any]]:
-    """One row per joint and check (a long table that fits 80 columns): the winding
-    temperature, then each margin as text in fixed notation, the tightest marked."""
-    rows: list[list[Any]] = []
-    for part in winner["parts"]:
-        joint, motor = part["joint"], part["motor"]
-        heat = part.get("winding_temperature") or {}
-        if heat:
-            figures = [heat.get("steady_C"), heat.get("peak_C"), heat.get("max_C")]
-            text = " / ".join("-" if v is None else fixed(float(v)) for v in figures)
-            rows.append([joint, motor, "winding steady / peak / max", f"{text} °C"])
-            joint = motor = ""
-        margins = {k: v for k, v in part.get("margins_pct", {}).items() if v is not None}
-        tightest = min(margins, key=lambda k: margins[k]) if margins else None
-        for name, pct in margins.items():
-            mark = "  <- tightest" if name == tightest else ""
-            rows.append([joint, motor, name, signed_percent(float(pct) / 100.0, 1) + mark])
-            joint = motor = ""
-    return rows
-
-
-def _winner_margin_blocks(summary: Mapping[str, Any]) -> list[_Block]:
-    """The winner's thermal figures and margins per joint, and what to relax without one."""
-    blocks: list[_Block] = []
-    checks = summary.get("selection_checks", {})
-    ambient = checks.get("ambient_temperature_C")
-    selection = summary["selection"]
-    if selection:
-        at = f" at {ambient:g} °C ambient" if ambient is not None else ""
-        header = ["joint", "motor", "check", "margin"]
-        blocks.append(
-            (f"Winner: winding temperature{at} and margins", header, _margin_rows(selection[0]))
-        )
-    relax = checks.get("relax", [])
-    if relax:
-        blocks.append(("Selection: what to relax", ["joint with no catalogue pair left"], [
-            [line] for line in relax
-        ]))  # fmt: skip
-    return blocks
-
-
-def _multistart_block(multistart: Mapping[str, Any]) -> _Block:
+def _multistart_block(multistart: Mapping[str, Any]) -> Block:
     """Every co-design start: its cost and the design it ended at, and the spread."""
     grid = multistart["screen_points"]
     where = f"screened at N_p = {grid}, best refined" if grid else "each solved in full"
@@ -396,7 +249,7 @@ ENERGY_SPLIT_COLUMNS = (
 """(summary key, column title) of the energy split table."""
 
 
-def _energy_split_block(cases: Mapping[str, Any]) -> _Block | None:
+def _energy_split_block(cases: Mapping[str, Any]) -> Block | None:
     """Where each case's energy goes, J, means over tasks (None when no case has a split)."""
     rows = [
         [CASE_TITLES[Case(name)], *(row["energy_split_J"][key] for key, _ in ENERGY_SPLIT_COLUMNS)]
@@ -407,30 +260,6 @@ def _energy_split_block(cases: Mapping[str, Any]) -> _Block | None:
         return None
     header = ["case", *(f"{title} [J]" for _, title in ENERGY_SPLIT_COLUMNS)]
     return ("Energy split: means over tasks (sums to Table I's energy)", header, rows)
-
-
-def _selection_block(selection: Sequence[Mapping[str, Any]]) -> _Block:
-    """The ranked catalogue combinations (the first `SELECTION_ROWS_SHOWN`)."""
-    joints = [part["joint"] for part in selection[0]["parts"]] if selection else []
-    header = ["rank", "total cost", "Δ rank 1", "energy [J]", "duration [s]", "mass [kg]"]
-    rated = recorded(selection)
-    header += [REOPTIMISED_HEADER] if rated else []
-    header += [f"{joint} motor/gearhead" for joint in joints]
-    best = selection[0]["cost"] if selection else math.nan
-    rows = [
-        [
-            entry["rank"],
-            entry["cost"],
-            entry["cost"] - best,
-            entry["energy_J"],
-            entry["duration_s"],
-            entry["actuator_mass_kg"],
-            *([reoptimised_joints(entry)] if rated else []),
-            *(_parts(part) for part in entry["parts"]),
-        ]
-        for entry in selection[:SELECTION_ROWS_SHOWN]
-    ]
-    return (SELECTION_TITLE, header, rows)
 
 
 def _csv_cell(value: Any) -> Any:
