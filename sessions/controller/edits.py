@@ -11,7 +11,8 @@ from codesign.errors import CodesignError
 from codesign.model.design import Design, DesignBounds
 from codesign.model.robot import payload_frame_candidates
 from sessions.engine_names import in_session_terms
-from sessions.runs.inputs import check_fits_cover, problem_setup, session_fit_floor
+from sessions.runs.inputs import problem_setup
+from sessions.runs.session_catalogue import check_fits_cover, session_fit_floor
 from sessions.spec import GeneratedTasks, PerJoint, SessionSpec, TasksSpec
 
 SWAPPED_ROBOT_TASKS = GeneratedTasks(10)

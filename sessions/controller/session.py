@@ -22,8 +22,9 @@ from sessions.controller.edits import payload_frames, swap_robot, with_payload_f
 from sessions.controller.runner import RunJob, Runner, StudyJob, is_running
 from sessions.controller.undo import EditHistory, Snapshot
 from sessions.errors import SessionError
-from sessions.runs.inputs import check_session_size, load_session_robot, session_parts
+from sessions.runs.inputs import check_session_size, load_session_robot
 from sessions.runs.pipeline import Stage
+from sessions.runs.session_catalogue import session_parts
 from sessions.runs.studies import (
     DEFAULT_VALUES,
     StudyKind,

@@ -16,7 +16,7 @@ import math
 from catalogues.families import STUDY_GROUPS
 from catalogues.fits import MotorFits
 from codesign.errors import TaskError
-from sessions.runs.inputs import session_catalogue
+from sessions.runs.session_catalogue import session_catalogue
 from sessions.spec import SessionSpec
 
 FAMILY_GROUPS: tuple[str, ...] = (*STUDY_GROUPS, "brushless GP", "brushed GP")

@@ -1,6 +1,8 @@
 """Turn a session spec into the engine's inputs: robot, tasks, catalogue fits, problem settings.
 
 The CLI and the TUI both go through `problem_inputs`, so a session means the same thing in each.
+The catalogue side is `sessions.runs.session_catalogue`, the size checks from the spec alone
+`sessions.runs.session_size`.
 """
 
 from __future__ import annotations
@@ -11,40 +13,24 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from catalogues.fits import MotorFits
-from catalogues.friction import FrictionModel, load_measured_friction
-from catalogues.loading import load_catalogue
+from catalogues.friction import FrictionModel
 from catalogues.records import Catalogue
-from codesign.errors import TaskError, TooManyDesignsError
-from codesign.model.design import (
-    Design,
-    DesignBounds,
-    ParametricActuation,
-    actuation_from_catalogue,
-)
+from codesign.errors import TooManyDesignsError
+from codesign.model.design import Design, DesignBounds, ParametricActuation
 from codesign.model.robot import RobotModel, load_robot
 from codesign.model.tasks import TaskSpec, random_tasks, validate_tasks
 from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.setup import CostWeights
-from codesign.ocp.size import ProblemSize, SizeCheck, check_size
+from codesign.ocp.size import SizeCheck, check_size
 from codesign.ocp.transcription import Transcription
-from codesign.ocp.workload import (
-    MAX_MULTISTART,
-    MAX_SELECTION_SOLVES,
-    MAX_VALIDATION_TASKS,
-    Workload,
-    check_workload,
-)
-from codesign.parallel import default_workers
 from codesign.selection.ranking import SelectionSettings
-from codesign.simulation.closed_loop import SimulationSettings
-from codesign.solvers.methods import auto_method
-from codesign.solvers.solve import (
-    ProblemSetup,
-    SolverOptions,
-)
+from codesign.simulation.settings import SimulationSettings
+from codesign.solvers.solve import ProblemSetup, SolverOptions
 from codesign.studies.multistart import MultistartSettings
-from codesign.studies.validation import VALIDATED_DESIGNS, HeldOutTasks
+from codesign.studies.validation import HeldOutTasks
 from sessions.engine_names import SIZE_KNOBS, in_session_terms, session_text
+from sessions.runs.session_catalogue import check_fits_cover, fit_floor, session_catalogue
+from sessions.runs.session_size import check_session_workloads, session_size
 from sessions.spec import SessionSpec
 
 
@@ -132,45 +118,6 @@ def check_session_size(
     return checked
 
 
-VALIDATION_KNOB = "--validate-tasks/tasks.validation_count"
-
-
-def session_workloads(spec: SessionSpec, joints: int) -> tuple[Workload, ...]:
-    """The solves `spec` repeats beside its co-design: held-out validation tasks (each for
-    every validated design), multistart co-designs (on the screening grid when there is one),
-    the selection's designs on every task."""
-    size = session_size(spec, joints, workers=1)
-    # one task alone is a single NLP whatever method the co-design uses
-    one_task = dataclasses.replace(size, tasks=1, copies=1, method="monolithic")
-    screening = 3 <= spec.solver.multistart_points < spec.transcription.points
-    start = dataclasses.replace(size, points=spec.solver.multistart_points) if screening else size
-    tasks = spec.tasks.count
-    return (
-        Workload(
-            VALIDATION_KNOB, spec.tasks.validation_count, MAX_VALIDATION_TASKS, one_task,
-            solves_per_count=len(VALIDATED_DESIGNS),
-        ),
-        Workload(
-            "solver.multistart", spec.solver.multistart, MAX_MULTISTART, start, codesigns=True
-        ),
-        Workload(
-            "selection.max_designs", spec.selection.max_designs,
-            max(MAX_SELECTION_SOLVES // max(tasks, 1), 1), one_task, solves_per_count=tasks,
-        ),
-    )  # fmt: skip
-
-
-def check_session_workloads(spec: SessionSpec, joints: int, *, workers: int | None = None) -> None:
-    """Refuse a session that repeats too many solves (`codesign.ocp.workload`).
-
-    Raises:
-        TaskError: A count is above its cap or its rough time above the limit; the message
-            names the key and the time estimate.
-    """
-    for workload in session_workloads(spec, joints):
-        check_workload(workload, workers=workers or default_workers())
-
-
 def session_tasks(spec: SessionSpec, robot: RobotModel) -> tuple[TaskSpec, ...]:
     """Listed tasks first, then the generated ones, all validated against the robot."""
     listed = [
@@ -192,52 +139,6 @@ def session_tasks(spec: SessionSpec, robot: RobotModel) -> tuple[TaskSpec, ...]:
                 first_number=len(listed) + 1,
             )  # fmt: skip
     return validate_tasks(robot, [*listed, *generated])
-
-
-def session_parts(spec: SessionSpec) -> Catalogue:
-    """The session's catalogue parts: the bundled files plus its `catalogue.extra_files`.
-
-    Raises:
-        CatalogueError: A file is missing or malformed (the message names it).
-    """
-    return load_catalogue(extra_files=[ref.path for ref in spec.catalogue.extra_files])
-
-
-def session_catalogue(spec: SessionSpec) -> tuple[Catalogue, ParametricActuation]:
-    """The catalogue (bundled plus the user's files) and the actuation fitted on it, as the
-    session chooses (families, voltages, gearhead mass, measured friction)."""
-    catalogue = session_parts(spec)
-    where = f"{spec.source}: " if spec.source is not None else ""
-    measured = (
-        load_measured_friction(spec.catalogue.friction_file.path)
-        if spec.catalogue.friction_file is not None
-        else None
-    )
-    with in_session_terms():
-        actuation = _session_actuation(spec, catalogue, measured, where)
-    catalogue.check_motor_choice(
-        spec.catalogue.selected_families or None,
-        spec.catalogue.voltages or None,
-        families_field=f"{where}catalogue.selection_families",
-        voltages_field=f"{where}catalogue.voltages",
-    )
-    return catalogue, actuation
-
-
-def _session_actuation(
-    spec: SessionSpec, catalogue: Catalogue, measured: FrictionModel | None, where: str
-) -> ParametricActuation:
-    return actuation_from_catalogue(
-        catalogue,
-        motor_families=spec.catalogue.motor_families,
-        voltages=spec.catalogue.voltages,
-        gearhead_mass=spec.design.gearhead_mass,
-        measured_friction=measured,
-        friction_model=spec.catalogue.friction_model,
-        gearhead_mass_model=spec.catalogue.gearhead_mass_model,
-        gearhead_torque_model=spec.catalogue.gearhead_torque_model,
-        field_prefix=f"{where}catalogue.",
-    )
 
 
 def problem_setup(spec: SessionSpec) -> ProblemSetup:
@@ -293,42 +194,6 @@ def too_many_designs_reason(error: TooManyDesignsError, spec: SessionSpec) -> st
         f"re-optimised ({error.per_joint} options per joint): raise selection.max_estimated to "
         f"{error.count} (each design is estimated, the best re-optimised){fewer}"
     )
-
-
-def fit_floor(fits: MotorFits) -> float:
-    """The motor mass, kg, at or below which a catalogue fit turns non-positive (0: none)."""
-    return max(
-        (fit.zero_mass for fit in fits.fits if fit.slope > 0.0 and np.isfinite(fit.zero_mass)),
-        default=0.0,
-    )
-
-
-def check_fits_cover(floor: float, bounds: DesignBounds) -> None:
-    """Refuse motor masses where a linear fit turns non-positive (negative inertia etc.)."""
-    if bounds.motor_mass[0] <= floor:
-        raise TaskError(
-            f"design.motor_mass_bounds min {bounds.motor_mass[0]} kg is at or below "
-            f"{floor:.4g} kg, where a catalogue fit turns non-positive",
-            hint=f"raise the lower bound above {floor:.4g} kg",
-        )
-
-
-_FLOORS: dict[object, float] = {}
-"""`session_fit_floor` per catalogue choice (fitting takes 50-80 ms; a form checks per key)."""
-
-
-def session_fit_floor(spec: SessionSpec) -> float:
-    """`fit_floor` of the actuation `spec` fits, kept per catalogue choice.
-
-    Raises:
-        CodesignError: The catalogue cannot be loaded or fitted.
-    """
-    key = (spec.source, spec.catalogue, spec.design.gearhead_mass)
-    if key not in _FLOORS:
-        if len(_FLOORS) > 16:
-            _FLOORS.clear()
-        _FLOORS[key] = fit_floor(session_catalogue(spec)[1].fits)
-    return _FLOORS[key]
 
 
 def _simulation_settings(spec: SessionSpec) -> SimulationSettings:
@@ -407,31 +272,3 @@ def session_held_out(spec: SessionSpec, robot: RobotModel) -> HeldOutTasks | Non
     drawn = random_tasks(robot, count, seed, space=space)
     named = [dataclasses.replace(task, name=f"held-out {i + 1}") for i, task in enumerate(drawn)]
     return HeldOutTasks(seed, validate_tasks(robot, named))
-
-
-def session_size(spec: SessionSpec, joints: int, *, workers: int | None = None) -> ProblemSize:
-    """The co-design `spec` runs on a robot with `joints` joints.
-
-    Args:
-        spec: The session, overrides applied.
-        joints: nv of the session's robot.
-        workers: Local worker processes the run may use (None: one per core); with multistart
-            the extra starts run that many at a time beside the first one's process (when
-            they are screened on a coarser grid, the full co-design runs alone).
-    """
-    starts, count = spec.solver.multistart, workers or default_workers()
-    parallel = min(count, starts - 1) if starts > 1 and count > 1 else 0
-    if 3 <= spec.solver.multistart_points < spec.transcription.points:
-        parallel = 0  # screening: coarse co-designs first, then the one full one alone
-    method = spec.solver.codesign_method
-    if method == "auto":
-        method = auto_method(spec.tasks.count, joints)
-    return ProblemSize(
-        tasks=spec.tasks.count,
-        points=spec.transcription.points,
-        joints=joints,
-        solver=spec.solver.codesign_solver,
-        copies=1 + parallel,
-        method=method if spec.solver.codesign_solver == "fatrop" else "monolithic",
-        workers=count,
-    )

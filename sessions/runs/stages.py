@@ -24,11 +24,7 @@ from codesign.solvers.methods import codesign_method
 from codesign.studies.compare import CASE_TITLES, Case, compare_cases
 from codesign.studies.multistart import multistart_codesign
 from sessions.engine_names import session_terms
-from sessions.runs.inputs import (
-    selection_settings,
-    session_size,
-    too_many_designs_reason,
-)
+from sessions.runs.inputs import selection_settings, too_many_designs_reason
 from sessions.runs.report import (
     codesign_row,
     comparison_row,
@@ -36,6 +32,7 @@ from sessions.runs.report import (
     simulation_row,
 )
 from sessions.runs.run_state import RunState
+from sessions.runs.session_size import session_size
 from sessions.runs.stage_outcomes import (
     TASKS_AT_TRIAL_DESIGN,
     Stage,

@@ -42,12 +42,8 @@ from codesign.solvers.solve import solve_problem
 from codesign.studies.compare import single_task_codesign
 from sessions.engine_names import SIZE_KNOBS, in_session_terms, session_text
 from sessions.runs.family_study import FAMILY_GROUPS, family_study_spec
-from sessions.runs.inputs import (
-    load_session_robot,
-    problem_inputs,
-    problem_setup,
-    session_size,
-)
+from sessions.runs.inputs import load_session_robot, problem_inputs, problem_setup
+from sessions.runs.session_size import session_size
 from sessions.runs.study_points import (
     StudyKind,
     StudyPoint,

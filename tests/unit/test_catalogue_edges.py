@@ -14,7 +14,7 @@ from catalogues.loading import file_kind, load_catalogue
 from catalogues.records import Catalogue
 from codesign.errors import CatalogueError
 from sessions import default_session, load_session
-from sessions.runs.inputs import session_catalogue
+from sessions.runs.session_catalogue import session_catalogue
 from sessions.toml_io import DEFAULTS_DIR
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "catalogues"

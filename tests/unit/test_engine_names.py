@@ -29,8 +29,9 @@ from sessions.engine_names import (
     session_terms,
     session_text,
 )
-from sessions.runs.inputs import problem_inputs, session_catalogue
+from sessions.runs.inputs import problem_inputs
 from sessions.runs.report import design_warning_rows
+from sessions.runs.session_catalogue import session_catalogue
 from sessions.spec import SessionSpec
 
 

@@ -19,7 +19,8 @@ from codesign.ocp.size import (
     largest_task_points,
 )
 from sessions import default_session, open_store, with_overrides
-from sessions.runs.inputs import check_session_size, problem_inputs, session_size
+from sessions.runs.inputs import check_session_size, problem_inputs
+from sessions.runs.session_size import session_size
 from sessions.runs.studies import StudyKind, check_study_size, run_study
 
 PAPER = ProblemSize(tasks=50, points=35, joints=3)
