@@ -3,8 +3,8 @@
 import numpy as np
 from scipy import sparse
 
-from codesign.solvers.decomposed import sensitivity
-from codesign.solvers.decomposed.sensitivity import _solve
+from codesign.solvers.decomposed import kkt_solve
+from codesign.solvers.decomposed.kkt_solve import solve_kkt
 
 
 def _kkt(hessian: np.ndarray, constraint: np.ndarray) -> sparse.csc_matrix:
@@ -21,15 +21,15 @@ def test_a_duplicated_active_row_gives_the_reduced_hessian_of_the_single_row(mon
     coupling = rng.normal(size=(3, 2))
     single = _kkt(hessian, row)
     right_single = np.vstack([coupling, [[0.7, -0.2]]])
-    expected = right_single.T @ _solve(single, right_single, 3)
+    expected = right_single.T @ solve_kkt(single, right_single, 3)
 
     def dense(*_args: object, **_kwargs: object) -> None:
         raise AssertionError("a singular KKT matrix went to the dense least-squares solve")
 
-    monkeypatch.setattr(sensitivity.np.linalg, "lstsq", dense)
+    monkeypatch.setattr(kkt_solve.np.linalg, "lstsq", dense)
     doubled = _kkt(hessian, np.vstack([row, row]))  # exactly singular: the LU refuses it
     right_doubled = np.vstack([coupling, [[0.7, -0.2]], [[0.7, -0.2]]])
-    got = right_doubled.T @ _solve(doubled, right_doubled, 3)
+    got = right_doubled.T @ solve_kkt(doubled, right_doubled, 3)
     # The two copies share the single row's multiplier: the reduced quantity is the same.
     np.testing.assert_allclose(got, expected, rtol=1e-6, atol=1e-8)
 
@@ -38,4 +38,4 @@ def test_a_regular_kkt_system_is_solved_exactly() -> None:
     hessian = np.array([[4.0, 1.0], [1.0, 3.0]])
     matrix = _kkt(hessian, np.array([[1.0, 2.0]]))
     right = np.array([[1.0], [2.0], [3.0]])
-    np.testing.assert_allclose(matrix @ _solve(matrix, right, 2), right, atol=1e-12)
+    np.testing.assert_allclose(matrix @ solve_kkt(matrix, right, 2), right, atol=1e-12)

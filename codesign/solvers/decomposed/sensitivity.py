@@ -17,21 +17,19 @@ optimum z* (found by any solver: only the primal point is used):
 - d2V/dgamma2 = L_gg - R^T K^-1 R, K = [[L_zz, C_z^T], [C_z, 0]], R = [L_zg; C_g] (parametric
   sensitivity of the inner KKT system; Fiacco 1976, as in Zavala, Laird and Biegler 2008).
 
-The functions are built once per problem shape and process (`SENSITIVITY_CACHE`).
+The functions are built once per problem shape and process (`SENSITIVITY_CACHE`); the sparse
+solves of these systems are `codesign.solvers.decomposed.kkt_solve`.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 import numpy.typing as npt
-from scipy import sparse
-from scipy.sparse import linalg as sparse_linalg
 
 from codesign.model.design import Design, DesignBounds, ParametricActuation
 from codesign.model.robot import RobotModel
@@ -39,11 +37,18 @@ from codesign.model.tasks import TaskSpec
 from codesign.ocp.results import TaskTrajectory
 from codesign.ocp.setup import ProblemSetup
 from codesign.solvers.cache import SolverCache, shape_key
+from codesign.solvers.decomposed.kkt_solve import (
+    Entries,
+    Matrix,
+    Vector,
+    least_squares_multipliers,
+    positions,
+    solve_kkt,
+    square_matrix,
+    stationarity,
+)
 from codesign.solvers.description import ProblemDescription, describe
 from codesign.solvers.ipopt.builder import NlpBuilder
-
-Vector = npt.NDArray[np.float64]
-Matrix = npt.NDArray[np.float64]
 
 ACTIVE_TOLERANCE = 1e-6
 """A row or bound this close to its limit is active (the rows are normalised to [-1, 1];
@@ -54,8 +59,6 @@ MULTIPLIER_FLOOR = 1e-6
 """A candidate binds when its multiplier exceeds this share of 1 + |grad_z f|."""
 SIGN_TOLERANCE = 1e-8
 """A multiplier of the wrong sign beyond this drops its row from the active set."""
-REGULARISATION = 1e-10
-"""The quasi-definite shift of a singular KKT matrix, relative to its largest entry."""
 SIGN_PASSES = 3
 """Active-set corrections at most (one is almost always enough)."""
 
@@ -91,39 +94,12 @@ class _Compiled:
 
 
 @dataclass(frozen=True, slots=True, eq=False)
-class _Entries:
-    """A sparse matrix as (row, column, value) arrays."""
-
-    rows: npt.NDArray[np.int64]
-    columns: npt.NDArray[np.int64]
-    values: Vector
-
-    def pick(self, keep: npt.NDArray[np.bool_], rows: npt.NDArray, columns: npt.NDArray):
-        """The kept entries, renumbered by `rows` and `columns` (maps from old to new)."""
-        return _Entries(rows[self.rows[keep]], columns[self.columns[keep]], self.values[keep])
-
-    def transposed(self) -> _Entries:
-        return _Entries(self.columns, self.rows, self.values)
-
-    def shifted(self, rows: int, columns: int) -> _Entries:
-        return _Entries(self.rows + rows, self.columns + columns, self.values)
-
-
-def _matrix(parts: Sequence[_Entries], size: int) -> sparse.csc_matrix:
-    """The square matrix of the summed entries."""
-    rows = np.concatenate([part.rows for part in parts])
-    columns = np.concatenate([part.columns for part in parts])
-    values = np.concatenate([part.values for part in parts])
-    return sparse.csc_matrix((values, (rows, columns)), shape=(size, size))
-
-
-@dataclass(frozen=True, slots=True, eq=False)
 class _ActiveSet:
     rows: npt.NDArray[np.int64]
     """Active rows of g (equalities included)."""
     bounds: npt.NDArray[np.int64]
     """Active bounds, as positions in z."""
-    matrix: _Entries
+    matrix: Entries
     """C_z: the rows' Jacobian in z, then a unit row per bound."""
 
     @property
@@ -164,8 +140,8 @@ class TaskSensitivity:
         free = np.ones(self.layout.size, dtype=bool)
         free[self.design_index] = False
         self.z_index = indices[free & (self.lbx < self.ubx)]
-        self.z_position = _positions(self.z_index, self.layout.size)
-        self.d_position = _positions(self.design_index, self.layout.size)
+        self.z_position = positions(self.z_index, self.layout.size)
+        self.d_position = positions(self.design_index, self.layout.size)
 
     def _describe(self, design: Design) -> ProblemDescription:
         guess = self._actuation.for_design(design)
@@ -224,7 +200,7 @@ class TaskSensitivity:
         compiled = self.compiled
         f, g, grad_f, jac_values = compiled.values(x, self.parameters)
         g, grad_f = _vector(g), _vector(grad_f)
-        jac = _Entries(*compiled.jacobian, _vector(jac_values))
+        jac = Entries(*compiled.jacobian, _vector(jac_values))
         rows, bounds = self._active(x, g, CANDIDATE_TOLERANCE)
         candidates, multipliers, _ = self._multipliers(x, g, jac, grad_f, rows, bounds)
         rows, bounds = candidates.rows, candidates.bounds
@@ -237,7 +213,7 @@ class TaskSensitivity:
             rows, bounds = rows[keep_rows], bounds[keep_bounds]
             candidates, multipliers, _ = self._multipliers(x, g, jac, grad_f, rows, bounds)
         active = candidates
-        residual = _stationarity(active.matrix, multipliers, grad_f[self.z_index])
+        residual = stationarity(active.matrix, multipliers, grad_f[self.z_index])
         rows, bounds = active.rows, active.bounds
         row_multipliers = np.zeros(g.size)
         row_multipliers[rows] = multipliers[: rows.size]
@@ -248,7 +224,7 @@ class TaskSensitivity:
             minlength=self.design_index.size,
         )
         lower = _vector(compiled.hessian(x, self.parameters, row_multipliers))
-        hessian = self._reduced_hessian(_Entries(*compiled.lower, lower), jac, active)
+        hessian = self._reduced_hessian(Entries(*compiled.lower, lower), jac, active)
         inequalities = int(np.count_nonzero(compiled.lbg[rows] < compiled.ubg[rows]))
         return TaskValue(
             value=float(f),
@@ -262,7 +238,7 @@ class TaskSensitivity:
         self,
         x: Vector,
         g: Vector,
-        jac: _Entries,
+        jac: Entries,
         grad_f: Vector,
         rows: npt.NDArray[np.int64],
         bounds: npt.NDArray[np.int64],
@@ -272,13 +248,13 @@ class TaskSensitivity:
         gradient = grad_f[self.z_index]
         for attempt in range(SIGN_PASSES + 1):
             constraint = self._active_matrix(jac, rows, bounds)
-            multipliers = _least_squares_multipliers(constraint, rows.size + bounds.size, gradient)
+            multipliers = least_squares_multipliers(constraint, rows.size + bounds.size, gradient)
             wrong = self._wrong_signs(x, g, rows, bounds, multipliers)
             if not wrong.any() or attempt == SIGN_PASSES:
                 break
             keep = ~wrong
             rows, bounds = rows[keep[: rows.size]], bounds[keep[rows.size :]]
-        residual = _stationarity(constraint, multipliers, gradient)
+        residual = stationarity(constraint, multipliers, gradient)
         return _ActiveSet(rows, bounds, constraint), multipliers, residual
 
     def _active(
@@ -307,13 +283,13 @@ class TaskSensitivity:
         return row_slack, np.minimum(x[z] - self.lbx[z], self.ubx[z] - x[z])
 
     def _active_matrix(
-        self, jac: _Entries, rows: npt.NDArray[np.int64], bounds: npt.NDArray[np.int64]
-    ) -> _Entries:
+        self, jac: Entries, rows: npt.NDArray[np.int64], bounds: npt.NDArray[np.int64]
+    ) -> Entries:
         """C_z: the active rows' Jacobian in z, then a unit row per active bound (z positions)."""
-        row_position = _positions(rows, self.compiled.lbg.size)
+        row_position = positions(rows, self.compiled.lbg.size)
         keep = (row_position[jac.rows] >= 0) & (self.z_position[jac.columns] >= 0)
         of_rows = jac.pick(keep, row_position, self.z_position)
-        return _Entries(
+        return Entries(
             np.concatenate([of_rows.rows, rows.size + np.arange(bounds.size)]),
             np.concatenate([of_rows.columns, bounds]),
             np.concatenate([of_rows.values, np.ones(bounds.size)]),
@@ -340,12 +316,12 @@ class TaskSensitivity:
         wrong[: rows.size] &= ~equal
         return wrong
 
-    def _reduced_hessian(self, lower: _Entries, jac: _Entries, active: _ActiveSet) -> Matrix:
+    def _reduced_hessian(self, lower: Entries, jac: Entries, active: _ActiveSet) -> Matrix:
         """L_gg - R^T K^-1 R on the active set (see the module); `lower` is the lower triangle
         of L's Hessian in x."""
         off = lower.rows != lower.columns
-        mirrored = _Entries(lower.columns[off], lower.rows[off], lower.values[off])
-        full = _Entries(
+        mirrored = Entries(lower.columns[off], lower.rows[off], lower.values[off])
+        full = Entries(
             np.concatenate([lower.rows, mirrored.rows]),
             np.concatenate([lower.columns, mirrored.columns]),
             np.concatenate([lower.values, mirrored.values]),
@@ -354,24 +330,17 @@ class TaskSensitivity:
         size, count, designs = self.z_index.size, active.count, self.design_index.size
         top = full.pick((z[full.rows] >= 0) & (z[full.columns] >= 0), z, z)
         constraint = active.matrix.shifted(size, 0)
-        kkt = _matrix([top, constraint, constraint.transposed()], size + count)
+        kkt = square_matrix([top, constraint, constraint.transposed()], size + count)
         coupling = np.zeros((size + count, designs))
         zd = full.pick((z[full.rows] >= 0) & (d[full.columns] >= 0), z, d)
         np.add.at(coupling, (zd.rows, zd.columns), zd.values)
-        row_position = _positions(active.rows, self.compiled.lbg.size)
+        row_position = positions(active.rows, self.compiled.lbg.size)
         gd = jac.pick((row_position[jac.rows] >= 0) & (d[jac.columns] >= 0), row_position, d)
         np.add.at(coupling, (size + gd.rows, gd.columns), gd.values)
         dd = full.pick((d[full.rows] >= 0) & (d[full.columns] >= 0), d, d)
         hessian = np.zeros((designs, designs))
         np.add.at(hessian, (dd.rows, dd.columns), dd.values)
-        return hessian - coupling.T @ _solve(kkt, coupling, size)
-
-
-def _positions(indices: npt.NDArray[np.int64], size: int) -> npt.NDArray[np.int64]:
-    """Each of `size` positions' place in `indices`, -1 where absent."""
-    positions = np.full(size, -1, dtype=np.int64)
-    positions[indices] = np.arange(indices.size)
-    return positions
+        return hessian - coupling.T @ solve_kkt(kkt, coupling, size)
 
 
 def _triplet(pattern: ca.Sparsity) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
@@ -382,52 +351,3 @@ def _triplet(pattern: ca.Sparsity) -> tuple[npt.NDArray[np.int64], npt.NDArray[n
 
 def _vector(value: ca.DM) -> Vector:
     return np.asarray(value, dtype=float).ravel()
-
-
-def _solve(matrix: sparse.csc_matrix, right: Matrix, primal: int) -> Matrix:
-    """matrix^-1 right by sparse LU, for a KKT-shaped matrix whose first `primal` rows are the
-    primal block. A singular one (a degenerate active set: dependent rows, as on arm6) is solved
-    quasi-definite, [[H + d I, C^T], [C, -d I]] with d `REGULARISATION` of its largest entry,
-    which keeps the sparse LU (a dense least-squares solve took 0.4 s per task there); dense
-    least squares only if that fails too."""
-    for shift in (0.0, REGULARISATION * float(abs(matrix).max())):
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("error", sparse_linalg.MatrixRankWarning)
-                shifted = (
-                    matrix if shift == 0.0 else matrix + _quasi_definite(matrix, primal, shift)
-                )
-                solution = np.asarray(sparse_linalg.splu(shifted.tocsc()).solve(right))
-            if np.isfinite(solution).all():
-                return solution
-        except (RuntimeError, sparse_linalg.MatrixRankWarning):
-            continue
-    return np.linalg.lstsq(matrix.toarray(), right, rcond=None)[0]
-
-
-def _quasi_definite(matrix: sparse.csc_matrix, primal: int, shift: float) -> sparse.dia_matrix:
-    signs = np.ones(matrix.shape[0])
-    signs[primal:] = -1.0
-    return sparse.diags(shift * signs)
-
-
-def _least_squares_multipliers(constraint: _Entries, count: int, gradient: Vector) -> Vector:
-    """lambda minimising |gradient + C^T lambda| (C: `count` rows), by the augmented system
-    [[I, C^T], [C, 0]] [r; lambda] = [-gradient; 0]."""
-    size = gradient.size
-    diagonal = np.arange(size)
-    identity = _Entries(diagonal, diagonal, np.ones(size))
-    below = constraint.shifted(size, 0)
-    system = _matrix([identity, below, below.transposed()], size + count)
-    right = np.concatenate([-gradient, np.zeros(count)])[:, None]
-    return _solve(system, right, size)[size:, 0]
-
-
-def _stationarity(constraint: _Entries, multipliers: Vector, gradient: Vector) -> float:
-    """The largest entry of gradient + C^T lambda."""
-    residual = gradient + np.bincount(
-        constraint.columns,
-        weights=constraint.values * multipliers[constraint.rows],
-        minlength=gradient.size,
-    )
-    return float(np.abs(residual).max(initial=0.0))
