@@ -30,7 +30,8 @@ from codesign.ocp.problem import CodesignProblem
 from codesign.ocp.results import SolveResult
 from codesign.ocp.transcription import Transcription
 from codesign.parallel import default_workers
-from codesign.simulation.closed_loop import SimulationReport, SimulationSettings, simulate_result
+from codesign.simulation.closed_loop import SimulationSettings, simulate_result
+from codesign.simulation.reports import SimulationReport
 from codesign.solvers.solve import ProblemSetup, evaluate_baseline, optimise_trajectories
 
 SEED = 20261213

@@ -49,12 +49,8 @@ if TYPE_CHECKING:
         SelectionSettings,
         select_components,
     )
-    from codesign.simulation.closed_loop import (
-        SimulationReport,
-        TaskSimulation,
-        simulate_result,
-        simulate_trajectory,
-    )
+    from codesign.simulation.closed_loop import simulate_result, simulate_trajectory
+    from codesign.simulation.reports import SimulationReport, TaskSimulation
     from codesign.simulation.settings import SimulationSettings
     from codesign.solvers.solve import (
         evaluate_baseline,
@@ -79,8 +75,8 @@ _HOMES = {
     "codesign.ocp.transcription": "Transcription",
     "codesign.selection.bom": "bom_csv write_bom",
     "codesign.selection.ranking": "Candidate SelectionResult SelectionSettings select_components",
-    "codesign.simulation.closed_loop": "SimulationReport TaskSimulation simulate_result"
-    " simulate_trajectory",
+    "codesign.simulation.closed_loop": "simulate_result simulate_trajectory",
+    "codesign.simulation.reports": "SimulationReport TaskSimulation",
     "codesign.simulation.settings": "SimulationSettings",
     "codesign.solvers.solve": "solve_problem optimise_trajectories evaluate_baseline",
     "codesign.studies.compare": "Case CaseComparison CaseResult compare_cases",

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from codesign.simulation.closed_loop import SimulationReport, TaskSimulation
+from codesign.simulation.reports import SimulationReport, TaskSimulation
 
 ENERGY_TOLERANCE = 0.2
 """Relative energy gap |simulated - held| / held above which a task is flagged (against the

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from codesign.ocp.results import SolveResult
 from codesign.parallel import WorkerPool
 from codesign.selection.candidates import SelectionResult
-from codesign.simulation.closed_loop import SimulationReport
+from codesign.simulation.reports import SimulationReport
 from codesign.solvers.native import fallback_notices
 from codesign.studies.compare import Case, CaseComparison, StartedCases
 from codesign.studies.multistart import MultistartSpread

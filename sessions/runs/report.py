@@ -21,7 +21,7 @@ from codesign.selection.candidates import Candidate, SelectionResult
 from codesign.selection.fitted_thermal import FittedTemperature
 from codesign.selection.margins import PairMargins
 from codesign.simulation.agreement import ENERGY_TOLERANCE, disagreements
-from codesign.simulation.closed_loop import SimulationReport
+from codesign.simulation.reports import SimulationReport
 from codesign.studies.compare import Case, CaseComparison, CaseResult
 from codesign.studies.flags import MISS_TOLERANCE, DesignFlag, TaskMiss, design_flags, task_misses
 from codesign.studies.multistart import MultistartSpread

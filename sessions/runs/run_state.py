@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from codesign.ocp.results import IterationReport, SolveResult
 from codesign.parallel import WorkerPool
 from codesign.selection.candidates import SelectionResult
-from codesign.simulation.closed_loop import SimulationReport
+from codesign.simulation.reports import SimulationReport
 from codesign.studies.compare import Case, CaseComparison, StartedCases
 from codesign.studies.multistart import MultistartSpread
 from sessions.runs.inputs import ProblemInputs
