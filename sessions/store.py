@@ -9,6 +9,7 @@ Interrupted runs: a run stays `running` until `finish_run`. On open, a run still
 was started on this host by a process that no longer exists (`os.kill(pid, 0)` fails, the
 process is a zombie, or the pid now belongs to a process with another start time) is marked
 `interrupted`. Runs started on other hosts are left alone: their liveness cannot be checked.
+An older store is migrated on open (`sessions.store_schema.MIGRATIONS`).
 """
 
 from __future__ import annotations
@@ -44,7 +45,7 @@ from sessions.store_records import (
     iteration_values,
     json_default,
 )
-from sessions.store_schema import APPLICATION_ID, SCHEMA_SQL, STORE_VERSION
+from sessions.store_schema import STORE_VERSION, create_schema, migrate
 
 BUSY_TIMEOUT_S = 5.0
 """How long a write waits for another process's transaction before giving up, s."""
@@ -144,18 +145,19 @@ class ResultStore:
         return application_id, version, {row[0] for row in rows}
 
     def _check_or_create(self) -> None:
-        """Validate an existing store, or lay out the schema in a new, empty file."""
+        """Validate an existing store (migrating an older one), or lay out the schema in a new,
+        empty file."""
         application_id, version, tables = self._header()
         if version == 0 and not tables:
             with self._transaction() as db:
                 application_id, version, tables = self._header()
                 if version == 0 and not tables:
-                    for statement in SCHEMA_SQL:
-                        db.execute(statement)
-                    db.execute(f"PRAGMA application_id = {APPLICATION_ID}")
-                    db.execute(f"PRAGMA user_version = {STORE_VERSION}")
+                    create_schema(db)
                     return
         check_header(self.path, application_id, version, tables)
+        if version < STORE_VERSION:
+            with self._transaction() as db:
+                migrate(db)
 
     def _mark_interrupted(self) -> None:
         """Mark `interrupted` the runs whose process on this host has died (see module doc)."""
@@ -214,7 +216,7 @@ class ResultStore:
         with self._transaction() as db:
             db.executemany(
                 "INSERT INTO iterations (run_id, stage, k, objective, inf_pr, inf_du, mu,"
-                " alpha_pr, elapsed) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                " alpha_pr, elapsed, solver) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                 values,
             )
 
@@ -379,8 +381,8 @@ class ResultStore:
     def _iterations(self, run_id: int) -> dict[str, tuple[IterationReport, ...]]:
         log: dict[str, list[IterationReport]] = {}
         for stage, *values in self._query(
-            "SELECT stage, k, objective, inf_pr, inf_du, mu, alpha_pr, elapsed FROM iterations"
-            " WHERE run_id = ? ORDER BY rowid",
+            "SELECT stage, k, objective, inf_pr, inf_du, mu, alpha_pr, elapsed, solver"
+            " FROM iterations WHERE run_id = ? ORDER BY rowid",
             (run_id,),
         ):
             log.setdefault(stage, []).append(iteration_from_values(values))

@@ -39,9 +39,9 @@ def _number(value: Any) -> float:
     return math.nan if value is None else float(value)
 
 
-def iteration_values(report: IterationReport) -> tuple[int | float, ...]:
+def iteration_values(report: IterationReport) -> tuple[int | float | str, ...]:
     """An iteration as an `iterations` table row: (k, objective, inf_pr, inf_du, mu, alpha_pr,
-    elapsed)."""
+    elapsed, solver)."""
     return (
         int(report.iteration),
         float(report.objective),
@@ -50,13 +50,15 @@ def iteration_values(report: IterationReport) -> tuple[int | float, ...]:
         float(report.barrier_parameter),
         float(report.step_size),
         float(report.elapsed),
+        str(report.solver),
     )
 
 
 def iteration_from_values(values: Sequence[Any]) -> IterationReport:
-    """An iteration from a stored row (NULL, SQLite's NaN, reads back as NaN)."""
-    k, *rest = values
-    return IterationReport(int(k), *(_number(v) for v in rest))
+    """An iteration from a stored row, in `iteration_values`' order (NULL, SQLite's NaN, reads
+    back as NaN)."""
+    k, *numbers, solver = values
+    return IterationReport(int(k), *(_number(v) for v in numbers), solver=str(solver))
 
 
 class IterationBuffer:

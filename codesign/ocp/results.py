@@ -48,7 +48,7 @@ class IterationReport:
     solver: str = ""
     """Who made the report: "fatrop", "ipopt" (also a fatrop failure solved again) or
     "decomposed" (an outer iteration, `codesign.solvers.methods.Decomposed`); "" when not known
-    (a report read back from a result store, which keeps the numbers only)."""
+    (a report read back from a result store written before it kept the solver, version 1)."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)

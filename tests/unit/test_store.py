@@ -128,14 +128,22 @@ def test_iterations_keep_nan(tmp_path: Path) -> None:
     assert rows[1] == IterationReport(1, 0.5, 0.1, 0.2, 0.01, 1.0, 0.3)
 
 
-def test_the_store_keeps_an_iterations_numbers_not_its_solver(tmp_path: Path) -> None:
-    """Who made a report is said live (the run log's fallback line); the table has no column."""
+def test_the_store_keeps_the_solver_of_every_iteration(tmp_path: Path) -> None:
+    """Who made each report, as the run log showed it live: a fatrop solve that failed and was
+    solved again with IPOPT reads back as such (store version 2, `iterations.solver`)."""
+    reports = [
+        IterationReport(0, 1.0, 0.1, 0.2, 0.01, 1.0, 0.3, solver="fatrop"),
+        IterationReport(0, 2.0, 0.1, 0.2, 0.01, 1.0, 0.5, solver="ipopt"),
+        IterationReport(1, 0.5, 0.1, 0.2, 0.01, 1.0, 0.9, solver="decomposed"),
+        IterationReport(2, 0.4, 0.1, 0.2, 0.01, 1.0, 1.0),
+    ]
     with open_store(tmp_path / "s.sqlite") as store:
         run = store.start_run("", "x", VERSIONS)
-        report = IterationReport(0, 1.0, 0.1, 0.2, 0.01, 1.0, 0.3, solver="fatrop")
-        store.record_iterations(run, "codesign", [report])
-        (row,) = store.load_run(run).iterations["codesign"]
-    assert row.solver == "" and row == IterationReport(0, 1.0, 0.1, 0.2, 0.01, 1.0, 0.3)
+        store.record_iterations(run, "codesign", reports)
+    with open_store(tmp_path / "s.sqlite") as store:
+        rows = store.load_run(run).iterations["codesign"]
+    assert [row.solver for row in rows] == ["fatrop", "ipopt", "decomposed", ""]
+    assert rows == tuple(reports)
 
 
 def test_iteration_buffer_writes_in_batches_and_on_exit(tmp_path: Path) -> None:
