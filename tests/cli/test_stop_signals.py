@@ -3,7 +3,10 @@ workers): SIGTERM and SIGHUP stop it like Ctrl-C, and after any kill, SIGKILL in
 process of the run (pool workers, the multiprocessing resource tracker) is left within 3 s.
 
 The run gets its own process group, so its processes are found in /proc by group id even once
-they are re-parented to init.
+they are re-parented to init. Its named semaphores (/dev/shm/sem.mp-*: the pool's locks and
+queues) are found by the inodes its processes map, just before the kill: a run stopped by a
+signal it can handle removes them itself; what a SIGKILL leaves (nothing can remove them) the
+test removes, only those, so repeated runs do not fill /dev/shm.
 """
 
 from __future__ import annotations
@@ -48,6 +51,45 @@ def group_members(group: int) -> list[int]:
     return members
 
 
+SHM = Path("/dev/shm")
+
+
+def semaphores_of(pids: list[int]) -> set[str]:
+    """The /dev/shm/sem.mp-* files that processes `pids` have mapped. glibc maps a semaphore
+    under a temporary name (shown deleted) and links it to its real name, so they are matched
+    by inode."""
+    inodes = set()
+    for pid in pids:
+        try:
+            maps = Path(f"/proc/{pid}/maps").read_text()
+        except OSError:
+            continue  # ended while we looked
+        for line in maps.splitlines():
+            fields = line.split()
+            if len(fields) >= 6 and fields[5].startswith(f"{SHM}/sem."):
+                inodes.add(int(fields[4]))
+    found = set()
+    for path in SHM.glob("sem.mp-*"):
+        try:
+            if path.stat().st_ino in inodes:
+                found.add(path.name)
+        except FileNotFoundError:
+            continue
+    return found
+
+
+def remove_semaphores(names: set[str]) -> list[str]:
+    """Unlink those of `names` still in /dev/shm; returns the ones that were there."""
+    left = []
+    for name in sorted(names):
+        try:
+            (SHM / name).unlink()
+        except FileNotFoundError:
+            continue
+        left.append(name)
+    return left
+
+
 def wait_until_gone(group: int, deadline: float) -> list[int]:
     """The group's processes still alive after `deadline` s (empty as soon as none is)."""
     start = time.monotonic()
@@ -64,6 +106,7 @@ def test_a_killed_batch_run_leaves_no_process_and_a_sound_store(
     session = tmp_path / "quick.toml"
     shutil.copy(DEFAULTS_DIR / "quick.toml", session)
     original = session.read_bytes()
+    before = {path.name for path in SHM.glob("sem.mp-*")}
     args, env = batch_command(
         "--batch", session, "--out", tmp_path / "out", "--workers", "2", "--skip", "select"
     )
@@ -73,10 +116,13 @@ def test_a_killed_batch_run_leaves_no_process_and_a_sound_store(
     )  # fmt: skip
     watchdog = threading.Timer(TIMEOUT_S, lambda: os.killpg(process.pid, signal.SIGKILL))
     watchdog.start()
+    semaphores: set[str] = set()
     try:
         assert process.stderr is not None
         seen = _lines_until_iterating(process.stderr)
-        assert len(group_members(process.pid)) >= 3, "no pool workers to orphan"  # + tracker
+        members = group_members(process.pid)
+        assert len(members) >= 3, "no pool workers to orphan"  # + tracker
+        semaphores = semaphores_of(members) - before
         os.kill(process.pid, signum)
         left = wait_until_gone(process.pid, ORPHAN_DEADLINE_S)
         if left:  # an orphan holds stderr open: end it before reading to the end
@@ -85,9 +131,14 @@ def test_a_killed_batch_run_leaves_no_process_and_a_sound_store(
     finally:
         watchdog.cancel()
         _end_group(process.pid)
+        wait_until_gone(process.pid, ORPHAN_DEADLINE_S)
+        leaked = remove_semaphores(semaphores)
     assert left == [], f"still running {ORPHAN_DEADLINE_S} s after {signum.name}: {left}"
+    assert semaphores, "no semaphore of the run found in /dev/shm (the pool has locks)"
+    assert not any((SHM / name).exists() for name in semaphores)
     if signum is signal.SIGKILL:
         return
+    assert leaked == [], f"{signum.name}: the run left {len(leaked)} semaphores: {leaked}"
     stderr = "".join(seen) + rest
     assert process.returncode == ExitCode.INTERRUPTED, stderr
     assert "Traceback" not in stderr
@@ -148,17 +199,20 @@ def test_a_killed_app_or_run_child_leaves_no_process(victim: str) -> None:
     """SIGKILL of the process that runs the app's solver child, or of that child itself:
     the child and its pool workers are gone within 3 s."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    before = {path.name for path in SHM.glob("sem.mp-*")}
     process = subprocess.Popen(
         [sys.executable, "-c", APP_CHILD_SCRIPT], stdout=subprocess.PIPE, text=True, env=env,
         start_new_session=True,
     )  # fmt: skip
     watchdog = threading.Timer(TIMEOUT_S, lambda: os.killpg(process.pid, signal.SIGKILL))
     watchdog.start()
+    semaphores: set[str] = set()
     try:
         assert process.stdout is not None
         _lines_until_iterating(process.stdout)
         members = group_members(process.pid)
         assert len(members) >= 4, "no child with pool workers"  # + the resource tracker(s)
+        semaphores = semaphores_of(members) - before
         child = next(
             pid for pid in members
             if _parent_of(pid) == process.pid and "resource_tracker" not in _command(pid)
@@ -174,9 +228,13 @@ def test_a_killed_app_or_run_child_leaves_no_process(victim: str) -> None:
     finally:
         watchdog.cancel()
         _end_group(process.pid)
+        wait_until_gone(process.pid, ORPHAN_DEADLINE_S)
+        remove_semaphores(semaphores)  # a SIGKILL may leave them; only the run's
     assert left == [], f"still running {ORPHAN_DEADLINE_S} s after SIGKILL of the {victim}: " + (
         "; ".join(_command(pid) for pid in left)
     )
+    assert semaphores, "no semaphore of the run found in /dev/shm (the pool has locks)"
+    assert not any((SHM / name).exists() for name in semaphores)
 
 
 def _command(pid: int) -> str:
