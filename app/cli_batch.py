@@ -173,7 +173,11 @@ def run_batch(options: BatchOptions) -> ExitCode:
         w_t=options.w_t,
         validate_tasks=options.validate_tasks,
     )
-    size = check_session_size(spec, workers=1 if options.cluster else options.workers)
+    size = check_session_size(
+        spec,
+        workers=1 if options.cluster else options.workers,
+        selection=Stage.SELECT not in options.skip,
+    )
     if size.warning and not options.quiet:
         report_line("warning", size.warning)
     store_path = store_location(session.path, options.out)

@@ -305,7 +305,9 @@ class SessionController:
         """
         if self.running:
             raise SessionError("A run is already going on", hint="cancel it first (F6)")
-        size = check_session_size(self.spec, knobs=APP_KNOBS)
+        size = check_session_size(
+            self.spec, knobs=APP_KNOBS, selection=Stage.SELECT not in frozenset(skip)
+        )
         self._run = RunJob(
             self.spec,
             self.store_path,

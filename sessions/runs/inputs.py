@@ -98,6 +98,7 @@ def check_session_size(
     workers: int | None = None,
     available: float | None = None,
     knobs: tuple[str, str] = SIZE_KNOBS,
+    selection: bool = True,
 ) -> SizeCheck:
     """Refuse a session too large for this machine before anything is built (loads the robot).
 
@@ -106,6 +107,7 @@ def check_session_size(
         workers: Local worker processes the run may use (None: one per core).
         available: Free memory in bytes; None reads it from this machine.
         knobs: What sets N_t and N_p, named in the advice (the CLI's options by default).
+        selection: Whether the run selects components (its workload is checked only then).
 
     Raises:
         TaskError: The problem is too large (`codesign.ocp.size.check_size`).
@@ -114,7 +116,7 @@ def check_session_size(
     robot = load_session_robot(spec)
     size = session_size(spec, robot.nv, workers=workers)
     checked = check_size(size, available=available, knobs=knobs)
-    check_session_workloads(spec, robot.nv, workers=workers)
+    check_session_workloads(spec, robot.nv, workers=workers, selection=selection)
     return checked
 
 
@@ -206,17 +208,18 @@ def _simulation_settings(spec: SessionSpec) -> SimulationSettings:
     return settings
 
 
-def problem_inputs(spec: SessionSpec) -> ProblemInputs:
+def problem_inputs(spec: SessionSpec, *, selection: bool = True) -> ProblemInputs:
     """Load and check everything a session names; raises CodesignError subclasses on bad input,
-    in the session's terms (`sessions.engine_names.session_terms`)."""
+    in the session's terms (`sessions.engine_names.session_terms`). `selection`: whether the
+    caller will select components (the selection's workload is checked only then)."""
     with in_session_terms():
-        return _problem_inputs(spec)
+        return _problem_inputs(spec, selection)
 
 
-def _problem_inputs(spec: SessionSpec) -> ProblemInputs:
+def _problem_inputs(spec: SessionSpec, selection: bool) -> ProblemInputs:
     robot = load_session_robot(spec)
     check_size(session_size(spec, robot.nv, workers=1), knobs=SIZE_KNOBS)  # before any NLP
-    check_session_workloads(spec, robot.nv)
+    check_session_workloads(spec, robot.nv, selection=selection)
     setup = problem_setup(spec)
     setup.validate()
     tasks = session_tasks(spec, robot)

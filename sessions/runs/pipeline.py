@@ -144,7 +144,7 @@ def _run_pipeline(
     pool: WorkerPool | None,
     on_warnings: Callable[[tuple[str, ...]], None] | None,
 ) -> PipelineOutcome:
-    inputs = problem_inputs(spec)
+    inputs = problem_inputs(spec, selection=Stage.SELECT not in skip)
     reach_warnings = refuse_out_of_reach(inputs, selecting=Stage.SELECT not in skip)
     if reach_warnings:
         inputs = dataclasses.replace(inputs, warnings=(*inputs.warnings, *reach_warnings))

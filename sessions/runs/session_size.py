@@ -22,17 +22,19 @@ from sessions.spec import SessionSpec
 VALIDATION_KNOB = "--validate-tasks/tasks.validation_count"
 
 
-def session_workloads(spec: SessionSpec, joints: int) -> tuple[Workload, ...]:
+def session_workloads(
+    spec: SessionSpec, joints: int, *, selection: bool = True
+) -> tuple[Workload, ...]:
     """The solves `spec` repeats beside its co-design: held-out validation tasks (each for
     every validated design), multistart co-designs (on the screening grid when there is one),
-    the selection's designs on every task."""
+    and, when `selection` runs, the selection's designs on every task."""
     size = session_size(spec, joints, workers=1)
     # one task alone is a single NLP whatever method the co-design uses
     one_task = dataclasses.replace(size, tasks=1, copies=1, method="monolithic")
     screening = 3 <= spec.solver.multistart_points < spec.transcription.points
     start = dataclasses.replace(size, points=spec.solver.multistart_points) if screening else size
     tasks = spec.tasks.count
-    return (
+    workloads = (
         Workload(
             VALIDATION_KNOB, spec.tasks.validation_count, MAX_VALIDATION_TASKS, one_task,
             solves_per_count=len(VALIDATED_DESIGNS),
@@ -40,21 +42,28 @@ def session_workloads(spec: SessionSpec, joints: int) -> tuple[Workload, ...]:
         Workload(
             "solver.multistart", spec.solver.multistart, MAX_MULTISTART, start, codesigns=True
         ),
-        Workload(
-            "selection.max_designs", spec.selection.max_designs,
-            max(MAX_SELECTION_SOLVES // max(tasks, 1), 1), one_task, solves_per_count=tasks,
-        ),
     )  # fmt: skip
+    if not selection:
+        return workloads
+    designs = Workload(
+        "selection.max_designs", spec.selection.max_designs,
+        max(MAX_SELECTION_SOLVES // max(tasks, 1), 1), one_task, solves_per_count=tasks,
+    )  # fmt: skip
+    return (*workloads, designs)
 
 
-def check_session_workloads(spec: SessionSpec, joints: int, *, workers: int | None = None) -> None:
-    """Refuse a session that repeats too many solves (`codesign.ocp.workload`).
+def check_session_workloads(
+    spec: SessionSpec, joints: int, *, workers: int | None = None, selection: bool = True
+) -> None:
+    """Refuse a session that repeats too many solves (`codesign.ocp.workload`); the selection's
+    only when `selection` runs (a run that skips it, e.g. 1,000 tasks on a cluster, is not
+    refused for it).
 
     Raises:
         TaskError: A count is above its cap or its rough time above the limit; the message
             names the key and the time estimate.
     """
-    for workload in session_workloads(spec, joints):
+    for workload in session_workloads(spec, joints, selection=selection):
         check_workload(workload, workers=workers or default_workers())
 
 

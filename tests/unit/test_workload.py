@@ -83,6 +83,18 @@ def test_a_session_asking_too_much_is_refused_at_once(overrides: dict, key: str)
         assert key in refused.value.message and "take roughly" in refused.value.message
 
 
+def test_a_run_that_skips_selection_is_not_refused_for_its_designs() -> None:
+    """1,000 tasks (a cluster run) with the selection skipped: its 256 designs x 1,000 tasks
+    are no work of this run."""
+    spec = with_overrides(default_session("quick"), tasks=1000)
+    with pytest.raises(TaskError, match=r"selection\.max_designs"):
+        check_session_size(spec)
+    check_session_size(spec, selection=False)
+    with pytest.raises(TaskError, match=r"selection\.max_designs"):
+        problem_inputs(spec)
+    assert len(problem_inputs(spec, selection=False).problem.tasks) == 1000
+
+
 def test_a_study_with_too_many_values_is_refused_before_any_point() -> None:
     spec = default_session("quick")
     values = [1.0 + i for i in range(MAX_STUDY_POINTS + 1)]
