@@ -165,10 +165,13 @@ class SelectionPanel(VerticalScroll):
         return f"Selection {report.status.value}: no candidate to show"
 
     def _no_candidate_note(self) -> str:
-        """Why `b` or `j` has nothing to act on: the status's first sentence."""
+        """Why `n`, `p`, `j` or `b` has nothing to act on: the status's first sentence."""
         if self.outcome is None and self.query_one("#selection-banner", Static).display:
-            return "A stored run keeps no candidates to export; rerun it (o on History)"
-        return "No candidate to export or jump to. " + self._empty_status().split(" (rows")[0]
+            return (
+                "A stored run keeps its ranking as text only, no candidates to step through or"
+                " export; rerun it (o on History)"
+            )
+        return "No candidate to show or export. " + self._empty_status().split(" (rows")[0]
 
     @property
     def _joint_names(self) -> tuple[str, ...]:
@@ -287,9 +290,11 @@ class SelectionPanel(VerticalScroll):
         self.query_one("#selection-rejections", Static).update(rejections_detail(self.rejections))
 
     def action_step(self, step: int) -> None:
-        """Show the next or previous ranked candidate."""
-        if self.candidates:
-            self._show_index((self.index + step) % len(self.candidates))
+        """Show the next or previous ranked candidate (none: say why)."""
+        if not self.candidates:
+            self.notify(self._no_candidate_note(), severity="warning")
+            return
+        self._show_index((self.index + step) % len(self.candidates))
 
     def _show_index(self, index: int) -> None:
         """Highlight rank `index + 1` in the table and show its detail."""

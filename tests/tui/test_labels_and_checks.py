@@ -113,7 +113,7 @@ async def test_b_without_a_feasible_candidate_says_so(quick_session: Path) -> No
         await pilot.pause()
         messages = [n.message for n in app.notification_log]
         assert messages[-1] == (
-            "No candidate to export or jump to. Selection ran and found no feasible design: "
+            "No candidate to show or export. Selection ran and found no feasible design: "
             "every pair over its torque"
         )
         assert not any("has not run" in message for message in messages)

@@ -131,6 +131,12 @@ async def test_enter_on_history_reopens_a_run_in_results_and_selection(
         winner = selection.candidates[0]
         assert f"Rank 1: total cost {winner.total_cost:.4g}" in status
         assert winner.parts[0].motor.part_number in status
+        shown: list[str] = []
+        notify = app.notify
+        app.notify = lambda message, **kwargs: shown.append(str(message))  # type: ignore[method-assign]
+        await pilot.press("n")
+        assert shown and "stored run keeps its ranking as text only" in shown[-1], shown
+        app.notify = notify  # type: ignore[method-assign]
         await pilot.press("l")
         await pilot.pause()
         assert _text(screen, "#selection-banner").startswith("Stored run 2 of "), (
