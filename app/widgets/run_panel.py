@@ -44,6 +44,10 @@ PLOT_PERIOD = 0.5
 """Shortest time between two convergence plot redraws, s (a redraw costs tens of ms)."""
 
 
+_CLEAN_ENDS = frozenset({"finished", "converged", "idle"})
+"""A stage row's first status word when the stage ended as asked (or was not asked for)."""
+
+
 class RunPanel(Horizontal):
     """Shows a run as it happens (the run worker posts its events here); the buttons post
     `RunRequested` and `CancelRequested`."""
@@ -210,7 +214,14 @@ class RunPanel(Horizontal):
     def finished(self, status: str) -> None:
         """The run ended: say so, and mark the stage it stopped in and those never started."""
         self.stopped(status)
-        self.note(f"Run finished: {status}")
+        # "Run finished" alone for a clean run; the stages that ended otherwise are named (a
+        # selection that found nothing must not read like one that found a winner)
+        others = [
+            f"{STAGE_TITLES[stage]}: {row.status}"
+            for stage in Stage
+            if (row := self.stage_row(stage)).status.split(" ")[0] not in _CLEAN_ENDS
+        ]
+        self.note(f"Run {status}" + (f" ({'; '.join(others)})" if others else ""))
 
     def stopped(self, status: str) -> None:
         """The run is over ("finished", "cancelled", "not started", "failed"): no stage left
