@@ -63,3 +63,4 @@ async def test_ranking_table_and_detail_of_the_highlighted_rank(
         assert sum("◀" in row[2] for row in margin_rows) == len(joints)
         assert not any("e+0" in row[3] for row in margin_rows), "fixed notation"
         assert margins.virtual_size.width <= panel.region.width, "the margins fit the width"
+        assert margins.max_scroll_y == 0, "every joint's margins in the view, no inner scroll"
