@@ -182,6 +182,8 @@ def _change(first: object, second: object) -> str:
     numbers = all(isinstance(v, int | float) and not isinstance(v, bool) for v in (first, second))
     if not numbers or first == second:
         return "" if numbers or first == second else "differs"
+    if _cell(first) == _cell(second):
+        return ""  # a difference the shown digits hide: blank, as for equal values
     a, b = float(first), float(second)  # type: ignore[arg-type]
     if math.isnan(a) or math.isnan(b):
         return ""
