@@ -12,6 +12,7 @@ from textual.containers import Horizontal, VerticalScroll
 from textual.message import Message
 from textual.widgets import Input, Label, SelectionList, Static
 
+from app.widgets.field_terms import in_field_terms
 from app.widgets.settings_fields import FIELDS, Field
 from app.widgets.tick_list import TickList
 from catalogues.families import group_names, in_group
@@ -136,7 +137,8 @@ class SettingsPanel(VerticalScroll):
             self._input(field).set_class(field.key in self._refusals, "-invalid")
         self.query_one("#settings-error", Static).update(
             "\n".join(
-                f"{field.label_for(self.spec)}: refused: {self._refusals[field.key]}"
+                f"{field.label_for(self.spec)}: refused:"
+                f" {in_field_terms(self._refusals[field.key])}"
                 for field in FIELDS
                 if field.key in self._refusals
             )

@@ -63,7 +63,8 @@ async def test_the_fit_floor_is_refused_at_the_field(quick_session: Path) -> Non
         await pilot.press("0", "full_stop", "0", "8")
         await pilot.pause()
         error = _text(screen.query_one("#settings-error", Static))
-        assert error.startswith("Motor mass min, kg: refused: design.motor_mass_bounds min 0.08")
+        assert error.startswith("Motor mass min, kg: refused: Motor mass min 0.08"), error
+        assert "design." not in error, "the field's name, not the session key"
         assert "0.08507 kg, where a catalogue fit turns non-positive" in error
         await pilot.press("f5")
         await pilot.pause()
