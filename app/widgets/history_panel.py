@@ -282,7 +282,19 @@ class HistoryPanel(Vertical):
         table = self.query_one("#history-compare", DataTable)
         self._show_part("compare")
         table.clear(columns=True)
-        table.add_columns("Quantity", f"Run {self.marked}", f"Run {second}", "Change")
+        values = ([row.first for row in self.compared], [row.second for row in self.compared])
+        labels = (f"Run {self.marked}", f"Run {second}")
+        widths = [
+            max(map(len, (label, *column))) for label, column in zip(labels, values, strict=True)
+        ]
+        change = max(map(len, ("Change", *(row.change for row in self.compared))))
+        # Quantity gives way first (cropped), so Change stays in view at 80 columns
+        room = self.size.width - sum(widths) - change - 2 * 4 - 2
+        longest = max(map(len, ("Quantity", *(row.quantity for row in self.compared))))
+        table.add_column("Quantity", width=max(min(longest, room), 16))
+        for label, width in zip(labels, widths, strict=True):
+            table.add_column(label, width=width)
+        table.add_column("Change", width=change)
         for row in self.compared:
             table.add_row(row.quantity, row.first, row.second, row.change)
         self.query_one("#history-detail-title", Label).update(

@@ -144,6 +144,14 @@ async def test_history_compares_every_setting_that_differs_and_the_parts(
         assert not app.screen.query_one("#history-stages", DataTable).display
         assert compared.row_count > 16
         assert compared.size.height == compared.row_count + 1, "every row shown at once"
+        await pilot.resize_terminal(64, 24)  # narrower than the table at its natural widths
+        await pilot.press("c")
+        await pilot.pause()
+        compared = app.screen.query_one("#history-compare", DataTable)
+        widths = sum(column.get_render_width(compared) for column in compared.columns.values())
+        assert widths <= app.screen.size.width - 2, f"Change in view at 64 columns: {widths}"
+        narrow = [compared.get_row_at(i) for i in range(compared.row_count)]
+        assert [row[1:] for row in narrow] == [row[1:] for row in rows.values()]
 
 
 async def test_history_names_annotates_and_deletes_runs(quick_session: Path) -> None:
