@@ -10,6 +10,8 @@ import time
 import pytest
 
 from codesign.solvers.fatrop import stall
+from codesign.solvers.fatrop.chain import expected_iteration
+from codesign.solvers.fatrop.layout import StageLayout
 from codesign.solvers.fatrop.stall import Heartbeat, Stalled, guarded_call
 
 
@@ -82,3 +84,13 @@ def test_results_and_errors_of_the_call_come_back() -> None:
 
     with pytest.raises(RuntimeError, match="gate"):
         guarded_call(failing, heartbeat, lambda: False, print, lambda: None)
+
+
+def test_the_silence_taken_as_a_stall_scales_with_the_chain() -> None:
+    """100 expected iterations, at least 2 s: a one-task arm6 chain is called stalled after
+    2 s, a 20-task arm6 co-design chain (about 0.2 s an iteration measured) after about 13 s."""
+    one_task = expected_iteration(StageLayout(6, 1, 25, carried=0))
+    codesign = expected_iteration(StageLayout(6, 20, 35))
+    assert one_task < 0.01 < 0.05 < codesign < 0.3
+    assert Heartbeat(one_task).stall_seconds() == stall.STALL_FLOOR_SECONDS
+    assert Heartbeat(codesign).stall_seconds() == pytest.approx(100 * codesign)

@@ -100,6 +100,18 @@ def motion_scales(description: ProblemDescription) -> tuple[Vector, Vector]:
     return MOTION_SCALE_FACTOR * v, MOTION_SCALE_FACTOR * a
 
 
+SECONDS_PER_FACTOR_UNIT = 7e-9
+"""One fatrop iteration's rough time per stage x (states + controls)^3, s: 0.2 s an iteration
+on arm6 at 20 tasks (360 stages, width 43) and on arm3 at 200 (3,600 stages, width 22)."""
+
+
+def expected_iteration(layout: StageLayout) -> float:
+    """A rough time of one fatrop iteration on `layout`, s (its Riccati factorisation's cost),
+    for telling a slow iteration from a stalled one (`codesign.solvers.fatrop.stall`)."""
+    width = layout.nx + layout.steps * layout.nv
+    return SECONDS_PER_FACTOR_UNIT * layout.stages * width**3
+
+
 class StageChain(SolveTemplate[CompiledChain]):
     """A stage chain solved by fatrop: what the co-design and the fixed-design chains share.
 
@@ -159,6 +171,7 @@ class StageChain(SolveTemplate[CompiledChain]):
         nlp = StageNlp(self.layout, kinds, self.setup.solver.evaluation_threads)
         # Compiled hooks only serve saving, which needs compiled stage functions too.
         probe = IterationProbe(self.layout.size, native=library is not None)
+        probe.heartbeat.expected_iteration = expected_iteration(self.layout)
         solver = self._solver(nlp, probe, library)
         functions = {name: solver.get_function(name) for name in CHECKED_FUNCTIONS}
         x, p = ca.MX.sym("x", self.layout.size), ca.MX.sym("p", nlp.parameter_count)

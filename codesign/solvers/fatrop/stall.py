@@ -7,7 +7,7 @@ cold start at a design with an elbow gear ratio of 1: 2,300 factorisations a sec
 indefinite, every function finite; IPOPT solves the same start in 97 iterations, 1.4 s). Nothing
 inside the call can end it, but CasADi releases the GIL while it runs: the call runs on a thread
 of its own (`guarded_call`) and the caller watches the probe's heartbeat. When no iteration has
-come for `stall_seconds` after the first one, or a stop has gone unanswered for
+come for `Heartbeat.stall_seconds` after the first one, or a stop has gone unanswered for
 `STOP_GRACE_SECONDS`, the caller raises `Stalled` and goes on; the thread is lowered to idle
 priority (it then only takes CPU nobody else wants) and left to spin until the process ends.
 Its compiled solver, whose memory it holds, must not be used again.
@@ -23,13 +23,16 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-STALL_FLOOR_SECONDS = 15.0
-"""The shortest silence after the first iteration taken as a stall (an iteration of the
-largest chains here takes well under a second; a stalled one never ends)."""
+STALL_FLOOR_SECONDS = 2.0
+"""The shortest silence after the first iteration taken as a stall, whatever the chain (a
+small chain iterates in milliseconds; a stalled call never ends)."""
+
+ITERATIONS_OF_SILENCE = 100.0
+"""A silence of this many expected iterations (`expected_iteration` of the call) is a stall."""
 
 STALL_FACTOR = 20.0
 """A silence this many times the longest gap between iterations seen so far is a stall too
-(whichever of floor and factor is longer)."""
+(whichever of the floors and the factor is longest)."""
 
 STOP_GRACE_SECONDS = 1.0
 """How long a requested stop may go unanswered by the solver before it is left behind."""
@@ -45,6 +48,8 @@ class Stalled(RuntimeError):
 class Heartbeat:
     """When the running call last reported an iteration (the probe beats it)."""
 
+    expected_iteration: float = 0.0
+    """A rough time of one iteration of the call, s (0: unknown)."""
     beats: int = 0
     last: float = field(default_factory=time.perf_counter)
     longest_gap: float = 0.0
@@ -59,7 +64,11 @@ class Heartbeat:
         return time.perf_counter() - self.last
 
     def stall_seconds(self) -> float:
-        return max(STALL_FLOOR_SECONDS, STALL_FACTOR * self.longest_gap)
+        return max(
+            STALL_FLOOR_SECONDS,
+            ITERATIONS_OF_SILENCE * self.expected_iteration,
+            STALL_FACTOR * self.longest_gap,
+        )
 
 
 def guarded_call(
