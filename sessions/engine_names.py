@@ -45,6 +45,7 @@ SESSION_KEYS = {
     "SelectionSettings.motor_families": "catalogue.selection_families",
     "SelectionSettings.voltages": "catalogue.voltages",
     "SelectionSettings.max_designs": "selection.max_designs",
+    "SelectionSettings.limit_tolerance": "selection.limit_tolerance",
     "CostWeights.w_t": "weights.w_t",
     "CostWeights.w_pos": "weights.w_pos",
     "Transcription.points": "transcription.points",

@@ -45,6 +45,10 @@ LINE_BREAKING = frozenset({"Cc", "Zl", "Zp"})
 and line or paragraph separators, which would break the exports' one-line metadata."""
 
 
+MAX_LIMIT_TOLERANCE = 10.0
+"""Largest `selection.limit_tolerance` (1,000 % over a rating: beyond it no motion adapts)."""
+
+
 def _given(**values: Any) -> dict[str, Any]:
     """The values the file gives; absent ones are dropped so the spec's field defaults apply."""
     return {key: value for key, value in values.items() if value is not ABSENT}
@@ -278,8 +282,18 @@ def _selection(table: Table, base_dir: Path) -> SelectionSpec:
     value = ambient if ambient is ABSENT else float(ambient)
     limit = table.integer("max_designs", low=1)
     estimated = table.integer("max_estimated", low=1)
+    tolerance = table.number("limit_tolerance", positive=False)
+    if tolerance is not ABSENT and tolerance > MAX_LIMIT_TOLERANCE:
+        raise table.expect(
+            "limit_tolerance", f"a share from 0 to {MAX_LIMIT_TOLERANCE:g}", tolerance
+        )
     spec = SelectionSpec(
-        **_given(ambient_temperature=value, max_designs=limit, max_estimated=estimated)
+        **_given(
+            ambient_temperature=value,
+            max_designs=limit,
+            max_estimated=estimated,
+            limit_tolerance=tolerance,
+        )
     )
     table.close()
     return spec

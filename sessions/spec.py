@@ -216,6 +216,9 @@ class SelectionSpec:
     max_estimated: int = 65_536
     """Most catalogue designs selection estimates (every combination of the options per
     joint); with more it does not run (`not_run`)."""
+    limit_tolerance: float = 0.3
+    """A pair over a catalogue limit on the co-design's motion by at most this share is
+    re-optimised with its ratings as constraints instead of rejected (0.3: 30 %)."""
 
 
 @dataclass(frozen=True, slots=True)

@@ -270,6 +270,7 @@ def _lines(spec: SessionSpec, base_dir: Path | None) -> Iterator[str]:
     yield _line("ambient_temperature", spec.selection.ambient_temperature, "degC")
     yield _line("max_designs", spec.selection.max_designs)
     yield _line("max_estimated", spec.selection.max_estimated)
+    yield _line("limit_tolerance", spec.selection.limit_tolerance)
     s, sim = spec.solver, spec.simulation
     yield from ("", "[solver]", _line("max_iter", s.max_iter), _line("tol", s.tol))
     yield _line("acceptable_tol", s.acceptable_tol)

@@ -62,6 +62,8 @@ class Relaxation:
     static: str = ""
     """When no tried pair holds the joint's static load: the sentence saying so
     (`codesign.selection.holding.static_refusal`, as the run's check before the co-design)."""
+    tolerance: float = 0.0
+    """The allowance over each limit selection used (`SelectionSettings.limit_tolerance`)."""
 
     @property
     def needed(self) -> tuple[tuple[Check, float], ...]:
@@ -86,6 +88,7 @@ class Relaxation:
                 "limit admits it"
                 if runaway
                 else f"{_allowance(self.needed)} to admit {motor} with {gearhead}"
+                f"{self._reoptimise_clause()}"
             )
             head = (
                 f"{name}: all {self.pairs_tried} catalogue pairs rejected, most by "
@@ -98,6 +101,18 @@ class Relaxation:
             f"{head}, or a {heavier.extra_mass:.2g} kg heavier motor than the optimum "
             f"{self.target_mass:.3g} kg ({heavier.motor.label} with {heavier.gearhead.label} "
             "passes every check)"
+        )
+
+    def _reoptimise_clause(self) -> str:
+        """How to have that pair re-optimised under its ratings instead (the motion adapts),
+        when the co-design's motion is all it fails on (the static load is a separate check)."""
+        needs = [share for _, share in self.needed]
+        if not needs or max(needs) <= self.tolerance:
+            return ""
+        admitting = math.ceil(100.0 * max(needs) + 1e-9) / 100.0
+        return (
+            f" (or have it re-optimised under its ratings, where a slower motion may fit: "
+            f"SelectionSettings.limit_tolerance = {admitting:g}, now {self.tolerance:g})"
         )
 
 
@@ -169,6 +184,7 @@ def relaxation(
         closest_labels=labels,
         heavier=heavier,
         target_mass=target[0],
+        tolerance=tolerance,
     )
 
 

@@ -180,6 +180,7 @@ def selection_settings(spec: SessionSpec, *, workers: int | None = None) -> Sele
         ambient_temperature=spec.selection.ambient_temperature,
         max_designs=spec.selection.max_designs,
         max_estimated=spec.selection.max_estimated,
+        limit_tolerance=spec.selection.limit_tolerance,
     )
 
 

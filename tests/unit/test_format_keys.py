@@ -79,6 +79,7 @@ ALTERNATIVES: dict[str, Any] = {
     "selection.ambient_temperature": 40.0,
     "selection.max_designs": 1024,
     "selection.max_estimated": 4096,
+    "selection.limit_tolerance": 0.5,
     "solver.max_iter": 100,
     "solver.tol": 1e-8,
     "solver.acceptable_tol": 1e-5,

@@ -95,6 +95,8 @@ def test_what_to_relax_names_the_commonest_check_and_a_heavier_motor(
     line = found.describe()
     assert line.startswith("elbow_pitch: all ") and "more winding temperature" in line
     assert f"{found.heavier.extra_mass:.2g} kg heavier motor" in line
+    admitting = math.ceil(100.0 * max(dict(found.needed).values()) + 1e-9) / 100.0
+    assert f"SelectionSettings.limit_tolerance = {admitting:g}, now 0)" in line, line
     needed = dict(found.needed)
     assert needed[Check.WINDING_TEMPERATURE] > 0.0
     # The closest pair is the one needing the least: no rejected pair needs less.
