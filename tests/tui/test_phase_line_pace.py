@@ -29,15 +29,19 @@ def _report(iteration: int, elapsed: float) -> IterationReport:
     return IterationReport(iteration, 10.0, 0.0, 1e-3, float("nan"), 0.3, elapsed, "decomposed")
 
 
+def _solving(app: PanelApp) -> tuple[RunPanel, PhaseLine]:
+    """The panel of a run whose decomposed co-design just started solving (rough: 20 s)."""
+    panel = app.query_one(RunPanel)
+    panel.begin(frozenset(), "pace")
+    panel.stage_started(StageStarted(Stage.CODESIGN).stage)
+    panel.phase(StagePhase(Stage.CODESIGN, "solving: decomposed", True, 20.0, "decomposed"))
+    return panel, app.query_one(PhaseLine)
+
+
 async def test_the_rough_estimate_gives_way_to_the_pace_of_the_first_iterations() -> None:
     app = PanelApp()
     async with app.run_test(size=(120, 40)) as pilot:
-        panel = app.query_one(RunPanel)
-        line = app.query_one(PhaseLine)
-        panel.begin(frozenset(), "pace")
-        panel.stage_started(StageStarted(Stage.CODESIGN).stage)
-        solving = StagePhase(Stage.CODESIGN, "solving: decomposed", True, 20.0, "decomposed")
-        panel.phase(solving)
+        panel, line = _solving(app)
         assert "of about 20 s (rough estimate)" in line.text
         log = [_report(0, 150.0)]  # the cold iteration: 150 s, then 5 s per warm one
         for iteration in range(1, WARM_ITERATIONS_NEEDED + 1):
@@ -58,11 +62,7 @@ def _tasks(done: int, total: int) -> StageProgress:
 async def test_iteration_0s_tasks_replace_the_rough_estimate_before_the_first_outer_row() -> None:
     app = PanelApp()
     async with app.run_test(size=(120, 40)) as pilot:
-        panel = app.query_one(RunPanel)
-        line = app.query_one(PhaseLine)
-        panel.begin(frozenset(), "pace")
-        panel.stage_started(StageStarted(Stage.CODESIGN).stage)
-        panel.phase(StagePhase(Stage.CODESIGN, "solving: decomposed", True, 20.0, "decomposed"))
+        panel, line = _solving(app)
         panel.progressed(_tasks(1, 8))
         assert "rough estimate" in line.text, "1 of 8 solved: too few to pace"
         panel.progressed(_tasks(2, 8))
