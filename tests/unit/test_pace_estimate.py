@@ -7,7 +7,7 @@ import io
 import pytest
 from rich.console import Console
 
-from app.cli_batch import ProgressPrinter
+from app.cli_progress import ProgressPrinter
 from codesign.ocp.pace import (
     AT_LEAST_LEFT,
     EXPECTED_OUTER_ITERATIONS,

@@ -6,7 +6,7 @@ import io
 
 from rich.console import Console
 
-from app.cli_batch import ITERATION_HEADER, OUTER_HEADER, ProgressPrinter
+from app.cli_progress import ITERATION_HEADER, OUTER_HEADER, ProgressPrinter
 from codesign.ocp.results import IterationReport
 from sessions.runs.pipeline import TASKS_AT_TRIAL_DESIGN, Stage, StageProgress
 from sessions.runs.stage_outcomes import StageIteration, StagePhase
