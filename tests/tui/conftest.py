@@ -45,13 +45,6 @@ def quick_session(tmp_path: Path) -> Path:
     return write_session(tmp_path, "quick", tasks=2)
 
 
-@pytest.fixture
-def slow_session(tmp_path: Path) -> Path:
-    """Thirty tasks, 35 points: runs long enough to cancel or to press keys during it (with
-    the fixed-design solves on fatrop, a twelve-task run ended before twelve presses did)."""
-    return write_session(tmp_path, "slow", tasks=30, points=35)
-
-
 @pytest.fixture(scope="session")
 def recorded_run(tmp_path_factory: pytest.TempPathFactory) -> RecordedRun:
     """A real run of every stage on one task, solved once (by the app's runner, so the outcome

@@ -1,6 +1,7 @@
-"""Pilot tests of a run: real solves for the run itself (iterations, cancel, store, history),
-a replayed real run for the views of its results, the fake runner for input errors. How fast the
-app answers keys during a solve is a benchmark, `bench/bench_run_latency.py`."""
+"""Pilot tests of a run: real solves for the run itself (iterations, store, history; a cancel is
+in tests/tui/test_stop_flow.py), a replayed real run for the views of its results, the fake
+runner for input errors. How fast the app answers keys during a solve is a benchmark,
+`bench/bench_run_latency.py`."""
 
 from __future__ import annotations
 
@@ -58,27 +59,6 @@ async def test_run_shows_iterations_results_and_history(quick_session: Path) -> 
         assert screen.query_one("#history-stages", DataTable).row_count == len(stored_stages)
         await pilot.press("5", "right_square_bracket", "v")  # next joint, next source
         assert screen.query_one("#results-panel").joint == 1
-
-
-async def test_cancel_stores_the_run_as_cancelled(slow_session: Path) -> None:
-    messages: list[Message] = []
-    app = CodesignApp(slow_session)
-    async with app.run_test(size=(120, 40), message_hook=messages.append) as pilot:
-        await pilot.press("f5")
-        # The first run of the 30-task shape builds its solver (up to 60 s).
-        await wait_for(
-            pilot, lambda: bool(of_type(messages, RunIterated)), timeout=60, what="iterations"
-        )
-        await pilot.press("f6")
-        await app.workers.wait_for_complete()
-        await wait_for(pilot, lambda: bool(of_type(messages, RunFinished)), what="RunFinished")
-        outcome = of_type(messages, RunFinished)[-1].outcome
-        assert outcome.status is RunStatus.CANCELLED
-        with open_store(store_path_for(slow_session)) as store:
-            assert store.list_runs()[-1].status is RunStatus.CANCELLED
-        assert main_screen(app).query_one("#run-start").disabled is False, "app keeps working"
-        await pilot.press("2")
-        assert main_screen(app).query_one("#tabs").active == "tasks"
 
 
 async def test_a_mass_below_the_fits_is_refused_at_the_field_and_blocks_the_run(

@@ -1,4 +1,5 @@
-"""Cancel and quit stop a fatrop solve that would never converge, within 2 s (real solves)."""
+"""Cancel and quit stop a fatrop solve that would never converge, within 2 s (real solves); a
+cancelled run is stored as cancelled and the app keeps working."""
 
 from __future__ import annotations
 
@@ -13,7 +14,8 @@ from textual.message import Message
 from app.dialogs.confirm_dialog import ConfirmDialog
 from app.main import CodesignApp
 from app.messages import RunFinished, RunIterated
-from sessions import RunStatus, load_session, save_session
+from app.screens.main_screen import MainScreen
+from sessions import RunStatus, load_session, open_store, save_session, store_path_for
 from tests.tui.conftest import of_type, wait_for, write_session
 
 STOP_WITHIN_S = 2.0
@@ -48,6 +50,14 @@ async def test_cancel_stops_a_solve_that_cannot_converge(stuck_session: Path) ->
         assert outcome.status is RunStatus.CANCELLED
         assert outcome.codesign is not None and outcome.codesign.design is not None  # best kept
         assert stopped_after < STOP_WITHIN_S, f"cancel took {stopped_after:.2f} s"
+        await app.workers.wait_for_complete()
+        with open_store(store_path_for(stuck_session)) as store:
+            assert store.list_runs()[-1].status is RunStatus.CANCELLED
+        screen = app.screen_stack[1]
+        assert isinstance(screen, MainScreen)
+        assert screen.query_one("#run-start").disabled is False, "app keeps working"
+        await pilot.press("2")
+        assert screen.query_one("#tabs").active == "tasks"
 
 
 async def test_quit_during_a_solve_ends_the_solver_process(stuck_session: Path) -> None:
