@@ -27,53 +27,6 @@ def main_screen(app: CodesignApp) -> MainScreen:
     return screen
 
 
-async def test_wt_study_streams_points_plots_and_exports_csv(tmp_path: Path) -> None:
-    session = write_session(tmp_path, "study", tasks=1)
-    messages: list[Message] = []
-    app = CodesignApp(session)
-    async with app.run_test(size=(120, 40), message_hook=messages.append) as pilot:
-        await pilot.press("8")
-        screen = main_screen(app)
-        assert screen.query_one(TabbedContent).active == "studies"
-        panel = screen.query_one(StudiesPanel)
-        screen.query_one("#studies-values", Input).value = "1, 100"
-        await pilot.click("#studies-run")
-        await wait_for(
-            pilot, lambda: bool(of_type(messages, StudyFinished)), what="study", timeout=120.0
-        )
-        await app.workers.wait_for_complete()
-        await pilot.pause()
-        # the hook sees a message at every pump it reaches: keep one of each
-        points = list({id(m): m for m in of_type(messages, StudyPointFinished)}.values())
-        assert [(m.done, m.total) for m in points] == [(1, 2), (2, 2)]
-        result = of_type(messages, StudyFinished)[-1].result
-        assert result.kind is StudyKind.W_T and [p.value for p in result.points] == [1.0, 100.0]
-        assert result.run_id is not None, "a saved session streams the points into its store"
-        assert screen.query_one("#studies-table", DataTable).row_count == 2
-        assert panel.query_one("#studies-export").disabled is False
-        assert "2 points" in str(panel.query_one("#studies-progress").render())
-        csv_path = tmp_path / "out" / "study.csv"
-        csv_path.parent.mkdir()
-        panel.export_to(csv_path)
-        lines = csv_path.read_text().splitlines()
-        assert lines[0].startswith("value,status,iterations,motor_mass_kg_")
-        assert len(lines) == 3 and lines[1].startswith("1,") and lines[2].startswith("100,")
-
-        # A rerun of the same study finds both points in the store and solves nothing.
-        mark = len(messages)
-        await pilot.press("r")
-        await wait_for(
-            pilot,
-            lambda: bool(of_type(messages[mark:], StudyFinished)),
-            what="rerun",
-            timeout=120.0,
-        )
-        rerun = of_type(messages[mark:], StudyFinished)[-1].result
-        assert [p.reused for p in rerun.points] == [True, True]
-        assert not of_type(messages[mark:], StudyPointFinished)
-        assert screen.query_one("#studies-table", DataTable).row_count == 2
-
-
 def study_workers() -> set[int]:
     """The pool workers below this process's children (the study's process): spawned
     multiprocessing children, not the C compiler it may run."""
@@ -89,7 +42,12 @@ def study_workers() -> set[int]:
     return found
 
 
-async def test_the_study_solves_its_points_on_two_workers(tmp_path: Path) -> None:
+async def test_wt_study_streams_points_on_two_workers_plots_and_exports_csv(
+    tmp_path: Path,
+) -> None:
+    """One app and one real study for all of it (each cost an app start and a study process):
+    a bad value is refused in the error dialog first, then the study streams its points from
+    two worker processes, in point order, exports them as CSV, and a rerun solves nothing."""
     session = write_session(tmp_path, "study", tasks=2)
     messages: list[Message] = []
     app = CodesignApp(session)
@@ -102,27 +60,53 @@ async def test_the_study_solves_its_points_on_two_workers(tmp_path: Path) -> Non
     async with app.run_test(size=(120, 40), message_hook=messages.append) as pilot:
         await pilot.press("8")
         screen = main_screen(app)
+        assert screen.query_one(TabbedContent).active == "studies"
+        panel = screen.query_one(StudiesPanel)
+        screen.query_one("#studies-values", Input).value = "1, ten"
+        await pilot.click("#studies-run")
+        await wait_for(pilot, lambda: isinstance(app.screen, ErrorDialog), what="error dialog")
+        assert "ten" in app.screen.message
+        assert not screen.controller.studying
+        await pilot.press("escape")
+        await wait_for(pilot, lambda: app.screen is screen, what="the dialog to close")
+
         screen.query_one("#studies-values", Input).value = "1, 10, 100"
         await pilot.click("#studies-run")
         await wait_for(pilot, finished, what="study", timeout=120.0)
         await app.workers.wait_for_complete()
         await pilot.pause()
-        result = of_type(messages, StudyFinished)[-1].result
         assert len(seen) == 2, f"worker processes seen: {sorted(seen)}"
+        # the hook sees a message at every pump it reaches: keep one of each
+        points = list({id(m): m for m in of_type(messages, StudyPointFinished)}.values())
+        assert [(m.done, m.total) for m in points] == [(1, 3), (2, 3), (3, 3)]
+        result = of_type(messages, StudyFinished)[-1].result
+        assert result.kind is StudyKind.W_T
         assert [p.value for p in result.points] == [1.0, 10.0, 100.0], "in point order"
         assert all(p.status == "converged" for p in result.points)
+        assert result.run_id is not None, "a saved session streams the points into its store"
         assert screen.query_one("#studies-table", DataTable).row_count == 3
+        assert panel.query_one("#studies-export").disabled is False
+        assert "3 points" in str(panel.query_one("#studies-progress").render())
+        csv_path = tmp_path / "out" / "study.csv"
+        csv_path.parent.mkdir()
+        panel.export_to(csv_path)
+        lines = csv_path.read_text().splitlines()
+        assert lines[0].startswith("value,status,iterations,motor_mass_kg_")
+        assert len(lines) == 4 and lines[1].startswith("1,") and lines[3].startswith("100,")
 
-
-async def test_bad_study_values_show_the_error_dialog(tmp_path: Path) -> None:
-    app = CodesignApp(write_session(tmp_path, "study", tasks=1))
-    async with app.run_test(size=(120, 40)) as pilot:
-        await pilot.press("8")
-        main_screen(app).query_one("#studies-values", Input).value = "1, ten"
-        await pilot.click("#studies-run")
-        await wait_for(pilot, lambda: isinstance(app.screen, ErrorDialog), what="error dialog")
-        assert "ten" in app.screen.message
-        assert not main_screen(app).controller.studying
+        # A rerun of the same study finds every point in the store and solves nothing.
+        mark = len(messages)
+        await pilot.press("r")
+        await wait_for(
+            pilot,
+            lambda: bool(of_type(messages[mark:], StudyFinished)),
+            what="rerun",
+            timeout=120.0,
+        )
+        rerun = of_type(messages[mark:], StudyFinished)[-1].result
+        assert [p.reused for p in rerun.points] == [True, True, True]
+        assert not of_type(messages[mark:], StudyPointFinished)
+        assert screen.query_one("#studies-table", DataTable).row_count == 3
 
 
 def test_parse_values() -> None:
