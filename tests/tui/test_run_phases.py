@@ -17,7 +17,7 @@ from app.messages import RunFinished, RunIterated, RunPhaseChanged
 from app.widgets.phase_line import PhaseLine
 from sessions import RunStatus, open_store, store_path_for
 from tests.tui.conftest import of_type, wait_for, write_session
-from tests.tui.fake_runner import FakeRunner
+from tests.tui.fake_runner import FakeRunner, RecordedRun, ReplayRunner
 
 CANCEL_WITHIN_S = 2.0
 
@@ -64,17 +64,17 @@ async def test_cancel_while_the_solver_is_built_is_immediate(big_session: Path) 
         assert app.screen.query_one("#stage-codesign").status == "cancelled"
 
 
-async def test_log_shows_the_codesign_in_fatrop_columns(quick_session: Path) -> None:
+async def test_log_shows_the_codesign_in_fatrop_columns(recorded_run: RecordedRun) -> None:
     """The co-design's lines under one fatrop header (no dash columns); later stages add a
-    line each, not their iterations, and the plot keeps the co-design."""
+    line each, not their iterations, and the plot keeps the co-design. (The replayed real run
+    of every stage: what is checked is how the log shows a real run's events; a real run
+    through the app is tests/tui/test_run_flow.py.)"""
     messages: list[Message] = []
-    app = CodesignApp(quick_session)
+    app = CodesignApp(recorded_run.session, runner=ReplayRunner(recorded_run))
     async with app.run_test(size=(120, 40), message_hook=messages.append) as pilot:
-        await pilot.press("4", "shift+tab", "down", "down", "space")  # untick selection
         await pilot.press("f5")
-        await wait_for(
-            pilot, lambda: bool(of_type(messages, RunFinished)), timeout=120, what="the run"
-        )
+        await wait_for(pilot, lambda: bool(of_type(messages, RunFinished)), what="the run")
+        await app.workers.wait_for_complete()
         await pilot.pause(0.3)
         lines = [strip.text for strip in app.screen.query_one("#run-log", RichLog).lines]
         headers = [i for i, text in enumerate(lines) if text.strip().startswith("iter")]
