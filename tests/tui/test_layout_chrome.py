@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from textual.widgets import Static, Tab, TabbedContent
+from textual.widgets import Static, Tab
 from textual.widgets._footer import FooterKey
 
 from app.main import CodesignApp
@@ -14,33 +14,10 @@ from tests.tui.fake_runner import FakeRunner
 from tests.tui.layout_checks import fully_visible
 
 
-async def test_every_tab_label_shows_whole_at_80_columns(quick_session: Path) -> None:
-    app = CodesignApp(quick_session, runner=FakeRunner())
-    async with app.run_test(size=(80, 24)) as pilot:
-        await pilot.pause()
-        tabs = list(app.screen.query(Tab))
-        assert len(tabs) == 8
-        for tab in tabs:
-            assert tab.region.right <= 80, f"{tab.label.plain!r} cut at {tab.region}"
-
-
 def _point(value: float) -> StudyPoint:
     return StudyPoint(
         value, "converged", 40, 1.5, (0.3, 0.4, 0.2), (20.0, 30.0, 10.0), 5.0, 0.6, 11.0
     )
-
-
-async def test_f5_from_the_robot_tab_shows_the_run(quick_session: Path) -> None:
-    """The robot table kept the focus in its hidden tab and pulled the view back to Robot."""
-    runner = FakeRunner(hold=True)
-    app = CodesignApp(quick_session, runner=runner)
-    async with app.run_test(size=(80, 24)) as pilot:
-        await pilot.press("1", "f5")
-        await pilot.pause(0.3)
-        assert runner.started.wait(10), "the run started"
-        assert app.screen.query_one(TabbedContent).active == "run"
-        await pilot.press("f6")
-        await app.workers.wait_for_complete()
 
 
 async def test_studies_plots_show_without_scrolling_and_legends_sit_outside_the_data(
@@ -72,15 +49,21 @@ async def test_studies_plots_show_without_scrolling_and_legends_sit_outside_the_
         assert "energy, J" in metrics and "duration, s" in metrics
 
 
-async def test_footer_shows_run_and_save_and_ends_with_the_palette_hint_on_every_tab(
+async def test_tab_labels_and_the_footer_show_whole_on_every_tab_at_80_columns(
     quick_session: Path,
 ) -> None:
-    """At 80 columns on every tab, F5 and ^s show whole and left of the palette hint, and the
-    footer line ends with that hint: the compact footer's margin left the last column unpainted,
-    so a letter of a key scrolled under the hint showed after it ("^p paletteo" on Tasks,
-    Results and Studies). One app walks the eight tabs for both checks (two walks took ~8 s)."""
+    """At 80 columns the eight tab labels show whole; on every tab, F5 and ^s show whole and
+    left of the palette hint, and the footer line ends with that hint: the compact footer's
+    margin left the last column unpainted, so a letter of a key scrolled under the hint showed
+    after it ("^p paletteo" on Tasks, Results and Studies). One app for all three checks (an
+    app start each cost ~1.5 s of CPU)."""
     app = CodesignApp(quick_session, runner=FakeRunner())
     async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.pause()
+        tabs = list(app.screen.query(Tab))
+        assert len(tabs) == 8
+        for tab in tabs:
+            assert tab.region.right <= 80, f"{tab.label.plain!r} cut at {tab.region}"
         for tab in "12345678":
             await pilot.press(tab)
             await pilot.pause()

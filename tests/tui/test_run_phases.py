@@ -95,8 +95,11 @@ async def test_log_shows_the_codesign_in_fatrop_columns(recorded_run: RecordedRu
 
 async def test_f5_from_any_view_shows_the_run_at_once(quick_session: Path) -> None:
     """F5 on the Robot view opens the Run view, its phase line going and Cancel focused (the
-    disabled Run button used to leave the focus behind, and the view switched back)."""
-    app = CodesignApp(quick_session, runner=FakeRunner(hold=True))
+    disabled Run button used to leave the focus behind, and the view switched back); so does
+    F5 once the robot table has the focus (it kept the focus in its hidden tab and pulled the
+    view back to Robot)."""
+    runner = FakeRunner(hold=True)
+    app = CodesignApp(quick_session, runner=runner)
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.pause()
         assert app.screen.query_one("#tabs").active == "robot"
@@ -105,5 +108,12 @@ async def test_f5_from_any_view_shows_the_run_at_once(quick_session: Path) -> No
         assert app.screen.query_one("#tabs").active == "run"
         assert app.screen.focused is app.screen.query_one("#run-cancel")
         assert app.screen.query_one(PhaseLine).active
+        await pilot.press("f6")
+        await app.workers.wait_for_complete()
+        runner.started.clear()
+        await pilot.press("1", "f5")
+        await pilot.pause(0.3)
+        assert runner.started.wait(10), "the second run started"
+        assert app.screen.query_one("#tabs").active == "run"
         await pilot.press("f6")
         await app.workers.wait_for_complete()
