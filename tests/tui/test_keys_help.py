@@ -19,7 +19,12 @@ def test_help_shows_keys_as_typed() -> None:
         assert raw not in text
 
 
-async def test_escape_leaves_a_field_so_digits_switch_views(quick_session: Path) -> None:
+async def test_escape_leaves_a_field_so_digits_switch_views_and_the_tab_keeps_the_focus(
+    quick_session: Path,
+) -> None:
+    """A digit typed right after Escape switches views, not typing into the field; and after
+    Escape the tab's own keys work at once: the focus lands on its main content (the settings
+    form, the studies controls), not on nothing. One app for both (an app start each)."""
     app = CodesignApp(quick_session, runner=FakeRunner())
     async with app.run_test(size=(80, 24)) as pilot:
         screen = app.screen_stack[1]
@@ -34,14 +39,6 @@ async def test_escape_leaves_a_field_so_digits_switch_views(quick_session: Path)
         assert field.value == before, "the digit must not type into the field"
         assert screen.query_one("#tabs", TabbedContent).active == "tasks"
 
-
-async def test_escape_gives_the_focus_to_the_tab_content(quick_session: Path) -> None:
-    """After Escape the tab's own keys work at once: the focus lands on its main content
-    (the settings form, the studies controls), not on nothing."""
-    app = CodesignApp(quick_session, runner=FakeRunner())
-    async with app.run_test(size=(80, 24)) as pilot:
-        screen = app.screen_stack[1]
-        assert isinstance(screen, MainScreen)
         await pilot.press("3")
         screen.query_one("#setting-points", Input).focus()
         await pilot.press("escape")
