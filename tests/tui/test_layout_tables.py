@@ -38,7 +38,11 @@ async def test_twenty_tasks_keep_their_summary_rows_in_view_and_fit_80_columns(
 ) -> None:
     """At 80x24 with 20 tasks: the summary rows stay pinned while the task rows scroll, and the
     task, Table I and simulation tables need no horizontal scroll (their last column was cut).
-    The design table with its bound marks: below. (One app shows the 20 tasks for both.)"""
+    Then, in the same app, a design at both bounds (the marks made the design table 91
+    columns wide): short marks, the initial design in the title; arm6's joint names are no
+    longer than arm3's. (One app for all: an app start each cost ~2 s of CPU.)"""
+    from tests.tui.test_results_warnings import doctored
+
     app = CodesignApp(recorded_run.session, runner=FakeRunner())
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.press("5")
@@ -65,6 +69,19 @@ async def test_twenty_tasks_keep_their_summary_rows_in_view_and_fit_80_columns(
                 assert summary in lines[1], f"{table_id} at the {where}: {lines[:3]}"
             assert f"task {COPIES} " in "\n".join(lines), "the last task scrolls into view"
 
+        outcome = doctored(recorded_run.outcome)
+        assert outcome.codesign is not None and outcome.codesign.design is not None
+        ratio = outcome.codesign.design.gear_ratio.copy()
+        ratio[2] = outcome.inputs.bounds.gear_ratio[1]  # a ratio at its bound too
+        design = replace(outcome.codesign.design, gear_ratio=ratio)
+        panel.show(replace(outcome, codesign=replace(outcome.codesign, design=design)))
+        await pilot.pause()
+        table = panel.query_one("#results-design", DataTable)
+        assert "(!)" in str(table.get_row_at(0)[1]) and "(!)" in str(table.get_row_at(2)[2])
+        assert table.max_scroll_x == 0, f"design table is {table.virtual_size.width} wide"
+        title = str(panel.query_one("#results-design-title").render())
+        assert "(from motor 0.8 kg, ratio 15;" in title
+
 
 async def test_six_joint_tasks_fit_80_columns(tmp_path) -> None:
     """arm6: a task's six start angles stack on two lines, so the tasks table does not scroll
@@ -84,29 +101,6 @@ async def test_six_joint_tasks_fit_80_columns(tmp_path) -> None:
         assert tasks.max_scroll_x == 0, f"tasks table is {tasks.virtual_size.width} wide"
         start = str(tasks.get_row_at(0)[2])
         assert start.count("\n") == 1 and len(start.replace("\n", ", ").split(", ")) == 6
-
-
-async def test_design_table_with_bound_marks_fits_80_columns(recorded_run: RecordedRun) -> None:
-    """A design at both bounds (the marks made the table 91 columns wide): short marks, the
-    initial design in the title; arm6's joint names are no longer than arm3's."""
-    from tests.tui.test_results_warnings import doctored
-
-    app = CodesignApp(recorded_run.session, runner=FakeRunner())
-    async with app.run_test(size=(80, 24)) as pilot:
-        await pilot.press("5")
-        panel = app.screen.query_one(ResultsPanel)
-        outcome = doctored(recorded_run.outcome)
-        assert outcome.codesign is not None and outcome.codesign.design is not None
-        ratio = outcome.codesign.design.gear_ratio.copy()
-        ratio[2] = outcome.inputs.bounds.gear_ratio[1]  # a ratio at its bound too
-        design = replace(outcome.codesign.design, gear_ratio=ratio)
-        panel.show(replace(outcome, codesign=replace(outcome.codesign, design=design)))
-        await pilot.pause()
-        table = panel.query_one("#results-design", DataTable)
-        assert "(!)" in str(table.get_row_at(0)[1]) and "(!)" in str(table.get_row_at(2)[2])
-        assert table.max_scroll_x == 0, f"design table is {table.virtual_size.width} wide"
-        title = str(panel.query_one("#results-design-title").render())
-        assert "(from motor 0.8 kg, ratio 15;" in title
 
 
 async def test_fifty_tasks_fit_80_columns(tmp_path) -> None:
