@@ -27,6 +27,8 @@ def _session_without_payload_frame(folder: Path) -> Path:
 
 
 async def test_pick_a_payload_frame_after_the_missing_frame_error(tmp_path: Path) -> None:
+    """After the error, Escape in the frame dialog keeps the frame (nothing changes); picking
+    one then loads the robot. (One app for both: an app start each before.)"""
     app = CodesignApp(_session_without_payload_frame(tmp_path), runner=FakeRunner())
     async with app.run_test(size=(120, 40)) as pilot:
         await wait_for(pilot, lambda: isinstance(app.screen, ErrorDialog), what="the error")
@@ -37,6 +39,12 @@ async def test_pick_a_payload_frame_after_the_missing_frame_error(tmp_path: Path
         await pilot.press("escape")
         screen = app.screen
         assert isinstance(screen, MainScreen) and screen.controller.robot is None
+        await pilot.click("#robot-payload-frame")
+        assert isinstance(app.screen, FrameDialog)
+        await pilot.press("escape")
+        await pilot.pause()
+        assert app.screen is screen and screen.controller.spec.robot.payload_frame == "tool"
+        assert not screen.controller.dirty
         await pilot.press("1", "p")
         dialog = app.screen
         assert isinstance(dialog, FrameDialog)
@@ -50,18 +58,3 @@ async def test_pick_a_payload_frame_after_the_missing_frame_error(tmp_path: Path
             and screen.controller.robot.payload_anchor.name == "upper"
         )
         assert screen.controller.dirty
-
-
-async def test_escape_keeps_the_payload_frame(tmp_path: Path) -> None:
-    app = CodesignApp(_session_without_payload_frame(tmp_path), runner=FakeRunner())
-    async with app.run_test(size=(120, 40)) as pilot:
-        await wait_for(pilot, lambda: isinstance(app.screen, ErrorDialog), what="the error")
-        await pilot.press("escape")
-        screen = app.screen
-        assert isinstance(screen, MainScreen)
-        await pilot.click("#robot-payload-frame")
-        assert isinstance(app.screen, FrameDialog)
-        await pilot.press("escape")
-        await pilot.pause()
-        assert app.screen is screen and screen.controller.spec.robot.payload_frame == "tool"
-        assert not screen.controller.dirty
