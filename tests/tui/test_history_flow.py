@@ -7,7 +7,6 @@ from dataclasses import replace
 from pathlib import Path
 from unittest.mock import ANY
 
-import pytest
 from textual.widgets import DataTable, Input, Label, Static
 
 from app.dialogs.confirm_dialog import ConfirmDialog
@@ -22,50 +21,6 @@ from tests.tui.fake_runner import FakeRunner
 
 ONLY_CODESIGN = (Stage.COMPARE, Stage.SELECT, Stage.SIMULATE, Stage.BOM)
 NO_CHECKS = (Stage.COMPARE, Stage.SIMULATE, Stage.BOM)
-
-
-@pytest.fixture
-def two_runs(quick_session: Path) -> Path:
-    """The quick session (2 tasks, 12 points) co-designed at w_t 10 and then at w_t 100."""
-    spec = load_session(quick_session)
-    with open_store(store_path_for(quick_session)) as store:
-        for w_t in (10.0, 100.0):
-            outcome = run_pipeline(
-                with_overrides(spec, w_t=w_t), store=store, skip=ONLY_CODESIGN, workers=1
-            )
-            assert outcome.codesign is not None and outcome.codesign.converged
-    return quick_session
-
-
-async def test_history_shows_settings_results_and_a_comparison(two_runs: Path) -> None:
-    app = CodesignApp(two_runs, runner=FakeRunner())
-    async with app.run_test(size=(160, 48)) as pilot:
-        await pilot.pause()
-        await pilot.press("7")
-        screen = app.screen
-        runs = screen.query_one("#history-runs", DataTable)
-        assert runs.row_count == 2
-        newest = runs.get_row_at(0)
-        assert newest[3:7] == ["arm3", "2", "12", "100"], "robot, N_t, N_p, w_t"
-        assert runs.get_row_at(1)[6] == "10"
-        await pilot.press("enter")  # the runs list has the focus as the tab opens
-        await pilot.pause()
-        title = str(screen.query_one("#history-detail-title", Label).render())
-        assert "arm3, N_t 2, N_p 12, w_t 100" in title
-        summary = str(screen.query_one("#history-summary", Static).render())
-        assert "Co-design: converged" in summary
-        with open_store(store_path_for(two_runs)) as store:
-            design = store.load_run(2, arrays=False).stage("codesign").summary["design"]
-        first_joint = design[0]
-        assert f"{first_joint['joint']}: motor {first_joint['motor_mass_kg']:.3g} kg" in summary
-        assert "Tasks of the co-design:" in summary
-        await pilot.press("7", "m", "down", "c")  # Enter showed the run in Results
-        await pilot.pause()
-        compared = screen.query_one("#history-compare", DataTable)
-        rows = {row[0]: row for row in map(compared.get_row_at, range(compared.row_count))}
-        assert rows["w_t, J/s"][1:] == ["100", "10", "-90.0 %"]
-        assert rows["N_t"][1:] == ["2", "2", ""]
-        assert f"{first_joint['joint']}: gear ratio" in rows
 
 
 async def test_history_marks_a_study_run(quick_session: Path) -> None:
@@ -105,12 +60,16 @@ def test_settings_of_a_stored_text_the_parser_refuses() -> None:
     assert run_settings("not toml [").robot == "?"
 
 
-async def test_history_compares_every_setting_that_differs_and_the_parts(
+async def test_history_shows_settings_results_and_compares_every_setting_and_the_parts(
     quick_session: Path,
 ) -> None:
-    """Two runs that differ in the payload, a bound and the motor families (issue 27: the
-    comparison listed robot, N_t, N_p, w_t only, so it showed no difference at all, and it was
-    capped at 16 rows); the selected parts are compared per joint."""
+    """Two real runs (co-design and selection): the quick session at w_t 10 with a heavier
+    payload, a narrower ratio bound and one motor family, then as it is at w_t 100 (that way
+    round the newest converges; at w_t 100 the heavier one ended "acceptable"). The list shows
+    what each was started with, Enter shows the newest's stored results, and the comparison
+    lists every setting that differs (issue 27: it listed robot, N_t, N_p, w_t only, so it
+    showed no difference at all, and it was capped at 16 rows) and the selected parts per
+    joint. (One pair of runs and one app for what took two of each.)"""
     spec = load_session(quick_session)
     heavier = replace(
         spec,
@@ -119,29 +78,50 @@ async def test_history_compares_every_setting_that_differs_and_the_parts(
         catalogue=replace(spec.catalogue, motor_families=("EC 45 flat",)),
     )
     with open_store(store_path_for(quick_session)) as store:
-        for run_spec in (spec, heavier):
+        for run_spec in (heavier, with_overrides(spec, w_t=100.0)):
             outcome = run_pipeline(run_spec, store=store, skip=NO_CHECKS, workers=1)
             assert outcome.codesign is not None
+        assert outcome.codesign.converged
         joints = outcome.inputs.robot.joint_names
         parts = [selected_parts(store.load_run(k, arrays=False)) for k in (2, 1)]
+        design = store.load_run(2, arrays=False).stage("codesign").summary["design"]
     app = CodesignApp(quick_session, runner=FakeRunner())
     async with app.run_test(size=(160, 48)) as pilot:
         await pilot.pause()
-        await pilot.press("7", "m", "down", "c")
+        await pilot.press("7")
+        screen = app.screen
+        runs = screen.query_one("#history-runs", DataTable)
+        assert runs.row_count == 2
+        newest = runs.get_row_at(0)
+        assert newest[3:7] == ["arm3", "2", "12", "100"], "robot, N_t, N_p, w_t"
+        assert runs.get_row_at(1)[6] == "10"
+        await pilot.press("enter")  # the runs list has the focus as the tab opens
         await pilot.pause()
-        compared = app.screen.query_one("#history-compare", DataTable)
+        title = str(screen.query_one("#history-detail-title", Label).render())
+        assert "arm3, N_t 2, N_p 12, w_t 100" in title
+        summary = str(screen.query_one("#history-summary", Static).render())
+        assert "Co-design: converged" in summary
+        first_joint = design[0]
+        assert f"{first_joint['joint']}: motor {first_joint['motor_mass_kg']:.3g} kg" in summary
+        assert "Tasks of the co-design:" in summary
+        await pilot.press("7", "m", "down", "c")  # Enter showed the run in Results
+        await pilot.pause()
+        compared = screen.query_one("#history-compare", DataTable)
         rows = {row[0]: row for row in map(compared.get_row_at, range(compared.row_count))}
+        assert rows["w_t, J/s"][1:] == ["100", "10", "-90.0 %"]
+        assert rows["N_t"][1:] == ["2", "2", ""]
+        assert f"{first_joint['joint']}: gear ratio" in rows
         payload = spec.robot.payload_mass
-        assert rows["robot.payload_mass"][1:] == [f"{payload + 0.25:.4g}", f"{payload:.4g}", ANY]
-        assert rows["design.gear_ratio_bounds"][1:3] == ["[2.0, 80.0]", "[1.0, 100.0]"]
-        assert rows["catalogue.motor_families"][1:] == ["[EC 45 flat]", "[] (none)", "differs"]
+        assert rows["robot.payload_mass"][1:] == [f"{payload:.4g}", f"{payload + 0.25:.4g}", ANY]
+        assert rows["design.gear_ratio_bounds"][1:3] == ["[1.0, 100.0]", "[2.0, 80.0]"]
+        assert rows["catalogue.motor_families"][1:] == ["[] (none)", "[EC 45 flat]", "differs"]
         for joint in joints:
             assert rows[f"{joint}: selected parts"][1:3] == [
                 parts[0].get(joint, "no candidate"),
                 parts[1].get(joint, "no candidate"),
             ]
         assert any(parts), "a run selected parts"
-        assert not app.screen.query_one("#history-stages", DataTable).display
+        assert not screen.query_one("#history-stages", DataTable).display
         assert compared.row_count > 16
         assert compared.size.height == compared.row_count + 1, "every row shown at once"
         await pilot.resize_terminal(64, 24)  # narrower than the table at its natural widths
