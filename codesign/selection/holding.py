@@ -221,3 +221,15 @@ __all__ = [
     "strongest",
     "tried_pairs",
 ]
+
+
+def holding_design(
+    robot: RobotModel,
+    tasks: Sequence[TaskSpec],
+    reachable: Sequence[HeldPair],
+    payload_mass: float,
+) -> tuple[HeldPair | None, ...]:
+    """Per joint the pair of a catalogue design inside the design bounds that holds every joint
+    (`holding_needs` on `reachable_pairs`: the lightest holding parts, last joint first); None
+    at a joint no reachable pair holds."""
+    return holding_needs(robot, tasks, [reachable] * robot.nv, payload_mass).chosen

@@ -122,6 +122,7 @@ def joint_options(
     pairings: Mapping[str, Sequence[str]],
     tolerance: float = 0.0,
     ambient: float = DEFAULT_AMBIENT_TEMPERATURE,
+    extra: Sequence[tuple[MotorRecord, GearheadRecord]] = (),
 ) -> tuple[list[tuple[JointParts, ActuatorParameters]], list[Rejection]]:
     """Feasible (parts, actuator) options of one joint, and every rejected motor or pair.
 
@@ -139,6 +140,8 @@ def joint_options(
         pairings: Motor family -> extra gearhead families.
         tolerance: Relative allowance over each catalogue limit (`pair_rejections`).
         ambient: Ambient temperature of the thermal check, degC.
+        extra: Pairs screened beside the neighbours (a design that holds the static load when
+            none near the optimum does, `codesign.selection.holding.holding_design`).
     """
     motor_mass, gear_ratio = target
     options: list[tuple[JointParts, ActuatorParameters]] = []
@@ -153,6 +156,13 @@ def joint_options(
             if found:
                 options += found
                 break
+    near = {(parts.motor.part_number, parts.gearhead.part_number) for parts, _ in options}
+    for motor, gearhead in extra:
+        if (motor.part_number, gearhead.part_number) in near:
+            continue
+        option, dropped = _pair_option(loads, motor, gearhead, friction, (tolerance, ambient))
+        rejections += dropped
+        options += [option] if option is not None else []
     return options, rejections
 
 

@@ -35,7 +35,7 @@ import time
 from collections.abc import Callable, Sequence
 
 from catalogues.friction import FrictionModel
-from catalogues.records import Catalogue, MotorRecord
+from catalogues.records import Catalogue, GearheadRecord, MotorRecord
 from codesign.errors import SelectionError, TooManyDesignsError
 from codesign.model.actuation import ActuatorParameters
 from codesign.model.design import Design
@@ -53,7 +53,15 @@ from codesign.selection.feasibility import (
     active_constraints,
     rejections_of,
 )
-from codesign.selection.holding import HeldPair, holding_needs, strongest, tried_pairs
+from codesign.selection.holding import (
+    HeldPair,
+    held_pairs,
+    holding_design,
+    holding_needs,
+    reachable_pairs,
+    strongest,
+    tried_pairs,
+)
 from codesign.selection.loads import JointLoads, trajectory_loads
 from codesign.selection.margins import DEFAULT_AMBIENT_TEMPERATURE, PairMargins, pair_margins
 from codesign.selection.options import JointParts, joint_options
@@ -121,6 +129,12 @@ def select_components(
     loads, tried = _with_static_needs(
         loads, robot, tasks, design, pairable, catalogue, settings, setup.payload_mass
     )
+    extra = _holding_extras(loads, tried, problem, pairable, catalogue, settings)
+    if any(extra):
+        loads, tried = _with_static_needs(
+            loads, robot, tasks, design, pairable, catalogue, settings, setup.payload_mass,
+            extra=extra,
+        )  # fmt: skip
     if not pairable:
         raise SelectionError(
             f"no motor of families {', '.join(settings.motor_families or ('default',))} can be "
@@ -138,6 +152,7 @@ def select_components(
             joint_loads, target, pairable, catalogue, friction,
             count=settings.neighbours, pairings=settings.extra_pairings,
             tolerance=settings.limit_tolerance, ambient=settings.ambient_temperature,
+            extra=extra[j],
         )  # fmt: skip
         options.append(found)
         rejections += dropped
@@ -209,10 +224,12 @@ def _with_static_needs(
     catalogue: Catalogue,
     settings: SelectionSettings,
     payload_mass: float,
+    *,
+    extra: Sequence[Sequence[tuple[MotorRecord, GearheadRecord]]] | None = None,
 ) -> tuple[tuple[JointLoads, ...], list[tuple[HeldPair, ...]]]:
     """The loads with the gravity each joint must hold, and the pairs tried per joint: the
     computation of the run's check before the co-design (`codesign.selection.holding`), with
-    the pairs tried at each joint."""
+    the pairs tried at each joint (and `extra` pairs per joint beside them)."""
     tried = [
         tried_pairs(
             (float(mass), float(ratio)),
@@ -223,12 +240,42 @@ def _with_static_needs(
         )
         for mass, ratio in zip(design.motor_mass, design.gear_ratio, strict=True)
     ]
+    if extra is not None:
+        tried = [
+            held_pairs([*((p.motor, p.gearhead) for p in near), *more])
+            for near, more in zip(tried, extra, strict=True)
+        ]
     needs = holding_needs(robot, tasks, tried, payload_mass)
     filled = tuple(
         dataclasses.replace(joint, static_torque=needs.torque[j], static_at=needs.at[j])
         for j, joint in enumerate(loads)
     )
     return filled, tried
+
+
+def _holding_extras(
+    loads: Sequence[JointLoads],
+    tried: Sequence[Sequence[HeldPair]],
+    problem: CodesignProblem,
+    motors: Sequence[MotorRecord],
+    catalogue: Catalogue,
+    settings: SelectionSettings,
+) -> list[tuple[tuple[MotorRecord, GearheadRecord], ...]]:
+    """Per joint, pairs to try beside the optimum's neighbours: when no neighbour holds some
+    joint's static load, the pairs of a catalogue design inside the design bounds that holds
+    every joint (`holding.holding_design`), so that selection does not give up on a robot the
+    catalogue can build (the xArm7: joint2 needs 48 N·m with the parts rounded up near the
+    optimum, the strongest neighbour holds 45, a design with lighter parts beyond it holds);
+    nothing when the neighbours hold every joint."""
+    if all(any(p.holds(joint.static_torque) for p in tried[j]) for j, joint in enumerate(loads)):
+        return [()] * len(loads)
+    bounds = problem.bounds
+    reachable = reachable_pairs(
+        motors, catalogue, mass_bounds=bounds.motor_mass, ratio_bounds=bounds.gear_ratio,
+        count=settings.neighbours, pairings=settings.extra_pairings,
+    )  # fmt: skip
+    design = holding_design(problem.robot, problem.tasks, reachable, problem.setup.payload_mass)
+    return [((p.motor, p.gearhead),) if p is not None else () for p in design]
 
 
 def _screened(
