@@ -185,7 +185,8 @@ def interval_maps(
     system[:, 1, 0] = 1.0 / (r1 * c_h)
     system[:, 1, 1] = -(1.0 / r1 + 1.0 / r2) / c_h
     system[:, 0, 2] = cycle.loss * network.loss_factor(ambient) / c_w
-    exponential = batched_expm(system * cycle.durations[:, None, None])
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is a runaway, said below
+        exponential = batched_expm(system * cycle.durations[:, None, None])
     return exponential[:, :2, :2], exponential[:, :2, 2]
 
 
@@ -211,6 +212,8 @@ def periodic_start(network: ThermalNetwork, cycle: DutyCycle, ambient: float) ->
     whole, offset = np.eye(2), np.zeros(2)
     for k in range(cycle.loss.size):
         whole, offset = phi[k] @ whole, phi[k] @ offset + gamma[k]
+    if not (np.all(np.isfinite(whole)) and np.all(np.isfinite(offset))):
+        return None  # the exponential overflowed: a loss so large that the winding runs away
     if np.max(np.abs(np.linalg.eigvals(whole))) >= 1.0:
         return None
     return np.linalg.solve(np.eye(2) - whole, offset)

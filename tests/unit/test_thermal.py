@@ -119,6 +119,15 @@ def test_hot_resistance_raises_the_steady_state_and_can_run_away() -> None:
     assert math.isinf(result.peak) and result.exceeded and result.margin == -math.inf
 
 
+def test_a_loss_so_large_the_exponential_overflows_runs_away_without_an_error() -> None:
+    """A pair far from the co-design's ratio can ask a loss whose interval map overflows to inf;
+    that is a runaway (it raised numpy's LinAlgError in eigvals, a traceback in the xArm7 run)."""
+    hot = ThermalNetwork(1.82, 1.78, 54.3, 265.0, 125.0)
+    huge = DutyCycle(np.array([0.5, 0.5]), np.array([1e9, 1e3]))
+    result = winding_temperature(hot, huge, 25.0)
+    assert math.isinf(result.peak) and result.exceeded
+
+
 def test_margin_is_the_share_of_the_allowed_rise_left() -> None:
     cycle = DutyCycle(np.array([1.0]), np.array([25.0]))  # 25 W x 3.6 K/W = 90 K rise
     result = winding_temperature(NETWORK, cycle, 25.0)
