@@ -335,7 +335,7 @@ def selection_row(selection: SelectionResult, joint_names: Sequence[str]) -> dic
             }
             for r in selection.rejections
         ],
-        "relax": [relaxation.describe() for relaxation in selection.relaxations],
+        "relax": [session_text(relaxation.describe()) for relaxation in selection.relaxations],
         **search_row(selection, joint_names),
         "wall_s": selection.wall_time,
     }
@@ -361,7 +361,7 @@ def selection_checks(
         "ambient_temperature_C": ambient,
         "screened": screened,
         "rejected_by": rejected_by(selection),
-        "relax": [relaxation.describe() for relaxation in selection.relaxations],
+        "relax": [session_text(relaxation.describe()) for relaxation in selection.relaxations],
     }
 
 

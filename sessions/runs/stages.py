@@ -23,7 +23,7 @@ from codesign.simulation.closed_loop import simulate_results
 from codesign.solvers.methods import codesign_method
 from codesign.studies.compare import CASE_TITLES, Case, compare_cases
 from codesign.studies.multistart import multistart_codesign
-from sessions.engine_names import session_terms
+from sessions.engine_names import session_terms, session_text
 from sessions.runs.inputs import selection_settings, too_many_designs_reason
 from sessions.runs.report import (
     codesign_row,
@@ -187,7 +187,7 @@ def no_design_reason(selection: SelectionResult) -> str:
     to relax (`Relaxation.describe`), else how the re-optimised designs ended."""
     if selection.relaxations:
         count = len(selection.relaxations)
-        joints = "; ".join(relaxation.describe() for relaxation in selection.relaxations)
+        joints = "; ".join(session_text(r.describe()) for r in selection.relaxations)
         return f"{count} joint{'s' if count > 1 else ''} with no catalogue pair left: {joints}"
     statuses = sorted({c.status.value for c in selection.failed if c.status is not None})
     broken = sum(1 for c in selection.failed if c.limit_violations)

@@ -105,7 +105,10 @@ def test_a_selection_with_no_feasible_design_writes_its_reason(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     """Selection drawing from A-max motors only (the co-design is fitted on the EC flat): no
-    pair near the optimum passes at any joint, and summary.json says why, in the batch's line."""
+    pair near the optimum passes at any joint, and summary.json says why, in the batch's line
+    and in session terms. The shoulder, out of static reach near the optimum, also gets the
+    pairs of an A-max design inside the bounds that holds it screened
+    (`holding.holding_design`): what rejects it then is its motion, not gravity."""
     spec = load_session(DEFAULTS_DIR / "quick.toml")
     catalogue = dataclasses.replace(spec.catalogue, selection_families=("A-max",))
     session = tmp_path / "amax.toml"
@@ -122,12 +125,10 @@ def test_a_selection_with_no_feasible_design_writes_its_reason(
     assert len(relax) == 3 and reason == (
         f"3 joints with no catalogue pair left: {'; '.join(relax)}"
     )
-    shoulder = next(line for line in relax if line.startswith("shoulder_pitch needs"))
-    assert (
-        "against gravity" in shoulder and "selection tried near the co-design's optimum" in shoulder
-    )
-    # a design of A-max parts inside the bounds holds the shoulder: the co-design's is out of reach
-    assert "inside the design bounds the catalogue holds it (A-max" in shoulder
+    shoulder = next(line for line in relax if line.startswith("shoulder_pitch: "))
+    assert "catalogue pairs rejected" in shoulder and "against gravity" not in shoulder, shoulder
+    assert "SelectionSettings." not in reason, "session keys, not engine fields"
+    assert "selection.limit_tolerance = " in reason, "the allowance that admits a pair is named"
     printed = [line for line in capsys.readouterr().err.splitlines() if line.startswith("select: ")]
     assert printed[-1].startswith("select: no feasible design (") and printed[-1].endswith(
         f"): {reason}"
