@@ -94,3 +94,9 @@ def test_the_silence_taken_as_a_stall_scales_with_the_chain() -> None:
     assert one_task < 0.01 < 0.05 < codesign < 0.3
     assert Heartbeat(one_task).stall_seconds() == stall.STALL_FLOOR_SECONDS
     assert Heartbeat(codesign).stall_seconds() == pytest.approx(100 * codesign)
+    beating = Heartbeat(codesign)
+    beating.beat()
+    beating.beat()
+    beating.restart()  # the next call on the same chain
+    assert beating.beats == 0 and beating.longest_gap == 0.0
+    assert beating.stall_seconds() == pytest.approx(100 * codesign)

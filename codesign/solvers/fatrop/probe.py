@@ -133,7 +133,7 @@ class IterationProbe:
                 self._progress.bind(index, values)  # x, the first input, comes per report
             self._armed = True
         self.last_x = None
-        self.heartbeat = Heartbeat(self.heartbeat.expected_iteration)
+        self.heartbeat.restart()
 
     @contextmanager
     def listening(self) -> Iterator[None]:

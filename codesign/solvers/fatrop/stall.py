@@ -54,6 +54,10 @@ class Heartbeat:
     last: float = field(default_factory=time.perf_counter)
     longest_gap: float = 0.0
 
+    def restart(self) -> None:
+        """A new call begins: no beat yet (the expected iteration stays the chain's)."""
+        self.beats, self.last, self.longest_gap = 0, time.perf_counter(), 0.0
+
     def beat(self) -> None:
         now = time.perf_counter()
         if self.beats:
