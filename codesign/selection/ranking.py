@@ -71,7 +71,7 @@ from codesign.selection.pairable import (
     unpairable_rejections,
 )
 from codesign.selection.rated import design_reasons, over_on_codesign, rated_pairs
-from codesign.selection.relax import held_in_bounds, relaxation, static_sentence
+from codesign.selection.relax import relaxation, static_sentence
 from codesign.selection.reoptimise import SolveContext
 from codesign.selection.search import SearchPlan, solve_best_first
 from codesign.selection.settings import SelectionSettings
@@ -196,10 +196,6 @@ def select_components(
     )  # fmt: skip
     extras = [(e, design_reasons(d, over)) for e, d in zip(estimates, designs, strict=True)]
     ranked, failed = _rank(designs, search.results, robot.joint_names, ambient, extras)
-    held = held_in_bounds(
-        relaxations, problem, pairable, catalogue,
-        count=settings.neighbours, pairings=settings.extra_pairings,
-    )  # fmt: skip
     return SelectionResult(
         candidates=ranked,
         failed=failed,
@@ -208,7 +204,7 @@ def select_components(
         wall_time=time.perf_counter() - started,
         cancelled=search.cancelled,
         screened=_screened(loads, options, rejections, ambient),
-        relaxations=held,
+        relaxations=tuple(relaxations),
         reoptimised_under_ratings=rated_pairs(over, ranked),
         estimated=len(designs),
         search_stop=search.stop,
@@ -266,7 +262,9 @@ def _holding_extras(
     every joint (`holding.holding_design`), so that selection does not give up on a robot the
     catalogue can build (the xArm7: joint2 needs 48 N·m with the parts rounded up near the
     optimum, the strongest neighbour holds 45, a design with lighter parts beyond it holds);
-    nothing when the neighbours hold every joint."""
+    nothing when the neighbours hold every joint. A static refusal left after it means no
+    catalogue design inside the bounds holds the joint (more mass beyond a joint never lowering
+    its gravity torque, as `codesign.selection.holding` assumes)."""
     if all(any(p.holds(joint.static_torque) for p in tried[j]) for j, joint in enumerate(loads)):
         return [()] * len(loads)
     bounds = problem.bounds

@@ -17,13 +17,9 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from catalogues.records import Catalogue, GearheadRecord, MotorRecord
-from codesign.ocp.problem import CodesignProblem
 from codesign.selection.feasibility import Rejection, pair_rejections
 from codesign.selection.holding import (
     HeldPair,
-    HoldingNeeds,
-    holding_needs,
-    reachable_pairs,
     static_refusal,
 )
 from codesign.selection.loads import JointLoads
@@ -225,40 +221,3 @@ def static_sentence(
         "selection tried near the co-design's optimum",
     )  # fmt: skip
     return dataclasses.replace(found, static=sentence)
-
-
-def held_in_bounds(
-    relaxations: Sequence[Relaxation],
-    problem: CodesignProblem,
-    motors: Sequence[MotorRecord],
-    catalogue: Catalogue,
-    *,
-    count: int,
-    pairings: Mapping[str, Sequence[str]],
-) -> tuple[Relaxation, ...]:
-    """The relaxations, each static refusal saying so when a design of the catalogue inside the
-    design bounds holds the joint (`holding_needs` on `reachable_pairs`): then the co-design's
-    design, not the catalogue, is out of reach."""
-    if not any(r.static for r in relaxations):
-        return tuple(relaxations)
-    bounds, robot = problem.bounds, problem.robot
-    pairs = reachable_pairs(
-        motors, catalogue, mass_bounds=bounds.motor_mass, ratio_bounds=bounds.gear_ratio,
-        count=count, pairings=pairings,
-    )  # fmt: skip
-    needs = holding_needs(robot, problem.tasks, [pairs] * robot.nv, problem.setup.payload_mass)
-    return tuple(
-        dataclasses.replace(r, static=r.static + _held_clause(needs, r.joint)) if r.static else r
-        for r in relaxations
-    )
-
-
-def _held_clause(needs: HoldingNeeds, joint: int) -> str:
-    pair = needs.chosen[joint]
-    if pair is None:
-        return ""
-    return (
-        f"; inside the design bounds the catalogue holds it ({pair.label} for "
-        f"{needs.torque[joint]:.3g} N·m, with the lightest holding parts beyond it): the "
-        "co-design's heavier parts beyond it or its lower ratio put it out of reach"
-    )
