@@ -3,6 +3,11 @@
 The solve itself runs wherever the controller's `Runner` runs it (the designer's runs every
 run and study in a child process, `sessions.runs.child`); the Textual worker threads only call
 the job and post these messages, never touching a widget.
+
+Each relay posts its job's last message (the outcome) through the same queue as its events:
+the panel's. Posted to the screen instead, it could be handled before the panel's queue had
+drained, and a late point then added a row to the finished table (CI saw 5 rows for 3 points).
+The panel has no handler for it, so it bubbles to the screen after every event before it.
 """
 
 from __future__ import annotations
@@ -12,21 +17,25 @@ from collections.abc import Callable
 from textual.message import Message
 
 from app.messages import (
+    RunFinished,
     RunIterated,
     RunPhaseChanged,
     RunStageChanged,
     RunStageProgressed,
+    StudyFinished,
     StudyPointFinished,
 )
 from codesign.ocp.results import IterationReport
+from sessions.controller import RunJob, StudyJob
 from sessions.runs.pipeline import (
     PipelineEvent,
+    PipelineOutcome,
     Stage,
     StageIteration,
     StagePhase,
     StageProgress,
 )
-from sessions.runs.studies import StudyPoint
+from sessions.runs.studies import StudyPoint, StudyResult
 
 
 class EventRelay:
@@ -52,6 +61,10 @@ class EventRelay:
         else:
             self._post(RunStageChanged(event))
 
+    def finished(self, outcome: PipelineOutcome, job: RunJob) -> None:
+        """The run returned: after every event it relayed."""
+        self._post(RunFinished(outcome, job))
+
 
 class PointRelay:
     """Turns finished study points into UI messages."""
@@ -61,3 +74,7 @@ class PointRelay:
 
     def __call__(self, done: int, total: int, point: StudyPoint) -> None:
         self._post(StudyPointFinished(done, total, point))
+
+    def finished(self, result: StudyResult, job: StudyJob) -> None:
+        """The study returned: after every point it relayed."""
+        self._post(StudyFinished(result, job))

@@ -289,7 +289,7 @@ class MainScreen(ShownRunScreen):
     def run_worker_thread(self, job: RunJob, relay: EventRelay) -> PipelineOutcome:
         """Run the job in a thread; its events go to the Run tab, its outcome to the screen."""
         outcome = job.execute(relay)
-        self.post_message(RunFinished(outcome, job))
+        relay.finished(outcome, job)
         return outcome
 
     def action_cancel(self) -> None:
@@ -360,7 +360,7 @@ class MainScreen(ShownRunScreen):
     def study_worker_thread(self, job: StudyJob, relay: PointRelay) -> StudyResult:
         """Run the study in a thread; its points go to the Studies tab, its result here."""
         result = job.execute(relay)
-        self.post_message(StudyFinished(result, job))
+        relay.finished(result, job)
         return result
 
     @on(StudiesPanel.CancelRequested)

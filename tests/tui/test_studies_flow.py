@@ -3,6 +3,7 @@ like runs, its points on that process's workers), its store and its CSV."""
 
 from __future__ import annotations
 
+import asyncio
 import multiprocessing
 from pathlib import Path
 
@@ -13,6 +14,7 @@ from textual.widgets import DataTable, Input, TabbedContent
 from app.dialogs.error_dialog import ErrorDialog
 from app.main import CodesignApp
 from app.messages import StudyFinished, StudyPointFinished
+from app.run_worker import PointRelay
 from app.screens.main_screen import MainScreen
 from app.widgets.studies_panel import StudiesPanel, parse_values
 from sessions.errors import SessionError
@@ -93,6 +95,28 @@ async def test_wt_study_streams_points_on_two_workers_plots_and_exports_csv(
         lines = csv_path.read_text().splitlines()
         assert lines[0].startswith("value,status,iterations,motor_mass_kg_")
         assert len(lines) == 4 and lines[1].startswith("1,") and lines[3].startswith("100,")
+
+        # Points and result relayed in one burst from a thread while the panel is busy: the
+        # result is handled after every point (CI once saw 5 rows for 3 points).
+        job = of_type(messages, StudyFinished)[-1].job
+        relay = PointRelay(panel.post_message)
+
+        def burst() -> None:
+            for m in points:
+                relay(m.done, m.total, m.point)
+            relay.finished(result, job)
+
+        async def busy() -> None:  # the panel's queue waits, as on a loaded machine
+            await asyncio.sleep(0.3)
+
+        mark = len(messages)
+        panel.call_later(busy)
+        await asyncio.to_thread(burst)
+        await wait_for(
+            pilot, lambda: bool(of_type(messages[mark:], StudyFinished)), what="the replay"
+        )
+        await pilot.pause()
+        assert screen.query_one("#studies-table", DataTable).row_count == 3
 
         # A rerun of the same study finds every point in the store and solves nothing.
         mark = len(messages)
