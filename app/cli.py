@@ -28,6 +28,7 @@ from app.cli_new import new_app
 from app.cli_render import OutputFormat, print_records, report_error, report_line, stdout_console
 from app.cli_study import parse_study, run_study_batch
 from app.exit_codes import EXIT_CODES_HELP, ExitCode, exit_code_for, handled_errors
+from app.internal_error import report_internal_error
 from codesign.errors import EnvironmentProblem
 from sessions import ResultStore, RunInfo, open_store
 
@@ -289,6 +290,8 @@ def run(argv: Sequence[str] | None = None) -> int:
     except typer.Abort:
         report_line("interrupted", "stopped")
         return int(ExitCode.INTERRUPTED)
+    except Exception as error:  # none of the above: a bug (one line, the traceback in a file)
+        return int(report_internal_error(error))
     return int(result) if isinstance(result, int) else int(ExitCode.OK)
 
 

@@ -18,6 +18,7 @@ class ExitCode(IntEnum):
     """The process exit status of `codesign-tui` (meanings in `EXIT_CODE_MEANINGS`)."""
 
     OK = 0
+    INTERNAL = 1
     BAD_INPUT = 2
     SOLVER_FAILURE = 3
     STORE = 4
@@ -27,6 +28,8 @@ class ExitCode(IntEnum):
 
 EXIT_CODE_MEANINGS: dict[ExitCode, str] = {
     ExitCode.OK: "success",
+    ExitCode.INTERNAL: "internal error: a bug in codesign-tui; the message names the file "
+    "holding its traceback",
     ExitCode.BAD_INPUT: "bad input: session, robot, catalogue, tasks, --out folder, or usage",
     ExitCode.SOLVER_FAILURE: "solver failure: the co-design did not reach a usable point, "
     "or the run failed",
