@@ -67,6 +67,11 @@ class TaskShare:
         self.warm: dict[int, SolveResult] = {}
         self.last: list[TaskOutcome] = []
         self._sensitivities: dict[int, TaskSensitivity] = {}
+        solver = problem.setup.solver
+        self._warm_setup = dataclasses.replace(
+            problem.setup,
+            solver=dataclasses.replace(solver, mu_init=min(solver.mu_init, WARM_MU_INIT)),
+        )
 
     def evaluate(
         self,
@@ -141,12 +146,13 @@ class TaskShare:
         limit)."""
         problem = self.problem
         actuators = problem.actuation.for_design(design)
-        chain = StageTrajectories(problem.robot, (task,), problem.setup, actuators)
         warm = None if cold else self.warm.get(index)
+        setup = problem.setup if warm is None else self._warm_setup
+        chain = StageTrajectories(problem.robot, (task,), setup, actuators)
         budget = _IterationBudget(WARM_ITERATION_BUDGET if warm is not None else limit, cancel)
         result = chain.solve(actuators, design, warm, budget.count, budget.stop)
         if result.status is SolveStatus.FAILED:  # as every fatrop solve here: IPOPT once more
-            nlp = NlpBuilder(problem.robot, (task,), problem.setup, fixed_actuators=actuators)
+            nlp = NlpBuilder(problem.robot, (task,), setup, fixed_actuators=actuators)
             budget = _IterationBudget(budget.limit, cancel)
             result = nlp.solve(actuators, design, warm, budget.count, budget.stop)
         if budget.spent and result.status is SolveStatus.CANCELLED:
@@ -187,6 +193,12 @@ class TaskShare:
 def _value(outcome: TaskOutcome) -> float:
     return outcome.value.value if outcome.value is not None else np.inf
 
+
+WARM_MU_INIT = 1e-3
+"""The barrier parameter a warm-started inner solve starts from (at most the session's
+`solver.mu_init`): its start is the task's optimum at a nearby design, and a larger barrier
+first pushes it off the limits it has to come back to (docs/decisions.md, "warm inner solves
+from a small barrier")."""
 
 WARM_ITERATION_BUDGET = 250
 """Inner iterations a warm-started solve may take; one that needs more leaves its trial
