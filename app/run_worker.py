@@ -4,17 +4,16 @@ The solve itself runs wherever the controller's `Runner` runs it (the designer's
 run and study in a child process, `sessions.runs.child`); the Textual worker threads only call
 the job and post these messages, never touching a widget.
 
-Each relay posts its job's last message (the outcome) through the same queue as its events:
-the panel's. Posted to the screen instead, it could be handled before the panel's queue had
-drained, and a late point then added a row to the finished table (CI saw 5 rows for 3 points).
-The panel has no handler for it, so it bubbles to the screen after every event before it.
+Each relay hands its job's last message (the outcome) to the screen only once the panel has
+handled every event it relayed before: posted straight to the screen, it could be handled
+while the panel's queue still held points, which then added rows to the finished table (CI saw
+5 rows for 3 points).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
 from textual.message import Message
+from textual.message_pump import MessagePump
 
 from app.messages import (
     RunFinished,
@@ -38,12 +37,19 @@ from sessions.runs.pipeline import (
 from sessions.runs.studies import StudyPoint, StudyResult
 
 
-class EventRelay:
-    """Turns pipeline events into UI messages, keeping the co-design's iteration log (later
-    stages' iterations are shown as progress, so only their latest report goes on)."""
+def post_after(panel: MessagePump, screen: MessagePump, message: Message) -> None:
+    """Post `message` to `screen` once `panel` has handled every message queued before it."""
+    if not panel.call_later(screen.post_message, message):  # the panel is closing
+        screen.post_message(message)
 
-    def __init__(self, post: Callable[[Message], object]) -> None:
-        self._post = post
+
+class EventRelay:
+    """Turns pipeline events into UI messages for `panel`, keeping the co-design's iteration log
+    (later stages' iterations are shown as progress, so only their latest report goes on)."""
+
+    def __init__(self, panel: MessagePump, screen: MessagePump) -> None:
+        self._panel, self._screen = panel, screen
+        self._post = panel.post_message
         self._logs: dict[Stage, list[IterationReport]] = {}
 
     def __call__(self, event: PipelineEvent) -> None:
@@ -62,19 +68,20 @@ class EventRelay:
             self._post(RunStageChanged(event))
 
     def finished(self, outcome: PipelineOutcome, job: RunJob) -> None:
-        """The run returned: after every event it relayed."""
-        self._post(RunFinished(outcome, job))
+        """The run returned: tell the screen, after every event relayed."""
+        post_after(self._panel, self._screen, RunFinished(outcome, job))
 
 
 class PointRelay:
-    """Turns finished study points into UI messages."""
+    """Turns finished study points into UI messages for `panel`."""
 
-    def __init__(self, post: Callable[[Message], object]) -> None:
-        self._post = post
+    def __init__(self, panel: MessagePump, screen: MessagePump) -> None:
+        self._panel, self._screen = panel, screen
+        self._post = panel.post_message
 
     def __call__(self, done: int, total: int, point: StudyPoint) -> None:
         self._post(StudyPointFinished(done, total, point))
 
     def finished(self, result: StudyResult, job: StudyJob) -> None:
-        """The study returned: after every point it relayed."""
-        self._post(StudyFinished(result, job))
+        """The study returned: tell the screen, after every point relayed."""
+        post_after(self._panel, self._screen, StudyFinished(result, job))

@@ -283,7 +283,7 @@ class MainScreen(ShownRunScreen):
         panel = self.query_one(RunPanel)
         panel.begin(job.skip, job.spec.name)
         self.action_show_tab("run")
-        self.run_worker_thread(job, EventRelay(panel.post_message))
+        self.run_worker_thread(job, EventRelay(panel, self))
 
     @work(thread=True, exclusive=True, exit_on_error=False, group="run")
     def run_worker_thread(self, job: RunJob, relay: EventRelay) -> PipelineOutcome:
@@ -354,7 +354,7 @@ class MainScreen(ShownRunScreen):
         panel = self.query_one(StudiesPanel)
         panel.begin(kind, job.joint_names, job.total)
         self.action_show_tab("studies")
-        self.study_worker_thread(job, PointRelay(panel.post_message))
+        self.study_worker_thread(job, PointRelay(panel, self))
 
     @work(thread=True, exclusive=True, exit_on_error=False, group="study")
     def study_worker_thread(self, job: StudyJob, relay: PointRelay) -> StudyResult:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -33,6 +34,10 @@ class CostWeights:
                     f"CostWeights.{name} must be finite and > 0, got {value}",
                     hint="set a positive number",
                 )
+
+
+WARM_MU_INIT = 1e-3
+"""The barrier parameter a warm-started solve starts from (`SolverOptions.for_warm_start`)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -89,6 +94,12 @@ class SolverOptions:
             "mumps_mem_percent": 50,
         }
         return options
+
+    def for_warm_start(self) -> SolverOptions:
+        """These options for a solve warm-started from a nearby optimum: the barrier starts at
+        `WARM_MU_INIT` (at most `mu_init`). A larger one first pushes the start off the limits it
+        has to come back to (docs/decisions.md, "Warm solves from a small barrier")."""
+        return dataclasses.replace(self, mu_init=min(self.mu_init, WARM_MU_INIT))
 
     def fatrop_options(self) -> dict[str, object]:
         """The `fatrop.*` dictionary: the same tolerances, limit and barrier start as IPOPT's."""

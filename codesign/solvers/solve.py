@@ -217,7 +217,10 @@ def _fixed_design(
     """One fixed-design NLP on `setup.solver.fixed_design_solver`; a fatrop failure (not a
     cancel, not the iteration limit) is solved again on IPOPT, as in `solve_monolithic`. One
     task without a warm start is solved from each of its IK branches, the cheaper kept
-    (`codesign.solvers.branches`; `branches` False: from its own end guess only)."""
+    (`codesign.solvers.branches`; `branches` False: from its own end guess only); one with a
+    warm start starts from a small barrier (`SolverOptions.for_warm_start`)."""
+    if warm_start is not None:
+        setup = dataclasses.replace(setup, solver=setup.solver.for_warm_start())
     if branches and warm_start is None and len(tasks) == 1:
         return cheapest_solve(
             robot,

@@ -99,7 +99,7 @@ async def test_wt_study_streams_points_on_two_workers_plots_and_exports_csv(
         # Points and result relayed in one burst from a thread while the panel is busy: the
         # result is handled after every point (CI once saw 5 rows for 3 points).
         job = of_type(messages, StudyFinished)[-1].job
-        relay = PointRelay(panel.post_message)
+        relay = PointRelay(panel, screen)
 
         def burst() -> None:
             for m in points:

@@ -67,10 +67,8 @@ class TaskShare:
         self.warm: dict[int, SolveResult] = {}
         self.last: list[TaskOutcome] = []
         self._sensitivities: dict[int, TaskSensitivity] = {}
-        solver = problem.setup.solver
         self._warm_setup = dataclasses.replace(
-            problem.setup,
-            solver=dataclasses.replace(solver, mu_init=min(solver.mu_init, WARM_MU_INIT)),
+            problem.setup, solver=problem.setup.solver.for_warm_start()
         )
 
     def evaluate(
@@ -193,12 +191,6 @@ class TaskShare:
 def _value(outcome: TaskOutcome) -> float:
     return outcome.value.value if outcome.value is not None else np.inf
 
-
-WARM_MU_INIT = 1e-3
-"""The barrier parameter a warm-started inner solve starts from (at most the session's
-`solver.mu_init`): its start is the task's optimum at a nearby design, and a larger barrier
-first pushes it off the limits it has to come back to (docs/decisions.md, "warm inner solves
-from a small barrier")."""
 
 WARM_ITERATION_BUDGET = 250
 """Inner iterations a warm-started solve may take; one that needs more leaves its trial
