@@ -26,6 +26,7 @@ from codesign import errors
 from codesign.liveness import start_marker
 from codesign.parallel.parent_watch import die_with_parent, spawned_from_main_thread
 from sessions import errors as session_errors
+from sessions.crash_reports import where_saved
 from sessions.engine_names import session_terms
 from sessions.runs.inputs import problem_inputs
 from sessions.runs.pipeline import (
@@ -340,7 +341,10 @@ def child_main(
         return
     except Exception as error:  # report any failure to the parent instead of dying silently
         detail = "".join(traceback.format_exception_only(error)).strip()
-        queue.put(("error", "", detail, "this is a bug in codesign-tui; please report it"))
+        hint = (
+            f"this is a bug in codesign-tui: {where_saved(error)}; please report it with that file"
+        )
+        queue.put(("error", "", detail, hint))
         return
     queue.put(("result", result))
 
