@@ -43,13 +43,23 @@ def post_after(panel: MessagePump, screen: MessagePump, message: Message) -> Non
         screen.post_message(message)
 
 
-class EventRelay:
-    """Turns pipeline events into UI messages for `panel`, keeping the co-design's iteration log
-    (later stages' iterations are shown as progress, so only their latest report goes on)."""
+class _Relay:
+    """Posts a job's events to `panel` and its outcome to `screen`, after them."""
 
     def __init__(self, panel: MessagePump, screen: MessagePump) -> None:
         self._panel, self._screen = panel, screen
         self._post = panel.post_message
+
+    def _finish(self, message: Message) -> None:
+        post_after(self._panel, self._screen, message)
+
+
+class EventRelay(_Relay):
+    """Turns pipeline events into UI messages for `panel`, keeping the co-design's iteration log
+    (later stages' iterations are shown as progress, so only their latest report goes on)."""
+
+    def __init__(self, panel: MessagePump, screen: MessagePump) -> None:
+        super().__init__(panel, screen)
         self._logs: dict[Stage, list[IterationReport]] = {}
 
     def __call__(self, event: PipelineEvent) -> None:
@@ -69,19 +79,15 @@ class EventRelay:
 
     def finished(self, outcome: PipelineOutcome, job: RunJob) -> None:
         """The run returned: tell the screen, after every event relayed."""
-        post_after(self._panel, self._screen, RunFinished(outcome, job))
+        self._finish(RunFinished(outcome, job))
 
 
-class PointRelay:
+class PointRelay(_Relay):
     """Turns finished study points into UI messages for `panel`."""
-
-    def __init__(self, panel: MessagePump, screen: MessagePump) -> None:
-        self._panel, self._screen = panel, screen
-        self._post = panel.post_message
 
     def __call__(self, done: int, total: int, point: StudyPoint) -> None:
         self._post(StudyPointFinished(done, total, point))
 
     def finished(self, result: StudyResult, job: StudyJob) -> None:
         """The study returned: tell the screen, after every point relayed."""
-        post_after(self._panel, self._screen, StudyFinished(result, job))
+        self._finish(StudyFinished(result, job))

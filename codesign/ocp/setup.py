@@ -132,6 +132,11 @@ class ProblemSetup:
     transcription: Transcription = field(default_factory=Transcription)
     solver: SolverOptions = field(default_factory=SolverOptions)
 
+    def for_warm_start(self) -> ProblemSetup:
+        """This setup for a solve warm-started from a nearby optimum (its solver options
+        `SolverOptions.for_warm_start`)."""
+        return dataclasses.replace(self, solver=self.solver.for_warm_start())
+
     def validate(self) -> None:
         """Raise TaskError for a bad weight, transcription setting or payload mass."""
         self.weights.validate()

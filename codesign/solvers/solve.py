@@ -218,9 +218,9 @@ def _fixed_design(
     cancel, not the iteration limit) is solved again on IPOPT, as in `solve_monolithic`. One
     task without a warm start is solved from each of its IK branches, the cheaper kept
     (`codesign.solvers.branches`; `branches` False: from its own end guess only); one with a
-    warm start starts from a small barrier (`SolverOptions.for_warm_start`)."""
+    warm start starts from a small barrier (`ProblemSetup.for_warm_start`)."""
     if warm_start is not None:
-        setup = dataclasses.replace(setup, solver=setup.solver.for_warm_start())
+        setup = setup.for_warm_start()
     if branches and warm_start is None and len(tasks) == 1:
         return cheapest_solve(
             robot,

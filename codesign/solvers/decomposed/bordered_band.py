@@ -4,7 +4,7 @@ banded LU and the Schur complement of the dense part.
 An inner problem's KKT system couples each interval only with its neighbours, except through
 the task's duration, which every interval's rows use: without its row and column, the reverse
 Cuthill-McKee order leaves a bandwidth of 28 on arm3 at N_p 35 (712 rows). SuperLU spends
-most of its time there on set-up; the banded LU took 0.91 ms per system against its 2.21
+most of its time there on set-up; the banded LU took 1.08 ms per system against its 2.21
 (docs/decisions.md, "The inner KKT systems by bordered banded LU").
 
 `bordered_band_solve` says None, and the caller takes its general path, where this shape does

@@ -67,9 +67,7 @@ class TaskShare:
         self.warm: dict[int, SolveResult] = {}
         self.last: list[TaskOutcome] = []
         self._sensitivities: dict[int, TaskSensitivity] = {}
-        self._warm_setup = dataclasses.replace(
-            problem.setup, solver=problem.setup.solver.for_warm_start()
-        )
+        self._warm_setup = problem.setup.for_warm_start()
 
     def evaluate(
         self,

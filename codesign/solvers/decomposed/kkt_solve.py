@@ -64,7 +64,7 @@ def solve_kkt(matrix: sparse.csc_matrix, right: Matrix, primal: int) -> Matrix:
     quasi-definite, [[H + d I, C^T], [C, -d I]] with d `REGULARISATION` of its largest entry,
     which keeps the sparse LU (a dense least-squares solve took 0.4 s per task there); dense
     least squares only if that fails too. The usual inner system (banded but for the task's
-    duration) goes to the bordered banded LU first (`bordered_band`), 2.4 times as fast."""
+    duration) goes to the bordered banded LU first (`bordered_band`), about twice as fast."""
     banded = bordered_band_solve(matrix, right)
     if banded is not None:
         return banded
