@@ -16,7 +16,10 @@ fatrop's stage functions are compiled to C once per machine and cached (`codesig
 `--cold-cache` gives every run an empty cache, so each pays that compilation too.
 `--friction-model` sets the session's `catalogue.friction_model` (default: the session's).
 `--method` sets `solver.codesign_method` (default: monolithic); the decomposed method runs its
-task solves on a pool of `--workers` processes (default: one per core; 1 = this process).
+task solves on a pool of `--workers` (default: one per core; 1 = this process), this process
+one of them (`WorkerPool(participate=True)`, the pool for a caller with nothing else to do: it
+saves a worker's start, 0.5-0.6 s of the first outer iteration at 50 tasks). The batch run's
+pool does not participate: its own core solves the comparison's cases meanwhile.
 `--robot arm6` puts the session on the bundled 6-DoF arm (payload frame `payload`).
 `--one N` runs a single solve and prints JSON (that is what each child process does).
 """
@@ -75,7 +78,7 @@ def run_one(
     if threads is not None:
         solver = dataclasses.replace(solver, evaluation_threads=threads)
     setup = dataclasses.replace(inputs.setup, solver=solver)
-    with WorkerPool(workers) as pool:
+    with WorkerPool(workers, participate=True) as pool:
         result = solve_problem(dataclasses.replace(inputs.problem, setup=setup), pool=pool)
     assert result.design is not None
     return {
