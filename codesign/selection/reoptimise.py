@@ -262,18 +262,21 @@ def reoptimise_all(
     jobs: Sequence[Job],
     *,
     ratings: Sequence[Ratings] | None = None,
+    warm_starts: Sequence[SolveResult | None] | None = None,
     workers: int | None,
     pool: WorkerPool | None,
     on_progress: Callable[[int, int], None] | None,
     cancel: Callable[[], bool] | None,
 ) -> tuple[list[SolveResult | None], bool]:
     """One result per catalogue design (``None``: cancelled before it started), and whether the
-    selection was cancelled; every design warm-started from the co-design.
+    selection was cancelled; every design warm-started from the co-design, or from its entry of
+    `warm_starts` (another design's solution) where that is given.
 
     Args:
         context: What the solves share.
         jobs: One design's actuators each.
         ratings: Each design's drive ratings, imposed as constraints; None: none.
+        warm_starts: Per design a solved design's result to start from (None: the co-design).
         workers: Processes when no pool is given (None: one per core; 1: this process).
         pool: The run's pool; its workers win over `workers`.
         on_progress: Called with (designs done, designs in total), first with (0, total).
@@ -287,14 +290,16 @@ def reoptimise_all(
         finished[0] += 1
         report(finished[0], len(jobs))
 
-    warm = context.warm_start
+    starts = warm_starts or [None] * len(jobs)
     designs = [
         FixedDesign(
             job,
-            warm_start=rescaled_warm_start(warm, [float(a.gear_ratio) for a in job]),
+            warm_start=rescaled_warm_start(
+                start or context.warm_start, [float(a.gear_ratio) for a in job]
+            ),
             ratings=rated,
         )
-        for job, rated in zip(jobs, ratings or [None] * len(jobs), strict=True)
+        for job, rated, start in zip(jobs, ratings or [None] * len(jobs), starts, strict=True)
     ]
     results = optimise_fixed_designs(
         context.robot, context.tasks, designs, setup=context.setup, workers=workers, pool=pool,

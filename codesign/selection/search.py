@@ -84,6 +84,7 @@ def solve_best_first(
     order = sorted(range(len(jobs)), key=lambda i: (estimates[i], i))
     results: list[SolveResult | None] = [None] * len(jobs)
     best, done, stop, seen = math.inf, 0, "", 0.0
+    found: list[tuple[Job, float, SolveResult]] = []
     planned = min(len(jobs), plan.max_solved)
     with ExitStack() as closing:
         if pool is None:
@@ -97,12 +98,15 @@ def solve_best_first(
             wave = order[done : min(done + plan.wave, plan.max_solved)]
             solved, cancelled = reoptimise_all(
                 context, [jobs[i] for i in wave], ratings=[ratings[i] for i in wave],
+                warm_starts=[neighbour(jobs[i], found) for i in wave],
                 workers=workers, pool=pool, cancel=cancel,
                 on_progress=_offset(on_progress, done, planned),
             )  # fmt: skip
             for index, result in zip(wave, solved, strict=True):
                 results[index] = result
                 cost = exact_cost(index, result) if result is not None else math.inf
+                if math.isfinite(cost) and result is not None:
+                    found.append((jobs[index], cost, result))
                 best = min(best, cost)
                 if math.isfinite(cost) and estimates[index] > 0.0:
                     seen = max(seen, (estimates[index] - cost) / estimates[index])
@@ -110,6 +114,24 @@ def solve_best_first(
             if cancelled:
                 return SearchOutcome(tuple(results), True, "cancelled")
     return SearchOutcome(tuple(results), False, stop)
+
+
+NEIGHBOUR_JOINTS = 1
+"""A design starts from a solved one whose parts differ at this many joints at most (its motion
+is then closer than the co-design's); from the co-design's motion otherwise."""
+
+
+def neighbour(job: Job, found: Sequence[tuple[Job, float, SolveResult]]) -> SolveResult | None:
+    """The solved design's result to warm-start `job` from: the one sharing the most joints'
+    parts with it, the cheaper on a tie, if it differs at `NEIGHBOUR_JOINTS` joints or fewer;
+    None (the co-design's motion) otherwise."""
+    best: tuple[int, float] | None = None
+    chosen = None
+    for other, cost, result in found:
+        differ = sum(a != b for a, b in zip(job, other, strict=True))
+        if differ <= NEIGHBOUR_JOINTS and (best is None or (differ, cost) < best):
+            best, chosen = (differ, cost), result
+    return chosen
 
 
 def assumed_share(plan: SearchPlan, seen: float) -> float:

@@ -442,6 +442,18 @@ def test_the_bound_assumes_one_and_a_half_times_the_largest_share_seen() -> None
     assert _stop_reason(order, 2, 99.0, estimates, plan, error).startswith("2 of 4")  # 99.4
 
 
+def test_a_design_starts_from_the_cheapest_solved_one_a_joint_away() -> None:
+    from codesign.selection.search import neighbour
+
+    far, near, cheaper = object(), object(), object()
+    found = [(("a", "b", "c"), 5.0, far), (("x", "b", "c"), 9.0, near)]
+    assert neighbour(("x", "y", "c"), found) is near  # one joint away from it, two from far
+    found.append((("x", "y", "z"), 8.0, cheaper))
+    assert neighbour(("x", "y", "c"), found) is cheaper  # also one away, and cheaper
+    assert neighbour(("x", "b", "c"), found) is near  # the same parts: no joint away
+    assert neighbour(("q", "r", "s"), found) is None  # none close: the co-design's motion
+
+
 @pytest.mark.slow
 @pytest.mark.numerical
 def test_the_best_first_winner_is_the_full_enumeration_winner(
