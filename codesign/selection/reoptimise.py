@@ -5,8 +5,9 @@ by one), so each (design, task) pair is a work unit: the comparison's baseline T
 re-optimisation of every catalogue design and the finer-grid check all spread over the run's
 `codesign.parallel.WorkerPool` (its workers keep their compiled solvers between units). Each
 unit solves exactly what the serial loop would, so the combined results are the same; only
-their order of completion differs. Selection warm-starts from the co-design with motor torque and
-speed moved to the design's gear ratios (`rescaled_warm_start`).
+their order of completion differs. Selection warm-starts each design from the co-design, or from
+a solved design one joint's parts away (`codesign.selection.search.neighbour`), with motor
+torque and speed moved to the design's gear ratios (`rescaled_warm_start`).
 """
 
 from __future__ import annotations
@@ -244,10 +245,11 @@ def reoptimise(context: SolveContext, job: Job, ratings: Ratings | None = None) 
 
 
 def rescaled_warm_start(result: SolveResult, ratios: Sequence[float]) -> SolveResult:
-    """The co-design's motion with motor torque and speed moved to the new gear ratios.
+    """A solved motion (the co-design's, or another design's) with motor torque and speed moved
+    to the new gear ratios.
 
     The joint torque ``n tau_m`` and joint speed are kept, so the guess still satisfies the
-    co-design's dynamics up to the change in reflected inertia and friction.
+    solved dynamics up to the change in reflected inertia and friction.
     """
     scale = np.array([float(a.gear_ratio) for a in result.actuators]) / np.asarray(ratios)
     tasks = tuple(
