@@ -3,9 +3,8 @@ over V(gamma) = sum_i V_i(gamma), the tasks' optimal costs (METHOD.md, "Solving 
 
 Per outer iteration every task is solved at the trial gamma (`codesign.solvers.decomposed.inner`,
 on the backend of `codesign.solvers.decomposed.shares`) and returns V_i with its exact gradient
-and Hessian; the step is the trust-region subproblem's (`box_qp`) in step coordinates s: each
-motor mass's change relative to itself, each gear ratio's change in log (`StepCoordinates`),
-so the region bounds the relative change of each mass and ratio.
+and Hessian; the step is the trust-region subproblem's (`box_qp`) in variables scaled by the
+current |gamma| (so the region bounds the relative change of each mass and ratio).
 
 - A trial where any task's inner solve is not usable (failed, infeasible, iteration limit) is
   rejected like a trial that raised V: the region shrinks and the warm starts stay at the last
@@ -94,44 +93,13 @@ class _Point:
     hessian: Vector
 
 
-class StepCoordinates:
-    """The outer step's coordinates s at a design gamma = (masses m, ratios n):
-    m' = m (1 + s_m), n' = n exp(s_n).
-
-    A gear ratio acts multiplicatively (the reflected inertia goes with n^2, the motor torque
-    a joint needs with 1/n), so V is closer to quadratic in log n than in n: in n the Newton
-    step undershot a ratio that had to grow threefold (arm3 50 tasks, n3 15 -> 44 in five
-    steps of 8-49 %, 8 outer iterations; 5 in log n). The masses stay linear: in log m too
-    the tasks' warm-started solutions followed another path to slightly worse local optima
-    (+0.12 % of V at 50 tasks; docs/decisions.md, "The outer step in log gear ratio")."""
-
-    def __init__(self, gamma: Vector) -> None:
-        self.gamma = gamma
-        self.ratio = np.zeros(gamma.size, dtype=bool)
-        self.ratio[gamma.size // 2 :] = True
-
-    def model(self, gradient: Vector, hessian: Vector) -> tuple[Vector, Vector]:
-        """V's gradient and Hessian in s at s = 0, from those in gamma."""
-        in_s = gradient * self.gamma
-        curvature = np.where(self.ratio, in_s, 0.0)  # d2n/ds2 = n, the chain rule's extra term
-        return in_s, hessian * np.outer(self.gamma, self.gamma) + np.diag(curvature)
-
-    def of(self, design: Vector) -> Vector:
-        """The s of a design (its bounds, say)."""
-        return np.where(self.ratio, np.log(design / self.gamma), design / self.gamma - 1.0)
-
-    def design(self, step: Vector) -> Vector:
-        """The design at s = step."""
-        return np.where(self.ratio, self.gamma * np.exp(step), self.gamma * (1.0 + step))
-
-
 def _shrink(point: _Point, trial: _Point | None, step: Vector) -> float:
-    """The share of a rejected step (in `StepCoordinates`) the next region allows: the minimum
-    of the quadratic through V(0), V'(0) along the step and V(1) (Conn, Gould and Toint, sec.
-    17.1), kept in [0.1, 0.5]; 0.25 when the trial failed."""
+    """The share of a rejected step the next region allows: the minimum of the quadratic
+    through V(0), V'(0) along the step and V(1) (Conn, Gould and Toint, sec. 17.1), kept in
+    [0.1, 0.5]; 0.25 when the trial failed."""
     if trial is None:
         return 0.25
-    slope = float(StepCoordinates(point.gamma).model(point.gradient, point.hessian)[0] @ step)
+    slope = float(point.gradient @ step)
     rise = trial.value - point.value - slope
     if slope >= 0 or rise <= 0:
         return 0.25
@@ -189,17 +157,16 @@ class OuterStep:
             if self._cancelled():
                 status, reason = SolveStatus.CANCELLED, "cancelled"
                 break
-            coordinates = StepCoordinates(point.gamma)
-            left = self._step(point, coordinates, self.settings.max_radius)[1]
+            left = self._step(point, scale, self.settings.max_radius)[1]
             if left <= self.settings.model_tolerance * (1.0 + abs(point.value)):
                 status = SolveStatus.CONVERGED
                 reason = f"the model promises at most {left:.1e} more decrease"
                 break
-            step, predicted = self._step(point, coordinates, radius)
+            step, predicted = self._step(point, scale, radius)
             if predicted <= self.settings.noise * (1.0 + abs(point.value)):
                 status, reason = SolveStatus.CONVERGED, "no decrease left above the inner noise"
                 break
-            trial, failed = self._evaluate(coordinates.design(step))
+            trial, failed = self._evaluate(point.gamma + step)
             if self._cancelled():
                 status, reason = SolveStatus.CANCELLED, "cancelled"
                 break
@@ -211,7 +178,7 @@ class OuterStep:
                     trial, "steps below the inner solves' resolution no longer decrease V"
                 )
                 break
-            length = float(np.max(np.abs(step)))
+            length = float(np.max(np.abs(step) / scale))
             if trial is not None and ratio > ACCEPT_RATIO:
                 self.shares.commit()
                 expand = ratio > 0.75 and length > 0.99 * radius and not just_rejected
@@ -294,15 +261,14 @@ class OuterStep:
 
         return finished
 
-    def _step(
-        self, point: _Point, coordinates: StepCoordinates, radius: float
-    ) -> tuple[Vector, float]:
-        """The subproblem's step in `coordinates` and the decrease the model predicts."""
-        gradient, hessian = coordinates.model(point.gradient, point.hessian)
-        lower = np.maximum(coordinates.of(self.lower), -radius)
-        upper = np.minimum(coordinates.of(self.upper), radius)
-        step = solve_box_qp(gradient, hessian, np.minimum(lower, 0.0), np.maximum(upper, 0.0))
-        return step, -model_value(gradient, hessian, step)
+    def _step(self, point: _Point, scale: Vector, radius: float) -> tuple[Vector, float]:
+        """The scaled subproblem's step (unscaled) and the decrease the model predicts."""
+        gradient = point.gradient * scale
+        hessian = point.hessian * np.outer(scale, scale)
+        lower = np.maximum((self.lower - point.gamma) / scale, -radius)
+        upper = np.minimum((self.upper - point.gamma) / scale, radius)
+        scaled = solve_box_qp(gradient, hessian, np.minimum(lower, 0.0), np.maximum(upper, 0.0))
+        return scaled * scale, -model_value(gradient, hessian, scaled)
 
     def projected_gradient(self, point: _Point, scale: Vector) -> float:
         """max |clip(y - grad_y V) - y| over the scaled design y = gamma / scale."""
