@@ -5,7 +5,8 @@ with its parts. Re-optimisation lowers a cost below its estimate by a share e, s
 estimate satisfies ``estimate (1 - e) >= best`` cannot beat the best exact cost found. Designs
 are solved in waves in estimate order until the next one's estimate passes that bound, or until
 `SelectionSettings.max_designs` designs have been solved (the bound on work; the result says
-which rule stopped the search).
+which rule stopped the search). Each design starts from the cheapest solved design one joint's
+parts away, where there is one (`neighbour`), else from the co-design's motion.
 
 e is `SHARE_SAFETY` times the largest share seen on the designs solved so far, and at least
 `SelectionSettings.estimate_error` (2 %). Measured on two full enumerations (docs/decisions.md,
