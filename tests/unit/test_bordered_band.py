@@ -47,3 +47,20 @@ def test_a_singular_matrix_is_declined() -> None:
 def test_a_dense_matrix_is_declined() -> None:
     dense = np.random.default_rng(5).normal(size=(80, 80))
     assert bordered_band_solve(sparse.csc_matrix(dense), np.ones((80, 1))) is None
+
+
+def test_a_pattern_seen_before_is_solved_with_its_new_values() -> None:
+    """The second matrix has the first one's pattern (its plan is kept) but other values."""
+    first = _chain_kkt(60, 7)
+    second = first.copy()
+    second.data = np.random.default_rng(8).normal(size=second.data.size) + 3.0 * np.sign(
+        second.data
+    )
+    right = np.random.default_rng(9).normal(size=(first.shape[0], 3))
+    for matrix in (first, second, first):
+        solution = bordered_band_solve(matrix, right)
+        assert solution is not None
+        expected = sparse_linalg.splu(matrix).solve(right)
+        np.testing.assert_allclose(
+            solution, expected, rtol=1e-8, atol=1e-9 * np.abs(expected).max()
+        )
