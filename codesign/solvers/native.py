@@ -14,8 +14,9 @@ library at once (a pool's workers) take turns on ``<library>.lock``: one compile
 wait and load what it built. A compile that was killed leaves
 its scratch folder behind; the next compile removes it (`sweep_stale_scratch`). The folder is
 bounded: a library used is touched, and after each compile the least recently used libraries
-beyond `MAX_LIBRARIES` are removed (`prune_libraries`); one removed while another process was
-about to load it costs that process the interpreted fallback for one run, never a wrong result.
+beyond `MAX_LIBRARIES` or `MAX_LIBRARY_BYTES` are removed (`prune_libraries`); one removed while
+another process was about to load it costs that process the interpreted fallback for one run,
+never a wrong result.
 """
 
 from __future__ import annotations
@@ -55,8 +56,14 @@ LOCK_SUFFIX = ".lock"
 """``<library>.lock`` is held (flock) by the process compiling that library."""
 LOCK_POLL_S = 0.1
 """How often a process waiting for another's compile looks again, s."""
-MAX_LIBRARIES = 64
-"""Compiled libraries kept in the cache directory (1-3 MB each for arm3, more for 6-joint arms)."""
+MAX_LIBRARIES = 512
+"""Compiled libraries kept in the cache directory. The bound that matters is `MAX_LIBRARY_BYTES`:
+the iteration probes are one 15 kB library per problem size, and with a count of 64 alone they
+took 35 of the 64 places after a robot matrix, pushing out stage functions that cost a 6-joint
+arm 28-60 s to compile again (docs/decisions.md, "The C cache bounded by its bytes")."""
+MAX_LIBRARY_BYTES = 256 * 2**20
+"""Bytes of compiled libraries kept (stage functions: 1-3 MB each for arm3, about 2-5 MB for a
+6- or 7-joint arm, so some 60-100 robots' sets)."""
 FALLBACK = "fell back to interpreted CasADi functions (same results, slower)"
 
 _log = logging.getLogger(__name__)
@@ -259,20 +266,28 @@ def _reuse(library: Path) -> bool:
     return True
 
 
-def prune_libraries(cache: Path, keep: int | None = None) -> list[Path]:
-    """Remove the least recently used compiled libraries beyond `keep` (None: `MAX_LIBRARIES`);
-    return those removed."""
+def prune_libraries(
+    cache: Path, keep: int | None = None, max_bytes: int | None = None
+) -> list[Path]:
+    """Remove the least recently used compiled libraries beyond `keep` of them or `max_bytes` in
+    all (None: `MAX_LIBRARIES`, `MAX_LIBRARY_BYTES`); return those removed. The newest is kept
+    whatever its size."""
     keep = MAX_LIBRARIES if keep is None else keep
+    max_bytes = MAX_LIBRARY_BYTES if max_bytes is None else max_bytes
     found = []
     for path in cache.glob("*.so"):
         try:
-            found.append((path.stat().st_mtime, path))
+            status = path.stat()
         except OSError:
             continue
+        found.append((status.st_mtime, status.st_size, path))
     found.sort(reverse=True)  # newest first
-    removed = [path for _, path in found[keep:]]
-    for path in removed:
-        path.unlink(missing_ok=True)
+    kept_bytes, removed = 0, []
+    for index, (_, size, path) in enumerate(found):
+        kept_bytes += size
+        if index > 0 and (index >= keep or kept_bytes > max_bytes):
+            path.unlink(missing_ok=True)
+            removed.append(path)
     return removed
 
 

@@ -200,3 +200,28 @@ def test_processes_wanting_one_library_at_once_compile_it_once(cache: Path, tmp_
     assert outputs == ["6.0", "6.0"], "both use the compiled function"
     assert runs.read_text().splitlines() == ["run"], "compiled once"
     assert [path.suffix for path in cache.iterdir()] == [".so"], "no lock file stays"
+
+
+def test_the_cache_is_bounded_by_its_bytes_and_small_libraries_do_not_crowd_it(
+    cache: Path,
+) -> None:
+    """Two large libraries and many small ones: the byte bound removes the oldest large one
+    and keeps the small ones, which a count bound alone would have removed first."""
+    sizes = [("old_large", 600), ("new_large", 600)] + [(f"probe{i}", 10) for i in range(20)]
+    cache.mkdir()
+    for step, (name, size) in enumerate(sizes):
+        path = cache / f"codesign_{name}_0.so"
+        path.write_bytes(b"\0" * size)
+        os.utime(path, (1_000_000 + step, 1_000_000 + step))
+    removed = native.prune_libraries(cache, keep=100, max_bytes=1000)
+    assert [p.name for p in removed] == ["codesign_old_large_0.so"]
+    left = sorted(p.name for p in cache.glob("*.so"))
+    assert "codesign_new_large_0.so" in left and len(left) == 21
+
+
+def test_the_newest_library_stays_whatever_its_size(cache: Path) -> None:
+    cache.mkdir()
+    path = cache / "codesign_huge_0.so"
+    path.write_bytes(b"\0" * 5000)
+    assert native.prune_libraries(cache, keep=10, max_bytes=1000) == []
+    assert path.exists()
