@@ -11,10 +11,13 @@ task from both IK branches and, on the real arms, the retries from stronger desi
 one. The median, not the mean, as one warm iteration can be several times the others (arm3 50
 x 35: the first 6.6 s, the next 2.3-2.8 s).
 
-Until then, iteration 0's own pace says something: once a quarter of its tasks are solved, it
-will take about elapsed x tasks / solved, and the whole co-design about `WHOLE_OVER_FIRST` times
-that (`first_iteration_estimate`). Real arms spend most of their time there (UR3 10 x 35: 162 of
-191 s), where the a-priori figure is 3-25x low.
+Until then, iteration 0's own pace says something: once half of its tasks are solved at the
+initial design, the whole co-design takes about `WHOLE_OVER_FIRST` x elapsed x tasks / solved
+(`first_iteration_estimate`). Real arms spend most of their time in iteration 0 (the Z1 at
+10 x 35: 56-70 of 82-95 s), where the a-priori figure is 3-18x low; iteration 0 there has
+rounds (its tasks solved at the initial design, then those without a usable solution again at
+stronger designs), and the task progress restarts with each, so the pace is that of its first
+round. The calibration: docs/decisions.md, "The estimate from half of iteration 0's tasks".
 """
 
 from __future__ import annotations
@@ -39,13 +42,17 @@ can be far from the next ones either way (arm6 20 x 35: 4.2 s, then 7-10 s; arm3
 s, then 2.3-2.8 s), so three, for a median that one of them cannot pull."""
 AT_LEAST_LEFT = 2
 """Outer iterations still expected once `EXPECTED_OUTER_ITERATIONS` have been done."""
-WHOLE_OVER_FIRST = 1.7
-"""A decomposed co-design's whole time against its iteration 0's, as measured (batch runs at N_p
-35, time-stamped: arm3 50 tasks 2.8, arm6 20 tasks 2.7, arm6_paper 2.7, UR3 10 tasks 1.2 and
-1.4, Z1 10 tasks 1.05): the geometric middle of the range, so within 2x of each."""
-FIRST_ITERATION_SHARE = 0.25
-"""Share of iteration 0's tasks solved before its pace is used (the first ones carry the
-workers' solver builds)."""
+WHOLE_OVER_FIRST = 2.1
+"""A decomposed co-design's whole time against elapsed x tasks / solved at `FIRST_ITERATION_SHARE`
+of the first round's tasks, as measured on 2 workers (this session's 9 runs: arm3 20 and 50
+tasks at N_p 35, arm6_paper 10 x 25 and 20 x 35, the UR3, Z1, Kinova, TIAGo arm and xArm7 at
+10 x 35): from 1.19 (UR3) to 3.73 (Z1, whose first tasks were its easy ones and which needed
+three rounds), so the geometric middle, 2.1, is within 1.8x of each."""
+FIRST_ITERATION_SHARE = 0.5
+"""Share of the first round's tasks solved before its pace is used. At a quarter the first ones
+carry the workers' solver builds and are a few tasks of one worker: the same runs then spread
+over 0.76-3.07, so no factor put all of them within 2x (the UR3 and arm6_paper at 10 tasks
+landed 2.0x long with the Z1 2.0x short)."""
 FIRST_ITERATION_MIN_TASKS = 4
 """Fewer tasks than this: no estimate from iteration 0 (too few to pace; such runs are short)."""
 

@@ -63,10 +63,10 @@ async def test_iteration_0s_tasks_replace_the_rough_estimate_before_the_first_ou
     app = PanelApp()
     async with app.run_test(size=(120, 40)) as pilot:
         panel, line = _solving(app)
-        panel.progressed(_tasks(1, 8))
-        assert "rough estimate" in line.text, "1 of 8 solved: too few to pace"
-        panel.progressed(_tasks(2, 8))
+        panel.progressed(_tasks(3, 8))
+        assert "rough estimate" in line.text, "3 of 8 solved: too few to pace"
+        panel.progressed(_tasks(4, 8))
         await pilot.pause()
         assert "rough estimate" not in line.text
         assert "left (pace of the first iterations)" in line.text, line.text
-        assert "outer iteration 0: 2/8 tasks solved" in line.text
+        assert "outer iteration 0: 4/8 tasks solved" in line.text

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import math
 
 import pytest
 from rich.console import Console
@@ -98,23 +99,40 @@ def test_the_batch_prints_the_revision_once_and_again_only_when_it_doubles() -> 
     assert paced[0].startswith("codesign: about 26 s left (pace of outer iterations 1-3:")
 
 
-def test_iteration_0_paces_the_whole_once_a_quarter_of_its_tasks_are_solved() -> None:
-    assert first_iteration_estimate(2, 10, 30.0) is None, "2 of 10: below a quarter"
+def test_iteration_0_paces_the_whole_once_half_of_its_tasks_are_solved() -> None:
+    assert first_iteration_estimate(4, 10, 30.0) is None, "4 of 10: below half"
     assert first_iteration_estimate(1, 3, 5.0) is None, "too few tasks to pace"
     assert first_iteration_estimate(10, 10, 50.0) is None, "iteration 0 is over"
-    estimate = first_iteration_estimate(3, 10, 30.0)
+    estimate = first_iteration_estimate(5, 10, 30.0)
     assert estimate is not None
-    assert estimate.total == pytest.approx(100.0 * WHOLE_OVER_FIRST)
-    assert estimate.remaining == pytest.approx(100.0 * WHOLE_OVER_FIRST - 30.0)
+    assert estimate.total == pytest.approx(60.0 * WHOLE_OVER_FIRST)
+    assert estimate.remaining == pytest.approx(60.0 * WHOLE_OVER_FIRST - 30.0)
 
 
-def test_the_ur3_and_z1_iteration_0_paces_land_within_2x() -> None:
-    """Iteration 0 and whole co-design, s (time-stamped batch runs, 10 x 35): UR3 162.4 of
-    190.7, Z1 493.4 of 517.0, arm3 at 50 tasks 10.7 of 30.2 (tasks solved evenly)."""
-    for first, whole in ((162.4, 190.7), (493.4, 517.0), (10.7, 30.2)):
-        estimate = first_iteration_estimate(5, 10, first / 2)
-        assert estimate is not None
-        assert 0.5 <= estimate.total / whole <= 2.0
+MEASURED_FIRST_ROUNDS = (
+    # (run, tasks, solved when half were, s since the co-design started then, whole co-design
+    # s): decomposed on 2 workers, idle, 2026-12-25 (docs/decisions.md, "The estimate from half
+    # of iteration 0's tasks")
+    ("arm3_paper 20 x 35", 20, 12, 1.8, 4.1),
+    ("arm3_paper 50 x 35", 50, 26, 2.1, 7.2),
+    ("arm6_paper 10 x 25", 10, 5, 15.1, 37.3),
+    ("arm6_paper 20 x 35", 20, 11, 9.7, 42.5),
+    ("kinova 10 x 35", 10, 5, 63.9, 238.7),
+    ("tiago-arm 10 x 35", 10, 5, 53.8, 185.7),
+    ("ur3 10 x 35", 10, 5, 28.6, 67.9),
+    ("xarm7 10 x 35", 10, 5, 83.5, 383.3),
+    ("z1 10 x 35", 10, 5, 11.0, 82.1),
+)
+
+
+@pytest.mark.parametrize(("run", "tasks", "solved", "elapsed", "whole"), MEASURED_FIRST_ROUNDS)
+def test_the_first_rounds_pace_lands_within_2x_of_each_measured_run(
+    run: str, tasks: int, solved: int, elapsed: float, whole: float
+) -> None:
+    assert first_iteration_estimate(math.ceil(tasks / 2) - 1, tasks, elapsed) is None
+    estimate = first_iteration_estimate(solved, tasks, elapsed)
+    assert estimate is not None
+    assert 0.5 <= estimate.total / whole <= 2.0, f"{run}: {estimate.total:.0f} against {whole}"
 
 
 def _tasks(done: int, total: int = 10) -> StageProgress:
@@ -129,7 +147,7 @@ def test_the_batch_prints_iteration_0s_pace_once_before_the_outer_table() -> Non
         printer(_tasks(done))
     paced = [line for line in out.getvalue().splitlines() if "left (pace of" in line]
     assert len(paced) == 1, out.getvalue()
-    assert "pace of the first outer iteration: 3 of 10 tasks in" in paced[0]
+    assert "pace of the first outer iteration: 5 of 10 tasks in" in paced[0]
     for report in _log(UR3_10X35[:2]):
         printer(StageIteration(Stage.CODESIGN, report))
     printer(_tasks(5))  # tasks of outer iteration 2: no first-iteration pace any more
