@@ -44,10 +44,11 @@ AT_LEAST_LEFT = 2
 """Outer iterations still expected once `EXPECTED_OUTER_ITERATIONS` have been done."""
 WHOLE_OVER_FIRST = 2.1
 """A decomposed co-design's whole time against elapsed x tasks / solved at `FIRST_ITERATION_SHARE`
-of the first round's tasks, as measured on 2 workers (this session's 9 runs: arm3 20 and 50
-tasks at N_p 35, arm6_paper 10 x 25 and 20 x 35, the UR3, Z1, Kinova, TIAGo arm and xArm7 at
-10 x 35): from 1.19 (UR3) to 3.73 (Z1, whose first tasks were its easy ones and which needed
-three rounds), so the geometric middle, 2.1, is within 1.8x of each."""
+of the first round's tasks, measured on 2 workers over 9 runs (arm3 and arm6_paper at two
+sizes each, the UR3, Z1, Kinova, TIAGo arm and xArm7 at 10 x 35; docs/decisions.md, "The
+estimate from half of iteration 0's tasks"): from 1.19 (UR3) to 3.73 (Z1, whose first tasks
+were its easy ones and which needed three rounds), so the geometric middle puts each within
+1.8x."""
 FIRST_ITERATION_SHARE = 0.5
 """Share of the first round's tasks solved before its pace is used. At a quarter the first ones
 carry the workers' solver builds and are a few tasks of one worker: the same runs then spread
