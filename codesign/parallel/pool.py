@@ -1,9 +1,11 @@
-"""The worker pool: spawned local processes kept while it is open, this process, or Dask."""
+"""The worker pool: local processes kept while it is open, this process, or Dask."""
 
 from __future__ import annotations
 
 import multiprocessing
 import os
+import sys
+import threading
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from types import TracebackType
@@ -16,7 +18,7 @@ from codesign.parallel.units import Result, default_workers, ignore_interrupts, 
 
 
 class WorkerPool:
-    """Where work units run: spawned local processes kept while the pool is open, this process
+    """Where work units run: local processes kept while the pool is open, this process
     (one worker), or a Dask cluster.
 
     Use it as a context manager; closing it stops running units and ends the workers.
@@ -61,7 +63,7 @@ class WorkerPool:
         """Spawn the local workers now, so they start while this process prepares the work
         (otherwise the first parallel `run` spawns them); nothing to do inline or on Dask."""
         if self._executor is None and self.cluster is None and self.workers > 1:
-            context = multiprocessing.get_context("spawn")
+            context = multiprocessing.get_context(start_method())
             self._stop = context.Event()
             parent = (os.getpid(), spawned_from_main_thread())  # workers end when this does
             self._executor = ProcessPoolExecutor(
@@ -141,6 +143,22 @@ class WorkerPool:
         if self.cluster is not None or self.workers <= 1 or units <= 1:
             return None
         return self.start()._executor
+
+
+def start_method() -> str:
+    """How the local workers start: forked where that is safe, spawned elsewhere.
+
+    A forked worker begins with this process's imports, problem and loaded solvers (a spawned
+    one imports and loads them again: 0.8-1.3 s of a co-design's first outer iteration). Fork
+    copies one thread only, so a lock another thread holds (a queue's feeder, the app's event
+    loop, a solve's guard thread) would stay locked in the child: fork only on Linux from a
+    process with no other thread (a batch run's or benchmark's main thread; the app's
+    processes have threads, they spawn). The C libraries loaded here fork safely (OpenBLAS
+    stops its threads around a fork).
+    """
+    if sys.platform.startswith("linux") and threading.active_count() == 1:
+        return "fork"
+    return "spawn"
 
 
 def run_units(
