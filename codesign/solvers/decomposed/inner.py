@@ -118,13 +118,18 @@ class TaskShare:
             # the step (UR3 at N_p 20: half of 37 outer iterations rejected so, the trust
             # region down to 1e-8): solve the task cold instead, as at its first solve.
             spent = outcome.iterations
+        # The branches are ranked by the solver's objective (V_i to 1e-9 of itself): only the
+        # kept one needs V_i's derivatives, 5 ms a solve.
         kept, outcomes = cheapest(
             branch_starts(self.problem.robot, task),
-            lambda start, limit: self._solve_task(index, start, design, cancel, limit, cold=True),
-            _value,
+            lambda start, limit: self._solve_task(
+                index, start, design, cancel, limit, cold=True, valued=False
+            ),
+            _objective,
             lambda outcome: outcome.iterations,
             cancel,
         )
+        kept = self._valued(kept, design)
         return dataclasses.replace(kept, iterations=spent + sum(o.iterations for o in outcomes))
 
     def _solve_task(
@@ -136,10 +141,11 @@ class TaskShare:
         limit: int | None = None,
         *,
         cold: bool = False,
+        valued: bool = True,
     ) -> TaskOutcome:
         """One solve of the task at `design`, from its warm start if it has one and not `cold`
         (at most `WARM_ITERATION_BUDGET` iterations), else cold (at most `limit`, None: no
-        limit)."""
+        limit); with V_i and its derivatives if `valued` (else see `_valued`)."""
         problem = self.problem
         actuators = problem.actuation.for_design(design)
         warm = None if cold else self.warm.get(index)
@@ -154,19 +160,25 @@ class TaskShare:
         if budget.spent and result.status is SolveStatus.CANCELLED:
             result = dataclasses.replace(result, status=SolveStatus.MAX_ITER)
         result = dataclasses.replace(result, iteration_log=())
-        value = None
-        if result.status.usable and result.status is not SolveStatus.EVALUATED:
-            sensitivity = self._sensitivity(index, design)
-            sensitivity.rescale(design)
-            value = sensitivity.evaluate(sensitivity.point(result.tasks, design.vector))
-        return TaskOutcome(
+        outcome = TaskOutcome(
             index=index,
             status=result.status,
             iterations=result.iterations,
             violation=result.max_constraint_violation,
-            value=value,
+            value=None,
             result=result,
         )
+        return self._valued(outcome, design) if valued else outcome
+
+    def _valued(self, outcome: TaskOutcome, design: Design) -> TaskOutcome:
+        """`outcome` with V_i and its derivatives at `design` when its solve is usable."""
+        result = outcome.result
+        if result is None or not _solved(result) or outcome.value is not None:
+            return outcome
+        sensitivity = self._sensitivity(outcome.index, design)
+        sensitivity.rescale(design)
+        value = sensitivity.evaluate(sensitivity.point(result.tasks, design.vector))
+        return dataclasses.replace(outcome, value=value)
 
     def _sensitivity(self, index: int, design: Design) -> TaskSensitivity:
         # Its rows' scales are retaken at each design it evaluates (`rescale`), so what it
@@ -186,8 +198,14 @@ class TaskShare:
         return self._sensitivities[index]
 
 
-def _value(outcome: TaskOutcome) -> float:
-    return outcome.value.value if outcome.value is not None else np.inf
+def _solved(result: SolveResult) -> bool:
+    """A solve whose point is an inner optimum (not merely evaluated)."""
+    return result.status.usable and result.status is not SolveStatus.EVALUATED
+
+
+def _objective(outcome: TaskOutcome) -> float:
+    result = outcome.result
+    return result.objective if result is not None and _solved(result) else np.inf
 
 
 WARM_ITERATION_BUDGET = 250

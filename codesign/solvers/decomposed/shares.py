@@ -15,6 +15,7 @@ solutions as the warm starts.
 
 from __future__ import annotations
 
+import pickle
 import uuid
 from collections.abc import Callable, Sequence
 from typing import Any, Protocol
@@ -76,12 +77,14 @@ functions and per-task set-up survive from one outer iteration to the next."""
 def evaluate_share(
     token: str,
     number: int,
-    problem: CodesignProblem,
+    problem: bytes,
     indices: Sequence[int],
     warm: dict[int, SolveResult],
     gamma: np.ndarray,
 ) -> list[TaskOutcome]:
-    """A pool unit: one share at gamma from the warm starts it is sent."""
+    """A pool unit: one share at gamma from the warm starts it is sent; `problem` is the
+    co-design's problem pickled (once per co-design by the caller, read here only by the
+    first unit of each share: 1.7 ms to pickle and 1.3 ms to read at arm3 50 x 35, per unit)."""
     key = (token, number)
     share = _WORKER_SHARES.get(key)
     if share is None:
@@ -89,7 +92,7 @@ def evaluate_share(
         # (their sensitivities are the set-up), drop those of earlier co-designs.
         for older in [k for k in _WORKER_SHARES if k[0] != token]:
             del _WORKER_SHARES[older]
-        share = _WORKER_SHARES[key] = TaskShare(problem, indices)
+        share = _WORKER_SHARES[key] = TaskShare(pickle.loads(problem), indices)
     share.warm = dict(warm)
     return share.evaluate(gamma, cancel=unit_cancel())
 
@@ -109,6 +112,7 @@ class PoolShares:
     def __init__(self, problem: CodesignProblem, pool: WorkerPool) -> None:
         self.problem, self.pool = problem, pool
         self.token = uuid.uuid4().hex
+        self.parcel = pickle.dumps(problem)
         self.shares = split_tasks(len(problem.tasks), UNITS_PER_WORKER * pool.workers)
         self.warm: dict[int, SolveResult] = {}
         self._last: list[TaskOutcome] = []
@@ -120,7 +124,7 @@ class PoolShares:
             (
                 self.token,
                 number,
-                self.problem,
+                self.parcel,
                 indices,
                 {i: self.warm[i] for i in indices if i in self.warm},
                 gamma,
