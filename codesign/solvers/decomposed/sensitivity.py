@@ -36,6 +36,7 @@ from codesign.model.robot import RobotModel
 from codesign.model.tasks import TaskSpec
 from codesign.ocp.results import TaskTrajectory
 from codesign.ocp.setup import ProblemSetup
+from codesign.solvers.buffered import BufferedFunction
 from codesign.solvers.cache import SolverCache, shape_key
 from codesign.solvers.decomposed.kkt_solve import (
     Entries,
@@ -81,9 +82,9 @@ class TaskValue:
 
 @dataclass(frozen=True, slots=True, eq=False)
 class _Compiled:
-    values: ca.Function
+    values: BufferedFunction
     """(x, p) -> f, g, grad_x f, the nonzeros of jac_x g (in `jacobian`'s order)."""
-    hessian: ca.Function
+    hessian: BufferedFunction
     """(x, p, lambda_g) -> the nonzeros of the lower triangle of hess_xx (f + lambda_g^T g)."""
     lbg: Vector
     ubg: Vector
@@ -165,12 +166,14 @@ class TaskSensitivity:
         multipliers = ca.SX.sym("lambda_g", lbg.size)
         f, g = nlp(x, p)
         jacobian = ca.jacobian(g, x)
-        values = ca.Function("task_values", [x, p], [f, g, ca.gradient(f, x), jacobian.nz[:]])
+        # Dense outputs, so that a buffered call's nonzeros are the vectors themselves.
+        outputs = [ca.densify(f), ca.densify(g), ca.densify(ca.gradient(f, x)), jacobian.nz[:]]
+        values = ca.Function("task_values", [x, p], outputs)
         lower = ca.tril(ca.hessian(f + ca.dot(multipliers, g), x)[0])
         hessian = ca.Function("task_hessian", [x, p, multipliers], [lower.nz[:]])
         return _Compiled(
-            values=values,
-            hessian=hessian,
+            values=BufferedFunction(values),
+            hessian=BufferedFunction(hessian),
             lbg=lbg,
             ubg=ubg,
             jacobian=_triplet(jacobian.sparsity()),
@@ -190,17 +193,15 @@ class TaskSensitivity:
     def objective_and_violation(self, x: Vector) -> tuple[float, float]:
         """f(x) and the worst violation of the rows and bounds at x (a check of the point)."""
         f, g, _, _ = self.compiled.values(x, self.parameters)
-        g = _vector(g)
         rows = np.maximum(self.compiled.lbg - g, g - self.compiled.ubg)
         box = np.maximum(self.lbx - x, x - self.ubx)[self.z_index]
-        return float(f), float(max(rows.max(initial=0.0), box.max(initial=0.0), 0.0))
+        return float(f[0]), float(max(rows.max(initial=0.0), box.max(initial=0.0), 0.0))
 
     def evaluate(self, x: Vector) -> TaskValue:
         """V_i, its gradient and Hessian in gamma at the inner optimum x (see the module)."""
         compiled = self.compiled
         f, g, grad_f, jac_values = compiled.values(x, self.parameters)
-        g, grad_f = _vector(g), _vector(grad_f)
-        jac = Entries(*compiled.jacobian, _vector(jac_values))
+        jac = Entries(*compiled.jacobian, jac_values)
         rows, bounds = self._active(x, g, CANDIDATE_TOLERANCE)
         candidates, multipliers, _ = self._multipliers(x, g, jac, grad_f, rows, bounds)
         rows, bounds = candidates.rows, candidates.bounds
@@ -223,11 +224,11 @@ class TaskSensitivity:
             weights=jac.values[design_entries] * row_multipliers[jac.rows[design_entries]],
             minlength=self.design_index.size,
         )
-        lower = _vector(compiled.hessian(x, self.parameters, row_multipliers))
+        lower = compiled.hessian(x, self.parameters, row_multipliers)[0]
         hessian = self._reduced_hessian(Entries(*compiled.lower, lower), jac, active)
         inequalities = int(np.count_nonzero(compiled.lbg[rows] < compiled.ubg[rows]))
         return TaskValue(
-            value=float(f),
+            value=float(f[0]),
             gradient=gradient,
             hessian=0.5 * (hessian + hessian.T),
             stationarity=residual,
@@ -347,7 +348,3 @@ def _triplet(pattern: ca.Sparsity) -> tuple[npt.NDArray[np.int64], npt.NDArray[n
     """(row, column) of each nonzero, in CasADi's nonzero order."""
     rows, columns = pattern.get_triplet()
     return np.asarray(rows, dtype=np.int64), np.asarray(columns, dtype=np.int64)
-
-
-def _vector(value: ca.DM) -> Vector:
-    return np.asarray(value, dtype=float).ravel()
