@@ -13,6 +13,7 @@ from typing import Any
 
 from codesign.parallel.batch import AheadFeeder, Batch
 from codesign.parallel.beside import run_beside
+from codesign.parallel.blas_threads import one_blas_thread
 from codesign.parallel.parent_watch import spawned_from_main_thread
 from codesign.parallel.units import Result, default_workers, ignore_interrupts, ready
 
@@ -47,6 +48,7 @@ class WorkerPool:
         self._executor: ProcessPoolExecutor | None = None
         self._stop: Any = None  # a multiprocessing Event, shared with the workers
         self._ahead: AheadFeeder | None = None
+        self._blas_limit: Any = None  # this process's BLAS threads while local workers run
 
     @property
     def inline(self) -> bool:
@@ -74,6 +76,7 @@ class WorkerPool:
             )
             for _ in range(self.processes):  # a submit with no idle worker spawns one
                 self._executor.submit(ready)
+            self._blas_limit = one_blas_thread()
         return self
 
     def close(self) -> None:
@@ -82,6 +85,9 @@ class WorkerPool:
             self._stop.set()
             self._executor.shutdown(wait=True, cancel_futures=True)
             self._executor = None
+        if self._blas_limit is not None:
+            self._blas_limit.restore_original_limits()
+            self._blas_limit = None
 
     def __enter__(self) -> WorkerPool:
         return self

@@ -12,6 +12,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, wait
 from typing import Any, TypeVar
 
 from codesign.errors import EnvironmentProblem
+from codesign.parallel.blas_threads import one_blas_thread
 from codesign.parallel.parent_watch import die_with_parent
 
 Result = TypeVar("Result")
@@ -57,7 +58,8 @@ def ignore_interrupts(
     """Pool initializer: stop signals are the parent's to handle (it cancels and keeps
     results); `stop` (an Event) becomes this worker's `unit_cancel`; `preload` names modules to
     import now, while the parent is still preparing the work; `parent` (its pid, and whether
-    the kernel may signal its death, see `die_with_parent`) ends this worker once it is gone."""
+    the kernel may signal its death, see `die_with_parent`) ends this worker once it is gone;
+    the worker's BLAS libraries run one thread each (`one_blas_thread`)."""
     if parent is not None:
         die_with_parent(parent[0], kernel_signal=parent[1])
     for signum in PARENT_STOP_SIGNALS:
@@ -66,6 +68,7 @@ def ignore_interrupts(
         UNIT_CANCEL[0] = stop.is_set
     for module in preload:
         importlib.import_module(module)
+    one_blas_thread()  # for the worker's life: one process per core already
 
 
 STOPPED_WAIT: list[float | None] = [None]
