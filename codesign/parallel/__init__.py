@@ -4,8 +4,8 @@ Each unit is a picklable top-level function and its picklable arguments; results
 submission order whatever order they finish in. `on_done(index, result)` is called as each one
 finishes, so callers can stream results into the session store. No home-made scheduler: the
 local path is `concurrent.futures.ProcessPoolExecutor` (workers forked from a process with no
-other thread, spawned beside threads such as the
-TUI's: `pool.start_method`), the cluster path is `dask.distributed.Client`.
+other thread, spawned beside threads such as the TUI's: `pool.start_method`), the cluster path
+is `dask.distributed.Client`.
 
 A `WorkerPool` keeps its worker processes for as long as it is open, so a whole pipeline run or
 study starts them (and each builds its compiled solvers) once, not once per stage. `run_units`

@@ -2,11 +2,11 @@
 
 numpy and scipy each load an OpenBLAS that starts one thread per core. A pool already runs one
 process per core, and each process's OpenBLAS threads then compete for the same cores; OpenBLAS
-waits for its threads by spinning, so a banded LU of the inner problems' KKT systems (1,450 rows
-on arm6) took 0.6-1.9 s instead of 31 ms, and the bundled arm6 at 20 tasks 44.6 s instead of
-25.5 s (docs/decisions.md, "One BLAS thread per pool process"). Limits are set through
-`threadpoolctl`, which reaches the libraries already loaded; a spawned worker loads numpy's and
-scipy's first, so that none is loaded after the limit.
+waits for its threads by spinning, so the inner problems' larger KKT solves (6-joint arms) ran
+tens of times slower in a pool than alone (docs/decisions.md, "One BLAS thread per pool
+process"). One thread also makes a run's floating-point results independent of the machine's
+core count. Limits are set through `threadpoolctl`, which reaches the libraries already loaded;
+numpy's and scipy's are loaded first, so that none is loaded after the limit.
 """
 
 from __future__ import annotations

@@ -62,8 +62,8 @@ class WorkerPool:
         return self.workers - 1 if self.participate else self.workers
 
     def start(self) -> WorkerPool:
-        """Spawn the local workers now, so they start while this process prepares the work
-        (otherwise the first parallel `run` spawns them); nothing to do inline or on Dask."""
+        """Start the local workers now, so they start while this process prepares the work
+        (otherwise the first parallel `run` starts them); nothing to do inline or on Dask."""
         if self._executor is None and self.cluster is None and self.workers > 1:
             context = multiprocessing.get_context(start_method())
             self._stop = context.Event()
@@ -158,9 +158,9 @@ def start_method() -> str:
     one imports and loads them again: 0.8-1.3 s of a co-design's first outer iteration). Fork
     copies one thread only, so a lock another thread holds (a queue's feeder, the app's event
     loop, a solve's guard thread) would stay locked in the child: fork only on Linux from a
-    process with no other thread (a batch run's or benchmark's main thread; the app's
-    processes have threads, they spawn). The C libraries loaded here fork safely (OpenBLAS
-    stops its threads around a fork).
+    process with no other thread (a benchmark's or a script's; the app's processes and the
+    batch run, with its `hard-stop` watcher, have threads and spawn). The C libraries loaded
+    here fork safely (OpenBLAS stops its threads around a fork).
     """
     if sys.platform.startswith("linux") and threading.active_count() == 1:
         return "fork"
